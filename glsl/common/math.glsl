@@ -1,0 +1,74 @@
+// Constants, orthonormal frames and direction sampling.
+#ifndef GLINT_MATH_GLSL
+#define GLINT_MATH_GLSL
+
+#define PI 3.14159265358979323846
+#define INV_PI 0.31830988618379067154
+#define TWO_PI 6.28318530717958647692
+#define INV_FOUR_PI 0.07957747154594766788
+
+// Orthonormal basis with n as z (Duff et al. 2017, "Building an orthonormal basis, revisited").
+void make_frame(vec3 n, out vec3 t, out vec3 b) {
+    float s = n.z >= 0.0 ? 1.0 : -1.0;
+    float a = -1.0 / (s + n.z);
+    float c = n.x * n.y * a;
+    t = vec3(1.0 + s * n.x * n.x * a, s * c, -s * n.x);
+    b = vec3(c, s + n.y * n.y * a, -n.y);
+}
+
+vec3 to_world(vec3 local, vec3 n) {
+    vec3 t, b;
+    make_frame(n, t, b);
+    return local.x * t + local.y * b + local.z * n;
+}
+
+// Cosine-weighted hemisphere about +z (Malley's method, concentric disk).
+vec3 sample_cosine_hemisphere(vec2 u) {
+    vec2 d = 2.0 * u - 1.0;
+    vec2 p;
+    if (d.x == 0.0 && d.y == 0.0) {
+        p = vec2(0.0);
+    } else if (abs(d.x) > abs(d.y)) {
+        float r = d.x, phi = (PI / 4.0) * (d.y / d.x);
+        p = r * vec2(cos(phi), sin(phi));
+    } else {
+        float r = d.y, phi = (PI / 2.0) - (PI / 4.0) * (d.x / d.y);
+        p = r * vec2(cos(phi), sin(phi));
+    }
+    float z = sqrt(max(0.0, 1.0 - dot(p, p)));
+    return vec3(p, z);
+}
+
+vec3 sample_uniform_sphere(vec2 u) {
+    float z = 1.0 - 2.0 * u.x;
+    float r = sqrt(max(0.0, 1.0 - z * z));
+    float phi = TWO_PI * u.y;
+    return vec3(r * cos(phi), r * sin(phi), z);
+}
+
+// Uniform direction inside the cone of half angle acos(cos_max) about +z.
+vec3 sample_uniform_cone(vec2 u, float cos_max) {
+    float z = 1.0 - u.x * (1.0 - cos_max);
+    float r = sqrt(max(0.0, 1.0 - z * z));
+    float phi = TWO_PI * u.y;
+    return vec3(r * cos(phi), r * sin(phi), z);
+}
+
+vec2 sample_uniform_disk(vec2 u) {
+    float r = sqrt(u.x);
+    float phi = TWO_PI * u.y;
+    return r * vec2(cos(phi), sin(phi));
+}
+
+// Power heuristic with β = 2 (Veach 1997, §9.2).
+float power_heuristic(float pdf_a, float pdf_b) {
+    float a = pdf_a * pdf_a, b = pdf_b * pdf_b;
+    return a + b > 0.0 ? a / (a + b) : 0.0;
+}
+
+// Offsets a ray origin along the geometric normal, to the side of direction d.
+vec3 offset_origin(vec3 p, vec3 ng, vec3 d, float eps) {
+    float s = dot(ng, d) >= 0.0 ? 1.0 : -1.0;
+    return p + ng * (s * eps * max(1.0, max(abs(p.x), max(abs(p.y), abs(p.z)))));
+}
+#endif

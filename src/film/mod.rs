@@ -1,0 +1,11 @@
+//! Image output: lossless EXR results (with metadata and extra layers) and 8-bit PNG previews.
+//! Both writers replace their target atomically (temporary file + rename) and report I/O errors
+//! as `Err(String)` naming the file; nothing here panics on bad input.
+
+mod atomic;
+pub mod exr;
+pub mod png;
+
+pub use self::atomic::write_atomically;
+pub use self::exr::{read_exr_channels, read_exr_metadata, read_exr_rgb, write_exr, ExrLayer};
+pub use self::png::{preview_pixel, srgb_oetf, write_png_preview};

@@ -1,0 +1,401 @@
+//! Vulkan instance, physical-device choice, logical device with one compute queue,
+//! the gpu-allocator, and the validation layer (GLINT_VALIDATION=1).
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+use std::ffi::{c_void, CStr, CString};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+
+/// Errors from the GPU layer, with what was being done.
+#[derive(Debug)]
+pub struct GpuError(pub String);
+
+impl std::fmt::Display for GpuError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+impl std::error::Error for GpuError {}
+
+pub(crate) trait Context_<T> {
+    fn ctx(self, what: &str) -> Result<T, GpuError>;
+}
+impl<T> Context_<T> for Result<T, vk::Result> {
+    fn ctx(self, what: &str) -> Result<T, GpuError> {
+        self.map_err(|e| GpuError(format!("{what}: {e}")))
+    }
+}
+
+/// How to pick a device: by position in `glint info --devices`, by a substring of its
+/// name, or automatically (discrete > integrated > virtual > CPU).
+#[derive(Clone, Debug, Default)]
+pub enum DeviceSelector {
+    #[default]
+    Auto,
+    Index(usize),
+    Name(String),
+}
+
+impl DeviceSelector {
+    pub fn parse(s: &str) -> Self {
+        match s.parse::<usize>() {
+            Ok(i) => DeviceSelector::Index(i),
+            Err(_) => DeviceSelector::Name(s.to_string()),
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct DeviceInfo {
+    pub index: usize,
+    pub name: String,
+    pub kind: String,
+    pub api_version: String,
+    pub heap_bytes: u64,
+    pub max_storage_buffer_range: u64,
+    pub timestamp_period_ns: f32,
+}
+
+/// Validation messages counted by the debug messenger (errors fail tests).
+static VALIDATION_ERRORS: AtomicU64 = AtomicU64::new(0);
+static VALIDATION_LOG: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+unsafe extern "system" fn debug_callback(
+    severity: vk::DebugUtilsMessageSeverityFlagsEXT,
+    _ty: vk::DebugUtilsMessageTypeFlagsEXT,
+    data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
+    _user: *mut c_void,
+) -> vk::Bool32 {
+    let msg = if data.is_null() || (*data).p_message.is_null() {
+        String::from("(no message)")
+    } else {
+        CStr::from_ptr((*data).p_message).to_string_lossy().into_owned()
+    };
+    if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
+        VALIDATION_ERRORS.fetch_add(1, Ordering::SeqCst);
+        eprintln!("[vulkan validation error] {msg}");
+        if let Ok(mut log) = VALIDATION_LOG.lock() {
+            log.push(msg);
+        }
+    } else if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING) {
+        eprintln!("[vulkan validation warning] {msg}");
+    }
+    vk::FALSE
+}
+
+/// One Vulkan device with a compute queue; shared by everything that renders.
+pub struct Context {
+    pub entry: ash::Entry,
+    pub instance: ash::Instance,
+    pub physical_device: vk::PhysicalDevice,
+    pub device: ash::Device,
+    pub queue: vk::Queue,
+    pub queue_family: u32,
+    pub allocator: Arc<Mutex<Option<Allocator>>>,
+    pub command_pool: vk::CommandPool,
+    pub info: DeviceInfo,
+    pub validation: bool,
+    debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+}
+
+fn kind_name(t: vk::PhysicalDeviceType) -> &'static str {
+    match t {
+        vk::PhysicalDeviceType::DISCRETE_GPU => "discrete GPU",
+        vk::PhysicalDeviceType::INTEGRATED_GPU => "integrated GPU",
+        vk::PhysicalDeviceType::VIRTUAL_GPU => "virtual GPU",
+        vk::PhysicalDeviceType::CPU => "CPU",
+        _ => "other",
+    }
+}
+
+fn kind_rank(t: vk::PhysicalDeviceType) -> u32 {
+    match t {
+        vk::PhysicalDeviceType::DISCRETE_GPU => 0,
+        vk::PhysicalDeviceType::INTEGRATED_GPU => 1,
+        vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
+        vk::PhysicalDeviceType::CPU => 3,
+        _ => 4,
+    }
+}
+
+/// Whether the validation layer is requested by the environment (GLINT_VALIDATION=1).
+pub fn validation_requested() -> bool {
+    std::env::var("GLINT_VALIDATION").map(|v| v != "0" && !v.is_empty()).unwrap_or(false)
+}
+
+fn load_entry() -> Result<ash::Entry, GpuError> {
+    unsafe { ash::Entry::load() }.map_err(|e| {
+        GpuError(format!(
+            "cannot load the Vulkan loader (libvulkan.so.1): {e}; install libvulkan1 and mesa-vulkan-drivers"
+        ))
+    })
+}
+
+fn create_instance(entry: &ash::Entry, validation: bool) -> Result<ash::Instance, GpuError> {
+    let app_name = CString::new("glint").unwrap();
+    let app = vk::ApplicationInfo::default()
+        .application_name(&app_name)
+        .api_version(vk::API_VERSION_1_2);
+    let layer = CString::new("VK_LAYER_KHRONOS_validation").unwrap();
+    let layers: Vec<*const i8> = if validation { vec![layer.as_ptr()] } else { vec![] };
+    let exts: Vec<*const i8> = if validation { vec![ash::ext::debug_utils::NAME.as_ptr()] } else { vec![] };
+    if validation {
+        let available = unsafe { entry.enumerate_instance_layer_properties() }.ctx("enumerate layers")?;
+        let found = available
+            .iter()
+            .any(|l| l.layer_name_as_c_str().map(|n| n == layer.as_c_str()).unwrap_or(false));
+        if !found {
+            return Err(GpuError(
+                "GLINT_VALIDATION is set but VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers)".into(),
+            ));
+        }
+    }
+    let info = vk::InstanceCreateInfo::default()
+        .application_info(&app)
+        .enabled_layer_names(&layers)
+        .enabled_extension_names(&exts);
+    unsafe { entry.create_instance(&info, None) }.ctx("vkCreateInstance")
+}
+
+fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceInfo {
+    let props = unsafe { instance.get_physical_device_properties(pd) };
+    let mem = unsafe { instance.get_physical_device_memory_properties(pd) };
+    let heap_bytes = mem.memory_heaps[..mem.memory_heap_count as usize]
+        .iter()
+        .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
+        .map(|h| h.size)
+        .max()
+        .unwrap_or(0);
+    let v = props.api_version;
+    DeviceInfo {
+        index,
+        name: props.device_name_as_c_str().map(|c| c.to_string_lossy().into_owned()).unwrap_or_default(),
+        kind: kind_name(props.device_type).to_string(),
+        api_version: format!(
+            "{}.{}.{}",
+            vk::api_version_major(v),
+            vk::api_version_minor(v),
+            vk::api_version_patch(v)
+        ),
+        heap_bytes,
+        max_storage_buffer_range: props.limits.max_storage_buffer_range as u64,
+        timestamp_period_ns: props.limits.timestamp_period,
+    }
+}
+
+/// Lists the Vulkan devices in the order `--device INDEX` uses.
+pub fn list_devices() -> Result<Vec<DeviceInfo>, GpuError> {
+    let entry = load_entry()?;
+    let instance = create_instance(&entry, false)?;
+    let pds = unsafe { instance.enumerate_physical_devices() }.ctx("enumerate devices")?;
+    let out = pds.iter().enumerate().map(|(i, &pd)| describe(&instance, i, pd)).collect();
+    unsafe { instance.destroy_instance(None) };
+    Ok(out)
+}
+
+impl Context {
+    /// Creates a context on the selected device; validation per GLINT_VALIDATION.
+    pub fn new(selector: &DeviceSelector) -> Result<Self, GpuError> {
+        Self::with_validation(selector, validation_requested())
+    }
+
+    pub fn with_validation(selector: &DeviceSelector, validation: bool) -> Result<Self, GpuError> {
+        let entry = load_entry()?;
+        let instance = create_instance(&entry, validation)?;
+        let debug = if validation {
+            let du = ash::ext::debug_utils::Instance::new(&entry, &instance);
+            let info = vk::DebugUtilsMessengerCreateInfoEXT::default()
+                .message_severity(
+                    vk::DebugUtilsMessageSeverityFlagsEXT::ERROR | vk::DebugUtilsMessageSeverityFlagsEXT::WARNING,
+                )
+                .message_type(
+                    vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
+                        | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+                        | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
+                )
+                .pfn_user_callback(Some(debug_callback));
+            let m = unsafe { du.create_debug_utils_messenger(&info, None) }.ctx("create debug messenger")?;
+            Some((du, m))
+        } else {
+            None
+        };
+        let pds = unsafe { instance.enumerate_physical_devices() }.ctx("enumerate devices")?;
+        if pds.is_empty() {
+            return Err(GpuError(
+                "no Vulkan device found; install mesa-vulkan-drivers for the lavapipe CPU device".into(),
+            ));
+        }
+        let infos: Vec<DeviceInfo> = pds.iter().enumerate().map(|(i, &pd)| describe(&instance, i, pd)).collect();
+        let chosen = match selector {
+            DeviceSelector::Auto => {
+                let mut best = 0;
+                for (i, &pd) in pds.iter().enumerate() {
+                    let t = unsafe { instance.get_physical_device_properties(pd) }.device_type;
+                    let tb = unsafe { instance.get_physical_device_properties(pds[best]) }.device_type;
+                    if kind_rank(t) < kind_rank(tb) {
+                        best = i;
+                    }
+                }
+                best
+            }
+            DeviceSelector::Index(i) => {
+                if *i >= pds.len() {
+                    return Err(GpuError(format!(
+                        "--device {i}: only {} device(s) present (see `glint info --devices`)",
+                        pds.len()
+                    )));
+                }
+                *i
+            }
+            DeviceSelector::Name(n) => {
+                let lower = n.to_lowercase();
+                infos.iter().position(|d| d.name.to_lowercase().contains(&lower)).ok_or_else(|| {
+                    GpuError(format!(
+                        "--device {n:?}: no device name contains it; devices: {}",
+                        infos.iter().map(|d| d.name.clone()).collect::<Vec<_>>().join(", ")
+                    ))
+                })?
+            }
+        };
+        let physical_device = pds[chosen];
+        let info = infos[chosen].clone();
+
+        let families = unsafe { instance.get_physical_device_queue_family_properties(physical_device) };
+        let queue_family = families
+            .iter()
+            .position(|f| f.queue_flags.contains(vk::QueueFlags::COMPUTE))
+            .ok_or_else(|| GpuError(format!("{}: no compute queue", info.name)))? as u32;
+        let priorities = [1.0f32];
+        let queue_info = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(queue_family)
+            .queue_priorities(&priorities)];
+        let features = vk::PhysicalDeviceFeatures::default().shader_int64(false);
+        let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
+        let device_info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queue_info)
+            .enabled_features(&features)
+            .push_next(&mut f12);
+        let device =
+            unsafe { instance.create_device(physical_device, &device_info, None) }.ctx("vkCreateDevice")?;
+        let queue = unsafe { device.get_device_queue(queue_family, 0) };
+        let allocator = Allocator::new(&AllocatorCreateDesc {
+            instance: instance.clone(),
+            device: device.clone(),
+            physical_device,
+            debug_settings: Default::default(),
+            buffer_device_address: false,
+            allocation_sizes: Default::default(),
+        })
+        .map_err(|e| GpuError(format!("gpu-allocator: {e}")))?;
+        let pool_info = vk::CommandPoolCreateInfo::default()
+            .queue_family_index(queue_family)
+            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+        let command_pool = unsafe { device.create_command_pool(&pool_info, None) }.ctx("create command pool")?;
+        Ok(Context {
+            entry,
+            instance,
+            physical_device,
+            device,
+            queue,
+            queue_family,
+            allocator: Arc::new(Mutex::new(Some(allocator))),
+            command_pool,
+            info,
+            validation,
+            debug,
+        })
+    }
+
+    /// Number of validation errors reported so far in this process.
+    pub fn validation_errors() -> u64 {
+        VALIDATION_ERRORS.load(Ordering::SeqCst)
+    }
+
+    /// The validation messages reported so far in this process.
+    pub fn validation_messages() -> Vec<String> {
+        VALIDATION_LOG.lock().map(|l| l.clone()).unwrap_or_default()
+    }
+
+    /// Allocates a primary command buffer.
+    pub fn command_buffer(&self) -> Result<vk::CommandBuffer, GpuError> {
+        let info = vk::CommandBufferAllocateInfo::default()
+            .command_pool(self.command_pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        Ok(unsafe { self.device.allocate_command_buffers(&info) }.ctx("allocate command buffer")?[0])
+    }
+
+    /// Records commands with `f` into a fresh command buffer, submits, and waits.
+    pub fn run<F: FnOnce(vk::CommandBuffer)>(&self, f: F) -> Result<(), GpuError> {
+        let cb = self.command_buffer()?;
+        let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        unsafe { self.device.begin_command_buffer(cb, &begin) }.ctx("begin command buffer")?;
+        f(cb);
+        unsafe { self.device.end_command_buffer(cb) }.ctx("end command buffer")?;
+        let result = self.submit_and_wait(cb);
+        unsafe { self.device.free_command_buffers(self.command_pool, &[cb]) };
+        result
+    }
+
+    /// Submits one recorded command buffer and waits on a fence.
+    pub fn submit_and_wait(&self, cb: vk::CommandBuffer) -> Result<(), GpuError> {
+        let fence = unsafe { self.device.create_fence(&vk::FenceCreateInfo::default(), None) }.ctx("create fence")?;
+        let cbs = [cb];
+        let submit = [vk::SubmitInfo::default().command_buffers(&cbs)];
+        let r = unsafe { self.device.queue_submit(self.queue, &submit, fence) }
+            .ctx("vkQueueSubmit")
+            .and_then(|_| unsafe { self.device.wait_for_fences(&[fence], true, u64::MAX) }.ctx("wait for fence"));
+        unsafe { self.device.destroy_fence(fence, None) };
+        r
+    }
+
+    /// A full compute/transfer/indirect memory barrier between dependent commands.
+    pub fn barrier(&self, cb: vk::CommandBuffer) {
+        let mb = [vk::MemoryBarrier::default()
+            .src_access_mask(vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE)
+            .dst_access_mask(
+                vk::AccessFlags::SHADER_READ
+                    | vk::AccessFlags::SHADER_WRITE
+                    | vk::AccessFlags::INDIRECT_COMMAND_READ
+                    | vk::AccessFlags::TRANSFER_READ
+                    | vk::AccessFlags::TRANSFER_WRITE,
+            )];
+        unsafe {
+            self.device.cmd_pipeline_barrier(
+                cb,
+                vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::COMPUTE_SHADER
+                    | vk::PipelineStageFlags::DRAW_INDIRECT
+                    | vk::PipelineStageFlags::TRANSFER,
+                vk::DependencyFlags::empty(),
+                &mb,
+                &[],
+                &[],
+            )
+        };
+    }
+
+    pub fn wait_idle(&self) {
+        unsafe {
+            let _ = self.device.device_wait_idle();
+        }
+    }
+}
+
+impl Drop for Context {
+    fn drop(&mut self) {
+        unsafe {
+            let _ = self.device.device_wait_idle();
+            if let Ok(mut a) = self.allocator.lock() {
+                a.take();
+            }
+            self.device.destroy_command_pool(self.command_pool, None);
+            self.device.destroy_device(None);
+            if let Some((du, m)) = self.debug.take() {
+                du.destroy_debug_utils_messenger(m, None);
+            }
+            self.instance.destroy_instance(None);
+        }
+    }
+}

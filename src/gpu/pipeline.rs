@@ -1,0 +1,172 @@
+//! Compute pipelines for the kernels compiled by build.rs, all sharing one descriptor-set
+//! layout (every binding of `layout::BINDINGS`) and one push-constant block (`StagePush`).
+
+use super::buffer::Buffer;
+use super::context::{Context, Context_, GpuError};
+use crate::layout::{StagePush, BINDINGS, GRID_ROW};
+use ash::vk;
+use std::collections::HashMap;
+use std::io::Cursor;
+
+/// One compute pipeline.
+#[derive(Clone, Copy, Debug)]
+pub struct Kernel {
+    pub pipeline: vk::Pipeline,
+}
+
+/// The shared layouts plus every pipeline created so far, by kernel name.
+pub struct KernelSet {
+    pub set_layout: vk::DescriptorSetLayout,
+    pub pipeline_layout: vk::PipelineLayout,
+    pool: vk::DescriptorPool,
+    pipelines: HashMap<String, Kernel>,
+    device: ash::Device,
+    /// Bound to bindings a caller leaves empty, so every descriptor is valid.
+    dummy: Buffer,
+}
+
+impl KernelSet {
+    pub fn new(ctx: &Context) -> Result<Self, GpuError> {
+        let bindings: Vec<vk::DescriptorSetLayoutBinding> = (0..BINDINGS.len() as u32)
+            .map(|i| {
+                vk::DescriptorSetLayoutBinding::default()
+                    .binding(i)
+                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                    .descriptor_count(1)
+                    .stage_flags(vk::ShaderStageFlags::COMPUTE)
+            })
+            .collect();
+        let set_layout = unsafe {
+            ctx.device
+                .create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings), None)
+        }
+        .ctx("create descriptor set layout")?;
+        let ranges = [vk::PushConstantRange::default()
+            .stage_flags(vk::ShaderStageFlags::COMPUTE)
+            .offset(0)
+            .size(std::mem::size_of::<StagePush>() as u32)];
+        let layouts = [set_layout];
+        let pipeline_layout = unsafe {
+            ctx.device.create_pipeline_layout(
+                &vk::PipelineLayoutCreateInfo::default().set_layouts(&layouts).push_constant_ranges(&ranges),
+                None,
+            )
+        }
+        .ctx("create pipeline layout")?;
+        let sizes = [vk::DescriptorPoolSize::default()
+            .ty(vk::DescriptorType::STORAGE_BUFFER)
+            .descriptor_count(BINDINGS.len() as u32 * 16)];
+        let pool = unsafe {
+            ctx.device.create_descriptor_pool(
+                &vk::DescriptorPoolCreateInfo::default()
+                    .max_sets(16)
+                    .pool_sizes(&sizes)
+                    .flags(vk::DescriptorPoolCreateFlags::FREE_DESCRIPTOR_SET),
+                None,
+            )
+        }
+        .ctx("create descriptor pool")?;
+        let dummy = Buffer::storage(ctx, "unused binding", 256)?;
+        ctx.run(|cb| dummy.cmd_fill(ctx, cb, 0))?;
+        Ok(KernelSet { set_layout, pipeline_layout, pool, pipelines: HashMap::new(), device: ctx.device.clone(), dummy })
+    }
+
+    /// The pipeline of kernel `name` (see `kernels::KERNELS`), created on first use.
+    pub fn get(&mut self, name: &str) -> Result<Kernel, GpuError> {
+        if let Some(k) = self.pipelines.get(name) {
+            return Ok(*k);
+        }
+        let bytes = crate::kernels::spirv(name).ok_or_else(|| GpuError(format!("no kernel named {name}")))?;
+        let code = ash::util::read_spv(&mut Cursor::new(bytes)).map_err(|e| GpuError(format!("{name}: bad SPIR-V: {e}")))?;
+        let module = unsafe { self.device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }
+            .ctx(&format!("create shader module {name}"))?;
+        let entry = c"main";
+        let stage = vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::COMPUTE)
+            .module(module)
+            .name(entry);
+        let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(self.pipeline_layout)];
+        let result = unsafe { self.device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) };
+        unsafe { self.device.destroy_shader_module(module, None) };
+        let pipeline = result.map_err(|(_, e)| GpuError(format!("create pipeline {name}: {e}")))?[0];
+        let k = Kernel { pipeline };
+        self.pipelines.insert(name.to_string(), k);
+        Ok(k)
+    }
+
+    /// Allocates a descriptor set with `buffers` at their bindings (the rest get a dummy).
+    pub fn bind(&self, buffers: &[(crate::layout::B, &Buffer)]) -> Result<vk::DescriptorSet, GpuError> {
+        let layouts = [self.set_layout];
+        let set = unsafe {
+            self.device.allocate_descriptor_sets(
+                &vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.pool).set_layouts(&layouts),
+            )
+        }
+        .ctx("allocate descriptor set")?[0];
+        let infos: Vec<[vk::DescriptorBufferInfo; 1]> = (0..BINDINGS.len())
+            .map(|i| {
+                let b = buffers.iter().find(|(id, _)| *id as usize == i).map(|(_, b)| *b).unwrap_or(&self.dummy);
+                [vk::DescriptorBufferInfo { buffer: b.handle, offset: 0, range: vk::WHOLE_SIZE }]
+            })
+            .collect();
+        let writes: Vec<vk::WriteDescriptorSet> = infos
+            .iter()
+            .enumerate()
+            .map(|(i, info)| {
+                vk::WriteDescriptorSet::default()
+                    .dst_set(set)
+                    .dst_binding(i as u32)
+                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                    .buffer_info(info)
+            })
+            .collect();
+        unsafe { self.device.update_descriptor_sets(&writes, &[]) };
+        Ok(set)
+    }
+
+    /// Frees a descriptor set from `bind`.
+    pub fn unbind(&self, set: vk::DescriptorSet) {
+        unsafe {
+            let _ = self.device.free_descriptor_sets(self.pool, &[set]);
+        }
+    }
+
+    /// Records: bind `kernel` with `set`, push `push`.
+    pub fn cmd_prepare(&self, cb: vk::CommandBuffer, kernel: Kernel, set: vk::DescriptorSet, push: &StagePush) {
+        unsafe {
+            self.device.cmd_bind_pipeline(cb, vk::PipelineBindPoint::COMPUTE, kernel.pipeline);
+            self.device
+                .cmd_bind_descriptor_sets(cb, vk::PipelineBindPoint::COMPUTE, self.pipeline_layout, 0, &[set], &[]);
+            let bytes = std::slice::from_raw_parts(push as *const StagePush as *const u8, std::mem::size_of::<StagePush>());
+            self.device.cmd_push_constants(cb, self.pipeline_layout, vk::ShaderStageFlags::COMPUTE, 0, bytes);
+        }
+    }
+
+    /// Records a dispatch of `invocations` threads in workgroups of `WORKGROUP_SIZE`, laid out
+    /// as a 2D grid of rows of `GRID_ROW` groups (past 65,535 groups per dimension).
+    pub fn cmd_dispatch(&self, cb: vk::CommandBuffer, kernel: Kernel, set: vk::DescriptorSet, push: &StagePush, invocations: u32) {
+        self.cmd_prepare(cb, kernel, set, push);
+        let groups = invocations.div_ceil(crate::layout::WORKGROUP_SIZE).max(1);
+        let (x, y) = if groups <= GRID_ROW { (groups, 1) } else { (GRID_ROW, groups.div_ceil(GRID_ROW)) };
+        unsafe { self.device.cmd_dispatch(cb, x, y, 1) };
+    }
+
+    /// Records an indirect dispatch reading `VkDispatchIndirectCommand` at `offset` of `args`.
+    pub fn cmd_dispatch_indirect(&self, cb: vk::CommandBuffer, kernel: Kernel, set: vk::DescriptorSet, push: &StagePush, args: &Buffer, offset: u64) {
+        self.cmd_prepare(cb, kernel, set, push);
+        unsafe { self.device.cmd_dispatch_indirect(cb, args.handle, offset) };
+    }
+}
+
+impl Drop for KernelSet {
+    fn drop(&mut self) {
+        unsafe {
+            for k in self.pipelines.values() {
+                self.device.destroy_pipeline(k.pipeline, None);
+            }
+            self.device.destroy_descriptor_pool(self.pool, None);
+            self.device.destroy_pipeline_layout(self.pipeline_layout, None);
+            self.device.destroy_descriptor_set_layout(self.set_layout, None);
+        }
+    }
+}

@@ -1,0 +1,360 @@
+// The one definition of every GPU-visible struct, buffer binding and constant.
+//
+// This file is compiled twice: as the `glint::layout` module, and by `build.rs` through
+// `include!`, which calls `glsl_header()` to write `layout.glsl` (included by every kernel).
+// So host and kernels cannot drift. It must therefore use nothing but `core`/`std`.
+//
+// Structs hold only 4-byte scalars and 16-byte vectors, ordered so that std430 and
+// `#[repr(C)]` agree; `check_std430()` (run by build.rs and by a unit test) proves it.
+
+/// Invocations per workgroup of every 1D stage kernel.
+pub const WORKGROUP_SIZE: u32 = 64;
+/// Workgroups per row of a 2D grid; stage kernels linearise (x + y * GRID_ROW).
+pub const GRID_ROW: u32 = 32768;
+
+/// Indices into the queue-counter buffer (`queue_counters`), one atomic uint each.
+pub const QUEUE_RAY0: u32 = 0;
+pub const QUEUE_RAY1: u32 = 1;
+pub const QUEUE_HIT: u32 = 2;
+pub const QUEUE_SHADOW: u32 = 3;
+pub const QUEUE_SOLVE: u32 = 4;
+pub const QUEUE_COUNT: u32 = 5;
+/// Statistics channels per bounce in `queue_stats`: the five queues above.
+pub const STATS_PER_BOUNCE: u32 = QUEUE_COUNT;
+
+/// Solve-entry kinds (`solve_info.w`).
+pub const CONNECT_NEE: u32 = 0;
+pub const CONNECT_EMITTER_HIT: u32 = 1;
+pub const CONNECT_ESCAPE: u32 = 2;
+
+/// Light references in NEE solve entries (`solve_info.z`): kind in the top 2 bits.
+pub const LIGHT_KIND_TRIANGLE: u32 = 0;
+pub const LIGHT_KIND_DISTANT: u32 = 1;
+pub const LIGHT_KIND_ENVIRONMENT: u32 = 2;
+pub const LIGHT_KIND_SHIFT: u32 = 30;
+
+/// Material kinds (`GpuMaterial::kind`).
+pub const MATERIAL_LAMBERTIAN: u32 = 0;
+/// Material flags (`GpuMaterial::flags`).
+pub const MATERIAL_EMISSIVE: u32 = 1;
+pub const MATERIAL_TWO_SIDED_EMISSION: u32 = 2;
+
+/// Spectra are sampled at 1 nm over [380, 780] nm (PHYSICS.md §2.1): 401 floats each.
+pub const SPECTRUM_SAMPLES: u32 = 401;
+pub const LAMBDA_MIN: f32 = 380.0;
+pub const LAMBDA_MAX: f32 = 780.0;
+
+/// Render modes (`Globals::mode`); only classical radiometric transport so far.
+pub const MODE_CLASSICAL: u32 = 0;
+
+/// A GLSL type name for a field type.
+pub trait GlslType {
+    const GLSL: &'static str;
+    const ALIGN: usize;
+}
+impl GlslType for f32 {
+    const GLSL: &'static str = "float";
+    const ALIGN: usize = 4;
+}
+impl GlslType for u32 {
+    const GLSL: &'static str = "uint";
+    const ALIGN: usize = 4;
+}
+impl GlslType for i32 {
+    const GLSL: &'static str = "int";
+    const ALIGN: usize = 4;
+}
+impl GlslType for [f32; 4] {
+    const GLSL: &'static str = "vec4";
+    const ALIGN: usize = 16;
+}
+impl GlslType for [u32; 4] {
+    const GLSL: &'static str = "uvec4";
+    const ALIGN: usize = 16;
+}
+
+/// A struct shared with GLSL: `#[repr(C)]`, plain old data, std430-compatible.
+pub trait GpuStruct: Copy + 'static {
+    const NAME: &'static str;
+    /// GLSL declaration `struct NAME { ... };`.
+    fn glsl() -> String;
+    /// (field name, Rust offset, std430 offset).
+    fn offsets() -> Vec<(&'static str, usize, usize)>;
+}
+
+macro_rules! gpu_struct {
+    ($(#[$meta:meta])* struct $name:ident { $($(#[$fmeta:meta])* $field:ident : $ty:ty,)* }) => {
+        $(#[$meta])*
+        #[repr(C)]
+        #[derive(Clone, Copy, Debug, Default, PartialEq)]
+        pub struct $name { $($(#[$fmeta])* pub $field: $ty,)* }
+
+        impl GpuStruct for $name {
+            const NAME: &'static str = stringify!($name);
+            fn glsl() -> String {
+                let mut s = format!("struct {} {{\n", stringify!($name));
+                $(s.push_str(&format!("    {} {};\n", <$ty as GlslType>::GLSL, stringify!($field)));)*
+                s.push_str("};\n");
+                s
+            }
+            fn offsets() -> Vec<(&'static str, usize, usize)> {
+                let mut std430 = 0usize;
+                let mut out = Vec::new();
+                $(
+                    let a = <$ty as GlslType>::ALIGN;
+                    std430 = (std430 + a - 1) / a * a;
+                    out.push((stringify!($field), core::mem::offset_of!($name, $field), std430));
+                    std430 += core::mem::size_of::<$ty>();
+                )*
+                let _ = std430;
+                out
+            }
+        }
+    };
+}
+
+gpu_struct! {
+    /// Per-render constants (one element in the `globals` buffer).
+    struct Globals {
+        /// Camera origin (xyz), vertical tan(fov/2) (w).
+        camera_origin: [f32; 4],
+        /// Camera right (xyz), aspect width/height (w).
+        camera_right: [f32; 4],
+        /// Camera up (xyz), lens radius in m (w).
+        camera_up: [f32; 4],
+        /// Camera forward (xyz), focus distance in m (w).
+        camera_forward: [f32; 4],
+        width: u32,
+        height: u32,
+        max_depth: u32,
+        seed: u32,
+        wave_size: u32,
+        mode: u32,
+        triangle_count: u32,
+        emitter_count: u32,
+        distant_count: u32,
+        /// Environment spectrum index, or 0xffffffff for none.
+        environment_spectrum: u32,
+        environment_scale: f32,
+        /// Light-category selection probabilities for NEE (PHYSICS.md §4):
+        /// emissive triangles, each distant light, environment.
+        select_emitters: f32,
+        select_distant: f32,
+        select_environment: f32,
+        /// Russian roulette starts at this depth.
+        rr_start_depth: u32,
+        /// Ray epsilon (m) for spawning secondary rays.
+        ray_epsilon: f32,
+    }
+}
+
+gpu_struct! {
+    /// One material (the `materials` buffer).
+    struct GpuMaterial {
+        kind: u32,
+        flags: u32,
+        albedo_spectrum: u32,
+        emission_spectrum: u32,
+        emission_scale: f32,
+        pad0: f32,
+        pad1: f32,
+        pad2: f32,
+    }
+}
+
+gpu_struct! {
+    /// One distant light (the `distant_lights` buffer).
+    struct GpuDistantLight {
+        /// Unit direction toward the light (xyz), cos of the half angle (w; 1 = delta light).
+        to_light: [f32; 4],
+        spectrum: u32,
+        /// Irradiance on a facing surface (scale of the spectrum).
+        irradiance: f32,
+        /// Radiance inside the disc = irradiance / (π sin²θ_h); 0 for a delta light.
+        radiance: f32,
+        /// Solid angle of the disc, sr (0 for a delta light).
+        solid_angle: f32,
+    }
+}
+
+gpu_struct! {
+    /// Push constants of every stage kernel.
+    struct StagePush {
+        /// First pixel of this wave (linear index).
+        wave_offset: u32,
+        /// Slots in this wave.
+        wave_count: u32,
+        /// Sample index of this pass (RNG stream).
+        sample_index: u32,
+        /// Current bounce (vertex index being created).
+        bounce: u32,
+        /// Which ray queue half is read (0/1); the other is written.
+        parity: u32,
+        /// Number of samples accumulated in the film after this pass (accumulate stage).
+        pass_count: u32,
+        pad0: u32,
+        pad1: u32,
+    }
+}
+
+/// One storage-buffer binding of the single descriptor set every kernel uses.
+#[derive(Clone, Copy, Debug)]
+pub struct Binding {
+    pub name: &'static str,
+    pub glsl_element: &'static str,
+    /// Element size in bytes (std430 array stride).
+    pub stride: usize,
+    pub doc: &'static str,
+}
+
+macro_rules! bindings {
+    ($($id:ident = $name:literal : $elem:literal, $stride:expr, $doc:literal;)*) => {
+        /// Binding indices.
+        #[allow(non_camel_case_types)]
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        #[repr(u32)]
+        pub enum B { $($id,)* }
+        pub const BINDINGS: &[Binding] = &[
+            $(Binding { name: $name, glsl_element: $elem, stride: $stride, doc: $doc },)*
+        ];
+    };
+}
+
+bindings! {
+    // --- scene (read-only) ---
+    Globals = "globals" : "Globals", core::mem::size_of::<Globals>(), "per-render constants";
+    BvhNodes = "bvh_nodes" : "uvec4", 16, "BVH nodes (scene::bvh packing)";
+    BvhTriangles = "bvh_triangles" : "vec4", 16, "BVH-order triangles: v0|id, e1, e2";
+    VertexPositions = "vertex_positions" : "vec4", 16, "world-space vertex positions";
+    VertexNormals = "vertex_normals" : "vec4", 16, "per-vertex shading normals (w = 0: none)";
+    TriangleVertices = "triangle_vertices" : "uvec4", 16, "vertex indices (xyz), material (w)";
+    TriangleLightPdf = "triangle_light_pdf" : "float", 4, "emitter selection pmf / area, 0 if not emissive";
+    EmitterTriangles = "emitter_triangles" : "uint", 4, "triangle id of each emitter";
+    EmitterCdf = "emitter_cdf" : "float", 4, "CDF over emitters by power (emitter_count + 1 entries)";
+    Materials = "materials" : "GpuMaterial", core::mem::size_of::<GpuMaterial>(), "materials";
+    DistantLights = "distant_lights" : "GpuDistantLight", core::mem::size_of::<GpuDistantLight>(), "distant lights";
+    Spectra = "spectra" : "float", 4, "spectra, SPECTRUM_SAMPLES each";
+    Cmf = "cmf" : "vec4", 16, "CIE 1931 x̄ȳz̄ / ∫ȳ per nm (xyz)";
+    // --- queues: SoA, one section of `wave_size` elements per field (see glsl/common/queues.glsl) ---
+    QueueCounters = "queue_counters" : "uint", 4, "atomic queue sizes (QUEUE_*)";
+    DispatchArgs = "dispatch_args" : "uvec4", 16, "indirect dispatch args per queue (xyz)";
+    QueueStats = "queue_stats" : "uint", 4, "queue sizes per bounce, summed over waves";
+    RayData = "ray_data" : "vec4", 16, "ray queue [half 0/1][origin+tmin | direction+tmax][wave]";
+    RaySlot = "ray_slot" : "uint", 4, "ray queue [half 0/1][wave]: path slot";
+    HitData = "hit_data" : "vec4", 16, "hit queue [wave]: t, bary u, bary v, triangle id bits";
+    HitSlot = "hit_slot" : "uint", 4, "hit queue [wave]: path slot";
+    ShadowData = "shadow_data" : "vec4", 16, "shadow queue [origin+tmax | direction | solve weights][wave]";
+    ShadowInfo = "shadow_info" : "uvec4", 16, "shadow queue [wave]: solve info to forward";
+    SolveData = "solve_data" : "vec4", 16, "solve queue [ω_i + path factor | weights][wave]";
+    SolveInfo = "solve_info" : "uvec4", 16, "solve queue [wave]: slot, vertex count, light ref, kind";
+    // --- path state, per slot ---
+    PathState = "path_state" : "uvec4", 16, "rng state, pixel, depth, flags";
+    PathScalars = "path_scalars" : "vec4", 16, "λ₀ (nm), path factor Π 1/(pdf rr), last bsdf pdf, RR throughput";
+    PathContribution = "path_contribution" : "vec4", 16, "XYZ [emitter/escape hits | NEE][wave]";
+    // --- path-vertex buffer (PHYSICS.md §4) ---
+    PathVertices = "path_vertices" : "vec4", 16, "[field][depth][slot]: position+material, shading normal, geometric normal, ω_o, ω_i+pdf";
+    // --- film ---
+    Film = "film" : "vec4", 16, "XYZ sum per pixel (xyz), sample count (w)";
+    // --- unit-test kernels ---
+    TestInput = "test_input" : "vec4", 16, "test kernels: inputs";
+    TestOutput = "test_output" : "vec4", 16, "test kernels: outputs";
+}
+
+/// Every struct shared with GLSL.
+pub fn struct_decls() -> Vec<(&'static str, String, Vec<(&'static str, usize, usize)>)> {
+    fn one<T: GpuStruct>() -> (&'static str, String, Vec<(&'static str, usize, usize)>) {
+        (T::NAME, T::glsl(), T::offsets())
+    }
+    vec![
+        one::<Globals>(),
+        one::<GpuMaterial>(),
+        one::<GpuDistantLight>(),
+        one::<StagePush>(),
+    ]
+}
+
+/// Most storage buffers one kernel may bind: lavapipe's maxPerStageDescriptorStorageBuffers.
+pub const MAX_BINDINGS: usize = 32;
+
+/// Checks that each struct's `#[repr(C)]` offsets equal std430 offsets, and that the
+/// binding table fits the device limit.
+pub fn check_std430() -> Result<(), String> {
+    if BINDINGS.len() > MAX_BINDINGS {
+        return Err(format!("{} storage-buffer bindings exceed the limit of {MAX_BINDINGS}", BINDINGS.len()));
+    }
+    for (name, _, offsets) in struct_decls() {
+        for (field, rust, std430) in offsets {
+            if rust != std430 {
+                return Err(format!("{name}.{field}: Rust offset {rust} != std430 offset {std430}"));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The GLSL header every kernel includes as "layout.glsl".
+pub fn glsl_header() -> String {
+    let mut s = String::from("// Generated by build.rs from src/layout.rs. Do not edit.\n");
+    s.push_str("#ifndef GLINT_LAYOUT_GLSL\n#define GLINT_LAYOUT_GLSL\n");
+    let consts: &[(&str, u32)] = &[
+        ("WORKGROUP_SIZE", WORKGROUP_SIZE),
+        ("GRID_ROW", GRID_ROW),
+        ("QUEUE_RAY0", QUEUE_RAY0),
+        ("QUEUE_RAY1", QUEUE_RAY1),
+        ("QUEUE_HIT", QUEUE_HIT),
+        ("QUEUE_SHADOW", QUEUE_SHADOW),
+        ("QUEUE_SOLVE", QUEUE_SOLVE),
+        ("QUEUE_COUNT", QUEUE_COUNT),
+        ("STATS_PER_BOUNCE", STATS_PER_BOUNCE),
+        ("CONNECT_NEE", CONNECT_NEE),
+        ("CONNECT_EMITTER_HIT", CONNECT_EMITTER_HIT),
+        ("CONNECT_ESCAPE", CONNECT_ESCAPE),
+        ("LIGHT_KIND_TRIANGLE", LIGHT_KIND_TRIANGLE),
+        ("LIGHT_KIND_DISTANT", LIGHT_KIND_DISTANT),
+        ("LIGHT_KIND_ENVIRONMENT", LIGHT_KIND_ENVIRONMENT),
+        ("LIGHT_KIND_SHIFT", LIGHT_KIND_SHIFT),
+        ("MATERIAL_LAMBERTIAN", MATERIAL_LAMBERTIAN),
+        ("MATERIAL_EMISSIVE", MATERIAL_EMISSIVE),
+        ("MATERIAL_TWO_SIDED_EMISSION", MATERIAL_TWO_SIDED_EMISSION),
+        ("SPECTRUM_SAMPLES", SPECTRUM_SAMPLES),
+        ("MODE_CLASSICAL", MODE_CLASSICAL),
+    ];
+    for (n, v) in consts {
+        s.push_str(&format!("#define {n} {v}u\n"));
+    }
+    s.push_str(&format!("#define LAMBDA_MIN {LAMBDA_MIN:.1}\n#define LAMBDA_MAX {LAMBDA_MAX:.1}\n"));
+    for (_, decl, _) in struct_decls() {
+        if !decl.starts_with("struct StagePush") {
+            s.push_str(&decl);
+        }
+    }
+    // Push constants: the StagePush fields as a push_constant block.
+    let push = StagePush::glsl()
+        .replace("struct StagePush {", "layout(push_constant) uniform StagePushBlock {")
+        .replace("};\n", "} push;\n");
+    s.push_str(&push);
+    for (i, b) in BINDINGS.iter().enumerate() {
+        s.push_str(&format!(
+            "layout(std430, set = 0, binding = {i}) buffer Binding_{name} {{ {elem} {name}[]; }};\n",
+            name = b.name,
+            elem = b.glsl_element
+        ));
+    }
+    s.push_str("#endif\n");
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn structs_match_std430() {
+        super::check_std430().unwrap();
+    }
+    #[test]
+    fn header_declares_every_binding() {
+        let h = super::glsl_header();
+        for b in super::BINDINGS {
+            assert!(h.contains(&format!(" {}[]", b.name)), "{}", b.name);
+        }
+    }
+}

@@ -1,0 +1,14 @@
+//! glint: a wave-optical, spectral, polarimetric path tracer on Vulkan compute.
+//!
+//! Module map (imports flow downward only): `render` uses `wavefront`, `scene`, `film`;
+//! `wavefront` uses `gpu`, `layout`, `kernels`; everything may use `spectral` and `layout`.
+
+// pub mod film;
+pub mod gpu;
+pub mod kernels;
+pub mod layout;
+// pub mod profile;
+// pub mod render;
+// pub mod scene;
+// pub mod spectral;
+// pub mod wavefront;

@@ -1,0 +1,195 @@
+//! The scene file as written (serde structs, `deny_unknown_fields`, spans kept), before
+//! validation. See `load.rs` for the format.
+
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::Deserialize;
+use std::fmt;
+use toml::Spanned;
+
+pub(crate) type S<T> = Spanned<T>;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawScene {
+    pub camera: S<RawCamera>,
+    #[serde(default)]
+    pub render: Option<S<RawRender>>,
+    #[serde(default)]
+    pub material: Vec<S<RawMaterial>>,
+    #[serde(default)]
+    pub shape: Vec<S<RawShape>>,
+    #[serde(default)]
+    pub light: Vec<S<RawLight>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawCamera {
+    pub position: S<[f64; 3]>,
+    pub look_at: S<[f64; 3]>,
+    pub up: Option<S<[f64; 3]>>,
+    pub fov: S<f64>,
+    pub resolution: S<[i64; 2]>,
+    pub aperture_radius: Option<S<f64>>,
+    pub focus_distance: Option<S<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRender {
+    pub spp: Option<S<i64>>,
+    pub max_depth: Option<S<i64>>,
+    pub seed: Option<S<i64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawMaterial {
+    pub name: S<String>,
+    #[serde(rename = "type")]
+    pub kind: S<String>,
+    pub albedo: S<RawSpectrum>,
+    pub emission: Option<S<RawEmission>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawEmission {
+    pub spectrum: Option<S<RawSpectrum>>,
+    pub scale: Option<S<f64>>,
+    pub two_sided: Option<bool>,
+}
+
+/// One `[[shape]]`: the union of every shape type's fields; which ones a type accepts is
+/// checked in `load.rs` (so errors can say "not a field of a quad").
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawShape {
+    #[serde(rename = "type")]
+    pub kind: S<String>,
+    pub material: S<String>,
+    pub file: Option<S<String>>,
+    pub size: Option<S<Vec<f64>>>,
+    pub radius: Option<S<f64>>,
+    pub height: Option<S<f64>>,
+    pub segments: Option<S<i64>>,
+    pub subdivisions: Option<S<i64>>,
+    pub capped: Option<S<bool>>,
+    pub flip_normals: Option<S<bool>>,
+    pub transform: Option<S<RawTransform>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawTransform {
+    pub translate: Option<S<[f64; 3]>>,
+    pub rotate: Option<S<[f64; 3]>>,
+    pub scale: Option<S<RawScale>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawLight {
+    #[serde(rename = "type")]
+    pub kind: S<String>,
+    pub direction: Option<S<[f64; 3]>>,
+    pub angular_diameter: Option<S<f64>>,
+    pub irradiance: Option<S<f64>>,
+    pub radiance: Option<S<f64>>,
+    pub spectrum: Option<S<RawSpectrum>>,
+}
+
+/// A spectrum value: a number, a name, `{ blackbody = K }` or `{ nm = [..], values = [..] }`.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum RawSpectrum {
+    Constant(f64),
+    Named(String),
+    Blackbody(f64),
+    Table { nm: Vec<f64>, values: Vec<f64> },
+}
+
+const SPECTRUM_EXPECTING: &str =
+    "a spectrum: a number, a named illuminant such as \"D65\", { blackbody = 5500 } or { nm = [...], values = [...] }";
+
+impl<'de> Deserialize<'de> for RawSpectrum {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RawSpectrum;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(SPECTRUM_EXPECTING)
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<RawSpectrum, E> {
+                Ok(RawSpectrum::Constant(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<RawSpectrum, E> {
+                Ok(RawSpectrum::Constant(v as f64))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<RawSpectrum, E> {
+                Ok(RawSpectrum::Constant(v))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<RawSpectrum, E> {
+                Ok(RawSpectrum::Named(v.to_string()))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut a: A) -> Result<RawSpectrum, A::Error> {
+                const FIELDS: &[&str] = &["blackbody", "nm", "values"];
+                let (mut bb, mut nm, mut values) = (None, None, None);
+                while let Some(k) = a.next_key::<String>()? {
+                    match k.as_str() {
+                        "blackbody" if bb.is_none() => bb = Some(a.next_value::<f64>()?),
+                        "nm" if nm.is_none() => nm = Some(a.next_value::<Vec<f64>>()?),
+                        "values" if values.is_none() => values = Some(a.next_value::<Vec<f64>>()?),
+                        "blackbody" | "nm" | "values" => return Err(de::Error::duplicate_field("spectrum key")),
+                        other => return Err(de::Error::unknown_field(other, FIELDS)),
+                    }
+                }
+                match (bb, nm, values) {
+                    (Some(k), None, None) => Ok(RawSpectrum::Blackbody(k)),
+                    (None, Some(nm), Some(values)) => Ok(RawSpectrum::Table { nm, values }),
+                    (None, Some(_), None) => Err(de::Error::missing_field("values")),
+                    (None, None, Some(_)) => Err(de::Error::missing_field("nm")),
+                    _ => Err(de::Error::custom(
+                        "a spectrum table must be either { blackbody = K } or { nm = [...], values = [...] }",
+                    )),
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `scale = 2.0` or `scale = [x, y, z]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct RawScale(pub [f64; 3]);
+
+impl<'de> Deserialize<'de> for RawScale {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RawScale;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or an array of 3 numbers")
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<RawScale, E> {
+                Ok(RawScale([v as f64; 3]))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<RawScale, E> {
+                Ok(RawScale([v as f64; 3]))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<RawScale, E> {
+                Ok(RawScale([v; 3]))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut a: A) -> Result<RawScale, A::Error> {
+                let mut v = [0.0; 3];
+                for (i, c) in v.iter_mut().enumerate() {
+                    *c = a.next_element::<f64>()?.ok_or_else(|| de::Error::invalid_length(i, &self))?;
+                }
+                if a.next_element::<f64>()?.is_some() {
+                    return Err(de::Error::custom("expected a number or an array of 3 numbers, found more than 3"));
+                }
+                Ok(RawScale(v))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}

@@ -1,0 +1,260 @@
+//! Procedural shapes in their local frame. Every triangle is counter-clockwise seen from
+//! the side its shading normals point to, so geometric and shading normals agree.
+
+use glam::Vec3;
+use std::collections::HashMap;
+use std::f32::consts::PI;
+
+/// An indexed triangle mesh with one shading normal per vertex.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Geometry {
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub indices: Vec<[u32; 3]>,
+}
+
+impl Geometry {
+    /// Total surface area.
+    pub fn area(&self) -> f64 {
+        self.indices.iter().map(|t| tri_cross(&self.positions, t).length() as f64 * 0.5).sum()
+    }
+
+    /// Reverse the winding and negate the normals (outside ↔ inside).
+    pub fn flip(&mut self) {
+        for t in &mut self.indices {
+            t.swap(1, 2);
+        }
+        for n in &mut self.normals {
+            *n = -*n;
+        }
+    }
+
+    fn push_vertex(&mut self, p: Vec3, n: Vec3) -> u32 {
+        self.positions.push(p);
+        self.normals.push(n);
+        (self.positions.len() - 1) as u32
+    }
+
+    /// Append a planar quad a, b, c, d (counter-clockwise seen from `n`).
+    fn push_quad(&mut self, corners: [Vec3; 4], n: Vec3) {
+        let i = corners.map(|p| self.push_vertex(p, n));
+        self.indices.push([i[0], i[1], i[2]]);
+        self.indices.push([i[0], i[2], i[3]]);
+    }
+}
+
+/// (b − a) × (c − a) of triangle `t`: twice its area along its geometric normal.
+pub fn tri_cross(p: &[Vec3], t: &[u32; 3]) -> Vec3 {
+    let (a, b, c) = (p[t[0] as usize], p[t[1] as usize], p[t[2] as usize]);
+    (b - a).cross(c - a)
+}
+
+/// A `w` × `h` rectangle centred at the origin in the XY plane, normal +Z.
+pub fn quad(w: f32, h: f32) -> Geometry {
+    let (x, y) = (0.5 * w, 0.5 * h);
+    let mut g = Geometry::default();
+    g.push_quad(
+        [Vec3::new(-x, -y, 0.0), Vec3::new(x, -y, 0.0), Vec3::new(x, y, 0.0), Vec3::new(-x, y, 0.0)],
+        Vec3::Z,
+    );
+    g
+}
+
+/// A disk of `radius` in the XY plane, normal +Z, as a fan of `segments` triangles.
+pub fn disk(radius: f32, segments: u32) -> Geometry {
+    let mut g = Geometry::default();
+    let c = g.push_vertex(Vec3::ZERO, Vec3::Z);
+    for i in 0..segments {
+        let a = 2.0 * PI * i as f32 / segments as f32;
+        g.push_vertex(Vec3::new(radius * a.cos(), radius * a.sin(), 0.0), Vec3::Z);
+    }
+    for i in 0..segments {
+        g.indices.push([c, 1 + i, 1 + (i + 1) % segments]);
+    }
+    g
+}
+
+/// An axis-aligned box of `size` centred at the origin, flat faces, normals outward.
+pub fn cuboid(size: Vec3) -> Geometry {
+    let h = 0.5 * size;
+    let mut g = Geometry::default();
+    // For each face normal n, pick in-plane axes u, v with u × v = n.
+    for n in [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z] {
+        let u = if n.x != 0.0 { Vec3::Y * n.x } else if n.y != 0.0 { Vec3::Z * n.y } else { Vec3::X * n.z };
+        let v = n.cross(u);
+        let c = n * h;
+        let (u, v) = (u * h, v * h);
+        g.push_quad([c - u - v, c + u - v, c + u + v, c - u + v], n);
+    }
+    g
+}
+
+/// An icosphere of `radius`: an icosahedron subdivided `level` times (20·4^level triangles),
+/// vertices on the sphere, smooth normals.
+pub fn icosphere(radius: f32, level: u32) -> Geometry {
+    let t = (1.0 + 5.0f32.sqrt()) / 2.0;
+    let mut pos: Vec<Vec3> = [
+        [-1.0, t, 0.0], [1.0, t, 0.0], [-1.0, -t, 0.0], [1.0, -t, 0.0],
+        [0.0, -1.0, t], [0.0, 1.0, t], [0.0, -1.0, -t], [0.0, 1.0, -t],
+        [t, 0.0, -1.0], [t, 0.0, 1.0], [-t, 0.0, -1.0], [-t, 0.0, 1.0],
+    ]
+    .iter()
+    .map(|p| Vec3::from_array(*p).normalize())
+    .collect();
+    let mut tris: Vec<[u32; 3]> = vec![
+        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
+        [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
+        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
+        [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+    ];
+    for _ in 0..level {
+        let mut mid: HashMap<(u32, u32), u32> = HashMap::with_capacity(tris.len() * 3 / 2);
+        let mut midpoint = |a: u32, b: u32, pos: &mut Vec<Vec3>| -> u32 {
+            let key = (a.min(b), a.max(b));
+            *mid.entry(key).or_insert_with(|| {
+                pos.push((pos[a as usize] + pos[b as usize]).normalize());
+                (pos.len() - 1) as u32
+            })
+        };
+        let mut next = Vec::with_capacity(tris.len() * 4);
+        for [a, b, c] in tris {
+            let ab = midpoint(a, b, &mut pos);
+            let bc = midpoint(b, c, &mut pos);
+            let ca = midpoint(c, a, &mut pos);
+            next.extend_from_slice(&[[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        tris = next;
+    }
+    Geometry { normals: pos.clone(), positions: pos.iter().map(|p| *p * radius).collect(), indices: tris }
+}
+
+/// A cylinder of `radius` and `height` along Y, centred at the origin, `segments` around,
+/// smooth side normals, optional flat caps.
+pub fn cylinder(radius: f32, height: f32, segments: u32, capped: bool) -> Geometry {
+    let mut g = Geometry::default();
+    let hy = 0.5 * height;
+    // Angle θ measured from +Z toward +X: a point is (r sin θ, y, r cos θ).
+    let dir = |i: u32| {
+        let a = 2.0 * PI * (i % segments) as f32 / segments as f32;
+        Vec3::new(a.sin(), 0.0, a.cos())
+    };
+    let base = g.positions.len() as u32;
+    for i in 0..segments {
+        let n = dir(i);
+        g.push_vertex(n * radius - Vec3::Y * hy, n);
+        g.push_vertex(n * radius + Vec3::Y * hy, n);
+    }
+    for i in 0..segments {
+        let j = (i + 1) % segments;
+        let (b0, t0, b1, t1) = (base + 2 * i, base + 2 * i + 1, base + 2 * j, base + 2 * j + 1);
+        // Outward is CCW: going +θ along the bottom, then up.
+        g.indices.push([b0, b1, t1]);
+        g.indices.push([b0, t1, t0]);
+    }
+    if capped {
+        for (y, n) in [(hy, Vec3::Y), (-hy, -Vec3::Y)] {
+            let c = g.push_vertex(Vec3::Y * y, n);
+            let ring: Vec<u32> = (0..segments).map(|i| g.push_vertex(dir(i) * radius + Vec3::Y * y, n)).collect();
+            for i in 0..segments as usize {
+                let (a, b) = (ring[i], ring[(i + 1) % segments as usize]);
+                // +θ runs counter-clockwise seen from +Y (from +Z toward +X), so the top cap
+                // is (c, a, b) and the bottom cap the reverse.
+                if n.y > 0.0 {
+                    g.indices.push([c, a, b]);
+                } else {
+                    g.indices.push([c, b, a]);
+                }
+            }
+        }
+    }
+    g
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every triangle's geometric normal agrees with its vertices' shading normals, and
+    /// (for closed convex shapes) points away from the centre.
+    fn assert_consistent(g: &Geometry, outward: bool) {
+        assert_eq!(g.positions.len(), g.normals.len());
+        for t in &g.indices {
+            let ng = tri_cross(&g.positions, t);
+            assert!(ng.length() > 0.0);
+            for &i in t {
+                assert!(ng.dot(g.normals[i as usize]) > 0.0, "triangle {t:?}");
+            }
+            if outward {
+                let centroid = t.iter().map(|&i| g.positions[i as usize]).sum::<Vec3>() / 3.0;
+                assert!(ng.dot(centroid) > 0.0, "triangle {t:?} faces inward");
+            }
+        }
+    }
+
+    #[test]
+    fn quad_area_and_normal() {
+        let g = quad(2.0, 3.0);
+        assert!((g.area() - 6.0).abs() < 1e-6);
+        assert!(tri_cross(&g.positions, &g.indices[0]).normalize().abs_diff_eq(Vec3::Z, 1e-6));
+        assert_consistent(&g, false);
+    }
+
+    #[test]
+    fn disk_area() {
+        let n = 64;
+        let g = disk(2.0, n);
+        assert_eq!(g.indices.len(), n as usize);
+        let polygon = 0.5 * n as f64 * 4.0 * (2.0 * std::f64::consts::PI / n as f64).sin();
+        assert!((g.area() - polygon).abs() < 1e-4);
+        assert!((g.area() / (std::f64::consts::PI * 4.0) - 1.0).abs() < 2e-3);
+        assert_consistent(&g, false);
+        for t in &g.indices {
+            assert!(tri_cross(&g.positions, t).normalize().abs_diff_eq(Vec3::Z, 1e-6));
+        }
+    }
+
+    #[test]
+    fn box_normals_outward() {
+        let mut g = cuboid(Vec3::new(1.0, 2.0, 3.0));
+        assert_eq!(g.indices.len(), 12);
+        assert!((g.area() - 2.0 * (2.0 + 3.0 + 6.0)).abs() < 1e-5);
+        assert_consistent(&g, true);
+        for n in [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z] {
+            assert_eq!(g.normals.iter().filter(|&&m| m == n).count(), 4);
+        }
+        g.flip();
+        for t in &g.indices {
+            let centroid = t.iter().map(|&i| g.positions[i as usize]).sum::<Vec3>() / 3.0;
+            assert!(tri_cross(&g.positions, t).dot(centroid) < 0.0);
+        }
+    }
+
+    #[test]
+    fn icosphere_area_and_normals() {
+        let r = 1.5f32;
+        let g = icosphere(r, 4);
+        assert_eq!(g.indices.len(), 20 * 256);
+        let exact = 4.0 * std::f64::consts::PI * (r as f64).powi(2);
+        assert!((g.area() / exact - 1.0).abs() < 0.01, "{} vs {exact}", g.area());
+        assert_consistent(&g, true);
+        for (p, n) in g.positions.iter().zip(&g.normals) {
+            assert!((p.length() - r).abs() < 1e-5);
+            assert!(n.abs_diff_eq(*p / r, 1e-5));
+        }
+        assert_eq!(icosphere(1.0, 0).indices.len(), 20);
+        assert_consistent(&icosphere(1.0, 0), true);
+    }
+
+    #[test]
+    fn cylinder_area_and_normals() {
+        let (r, h, n) = (0.5f32, 2.0f32, 64u32);
+        let g = cylinder(r, h, n, true);
+        assert_consistent(&g, true);
+        let poly = 0.5 * n as f64 * (r as f64).powi(2) * (2.0 * std::f64::consts::PI / n as f64).sin();
+        let side = n as f64 * 2.0 * r as f64 * (std::f64::consts::PI / n as f64).sin() * h as f64;
+        assert!((g.area() - (side + 2.0 * poly)).abs() < 1e-4, "{}", g.area());
+        let open = cylinder(r, h, n, false);
+        assert_eq!(open.indices.len(), 2 * n as usize);
+        assert!((open.area() - side).abs() < 1e-4);
+    }
+}
