@@ -19,7 +19,12 @@ pub const QUEUE_HIT: u32 = 2;
 pub const QUEUE_SHADOW: u32 = 3;
 pub const QUEUE_SOLVE: u32 = 4;
 pub const QUEUE_COUNT: u32 = 5;
-/// Statistics channels per bounce in `queue_stats`: the five queues above.
+/// Counter of samples dropped by the accumulate stage for being non-finite.
+pub const COUNTER_DROPPED: u32 = 5;
+/// Entries in `queue_counters`.
+pub const COUNTER_SLOTS: u32 = 8;
+/// Statistics channels per bounce in `queue_stats`: rays in, hits, shadow rays, solve
+/// connections, rays out.
 pub const STATS_PER_BOUNCE: u32 = QUEUE_COUNT;
 
 /// Solve-entry kinds (`solve_info.w`).
@@ -192,7 +197,8 @@ gpu_struct! {
         parity: u32,
         /// Number of samples accumulated in the film after this pass (accumulate stage).
         pass_count: u32,
-        pad0: u32,
+        /// queue_args: 1 = add this bounce's queue sizes to `queue_stats`.
+        record_stats: u32,
         pad1: u32,
     }
 }
@@ -242,7 +248,7 @@ bindings! {
     RayData = "ray_data" : "vec4", 16, "ray queue [half 0/1][origin+tmin | direction+tmax][wave]";
     RaySlot = "ray_slot" : "uint", 4, "ray queue [half 0/1][wave]: path slot";
     HitData = "hit_data" : "vec4", 16, "hit queue [wave]: t, bary u, bary v, triangle id bits";
-    HitSlot = "hit_slot" : "uint", 4, "hit queue [wave]: path slot";
+    HitRay = "hit_ray" : "uint", 4, "hit queue [wave]: index of the ray in the ray queue half read";
     ShadowData = "shadow_data" : "vec4", 16, "shadow queue [origin+tmax | direction | solve weights][wave]";
     ShadowInfo = "shadow_info" : "uvec4", 16, "shadow queue [wave]: solve info to forward";
     SolveData = "solve_data" : "vec4", 16, "solve queue [ω_i + path factor | weights][wave]";
@@ -280,12 +286,17 @@ pub const MAX_BINDINGS: usize = 32;
 /// binding table fits the device limit.
 pub fn check_std430() -> Result<(), String> {
     if BINDINGS.len() > MAX_BINDINGS {
-        return Err(format!("{} storage-buffer bindings exceed the limit of {MAX_BINDINGS}", BINDINGS.len()));
+        return Err(format!(
+            "{} storage-buffer bindings exceed the limit of {MAX_BINDINGS}",
+            BINDINGS.len()
+        ));
     }
     for (name, _, offsets) in struct_decls() {
         for (field, rust, std430) in offsets {
             if rust != std430 {
-                return Err(format!("{name}.{field}: Rust offset {rust} != std430 offset {std430}"));
+                return Err(format!(
+                    "{name}.{field}: Rust offset {rust} != std430 offset {std430}"
+                ));
             }
         }
     }
@@ -305,6 +316,7 @@ pub fn glsl_header() -> String {
         ("QUEUE_SHADOW", QUEUE_SHADOW),
         ("QUEUE_SOLVE", QUEUE_SOLVE),
         ("QUEUE_COUNT", QUEUE_COUNT),
+        ("COUNTER_DROPPED", COUNTER_DROPPED),
         ("STATS_PER_BOUNCE", STATS_PER_BOUNCE),
         ("CONNECT_NEE", CONNECT_NEE),
         ("CONNECT_EMITTER_HIT", CONNECT_EMITTER_HIT),
@@ -322,7 +334,9 @@ pub fn glsl_header() -> String {
     for (n, v) in consts {
         s.push_str(&format!("#define {n} {v}u\n"));
     }
-    s.push_str(&format!("#define LAMBDA_MIN {LAMBDA_MIN:.1}\n#define LAMBDA_MAX {LAMBDA_MAX:.1}\n"));
+    s.push_str(&format!(
+        "#define LAMBDA_MIN {LAMBDA_MIN:.1}\n#define LAMBDA_MAX {LAMBDA_MAX:.1}\n"
+    ));
     for (_, decl, _) in struct_decls() {
         if !decl.starts_with("struct StagePush") {
             s.push_str(&decl);
@@ -330,7 +344,10 @@ pub fn glsl_header() -> String {
     }
     // Push constants: the StagePush fields as a push_constant block.
     let push = StagePush::glsl()
-        .replace("struct StagePush {", "layout(push_constant) uniform StagePushBlock {")
+        .replace(
+            "struct StagePush {",
+            "layout(push_constant) uniform StagePushBlock {",
+        )
         .replace("};\n", "} push;\n");
     s.push_str(&push);
     for (i, b) in BINDINGS.iter().enumerate() {

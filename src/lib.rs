@@ -3,12 +3,12 @@
 //! Module map (imports flow downward only): `render` uses `wavefront`, `scene`, `film`;
 //! `wavefront` uses `gpu`, `layout`, `kernels`; everything may use `spectral` and `layout`.
 
-// pub mod film;
+pub mod film;
 pub mod gpu;
 pub mod kernels;
 pub mod layout;
-// pub mod profile;
-// pub mod render;
-// pub mod scene;
-// pub mod spectral;
-// pub mod wavefront;
+pub mod profile;
+pub mod render;
+pub mod scene;
+pub mod spectral;
+pub mod wavefront;

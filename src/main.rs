@@ -1,12 +1,297 @@
-fn main() {
-    let v = std::env::var("V").is_ok();
-    let ctx = glint::gpu::Context::with_validation(&Default::default(), v).unwrap();
-    eprintln!("ks");
-    let mut ks = glint::gpu::KernelSet::new(&ctx).unwrap();
-    eprintln!("data");
-    let input: Vec<f32> = (0..400000).map(|i| i as f32).collect();
-    let b = glint::gpu::Buffer::with_data(&ctx, "x", bytemuck::cast_slice(&input)).unwrap();
-    eprintln!("get");
-    let k = ks.get("tests_layout_echo").unwrap();
-    eprintln!("done");
+//! The `glint` command line: render, profile, info.
+
+use clap::{Parser, Subcommand};
+use glint::gpu::{Context, DeviceSelector};
+use glint::render::{self, output, Hooks, Progress, RenderOptions, RenderResult};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+#[derive(Parser)]
+#[command(
+    name = "glint",
+    version,
+    about = "Wave-optical spectral path tracer on Vulkan compute"
+)]
+struct Cli {
+    /// Vulkan device: index from `glint info --devices`, or part of its name.
+    #[arg(long, global = true)]
+    device: Option<String>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(clap::Args, Clone)]
+struct RenderArgs {
+    /// Scene file (TOML).
+    scene: PathBuf,
+    /// Samples per pixel (default: the scene's [render] spp, else 16).
+    #[arg(long)]
+    spp: Option<u32>,
+    /// RNG seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Maximum number of scattering vertices per path.
+    #[arg(long)]
+    max_depth: Option<u32>,
+    /// Image size WxH, overriding the scene's camera.
+    #[arg(long, value_parser = parse_resolution)]
+    resolution: Option<(u32, u32)>,
+    /// Stop after this many seconds; the image holds what was accumulated.
+    #[arg(long)]
+    time_limit: Option<f64>,
+    /// Upper bound on path slots per wave (default chosen from device memory).
+    #[arg(long)]
+    wave_size: Option<u32>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene to EXR (+ a PNG preview beside it).
+    Render {
+        #[command(flatten)]
+        args: RenderArgs,
+        /// Output EXR path (default: the scene name with .exr in the current folder).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Write the image so far every this many seconds (0 = never).
+        #[arg(long, default_value_t = 30.0)]
+        checkpoint_every: f64,
+    },
+    /// Per-stage GPU times per bounce, queue sizes, throughput and memory.
+    Profile {
+        #[command(flatten)]
+        args: RenderArgs,
+        /// Also write the profile as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+    /// Device list, or what a scene contains.
+    Info {
+        /// List Vulkan devices.
+        #[arg(long)]
+        devices: bool,
+        /// A scene to describe.
+        scene: Option<PathBuf>,
+    },
+}
+
+fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("resolution {s:?}: expected WxH, e.g. 640x480"))?;
+    let w: i64 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("resolution {s:?}: width is not an integer"))?;
+    let h: i64 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("resolution {s:?}: height is not an integer"))?;
+    if w <= 0 || h <= 0 || w > 65536 || h > 65536 {
+        return Err(format!(
+            "resolution {s:?}: width and height must be in 1..=65536"
+        ));
+    }
+    Ok((w as u32, h as u32))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("glint: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn selector(d: &Option<String>) -> DeviceSelector {
+    d.as_deref().map(DeviceSelector::parse).unwrap_or_default()
+}
+
+fn options(scene: &glint::scene::Scene, a: &RenderArgs) -> Result<RenderOptions, String> {
+    let mut o = RenderOptions::from_scene(scene);
+    if let Some(s) = a.spp {
+        if s == 0 {
+            return Err("--spp must be at least 1".into());
+        }
+        o.spp = s;
+    }
+    if let Some(s) = a.seed {
+        o.seed = s;
+    }
+    if let Some(d) = a.max_depth {
+        if d == 0 || d > 64 {
+            return Err("--max-depth must be in 1..=64".into());
+        }
+        o.max_depth = d;
+    }
+    o.resolution = a.resolution;
+    if let Some(t) = a.time_limit {
+        if !(t > 0.0 && t.is_finite()) {
+            return Err("--time-limit must be a positive number of seconds".into());
+        }
+        o.time_limit = Some(Duration::from_secs_f64(t));
+    }
+    if let Some(w) = a.wave_size {
+        if w == 0 {
+            return Err("--wave-size must be at least 1".into());
+        }
+        o.wave_size = Some(w);
+    }
+    Ok(o)
+}
+
+fn progress_bar(p: Progress) {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() && p.waves_done != p.waves_total {
+        return;
+    }
+    let frac = p.waves_done as f64 / p.waves_total.max(1) as f64;
+    let n = (frac * 30.0) as usize;
+    eprint!(
+        "\r[{}{}] {:5.1}%  {:.1}s ",
+        "#".repeat(n),
+        " ".repeat(30 - n.min(30)),
+        frac * 100.0,
+        p.elapsed.as_secs_f64()
+    );
+    let _ = std::io::stderr().flush();
+}
+
+fn summary(r: &RenderResult) -> String {
+    let s = r.elapsed.as_secs_f64().max(1e-9);
+    format!(
+        "{} {}x{}, {} spp in {:.2} s: {:.3} Msamples/s, {:.3} Mrays/s{}{} on {}",
+        if r.interrupted {
+            "interrupted:"
+        } else {
+            "rendered"
+        },
+        r.width,
+        r.height,
+        r.passes,
+        s,
+        r.total_samples() as f64 / s * 1e-6,
+        r.total_rays() as f64 / s * 1e-6,
+        if r.dropped_samples > 0 {
+            format!(", {} non-finite samples dropped", r.dropped_samples)
+        } else {
+            String::new()
+        },
+        if r.interrupted {
+            " (partial image written)"
+        } else {
+            ""
+        },
+        r.device
+    )
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Info { devices, scene } => {
+            if devices || scene.is_none() {
+                let list = glint::gpu::list_devices().map_err(|e| e.to_string())?;
+                for d in list {
+                    println!(
+                        "{}: {} ({}, Vulkan {}, {:.1} GiB heap)",
+                        d.index,
+                        d.name,
+                        d.kind,
+                        d.api_version,
+                        d.heap_bytes as f64 / (1u64 << 30) as f64
+                    );
+                }
+            }
+            if let Some(path) = scene {
+                let s = glint::scene::load(&path).map_err(|e| e.to_string())?;
+                println!("{}", glint::profile::describe_scene(&s));
+            }
+            Ok(())
+        }
+        Command::Render {
+            args,
+            output,
+            checkpoint_every,
+        } => {
+            let scene = glint::scene::load(&args.scene).map_err(|e| e.to_string())?;
+            let opts = options(&scene, &args)?;
+            let out = output.unwrap_or_else(|| default_output(&args.scene));
+            let ctx = Context::new(&selector(&cli.device)).map_err(|e| e.to_string())?;
+            let stop = Arc::new(AtomicBool::new(false));
+            {
+                let stop = stop.clone();
+                let _ = ctrlc::set_handler(move || {
+                    if stop.swap(true, Ordering::SeqCst) {
+                        std::process::exit(130);
+                    }
+                });
+            }
+            let mut progress = progress_bar;
+            let scene_path = args.scene.clone();
+            let out_ck = out.clone();
+            let mut checkpoint = move |r: &RenderResult| {
+                if let Err(e) = output::write(r, &out_ck, &scene_path) {
+                    eprintln!("\nglint: warning: checkpoint failed: {e}");
+                }
+            };
+            let hooks = Hooks {
+                stop: Some(&stop),
+                progress: Some(&mut progress),
+                checkpoint: if checkpoint_every > 0.0 {
+                    Some((&mut checkpoint, Duration::from_secs_f64(checkpoint_every)))
+                } else {
+                    None
+                },
+            };
+            let r = render::render(&ctx, &scene, &opts, hooks).map_err(|e| e.to_string())?;
+            eprintln!();
+            output::write(&r, &out, &args.scene)?;
+            println!("{}", summary(&r));
+            println!(
+                "wrote {} and {}",
+                out.display(),
+                output::preview_path(&out).display()
+            );
+            if r.interrupted {
+                return Err("interrupted".into());
+            }
+            Ok(())
+        }
+        Command::Profile { args, json } => {
+            let scene = glint::scene::load(&args.scene).map_err(|e| e.to_string())?;
+            let mut opts = options(&scene, &args)?;
+            opts.timestamps = true;
+            let ctx = Context::new(&selector(&cli.device)).map_err(|e| e.to_string())?;
+            // Warm-up pass: first touches of fresh memory are slow on lavapipe (PLATFORM.md).
+            let mut warm = opts.clone();
+            warm.spp = 1;
+            warm.timestamps = false;
+            render::render(&ctx, &scene, &warm, Hooks::default()).map_err(|e| e.to_string())?;
+            let r =
+                render::render(&ctx, &scene, &opts, Hooks::default()).map_err(|e| e.to_string())?;
+            let profile = glint::profile::Profile::from_result(&r, &args.scene);
+            println!("{}", profile.table());
+            println!("{}", summary(&r));
+            if let Some(j) = json {
+                std::fs::write(&j, profile.json()).map_err(|e| format!("{}: {e}", j.display()))?;
+                println!("wrote {}", j.display());
+            }
+            Ok(())
+        }
+    }
+}
+
+fn default_output(scene: &Path) -> PathBuf {
+    let stem = scene
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "render".into());
+    PathBuf::from(format!("{stem}.exr"))
 }

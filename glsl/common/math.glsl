@@ -66,9 +66,11 @@ float power_heuristic(float pdf_a, float pdf_b) {
     return a + b > 0.0 ? a / (a + b) : 0.0;
 }
 
-// Offsets a ray origin along the geometric normal, to the side of direction d.
+// Offsets a ray origin along the geometric normal, to the side of direction d: by at least
+// eps (scene-relative, Globals::ray_epsilon) and 16 float ulps of the coordinates.
 vec3 offset_origin(vec3 p, vec3 ng, vec3 d, float eps) {
     float s = dot(ng, d) >= 0.0 ? 1.0 : -1.0;
-    return p + ng * (s * eps * max(1.0, max(abs(p.x), max(abs(p.y), abs(p.z)))));
+    float m = max(abs(p.x), max(abs(p.y), abs(p.z)));
+    return p + ng * (s * max(eps, 1e-6 * m));
 }
 #endif

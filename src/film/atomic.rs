@@ -28,16 +28,26 @@ where
 {
     let tmp = temporary_path(path)?;
     let result = (|| {
-        let file = File::create(&tmp)
-            .map_err(|e| format!("{}: cannot create temporary file {}: {e}", path.display(), tmp.display()))?;
+        let file = File::create(&tmp).map_err(|e| {
+            format!(
+                "{}: cannot create temporary file {}: {e}",
+                path.display(),
+                tmp.display()
+            )
+        })?;
         let mut writer = BufWriter::new(file);
         write(&mut writer).map_err(|e| format!("{}: {e}", path.display()))?;
         writer
             .flush()
             .map_err(|e| format!("{}: write failed: {e}", path.display()))?;
         drop(writer);
-        fs::rename(&tmp, path)
-            .map_err(|e| format!("{}: cannot rename {} into place: {e}", path.display(), tmp.display()))
+        fs::rename(&tmp, path).map_err(|e| {
+            format!(
+                "{}: cannot rename {} into place: {e}",
+                path.display(),
+                tmp.display()
+            )
+        })
     })();
     if result.is_err() {
         let _ = fs::remove_file(&tmp);

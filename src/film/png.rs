@@ -16,7 +16,11 @@ use super::atomic::write_atomically;
 /// `12.92·v` up to 0.0031308, then `1.055·v^(1/2.4) − 0.055`). Input clamped to [0, 1]; NaN
 /// maps to 0.
 pub fn srgb_oetf(linear: f32) -> f32 {
-    let v = if linear.is_nan() { 0.0 } else { linear.clamp(0.0, 1.0) };
+    let v = if linear.is_nan() {
+        0.0
+    } else {
+        linear.clamp(0.0, 1.0)
+    };
     if v <= 0.003_130_8 {
         12.92 * v
     } else {
@@ -120,7 +124,8 @@ mod tests {
         let path = dir.join("preview.png");
         write_png_preview(&path, w, h, &pixels, 0.0).unwrap();
 
-        let decoder = ::png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
+        let decoder =
+            ::png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
         let mut reader = decoder.read_info().unwrap();
         let mut buf = vec![0; reader.output_buffer_size().unwrap()];
         let info = reader.next_frame(&mut buf).unwrap();
@@ -133,10 +138,14 @@ mod tests {
         let last = &data[data.len() - 3..];
         assert_eq!(last, &preview_pixel(pixels[w * h - 1], 1.0));
 
-        assert!(write_png_preview(&path, w, h + 1, &pixels, 0.0).unwrap_err().contains("preview.png"));
-        assert!(write_png_preview(Path::new("/nonexistent-glint/p.png"), w, h, &pixels, 0.0)
+        assert!(write_png_preview(&path, w, h + 1, &pixels, 0.0)
             .unwrap_err()
-            .contains("/nonexistent-glint/p.png"));
+            .contains("preview.png"));
+        assert!(
+            write_png_preview(Path::new("/nonexistent-glint/p.png"), w, h, &pixels, 0.0)
+                .unwrap_err()
+                .contains("/nonexistent-glint/p.png")
+        );
         std::fs::remove_file(&path).unwrap();
     }
 }

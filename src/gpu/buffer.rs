@@ -17,14 +17,29 @@ pub struct Buffer {
 }
 
 impl Buffer {
-    fn create(ctx: &Context, name: &str, size: u64, usage: vk::BufferUsageFlags, location: MemoryLocation) -> Result<Self, GpuError> {
+    fn create(
+        ctx: &Context,
+        name: &str,
+        size: u64,
+        usage: vk::BufferUsageFlags,
+        location: MemoryLocation,
+    ) -> Result<Self, GpuError> {
         let size = size.max(16);
-        let info = vk::BufferCreateInfo::default().size(size).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
-        let handle = unsafe { ctx.device.create_buffer(&info, None) }.ctx(&format!("create buffer {name}"))?;
+        let info = vk::BufferCreateInfo::default()
+            .size(size)
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        let handle = unsafe { ctx.device.create_buffer(&info, None) }
+            .ctx(&format!("create buffer {name}"))?;
         let requirements = unsafe { ctx.device.get_buffer_memory_requirements(handle) };
         let allocation = {
-            let mut guard = ctx.allocator.lock().map_err(|_| GpuError("allocator lock poisoned".into()))?;
-            let alloc = guard.as_mut().ok_or_else(|| GpuError("allocator gone".into()))?;
+            let mut guard = ctx
+                .allocator
+                .lock()
+                .map_err(|_| GpuError("allocator lock poisoned".into()))?;
+            let alloc = guard
+                .as_mut()
+                .ok_or_else(|| GpuError("allocator gone".into()))?;
             alloc
                 .allocate(&AllocationCreateDesc {
                     name,
@@ -35,8 +50,11 @@ impl Buffer {
                 })
                 .map_err(|e| GpuError(format!("allocate {name} ({size} bytes): {e}")))?
         };
-        unsafe { ctx.device.bind_buffer_memory(handle, allocation.memory(), allocation.offset()) }
-            .ctx(&format!("bind memory of {name}"))?;
+        unsafe {
+            ctx.device
+                .bind_buffer_memory(handle, allocation.memory(), allocation.offset())
+        }
+        .ctx(&format!("bind memory of {name}"))?;
         Ok(Buffer {
             handle,
             size,
@@ -74,7 +92,12 @@ impl Buffer {
             return Ok(());
         }
         if offset + data.len() as u64 > self.size {
-            return Err(GpuError(format!("upload to {}: {} bytes at {offset} exceed {}", self.name, data.len(), self.size)));
+            return Err(GpuError(format!(
+                "upload to {}: {} bytes at {offset} exceed {}",
+                self.name,
+                data.len(),
+                self.size
+            )));
         }
         let mut staging = Self::create(
             ctx,
@@ -89,8 +112,15 @@ impl Buffer {
             .and_then(|a| a.mapped_slice_mut())
             .ok_or_else(|| GpuError("staging buffer not mapped".into()))?;
         slice[..data.len()].copy_from_slice(data);
-        let region = [vk::BufferCopy { src_offset: 0, dst_offset: offset, size: data.len() as u64 }];
-        ctx.run(|cb| unsafe { ctx.device.cmd_copy_buffer(cb, staging.handle, self.handle, &region) })
+        let region = [vk::BufferCopy {
+            src_offset: 0,
+            dst_offset: offset,
+            size: data.len() as u64,
+        }];
+        ctx.run(|cb| unsafe {
+            ctx.device
+                .cmd_copy_buffer(cb, staging.handle, self.handle, &region)
+        })
     }
 
     /// Reads `len` bytes from `offset` back to the host through a staging buffer.
@@ -98,9 +128,22 @@ impl Buffer {
         if len == 0 {
             return Ok(Vec::new());
         }
-        let staging = Self::create(ctx, "staging readback", len, vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuToCpu)?;
-        let region = [vk::BufferCopy { src_offset: offset, dst_offset: 0, size: len }];
-        ctx.run(|cb| unsafe { ctx.device.cmd_copy_buffer(cb, self.handle, staging.handle, &region) })?;
+        let staging = Self::create(
+            ctx,
+            "staging readback",
+            len,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )?;
+        let region = [vk::BufferCopy {
+            src_offset: offset,
+            dst_offset: 0,
+            size: len,
+        }];
+        ctx.run(|cb| unsafe {
+            ctx.device
+                .cmd_copy_buffer(cb, self.handle, staging.handle, &region)
+        })?;
         let slice = staging
             .allocation
             .as_ref()
@@ -110,19 +153,36 @@ impl Buffer {
     }
 
     /// Reads the whole buffer as `T`s.
-    pub fn read_as<T: bytemuck::Pod>(&self, ctx: &Context, count: usize) -> Result<Vec<T>, GpuError> {
+    pub fn read_as<T: bytemuck::Pod>(
+        &self,
+        ctx: &Context,
+        count: usize,
+    ) -> Result<Vec<T>, GpuError> {
         let bytes = self.read(ctx, 0, (count * std::mem::size_of::<T>()) as u64)?;
         Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
 
     /// Records a fill of the whole buffer with `value` (u32 pattern).
     pub fn cmd_fill(&self, ctx: &Context, cb: vk::CommandBuffer, value: u32) {
-        unsafe { ctx.device.cmd_fill_buffer(cb, self.handle, 0, vk::WHOLE_SIZE, value) };
+        unsafe {
+            ctx.device
+                .cmd_fill_buffer(cb, self.handle, 0, vk::WHOLE_SIZE, value)
+        };
     }
 
     /// Records a fill of `[offset, offset+size)` with `value`.
-    pub fn cmd_fill_range(&self, ctx: &Context, cb: vk::CommandBuffer, offset: u64, size: u64, value: u32) {
-        unsafe { ctx.device.cmd_fill_buffer(cb, self.handle, offset, size, value) };
+    pub fn cmd_fill_range(
+        &self,
+        ctx: &Context,
+        cb: vk::CommandBuffer,
+        offset: u64,
+        size: u64,
+        value: u32,
+    ) {
+        unsafe {
+            ctx.device
+                .cmd_fill_buffer(cb, self.handle, offset, size, value)
+        };
     }
 }
 

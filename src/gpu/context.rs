@@ -70,7 +70,9 @@ unsafe extern "system" fn debug_callback(
     let msg = if data.is_null() || (*data).p_message.is_null() {
         String::from("(no message)")
     } else {
-        CStr::from_ptr((*data).p_message).to_string_lossy().into_owned()
+        CStr::from_ptr((*data).p_message)
+            .to_string_lossy()
+            .into_owned()
     };
     if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
         VALIDATION_ERRORS.fetch_add(1, Ordering::SeqCst);
@@ -121,7 +123,9 @@ fn kind_rank(t: vk::PhysicalDeviceType) -> u32 {
 
 /// Whether the validation layer is requested by the environment (GLINT_VALIDATION=1).
 pub fn validation_requested() -> bool {
-    std::env::var("GLINT_VALIDATION").map(|v| v != "0" && !v.is_empty()).unwrap_or(false)
+    std::env::var("GLINT_VALIDATION")
+        .map(|v| v != "0" && !v.is_empty())
+        .unwrap_or(false)
 }
 
 fn load_entry() -> Result<ash::Entry, GpuError> {
@@ -138,13 +142,24 @@ fn create_instance(entry: &ash::Entry, validation: bool) -> Result<ash::Instance
         .application_name(&app_name)
         .api_version(vk::API_VERSION_1_2);
     let layer = CString::new("VK_LAYER_KHRONOS_validation").unwrap();
-    let layers: Vec<*const i8> = if validation { vec![layer.as_ptr()] } else { vec![] };
-    let exts: Vec<*const i8> = if validation { vec![ash::ext::debug_utils::NAME.as_ptr()] } else { vec![] };
+    let layers: Vec<*const i8> = if validation {
+        vec![layer.as_ptr()]
+    } else {
+        vec![]
+    };
+    let exts: Vec<*const i8> = if validation {
+        vec![ash::ext::debug_utils::NAME.as_ptr()]
+    } else {
+        vec![]
+    };
     if validation {
-        let available = unsafe { entry.enumerate_instance_layer_properties() }.ctx("enumerate layers")?;
-        let found = available
-            .iter()
-            .any(|l| l.layer_name_as_c_str().map(|n| n == layer.as_c_str()).unwrap_or(false));
+        let available =
+            unsafe { entry.enumerate_instance_layer_properties() }.ctx("enumerate layers")?;
+        let found = available.iter().any(|l| {
+            l.layer_name_as_c_str()
+                .map(|n| n == layer.as_c_str())
+                .unwrap_or(false)
+        });
         if !found {
             return Err(GpuError(
                 "GLINT_VALIDATION is set but VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers)".into(),
@@ -170,7 +185,10 @@ fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> D
     let v = props.api_version;
     DeviceInfo {
         index,
-        name: props.device_name_as_c_str().map(|c| c.to_string_lossy().into_owned()).unwrap_or_default(),
+        name: props
+            .device_name_as_c_str()
+            .map(|c| c.to_string_lossy().into_owned())
+            .unwrap_or_default(),
         kind: kind_name(props.device_type).to_string(),
         api_version: format!(
             "{}.{}.{}",
@@ -189,7 +207,11 @@ pub fn list_devices() -> Result<Vec<DeviceInfo>, GpuError> {
     let entry = load_entry()?;
     let instance = create_instance(&entry, false)?;
     let pds = unsafe { instance.enumerate_physical_devices() }.ctx("enumerate devices")?;
-    let out = pds.iter().enumerate().map(|(i, &pd)| describe(&instance, i, pd)).collect();
+    let out = pds
+        .iter()
+        .enumerate()
+        .map(|(i, &pd)| describe(&instance, i, pd))
+        .collect();
     unsafe { instance.destroy_instance(None) };
     Ok(out)
 }
@@ -207,7 +229,8 @@ impl Context {
             let du = ash::ext::debug_utils::Instance::new(&entry, &instance);
             let info = vk::DebugUtilsMessengerCreateInfoEXT::default()
                 .message_severity(
-                    vk::DebugUtilsMessageSeverityFlagsEXT::ERROR | vk::DebugUtilsMessageSeverityFlagsEXT::WARNING,
+                    vk::DebugUtilsMessageSeverityFlagsEXT::ERROR
+                        | vk::DebugUtilsMessageSeverityFlagsEXT::WARNING,
                 )
                 .message_type(
                     vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
@@ -215,7 +238,8 @@ impl Context {
                         | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
                 )
                 .pfn_user_callback(Some(debug_callback));
-            let m = unsafe { du.create_debug_utils_messenger(&info, None) }.ctx("create debug messenger")?;
+            let m = unsafe { du.create_debug_utils_messenger(&info, None) }
+                .ctx("create debug messenger")?;
             Some((du, m))
         } else {
             None
@@ -223,16 +247,22 @@ impl Context {
         let pds = unsafe { instance.enumerate_physical_devices() }.ctx("enumerate devices")?;
         if pds.is_empty() {
             return Err(GpuError(
-                "no Vulkan device found; install mesa-vulkan-drivers for the lavapipe CPU device".into(),
+                "no Vulkan device found; install mesa-vulkan-drivers for the lavapipe CPU device"
+                    .into(),
             ));
         }
-        let infos: Vec<DeviceInfo> = pds.iter().enumerate().map(|(i, &pd)| describe(&instance, i, pd)).collect();
+        let infos: Vec<DeviceInfo> = pds
+            .iter()
+            .enumerate()
+            .map(|(i, &pd)| describe(&instance, i, pd))
+            .collect();
         let chosen = match selector {
             DeviceSelector::Auto => {
                 let mut best = 0;
                 for (i, &pd) in pds.iter().enumerate() {
                     let t = unsafe { instance.get_physical_device_properties(pd) }.device_type;
-                    let tb = unsafe { instance.get_physical_device_properties(pds[best]) }.device_type;
+                    let tb =
+                        unsafe { instance.get_physical_device_properties(pds[best]) }.device_type;
                     if kind_rank(t) < kind_rank(tb) {
                         best = i;
                     }
@@ -250,22 +280,31 @@ impl Context {
             }
             DeviceSelector::Name(n) => {
                 let lower = n.to_lowercase();
-                infos.iter().position(|d| d.name.to_lowercase().contains(&lower)).ok_or_else(|| {
-                    GpuError(format!(
-                        "--device {n:?}: no device name contains it; devices: {}",
-                        infos.iter().map(|d| d.name.clone()).collect::<Vec<_>>().join(", ")
-                    ))
-                })?
+                infos
+                    .iter()
+                    .position(|d| d.name.to_lowercase().contains(&lower))
+                    .ok_or_else(|| {
+                        GpuError(format!(
+                            "--device {n:?}: no device name contains it; devices: {}",
+                            infos
+                                .iter()
+                                .map(|d| d.name.clone())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ))
+                    })?
             }
         };
         let physical_device = pds[chosen];
         let info = infos[chosen].clone();
 
-        let families = unsafe { instance.get_physical_device_queue_family_properties(physical_device) };
+        let families =
+            unsafe { instance.get_physical_device_queue_family_properties(physical_device) };
         let queue_family = families
             .iter()
             .position(|f| f.queue_flags.contains(vk::QueueFlags::COMPUTE))
-            .ok_or_else(|| GpuError(format!("{}: no compute queue", info.name)))? as u32;
+            .ok_or_else(|| GpuError(format!("{}: no compute queue", info.name)))?
+            as u32;
         let priorities = [1.0f32];
         let queue_info = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
@@ -276,8 +315,8 @@ impl Context {
             .queue_create_infos(&queue_info)
             .enabled_features(&features)
             .push_next(&mut f12);
-        let device =
-            unsafe { instance.create_device(physical_device, &device_info, None) }.ctx("vkCreateDevice")?;
+        let device = unsafe { instance.create_device(physical_device, &device_info, None) }
+            .ctx("vkCreateDevice")?;
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.clone(),
@@ -291,7 +330,8 @@ impl Context {
         let pool_info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        let command_pool = unsafe { device.create_command_pool(&pool_info, None) }.ctx("create command pool")?;
+        let command_pool =
+            unsafe { device.create_command_pool(&pool_info, None) }.ctx("create command pool")?;
         Ok(Context {
             entry,
             instance,
@@ -323,13 +363,17 @@ impl Context {
             .command_pool(self.command_pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
-        Ok(unsafe { self.device.allocate_command_buffers(&info) }.ctx("allocate command buffer")?[0])
+        Ok(
+            unsafe { self.device.allocate_command_buffers(&info) }
+                .ctx("allocate command buffer")?[0],
+        )
     }
 
     /// Records commands with `f` into a fresh command buffer, submits, and waits.
     pub fn run<F: FnOnce(vk::CommandBuffer)>(&self, f: F) -> Result<(), GpuError> {
         let cb = self.command_buffer()?;
-        let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        let begin = vk::CommandBufferBeginInfo::default()
+            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
         unsafe { self.device.begin_command_buffer(cb, &begin) }.ctx("begin command buffer")?;
         f(cb);
         unsafe { self.device.end_command_buffer(cb) }.ctx("end command buffer")?;
@@ -340,12 +384,19 @@ impl Context {
 
     /// Submits one recorded command buffer and waits on a fence.
     pub fn submit_and_wait(&self, cb: vk::CommandBuffer) -> Result<(), GpuError> {
-        let fence = unsafe { self.device.create_fence(&vk::FenceCreateInfo::default(), None) }.ctx("create fence")?;
+        let fence = unsafe {
+            self.device
+                .create_fence(&vk::FenceCreateInfo::default(), None)
+        }
+        .ctx("create fence")?;
         let cbs = [cb];
         let submit = [vk::SubmitInfo::default().command_buffers(&cbs)];
         let r = unsafe { self.device.queue_submit(self.queue, &submit, fence) }
             .ctx("vkQueueSubmit")
-            .and_then(|_| unsafe { self.device.wait_for_fences(&[fence], true, u64::MAX) }.ctx("wait for fence"));
+            .and_then(|_| {
+                unsafe { self.device.wait_for_fences(&[fence], true, u64::MAX) }
+                    .ctx("wait for fence")
+            });
         unsafe { self.device.destroy_fence(fence, None) };
         r
     }

@@ -37,8 +37,10 @@ impl KernelSet {
             })
             .collect();
         let set_layout = unsafe {
-            ctx.device
-                .create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings), None)
+            ctx.device.create_descriptor_set_layout(
+                &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
+                None,
+            )
         }
         .ctx("create descriptor set layout")?;
         let ranges = [vk::PushConstantRange::default()
@@ -48,7 +50,9 @@ impl KernelSet {
         let layouts = [set_layout];
         let pipeline_layout = unsafe {
             ctx.device.create_pipeline_layout(
-                &vk::PipelineLayoutCreateInfo::default().set_layouts(&layouts).push_constant_ranges(&ranges),
+                &vk::PipelineLayoutCreateInfo::default()
+                    .set_layouts(&layouts)
+                    .push_constant_ranges(&ranges),
                 None,
             )
         }
@@ -68,7 +72,14 @@ impl KernelSet {
         .ctx("create descriptor pool")?;
         let dummy = Buffer::storage(ctx, "unused binding", 256)?;
         ctx.run(|cb| dummy.cmd_fill(ctx, cb, 0))?;
-        Ok(KernelSet { set_layout, pipeline_layout, pool, pipelines: HashMap::new(), device: ctx.device.clone(), dummy })
+        Ok(KernelSet {
+            set_layout,
+            pipeline_layout,
+            pool,
+            pipelines: HashMap::new(),
+            device: ctx.device.clone(),
+            dummy,
+        })
     }
 
     /// The pipeline of kernel `name` (see `kernels::KERNELS`), created on first use.
@@ -76,37 +87,61 @@ impl KernelSet {
         if let Some(k) = self.pipelines.get(name) {
             return Ok(*k);
         }
-        let bytes = crate::kernels::spirv(name).ok_or_else(|| GpuError(format!("no kernel named {name}")))?;
-        let code = ash::util::read_spv(&mut Cursor::new(bytes)).map_err(|e| GpuError(format!("{name}: bad SPIR-V: {e}")))?;
-        let module = unsafe { self.device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }
-            .ctx(&format!("create shader module {name}"))?;
+        let bytes = crate::kernels::spirv(name)
+            .ok_or_else(|| GpuError(format!("no kernel named {name}")))?;
+        let code = ash::util::read_spv(&mut Cursor::new(bytes))
+            .map_err(|e| GpuError(format!("{name}: bad SPIR-V: {e}")))?;
+        let module = unsafe {
+            self.device
+                .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None)
+        }
+        .ctx(&format!("create shader module {name}"))?;
         let entry = c"main";
         let stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::COMPUTE)
             .module(module)
             .name(entry);
-        let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(self.pipeline_layout)];
-        let result = unsafe { self.device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) };
+        let info = [vk::ComputePipelineCreateInfo::default()
+            .stage(stage)
+            .layout(self.pipeline_layout)];
+        let result = unsafe {
+            self.device
+                .create_compute_pipelines(vk::PipelineCache::null(), &info, None)
+        };
         unsafe { self.device.destroy_shader_module(module, None) };
-        let pipeline = result.map_err(|(_, e)| GpuError(format!("create pipeline {name}: {e}")))?[0];
+        let pipeline =
+            result.map_err(|(_, e)| GpuError(format!("create pipeline {name}: {e}")))?[0];
         let k = Kernel { pipeline };
         self.pipelines.insert(name.to_string(), k);
         Ok(k)
     }
 
     /// Allocates a descriptor set with `buffers` at their bindings (the rest get a dummy).
-    pub fn bind(&self, buffers: &[(crate::layout::B, &Buffer)]) -> Result<vk::DescriptorSet, GpuError> {
+    pub fn bind(
+        &self,
+        buffers: &[(crate::layout::B, &Buffer)],
+    ) -> Result<vk::DescriptorSet, GpuError> {
         let layouts = [self.set_layout];
         let set = unsafe {
             self.device.allocate_descriptor_sets(
-                &vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.pool).set_layouts(&layouts),
+                &vk::DescriptorSetAllocateInfo::default()
+                    .descriptor_pool(self.pool)
+                    .set_layouts(&layouts),
             )
         }
         .ctx("allocate descriptor set")?[0];
         let infos: Vec<[vk::DescriptorBufferInfo; 1]> = (0..BINDINGS.len())
             .map(|i| {
-                let b = buffers.iter().find(|(id, _)| *id as usize == i).map(|(_, b)| *b).unwrap_or(&self.dummy);
-                [vk::DescriptorBufferInfo { buffer: b.handle, offset: 0, range: vk::WHOLE_SIZE }]
+                let b = buffers
+                    .iter()
+                    .find(|(id, _)| *id as usize == i)
+                    .map(|(_, b)| *b)
+                    .unwrap_or(&self.dummy);
+                [vk::DescriptorBufferInfo {
+                    buffer: b.handle,
+                    offset: 0,
+                    range: vk::WHOLE_SIZE,
+                }]
             })
             .collect();
         let writes: Vec<vk::WriteDescriptorSet> = infos
@@ -132,27 +167,68 @@ impl KernelSet {
     }
 
     /// Records: bind `kernel` with `set`, push `push`.
-    pub fn cmd_prepare(&self, cb: vk::CommandBuffer, kernel: Kernel, set: vk::DescriptorSet, push: &StagePush) {
+    pub fn cmd_prepare(
+        &self,
+        cb: vk::CommandBuffer,
+        kernel: Kernel,
+        set: vk::DescriptorSet,
+        push: &StagePush,
+    ) {
         unsafe {
-            self.device.cmd_bind_pipeline(cb, vk::PipelineBindPoint::COMPUTE, kernel.pipeline);
             self.device
-                .cmd_bind_descriptor_sets(cb, vk::PipelineBindPoint::COMPUTE, self.pipeline_layout, 0, &[set], &[]);
-            let bytes = std::slice::from_raw_parts(push as *const StagePush as *const u8, std::mem::size_of::<StagePush>());
-            self.device.cmd_push_constants(cb, self.pipeline_layout, vk::ShaderStageFlags::COMPUTE, 0, bytes);
+                .cmd_bind_pipeline(cb, vk::PipelineBindPoint::COMPUTE, kernel.pipeline);
+            self.device.cmd_bind_descriptor_sets(
+                cb,
+                vk::PipelineBindPoint::COMPUTE,
+                self.pipeline_layout,
+                0,
+                &[set],
+                &[],
+            );
+            let bytes = std::slice::from_raw_parts(
+                push as *const StagePush as *const u8,
+                std::mem::size_of::<StagePush>(),
+            );
+            self.device.cmd_push_constants(
+                cb,
+                self.pipeline_layout,
+                vk::ShaderStageFlags::COMPUTE,
+                0,
+                bytes,
+            );
         }
     }
 
     /// Records a dispatch of `invocations` threads in workgroups of `WORKGROUP_SIZE`, laid out
     /// as a 2D grid of rows of `GRID_ROW` groups (past 65,535 groups per dimension).
-    pub fn cmd_dispatch(&self, cb: vk::CommandBuffer, kernel: Kernel, set: vk::DescriptorSet, push: &StagePush, invocations: u32) {
+    pub fn cmd_dispatch(
+        &self,
+        cb: vk::CommandBuffer,
+        kernel: Kernel,
+        set: vk::DescriptorSet,
+        push: &StagePush,
+        invocations: u32,
+    ) {
         self.cmd_prepare(cb, kernel, set, push);
         let groups = invocations.div_ceil(crate::layout::WORKGROUP_SIZE).max(1);
-        let (x, y) = if groups <= GRID_ROW { (groups, 1) } else { (GRID_ROW, groups.div_ceil(GRID_ROW)) };
+        let (x, y) = if groups <= GRID_ROW {
+            (groups, 1)
+        } else {
+            (GRID_ROW, groups.div_ceil(GRID_ROW))
+        };
         unsafe { self.device.cmd_dispatch(cb, x, y, 1) };
     }
 
     /// Records an indirect dispatch reading `VkDispatchIndirectCommand` at `offset` of `args`.
-    pub fn cmd_dispatch_indirect(&self, cb: vk::CommandBuffer, kernel: Kernel, set: vk::DescriptorSet, push: &StagePush, args: &Buffer, offset: u64) {
+    pub fn cmd_dispatch_indirect(
+        &self,
+        cb: vk::CommandBuffer,
+        kernel: Kernel,
+        set: vk::DescriptorSet,
+        push: &StagePush,
+        args: &Buffer,
+        offset: u64,
+    ) {
         self.cmd_prepare(cb, kernel, set, push);
         unsafe { self.device.cmd_dispatch_indirect(cb, args.handle, offset) };
     }
@@ -165,8 +241,10 @@ impl Drop for KernelSet {
                 self.device.destroy_pipeline(k.pipeline, None);
             }
             self.device.destroy_descriptor_pool(self.pool, None);
-            self.device.destroy_pipeline_layout(self.pipeline_layout, None);
-            self.device.destroy_descriptor_set_layout(self.set_layout, None);
+            self.device
+                .destroy_pipeline_layout(self.pipeline_layout, None);
+            self.device
+                .destroy_descriptor_set_layout(self.set_layout, None);
         }
     }
 }

@@ -18,7 +18,9 @@ impl TimestampPool {
         let capacity = pairs * 2;
         let pool = unsafe {
             ctx.device.create_query_pool(
-                &vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(capacity),
+                &vk::QueryPoolCreateInfo::default()
+                    .query_type(vk::QueryType::TIMESTAMP)
+                    .query_count(capacity),
                 None,
             )
         }
@@ -35,7 +37,10 @@ impl TimestampPool {
 
     /// Records a reset of all queries (outside any interval).
     pub fn cmd_reset(&mut self, cb: vk::CommandBuffer) {
-        unsafe { self.device.cmd_reset_query_pool(cb, self.pool, 0, self.capacity) };
+        unsafe {
+            self.device
+                .cmd_reset_query_pool(cb, self.pool, 0, self.capacity)
+        };
         self.used = 0;
         self.labels.clear();
     }
@@ -46,7 +51,14 @@ impl TimestampPool {
             return None;
         }
         let i = self.used / 2;
-        unsafe { self.device.cmd_write_timestamp(cb, vk::PipelineStageFlags::TOP_OF_PIPE, self.pool, self.used) };
+        unsafe {
+            self.device.cmd_write_timestamp(
+                cb,
+                vk::PipelineStageFlags::TOP_OF_PIPE,
+                self.pool,
+                self.used,
+            )
+        };
         self.used += 2;
         self.labels.push(label.to_string());
         Some(i)
@@ -55,7 +67,14 @@ impl TimestampPool {
     /// Records the end of interval `i`.
     pub fn cmd_end(&mut self, cb: vk::CommandBuffer, i: Option<u32>) {
         if let Some(i) = i {
-            unsafe { self.device.cmd_write_timestamp(cb, vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.pool, 2 * i + 1) };
+            unsafe {
+                self.device.cmd_write_timestamp(
+                    cb,
+                    vk::PipelineStageFlags::BOTTOM_OF_PIPE,
+                    self.pool,
+                    2 * i + 1,
+                )
+            };
         }
     }
 

@@ -24,7 +24,15 @@ pub struct SceneError {
 
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}:{}: {}: {}", self.file.display(), self.line, self.column, self.field, self.message)
+        write!(
+            f,
+            "{}:{}:{}: {}: {}",
+            self.file.display(),
+            self.line,
+            self.column,
+            self.field,
+            self.message
+        )
     }
 }
 
@@ -51,9 +59,20 @@ pub(crate) struct ErrCtx<'a> {
 
 impl ErrCtx<'_> {
     /// An error at byte offset `span.start`.
-    pub fn at(&self, span: Range<usize>, field: impl Into<String>, message: impl Into<String>) -> SceneError {
+    pub fn at(
+        &self,
+        span: Range<usize>,
+        field: impl Into<String>,
+        message: impl Into<String>,
+    ) -> SceneError {
         let (line, column) = line_column(self.text, span.start);
-        SceneError { file: self.file.to_path_buf(), line, column, field: field.into(), message: message.into() }
+        SceneError {
+            file: self.file.to_path_buf(),
+            line,
+            column,
+            field: field.into(),
+            message: message.into(),
+        }
     }
 
     /// An error at the start of the file.
@@ -64,24 +83,53 @@ impl ErrCtx<'_> {
     /// Convert a toml syntax error (the document is not valid TOML).
     pub fn syntax(&self, e: &toml::de::Error) -> SceneError {
         let span = e.span().unwrap_or(0..0);
-        self.at(span, "toml", format!("TOML syntax error: {}", e.message().trim()))
+        self.at(
+            span,
+            "toml",
+            format!("TOML syntax error: {}", one_line(e.message())),
+        )
     }
 
     /// Convert a toml deserialisation error (valid TOML, wrong schema) using the span tree
     /// of the document to name the field.
     pub fn schema(&self, e: &toml::de::Error, tree: &Node) -> SceneError {
-        let message = e.message().trim().to_string();
+        let message = one_line(e.message());
         let mut path = Vec::new();
         if let Some(span) = e.span() {
             tree.path_to(span.start, &mut path);
         }
         // serde's "missing field `x`" is reported at the enclosing table: name the field.
-        if let Some(name) = message.strip_prefix("missing field `").and_then(|r| r.split('`').next()) {
+        if let Some(name) = message
+            .strip_prefix("missing field `")
+            .and_then(|r| r.split('`').next())
+        {
             path.push(Seg::Key(name.to_string()));
         }
         let span = e.span().unwrap_or(0..0);
-        let field = if path.is_empty() { "scene".to_string() } else { format_path(&path) };
+        let field = if path.is_empty() {
+            "scene".to_string()
+        } else {
+            format_path(&path)
+        };
         self.at(span, field, message)
+    }
+}
+
+/// toml's messages may span several lines; join them with "; ".
+fn one_line(msg: &str) -> String {
+    msg.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// A number for a message: plain when moderate, scientific when huge or tiny.
+pub(crate) fn fmt_num(x: f64) -> String {
+    if x.is_finite() && x != 0.0 && !(1e-4..1e7).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 

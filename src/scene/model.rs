@@ -21,7 +21,10 @@ pub enum Projection {
     /// Pinhole camera.
     Pinhole,
     /// Thin lens with aperture radius (m) and focus distance (m) along the view axis.
-    ThinLens { aperture_radius: f32, focus_distance: f32 },
+    ThinLens {
+        aperture_radius: f32,
+        focus_distance: f32,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -11,14 +11,26 @@ use std::path::Path;
 /// mean of its vertex normals). Otherwise the triangles are flat shaded: their vertices are
 /// unshared and get the face normal. Errors are messages naming `path`.
 pub fn load_obj(path: &Path) -> Result<Geometry, String> {
-    let opts = tobj::LoadOptions { single_index: true, triangulate: true, ignore_points: true, ignore_lines: true, ..Default::default() };
-    let (models, _materials) =
-        tobj::load_obj(path, &opts).map_err(|e| format!("cannot load OBJ file {}: {e}", path.display()))?;
+    // `..Default::default()` covers fields that only exist with some tobj features.
+    #[allow(clippy::needless_update)]
+    let opts = tobj::LoadOptions {
+        single_index: true,
+        triangulate: true,
+        ignore_points: true,
+        ignore_lines: true,
+        ..Default::default()
+    };
+    let (models, _materials) = tobj::load_obj(path, &opts)
+        .map_err(|e| format!("cannot load OBJ file {}: {e}", path.display()))?;
     let mut g = Geometry::default();
     for m in &models {
         let mesh = &m.mesh;
         let np = mesh.positions.len() / 3;
-        let pos: Vec<Vec3> = mesh.positions.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
+        let pos: Vec<Vec3> = mesh
+            .positions
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect();
         if let Some(i) = pos.iter().position(|p| !p.is_finite()) {
             return Err(format!(
                 "cannot load OBJ file {}: vertex {} of object `{}` is not finite",
@@ -29,7 +41,10 @@ pub fn load_obj(path: &Path) -> Result<Geometry, String> {
         }
         let has_normals = mesh.normals.len() == mesh.positions.len() && np > 0;
         let nrm: Vec<Vec3> = if has_normals {
-            mesh.normals.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2]).normalize_or_zero()).collect()
+            mesh.normals
+                .chunks_exact(3)
+                .map(|c| Vec3::new(c[0], c[1], c[2]).normalize_or_zero())
+                .collect()
         } else {
             Vec::new()
         };

@@ -139,7 +139,9 @@ impl<'de> Deserialize<'de> for RawSpectrum {
                         "blackbody" if bb.is_none() => bb = Some(a.next_value::<f64>()?),
                         "nm" if nm.is_none() => nm = Some(a.next_value::<Vec<f64>>()?),
                         "values" if values.is_none() => values = Some(a.next_value::<Vec<f64>>()?),
-                        "blackbody" | "nm" | "values" => return Err(de::Error::duplicate_field("spectrum key")),
+                        "blackbody" | "nm" | "values" => {
+                            return Err(de::Error::duplicate_field("spectrum key"))
+                        }
                         other => return Err(de::Error::unknown_field(other, FIELDS)),
                     }
                 }
@@ -182,10 +184,14 @@ impl<'de> Deserialize<'de> for RawScale {
             fn visit_seq<A: SeqAccess<'de>>(self, mut a: A) -> Result<RawScale, A::Error> {
                 let mut v = [0.0; 3];
                 for (i, c) in v.iter_mut().enumerate() {
-                    *c = a.next_element::<f64>()?.ok_or_else(|| de::Error::invalid_length(i, &self))?;
+                    *c = a
+                        .next_element::<f64>()?
+                        .ok_or_else(|| de::Error::invalid_length(i, &self))?;
                 }
                 if a.next_element::<f64>()?.is_some() {
-                    return Err(de::Error::custom("expected a number or an array of 3 numbers, found more than 3"));
+                    return Err(de::Error::custom(
+                        "expected a number or an array of 3 numbers, found more than 3",
+                    ));
                 }
                 Ok(RawScale(v))
             }

@@ -16,7 +16,10 @@ pub struct Geometry {
 impl Geometry {
     /// Total surface area.
     pub fn area(&self) -> f64 {
-        self.indices.iter().map(|t| tri_cross(&self.positions, t).length() as f64 * 0.5).sum()
+        self.indices
+            .iter()
+            .map(|t| tri_cross(&self.positions, t).length() as f64 * 0.5)
+            .sum()
     }
 
     /// Reverse the winding and negate the normals (outside ↔ inside).
@@ -54,7 +57,12 @@ pub fn quad(w: f32, h: f32) -> Geometry {
     let (x, y) = (0.5 * w, 0.5 * h);
     let mut g = Geometry::default();
     g.push_quad(
-        [Vec3::new(-x, -y, 0.0), Vec3::new(x, -y, 0.0), Vec3::new(x, y, 0.0), Vec3::new(-x, y, 0.0)],
+        [
+            Vec3::new(-x, -y, 0.0),
+            Vec3::new(x, -y, 0.0),
+            Vec3::new(x, y, 0.0),
+            Vec3::new(-x, y, 0.0),
+        ],
         Vec3::Z,
     );
     g
@@ -80,7 +88,13 @@ pub fn cuboid(size: Vec3) -> Geometry {
     let mut g = Geometry::default();
     // For each face normal n, pick in-plane axes u, v with u × v = n.
     for n in [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z] {
-        let u = if n.x != 0.0 { Vec3::Y * n.x } else if n.y != 0.0 { Vec3::Z * n.y } else { Vec3::X * n.z };
+        let u = if n.x != 0.0 {
+            Vec3::Y * n.x
+        } else if n.y != 0.0 {
+            Vec3::Z * n.y
+        } else {
+            Vec3::X * n.z
+        };
         let v = n.cross(u);
         let c = n * h;
         let (u, v) = (u * h, v * h);
@@ -93,6 +107,7 @@ pub fn cuboid(size: Vec3) -> Geometry {
 /// vertices on the sphere, smooth normals.
 pub fn icosphere(radius: f32, level: u32) -> Geometry {
     let t = (1.0 + 5.0f32.sqrt()) / 2.0;
+    #[rustfmt::skip]
     let mut pos: Vec<Vec3> = [
         [-1.0, t, 0.0], [1.0, t, 0.0], [-1.0, -t, 0.0], [1.0, -t, 0.0],
         [0.0, -1.0, t], [0.0, 1.0, t], [0.0, -1.0, -t], [0.0, 1.0, -t],
@@ -101,6 +116,7 @@ pub fn icosphere(radius: f32, level: u32) -> Geometry {
     .iter()
     .map(|p| Vec3::from_array(*p).normalize())
     .collect();
+    #[rustfmt::skip]
     let mut tris: Vec<[u32; 3]> = vec![
         [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
         [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
@@ -125,7 +141,11 @@ pub fn icosphere(radius: f32, level: u32) -> Geometry {
         }
         tris = next;
     }
-    Geometry { normals: pos.clone(), positions: pos.iter().map(|p| *p * radius).collect(), indices: tris }
+    Geometry {
+        normals: pos.clone(),
+        positions: pos.iter().map(|p| *p * radius).collect(),
+        indices: tris,
+    }
 }
 
 /// A cylinder of `radius` and `height` along Y, centred at the origin, `segments` around,
@@ -146,7 +166,12 @@ pub fn cylinder(radius: f32, height: f32, segments: u32, capped: bool) -> Geomet
     }
     for i in 0..segments {
         let j = (i + 1) % segments;
-        let (b0, t0, b1, t1) = (base + 2 * i, base + 2 * i + 1, base + 2 * j, base + 2 * j + 1);
+        let (b0, t0, b1, t1) = (
+            base + 2 * i,
+            base + 2 * i + 1,
+            base + 2 * j,
+            base + 2 * j + 1,
+        );
         // Outward is CCW: going +θ along the bottom, then up.
         g.indices.push([b0, b1, t1]);
         g.indices.push([b0, t1, t0]);
@@ -154,7 +179,9 @@ pub fn cylinder(radius: f32, height: f32, segments: u32, capped: bool) -> Geomet
     if capped {
         for (y, n) in [(hy, Vec3::Y), (-hy, -Vec3::Y)] {
             let c = g.push_vertex(Vec3::Y * y, n);
-            let ring: Vec<u32> = (0..segments).map(|i| g.push_vertex(dir(i) * radius + Vec3::Y * y, n)).collect();
+            let ring: Vec<u32> = (0..segments)
+                .map(|i| g.push_vertex(dir(i) * radius + Vec3::Y * y, n))
+                .collect();
             for i in 0..segments as usize {
                 let (a, b) = (ring[i], ring[(i + 1) % segments as usize]);
                 // +θ runs counter-clockwise seen from +Y (from +Z toward +X), so the top cap
@@ -195,7 +222,9 @@ mod tests {
     fn quad_area_and_normal() {
         let g = quad(2.0, 3.0);
         assert!((g.area() - 6.0).abs() < 1e-6);
-        assert!(tri_cross(&g.positions, &g.indices[0]).normalize().abs_diff_eq(Vec3::Z, 1e-6));
+        assert!(tri_cross(&g.positions, &g.indices[0])
+            .normalize()
+            .abs_diff_eq(Vec3::Z, 1e-6));
         assert_consistent(&g, false);
     }
 
@@ -209,7 +238,9 @@ mod tests {
         assert!((g.area() / (std::f64::consts::PI * 4.0) - 1.0).abs() < 2e-3);
         assert_consistent(&g, false);
         for t in &g.indices {
-            assert!(tri_cross(&g.positions, t).normalize().abs_diff_eq(Vec3::Z, 1e-6));
+            assert!(tri_cross(&g.positions, t)
+                .normalize()
+                .abs_diff_eq(Vec3::Z, 1e-6));
         }
     }
 
@@ -235,7 +266,11 @@ mod tests {
         let g = icosphere(r, 4);
         assert_eq!(g.indices.len(), 20 * 256);
         let exact = 4.0 * std::f64::consts::PI * (r as f64).powi(2);
-        assert!((g.area() / exact - 1.0).abs() < 0.01, "{} vs {exact}", g.area());
+        assert!(
+            (g.area() / exact - 1.0).abs() < 0.01,
+            "{} vs {exact}",
+            g.area()
+        );
         assert_consistent(&g, true);
         for (p, n) in g.positions.iter().zip(&g.normals) {
             assert!((p.length() - r).abs() < 1e-5);
@@ -250,9 +285,14 @@ mod tests {
         let (r, h, n) = (0.5f32, 2.0f32, 64u32);
         let g = cylinder(r, h, n, true);
         assert_consistent(&g, true);
-        let poly = 0.5 * n as f64 * (r as f64).powi(2) * (2.0 * std::f64::consts::PI / n as f64).sin();
+        let poly =
+            0.5 * n as f64 * (r as f64).powi(2) * (2.0 * std::f64::consts::PI / n as f64).sin();
         let side = n as f64 * 2.0 * r as f64 * (std::f64::consts::PI / n as f64).sin() * h as f64;
-        assert!((g.area() - (side + 2.0 * poly)).abs() < 1e-4, "{}", g.area());
+        assert!(
+            (g.area() - (side + 2.0 * poly)).abs() < 1e-4,
+            "{}",
+            g.area()
+        );
         let open = cylinder(r, h, n, false);
         assert_eq!(open.indices.len(), 2 * n as usize);
         assert!((open.area() - side).abs() < 1e-4);

@@ -16,7 +16,11 @@ pub struct Transform {
 
 impl Default for Transform {
     fn default() -> Self {
-        Transform { translate: Vec3::ZERO, rotate_deg: Vec3::ZERO, scale: Vec3::ONE }
+        Transform {
+            translate: Vec3::ZERO,
+            rotate_deg: Vec3::ZERO,
+            scale: Vec3::ONE,
+        }
     }
 }
 
@@ -61,13 +65,22 @@ mod tests {
 
     #[test]
     fn rotation_order_x_then_y_then_z() {
-        let t = Transform { rotate_deg: Vec3::new(90.0, 0.0, 0.0), ..Default::default() };
+        let t = Transform {
+            rotate_deg: Vec3::new(90.0, 0.0, 0.0),
+            ..Default::default()
+        };
         assert!(t.apply_point(Vec3::Y).abs_diff_eq(Vec3::Z, 1e-6));
         // X by 90 (Y → Z), then Y by 90 (Z → X): Y ends at +X.
-        let t = Transform { rotate_deg: Vec3::new(90.0, 90.0, 0.0), ..Default::default() };
+        let t = Transform {
+            rotate_deg: Vec3::new(90.0, 90.0, 0.0),
+            ..Default::default()
+        };
         assert!(t.apply_point(Vec3::Y).abs_diff_eq(Vec3::X, 1e-6));
         // then Z by 90 (X → Y).
-        let t = Transform { rotate_deg: Vec3::new(90.0, 90.0, 90.0), ..Default::default() };
+        let t = Transform {
+            rotate_deg: Vec3::new(90.0, 90.0, 90.0),
+            ..Default::default()
+        };
         assert!(t.apply_point(Vec3::Y).abs_diff_eq(Vec3::Y, 1e-6));
     }
 
@@ -79,14 +92,20 @@ mod tests {
             scale: Vec3::new(2.0, 1.0, 1.0),
         };
         // (1,0,0) → scale (2,0,0) → Rz90 (0,2,0) → translate (1,4,3).
-        assert!(t.apply_point(Vec3::X).abs_diff_eq(Vec3::new(1.0, 4.0, 3.0), 1e-6));
+        assert!(t
+            .apply_point(Vec3::X)
+            .abs_diff_eq(Vec3::new(1.0, 4.0, 3.0), 1e-6));
     }
 
     #[test]
     fn normals_use_inverse_transpose() {
         // A quad sheared by non-uniform scale keeps its normal perpendicular to the surface.
         let mut g = quad(1.0, 1.0);
-        let t = Transform { rotate_deg: Vec3::new(45.0, 0.0, 0.0), scale: Vec3::new(1.0, 3.0, 1.0), ..Default::default() };
+        let t = Transform {
+            rotate_deg: Vec3::new(45.0, 0.0, 0.0),
+            scale: Vec3::new(1.0, 3.0, 1.0),
+            ..Default::default()
+        };
         t.apply(&mut g);
         let ng = tri_cross(&g.positions, &g.indices[0]).normalize();
         for n in &g.normals {
@@ -94,7 +113,11 @@ mod tests {
         }
         // Box under a non-uniform scale + rotation: normals stay outward and unit length.
         let mut b = cuboid(Vec3::ONE);
-        let t = Transform { rotate_deg: Vec3::new(10.0, 20.0, 30.0), scale: Vec3::new(1.0, 2.0, 0.5), translate: Vec3::ONE };
+        let t = Transform {
+            rotate_deg: Vec3::new(10.0, 20.0, 30.0),
+            scale: Vec3::new(1.0, 2.0, 0.5),
+            translate: Vec3::ONE,
+        };
         t.apply(&mut b);
         for tri in &b.indices {
             let ng = tri_cross(&b.positions, tri).normalize();
@@ -109,7 +132,11 @@ mod tests {
     #[test]
     fn mirroring_keeps_winding_consistent() {
         let mut g = quad(1.0, 1.0);
-        Transform { scale: Vec3::new(-1.0, 1.0, 1.0), ..Default::default() }.apply(&mut g);
+        Transform {
+            scale: Vec3::new(-1.0, 1.0, 1.0),
+            ..Default::default()
+        }
+        .apply(&mut g);
         for t in &g.indices {
             let ng = tri_cross(&g.positions, t);
             assert!(ng.dot(g.normals[t[0] as usize]) > 0.0);

@@ -19,7 +19,11 @@ fn ln_planck(lambda_nm: f64, kelvin: f64) -> f64 {
     let l = lambda_nm * 1e-9;
     let x = H * C / (l * KB * kelvin);
     // ln(e^x − 1) = x + ln(1 − e^−x)
-    let ln_expm1 = if x > 30.0 { x + (-(-x).exp()).ln_1p() } else { x.exp_m1().ln() };
+    let ln_expm1 = if x > 30.0 {
+        x + (-(-x).exp()).ln_1p()
+    } else {
+        x.exp_m1().ln()
+    };
     -5.0 * l.ln() - ln_expm1
 }
 
@@ -30,19 +34,24 @@ pub fn blackbody(kelvin: f32) -> SampledSpectrum {
     if !(t > 0.0 && t.is_finite()) {
         return SampledSpectrum(vec![0.0; SPECTRUM_SAMPLES]);
     }
-    let ln: Vec<f64> = (0..SPECTRUM_SAMPLES).map(|i| ln_planck(wavelength_nm(i) as f64, t)).collect();
+    let ln: Vec<f64> = (0..SPECTRUM_SAMPLES)
+        .map(|i| ln_planck(wavelength_nm(i) as f64, t))
+        .collect();
     let max = ln.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let s = SampledSpectrum(ln.iter().map(|&v| (v - max).exp() as f32).collect());
     normalised_to_unit_luminance(&s)
 }
 
 #[cfg(test)]
+#[allow(clippy::excessive_precision, clippy::needless_range_loop)]
 mod tests {
     use super::*;
     use crate::spectral::{spectrum_to_xyz, xyz_to_linear_srgb};
 
     fn argmax(s: &SampledSpectrum) -> f32 {
-        let i = (0..s.0.len()).max_by(|&a, &b| s.0[a].total_cmp(&s.0[b])).unwrap();
+        let i = (0..s.0.len())
+            .max_by(|&a, &b| s.0[a].total_cmp(&s.0[b]))
+            .unwrap();
         wavelength_nm(i)
     }
 
@@ -51,7 +60,11 @@ mod tests {
         const B: f32 = 2.897_771_955e6; // Wien's constant, nm·K
         for t in [4000.0f32, 5000.0, 6000.0, 7000.0] {
             let peak = argmax(&blackbody(t));
-            assert!((peak - B / t).abs() <= 1.0, "T = {t}: peak {peak} nm, Wien {} nm", B / t);
+            assert!(
+                (peak - B / t).abs() <= 1.0,
+                "T = {t}: peak {peak} nm, Wien {} nm",
+                B / t
+            );
         }
         // Hot: peak below the grid → monotonically decreasing; cold: increasing.
         let hot = blackbody(20000.0);

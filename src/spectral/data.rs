@@ -50,7 +50,7 @@ pub fn parse_csv(text: &str, ncols: usize) -> Result<CsvTable, String> {
                 fields.len()
             ));
         }
-        let mut parse = |s: &str| -> Result<f32, String> {
+        let parse = |s: &str| -> Result<f32, String> {
             s.parse::<f32>()
                 .ok()
                 .filter(|v| v.is_finite())
@@ -78,11 +78,17 @@ mod tests {
         assert_eq!((cmf.nm[0], *cmf.nm.last().unwrap()), (360.0, 830.0));
         for t in [D65, A] {
             let t = parse_csv(t, 1).unwrap();
-            assert_eq!((t.nm[0], *t.nm.last().unwrap(), t.nm.len()), (300.0, 830.0, 531));
+            assert_eq!(
+                (t.nm[0], *t.nm.last().unwrap(), t.nm.len()),
+                (300.0, 830.0, 531)
+            );
         }
         for t in F {
             let t = parse_csv(t, 1).unwrap();
-            assert_eq!((t.nm[0], *t.nm.last().unwrap(), t.nm.len()), (380.0, 780.0, 81));
+            assert_eq!(
+                (t.nm[0], *t.nm.last().unwrap(), t.nm.len()),
+                (380.0, 780.0, 81)
+            );
         }
     }
 

@@ -25,7 +25,9 @@ pub(crate) fn interp(nm: &[f32], values: &[f32], x: f64) -> f64 {
         return values[n - 1] as f64;
     }
     // First index with nm[j] > x; then nm[j-1] <= x < nm[j].
-    let j = nm[..n].partition_point(|&l| (l as f64) <= x).clamp(1, n - 1);
+    let j = nm[..n]
+        .partition_point(|&l| (l as f64) <= x)
+        .clamp(1, n - 1);
     let (x0, x1) = (nm[j - 1] as f64, nm[j] as f64);
     let (y0, y1) = (values[j - 1] as f64, values[j] as f64);
     let t = (x - x0) / (x1 - x0);
@@ -34,7 +36,9 @@ pub(crate) fn interp(nm: &[f32], values: &[f32], x: f64) -> f64 {
 
 /// Resample a (validated) table onto the grid.
 pub(crate) fn resample(nm: &[f32], values: &[f32]) -> Vec<f32> {
-    (0..SPECTRUM_SAMPLES).map(|i| interp(nm, values, wavelength_nm(i) as f64) as f32).collect()
+    (0..SPECTRUM_SAMPLES)
+        .map(|i| interp(nm, values, wavelength_nm(i) as f64) as f32)
+        .collect()
 }
 
 /// Value of a grid spectrum at wavelength `nm` (linear interpolation, clamped at the ends).

@@ -31,7 +31,11 @@ pub fn named(name: &str) -> Option<SampledSpectrum> {
         "A" => Some(A_S.get_or_init(|| tabulated(A)).clone()),
         _ => {
             let digits = n.strip_prefix('F')?;
-            if digits.is_empty() || digits.len() > 2 || digits.starts_with('0') || !digits.bytes().all(|b| b.is_ascii_digit()) {
+            if digits.is_empty()
+                || digits.len() > 2
+                || digits.starts_with('0')
+                || !digits.bytes().all(|b| b.is_ascii_digit())
+            {
                 return None;
             }
             let k: usize = digits.parse().ok()?;
@@ -44,6 +48,7 @@ pub fn named(name: &str) -> Option<SampledSpectrum> {
 }
 
 #[cfg(test)]
+#[allow(clippy::excessive_precision, clippy::needless_range_loop)]
 mod tests {
     use super::*;
     use crate::scene::model::SPECTRUM_SAMPLES;
@@ -68,10 +73,14 @@ mod tests {
     fn d65_xyz_matches_oracle() {
         // Oracle D65 over 380-780 nm relative to the full-range Y_D65:
         // [0.9504138, 0.9999973, 1.0887331]; glint normalises over 380-780, so divide by Y.
+        // The oracle's D65 is colour-science's 5 nm table Sprague-interpolated to 1 nm; glint
+        // embeds the official CIE 1 nm table (a linear interpolation of the 10 nm values).
+        // That difference moves Z by 1.4e-4 (X by 3e-6), hence the per-component tolerance.
         let xyz = spectrum_to_xyz(&named("d65").unwrap());
         let expect = [0.9504138 / 0.9999973, 1.0, 1.0887331 / 0.9999973];
+        let tol = [1e-5, 1e-9, 2e-4];
         for k in 0..3 {
-            assert!((xyz[k] - expect[k]).abs() < 1e-5, "{xyz:?} vs {expect:?}");
+            assert!((xyz[k] - expect[k]).abs() < tol[k], "{xyz:?} vs {expect:?}");
         }
         // And the full-range oracle values within the stated truncation error (< 5e-4 rel).
         let full = [0.950467, 1.0, 1.088968];
@@ -89,10 +98,20 @@ mod tests {
             (x[0] / s, x[1] / s)
         };
         let (x, y) = xy("A");
-        assert!((x - 0.44757).abs() < 5e-4 && (y - 0.40744).abs() < 5e-4, "{x} {y}");
-        for (n, ex, ey) in [("F1", 0.3131, 0.3371), ("F7", 0.3128, 0.3292), ("F11", 0.3805, 0.3769)] {
+        assert!(
+            (x - 0.44757).abs() < 5e-4 && (y - 0.40744).abs() < 5e-4,
+            "{x} {y}"
+        );
+        for (n, ex, ey) in [
+            ("F1", 0.3131, 0.3371),
+            ("F7", 0.3128, 0.3292),
+            ("F11", 0.3805, 0.3769),
+        ] {
             let (x, y) = xy(n);
-            assert!((x - ex).abs() < 1e-3 && (y - ey).abs() < 1e-3, "{n}: {x} {y}");
+            assert!(
+                (x - ex).abs() < 1e-3 && (y - ey).abs() < 1e-3,
+                "{n}: {x} {y}"
+            );
         }
     }
 }

@@ -1,6 +1,7 @@
 //! CIE XYZ → linear sRGB (PHYSICS.md §2.3): the matrix derived from the sRGB primaries and
 //! the D65 white (0.3127, 0.3290); D65 maps to (1, 1, 1). No OETF is applied here.
 
+#[allow(clippy::excessive_precision)] // the values as printed in PHYSICS.md §2.3
 /// Row-major XYZ → linear sRGB matrix: `rgb[r] = Σ_c M[r][c] · xyz[c]`.
 pub const XYZ_TO_LINEAR_SRGB: [[f32; 3]; 3] = [
     [3.2409699, -1.5373832, -0.4986108],
@@ -15,6 +16,7 @@ pub fn xyz_to_linear_srgb(xyz: [f32; 3]) -> [f32; 3] {
 }
 
 #[cfg(test)]
+#[allow(clippy::excessive_precision, clippy::needless_range_loop)]
 mod tests {
     use super::*;
     use crate::spectral::{named, spectrum_to_xyz};
@@ -45,7 +47,10 @@ mod tests {
         for (name, expect) in cases {
             let rgb = rgb_of(name);
             for k in 0..3 {
-                assert!((rgb[k] - expect[k]).abs() < 2e-3, "{name}: {rgb:?} vs {expect:?}");
+                assert!(
+                    (rgb[k] - expect[k]).abs() < 2e-3,
+                    "{name}: {rgb:?} vs {expect:?}"
+                );
             }
         }
     }

@@ -15,7 +15,10 @@ fn weight(i: usize, n: usize) -> f64 {
 /// ∫ ȳ dλ over the grid (trapezoid, in units of the grid step).
 fn y_integral() -> f64 {
     let cmf = cie_cmf();
-    cmf.iter().enumerate().map(|(i, c)| weight(i, cmf.len()) * c[1] as f64).sum()
+    cmf.iter()
+        .enumerate()
+        .map(|(i, c)| weight(i, cmf.len()) * c[1] as f64)
+        .sum()
 }
 
 /// CIE XYZ of `s` relative to the equal-energy spectrum: the constant 1 has Y = 1.
@@ -68,6 +71,7 @@ impl SampledSpectrum {
 }
 
 #[cfg(test)]
+#[allow(clippy::excessive_precision, clippy::needless_range_loop)]
 mod tests {
     use super::*;
     use crate::spectral::{constant, from_table};
@@ -91,7 +95,10 @@ mod tests {
         // XYZ = (0.103824, 0.362998, 0.040980). Its tails outside 380-780 are < 1e-12 and
         // the normalisation differs by 4.8e-6 relative, so the numbers agree to ~1e-6.
         let nm: Vec<f32> = (380..=780).map(|l| l as f32).collect();
-        let v: Vec<f32> = nm.iter().map(|l| (-0.5 * ((l - 530.0) / 20.0f32).powi(2)).exp()).collect();
+        let v: Vec<f32> = nm
+            .iter()
+            .map(|l| (-0.5 * ((l - 530.0) / 20.0f32).powi(2)).exp())
+            .collect();
         let xyz = spectrum_to_xyz(&from_table(&nm, &v).unwrap());
         let expect = [0.103824, 0.362998, 0.040980];
         for k in 0..3 {

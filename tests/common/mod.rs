@@ -6,12 +6,69 @@ use glint::gpu::{Context, DeviceSelector};
 /// A context with the validation layer on (tests always validate). The device is the
 /// automatic choice, or GLINT_TEST_DEVICE when set.
 pub fn context() -> Context {
-    let sel = std::env::var("GLINT_TEST_DEVICE").map(|s| DeviceSelector::parse(&s)).unwrap_or_default();
+    let sel = std::env::var("GLINT_TEST_DEVICE")
+        .map(|s| DeviceSelector::parse(&s))
+        .unwrap_or_default();
     Context::with_validation(&sel, true).expect("Vulkan context with validation")
 }
 
 /// Fails the test if the validation layer reported any error in this process.
 pub fn assert_no_validation_errors() {
     let n = Context::validation_errors();
-    assert_eq!(n, 0, "validation errors: {:#?}", Context::validation_messages());
+    assert_eq!(
+        n,
+        0,
+        "validation errors: {:#?}",
+        Context::validation_messages()
+    );
+}
+
+use glint::render::{render, Hooks, RenderOptions, RenderResult};
+use glint::scene::Scene;
+use std::path::Path;
+
+/// Loads a scene from TOML text (paths relative to the tests folder).
+pub fn scene(text: &str) -> Scene {
+    glint::scene::load_str(
+        text,
+        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/inline.toml")),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Renders with the given spp, max depth and seed.
+pub fn render_scene(
+    ctx: &glint::gpu::Context,
+    s: &Scene,
+    spp: u32,
+    max_depth: u32,
+    seed: u64,
+) -> RenderResult {
+    let mut o = RenderOptions::from_scene(s);
+    o.spp = spp;
+    o.max_depth = max_depth;
+    o.seed = seed;
+    render(ctx, s, &o, Hooks::default()).expect("render")
+}
+
+/// Mean and standard error of the mean of block means: the image is cut into `blocks`×`blocks`
+/// regions; returns (mean, sem) per region, with the sem from the pixel spread in the region.
+pub fn region_stats(r: &RenderResult, channel: usize, blocks: u32) -> Vec<(f64, f64)> {
+    let (w, h) = (r.width, r.height);
+    let mut out = Vec::new();
+    for by in 0..blocks {
+        for bx in 0..blocks {
+            let mut v = Vec::new();
+            for y in by * h / blocks..(by + 1) * h / blocks {
+                for x in bx * w / blocks..(bx + 1) * w / blocks {
+                    v.push(r.xyz[(y * w + x) as usize][channel] as f64);
+                }
+            }
+            let n = v.len() as f64;
+            let mean = v.iter().sum::<f64>() / n;
+            let var = v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1.0);
+            out.push((mean, (var / n).sqrt()));
+        }
+    }
+    out
 }

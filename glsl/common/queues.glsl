@@ -1,0 +1,53 @@
+// SoA queue and path-vertex accessors. Each queue buffer holds one section of
+// `wave_size` elements per field (layout.rs); these functions are the only place that
+// knows the section order.
+#ifndef GLINT_QUEUES_GLSL
+#define GLINT_QUEUES_GLSL
+
+#define GLOBALS globals[0]
+#define WAVE GLOBALS.wave_size
+
+// Ray queue: half h (0/1) ------------------------------------------------------------
+void ray_write(uint h, uint j, vec3 o, float tmin, vec3 d, float tmax, uint slot) {
+    ray_data[(h * 2u + 0u) * WAVE + j] = vec4(o, tmin);
+    ray_data[(h * 2u + 1u) * WAVE + j] = vec4(d, tmax);
+    ray_slot[h * WAVE + j] = slot;
+}
+vec4 ray_origin_at(uint h, uint j) { return ray_data[(h * 2u + 0u) * WAVE + j]; }
+vec4 ray_direction_at(uint h, uint j) { return ray_data[(h * 2u + 1u) * WAVE + j]; }
+uint ray_slot_at(uint h, uint j) { return ray_slot[h * WAVE + j]; }
+
+// Shadow queue ------------------------------------------------------------------------
+void shadow_write(uint j, vec3 o, float tmax, vec3 d, uvec4 info, vec4 dir_factor, vec4 weights) {
+    shadow_data[0u * WAVE + j] = vec4(o, tmax);
+    shadow_data[1u * WAVE + j] = dir_factor;
+    shadow_data[2u * WAVE + j] = weights;
+    shadow_info[j] = info;
+}
+
+// Solve queue: info = (slot, vertex count, light ref, kind);
+// dir_factor = (ω_i at the last vertex, path factor with the last 1/pdf);
+// weights = (bsdf pdf of ω_i, light pdf of ω_i, flags, 0).
+// Capacity 2 × wave: per bounce a slot makes at most one NEE and one hit-or-escape entry.
+#define SOLVE_CAPACITY (2u * WAVE)
+void solve_push(uvec4 info, vec4 dir_factor, vec4 weights) {
+    uint j = atomicAdd(queue_counters[QUEUE_SOLVE], 1u);
+    solve_info[j] = info;
+    solve_data[0u * SOLVE_CAPACITY + j] = dir_factor;
+    solve_data[1u * SOLVE_CAPACITY + j] = weights;
+}
+
+// Path-vertex buffer [field][depth][slot] (PHYSICS.md §4: the per-vertex record).
+#define VERTEX_POSITION 0u
+#define VERTEX_SHADING_NORMAL 1u
+#define VERTEX_GEOMETRIC_NORMAL 2u
+#define VERTEX_OUTGOING 3u
+#define VERTEX_INCIDENT 4u
+uint vertex_index(uint field, uint depth, uint slot) {
+    return (field * GLOBALS.max_depth + depth) * WAVE + slot;
+}
+
+// Per-slot contribution sections: 0 = emitter hits and escapes, 1 = NEE.
+#define CONTRIBUTION_HIT 0u
+#define CONTRIBUTION_NEE 1u
+#endif

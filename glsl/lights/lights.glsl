@@ -1,0 +1,116 @@
+// Light sampling for NEE and light pdfs for MIS (PHYSICS.md §4): one light category is
+// chosen with the probabilities in Globals (emissive triangles by power, each distant
+// light, the environment), then a direction on it.
+#ifndef GLINT_LIGHTS_GLSL
+#define GLINT_LIGHTS_GLSL
+#include "spectral/spectrum.glsl"
+
+struct LightSample {
+    vec3 wi;         // unit direction from the shading point toward the light
+    float distance;  // to the sampled point (1e30 for lights at infinity)
+    float pdf;       // solid-angle pdf including the category choice (selection prob for delta)
+    uint light_ref;  // kind << LIGHT_KIND_SHIFT | index
+    bool delta;      // a delta distribution (no MIS)
+};
+
+uint light_ref(uint kind, uint index) { return (kind << LIGHT_KIND_SHIFT) | index; }
+uint light_kind(uint ref) { return ref >> LIGHT_KIND_SHIFT; }
+uint light_index(uint ref) { return ref & ((1u << LIGHT_KIND_SHIFT) - 1u); }
+
+bool has_environment() { return GLOBALS.environment_spectrum != 0xffffffffu; }
+
+// Index of the emitter whose CDF interval contains u (emitter_cdf has emitter_count + 1 entries).
+uint emitter_search(float u) {
+    uint lo = 0u, hi = GLOBALS.emitter_count;
+    while (lo + 1u < hi) {
+        uint mid = (lo + hi) >> 1u;
+        if (emitter_cdf[mid] <= u) lo = mid; else hi = mid;
+    }
+    return lo;
+}
+
+// Solid-angle pdf of reaching emissive triangle `tri` along ω from distance d with cosine cos_l.
+float triangle_light_pdf_solid_angle(uint tri, float d, float cos_l) {
+    if (cos_l <= 0.0) return 0.0;
+    return GLOBALS.select_emitters * triangle_light_pdf[tri] * d * d / cos_l;
+}
+
+// Whether the emissive triangle emits toward -wi (front face unless two-sided).
+bool emits_toward(uint material, vec3 ng, vec3 wi) {
+    GpuMaterial m = materials[material];
+    if ((m.flags & MATERIAL_EMISSIVE) == 0u) return false;
+    if ((m.flags & MATERIAL_TWO_SIDED_EMISSION) != 0u) return true;
+    return dot(ng, -wi) > 0.0;
+}
+
+bool sample_light(vec3 p, vec3 u, out LightSample ls) {
+    ls.delta = false;
+    ls.distance = 1e30;
+    float x = u.x;
+    // Emissive triangles.
+    if (GLOBALS.emitter_count > 0u) {
+        if (x < GLOBALS.select_emitters) {
+            float ue = x / GLOBALS.select_emitters;
+            uint k = emitter_search(ue);
+            uint tri = emitter_triangles[k];
+            uvec4 tv = triangle_vertices[tri];
+            vec3 p0 = vertex_positions[tv.x].xyz, p1 = vertex_positions[tv.y].xyz, p2 = vertex_positions[tv.z].xyz;
+            float su = sqrt(u.y);
+            vec3 q = (1.0 - su) * p0 + (u.z * su) * p1 + ((1.0 - u.z) * su) * p2;
+            vec3 c = cross(p1 - p0, p2 - p0);
+            vec3 ng = normalize(c);
+            vec3 v = q - p;
+            float d = length(v);
+            if (d <= 0.0) return false;
+            ls.wi = v / d;
+            ls.distance = d;
+            if (!emits_toward(tv.w, ng, ls.wi)) return false;
+            ls.pdf = triangle_light_pdf_solid_angle(tri, d, abs(dot(ng, ls.wi)));
+            ls.light_ref = light_ref(LIGHT_KIND_TRIANGLE, tri);
+            return ls.pdf > 0.0;
+        }
+        x -= GLOBALS.select_emitters;
+    }
+    // Distant lights, each with probability select_distant.
+    for (uint i = 0u; i < GLOBALS.distant_count; ++i) {
+        if (x < GLOBALS.select_distant) {
+            GpuDistantLight l = distant_lights[i];
+            ls.light_ref = light_ref(LIGHT_KIND_DISTANT, i);
+            if (l.to_light.w >= 1.0) {
+                ls.wi = l.to_light.xyz;
+                ls.pdf = GLOBALS.select_distant;
+                ls.delta = true;
+            } else {
+                ls.wi = to_world(sample_uniform_cone(u.yz, l.to_light.w), l.to_light.xyz);
+                ls.pdf = GLOBALS.select_distant / l.solid_angle;
+            }
+            return true;
+        }
+        x -= GLOBALS.select_distant;
+    }
+    // Environment: uniform sphere.
+    if (has_environment()) {
+        ls.wi = sample_uniform_sphere(u.yz);
+        ls.pdf = GLOBALS.select_environment * INV_FOUR_PI;
+        ls.light_ref = light_ref(LIGHT_KIND_ENVIRONMENT, 0u);
+        return true;
+    }
+    return false;
+}
+
+// Radiance of light `ref` toward -wi at λ (for delta distant lights: the irradiance).
+float light_emission(uint ref, vec3 wi, float lambda) {
+    uint kind = light_kind(ref);
+    if (kind == LIGHT_KIND_TRIANGLE) {
+        GpuMaterial m = materials[triangle_vertices[light_index(ref)].w];
+        return m.emission_scale * spectrum_eval(m.emission_spectrum, lambda);
+    }
+    if (kind == LIGHT_KIND_DISTANT) {
+        GpuDistantLight l = distant_lights[light_index(ref)];
+        if (l.to_light.w >= 1.0) return l.irradiance * spectrum_eval(l.spectrum, lambda);
+        if (dot(wi, l.to_light.xyz) < l.to_light.w) return 0.0;
+        return l.radiance * spectrum_eval(l.spectrum, lambda);
+    }
+    return GLOBALS.environment_scale * spectrum_eval(GLOBALS.environment_spectrum, lambda);
+}
+#endif

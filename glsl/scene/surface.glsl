@@ -1,0 +1,39 @@
+// Surface attributes at a hit: position from barycentrics, geometric and shading
+// normals, material. Triangle winding gives the front face (PHYSICS.md §6.8).
+#ifndef GLINT_SURFACE_GLSL
+#define GLINT_SURFACE_GLSL
+
+struct Surface {
+    vec3 position;
+    vec3 ng;       // geometric normal of the triangle's front face
+    vec3 ns;       // shading normal on the same side as ng
+    uint material;
+    uint triangle;
+};
+
+Surface surface_at(uint tri, vec2 bary) {
+    uvec4 tv = triangle_vertices[tri];
+    vec3 p0 = vertex_positions[tv.x].xyz, p1 = vertex_positions[tv.y].xyz, p2 = vertex_positions[tv.z].xyz;
+    float b0 = 1.0 - bary.x - bary.y;
+    Surface s;
+    s.position = b0 * p0 + bary.x * p1 + bary.y * p2;
+    vec3 c = cross(p1 - p0, p2 - p0);
+    float len = length(c);
+    s.ng = len > 0.0 ? c / len : vec3(0.0, 0.0, 1.0);
+    vec4 n0 = vertex_normals[tv.x], n1 = vertex_normals[tv.y], n2 = vertex_normals[tv.z];
+    vec3 ns = b0 * n0.xyz + bary.x * n1.xyz + bary.y * n2.xyz;
+    float nl = length(ns);
+    s.ns = (n0.w != 0.0 && nl > 1e-8) ? ns / nl : s.ng;
+    if (dot(s.ns, s.ng) < 0.0) s.ns = -s.ns;
+    s.material = tv.w;
+    s.triangle = tri;
+    return s;
+}
+
+// Area of triangle `tri`.
+float triangle_area(uint tri) {
+    uvec4 tv = triangle_vertices[tri];
+    vec3 p0 = vertex_positions[tv.x].xyz, p1 = vertex_positions[tv.y].xyz, p2 = vertex_positions[tv.z].xyz;
+    return 0.5 * length(cross(p1 - p0, p2 - p0));
+}
+#endif

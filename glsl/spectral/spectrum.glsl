@@ -1,0 +1,25 @@
+// Spectra on the 1 nm grid 380..780 nm and the CIE 1931 matching functions
+// (PHYSICS.md §2.1, §2.3); linear interpolation between grid points.
+#ifndef GLINT_SPECTRUM_GLSL
+#define GLINT_SPECTRUM_GLSL
+
+float spectrum_eval(uint id, float lambda_nm) {
+    float x = clamp(lambda_nm - LAMBDA_MIN, 0.0, float(SPECTRUM_SAMPLES - 1u));
+    uint i = min(uint(x), SPECTRUM_SAMPLES - 2u);
+    float f = x - float(i);
+    uint base = id * SPECTRUM_SAMPLES;
+    return mix(spectra[base + i], spectra[base + i + 1u], f);
+}
+
+// x̄ȳz̄(λ) / ∫ȳ dλ, so a constant spectrum of 1 integrates to Y = 1.
+vec3 cmf_eval(float lambda_nm) {
+    float x = clamp(lambda_nm - LAMBDA_MIN, 0.0, float(SPECTRUM_SAMPLES - 1u));
+    uint i = min(uint(x), SPECTRUM_SAMPLES - 2u);
+    float f = x - float(i);
+    return mix(cmf[i].xyz, cmf[i + 1u].xyz, f);
+}
+
+// Hero wavelength λ₀ ~ U[380, 780] nm (PHYSICS.md §2.1); p_u = 1/400 per nm.
+float sample_hero_wavelength(float u) { return LAMBDA_MIN + (LAMBDA_MAX - LAMBDA_MIN) * u; }
+#define HERO_PDF (1.0 / (LAMBDA_MAX - LAMBDA_MIN))
+#endif

@@ -1,0 +1,18 @@
+#version 460
+// Stage 6, accumulate: adds each slot's XYZ contribution to its pixel. A non-finite sample
+// is dropped (and counted) so no NaN/Inf ever reaches the film.
+#include "common/kernel.glsl"
+#include "common/queues.glsl"
+
+void main() {
+    uint slot = thread_index();
+    if (slot >= push.wave_count) return;
+    uint pixel = push.wave_offset + slot;
+    vec3 c = path_contribution[CONTRIBUTION_HIT * WAVE + slot].xyz + path_contribution[CONTRIBUTION_NEE * WAVE + slot].xyz;
+    vec4 f = film[pixel];
+    if (any(isnan(c)) || any(isinf(c))) {
+        atomicAdd(queue_counters[COUNTER_DROPPED], 1u);
+        c = vec3(0.0);
+    }
+    film[pixel] = vec4(f.xyz + c, f.w + 1.0);
+}

@@ -1,0 +1,32 @@
+#version 460
+// Stage 2, intersect: closest hit of each queued ray through the BVH. Hits go to the hit
+// queue; escaped rays become environment/sun connections in the solve queue.
+#include "common/kernel.glsl"
+#include "common/math.glsl"
+#include "common/queues.glsl"
+#include "bvh/traverse_cwbvh.glsl"
+#include "lights/lights.glsl"
+
+void main() {
+    uint j = thread_index();
+    uint qin = push.parity == 0u ? QUEUE_RAY0 : QUEUE_RAY1;
+    if (j >= queue_counters[qin]) return;
+    vec4 o = ray_origin_at(push.parity, j);
+    vec4 d = ray_direction_at(push.parity, j);
+    float t;
+    uint tri;
+    vec2 bary;
+    if (trace_closest(o.xyz, d.xyz, o.w, d.w, t, tri, bary)) {
+        uint k = atomicAdd(queue_counters[QUEUE_HIT], 1u);
+        hit_ray[k] = j;
+        hit_data[k] = vec4(t, bary, uintBitsToFloat(tri));
+        return;
+    }
+    bool finite_sun = false;
+    for (uint i = 0u; i < GLOBALS.distant_count; ++i) finite_sun = finite_sun || distant_lights[i].to_light.w < 1.0;
+    if (!has_environment() && !finite_sun) return;
+    uint slot = ray_slot_at(push.parity, j);
+    vec4 sc = path_scalars[slot];
+    // Vertex count = bounce: the ray left vertex bounce-1 along d.
+    solve_push(uvec4(slot, push.bounce, 0u, CONNECT_ESCAPE), vec4(d.xyz, sc.y), vec4(sc.z, 0.0, 0.0, 0.0));
+}

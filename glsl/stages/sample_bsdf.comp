@@ -1,0 +1,85 @@
+#version 460
+// Stage 3, sample BSDF (the sample stage, PHYSICS.md §4): at the hero wavelength with a
+// scalar throughput. For each hit: pushes an emitter-hit connection, records the path
+// vertex, pushes an NEE shadow ray, samples the next direction, applies Russian roulette.
+// BSDF values are not baked into the path factor; the solve stage evaluates them.
+#include "common/kernel.glsl"
+#include "common/math.glsl"
+#include "common/rng.glsl"
+#include "common/queues.glsl"
+#include "spectral/spectrum.glsl"
+#include "scene/surface.glsl"
+#include "lights/lights.glsl"
+#include "bsdf/bsdf.glsl"
+
+void main() {
+    uint k = thread_index();
+    if (k >= queue_counters[QUEUE_HIT]) return;
+    uint j = hit_ray[k];
+    vec4 hd = hit_data[k];
+    uint slot = ray_slot_at(push.parity, j);
+    vec3 d = ray_direction_at(push.parity, j).xyz;
+    uint tri = floatBitsToUint(hd.w);
+    Surface s = surface_at(tri, hd.yz);
+    uvec4 st = path_state[slot];
+    vec4 sc = path_scalars[slot];
+    uint rng = st.x;
+    float lambda = sc.x;
+    uint b = push.bounce;
+    vec3 wo = -d;
+
+    // Emitter hit: connection with the vertices recorded so far (count b).
+    if (emits_toward(s.material, s.ng, d)) {
+        float pdf_light = sc.z > 0.0 ? triangle_light_pdf_solid_angle(tri, hd.x, abs(dot(s.ng, d))) : 0.0;
+        solve_push(uvec4(slot, b, light_ref(LIGHT_KIND_TRIANGLE, tri), CONNECT_EMITTER_HIT),
+                   vec4(d, sc.y), vec4(sc.z, pdf_light, 0.0, 0.0));
+    }
+    if (b >= GLOBALS.max_depth) return;
+
+    // Two-sided reflectors: normals on the side of ω_o.
+    vec3 ng = s.ng, ns = s.ns;
+    if (dot(ng, wo) < 0.0) { ng = -ng; ns = -ns; }
+    path_vertices[vertex_index(VERTEX_POSITION, b, slot)] = vec4(s.position, uintBitsToFloat(s.material));
+    path_vertices[vertex_index(VERTEX_SHADING_NORMAL, b, slot)] = vec4(ns, 0.0);
+    path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)] = vec4(ng, 0.0);
+    path_vertices[vertex_index(VERTEX_OUTGOING, b, slot)] = vec4(wo, 0.0);
+
+    // Fixed number of random numbers per vertex, whatever the branch (determinism).
+    vec3 u_light = vec3(rng_next(rng), rng_next2(rng));
+    vec2 u_bsdf = rng_next2(rng);
+    float u_rr = rng_next(rng);
+    float eps = GLOBALS.ray_epsilon;
+
+    // NEE: a shadow ray carrying the connection it becomes if unoccluded.
+    LightSample ls;
+    if (sample_light(s.position, u_light, ls)) {
+        float f = bsdf_eval(s.material, lambda, ns, ng, wo, ls.wi);
+        if (f > 0.0) {
+            float pdf_b = ls.delta ? 0.0 : bsdf_pdf(s.material, ns, ng, wo, ls.wi);
+            vec3 o = offset_origin(s.position, ng, ls.wi, eps);
+            float tmax = ls.distance < 1e29 ? ls.distance * (1.0 - 1e-4) : 1e30;
+            uint q = atomicAdd(queue_counters[QUEUE_SHADOW], 1u);
+            shadow_write(q, o, tmax, ls.wi, uvec4(slot, b + 1u, ls.light_ref, CONNECT_NEE),
+                         vec4(ls.wi, sc.y / ls.pdf), vec4(pdf_b, ls.pdf, ls.delta ? 1.0 : 0.0, 0.0));
+        }
+    }
+
+    // Continue the path.
+    vec3 wi;
+    float pdf = bsdf_sample(s.material, ns, ng, wo, u_bsdf, wi);
+    float f = pdf > 0.0 ? bsdf_eval(s.material, lambda, ns, ng, wo, wi) : 0.0;
+    path_vertices[vertex_index(VERTEX_INCIDENT, b, slot)] = vec4(wi, pdf);
+    path_state[slot] = uvec4(rng, st.y, b + 1u, st.w);
+    if (pdf <= 0.0 || f <= 0.0) return;
+    float beta = sc.w * f * abs(dot(ns, wi)) / pdf;
+    float factor = sc.y / pdf;
+    if (b + 1u >= GLOBALS.rr_start_depth) {
+        float q = clamp(beta, 0.05, 1.0);
+        if (u_rr >= q) return;
+        factor /= q;
+        beta /= q;
+    }
+    path_scalars[slot] = vec4(lambda, factor, pdf, beta);
+    uint r = atomicAdd(queue_counters[push.parity == 0u ? QUEUE_RAY1 : QUEUE_RAY0], 1u);
+    ray_write(1u - push.parity, r, offset_origin(s.position, ng, wi, eps), 0.0, wi, 1e30, slot);
+}

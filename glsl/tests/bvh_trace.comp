@@ -1,0 +1,19 @@
+#version 460
+// Test kernel: closest-hit and any-hit traversal of test rays.
+// test_input[2i] = (origin, tmin), test_input[2i+1] = (direction, tmax);
+// test_output[i] = (t, triangle id bits, closest hit found, any hit found).
+#include "common/kernel.glsl"
+#include "bvh/traverse_cwbvh.glsl"
+
+void main() {
+    uint i = thread_index();
+    if (i >= push.wave_count) return;
+    vec4 o = test_input[2u * i];
+    vec4 d = test_input[2u * i + 1u];
+    float t;
+    uint tri;
+    vec2 bary;
+    bool hit = trace_closest(o.xyz, d.xyz, o.w, d.w, t, tri, bary);
+    bool any_hit = trace_any(o.xyz, d.xyz, o.w, d.w);
+    test_output[i] = vec4(hit ? t : -1.0, uintBitsToFloat(hit ? tri : 0xffffffffu), hit ? 1.0 : 0.0, any_hit ? 1.0 : 0.0);
+}

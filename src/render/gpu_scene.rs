@@ -1,0 +1,325 @@
+//! The scene on the GPU: BVH, triangles, materials, lights, spectra and the CIE table,
+//! packed into the layouts of `layout.rs`, plus the light-selection tables.
+
+use crate::gpu::{Buffer, Context, GpuError};
+use crate::layout::{self, Globals, GpuDistantLight, GpuMaterial, B};
+use crate::scene::bvh::{self, BvhLayout, GpuBvh};
+use crate::scene::{MaterialKind, Projection, Scene};
+use std::time::Duration;
+
+/// Light-selection probabilities of NEE: each non-empty category (the emissive triangles
+/// together, each distant light, the environment) is chosen with equal probability; an
+/// emissive triangle then by its power (area × scale × mean spectrum) (PHYSICS.md §4 [A]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LightTables {
+    pub emitter_triangles: Vec<u32>,
+    pub emitter_cdf: Vec<f32>,
+    /// Per triangle: emitter pmf / area (0 for non-emissive triangles).
+    pub triangle_light_pdf: Vec<f32>,
+    pub select_emitters: f32,
+    pub select_distant: f32,
+    pub select_environment: f32,
+}
+
+fn triangle_area(scene: &Scene, t: usize) -> f32 {
+    let [a, b, c] = scene.mesh.indices[t];
+    let p = |i: u32| scene.mesh.positions[i as usize];
+    0.5 * (p(b) - p(a)).cross(p(c) - p(a)).length()
+}
+
+pub fn light_tables(scene: &Scene) -> LightTables {
+    let ntri = scene.mesh.indices.len();
+    let mut emitter_triangles = Vec::new();
+    let mut power = Vec::new();
+    for t in 0..ntri {
+        let m = &scene.materials[scene.mesh.material[t] as usize];
+        if let Some(e) = &m.emission {
+            let s = &scene.spectra[e.spectrum as usize].0;
+            let mean = s.iter().sum::<f32>() / s.len() as f32;
+            let p = triangle_area(scene, t) * e.scale * mean * if e.two_sided { 2.0 } else { 1.0 };
+            if p > 0.0 && p.is_finite() {
+                emitter_triangles.push(t as u32);
+                power.push(p as f64);
+            }
+        }
+    }
+    let total: f64 = power.iter().sum();
+    let mut emitter_cdf = vec![0.0f32];
+    let mut acc = 0.0f64;
+    let mut triangle_light_pdf = vec![0.0f32; ntri];
+    for (i, &t) in emitter_triangles.iter().enumerate() {
+        acc += power[i];
+        emitter_cdf.push((acc / total) as f32);
+        triangle_light_pdf[t as usize] =
+            (power[i] / total) as f32 / triangle_area(scene, t as usize);
+    }
+    if let Some(last) = emitter_cdf.last_mut() {
+        if emitter_triangles.len() > 0 {
+            *last = 1.0;
+        }
+    }
+    let categories = (!emitter_triangles.is_empty()) as usize
+        + scene.distant_lights.len()
+        + scene.environment.is_some() as usize;
+    let p = if categories > 0 {
+        1.0 / categories as f32
+    } else {
+        0.0
+    };
+    LightTables {
+        select_emitters: if emitter_triangles.is_empty() { 0.0 } else { p },
+        select_distant: p,
+        select_environment: if scene.environment.is_some() { p } else { 0.0 },
+        emitter_triangles,
+        emitter_cdf,
+        triangle_light_pdf,
+    }
+}
+
+/// The per-render constants for `scene`.
+pub fn globals(
+    scene: &Scene,
+    lights: &LightTables,
+    width: u32,
+    height: u32,
+    max_depth: u32,
+    seed: u32,
+    wave_size: u32,
+) -> Globals {
+    let cam = &scene.camera;
+    let fwd = (cam.look_at - cam.position).normalize();
+    let right = fwd.cross(cam.up).normalize();
+    let up = right.cross(fwd);
+    let (lens_radius, focus) = match cam.projection {
+        Projection::Pinhole => (0.0, 1.0),
+        Projection::ThinLens {
+            aperture_radius,
+            focus_distance,
+        } => (aperture_radius, focus_distance),
+    };
+    let extent = {
+        let mut lo = glam::Vec3::splat(f32::MAX);
+        let mut hi = glam::Vec3::splat(f32::MIN);
+        for p in &scene.mesh.positions {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        if scene.mesh.positions.is_empty() {
+            1.0
+        } else {
+            (hi - lo).max_element().max(1e-3)
+        }
+    };
+    Globals {
+        camera_origin: [
+            cam.position.x,
+            cam.position.y,
+            cam.position.z,
+            (cam.fov_y * 0.5).tan(),
+        ],
+        camera_right: [right.x, right.y, right.z, width as f32 / height as f32],
+        camera_up: [up.x, up.y, up.z, lens_radius],
+        camera_forward: [fwd.x, fwd.y, fwd.z, focus],
+        width,
+        height,
+        max_depth,
+        seed,
+        wave_size,
+        mode: layout::MODE_CLASSICAL,
+        triangle_count: scene.mesh.indices.len() as u32,
+        emitter_count: lights.emitter_triangles.len() as u32,
+        distant_count: scene.distant_lights.len() as u32,
+        environment_spectrum: scene
+            .environment
+            .as_ref()
+            .map(|e| e.spectrum)
+            .unwrap_or(u32::MAX),
+        environment_scale: scene.environment.as_ref().map(|e| e.scale).unwrap_or(0.0),
+        select_emitters: lights.select_emitters,
+        select_distant: lights.select_distant,
+        select_environment: lights.select_environment,
+        rr_start_depth: 3,
+        // Absolute floor of the spawn offset; offset_origin also scales with |p| (math.glsl).
+        ray_epsilon: 1e-5 * extent,
+    }
+}
+
+fn bytes<T: Copy>(v: &[T]) -> &[u8] {
+    // SAFETY: T is plain old data from layout.rs or a primitive array; any bit pattern is valid.
+    unsafe { std::slice::from_raw_parts(v.as_ptr() as *const u8, std::mem::size_of_val(v)) }
+}
+
+/// The uploaded scene.
+pub struct GpuScene {
+    pub globals: Buffer,
+    pub bvh_nodes: Buffer,
+    pub bvh_triangles: Buffer,
+    pub vertex_positions: Buffer,
+    pub vertex_normals: Buffer,
+    pub triangle_vertices: Buffer,
+    pub triangle_light_pdf: Buffer,
+    pub emitter_triangles: Buffer,
+    pub emitter_cdf: Buffer,
+    pub materials: Buffer,
+    pub distant_lights: Buffer,
+    pub spectra: Buffer,
+    pub cmf: Buffer,
+    pub globals_value: Globals,
+    pub bvh_build_time: Duration,
+    pub bvh_nodes_count: usize,
+}
+
+/// Packs a scene's materials.
+pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
+    scene
+        .materials
+        .iter()
+        .map(|m| {
+            let MaterialKind::Lambertian { albedo } = m.kind;
+            let mut g = GpuMaterial {
+                kind: layout::MATERIAL_LAMBERTIAN,
+                albedo_spectrum: albedo,
+                ..Default::default()
+            };
+            if let Some(e) = &m.emission {
+                g.flags |= layout::MATERIAL_EMISSIVE;
+                if e.two_sided {
+                    g.flags |= layout::MATERIAL_TWO_SIDED_EMISSION;
+                }
+                g.emission_spectrum = e.spectrum;
+                g.emission_scale = e.scale;
+            }
+            g
+        })
+        .collect()
+}
+
+/// Packs a scene's distant lights: radiance inside the disc L = E / (π sin²θ_h), so a
+/// facing surface receives E (∫ L cosθ dω over the cone = π L sin²θ_h).
+pub fn distant_lights(scene: &Scene) -> Vec<GpuDistantLight> {
+    scene
+        .distant_lights
+        .iter()
+        .map(|l| {
+            let to = -l.direction.normalize();
+            let half = 0.5 * l.angular_diameter;
+            let (cos_max, radiance, solid_angle) = if half > 0.0 {
+                let s = half.sin();
+                (
+                    half.cos(),
+                    l.irradiance / (std::f32::consts::PI * s * s),
+                    std::f32::consts::TAU * (1.0 - half.cos()),
+                )
+            } else {
+                (1.0, 0.0, 0.0)
+            };
+            GpuDistantLight {
+                to_light: [to.x, to.y, to.z, cos_max],
+                spectrum: l.spectrum,
+                irradiance: l.irradiance,
+                radiance,
+                solid_angle,
+            }
+        })
+        .collect()
+}
+
+/// CIE 1931 x̄ȳz̄ on the grid divided by ∫ȳ (trapezoid, as spectral::spectrum_to_xyz).
+pub fn cmf_table() -> Vec<[f32; 4]> {
+    let cmf = crate::spectral::cie_cmf();
+    let n = cmf.len();
+    let ysum: f64 = (0..n)
+        .map(|i| cmf[i][1] as f64 * if i == 0 || i == n - 1 { 0.5 } else { 1.0 })
+        .sum();
+    cmf.iter()
+        .map(|c| {
+            [
+                (c[0] as f64 / ysum) as f32,
+                (c[1] as f64 / ysum) as f32,
+                (c[2] as f64 / ysum) as f32,
+                0.0,
+            ]
+        })
+        .collect()
+}
+
+impl GpuScene {
+    pub fn upload(
+        ctx: &Context,
+        scene: &Scene,
+        globals_value: Globals,
+        lights: &LightTables,
+    ) -> Result<Self, GpuError> {
+        let bvh: GpuBvh = bvh::build(&scene.mesh, BvhLayout::Cwbvh);
+        let positions: Vec<[f32; 4]> = scene
+            .mesh
+            .positions
+            .iter()
+            .map(|p| [p.x, p.y, p.z, 1.0])
+            .collect();
+        let normals: Vec<[f32; 4]> = if scene.mesh.normals.len() == scene.mesh.positions.len() {
+            scene
+                .mesh
+                .normals
+                .iter()
+                .map(|n| [n.x, n.y, n.z, 1.0])
+                .collect()
+        } else {
+            vec![[0.0; 4]; scene.mesh.positions.len()]
+        };
+        let tris: Vec<[u32; 4]> = scene
+            .mesh
+            .indices
+            .iter()
+            .zip(&scene.mesh.material)
+            .map(|(i, m)| [i[0], i[1], i[2], *m])
+            .collect();
+        let spectra: Vec<f32> = scene
+            .spectra
+            .iter()
+            .flat_map(|s| s.0.iter().copied())
+            .collect();
+        let up = |name: &str, data: &[u8]| Buffer::with_data(ctx, name, data);
+        Ok(GpuScene {
+            globals: up("globals", bytes(&[globals_value]))?,
+            bvh_nodes: up("bvh_nodes", bytes(&bvh.nodes))?,
+            bvh_triangles: up("bvh_triangles", bytes(&bvh.triangles))?,
+            vertex_positions: up("vertex_positions", bytes(&positions))?,
+            vertex_normals: up("vertex_normals", bytes(&normals))?,
+            triangle_vertices: up("triangle_vertices", bytes(&tris))?,
+            triangle_light_pdf: up("triangle_light_pdf", bytes(&lights.triangle_light_pdf))?,
+            emitter_triangles: up("emitter_triangles", bytes(&lights.emitter_triangles))?,
+            emitter_cdf: up("emitter_cdf", bytes(&lights.emitter_cdf))?,
+            materials: up("materials", bytes(&materials(scene)))?,
+            distant_lights: up("distant_lights", bytes(&distant_lights(scene)))?,
+            spectra: up("spectra", bytes(&spectra))?,
+            cmf: up("cmf", bytes(&cmf_table()))?,
+            globals_value,
+            bvh_build_time: bvh.build_time,
+            bvh_nodes_count: bvh.node_count,
+        })
+    }
+
+    pub fn bindings(&self) -> Vec<(B, &Buffer)> {
+        vec![
+            (B::Globals, &self.globals),
+            (B::BvhNodes, &self.bvh_nodes),
+            (B::BvhTriangles, &self.bvh_triangles),
+            (B::VertexPositions, &self.vertex_positions),
+            (B::VertexNormals, &self.vertex_normals),
+            (B::TriangleVertices, &self.triangle_vertices),
+            (B::TriangleLightPdf, &self.triangle_light_pdf),
+            (B::EmitterTriangles, &self.emitter_triangles),
+            (B::EmitterCdf, &self.emitter_cdf),
+            (B::Materials, &self.materials),
+            (B::DistantLights, &self.distant_lights),
+            (B::Spectra, &self.spectra),
+            (B::Cmf, &self.cmf),
+        ]
+    }
+
+    /// Bytes of scene data on the GPU.
+    pub fn memory(&self) -> u64 {
+        self.bindings().iter().map(|(_, b)| b.size).sum()
+    }
+}

@@ -1,0 +1,299 @@
+//! One render: scene → GPU scene → wavefront passes → film. Used by the CLI, the profiler
+//! and the tests alike.
+
+pub mod gpu_scene;
+pub mod output;
+
+use crate::gpu::{Context, GpuError, KernelSet, TimestampPool};
+use crate::scene::Scene;
+use crate::wavefront::{self, StageKernels, WaveBuffers};
+use gpu_scene::{GpuScene, LightTables};
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+#[derive(Clone, Debug)]
+pub struct RenderOptions {
+    pub spp: u32,
+    pub seed: u64,
+    pub max_depth: u32,
+    /// Overrides the camera resolution.
+    pub resolution: Option<(u32, u32)>,
+    /// Stop after this much wall time (the film keeps per-pixel sample counts).
+    pub time_limit: Option<Duration>,
+    /// Upper bound on the wave size (default: `wavefront::DEFAULT_MAX_WAVE`).
+    pub wave_size: Option<u32>,
+    /// Time every stage dispatch with timestamp queries.
+    pub timestamps: bool,
+}
+
+impl RenderOptions {
+    /// Options from the scene's `[render]` table, with glint's defaults.
+    pub fn from_scene(scene: &Scene) -> Self {
+        RenderOptions {
+            spp: scene.render.spp.unwrap_or(16),
+            seed: scene.render.seed.unwrap_or(0),
+            max_depth: scene.render.max_depth.unwrap_or(8),
+            resolution: None,
+            time_limit: None,
+            wave_size: None,
+            timestamps: false,
+        }
+    }
+}
+
+/// Progress reported after each wave.
+#[derive(Clone, Copy, Debug)]
+pub struct Progress {
+    pub waves_done: u64,
+    pub waves_total: u64,
+    pub passes_done: u32,
+    pub elapsed: Duration,
+}
+
+/// A finished (or interrupted) render.
+#[derive(Clone, Debug)]
+pub struct RenderResult {
+    pub width: u32,
+    pub height: u32,
+    /// Mean XYZ per pixel (row-major, top row first).
+    pub xyz: Vec<[f32; 3]>,
+    /// Samples accumulated per pixel.
+    pub samples: Vec<u32>,
+    /// Complete passes over the image.
+    pub passes: u32,
+    pub elapsed: Duration,
+    pub wave_size: u32,
+    pub max_depth: u32,
+    pub seed: u64,
+    pub device: String,
+    /// Queue sizes per bounce summed over waves: rays in, hits, shadow rays, solve, rays out.
+    pub queue_stats: Vec<[u64; 5]>,
+    /// GPU milliseconds per "stage@bounce" label, summed over waves (with `timestamps`).
+    pub stage_ms: BTreeMap<String, f64>,
+    pub dropped_samples: u32,
+    pub interrupted: bool,
+    pub bvh_build_time: Duration,
+    pub memory_by_stage: Vec<(&'static str, u64)>,
+    pub scene_memory: u64,
+}
+
+impl RenderResult {
+    pub fn total_samples(&self) -> u64 {
+        self.samples.iter().map(|&s| s as u64).sum()
+    }
+    /// Rays traced: camera and bounce rays plus shadow rays.
+    pub fn total_rays(&self) -> u64 {
+        self.queue_stats.iter().map(|b| b[0] + b[2]).sum()
+    }
+    /// Linear sRGB per pixel (PHYSICS.md §2.3).
+    pub fn linear_srgb(&self) -> Vec<[f32; 3]> {
+        self.xyz
+            .iter()
+            .map(|&x| crate::spectral::xyz_to_linear_srgb(x))
+            .collect()
+    }
+}
+
+/// What the render loop sees of the outside: a stop flag (Ctrl-C), progress, checkpoints.
+pub struct Hooks<'a> {
+    pub stop: Option<&'a AtomicBool>,
+    pub progress: Option<&'a mut dyn FnMut(Progress)>,
+    /// Called with the image so far every `checkpoint_every` (for crash-safe long renders).
+    pub checkpoint: Option<(&'a mut dyn FnMut(&RenderResult), Duration)>,
+}
+
+impl Default for Hooks<'_> {
+    fn default() -> Self {
+        Hooks {
+            stop: None,
+            progress: None,
+            checkpoint: None,
+        }
+    }
+}
+
+/// Renders `scene` on `ctx`.
+pub fn render(
+    ctx: &Context,
+    scene: &Scene,
+    opts: &RenderOptions,
+    mut hooks: Hooks<'_>,
+) -> Result<RenderResult, GpuError> {
+    let (width, height) = opts
+        .resolution
+        .unwrap_or((scene.camera.width, scene.camera.height));
+    if width == 0 || height == 0 {
+        return Err(GpuError(format!(
+            "resolution {width}x{height} must be positive"
+        )));
+    }
+    let pixels = width
+        .checked_mul(height)
+        .ok_or_else(|| GpuError("resolution too large".into()))?;
+    let max_depth = opts.max_depth.clamp(1, 64);
+    let wave_size = wavefront::choose_wave_size(ctx, pixels, max_depth, opts.wave_size);
+    let lights: LightTables = gpu_scene::light_tables(scene);
+    let seed32 = (opts.seed ^ (opts.seed >> 32)) as u32;
+    let globals = gpu_scene::globals(scene, &lights, width, height, max_depth, seed32, wave_size);
+    let gscene = GpuScene::upload(ctx, scene, globals, &lights)?;
+    let film = crate::gpu::Buffer::storage(ctx, "film", pixels as u64 * 16)?;
+    ctx.run(|cb| film.cmd_fill(ctx, cb, 0))?;
+    let wb = WaveBuffers::new(ctx, wave_size, max_depth)?;
+    let mut ks = KernelSet::new(ctx)?;
+    let kernels = StageKernels::new(&mut ks)?;
+    let mut binds = gscene.bindings();
+    binds.extend(wb.bindings());
+    binds.push((crate::layout::B::Film, &film));
+    let set = ks.bind(&binds)?;
+    let mut ts = if opts.timestamps {
+        Some(TimestampPool::new(ctx, 8 * (max_depth + 2))?)
+    } else {
+        None
+    };
+
+    let waves_per_pass = pixels.div_ceil(wave_size) as u64;
+    let waves_total = waves_per_pass * opts.spp as u64;
+    let start = Instant::now();
+    let mut last_checkpoint = Instant::now();
+    let mut stage_ms: BTreeMap<String, f64> = BTreeMap::new();
+    let mut waves_done = 0u64;
+    let mut passes = 0u32;
+    let mut interrupted = false;
+    let cb = ctx.command_buffer()?;
+    'passes: for sample_index in 0..opts.spp {
+        let mut offset = 0u32;
+        while offset < pixels {
+            let count = wave_size.min(pixels - offset);
+            unsafe {
+                ctx.device
+                    .reset_command_buffer(cb, Default::default())
+                    .map_err(|e| GpuError(format!("reset command buffer: {e}")))?;
+                ctx.device
+                    .begin_command_buffer(cb, &Default::default())
+                    .map_err(|e| GpuError(format!("begin command buffer: {e}")))?;
+            }
+            if let Some(t) = ts.as_mut() {
+                t.cmd_reset(cb);
+            }
+            wavefront::record_wave(
+                ctx,
+                &ks,
+                &kernels,
+                &wb,
+                set,
+                cb,
+                offset,
+                count,
+                sample_index,
+                ts.as_mut(),
+            );
+            unsafe { ctx.device.end_command_buffer(cb) }
+                .map_err(|e| GpuError(format!("end command buffer: {e}")))?;
+            ctx.submit_and_wait(cb)?;
+            if let Some(t) = ts.as_ref() {
+                for (label, ms) in t.results()? {
+                    *stage_ms.entry(label).or_default() += ms;
+                }
+            }
+            offset += count;
+            waves_done += 1;
+            let elapsed = start.elapsed();
+            if let Some(p) = hooks.progress.as_mut() {
+                p(Progress {
+                    waves_done,
+                    waves_total,
+                    passes_done: passes,
+                    elapsed,
+                });
+            }
+            let stop = hooks.stop.is_some_and(|s| s.load(Ordering::SeqCst));
+            let over = opts.time_limit.is_some_and(|t| elapsed >= t);
+            if stop || over {
+                interrupted = stop;
+                if offset >= pixels {
+                    passes += 1;
+                }
+                break 'passes;
+            }
+            if let Some((f, every)) = hooks.checkpoint.as_mut() {
+                if last_checkpoint.elapsed() >= *every {
+                    let partial = finish(
+                        ctx, &film, &wb, &gscene, width, height, passes, start, &stage_ms, true,
+                        wave_size, max_depth, opts.seed,
+                    )?;
+                    f(&partial);
+                    last_checkpoint = Instant::now();
+                }
+            }
+        }
+        passes += 1;
+    }
+    unsafe { ctx.device.free_command_buffers(ctx.command_pool, &[cb]) };
+    let result = finish(
+        ctx,
+        &film,
+        &wb,
+        &gscene,
+        width,
+        height,
+        passes,
+        start,
+        &stage_ms,
+        interrupted,
+        wave_size,
+        max_depth,
+        opts.seed,
+    )?;
+    ks.unbind(set);
+    Ok(result)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    ctx: &Context,
+    film: &crate::gpu::Buffer,
+    wb: &WaveBuffers,
+    gscene: &GpuScene,
+    width: u32,
+    height: u32,
+    passes: u32,
+    start: Instant,
+    stage_ms: &BTreeMap<String, f64>,
+    interrupted: bool,
+    wave_size: u32,
+    max_depth: u32,
+    seed: u64,
+) -> Result<RenderResult, GpuError> {
+    let raw: Vec<[f32; 4]> = film.read_as(ctx, (width * height) as usize)?;
+    let xyz = raw
+        .iter()
+        .map(|p| {
+            if p[3] > 0.0 {
+                [p[0] / p[3], p[1] / p[3], p[2] / p[3]]
+            } else {
+                [0.0; 3]
+            }
+        })
+        .collect();
+    let samples = raw.iter().map(|p| p[3] as u32).collect();
+    Ok(RenderResult {
+        width,
+        height,
+        xyz,
+        samples,
+        passes,
+        elapsed: start.elapsed(),
+        wave_size,
+        max_depth,
+        seed,
+        device: ctx.info.name.clone(),
+        queue_stats: wb.read_stats(ctx)?,
+        stage_ms: stage_ms.clone(),
+        dropped_samples: wb.read_dropped(ctx)?,
+        interrupted,
+        bvh_build_time: gscene.bvh_build_time,
+        memory_by_stage: wb.memory_by_stage(),
+        scene_memory: gscene.memory(),
+    })
+}

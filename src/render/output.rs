@@ -1,0 +1,49 @@
+//! Writing a render: the EXR (linear sRGB plus metadata) and the PNG preview beside it.
+
+use super::RenderResult;
+use crate::film::{self, ExrLayer};
+use std::path::{Path, PathBuf};
+
+/// The PNG preview path for an EXR path (`out.exr` → `out.png`).
+pub fn preview_path(exr: &Path) -> PathBuf {
+    exr.with_extension("png")
+}
+
+/// Metadata stored in the EXR header.
+pub fn metadata(r: &RenderResult, scene: &Path) -> Vec<(String, String)> {
+    vec![
+        ("glint.spp".into(), r.passes.to_string()),
+        ("glint.samples".into(), r.total_samples().to_string()),
+        ("glint.seed".into(), r.seed.to_string()),
+        ("glint.scene".into(), scene.display().to_string()),
+        ("glint.device".into(), r.device.clone()),
+        (
+            "glint.time_s".into(),
+            format!("{:.3}", r.elapsed.as_secs_f64()),
+        ),
+        ("glint.max_depth".into(), r.max_depth.to_string()),
+        ("glint.interrupted".into(), r.interrupted.to_string()),
+        ("glint.version".into(), env!("CARGO_PKG_VERSION").into()),
+        (
+            "software".into(),
+            format!("glint {}", env!("CARGO_PKG_VERSION")),
+        ),
+    ]
+}
+
+/// Writes `exr` and its PNG preview.
+pub fn write(r: &RenderResult, exr: &Path, scene: &Path) -> Result<(), String> {
+    let rgb = r.linear_srgb();
+    let (w, h) = (r.width as usize, r.height as usize);
+    let mut layers = vec![ExrLayer::rgb(&rgb)];
+    layers.push(ExrLayer {
+        name: Some("xyz".into()),
+        channels: vec![
+            ("X".into(), r.xyz.iter().map(|p| p[0]).collect()),
+            ("Y".into(), r.xyz.iter().map(|p| p[1]).collect()),
+            ("Z".into(), r.xyz.iter().map(|p| p[2]).collect()),
+        ],
+    });
+    film::write_exr(exr, w, h, &layers, &metadata(r, scene))?;
+    film::write_png_preview(&preview_path(exr), w, h, &rgb, 0.0)
+}

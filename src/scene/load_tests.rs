@@ -1,0 +1,888 @@
+//! Tests of `load.rs`: every error class, OBJ handling, procedural shapes through the
+//! loader, and the example scenes.
+
+use super::*;
+use std::path::PathBuf;
+
+const CAMERA: &str = "[camera]
+position = [0.0, 1.0, 3.0]
+look_at = [0.0, 1.0, 0.0]
+fov = 40.0
+resolution = [64, 32]
+";
+
+const REST: &str = "
+[[material]]
+name = \"white\"
+type = \"lambertian\"
+albedo = 0.5
+
+[[shape]]
+type = \"sphere\"
+radius = 1.0
+material = \"white\"
+
+[[light]]
+type = \"environment\"
+radiance = 1.0
+";
+
+fn scene_text(camera: &str, rest: &str) -> String {
+    format!("{camera}{rest}")
+}
+
+fn ok(text: &str) -> Scene {
+    match load_str(text, Path::new("t.toml")) {
+        Ok(s) => s,
+        Err(e) => panic!("unexpected error: {e}"),
+    }
+}
+
+/// Load `text` expecting an error; return its Display string.
+fn err(text: &str) -> String {
+    match load_str(text, Path::new("t.toml")) {
+        Ok(_) => panic!("expected an error for:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn assert_err(text: &str, prefix: &str, contains: &str) {
+    let e = err(text);
+    assert!(
+        e.starts_with(prefix),
+        "error `{e}` does not start with `{prefix}`"
+    );
+    assert!(
+        e.contains(contains),
+        "error `{e}` does not contain `{contains}`"
+    );
+}
+
+/// A fresh empty temporary folder for one test.
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("glint-scene-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// An example scene: `<crate>/scenes/<name>` if it exists, else `/work/main/scenes/<name>`.
+fn example(name: &str) -> PathBuf {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name);
+    if p.exists() {
+        p
+    } else {
+        Path::new("/work/main/scenes").join(name)
+    }
+}
+
+#[test]
+fn minimal_scene_loads() {
+    let s = ok(&scene_text(CAMERA, REST));
+    assert_eq!(s.source, PathBuf::from("t.toml"));
+    assert_eq!((s.camera.width, s.camera.height), (64, 32));
+    assert!((s.camera.fov_y - 40f32.to_radians()).abs() < 1e-6);
+    assert_eq!(s.camera.up, Vec3::Y);
+    assert_eq!(s.camera.projection, Projection::Pinhole);
+    assert_eq!(s.render, RenderSettings::default());
+    assert_eq!(s.materials.len(), 1);
+    assert_eq!(s.mesh.indices.len(), 5120);
+    assert_eq!(s.mesh.material.len(), 5120);
+    assert_eq!(s.mesh.normals.len(), s.mesh.positions.len());
+    let env = s.environment.as_ref().unwrap();
+    assert_eq!(env.scale, 1.0);
+    // Default spectrum D65, normalised to Y = 1.
+    assert_eq!(
+        s.spectra[env.spectrum as usize],
+        spectral::named("D65").unwrap()
+    );
+    let MaterialKind::Lambertian { albedo } = s.materials[0].kind;
+    assert_eq!(s.spectra[albedo as usize], spectral::constant(0.5));
+}
+
+#[test]
+fn full_camera_render_and_spectra() {
+    let cam = "[camera]
+position = [0, 0, 5]
+look_at = [0, 0, 0]
+up = [0, 2, 0]
+fov = 30
+resolution = [10, 20]
+aperture_radius = 0.05
+focus_distance = 4.5
+
+[render]
+spp = 7
+max_depth = 3
+seed = 42
+";
+    let rest = "
+[[material]]
+name = \"a\"
+type = \"lambertian\"
+albedo = 0.5
+[[material]]
+name = \"b\"
+type = \"lambertian\"
+albedo = 0.5
+emission = { scale = 2.0 }
+[[material]]
+name = \"c\"
+type = \"lambertian\"
+albedo = { nm = [400, 700], values = [0.1, 0.9] }
+emission = { spectrum = { blackbody = 3000 }, scale = 1.5, two_sided = true }
+[[shape]]
+type = \"quad\"
+size = [1, 1]
+material = \"b\"
+[[light]]
+type = \"distant\"
+direction = [0, -2, 0]
+irradiance = 2
+angular_diameter = 0.5
+spectrum = \"f11\"
+";
+    let s = ok(&scene_text(cam, rest));
+    assert_eq!(
+        s.camera.projection,
+        Projection::ThinLens {
+            aperture_radius: 0.05,
+            focus_distance: 4.5
+        }
+    );
+    assert_eq!(s.camera.up, Vec3::Y);
+    assert_eq!(
+        s.render,
+        RenderSettings {
+            spp: Some(7),
+            max_depth: Some(3),
+            seed: Some(42)
+        }
+    );
+    // a and b share the constant 0.5 albedo; b's emission defaults to D65.
+    let albedo = |i: usize| match s.materials[i].kind {
+        MaterialKind::Lambertian { albedo } => albedo,
+    };
+    assert_eq!(albedo(0), albedo(1));
+    let e = s.materials[1].emission.as_ref().unwrap();
+    assert_eq!((e.scale, e.two_sided), (2.0, false));
+    assert_eq!(
+        s.spectra[e.spectrum as usize],
+        spectral::named("D65").unwrap()
+    );
+    let e = s.materials[2].emission.as_ref().unwrap();
+    assert_eq!((e.scale, e.two_sided), (1.5, true));
+    assert_eq!(s.spectra[e.spectrum as usize], spectral::blackbody(3000.0));
+    let d = &s.distant_lights[0];
+    assert_eq!(d.direction, -Vec3::Y);
+    assert!((d.angular_diameter - 0.5f32.to_radians()).abs() < 1e-7);
+    assert_eq!(d.irradiance, 2.0);
+    assert_eq!(
+        s.spectra[d.spectrum as usize],
+        spectral::named("F11").unwrap()
+    );
+    // No duplicate spectra.
+    for i in 0..s.spectra.len() {
+        for j in 0..i {
+            assert_ne!(s.spectra[i], s.spectra[j]);
+        }
+    }
+}
+
+// ---- error classes -------------------------------------------------------------------
+
+#[test]
+fn syntax_error() {
+    assert_err(
+        "[camera\nfov = 1\n",
+        "t.toml:1:8: toml: TOML syntax error",
+        "",
+    );
+    assert_err(
+        &format!("{CAMERA}fov = \n"),
+        "t.toml:6:7: toml: TOML syntax error",
+        "",
+    );
+    // toml's multi-line messages are joined into one line.
+    let e = err("[camera\n");
+    assert!(!e.contains('\n'), "{e}");
+    let e = err(&format!("{CAMERA}[camera]\n"));
+    assert!(
+        e.starts_with("t.toml:6:1: toml: TOML syntax error")
+            && e.contains("duplicate key `camera`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn unknown_field() {
+    let cam = CAMERA.replace("fov = 40.0", "fov = 40.0\nfovv = 3");
+    assert_err(
+        &scene_text(&cam, REST),
+        "t.toml:5:1: camera.fovv: unknown field `fovv`",
+        "expected one of",
+    );
+    let rest = REST.replace("radius = 1.0", "radius = 1.0\ncolour = 2");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:15:1: shape[0].colour: unknown field `colour`",
+        "",
+    );
+    assert_err(
+        &scene_text(CAMERA, &format!("{REST}\n[extra]\n")),
+        "t.toml:21:2: extra: unknown field `extra`",
+        "",
+    );
+}
+
+#[test]
+fn wrong_type() {
+    let cam = CAMERA.replace("fov = 40.0", "fov = \"wide\"");
+    assert_err(
+        &scene_text(&cam, REST),
+        "t.toml:4:7: camera.fov: invalid type: string \"wide\"",
+        "",
+    );
+    let cam = CAMERA.replace("[64, 32]", "[64]");
+    assert_err(
+        &scene_text(&cam, REST),
+        "t.toml:5:14: camera.resolution: invalid length 1",
+        "",
+    );
+    let cam = CAMERA.replace("[64, 32]", "[64, 32.5]");
+    assert_err(
+        &scene_text(&cam, REST),
+        "t.toml:5:19: camera.resolution[1]: invalid type: floating point",
+        "",
+    );
+    let rest = REST.replace("albedo = 0.5", "albedo = true");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:10:10: material[0].albedo: invalid type: boolean `true`",
+        "a spectrum",
+    );
+    let rest = REST.replace("albedo = 0.5", "albedo = { kelvin = 3 }");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:10:10: material[0].albedo: unknown field `kelvin`",
+        "",
+    );
+}
+
+#[test]
+fn missing_required_field() {
+    let cam = CAMERA.replace("fov = 40.0\n", "");
+    assert_err(
+        &scene_text(&cam, REST),
+        "t.toml:1:1: camera.fov: missing field `fov`",
+        "",
+    );
+    let rest = REST.replace("material = \"white\"\n", "");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:12:1: shape[0].material: missing field `material`",
+        "",
+    );
+    assert_err(REST, "t.toml:1:1: camera: missing field `camera`", "");
+    let rest = REST.replace("radius = 1.0\n", "");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:13:8: shape[0].radius: a `sphere` shape needs `radius`",
+        "",
+    );
+    let rest = REST.replace("radiance = 1.0\n", "");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:18:8: light[0].radiance: a `environment` light needs `radiance`",
+        "",
+    );
+}
+
+#[test]
+fn camera_semantic_errors() {
+    let cases: [(&str, &str, &str); 9] = [
+        ("[64, 32]", "[0, 32]", "t.toml:5:14: camera.resolution: width and height must be positive"),
+        ("[64, 32]", "[64, -1]", "t.toml:5:14: camera.resolution: width and height must be positive"),
+        ("fov = 40.0", "fov = 180.0", "t.toml:4:7: camera.fov: must be in (0, 180) degrees, got 180"),
+        ("fov = 40.0", "fov = 0", "t.toml:4:7: camera.fov: must be in (0, 180) degrees, got 0"),
+        ("fov = 40.0", "fov = nan", "t.toml:4:7: camera.fov: must be a finite number, got NaN"),
+        ("[0.0, 1.0, 3.0]", "[inf, 1.0, 3.0]", "t.toml:2:12: camera.position: components must be finite numbers, got inf"),
+        ("look_at = [0.0, 1.0, 0.0]", "look_at = [0.0, 1.0, 3.0]", "t.toml:3:11: camera.look_at: look_at equals position"),
+        ("fov = 40.0", "fov = 40.0\naperture_radius = -0.1", "t.toml:5:19: camera.aperture_radius: must not be negative, got -0.1"),
+        ("fov = 40.0", "fov = 40.0\naperture_radius = 0.1", "t.toml:5:19: camera.focus_distance: focus_distance is required when aperture_radius > 0"),
+    ];
+    let cam = CAMERA.replace("fov = 40.0", "fov = 1e300");
+    assert_err(
+        &scene_text(&cam, REST),
+        "t.toml:4:7: camera.fov: must be a finite number, got 1e300",
+        "",
+    );
+    for (from, to, prefix) in cases {
+        assert_err(&scene_text(&CAMERA.replace(from, to), REST), prefix, "");
+    }
+    let cam = CAMERA.replace("fov = 40.0", "fov = 40.0\nup = [0, 0, 0]");
+    assert_err(
+        &scene_text(&cam, REST),
+        "t.toml:5:6: camera.up: zero-length direction",
+        "",
+    );
+    let cam = CAMERA.replace("fov = 40.0", "fov = 40.0\nup = [0, 0, 1]");
+    assert_err(
+        &scene_text(&cam, REST),
+        "t.toml:5:6: camera.up: up is parallel to the view direction",
+        "",
+    );
+    let cam = CAMERA.replace(
+        "fov = 40.0",
+        "fov = 40.0\naperture_radius = 0.1\nfocus_distance = 0",
+    );
+    assert_err(
+        &scene_text(&cam, REST),
+        "t.toml:6:18: camera.focus_distance: must be positive, got 0",
+        "",
+    );
+}
+
+#[test]
+fn render_semantic_errors() {
+    let t = scene_text(CAMERA, &format!("{REST}\n[render]\nspp = 0\n"));
+    assert_err(
+        &t,
+        "t.toml:22:7: render.spp: must be in 1..=4294967295, got 0",
+        "",
+    );
+    let t = scene_text(CAMERA, &format!("{REST}\n[render]\nseed = -3\n"));
+    assert_err(
+        &t,
+        "t.toml:22:8: render.seed: must be at least 0, got -3",
+        "",
+    );
+}
+
+#[test]
+fn material_errors() {
+    let rest = REST.replace("material = \"white\"", "material = \"whte\"");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:15:12: shape[0].material: unknown material `whte`; defined materials: white",
+        "",
+    );
+    let rest = REST.replace("albedo = 0.5", "albedo = 1.5");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:10:10: material[0].albedo: a reflectance must lie in [0, 1]",
+        "",
+    );
+    let rest = REST.replace("\"lambertian\"", "\"mirror\"");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:9:8: material[0].type: unknown material type `mirror`",
+        "lambertian",
+    );
+    let rest =
+        format!("{REST}\n[[material]]\nname = \"white\"\ntype = \"lambertian\"\nalbedo = 0.1\n");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:22:8: material[1].name: duplicate material name `white`",
+        "",
+    );
+    let rest = REST.replace("albedo = 0.5", "albedo = 0.5\nemission = { scale = -1 }");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:11:22: material[0].emission.scale: must not be negative",
+        "",
+    );
+    let rest = REST.replace("albedo = 0.5", "albedo = 0.5\nemission = { spectrum = -1 }");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:11:25: material[0].emission.spectrum: an emission spectrum must not be negative",
+        "",
+    );
+}
+
+#[test]
+fn spectrum_errors() {
+    let rest = REST.replace("albedo = 0.5", "albedo = \"D66\"");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:10:10: material[0].albedo: unknown spectrum `D66`; known names: D65, A, E, F1,",
+        "F12",
+    );
+    let rest = REST.replace(
+        "albedo = 0.5",
+        "albedo = { nm = [500, 400], values = [0.1, 0.2] }",
+    );
+    assert_err(&scene_text(CAMERA, &rest), "t.toml:10:10: material[0].albedo: invalid spectrum table: wavelengths must be strictly increasing", "");
+    let rest = REST.replace(
+        "albedo = 0.5",
+        "albedo = { nm = [400, 500], values = [0.1] }",
+    );
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:10:10: material[0].albedo: invalid spectrum table:",
+        "same length",
+    );
+    let rest = REST.replace("albedo = 0.5", "albedo = { nm = [400, 500] }");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:10:10: material[0].albedo.values: missing field `values`",
+        "",
+    );
+    let rest = REST.replace(
+        "radiance = 1.0",
+        "radiance = 1.0\nspectrum = { blackbody = -5 }",
+    );
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:20:12: light[0].spectrum: blackbody temperature must be positive",
+        "",
+    );
+    let rest = REST.replace(
+        "radiance = 1.0",
+        "radiance = 1.0\nspectrum = { blackbody = 5000, nm = [1, 2] }",
+    );
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:20:12: light[0].spectrum: a spectrum table must be either",
+        "",
+    );
+}
+
+#[test]
+fn shape_errors() {
+    let rest = REST.replace("radius = 1.0", "radius = -1.0");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:14:10: shape[0].radius: must be positive, got -1",
+        "",
+    );
+    let rest = REST.replace("\"sphere\"", "\"teapot\"");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:13:8: shape[0].type: unknown shape type `teapot`",
+        "obj, quad, disk, box, sphere, cylinder",
+    );
+    let rest = REST.replace("\"sphere\"", "\"quad\"");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:14:10: shape[0].radius: `radius` is not a field of a `quad` shape",
+        "size, material, transform",
+    );
+    let rest = REST
+        .replace("\"sphere\"", "\"box\"")
+        .replace("radius = 1.0", "size = [1, 2]");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:14:8: shape[0].size: a `box` size needs 3 numbers, got 2",
+        "",
+    );
+    let rest = REST.replace("radius = 1.0", "radius = 1.0\nsubdivisions = 12");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:15:16: shape[0].subdivisions: must be in 0..=9, got 12",
+        "",
+    );
+    let rest = REST.replace(
+        "radius = 1.0",
+        "radius = 1.0\ntransform = { scale = [1, 0, 1] }",
+    );
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:15:23: shape[0].transform.scale: scale components must be non-zero",
+        "",
+    );
+    let rest = REST.replace(
+        "radius = 1.0",
+        "radius = 1.0\ntransform = { rotate = [1, 2] }",
+    );
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:15:24: shape[0].transform.rotate: invalid length 2",
+        "",
+    );
+    let rest = REST.replace(
+        "radius = 1.0",
+        "radius = 1.0\ntransform = { scale = \"big\" }",
+    );
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:15:23: shape[0].transform.scale: invalid type: string",
+        "a number or an array of 3 numbers",
+    );
+}
+
+#[test]
+fn light_errors() {
+    let rest = REST.replace(
+        "type = \"environment\"\nradiance = 1.0",
+        "type = \"distant\"\ndirection = [0, 0, 0]\nirradiance = 1",
+    );
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:19:13: light[0].direction: zero-length direction",
+        "",
+    );
+    let rest = REST.replace(
+        "type = \"environment\"\nradiance = 1.0",
+        "type = \"distant\"\nirradiance = 1",
+    );
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:18:8: light[0].direction: a `distant` light needs `direction`",
+        "",
+    );
+    let rest = REST.replace("radiance = 1.0", "radiance = 1.0\ndirection = [0, 1, 0]");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:20:13: light[0].direction: `direction` is not a field of a `environment` light",
+        "",
+    );
+    let rest = REST.replace("\"environment\"", "\"spot\"");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:18:8: light[0].type: unknown light type `spot`",
+        "distant, environment",
+    );
+    let rest = format!("{REST}\n[[light]]\ntype = \"environment\"\nradiance = 2.0\n");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:22:8: light[1].type: at most one environment light is allowed",
+        "",
+    );
+    let rest = REST.replace("radiance = 1.0", "radiance = -1.0");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:19:12: light[0].radiance: must not be negative",
+        "",
+    );
+}
+
+#[test]
+fn no_light() {
+    let rest = REST.replace("[[light]]\ntype = \"environment\"\nradiance = 1.0\n", "");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:1:1: light: scene has no light",
+        "",
+    );
+    // An emissive material that no shape uses does not count; one that a shape uses does.
+    let emissive = rest.replace("albedo = 0.5", "albedo = 0.5\nemission = { scale = 1.0 }");
+    let s = ok(&scene_text(CAMERA, &emissive));
+    assert!(s.distant_lights.is_empty() && s.environment.is_none());
+    let unused = format!(
+        "{}\n[[material]]\nname = \"lamp\"\ntype = \"lambertian\"\nalbedo = 0\nemission = {{ scale = 1 }}\n",
+        rest
+    );
+    assert_err(
+        &scene_text(CAMERA, &unused),
+        "t.toml:1:1: light: scene has no light",
+        "",
+    );
+}
+
+#[test]
+fn unreadable_scene_file() {
+    let e = load(Path::new("/nonexistent/glint/scene.toml")).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("/nonexistent/glint/scene.toml:1:1: scene: cannot read scene file"),
+        "{e}"
+    );
+}
+
+// ---- OBJ -------------------------------------------------------------------------------
+
+fn obj_scene(file: &str) -> String {
+    scene_text(
+        CAMERA,
+        &REST.replace(
+            "type = \"sphere\"\nradius = 1.0",
+            &format!("type = \"obj\"\nfile = \"{file}\""),
+        ),
+    )
+}
+
+#[test]
+fn relative_obj_resolves_against_scene_folder() {
+    let dir = temp_dir("obj-rel");
+    std::fs::create_dir_all(dir.join("meshes")).unwrap();
+    // Two triangles, one wound clockwise relative to the vertex normals (+Z): it is flipped.
+    std::fs::write(
+        dir.join("meshes/tri.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\nf 2//1 3//1 4//1\n",
+    )
+    .unwrap();
+    let scene_path = dir.join("scene.toml");
+    std::fs::write(&scene_path, obj_scene("meshes/tri.obj")).unwrap();
+    let s = load(&scene_path).unwrap();
+    assert_eq!(s.mesh.indices.len(), 2);
+    for t in &s.mesh.indices {
+        let n = tri_cross(&s.mesh.positions, t);
+        assert!(n.z > 0.0);
+        for &i in t {
+            assert_eq!(s.mesh.normals[i as usize], Vec3::Z);
+        }
+    }
+    // Without vertex normals: flat shading, one normal per face, quads triangulated.
+    std::fs::write(
+        dir.join("meshes/flat.obj"),
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n",
+    )
+    .unwrap();
+    std::fs::write(&scene_path, obj_scene("meshes/flat.obj")).unwrap();
+    let s = load(&scene_path).unwrap();
+    assert_eq!(s.mesh.indices.len(), 2);
+    assert!(s.mesh.normals.iter().all(|&n| n == Vec3::Z));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn missing_obj() {
+    let dir = temp_dir("obj-missing");
+    let scene_path = dir.join("scene.toml");
+    std::fs::write(&scene_path, obj_scene("meshes/nope.obj")).unwrap();
+    let e = load(&scene_path).unwrap_err().to_string();
+    let expect = format!(
+        "{}:14:8: shape[0].file: OBJ file {} not found",
+        scene_path.display(),
+        dir.join("meshes/nope.obj").display()
+    );
+    assert_eq!(e, expect);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn broken_obj() {
+    let dir = temp_dir("obj-broken");
+    let scene_path = dir.join("scene.toml");
+    let obj = dir.join("bad.obj");
+    for (text, what) in [
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n",
+            "face vertex index out of bounds",
+        ),
+        ("v 0 zero 0\nf 1 1 1\n", "position parse error"),
+        ("v 0 0 0\n", "contains no triangles"),
+        ("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n", "is not finite"),
+    ] {
+        std::fs::write(&obj, text).unwrap();
+        std::fs::write(&scene_path, obj_scene("bad.obj")).unwrap();
+        let e = load(&scene_path).unwrap_err().to_string();
+        let prefix = format!("{}:14:8: shape[0].file: ", scene_path.display());
+        assert!(e.starts_with(&prefix), "{e}");
+        assert!(e.contains(&obj.display().to_string()), "{e}");
+        assert!(e.contains(what), "{e}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn obj_path_that_is_a_folder() {
+    let dir = temp_dir("obj-folder");
+    std::fs::create_dir_all(dir.join("m.obj")).unwrap();
+    let e = load_str(&obj_scene("m.obj"), &dir.join("s.toml")).unwrap_err();
+    assert!(e.message.ends_with("m.obj is not a file"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+// ---- procedural shapes and transforms through the loader -------------------------------
+
+fn one_shape(shape: &str) -> Scene {
+    let rest = format!(
+        "\n[[material]]\nname = \"m\"\ntype = \"lambertian\"\nalbedo = 0.5\n\n[[shape]]\n{shape}\nmaterial = \"m\"\n\n[[light]]\ntype = \"environment\"\nradiance = 1\n"
+    );
+    ok(&scene_text(CAMERA, &rest))
+}
+
+fn mesh_area(m: &TriangleMesh) -> f64 {
+    m.indices
+        .iter()
+        .map(|t| tri_cross(&m.positions, t).length() as f64 * 0.5)
+        .sum()
+}
+
+/// Geometric normals agree with shading normals everywhere.
+fn assert_winding(m: &TriangleMesh) {
+    for t in &m.indices {
+        let ng = tri_cross(&m.positions, t);
+        for &i in t {
+            assert!(ng.dot(m.normals[i as usize]) > 0.0);
+        }
+    }
+}
+
+#[test]
+fn sphere_area_within_one_percent() {
+    let s = one_shape("type = \"sphere\"\nradius = 2.0");
+    let exact = 4.0 * std::f64::consts::PI * 4.0;
+    assert!((mesh_area(&s.mesh) / exact - 1.0).abs() < 0.01);
+    assert_winding(&s.mesh);
+    let s = one_shape("type = \"sphere\"\nradius = 1.0\nsubdivisions = 2");
+    assert_eq!(s.mesh.indices.len(), 320);
+}
+
+#[test]
+fn box_room_and_disk_and_cylinder() {
+    let s = one_shape("type = \"box\"\nsize = [1, 2, 3]");
+    assert!((mesh_area(&s.mesh) - 22.0).abs() < 1e-4);
+    for t in &s.mesh.indices {
+        let c: Vec3 = t
+            .iter()
+            .map(|&i| s.mesh.positions[i as usize])
+            .sum::<Vec3>()
+            / 3.0;
+        assert!(tri_cross(&s.mesh.positions, t).dot(c) > 0.0, "outward");
+    }
+    assert_winding(&s.mesh);
+    let s = one_shape("type = \"box\"\nsize = [1, 2, 3]\nflip_normals = true");
+    for t in &s.mesh.indices {
+        let c: Vec3 = t
+            .iter()
+            .map(|&i| s.mesh.positions[i as usize])
+            .sum::<Vec3>()
+            / 3.0;
+        assert!(tri_cross(&s.mesh.positions, t).dot(c) < 0.0, "inward");
+    }
+    assert_winding(&s.mesh);
+    let s = one_shape("type = \"disk\"\nradius = 1.0\nsegments = 256");
+    assert_eq!(s.mesh.indices.len(), 256);
+    assert!((mesh_area(&s.mesh) / std::f64::consts::PI - 1.0).abs() < 1e-3);
+    let s = one_shape("type = \"cylinder\"\nradius = 1.0\nheight = 2.0\ncapped = false");
+    assert_eq!(s.mesh.indices.len(), 128);
+    assert!((mesh_area(&s.mesh) / (4.0 * std::f64::consts::PI) - 1.0).abs() < 2e-3);
+    assert_winding(&s.mesh);
+}
+
+#[test]
+fn transforms_through_loader() {
+    let s = one_shape(
+        "type = \"quad\"\nsize = [2, 4]\ntransform = { translate = [1, 2, 3], rotate = [-90, 0, 0], scale = [3, 1, 1] }",
+    );
+    // Scaled to 6 x 4, rotated so the normal is +Y, moved to (1, 2, 3).
+    assert!((mesh_area(&s.mesh) - 24.0).abs() < 1e-4);
+    for p in &s.mesh.positions {
+        assert!((p.y - 2.0).abs() < 1e-6);
+        assert!((p.x - 1.0).abs() <= 3.0 + 1e-5 && (p.z - 3.0).abs() <= 2.0 + 1e-5);
+    }
+    for n in &s.mesh.normals {
+        assert!(n.abs_diff_eq(Vec3::Y, 1e-6));
+    }
+    assert_winding(&s.mesh);
+    let s = one_shape(
+        "type = \"sphere\"\nradius = 1\ntransform = { scale = 2, translate = [0, 5, 0] }",
+    );
+    for p in &s.mesh.positions {
+        assert!(((*p - Vec3::new(0.0, 5.0, 0.0)).length() - 2.0).abs() < 1e-5);
+    }
+    // Mirroring keeps the winding consistent with the normals.
+    let s = one_shape(
+        "type = \"sphere\"\nradius = 1\nsubdivisions = 1\ntransform = { scale = [-1, 1, 1] }",
+    );
+    assert_winding(&s.mesh);
+}
+
+#[test]
+fn shapes_merge_with_material_indices() {
+    let rest = "
+[[material]]
+name = \"a\"
+type = \"lambertian\"
+albedo = 0.1
+[[material]]
+name = \"b\"
+type = \"lambertian\"
+albedo = 0.2
+[[shape]]
+type = \"quad\"
+size = [1, 1]
+material = \"b\"
+[[shape]]
+type = \"box\"
+size = [1, 1, 1]
+material = \"a\"
+[[light]]
+type = \"environment\"
+radiance = 1
+";
+    let s = ok(&scene_text(CAMERA, rest));
+    assert_eq!(s.mesh.indices.len(), 14);
+    assert_eq!(s.mesh.material, [vec![1; 2], vec![0; 12]].concat());
+    assert!(s
+        .mesh
+        .indices
+        .iter()
+        .flatten()
+        .all(|&i| (i as usize) < s.mesh.positions.len()));
+}
+
+// ---- example scenes ----------------------------------------------------------------------
+
+#[test]
+fn example_cornell() {
+    let s = load(&example("cornell.toml")).unwrap();
+    assert_eq!((s.camera.width, s.camera.height), (256, 256));
+    assert_eq!(
+        s.render,
+        RenderSettings {
+            spp: Some(16),
+            max_depth: Some(8),
+            seed: Some(1)
+        }
+    );
+    assert_eq!(s.mesh.indices.len(), 6 * 2 + 2 * 12);
+    assert!(s.distant_lights.is_empty() && s.environment.is_none());
+    let light = s
+        .materials
+        .iter()
+        .position(|m| m.emission.is_some())
+        .unwrap() as u32;
+    let light_tris: Vec<_> = s
+        .mesh
+        .indices
+        .iter()
+        .zip(&s.mesh.material)
+        .filter(|(_, &m)| m == light)
+        .collect();
+    assert_eq!(light_tris.len(), 2);
+    for (t, _) in light_tris {
+        let n = tri_cross(&s.mesh.positions, t).normalize();
+        assert!(n.abs_diff_eq(-Vec3::Y, 1e-5), "light faces down: {n}");
+    }
+    assert_winding(&s.mesh);
+    // Every wall faces the room's centre.
+    let centre = Vec3::new(0.0, 1.0, 0.0);
+    for (t, &m) in s.mesh.indices.iter().zip(&s.mesh.material).take(10) {
+        let p = s.mesh.positions[t[0] as usize];
+        assert!(
+            tri_cross(&s.mesh.positions, t).dot(centre - p) > 0.0,
+            "material {m}"
+        );
+    }
+}
+
+#[test]
+fn example_furnace() {
+    let s = load(&example("furnace.toml")).unwrap();
+    let env = s.environment.as_ref().unwrap();
+    assert_eq!(env.scale, 1.0);
+    assert_eq!(
+        s.spectra[env.spectrum as usize],
+        spectral::named("D65").unwrap()
+    );
+    let MaterialKind::Lambertian { albedo } = s.materials[0].kind;
+    assert_eq!(s.spectra[albedo as usize], spectral::constant(1.0));
+}
+
+#[test]
+fn example_dense() {
+    let s = load(&example("dense.toml")).unwrap();
+    assert!(
+        s.mesh.indices.len() >= 1_000_000,
+        "{}",
+        s.mesh.indices.len()
+    );
+    assert_eq!(s.distant_lights.len(), 1);
+    assert!(s.environment.is_some());
+}

@@ -1,0 +1,17 @@
+//! Scenes: the [`model`] the renderer consumes, and [`load`]ing it from TOML files.
+//!
+//! Files: `model.rs` (the contract), `load.rs` (format + validation), `raw.rs` (serde view
+//! of the file), `error.rs` ([`SceneError`] and span → line/column/field), `shapes.rs`
+//! (procedural geometry), `transform.rs`, `obj.rs` (OBJ meshes), `bvh.rs`.
+
+pub mod bvh;
+pub mod error;
+pub mod load;
+pub mod model;
+pub mod obj;
+mod raw;
+pub mod shapes;
+pub mod transform;
+
+pub use load::{load, load_str, SceneError};
+pub use model::*;
