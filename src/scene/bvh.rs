@@ -1266,6 +1266,27 @@ mod tests {
         check_against_brute_force(&m, 3000, 77);
     }
 
+    #[test]
+    fn glsl_copies_and_constants_agree() {
+        let cw = include_str!("../../glsl/bvh/traverse_cwbvh.glsl");
+        let b2 = include_str!("../../glsl/bvh/traverse_bvh2.glsl");
+        let common = |s: &'static str| {
+            let start = s.find("#ifndef GLINT_BVH_COMMON_GLSL").unwrap();
+            let end = s.find("// ==== end of shared part ====").unwrap();
+            &s[start..end]
+        };
+        assert_eq!(common(cw), common(b2), "shared GLSL sections differ");
+        let define = |s: &str, name: &str| -> f32 {
+            let line = s.lines().find(|l| l.starts_with(&format!("#define {name} "))).unwrap();
+            line.split_whitespace().nth(2).unwrap().parse().unwrap()
+        };
+        assert_eq!(define(cw, "GLINT_CWBVH_SLACK"), CWBVH_SLACK);
+        assert_eq!(define(b2, "GLINT_BVH2_FAR_SCALE"), BVH2_FAR_SCALE);
+        assert_eq!(define(cw, "GLINT_CWBVH_STACK_SIZE") as usize, CWBVH_STACK_SIZE);
+        assert_eq!(define(b2, "GLINT_BVH2_STACK_SIZE") as usize, BVH2_STACK_SIZE);
+        assert_eq!(f32::from_bits(0x4b00_0000), 1.0 / f32::EPSILON);
+    }
+
     /// `cargo test --release -- --ignored --nocapture bvh_build_benchmark`
     #[test]
     #[ignore]
