@@ -38,11 +38,20 @@ pub const LIGHT_KIND_DISTANT: u32 = 1;
 pub const LIGHT_KIND_ENVIRONMENT: u32 = 2;
 pub const LIGHT_KIND_SHIFT: u32 = 30;
 
-/// Material kinds (`GpuMaterial::kind`).
+/// Material kinds (`GpuMaterial::kind`), PHYSICS.md §6.1–§6.4.
 pub const MATERIAL_LAMBERTIAN: u32 = 0;
+pub const MATERIAL_SMOOTH_DIELECTRIC: u32 = 1;
+pub const MATERIAL_SMOOTH_CONDUCTOR: u32 = 2;
+pub const MATERIAL_ROUGH_CONDUCTOR: u32 = 3;
+pub const MATERIAL_ROUGH_DIELECTRIC: u32 = 4;
 /// Material flags (`GpuMaterial::flags`).
 pub const MATERIAL_EMISSIVE: u32 = 1;
 pub const MATERIAL_TWO_SIDED_EMISSION: u32 = 2;
+/// The IOR depends on λ: refraction is a dispersive delta (PHYSICS.md §2.2).
+pub const MATERIAL_DISPERSIVE: u32 = 4;
+/// PSD families (`GpuMaterial::surface.y`).
+pub const PSD_ABC: u32 = 0;
+pub const PSD_GAUSSIAN: u32 = 1;
 
 /// Spectra are sampled at 1 nm over [380, 780] nm (PHYSICS.md §2.1): 401 floats each.
 pub const SPECTRUM_SAMPLES: u32 = 401;
@@ -154,16 +163,22 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// One material (the `materials` buffer).
+    /// One material (the `materials` buffer). Spectrum indices point into `spectra`.
     struct GpuMaterial {
         kind: u32,
         flags: u32,
         albedo_spectrum: u32,
         emission_spectrum: u32,
         emission_scale: f32,
-        pad0: f32,
-        pad1: f32,
-        pad2: f32,
+        /// Real and imaginary parts of the IOR relative to the exterior (air).
+        ior_n_spectrum: u32,
+        ior_k_spectrum: u32,
+        /// Offset into `spectra` of per-material tables (Harvey–Shack τ table), or 0.
+        table_offset: u32,
+        /// Harvey–Shack surface: σ_h (µm), PSD family (PSD_*), T (µm², ABC) or ℓ (µm, Gaussian), C (ABC).
+        surface: [f32; 4],
+        /// Reserved for later materials (zero).
+        extra: [f32; 4],
     }
 }
 
@@ -239,7 +254,7 @@ bindings! {
     EmitterCdf = "emitter_cdf" : "float", 4, "CDF over emitters by power (emitter_count + 1 entries)";
     Materials = "materials" : "GpuMaterial", core::mem::size_of::<GpuMaterial>(), "materials";
     DistantLights = "distant_lights" : "GpuDistantLight", core::mem::size_of::<GpuDistantLight>(), "distant lights";
-    Spectra = "spectra" : "float", 4, "spectra, SPECTRUM_SAMPLES each";
+    Spectra = "spectra" : "float", 4, "spectra (SPECTRUM_SAMPLES each), then per-material tables";
     Cmf = "cmf" : "vec4", 16, "CIE 1931 x̄ȳz̄ / ∫ȳ per nm (xyz)";
     // --- queues: SoA, one section of `wave_size` elements per field (see glsl/common/queues.glsl) ---
     QueueCounters = "queue_counters" : "uint", 4, "atomic queue sizes (QUEUE_*)";
@@ -249,10 +264,8 @@ bindings! {
     RaySlot = "ray_slot" : "uint", 4, "ray queue [half 0/1][wave]: path slot";
     HitData = "hit_data" : "vec4", 16, "hit queue [wave]: t, bary u, bary v, triangle id bits";
     HitRay = "hit_ray" : "uint", 4, "hit queue [wave]: index of the ray in the ray queue half read";
-    ShadowData = "shadow_data" : "vec4", 16, "shadow queue [origin+tmax | direction | solve weights][wave]";
-    ShadowInfo = "shadow_info" : "uvec4", 16, "shadow queue [wave]: solve info to forward";
-    SolveData = "solve_data" : "vec4", 16, "solve queue [ω_i + path factor | weights][wave]";
-    SolveInfo = "solve_info" : "uvec4", 16, "solve queue [wave]: slot, vertex count, light ref, kind";
+    ShadowData = "shadow_data" : "vec4", 16, "shadow queue [origin+tmax | direction+factor | solve weights | solve info bits][wave]";
+    SolveData = "solve_data" : "vec4", 16, "solve queue [ω_i + path factor | weights | info bits: slot, vertex count, light ref, kind][2 wave]";
     // --- path state, per slot ---
     PathState = "path_state" : "uvec4", 16, "rng state, pixel, depth, flags";
     PathScalars = "path_scalars" : "vec4", 16, "λ₀ (nm), path factor Π 1/(pdf rr), last bsdf pdf, RR throughput";
@@ -261,6 +274,10 @@ bindings! {
     PathVertices = "path_vertices" : "vec4", 16, "[field][depth][slot]: position+material, shading normal, geometric normal, ω_o, ω_i+pdf";
     // --- film ---
     Film = "film" : "vec4", 16, "XYZ sum per pixel (xyz), sample count (w)";
+    FilmStokes = "film_stokes" : "vec4", 16, "Stokes S0..S3 sum per pixel (luminance-weighted, Y)";
+    // --- environment map ---
+    EnvTexels = "env_texels" : "vec4", 16, "environment map texels, linear sRGB (xyz)";
+    EnvCdf = "env_cdf" : "float", 4, "environment map sampling CDFs (marginal rows, then conditional)";
     // --- unit-test kernels ---
     TestInput = "test_input" : "vec4", 16, "test kernels: inputs";
     TestOutput = "test_output" : "vec4", 16, "test kernels: outputs";
@@ -294,9 +311,7 @@ pub fn check_std430() -> Result<(), String> {
     for (name, _, offsets) in struct_decls() {
         for (field, rust, std430) in offsets {
             if rust != std430 {
-                return Err(format!(
-                    "{name}.{field}: Rust offset {rust} != std430 offset {std430}"
-                ));
+                return Err(format!("{name}.{field}: Rust offset {rust} != std430 offset {std430}"));
             }
         }
     }
@@ -326,8 +341,15 @@ pub fn glsl_header() -> String {
         ("LIGHT_KIND_ENVIRONMENT", LIGHT_KIND_ENVIRONMENT),
         ("LIGHT_KIND_SHIFT", LIGHT_KIND_SHIFT),
         ("MATERIAL_LAMBERTIAN", MATERIAL_LAMBERTIAN),
+        ("MATERIAL_SMOOTH_DIELECTRIC", MATERIAL_SMOOTH_DIELECTRIC),
+        ("MATERIAL_SMOOTH_CONDUCTOR", MATERIAL_SMOOTH_CONDUCTOR),
+        ("MATERIAL_ROUGH_CONDUCTOR", MATERIAL_ROUGH_CONDUCTOR),
+        ("MATERIAL_ROUGH_DIELECTRIC", MATERIAL_ROUGH_DIELECTRIC),
         ("MATERIAL_EMISSIVE", MATERIAL_EMISSIVE),
         ("MATERIAL_TWO_SIDED_EMISSION", MATERIAL_TWO_SIDED_EMISSION),
+        ("MATERIAL_DISPERSIVE", MATERIAL_DISPERSIVE),
+        ("PSD_ABC", PSD_ABC),
+        ("PSD_GAUSSIAN", PSD_GAUSSIAN),
         ("SPECTRUM_SAMPLES", SPECTRUM_SAMPLES),
         ("MODE_CLASSICAL", MODE_CLASSICAL),
     ];
@@ -344,10 +366,7 @@ pub fn glsl_header() -> String {
     }
     // Push constants: the StagePush fields as a push_constant block.
     let push = StagePush::glsl()
-        .replace(
-            "struct StagePush {",
-            "layout(push_constant) uniform StagePushBlock {",
-        )
+        .replace("struct StagePush {", "layout(push_constant) uniform StagePushBlock {")
         .replace("};\n", "} push;\n");
     s.push_str(&push);
     for (i, b) in BINDINGS.iter().enumerate() {

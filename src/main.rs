@@ -92,9 +92,7 @@ fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
         .parse()
         .map_err(|_| format!("resolution {s:?}: height is not an integer"))?;
     if w <= 0 || h <= 0 || w > 65536 || h > 65536 {
-        return Err(format!(
-            "resolution {s:?}: width and height must be in 1..=65536"
-        ));
+        return Err(format!("resolution {s:?}: width and height must be in 1..=65536"));
     }
     Ok((w as u32, h as u32))
 }
@@ -168,11 +166,7 @@ fn summary(r: &RenderResult) -> String {
     let s = r.elapsed.as_secs_f64().max(1e-9);
     format!(
         "{} {}x{}, {} spp in {:.2} s: {:.3} Msamples/s, {:.3} Mrays/s{}{} on {}",
-        if r.interrupted {
-            "interrupted:"
-        } else {
-            "rendered"
-        },
+        if r.interrupted { "interrupted:" } else { "rendered" },
         r.width,
         r.height,
         r.passes,
@@ -184,11 +178,7 @@ fn summary(r: &RenderResult) -> String {
         } else {
             String::new()
         },
-        if r.interrupted {
-            " (partial image written)"
-        } else {
-            ""
-        },
+        if r.interrupted { " (partial image written)" } else { "" },
         r.device
     )
 }
@@ -254,11 +244,7 @@ fn run(cli: Cli) -> Result<(), String> {
             eprintln!();
             output::write(&r, &out, &args.scene)?;
             println!("{}", summary(&r));
-            println!(
-                "wrote {} and {}",
-                out.display(),
-                output::preview_path(&out).display()
-            );
+            println!("wrote {} and {}", out.display(), output::preview_path(&out).display());
             if r.interrupted {
                 return Err("interrupted".into());
             }
@@ -274,8 +260,7 @@ fn run(cli: Cli) -> Result<(), String> {
             warm.spp = 1;
             warm.timestamps = false;
             render::render(&ctx, &scene, &warm, Hooks::default()).map_err(|e| e.to_string())?;
-            let r =
-                render::render(&ctx, &scene, &opts, Hooks::default()).map_err(|e| e.to_string())?;
+            let r = render::render(&ctx, &scene, &opts, Hooks::default()).map_err(|e| e.to_string())?;
             let profile = glint::profile::Profile::from_result(&r, &args.scene);
             println!("{}", profile.table());
             println!("{}", summary(&r));

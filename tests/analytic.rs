@@ -51,12 +51,7 @@ fn white_furnace_lambertian_sphere_is_one_everywhere() {
     common::assert_no_validation_errors();
 }
 
-fn plane_under_sun(
-    angular_diameter_deg: f64,
-    theta_deg: f64,
-    albedo: f64,
-    irradiance: f64,
-) -> String {
+fn plane_under_sun(angular_diameter_deg: f64, theta_deg: f64, albedo: f64, irradiance: f64) -> String {
     let t = theta_deg.to_radians();
     // direction of travel: down and sideways, at θ from the normal (+Y)
     let (dx, dy) = (t.sin(), -t.cos());
@@ -114,12 +109,7 @@ fn same_seed_gives_bit_identical_images() {
     o.wave_size = Some(512);
     let a = glint::render::render(&ctx, &s, &o, Default::default()).unwrap();
     let b = glint::render::render(&ctx, &s, &o, Default::default()).unwrap();
-    let bits = |r: &glint::render::RenderResult| {
-        r.xyz
-            .iter()
-            .flat_map(|p| p.map(f32::to_bits))
-            .collect::<Vec<u32>>()
-    };
+    let bits = |r: &glint::render::RenderResult| r.xyz.iter().flat_map(|p| p.map(f32::to_bits)).collect::<Vec<u32>>();
     assert_eq!(bits(&a), bits(&b));
     assert!(a.xyz.iter().any(|p| p[1] > 0.0), "image is black");
     o.seed = 12;

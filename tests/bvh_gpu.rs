@@ -88,8 +88,7 @@ fn gpu_traversal_equals_cpu_traversal() {
         wave_count: n as u32,
         ..Default::default()
     };
-    ctx.run(|cb| ks.cmd_dispatch(cb, k, set, &push, n as u32))
-        .unwrap();
+    ctx.run(|cb| ks.cmd_dispatch(cb, k, set, &push, n as u32)).unwrap();
     let out: Vec<[f32; 4]> = output.read_as(&ctx, n).unwrap();
     let (mut hits, mut mismatched) = (0, Vec::new());
     for (i, (o, (c, any))) in out.iter().zip(&cpu).enumerate() {
@@ -97,9 +96,7 @@ fn gpu_traversal_equals_cpu_traversal() {
         match c {
             Some((tri, t)) => {
                 hits += 1;
-                let ok = gpu_hit
-                    && o[1].to_bits() == *tri
-                    && ((o[0] - t).abs() <= 1e-5 * t.abs().max(1.0));
+                let ok = gpu_hit && o[1].to_bits() == *tri && ((o[0] - t).abs() <= 1e-5 * t.abs().max(1.0));
                 if !ok {
                     mismatched.push((i, *c, o[1].to_bits(), o[0]));
                 }

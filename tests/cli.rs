@@ -60,10 +60,7 @@ fn assert_error(name: &str, text: &str, line: usize, needles: &[&str]) {
     let (ok, stderr, scene) = render_text(name, text);
     assert!(!ok, "{name}: expected failure, stderr: {stderr}");
     let prefix = format!("{}:{line}:", scene.display());
-    assert!(
-        stderr.contains(&prefix),
-        "{name}: expected {prefix} in: {stderr}"
-    );
+    assert!(stderr.contains(&prefix), "{name}: expected {prefix} in: {stderr}");
     for n in needles {
         assert!(stderr.contains(n), "{name}: expected {n:?} in: {stderr}");
     }
@@ -110,16 +107,9 @@ fn render_writes_exr_and_png_with_metadata() {
         .args(["--spp", "2", "--seed", "5"])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        stdout.contains("Msamples/s") && stdout.contains("Mrays/s"),
-        "{stdout}"
-    );
+    assert!(stdout.contains("Msamples/s") && stdout.contains("Mrays/s"), "{stdout}");
     let (w, h, px) = glint::film::read_exr_rgb(&exr).unwrap();
     assert_eq!((w, h), (16, 12));
     assert!(px.iter().all(|p| p.iter().all(|c| c.is_finite())));
@@ -127,10 +117,6 @@ fn render_writes_exr_and_png_with_metadata() {
     let get = |k: &str| meta.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
     assert_eq!(get("glint.spp").as_deref(), Some("2"));
     assert_eq!(get("glint.seed").as_deref(), Some("5"));
-    assert!(
-        get("glint.device").is_some()
-            && get("glint.scene").is_some()
-            && get("glint.time_s").is_some()
-    );
+    assert!(get("glint.device").is_some() && get("glint.scene").is_some() && get("glint.time_s").is_some());
     assert!(Path::new(&d.join("out.png")).exists());
 }

@@ -18,12 +18,13 @@ vec4 ray_direction_at(uint h, uint j) { return ray_data[(h * 2u + 1u) * WAVE + j
 uint ray_slot_at(uint h, uint j) { return ray_slot[h * WAVE + j]; }
 
 // Shadow queue ------------------------------------------------------------------------
-void shadow_write(uint j, vec3 o, float tmax, vec3 d, uvec4 info, vec4 dir_factor, vec4 weights) {
+void shadow_write(uint j, vec3 o, float tmax, uvec4 info, vec4 dir_factor, vec4 weights) {
     shadow_data[0u * WAVE + j] = vec4(o, tmax);
     shadow_data[1u * WAVE + j] = dir_factor;
     shadow_data[2u * WAVE + j] = weights;
-    shadow_info[j] = info;
+    shadow_data[3u * WAVE + j] = uintBitsToFloat(info);
 }
+uvec4 shadow_info_at(uint j) { return floatBitsToUint(shadow_data[3u * WAVE + j]); }
 
 // Solve queue: info = (slot, vertex count, light ref, kind);
 // dir_factor = (ω_i at the last vertex, path factor with the last 1/pdf);
@@ -32,10 +33,11 @@ void shadow_write(uint j, vec3 o, float tmax, vec3 d, uvec4 info, vec4 dir_facto
 #define SOLVE_CAPACITY (2u * WAVE)
 void solve_push(uvec4 info, vec4 dir_factor, vec4 weights) {
     uint j = atomicAdd(queue_counters[QUEUE_SOLVE], 1u);
-    solve_info[j] = info;
     solve_data[0u * SOLVE_CAPACITY + j] = dir_factor;
     solve_data[1u * SOLVE_CAPACITY + j] = weights;
+    solve_data[2u * SOLVE_CAPACITY + j] = uintBitsToFloat(info);
 }
+uvec4 solve_info_at(uint j) { return floatBitsToUint(solve_data[2u * SOLVE_CAPACITY + j]); }
 
 // Path-vertex buffer [field][depth][slot] (PHYSICS.md §4: the per-vertex record).
 #define VERTEX_POSITION 0u

@@ -10,5 +10,5 @@ void main() {
     vec4 o = shadow_data[0u * WAVE + j];
     vec4 dir_factor = shadow_data[1u * WAVE + j];
     if (trace_any(o.xyz, dir_factor.xyz, 0.0, o.w)) return;
-    solve_push(shadow_info[j], dir_factor, shadow_data[2u * WAVE + j]);
+    solve_push(shadow_info_at(j), dir_factor, shadow_data[2u * WAVE + j]);
 }

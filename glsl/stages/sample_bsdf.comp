@@ -59,7 +59,7 @@ void main() {
             vec3 o = offset_origin(s.position, ng, ls.wi, eps);
             float tmax = ls.distance < 1e29 ? ls.distance * (1.0 - 1e-4) : 1e30;
             uint q = atomicAdd(queue_counters[QUEUE_SHADOW], 1u);
-            shadow_write(q, o, tmax, ls.wi, uvec4(slot, b + 1u, ls.light_ref, CONNECT_NEE),
+            shadow_write(q, o, tmax, uvec4(slot, b + 1u, ls.light_ref, CONNECT_NEE),
                          vec4(ls.wi, sc.y / ls.pdf), vec4(pdf_b, ls.pdf, ls.delta ? 1.0 : 0.0, 0.0));
         }
     }

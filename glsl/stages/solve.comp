@@ -30,7 +30,7 @@ float escape_emission(vec3 wi, float lambda, float pdf_bsdf) {
 void main() {
     uint k = thread_index();
     if (k >= queue_counters[QUEUE_SOLVE]) return;
-    uvec4 info = solve_info[k];
+    uvec4 info = solve_info_at(k);
     vec4 dir_factor = solve_data[0u * SOLVE_CAPACITY + k];
     vec4 w = solve_data[1u * SOLVE_CAPACITY + k];
     uint slot = info.x, n = info.y, ref = info.z, kind = info.w;

@@ -41,13 +41,8 @@ where
             .flush()
             .map_err(|e| format!("{}: write failed: {e}", path.display()))?;
         drop(writer);
-        fs::rename(&tmp, path).map_err(|e| {
-            format!(
-                "{}: cannot rename {} into place: {e}",
-                path.display(),
-                tmp.display()
-            )
-        })
+        fs::rename(&tmp, path)
+            .map_err(|e| format!("{}: cannot rename {} into place: {e}", path.display(), tmp.display()))
     })();
     if result.is_err() {
         let _ = fs::remove_file(&tmp);

@@ -17,8 +17,8 @@ use std::path::Path;
 
 use ::exr::meta::attribute::{AttributeValue, Chromaticities, Text};
 use ::exr::prelude::{
-    read, AnyChannel, AnyChannels, Blocks, Compression, Encoding, FlatSamples, Image, Layer,
-    LayerAttributes, LineOrder, ReadChannels, ReadLayers, SmallVec, Vec2, WritableImage,
+    read, AnyChannel, AnyChannels, Blocks, Compression, Encoding, FlatSamples, Image, Layer, LayerAttributes,
+    LineOrder, ReadChannels, ReadLayers, SmallVec, Vec2, WritableImage,
 };
 
 use super::atomic::write_atomically;
@@ -73,14 +73,10 @@ pub fn write_exr(
 ) -> Result<(), String> {
     let fail = |msg: String| format!("{}: {msg}", path.display());
     if width == 0 || height == 0 {
-        return Err(fail(format!(
-            "cannot write an empty {width}x{height} EXR image"
-        )));
+        return Err(fail(format!("cannot write an empty {width}x{height} EXR image")));
     }
     if width > i32::MAX as usize || height > i32::MAX as usize {
-        return Err(fail(format!(
-            "image size {width}x{height} is too large for EXR"
-        )));
+        return Err(fail(format!("image size {width}x{height} is too large for EXR")));
     }
     let pixels = width
         .checked_mul(height)
@@ -118,9 +114,7 @@ pub fn write_exr(
                 return Err(fail(format!("duplicate EXR channel `{full}`")));
             }
             if full.len() > 255 {
-                return Err(fail(format!(
-                    "EXR channel name `{full}` is longer than 255 bytes"
-                )));
+                return Err(fail(format!("EXR channel name `{full}` is longer than 255 bytes")));
             }
             let name = text(&full, "EXR channel name").map_err(fail)?;
             channels.push(AnyChannel::new(name, FlatSamples::F32(samples.clone())));
@@ -134,9 +128,7 @@ pub fn write_exr(
     let mut other_keys = std::collections::HashSet::new();
     for (key, value) in metadata {
         if key.is_empty() || key.len() > 255 {
-            return Err(fail(format!(
-                "invalid EXR attribute name `{key}` (1..=255 bytes)"
-            )));
+            return Err(fail(format!("invalid EXR attribute name `{key}` (1..=255 bytes)")));
         }
         if !other_keys.insert(key.as_str()) {
             return Err(fail(format!("duplicate metadata key `{key}`")));
@@ -149,9 +141,7 @@ pub fn write_exr(
             "capDate" => attributes.capture_date = Some(value),
             _ => {
                 if ::exr::meta::header::standard_names::ALL.contains(&key.as_bytes()) {
-                    return Err(fail(format!(
-                        "metadata key `{key}` is a reserved EXR attribute name"
-                    )));
+                    return Err(fail(format!("metadata key `{key}` is a reserved EXR attribute name")));
                 }
                 let name = text(key, "metadata key").map_err(fail)?;
                 attributes.other.insert(name, AttributeValue::Text(value));
@@ -164,12 +154,7 @@ pub fn write_exr(
         blocks: Blocks::ScanLines,
         line_order: LineOrder::Increasing,
     };
-    let layer = Layer::new(
-        (width, height),
-        attributes,
-        encoding,
-        AnyChannels::sort(channels),
-    );
+    let layer = Layer::new((width, height), attributes, encoding, AnyChannels::sort(channels));
     let mut image = Image::from_layer(layer);
     // Linear sRGB: Rec. 709 primaries, D65 white point.
     image.attributes.chromaticities = Some(Chromaticities {
@@ -235,12 +220,7 @@ pub fn read_exr_channels(path: &Path) -> Result<(usize, usize, Vec<(String, Vec<
         .channel_data
         .list
         .iter()
-        .map(|c| {
-            (
-                text_to_string(&c.name),
-                c.sample_data.values_as_f32().collect(),
-            )
-        })
+        .map(|c| (text_to_string(&c.name), c.sample_data.values_as_f32().collect()))
         .collect();
     Ok((layer.size.0, layer.size.1, channels))
 }
@@ -257,22 +237,13 @@ pub fn read_exr_metadata(path: &Path) -> Result<Vec<(String, String)>, String> {
         .ok_or_else(|| format!("{}: EXR has no header", path.display()))?;
     let attrs = &header.own_attributes;
     let mut out: HashMap<String, String> = HashMap::new();
-    let standard = [
-        &attrs.software_name,
-        &attrs.owner,
-        &attrs.comments,
-        &attrs.capture_date,
-    ];
+    let standard = [&attrs.software_name, &attrs.owner, &attrs.comments, &attrs.capture_date];
     for (key, value) in TEXT_STANDARD_KEYS.iter().zip(standard) {
         if let Some(v) = value {
             out.insert(key.to_string(), text_to_string(v));
         }
     }
-    for (key, value) in attrs
-        .other
-        .iter()
-        .chain(header.shared_attributes.other.iter())
-    {
+    for (key, value) in attrs.other.iter().chain(header.shared_attributes.other.iter()) {
         if let AttributeValue::Text(v) = value {
             out.insert(text_to_string(key), text_to_string(v));
         }
@@ -288,8 +259,7 @@ mod tests {
 
     fn scratch(name: &str) -> std::path::PathBuf {
         // One folder per test: tests run in parallel and one checks for leftover temp files.
-        let dir =
-            std::env::temp_dir().join(format!("glint-film-test-{}-{name}", std::process::id()));
+        let dir = std::env::temp_dir().join(format!("glint-film-test-{}-{name}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         dir.join(name)
     }
@@ -301,10 +271,7 @@ mod tests {
                 0 => f32::INFINITY,
                 1 => -1.5e-39, // subnormal
                 2 => f32::NAN,
-                _ => {
-                    ((i as u32).wrapping_mul(2654435761).wrapping_add(seed) as f32).sin() * 1e4
-                        / (1 + i) as f32
-                }
+                _ => ((i as u32).wrapping_mul(2654435761).wrapping_add(seed) as f32).sin() * 1e4 / (1 + i) as f32,
             })
             .collect()
     }
@@ -330,25 +297,12 @@ mod tests {
         let meta = vec![
             ("spp".to_string(), "64".to_string()),
             ("seed".to_string(), "12345".to_string()),
-            (
-                "scene".to_string(),
-                "scenes/cornell.toml — ünïcode".to_string(),
-            ),
+            ("scene".to_string(), "scenes/cornell.toml — ünïcode".to_string()),
             ("software".to_string(), "glint 0.1.0".to_string()),
-            (
-                "device".to_string(),
-                "llvmpipe (LLVM 15.0.6, 256 bits)".to_string(),
-            ),
+            ("device".to_string(), "llvmpipe (LLVM 15.0.6, 256 bits)".to_string()),
         ];
         let path = scratch("round_trip.exr");
-        write_exr(
-            &path,
-            w,
-            h,
-            &[ExrLayer::rgb(&rgb), albedo.clone(), var.clone()],
-            &meta,
-        )
-        .unwrap();
+        write_exr(&path, w, h, &[ExrLayer::rgb(&rgb), albedo.clone(), var.clone()], &meta).unwrap();
 
         // No temporary file left behind.
         let leftovers: Vec<_> = std::fs::read_dir(path.parent().unwrap())
@@ -368,25 +322,11 @@ mod tests {
 
         let (_, _, channels) = read_exr_channels(&path).unwrap();
         let names: Vec<&str> = channels.iter().map(|(n, _)| n.as_str()).collect();
-        assert_eq!(
-            names,
-            [
-                "B",
-                "G",
-                "R",
-                "albedo.B",
-                "albedo.G",
-                "albedo.R",
-                "variance.Y"
-            ]
-        );
+        assert_eq!(names, ["B", "G", "R", "albedo.B", "albedo.G", "albedo.R", "variance.Y"]);
         let get = |name: &str| &channels.iter().find(|(n, _)| n == name).unwrap().1;
         for (c, samples) in &albedo.channels {
             let back = get(&format!("albedo.{c}"));
-            assert!(samples
-                .iter()
-                .zip(back)
-                .all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert!(samples.iter().zip(back).all(|(a, b)| a.to_bits() == b.to_bits()));
         }
         assert!(var.channels[0]
             .1
@@ -421,14 +361,7 @@ mod tests {
         let e = write_exr(&path, 3, 3, &[ExrLayer::rgb(&rgb)], &[]).unwrap_err();
         assert!(e.contains("bad.exr"), "{e}");
         // reserved attribute
-        let e = write_exr(
-            &path,
-            2,
-            2,
-            &[ExrLayer::rgb(&rgb)],
-            &[("channels".into(), "x".into())],
-        )
-        .unwrap_err();
+        let e = write_exr(&path, 2, 2, &[ExrLayer::rgb(&rgb)], &[("channels".into(), "x".into())]).unwrap_err();
         assert!(e.contains("reserved"), "{e}");
         // duplicate channel
         let dup = ExrLayer {

@@ -16,11 +16,7 @@ use super::atomic::write_atomically;
 /// `12.92·v` up to 0.0031308, then `1.055·v^(1/2.4) − 0.055`). Input clamped to [0, 1]; NaN
 /// maps to 0.
 pub fn srgb_oetf(linear: f32) -> f32 {
-    let v = if linear.is_nan() {
-        0.0
-    } else {
-        linear.clamp(0.0, 1.0)
-    };
+    let v = if linear.is_nan() { 0.0 } else { linear.clamp(0.0, 1.0) };
     if v <= 0.003_130_8 {
         12.92 * v
     } else {
@@ -71,12 +67,8 @@ pub fn write_png_preview(
         encoder.set_color(::png::ColorType::Rgb);
         encoder.set_depth(::png::BitDepth::Eight);
         encoder.set_source_srgb(::png::SrgbRenderingIntent::Perceptual);
-        let mut writer = encoder
-            .write_header()
-            .map_err(|e| format!("PNG header: {e}"))?;
-        writer
-            .write_image_data(&bytes)
-            .map_err(|e| format!("PNG data: {e}"))?;
+        let mut writer = encoder.write_header().map_err(|e| format!("PNG header: {e}"))?;
+        writer.write_image_data(&bytes).map_err(|e| format!("PNG data: {e}"))?;
         writer.finish().map_err(|e| format!("PNG finish: {e}"))
     })
 }
@@ -124,8 +116,7 @@ mod tests {
         let path = dir.join("preview.png");
         write_png_preview(&path, w, h, &pixels, 0.0).unwrap();
 
-        let decoder =
-            ::png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
+        let decoder = ::png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
         let mut reader = decoder.read_info().unwrap();
         let mut buf = vec![0; reader.output_buffer_size().unwrap()];
         let info = reader.next_frame(&mut buf).unwrap();

@@ -29,17 +29,14 @@ impl Buffer {
             .size(size)
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
-        let handle = unsafe { ctx.device.create_buffer(&info, None) }
-            .ctx(&format!("create buffer {name}"))?;
+        let handle = unsafe { ctx.device.create_buffer(&info, None) }.ctx(&format!("create buffer {name}"))?;
         let requirements = unsafe { ctx.device.get_buffer_memory_requirements(handle) };
         let allocation = {
             let mut guard = ctx
                 .allocator
                 .lock()
                 .map_err(|_| GpuError("allocator lock poisoned".into()))?;
-            let alloc = guard
-                .as_mut()
-                .ok_or_else(|| GpuError("allocator gone".into()))?;
+            let alloc = guard.as_mut().ok_or_else(|| GpuError("allocator gone".into()))?;
             alloc
                 .allocate(&AllocationCreateDesc {
                     name,
@@ -117,10 +114,7 @@ impl Buffer {
             dst_offset: offset,
             size: data.len() as u64,
         }];
-        ctx.run(|cb| unsafe {
-            ctx.device
-                .cmd_copy_buffer(cb, staging.handle, self.handle, &region)
-        })
+        ctx.run(|cb| unsafe { ctx.device.cmd_copy_buffer(cb, staging.handle, self.handle, &region) })
     }
 
     /// Reads `len` bytes from `offset` back to the host through a staging buffer.
@@ -140,10 +134,7 @@ impl Buffer {
             dst_offset: 0,
             size: len,
         }];
-        ctx.run(|cb| unsafe {
-            ctx.device
-                .cmd_copy_buffer(cb, self.handle, staging.handle, &region)
-        })?;
+        ctx.run(|cb| unsafe { ctx.device.cmd_copy_buffer(cb, self.handle, staging.handle, &region) })?;
         let slice = staging
             .allocation
             .as_ref()
@@ -153,36 +144,19 @@ impl Buffer {
     }
 
     /// Reads the whole buffer as `T`s.
-    pub fn read_as<T: bytemuck::Pod>(
-        &self,
-        ctx: &Context,
-        count: usize,
-    ) -> Result<Vec<T>, GpuError> {
+    pub fn read_as<T: bytemuck::Pod>(&self, ctx: &Context, count: usize) -> Result<Vec<T>, GpuError> {
         let bytes = self.read(ctx, 0, (count * std::mem::size_of::<T>()) as u64)?;
         Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
 
     /// Records a fill of the whole buffer with `value` (u32 pattern).
     pub fn cmd_fill(&self, ctx: &Context, cb: vk::CommandBuffer, value: u32) {
-        unsafe {
-            ctx.device
-                .cmd_fill_buffer(cb, self.handle, 0, vk::WHOLE_SIZE, value)
-        };
+        unsafe { ctx.device.cmd_fill_buffer(cb, self.handle, 0, vk::WHOLE_SIZE, value) };
     }
 
     /// Records a fill of `[offset, offset+size)` with `value`.
-    pub fn cmd_fill_range(
-        &self,
-        ctx: &Context,
-        cb: vk::CommandBuffer,
-        offset: u64,
-        size: u64,
-        value: u32,
-    ) {
-        unsafe {
-            ctx.device
-                .cmd_fill_buffer(cb, self.handle, offset, size, value)
-        };
+    pub fn cmd_fill_range(&self, ctx: &Context, cb: vk::CommandBuffer, offset: u64, size: u64, value: u32) {
+        unsafe { ctx.device.cmd_fill_buffer(cb, self.handle, offset, size, value) };
     }
 }
 

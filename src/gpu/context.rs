@@ -70,9 +70,7 @@ unsafe extern "system" fn debug_callback(
     let msg = if data.is_null() || (*data).p_message.is_null() {
         String::from("(no message)")
     } else {
-        CStr::from_ptr((*data).p_message)
-            .to_string_lossy()
-            .into_owned()
+        CStr::from_ptr((*data).p_message).to_string_lossy().into_owned()
     };
     if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
         VALIDATION_ERRORS.fetch_add(1, Ordering::SeqCst);
@@ -142,24 +140,17 @@ fn create_instance(entry: &ash::Entry, validation: bool) -> Result<ash::Instance
         .application_name(&app_name)
         .api_version(vk::API_VERSION_1_2);
     let layer = CString::new("VK_LAYER_KHRONOS_validation").unwrap();
-    let layers: Vec<*const i8> = if validation {
-        vec![layer.as_ptr()]
-    } else {
-        vec![]
-    };
+    let layers: Vec<*const i8> = if validation { vec![layer.as_ptr()] } else { vec![] };
     let exts: Vec<*const i8> = if validation {
         vec![ash::ext::debug_utils::NAME.as_ptr()]
     } else {
         vec![]
     };
     if validation {
-        let available =
-            unsafe { entry.enumerate_instance_layer_properties() }.ctx("enumerate layers")?;
-        let found = available.iter().any(|l| {
-            l.layer_name_as_c_str()
-                .map(|n| n == layer.as_c_str())
-                .unwrap_or(false)
-        });
+        let available = unsafe { entry.enumerate_instance_layer_properties() }.ctx("enumerate layers")?;
+        let found = available
+            .iter()
+            .any(|l| l.layer_name_as_c_str().map(|n| n == layer.as_c_str()).unwrap_or(false));
         if !found {
             return Err(GpuError(
                 "GLINT_VALIDATION is set but VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers)".into(),
@@ -229,8 +220,7 @@ impl Context {
             let du = ash::ext::debug_utils::Instance::new(&entry, &instance);
             let info = vk::DebugUtilsMessengerCreateInfoEXT::default()
                 .message_severity(
-                    vk::DebugUtilsMessageSeverityFlagsEXT::ERROR
-                        | vk::DebugUtilsMessageSeverityFlagsEXT::WARNING,
+                    vk::DebugUtilsMessageSeverityFlagsEXT::ERROR | vk::DebugUtilsMessageSeverityFlagsEXT::WARNING,
                 )
                 .message_type(
                     vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
@@ -238,8 +228,7 @@ impl Context {
                         | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
                 )
                 .pfn_user_callback(Some(debug_callback));
-            let m = unsafe { du.create_debug_utils_messenger(&info, None) }
-                .ctx("create debug messenger")?;
+            let m = unsafe { du.create_debug_utils_messenger(&info, None) }.ctx("create debug messenger")?;
             Some((du, m))
         } else {
             None
@@ -247,8 +236,7 @@ impl Context {
         let pds = unsafe { instance.enumerate_physical_devices() }.ctx("enumerate devices")?;
         if pds.is_empty() {
             return Err(GpuError(
-                "no Vulkan device found; install mesa-vulkan-drivers for the lavapipe CPU device"
-                    .into(),
+                "no Vulkan device found; install mesa-vulkan-drivers for the lavapipe CPU device".into(),
             ));
         }
         let infos: Vec<DeviceInfo> = pds
@@ -261,8 +249,7 @@ impl Context {
                 let mut best = 0;
                 for (i, &pd) in pds.iter().enumerate() {
                     let t = unsafe { instance.get_physical_device_properties(pd) }.device_type;
-                    let tb =
-                        unsafe { instance.get_physical_device_properties(pds[best]) }.device_type;
+                    let tb = unsafe { instance.get_physical_device_properties(pds[best]) }.device_type;
                     if kind_rank(t) < kind_rank(tb) {
                         best = i;
                     }
@@ -286,11 +273,7 @@ impl Context {
                     .ok_or_else(|| {
                         GpuError(format!(
                             "--device {n:?}: no device name contains it; devices: {}",
-                            infos
-                                .iter()
-                                .map(|d| d.name.clone())
-                                .collect::<Vec<_>>()
-                                .join(", ")
+                            infos.iter().map(|d| d.name.clone()).collect::<Vec<_>>().join(", ")
                         ))
                     })?
             }
@@ -298,13 +281,11 @@ impl Context {
         let physical_device = pds[chosen];
         let info = infos[chosen].clone();
 
-        let families =
-            unsafe { instance.get_physical_device_queue_family_properties(physical_device) };
+        let families = unsafe { instance.get_physical_device_queue_family_properties(physical_device) };
         let queue_family = families
             .iter()
             .position(|f| f.queue_flags.contains(vk::QueueFlags::COMPUTE))
-            .ok_or_else(|| GpuError(format!("{}: no compute queue", info.name)))?
-            as u32;
+            .ok_or_else(|| GpuError(format!("{}: no compute queue", info.name)))? as u32;
         let priorities = [1.0f32];
         let queue_info = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
@@ -315,8 +296,7 @@ impl Context {
             .queue_create_infos(&queue_info)
             .enabled_features(&features)
             .push_next(&mut f12);
-        let device = unsafe { instance.create_device(physical_device, &device_info, None) }
-            .ctx("vkCreateDevice")?;
+        let device = unsafe { instance.create_device(physical_device, &device_info, None) }.ctx("vkCreateDevice")?;
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.clone(),
@@ -330,8 +310,7 @@ impl Context {
         let pool_info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        let command_pool =
-            unsafe { device.create_command_pool(&pool_info, None) }.ctx("create command pool")?;
+        let command_pool = unsafe { device.create_command_pool(&pool_info, None) }.ctx("create command pool")?;
         Ok(Context {
             entry,
             instance,
@@ -363,17 +342,13 @@ impl Context {
             .command_pool(self.command_pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
-        Ok(
-            unsafe { self.device.allocate_command_buffers(&info) }
-                .ctx("allocate command buffer")?[0],
-        )
+        Ok(unsafe { self.device.allocate_command_buffers(&info) }.ctx("allocate command buffer")?[0])
     }
 
     /// Records commands with `f` into a fresh command buffer, submits, and waits.
     pub fn run<F: FnOnce(vk::CommandBuffer)>(&self, f: F) -> Result<(), GpuError> {
         let cb = self.command_buffer()?;
-        let begin = vk::CommandBufferBeginInfo::default()
-            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
         unsafe { self.device.begin_command_buffer(cb, &begin) }.ctx("begin command buffer")?;
         f(cb);
         unsafe { self.device.end_command_buffer(cb) }.ctx("end command buffer")?;
@@ -384,19 +359,12 @@ impl Context {
 
     /// Submits one recorded command buffer and waits on a fence.
     pub fn submit_and_wait(&self, cb: vk::CommandBuffer) -> Result<(), GpuError> {
-        let fence = unsafe {
-            self.device
-                .create_fence(&vk::FenceCreateInfo::default(), None)
-        }
-        .ctx("create fence")?;
+        let fence = unsafe { self.device.create_fence(&vk::FenceCreateInfo::default(), None) }.ctx("create fence")?;
         let cbs = [cb];
         let submit = [vk::SubmitInfo::default().command_buffers(&cbs)];
         let r = unsafe { self.device.queue_submit(self.queue, &submit, fence) }
             .ctx("vkQueueSubmit")
-            .and_then(|_| {
-                unsafe { self.device.wait_for_fences(&[fence], true, u64::MAX) }
-                    .ctx("wait for fence")
-            });
+            .and_then(|_| unsafe { self.device.wait_for_fences(&[fence], true, u64::MAX) }.ctx("wait for fence"));
         unsafe { self.device.destroy_fence(fence, None) };
         r
     }

@@ -37,10 +37,8 @@ impl KernelSet {
             })
             .collect();
         let set_layout = unsafe {
-            ctx.device.create_descriptor_set_layout(
-                &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
-                None,
-            )
+            ctx.device
+                .create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings), None)
         }
         .ctx("create descriptor set layout")?;
         let ranges = [vk::PushConstantRange::default()
@@ -87,10 +85,9 @@ impl KernelSet {
         if let Some(k) = self.pipelines.get(name) {
             return Ok(*k);
         }
-        let bytes = crate::kernels::spirv(name)
-            .ok_or_else(|| GpuError(format!("no kernel named {name}")))?;
-        let code = ash::util::read_spv(&mut Cursor::new(bytes))
-            .map_err(|e| GpuError(format!("{name}: bad SPIR-V: {e}")))?;
+        let bytes = crate::kernels::spirv(name).ok_or_else(|| GpuError(format!("no kernel named {name}")))?;
+        let code =
+            ash::util::read_spv(&mut Cursor::new(bytes)).map_err(|e| GpuError(format!("{name}: bad SPIR-V: {e}")))?;
         let module = unsafe {
             self.device
                 .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None)
@@ -109,18 +106,14 @@ impl KernelSet {
                 .create_compute_pipelines(vk::PipelineCache::null(), &info, None)
         };
         unsafe { self.device.destroy_shader_module(module, None) };
-        let pipeline =
-            result.map_err(|(_, e)| GpuError(format!("create pipeline {name}: {e}")))?[0];
+        let pipeline = result.map_err(|(_, e)| GpuError(format!("create pipeline {name}: {e}")))?[0];
         let k = Kernel { pipeline };
         self.pipelines.insert(name.to_string(), k);
         Ok(k)
     }
 
     /// Allocates a descriptor set with `buffers` at their bindings (the rest get a dummy).
-    pub fn bind(
-        &self,
-        buffers: &[(crate::layout::B, &Buffer)],
-    ) -> Result<vk::DescriptorSet, GpuError> {
+    pub fn bind(&self, buffers: &[(crate::layout::B, &Buffer)]) -> Result<vk::DescriptorSet, GpuError> {
         let layouts = [self.set_layout];
         let set = unsafe {
             self.device.allocate_descriptor_sets(
@@ -167,13 +160,7 @@ impl KernelSet {
     }
 
     /// Records: bind `kernel` with `set`, push `push`.
-    pub fn cmd_prepare(
-        &self,
-        cb: vk::CommandBuffer,
-        kernel: Kernel,
-        set: vk::DescriptorSet,
-        push: &StagePush,
-    ) {
+    pub fn cmd_prepare(&self, cb: vk::CommandBuffer, kernel: Kernel, set: vk::DescriptorSet, push: &StagePush) {
         unsafe {
             self.device
                 .cmd_bind_pipeline(cb, vk::PipelineBindPoint::COMPUTE, kernel.pipeline);
@@ -185,17 +172,10 @@ impl KernelSet {
                 &[set],
                 &[],
             );
-            let bytes = std::slice::from_raw_parts(
-                push as *const StagePush as *const u8,
-                std::mem::size_of::<StagePush>(),
-            );
-            self.device.cmd_push_constants(
-                cb,
-                self.pipeline_layout,
-                vk::ShaderStageFlags::COMPUTE,
-                0,
-                bytes,
-            );
+            let bytes =
+                std::slice::from_raw_parts(push as *const StagePush as *const u8, std::mem::size_of::<StagePush>());
+            self.device
+                .cmd_push_constants(cb, self.pipeline_layout, vk::ShaderStageFlags::COMPUTE, 0, bytes);
         }
     }
 
@@ -241,10 +221,8 @@ impl Drop for KernelSet {
                 self.device.destroy_pipeline(k.pipeline, None);
             }
             self.device.destroy_descriptor_pool(self.pool, None);
-            self.device
-                .destroy_pipeline_layout(self.pipeline_layout, None);
-            self.device
-                .destroy_descriptor_set_layout(self.set_layout, None);
+            self.device.destroy_pipeline_layout(self.pipeline_layout, None);
+            self.device.destroy_descriptor_set_layout(self.set_layout, None);
         }
     }
 }

@@ -37,10 +37,7 @@ impl TimestampPool {
 
     /// Records a reset of all queries (outside any interval).
     pub fn cmd_reset(&mut self, cb: vk::CommandBuffer) {
-        unsafe {
-            self.device
-                .cmd_reset_query_pool(cb, self.pool, 0, self.capacity)
-        };
+        unsafe { self.device.cmd_reset_query_pool(cb, self.pool, 0, self.capacity) };
         self.used = 0;
         self.labels.clear();
     }
@@ -52,12 +49,8 @@ impl TimestampPool {
         }
         let i = self.used / 2;
         unsafe {
-            self.device.cmd_write_timestamp(
-                cb,
-                vk::PipelineStageFlags::TOP_OF_PIPE,
-                self.pool,
-                self.used,
-            )
+            self.device
+                .cmd_write_timestamp(cb, vk::PipelineStageFlags::TOP_OF_PIPE, self.pool, self.used)
         };
         self.used += 2;
         self.labels.push(label.to_string());
@@ -68,12 +61,8 @@ impl TimestampPool {
     pub fn cmd_end(&mut self, cb: vk::CommandBuffer, i: Option<u32>) {
         if let Some(i) = i {
             unsafe {
-                self.device.cmd_write_timestamp(
-                    cb,
-                    vk::PipelineStageFlags::BOTTOM_OF_PIPE,
-                    self.pool,
-                    2 * i + 1,
-                )
+                self.device
+                    .cmd_write_timestamp(cb, vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.pool, 2 * i + 1)
             };
         }
     }

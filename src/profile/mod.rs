@@ -31,10 +31,7 @@ impl Profile {
         let mut stage_ms = vec![[0.0; 6]; bounces];
         for (label, ms) in &r.stage_ms {
             if let Some((stage, b)) = label.split_once('@') {
-                if let (Some(si), Ok(b)) = (
-                    STAGE_LABELS.iter().position(|s| *s == stage),
-                    b.parse::<usize>(),
-                ) {
+                if let (Some(si), Ok(b)) = (STAGE_LABELS.iter().position(|s| *s == stage), b.parse::<usize>()) {
                     if b < bounces {
                         stage_ms[b][si] += ms;
                     }
@@ -42,11 +39,7 @@ impl Profile {
             }
         }
         let s = r.elapsed.as_secs_f64().max(1e-9);
-        let mut memory: Vec<(String, u64)> = r
-            .memory_by_stage
-            .iter()
-            .map(|(n, b)| (n.to_string(), *b))
-            .collect();
+        let mut memory: Vec<(String, u64)> = r.memory_by_stage.iter().map(|(n, b)| (n.to_string(), *b)).collect();
         memory.push(("scene".into(), r.scene_memory));
         memory.push(("film".into(), r.width as u64 * r.height as u64 * 16));
         Profile {
@@ -84,10 +77,7 @@ impl Profile {
             "profile of {} on {} ({}x{}, {} spp, wave {})",
             self.scene, self.device, self.width, self.height, self.spp, self.wave_size
         );
-        let _ = writeln!(
-            s,
-            "\nGPU time per stage and bounce (ms, summed over waves):"
-        );
+        let _ = writeln!(s, "\nGPU time per stage and bounce (ms, summed over waves):");
         let _ = write!(s, "{:>6}", "bounce");
         for l in STAGE_LABELS {
             let _ = write!(s, " {l:>11}");
@@ -103,11 +93,7 @@ impl Profile {
                 let _ = write!(s, " {v:>11.3}");
             }
             let q = self.queues.get(b).copied().unwrap_or_default();
-            let _ = writeln!(
-                s,
-                " | {:>10} {:>10} {:>10} {:>10} {:>10}",
-                q[0], q[1], q[2], q[3], q[4]
-            );
+            let _ = writeln!(s, " | {:>10} {:>10} {:>10} {:>10} {:>10}", q[0], q[1], q[2], q[3], q[4]);
         }
         let totals = self.stage_totals();
         let all: f64 = totals.iter().sum::<f64>().max(1e-12);
@@ -192,34 +178,23 @@ pub fn describe_scene(s: &Scene) -> String {
         s.mesh.indices.len(),
         s.mesh.positions.len()
     );
-    let _ = writeln!(
-        o,
-        "  materials: {} ({} emissive)",
-        s.materials.len(),
-        emissive
-    );
+    let _ = writeln!(o, "  materials: {} ({} emissive)", s.materials.len(), emissive);
     for m in &s.materials {
-        let MaterialKind::Lambertian { .. } = m.kind;
-        let _ = writeln!(
-            o,
-            "    {}: lambertian{}",
-            m.name,
-            if m.emission.is_some() {
-                " + emission"
-            } else {
-                ""
-            }
-        );
+        let kind = match m.kind {
+            MaterialKind::Lambertian { .. } => "lambertian",
+            MaterialKind::SmoothDielectric { .. } => "smooth dielectric",
+            MaterialKind::SmoothConductor { .. } => "smooth conductor",
+            MaterialKind::RoughConductor { .. } => "rough conductor (Harvey–Shack)",
+            MaterialKind::RoughDielectric { .. } => "rough dielectric (Harvey–Shack)",
+        };
+        let emission = if m.emission.is_some() { " + emission" } else { "" };
+        let _ = writeln!(o, "    {}: {kind}{emission}", m.name);
     }
     let _ = writeln!(
         o,
         "  lights: {} distant, environment: {}",
         s.distant_lights.len(),
-        if s.environment.is_some() {
-            "constant"
-        } else {
-            "none"
-        }
+        if s.environment.is_some() { "constant" } else { "none" }
     );
     let _ = writeln!(
         o,

@@ -4,7 +4,7 @@
 use crate::gpu::{Buffer, Context, GpuError};
 use crate::layout::{self, Globals, GpuDistantLight, GpuMaterial, B};
 use crate::scene::bvh::{self, BvhLayout, GpuBvh};
-use crate::scene::{MaterialKind, Projection, Scene};
+use crate::scene::{MaterialKind, Projection, Psd, Scene};
 use std::time::Duration;
 
 /// Light-selection probabilities of NEE: each non-empty category (the emissive triangles
@@ -50,22 +50,16 @@ pub fn light_tables(scene: &Scene) -> LightTables {
     for (i, &t) in emitter_triangles.iter().enumerate() {
         acc += power[i];
         emitter_cdf.push((acc / total) as f32);
-        triangle_light_pdf[t as usize] =
-            (power[i] / total) as f32 / triangle_area(scene, t as usize);
+        triangle_light_pdf[t as usize] = (power[i] / total) as f32 / triangle_area(scene, t as usize);
     }
     if let Some(last) = emitter_cdf.last_mut() {
         if emitter_triangles.len() > 0 {
             *last = 1.0;
         }
     }
-    let categories = (!emitter_triangles.is_empty()) as usize
-        + scene.distant_lights.len()
-        + scene.environment.is_some() as usize;
-    let p = if categories > 0 {
-        1.0 / categories as f32
-    } else {
-        0.0
-    };
+    let categories =
+        (!emitter_triangles.is_empty()) as usize + scene.distant_lights.len() + scene.environment.is_some() as usize;
+    let p = if categories > 0 { 1.0 / categories as f32 } else { 0.0 };
     LightTables {
         select_emitters: if emitter_triangles.is_empty() { 0.0 } else { p },
         select_distant: p,
@@ -111,12 +105,7 @@ pub fn globals(
         }
     };
     Globals {
-        camera_origin: [
-            cam.position.x,
-            cam.position.y,
-            cam.position.z,
-            (cam.fov_y * 0.5).tan(),
-        ],
+        camera_origin: [cam.position.x, cam.position.y, cam.position.z, (cam.fov_y * 0.5).tan()],
         camera_right: [right.x, right.y, right.z, width as f32 / height as f32],
         camera_up: [up.x, up.y, up.z, lens_radius],
         camera_forward: [fwd.x, fwd.y, fwd.z, focus],
@@ -129,11 +118,7 @@ pub fn globals(
         triangle_count: scene.mesh.indices.len() as u32,
         emitter_count: lights.emitter_triangles.len() as u32,
         distant_count: scene.distant_lights.len() as u32,
-        environment_spectrum: scene
-            .environment
-            .as_ref()
-            .map(|e| e.spectrum)
-            .unwrap_or(u32::MAX),
+        environment_spectrum: scene.environment.as_ref().map(|e| e.spectrum).unwrap_or(u32::MAX),
         environment_scale: scene.environment.as_ref().map(|e| e.scale).unwrap_or(0.0),
         select_emitters: lights.select_emitters,
         select_distant: lights.select_distant,
@@ -175,12 +160,43 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
         .materials
         .iter()
         .map(|m| {
-            let MaterialKind::Lambertian { albedo } = m.kind;
-            let mut g = GpuMaterial {
-                kind: layout::MATERIAL_LAMBERTIAN,
-                albedo_spectrum: albedo,
-                ..Default::default()
+            let mut g = GpuMaterial::default();
+            let (kind, ior, surface) = match &m.kind {
+                MaterialKind::Lambertian { albedo } => {
+                    g.albedo_spectrum = *albedo;
+                    (layout::MATERIAL_LAMBERTIAN, None, None)
+                }
+                MaterialKind::SmoothDielectric { ior } => (layout::MATERIAL_SMOOTH_DIELECTRIC, Some(ior), None),
+                MaterialKind::SmoothConductor { ior } => (layout::MATERIAL_SMOOTH_CONDUCTOR, Some(ior), None),
+                MaterialKind::RoughConductor { ior, surface } => {
+                    (layout::MATERIAL_ROUGH_CONDUCTOR, Some(ior), Some(surface))
+                }
+                MaterialKind::RoughDielectric { ior, surface } => {
+                    (layout::MATERIAL_ROUGH_DIELECTRIC, Some(ior), Some(surface))
+                }
             };
+            g.kind = kind;
+            if let Some(ior) = ior {
+                g.ior_n_spectrum = ior.n;
+                g.ior_k_spectrum = ior.k;
+                if ior.dispersive {
+                    g.flags |= layout::MATERIAL_DISPERSIVE;
+                }
+            }
+            if let Some(s) = surface {
+                g.surface = match s.psd {
+                    // T = (B/2π)² µm² (PHYSICS.md §6.4 table).
+                    Psd::Abc { b_um, c } => [
+                        s.sigma_h_um,
+                        layout::PSD_ABC as f32,
+                        (b_um / std::f32::consts::TAU).powi(2),
+                        c,
+                    ],
+                    Psd::Gaussian { correlation_length_um } => {
+                        [s.sigma_h_um, layout::PSD_GAUSSIAN as f32, correlation_length_um, 0.0]
+                    }
+                };
+            }
             if let Some(e) = &m.emission {
                 g.flags |= layout::MATERIAL_EMISSIVE;
                 if e.two_sided {
@@ -251,19 +267,9 @@ impl GpuScene {
         lights: &LightTables,
     ) -> Result<Self, GpuError> {
         let bvh: GpuBvh = bvh::build(&scene.mesh, BvhLayout::Cwbvh);
-        let positions: Vec<[f32; 4]> = scene
-            .mesh
-            .positions
-            .iter()
-            .map(|p| [p.x, p.y, p.z, 1.0])
-            .collect();
+        let positions: Vec<[f32; 4]> = scene.mesh.positions.iter().map(|p| [p.x, p.y, p.z, 1.0]).collect();
         let normals: Vec<[f32; 4]> = if scene.mesh.normals.len() == scene.mesh.positions.len() {
-            scene
-                .mesh
-                .normals
-                .iter()
-                .map(|n| [n.x, n.y, n.z, 1.0])
-                .collect()
+            scene.mesh.normals.iter().map(|n| [n.x, n.y, n.z, 1.0]).collect()
         } else {
             vec![[0.0; 4]; scene.mesh.positions.len()]
         };
@@ -274,11 +280,7 @@ impl GpuScene {
             .zip(&scene.mesh.material)
             .map(|(i, m)| [i[0], i[1], i[2], *m])
             .collect();
-        let spectra: Vec<f32> = scene
-            .spectra
-            .iter()
-            .flat_map(|s| s.0.iter().copied())
-            .collect();
+        let spectra: Vec<f32> = scene.spectra.iter().flat_map(|s| s.0.iter().copied()).collect();
         let up = |name: &str, data: &[u8]| Buffer::with_data(ctx, name, data);
         Ok(GpuScene {
             globals: up("globals", bytes(&[globals_value]))?,

@@ -120,13 +120,9 @@ pub fn render(
     opts: &RenderOptions,
     mut hooks: Hooks<'_>,
 ) -> Result<RenderResult, GpuError> {
-    let (width, height) = opts
-        .resolution
-        .unwrap_or((scene.camera.width, scene.camera.height));
+    let (width, height) = opts.resolution.unwrap_or((scene.camera.width, scene.camera.height));
     if width == 0 || height == 0 {
-        return Err(GpuError(format!(
-            "resolution {width}x{height} must be positive"
-        )));
+        return Err(GpuError(format!("resolution {width}x{height} must be positive")));
     }
     let pixels = width
         .checked_mul(height)
@@ -188,8 +184,7 @@ pub fn render(
                 sample_index,
                 ts.as_mut(),
             );
-            unsafe { ctx.device.end_command_buffer(cb) }
-                .map_err(|e| GpuError(format!("end command buffer: {e}")))?;
+            unsafe { ctx.device.end_command_buffer(cb) }.map_err(|e| GpuError(format!("end command buffer: {e}")))?;
             ctx.submit_and_wait(cb)?;
             if let Some(t) = ts.as_ref() {
                 for (label, ms) in t.results()? {
@@ -219,8 +214,8 @@ pub fn render(
             if let Some((f, every)) = hooks.checkpoint.as_mut() {
                 if last_checkpoint.elapsed() >= *every {
                     let partial = finish(
-                        ctx, &film, &wb, &gscene, width, height, passes, start, &stage_ms, true,
-                        wave_size, max_depth, opts.seed,
+                        ctx, &film, &wb, &gscene, width, height, passes, start, &stage_ms, true, wave_size, max_depth,
+                        opts.seed,
                     )?;
                     f(&partial);
                     last_checkpoint = Instant::now();

@@ -17,17 +17,11 @@ pub fn metadata(r: &RenderResult, scene: &Path) -> Vec<(String, String)> {
         ("glint.seed".into(), r.seed.to_string()),
         ("glint.scene".into(), scene.display().to_string()),
         ("glint.device".into(), r.device.clone()),
-        (
-            "glint.time_s".into(),
-            format!("{:.3}", r.elapsed.as_secs_f64()),
-        ),
+        ("glint.time_s".into(), format!("{:.3}", r.elapsed.as_secs_f64())),
         ("glint.max_depth".into(), r.max_depth.to_string()),
         ("glint.interrupted".into(), r.interrupted.to_string()),
         ("glint.version".into(), env!("CARGO_PKG_VERSION").into()),
-        (
-            "software".into(),
-            format!("glint {}", env!("CARGO_PKG_VERSION")),
-        ),
+        ("software".into(), format!("glint {}", env!("CARGO_PKG_VERSION"))),
     ]
 }
 

@@ -171,18 +171,8 @@ pub fn pack_cwbvh_node(n: &CwBvhNode) -> [[u32; 4]; CWBVH_NODE_UVEC4S] {
 fn pack_bvh2_node(n: &obvhs::bvh2::node::Bvh2Node) -> [[u32; 4]; BVH2_NODE_UVEC4S] {
     let a = n.aabb();
     [
-        [
-            a.min.x.to_bits(),
-            a.min.y.to_bits(),
-            a.min.z.to_bits(),
-            n.prim_count,
-        ],
-        [
-            a.max.x.to_bits(),
-            a.max.y.to_bits(),
-            a.max.z.to_bits(),
-            n.first_index,
-        ],
+        [a.min.x.to_bits(), a.min.y.to_bits(), a.min.z.to_bits(), n.prim_count],
+        [a.max.x.to_bits(), a.max.y.to_bits(), a.max.z.to_bits(), n.first_index],
     ]
 }
 
@@ -259,12 +249,8 @@ pub fn build_with_params(mesh: &TriangleMesh, layout: BvhLayout, params: BvhBuil
             }
         }
         bvh.node_count = 1;
-        bvh.triangles.extend(pack_triangle(
-            Vec3::ZERO,
-            Vec3::ZERO,
-            Vec3::ZERO,
-            NO_TRIANGLE,
-        ));
+        bvh.triangles
+            .extend(pack_triangle(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, NO_TRIANGLE));
     } else {
         let primitive_indices: Vec<u32>;
         match layout {
@@ -294,8 +280,7 @@ pub fn build_with_params(mesh: &TriangleMesh, layout: BvhLayout, params: BvhBuil
                 bvh.inner = Inner::Bvh2;
             }
         }
-        bvh.triangles
-            .reserve(primitive_indices.len() * TRIANGLE_VEC4S);
+        bvh.triangles.reserve(primitive_indices.len() * TRIANGLE_VEC4S);
         for &local in &primitive_indices {
             let t = &tris[local as usize];
             bvh.triangles.extend(pack_triangle(
@@ -352,11 +337,7 @@ fn dot(a: Vec3, b: Vec3) -> f32 {
 
 #[inline(always)]
 fn cross(a: Vec3, b: Vec3) -> Vec3 {
-    Vec3::new(
-        a.y * b.z - a.z * b.y,
-        a.z * b.x - a.x * b.z,
-        a.x * b.y - a.y * b.x,
-    )
+    Vec3::new(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x)
 }
 
 /// obvhs' `ray::safe_inverse`: `1/x`, or `±1/f32::EPSILON` (= ±2^23, sign of `x`'s sign bit)
@@ -411,13 +392,7 @@ pub fn intersect_triangle(
 
 /// Brute-force closest hit over all triangles of `mesh` in id order (ties: lowest id), skipping
 /// the triangles `build` leaves out. Test reference.
-pub fn closest_hit_brute_force(
-    mesh: &TriangleMesh,
-    origin: Vec3,
-    dir: Vec3,
-    tmin: f32,
-    tmax: f32,
-) -> Option<CpuHit> {
+pub fn closest_hit_brute_force(mesh: &TriangleMesh, origin: Vec3, dir: Vec3, tmin: f32, tmax: f32) -> Option<CpuHit> {
     let mut best: Option<CpuHit> = None;
     let mut t_best = tmax;
     for id in 0..mesh.indices.len() {
@@ -552,12 +527,7 @@ impl GpuBvh {
     #[inline(always)]
     fn hit_primitive(&self, prim: usize, ray: &RayQ, tmax: f32) -> Option<CpuHit> {
         let (v0, e1, e2, id) = self.primitive(prim);
-        intersect_triangle(ray.o, ray.d, v0, e1, e2, ray.tmin, tmax).map(|(t, u, v)| CpuHit {
-            triangle: id,
-            t,
-            u,
-            v,
-        })
+        intersect_triangle(ray.o, ray.d, v0, e1, e2, ray.tmin, tmax).map(|(t, u, v)| CpuHit { triangle: id, t, u, v })
     }
 
     /// obvhs' CWBVH traversal (the `traverse!` macro: octant-ordered groups, obvhs' 32-entry
@@ -604,16 +574,8 @@ impl GpuBvh {
     fn bvh2_node_t(&self, n: u32, ray: &RayQ) -> f32 {
         let a = &self.nodes[n as usize * BVH2_NODE_UVEC4S];
         let b = &self.nodes[n as usize * BVH2_NODE_UVEC4S + 1];
-        let lo = Vec3::new(
-            f32::from_bits(a[0]),
-            f32::from_bits(a[1]),
-            f32::from_bits(a[2]),
-        );
-        let hi = Vec3::new(
-            f32::from_bits(b[0]),
-            f32::from_bits(b[1]),
-            f32::from_bits(b[2]),
-        );
+        let lo = Vec3::new(f32::from_bits(a[0]), f32::from_bits(a[1]), f32::from_bits(a[2]));
+        let hi = Vec3::new(f32::from_bits(b[0]), f32::from_bits(b[1]), f32::from_bits(b[2]));
         let t1 = (lo - ray.o) * ray.inv;
         let t2 = (hi - ray.o) * ray.inv;
         let t_near = max3(t1.min(t2));
@@ -712,11 +674,7 @@ impl GpuBvh {
         let ray = RayQ {
             o: origin,
             d: dir,
-            inv: Vec3::new(
-                safe_inverse(dir.x),
-                safe_inverse(dir.y),
-                safe_inverse(dir.z),
-            ),
+            inv: Vec3::new(safe_inverse(dir.x), safe_inverse(dir.y), safe_inverse(dir.z)),
             tmin,
             tmax,
         };
@@ -737,38 +695,18 @@ impl GpuBvh {
         tmin: f32,
         tmax: f32,
     ) -> Option<(u32, f32)> {
-        debug_assert_eq!(
-            mesh.indices.len(),
-            self.primitive_count + self.skipped_triangles
-        );
-        self.trace(origin, dir, tmin, tmax, false)
-            .map(|h| (h.triangle, h.t))
+        debug_assert_eq!(mesh.indices.len(), self.primitive_count + self.skipped_triangles);
+        self.trace(origin, dir, tmin, tmax, false).map(|h| (h.triangle, h.t))
     }
 
     /// CPU reference closest hit with barycentrics (what GPU `trace_closest` returns).
-    pub fn closest_hit_cpu_full(
-        &self,
-        origin: Vec3,
-        dir: Vec3,
-        tmin: f32,
-        tmax: f32,
-    ) -> Option<CpuHit> {
+    pub fn closest_hit_cpu_full(&self, origin: Vec3, dir: Vec3, tmin: f32, tmax: f32) -> Option<CpuHit> {
         self.trace(origin, dir, tmin, tmax, false)
     }
 
     /// CPU reference occlusion test: is any triangle hit with `tmin < t < tmax`?
-    pub fn any_hit_cpu(
-        &self,
-        mesh: &TriangleMesh,
-        origin: Vec3,
-        dir: Vec3,
-        tmin: f32,
-        tmax: f32,
-    ) -> bool {
-        debug_assert_eq!(
-            mesh.indices.len(),
-            self.primitive_count + self.skipped_triangles
-        );
+    pub fn any_hit_cpu(&self, mesh: &TriangleMesh, origin: Vec3, dir: Vec3, tmin: f32, tmax: f32) -> bool {
+        debug_assert_eq!(mesh.indices.len(), self.primitive_count + self.skipped_triangles);
         self.trace(origin, dir, tmin, tmax, true).is_some()
     }
 
@@ -812,11 +750,7 @@ mod tests {
         }
         fn dir(&mut self) -> Vec3 {
             loop {
-                let v = Vec3::new(
-                    self.range(-1.0, 1.0),
-                    self.range(-1.0, 1.0),
-                    self.range(-1.0, 1.0),
-                );
+                let v = Vec3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
                 let l = v.length();
                 if l > 0.01 && l <= 1.0 {
                     return v / l;
@@ -907,18 +841,10 @@ mod tests {
                 rng.range(-extent, extent),
             );
             for _ in 0..3 {
-                pos.push(
-                    c + Vec3::new(
-                        rng.range(-size, size),
-                        rng.range(-size, size),
-                        rng.range(-size, size),
-                    ),
-                );
+                pos.push(c + Vec3::new(rng.range(-size, size), rng.range(-size, size), rng.range(-size, size)));
             }
         }
-        let idx = (0..n as u32)
-            .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
-            .collect();
+        let idx = (0..n as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
         mesh_from(pos, idx)
     }
 
@@ -940,34 +866,15 @@ mod tests {
         quad(v(0., 0., 1.), v(1., 0., 1.), v(1., 1., 1.), v(0., 1., 1.));
         quad(v(0., 0., 0.), v(0., 0., 1.), v(0., 1., 1.), v(0., 1., 0.));
         quad(v(1., 0., 0.), v(1., 1., 0.), v(1., 1., 1.), v(1., 0., 1.));
-        quad(
-            v(-3., -0.5, -3.),
-            v(3., -0.5, -3.),
-            v(3., -0.5, 3.),
-            v(-3., -0.5, 3.),
-        );
-        quad(
-            v(0.2, 0.5, 0.2),
-            v(0.8, 0.5, 0.2),
-            v(0.8, 0.5, 0.8),
-            v(0.2, 0.5, 0.8),
-        );
-        quad(
-            v(0.3, 0.5, 0.3),
-            v(0.9, 0.5, 0.3),
-            v(0.9, 0.5, 0.9),
-            v(0.3, 0.5, 0.9),
-        );
+        quad(v(-3., -0.5, -3.), v(3., -0.5, -3.), v(3., -0.5, 3.), v(-3., -0.5, 3.));
+        quad(v(0.2, 0.5, 0.2), v(0.8, 0.5, 0.2), v(0.8, 0.5, 0.8), v(0.2, 0.5, 0.8));
+        quad(v(0.3, 0.5, 0.3), v(0.9, 0.5, 0.3), v(0.9, 0.5, 0.9), v(0.3, 0.5, 0.9));
         mesh_from(pos, idx)
     }
 
     /// Compare BVH traversal against brute force for many random rays; returns (hits, exact
     /// ties, near ties).
-    fn check_against_brute_force(
-        mesh: &TriangleMesh,
-        rays: usize,
-        seed: u64,
-    ) -> (usize, usize, usize) {
+    fn check_against_brute_force(mesh: &TriangleMesh, rays: usize, seed: u64) -> (usize, usize, usize) {
         let mut rng = Rng(seed);
         let mut lo = Vec3::splat(f32::MAX);
         let mut hi = Vec3::splat(f32::MIN);
@@ -986,11 +893,7 @@ mod tests {
         let bvhs = [build(mesh, BvhLayout::Cwbvh), build(mesh, BvhLayout::Bvh2)];
         let (mut hits, mut ties, mut near_ties) = (0, 0, 0);
         for i in 0..rays {
-            let o = Vec3::new(
-                rng.range(lo.x, hi.x),
-                rng.range(lo.y, hi.y),
-                rng.range(lo.z, hi.z),
-            );
+            let o = Vec3::new(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y), rng.range(lo.z, hi.z));
             let mut d = match i % 8 {
                 // aim at a vertex (exercises edges/vertices and shared-edge ties)
                 0 if !mesh.positions.is_empty() => {
@@ -1050,8 +953,11 @@ mod tests {
                             } else {
                                 g.t.to_bits() - b.t.to_bits() <= 4
                             };
-                            assert!(g.t > b.t && close,
-                                "{:?} t mismatch ray {i}: o={o} d={d} brute {b:?} vs bvh {g:?}", bvh.layout);
+                            assert!(
+                                g.t > b.t && close,
+                                "{:?} t mismatch ray {i}: o={o} d={d} brute {b:?} vs bvh {g:?}",
+                                bvh.layout
+                            );
                             let [a, bb, c] = mesh_triangle(mesh, g.triangle as usize).unwrap();
                             let alt = intersect_triangle(o, d, a, bb - a, c - a, tmin, tmax).unwrap();
                             assert_eq!(alt.0.to_bits(), g.t.to_bits());
@@ -1066,13 +972,13 @@ mod tests {
                         } else {
                             assert_eq!((b.u, b.v), (g.u, g.v));
                         }
-                        assert_eq!(
-                            bvh.closest_hit_cpu(mesh, o, d, tmin, tmax),
-                            Some((g.triangle, g.t))
-                        );
+                        assert_eq!(bvh.closest_hit_cpu(mesh, o, d, tmin, tmax), Some((g.triangle, g.t)));
                         hits += 1;
                     }
-                    _ => panic!("{:?} hit mismatch ray {i}: o={o} d={d} tmin={tmin} tmax={tmax}: brute {brute:?} bvh {got:?}", bvh.layout),
+                    _ => panic!(
+                        "{:?} hit mismatch ray {i}: o={o} d={d} tmin={tmin} tmax={tmax}: brute {brute:?} bvh {got:?}",
+                        bvh.layout
+                    ),
                 }
             }
         }
@@ -1132,19 +1038,10 @@ mod tests {
         let mut nonzero = 0;
         for _ in 0..20_000 {
             let n = &cw.nodes[rng.next_u32() as usize % cw.nodes.len()];
-            let o = Vec3::new(
-                rng.range(-6.0, 6.0),
-                rng.range(-6.0, 6.0),
-                rng.range(-6.0, 6.0),
-            );
+            let o = Vec3::new(rng.range(-6.0, 6.0), rng.range(-6.0, 6.0), rng.range(-6.0, 6.0));
             let extent = n.compute_extent();
             let target = Vec3::from(n.p)
-                + Vec3::from(extent)
-                    * Vec3::new(
-                        rng.range(0.0, 255.0),
-                        rng.range(0.0, 255.0),
-                        rng.range(0.0, 255.0),
-                    );
+                + Vec3::from(extent) * Vec3::new(rng.range(0.0, 255.0), rng.range(0.0, 255.0), rng.range(0.0, 255.0));
             let d = (target - o).normalize();
             let tmax = if rng.f() < 0.3 {
                 rng.range(0.0, 10.0)
@@ -1167,11 +1064,7 @@ mod tests {
         let meshes = [
             ("box", box_scene(), 20_000),
             ("soup", random_soup(400, 1, 2.0, 0.7), 10_000),
-            (
-                "icosphere",
-                icosphere(3, 1.0, Vec3::new(0.5, -0.25, 2.0)),
-                10_000,
-            ),
+            ("icosphere", icosphere(3, 1.0, Vec3::new(0.5, -0.25, 2.0)), 10_000),
             (
                 "tiny-far",
                 random_soup(200, 5, 1e-3, 3e-4).clone_offset(Vec3::splat(1e4)),
@@ -1179,10 +1072,7 @@ mod tests {
             ),
         ];
         for (name, mesh, rays) in meshes {
-            for b in [
-                build(&mesh, BvhLayout::Cwbvh),
-                build(&mesh, BvhLayout::Bvh2),
-            ] {
+            for b in [build(&mesh, BvhLayout::Cwbvh), build(&mesh, BvhLayout::Bvh2)] {
                 check_buffers(&mesh, &b);
             }
             let (hits, ties, near) = check_against_brute_force(&mesh, rays, 1234);
@@ -1214,19 +1104,12 @@ mod tests {
             assert_eq!(b.nodes.len(), b.node_stride_uvec4());
             assert_eq!(b.triangles.len(), 3);
             assert_eq!(b.triangles[0][3].to_bits(), NO_TRIANGLE);
-            assert_eq!(
-                b.closest_hit_cpu(&empty, Vec3::ZERO, Vec3::X, 0.0, f32::INFINITY),
-                None
-            );
+            assert_eq!(b.closest_hit_cpu(&empty, Vec3::ZERO, Vec3::X, 0.0, f32::INFINITY), None);
             assert!(!b.any_hit_cpu(&empty, Vec3::ZERO, Vec3::X, 0.0, f32::INFINITY));
         }
 
         let single = mesh_from(
-            vec![
-                Vec3::new(0., 0., 1.),
-                Vec3::new(1., 0., 1.),
-                Vec3::new(0., 1., 1.),
-            ],
+            vec![Vec3::new(0., 0., 1.), Vec3::new(1., 0., 1.), Vec3::new(0., 1., 1.)],
             vec![[0, 1, 2]],
         );
         for layout in [BvhLayout::Cwbvh, BvhLayout::Bvh2] {
@@ -1309,11 +1192,7 @@ mod tests {
                 let t0 = Instant::now();
                 let mut hits = 0;
                 for _ in 0..rays {
-                    let o = Vec3::new(
-                        rng.range(-3.0, 3.0),
-                        rng.range(-3.0, 3.0),
-                        rng.range(-3.0, 3.0),
-                    );
+                    let o = Vec3::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0), rng.range(-3.0, 3.0));
                     let d = rng.dir();
                     hits += b.closest_hit_cpu(mesh, o, d, 0.0, f32::INFINITY).is_some() as u32;
                 }

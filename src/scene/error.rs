@@ -59,12 +59,7 @@ pub(crate) struct ErrCtx<'a> {
 
 impl ErrCtx<'_> {
     /// An error at byte offset `span.start`.
-    pub fn at(
-        &self,
-        span: Range<usize>,
-        field: impl Into<String>,
-        message: impl Into<String>,
-    ) -> SceneError {
+    pub fn at(&self, span: Range<usize>, field: impl Into<String>, message: impl Into<String>) -> SceneError {
         let (line, column) = line_column(self.text, span.start);
         SceneError {
             file: self.file.to_path_buf(),
@@ -83,11 +78,7 @@ impl ErrCtx<'_> {
     /// Convert a toml syntax error (the document is not valid TOML).
     pub fn syntax(&self, e: &toml::de::Error) -> SceneError {
         let span = e.span().unwrap_or(0..0);
-        self.at(
-            span,
-            "toml",
-            format!("TOML syntax error: {}", one_line(e.message())),
-        )
+        self.at(span, "toml", format!("TOML syntax error: {}", one_line(e.message())))
     }
 
     /// Convert a toml deserialisation error (valid TOML, wrong schema) using the span tree

@@ -146,11 +146,7 @@ impl Builder<'_> {
     fn num(&self, v: &S<f64>, field: &str) -> R<f32> {
         let x = *v.get_ref();
         if !x.is_finite() || !(x as f32).is_finite() {
-            return self.err(
-                v.span(),
-                field,
-                format!("must be a finite number, got {}", fmt_num(x)),
-            );
+            return self.err(v.span(), field, format!("must be a finite number, got {}", fmt_num(x)));
         }
         Ok(x as f32)
     }
@@ -158,11 +154,7 @@ impl Builder<'_> {
     fn positive(&self, v: &S<f64>, field: &str) -> R<f32> {
         let x = self.num(v, field)?;
         if x <= 0.0 {
-            return self.err(
-                v.span(),
-                field,
-                format!("must be positive, got {}", fmt_num(x as f64)),
-            );
+            return self.err(v.span(), field, format!("must be positive, got {}", fmt_num(x as f64)));
         }
         Ok(x)
     }
@@ -181,10 +173,7 @@ impl Builder<'_> {
 
     fn vec3(&self, v: &S<[f64; 3]>, field: &str) -> R<Vec3> {
         let a = v.get_ref();
-        if let Some(x) = a
-            .iter()
-            .find(|x| !x.is_finite() || !((**x as f32).is_finite()))
-        {
+        if let Some(x) = a.iter().find(|x| !x.is_finite() || !((**x as f32).is_finite())) {
             return self.err(
                 v.span(),
                 field,
@@ -303,12 +292,10 @@ impl Builder<'_> {
             self.shape(s, i, &by_name, &mut mesh)?;
         }
         let (distant_lights, environment) = self.lights(&raw.light)?;
-        let emissive = mesh.material.iter().any(|&m| {
-            materials[m as usize]
-                .emission
-                .as_ref()
-                .is_some_and(|e| e.scale > 0.0)
-        });
+        let emissive = mesh
+            .material
+            .iter()
+            .any(|&m| materials[m as usize].emission.as_ref().is_some_and(|e| e.scale > 0.0));
         if distant_lights.is_empty() && environment.is_none() && !emissive {
             return Err(self.cx.at_start(
                 "light",
@@ -343,11 +330,7 @@ impl Builder<'_> {
             Some(u) => {
                 let up = self.direction(u, "camera.up")?;
                 if view.cross(up).length() < 1e-6 {
-                    return self.err(
-                        u.span(),
-                        "camera.up",
-                        "up is parallel to the view direction",
-                    );
+                    return self.err(u.span(), "camera.up", "up is parallel to the view direction");
                 }
                 up
             }
@@ -478,9 +461,7 @@ impl Builder<'_> {
                 Some(e) => {
                     let e = e.get_ref();
                     let spectrum = match &e.spectrum {
-                        Some(s) => {
-                            self.spectrum(s, &f("emission.spectrum"), SpectrumUse::Emission)?
-                        }
+                        Some(s) => self.spectrum(s, &f("emission.spectrum"), SpectrumUse::Emission)?,
                         None => self.default_d65(),
                     };
                     let scale = match &e.scale {
@@ -504,13 +485,7 @@ impl Builder<'_> {
         Ok((out, by_name))
     }
 
-    fn shape(
-        &self,
-        s: &S<RawShape>,
-        i: usize,
-        by_name: &HashMap<String, u32>,
-        mesh: &mut TriangleMesh,
-    ) -> R<()> {
+    fn shape(&self, s: &S<RawShape>, i: usize, by_name: &HashMap<String, u32>, mesh: &mut TriangleMesh) -> R<()> {
         let s = s.get_ref();
         let f = |name: &str| format!("shape[{i}].{name}");
         let kind = s.kind.get_ref().as_str();
@@ -575,11 +550,7 @@ impl Builder<'_> {
         let need = |v: Option<&S<f64>>, name: &str| -> R<f32> {
             match v {
                 Some(v) => self.positive(v, &f(name)),
-                None => self.err(
-                    s.kind.span(),
-                    &f(name),
-                    format!("a `{kind}` shape needs `{name}`"),
-                ),
+                None => self.err(s.kind.span(), &f(name), format!("a `{kind}` shape needs `{name}`")),
             }
         };
         let count = |v: Option<&S<i64>>, name: &str, default: i64, lo: i64, hi: i64| -> R<u32> {
@@ -600,10 +571,7 @@ impl Builder<'_> {
                 return self.err(
                     v.span(),
                     &f("size"),
-                    format!(
-                        "a `{kind}` size needs {n} numbers, got {}",
-                        v.get_ref().len()
-                    ),
+                    format!("a `{kind}` size needs {n} numbers, got {}", v.get_ref().len()),
                 );
             }
             v.get_ref()
@@ -713,10 +681,7 @@ impl Builder<'_> {
             };
             let present: [(&str, Option<Range<usize>>); 5] = [
                 ("direction", l.direction.as_ref().map(|v| v.span())),
-                (
-                    "angular_diameter",
-                    l.angular_diameter.as_ref().map(|v| v.span()),
-                ),
+                ("angular_diameter", l.angular_diameter.as_ref().map(|v| v.span())),
                 ("irradiance", l.irradiance.as_ref().map(|v| v.span())),
                 ("radiance", l.radiance.as_ref().map(|v| v.span())),
                 ("spectrum", l.spectrum.as_ref().map(|v| v.span())),
@@ -741,11 +706,7 @@ impl Builder<'_> {
             };
             if kind == "distant" {
                 let Some(d) = &l.direction else {
-                    return self.err(
-                        l.kind.span(),
-                        &f("direction"),
-                        "a `distant` light needs `direction`",
-                    );
+                    return self.err(l.kind.span(), &f("direction"), "a `distant` light needs `direction`");
                 };
                 let direction = self.direction(d, &f("direction"))?;
                 let irradiance = self.light_amount(l, i, "irradiance", l.irradiance.as_ref())?;
@@ -775,12 +736,17 @@ impl Builder<'_> {
                     return self.err(
                         l.kind.span(),
                         &f("type"),
-                        format!(
-                            "at most one environment light is allowed (the first is light[{j}])"
-                        ),
+                        format!("at most one environment light is allowed (the first is light[{j}])"),
                     );
                 }
-                env = Some((i, Environment { spectrum, scale }));
+                env = Some((
+                    i,
+                    Environment {
+                        spectrum,
+                        scale,
+                        map: None,
+                    },
+                ));
             }
         }
         Ok((distant, env.map(|(_, e)| e)))
@@ -804,11 +770,8 @@ fn append(mesh: &mut TriangleMesh, g: &Geometry, m: u32) {
                 remap[i] = mesh.positions.len() as u32;
                 mesh.positions.push(g.positions[i]);
                 let n = g.normals.get(i).copied().unwrap_or(Vec3::ZERO);
-                mesh.normals.push(if n.is_finite() && n != Vec3::ZERO {
-                    n
-                } else {
-                    c / area2
-                });
+                mesh.normals
+                    .push(if n.is_finite() && n != Vec3::ZERO { n } else { c / area2 });
             }
             *o = remap[i];
         }

@@ -48,14 +48,8 @@ fn err(text: &str) -> String {
 
 fn assert_err(text: &str, prefix: &str, contains: &str) {
     let e = err(text);
-    assert!(
-        e.starts_with(prefix),
-        "error `{e}` does not start with `{prefix}`"
-    );
-    assert!(
-        e.contains(contains),
-        "error `{e}` does not contain `{contains}`"
-    );
+    assert!(e.starts_with(prefix), "error `{e}` does not start with `{prefix}`");
+    assert!(e.contains(contains), "error `{e}` does not contain `{contains}`");
 }
 
 /// A fresh empty temporary folder for one test.
@@ -68,9 +62,7 @@ fn temp_dir(name: &str) -> PathBuf {
 
 /// An example scene: `<crate>/scenes/<name>` if it exists, else `/work/main/scenes/<name>`.
 fn example(name: &str) -> PathBuf {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenes")
-        .join(name);
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name);
     if p.exists() {
         p
     } else {
@@ -94,11 +86,10 @@ fn minimal_scene_loads() {
     let env = s.environment.as_ref().unwrap();
     assert_eq!(env.scale, 1.0);
     // Default spectrum D65, normalised to Y = 1.
-    assert_eq!(
-        s.spectra[env.spectrum as usize],
-        spectral::named("D65").unwrap()
-    );
-    let MaterialKind::Lambertian { albedo } = s.materials[0].kind;
+    assert_eq!(s.spectra[env.spectrum as usize], spectral::named("D65").unwrap());
+    let MaterialKind::Lambertian { albedo } = s.materials[0].kind else {
+        panic!("not lambertian")
+    };
     assert_eq!(s.spectra[albedo as usize], spectral::constant(0.5));
 }
 
@@ -164,14 +155,12 @@ spectrum = \"f11\"
     // a and b share the constant 0.5 albedo; b's emission defaults to D65.
     let albedo = |i: usize| match s.materials[i].kind {
         MaterialKind::Lambertian { albedo } => albedo,
+        _ => panic!("not lambertian"),
     };
     assert_eq!(albedo(0), albedo(1));
     let e = s.materials[1].emission.as_ref().unwrap();
     assert_eq!((e.scale, e.two_sided), (2.0, false));
-    assert_eq!(
-        s.spectra[e.spectrum as usize],
-        spectral::named("D65").unwrap()
-    );
+    assert_eq!(s.spectra[e.spectrum as usize], spectral::named("D65").unwrap());
     let e = s.materials[2].emission.as_ref().unwrap();
     assert_eq!((e.scale, e.two_sided), (1.5, true));
     assert_eq!(s.spectra[e.spectrum as usize], spectral::blackbody(3000.0));
@@ -179,10 +168,7 @@ spectrum = \"f11\"
     assert_eq!(d.direction, -Vec3::Y);
     assert!((d.angular_diameter - 0.5f32.to_radians()).abs() < 1e-7);
     assert_eq!(d.irradiance, 2.0);
-    assert_eq!(
-        s.spectra[d.spectrum as usize],
-        spectral::named("F11").unwrap()
-    );
+    assert_eq!(s.spectra[d.spectrum as usize], spectral::named("F11").unwrap());
     // No duplicate spectra.
     for i in 0..s.spectra.len() {
         for j in 0..i {
@@ -195,23 +181,14 @@ spectrum = \"f11\"
 
 #[test]
 fn syntax_error() {
-    assert_err(
-        "[camera\nfov = 1\n",
-        "t.toml:1:8: toml: TOML syntax error",
-        "",
-    );
-    assert_err(
-        &format!("{CAMERA}fov = \n"),
-        "t.toml:6:7: toml: TOML syntax error",
-        "",
-    );
+    assert_err("[camera\nfov = 1\n", "t.toml:1:8: toml: TOML syntax error", "");
+    assert_err(&format!("{CAMERA}fov = \n"), "t.toml:6:7: toml: TOML syntax error", "");
     // toml's multi-line messages are joined into one line.
     let e = err("[camera\n");
     assert!(!e.contains('\n'), "{e}");
     let e = err(&format!("{CAMERA}[camera]\n"));
     assert!(
-        e.starts_with("t.toml:6:1: toml: TOML syntax error")
-            && e.contains("duplicate key `camera`"),
+        e.starts_with("t.toml:6:1: toml: TOML syntax error") && e.contains("duplicate key `camera`"),
         "{e}"
     );
 }
@@ -303,15 +280,51 @@ fn missing_required_field() {
 #[test]
 fn camera_semantic_errors() {
     let cases: [(&str, &str, &str); 9] = [
-        ("[64, 32]", "[0, 32]", "t.toml:5:14: camera.resolution: width and height must be positive"),
-        ("[64, 32]", "[64, -1]", "t.toml:5:14: camera.resolution: width and height must be positive"),
-        ("fov = 40.0", "fov = 180.0", "t.toml:4:7: camera.fov: must be in (0, 180) degrees, got 180"),
-        ("fov = 40.0", "fov = 0", "t.toml:4:7: camera.fov: must be in (0, 180) degrees, got 0"),
-        ("fov = 40.0", "fov = nan", "t.toml:4:7: camera.fov: must be a finite number, got NaN"),
-        ("[0.0, 1.0, 3.0]", "[inf, 1.0, 3.0]", "t.toml:2:12: camera.position: components must be finite numbers, got inf"),
-        ("look_at = [0.0, 1.0, 0.0]", "look_at = [0.0, 1.0, 3.0]", "t.toml:3:11: camera.look_at: look_at equals position"),
-        ("fov = 40.0", "fov = 40.0\naperture_radius = -0.1", "t.toml:5:19: camera.aperture_radius: must not be negative, got -0.1"),
-        ("fov = 40.0", "fov = 40.0\naperture_radius = 0.1", "t.toml:5:19: camera.focus_distance: focus_distance is required when aperture_radius > 0"),
+        (
+            "[64, 32]",
+            "[0, 32]",
+            "t.toml:5:14: camera.resolution: width and height must be positive",
+        ),
+        (
+            "[64, 32]",
+            "[64, -1]",
+            "t.toml:5:14: camera.resolution: width and height must be positive",
+        ),
+        (
+            "fov = 40.0",
+            "fov = 180.0",
+            "t.toml:4:7: camera.fov: must be in (0, 180) degrees, got 180",
+        ),
+        (
+            "fov = 40.0",
+            "fov = 0",
+            "t.toml:4:7: camera.fov: must be in (0, 180) degrees, got 0",
+        ),
+        (
+            "fov = 40.0",
+            "fov = nan",
+            "t.toml:4:7: camera.fov: must be a finite number, got NaN",
+        ),
+        (
+            "[0.0, 1.0, 3.0]",
+            "[inf, 1.0, 3.0]",
+            "t.toml:2:12: camera.position: components must be finite numbers, got inf",
+        ),
+        (
+            "look_at = [0.0, 1.0, 0.0]",
+            "look_at = [0.0, 1.0, 3.0]",
+            "t.toml:3:11: camera.look_at: look_at equals position",
+        ),
+        (
+            "fov = 40.0",
+            "fov = 40.0\naperture_radius = -0.1",
+            "t.toml:5:19: camera.aperture_radius: must not be negative, got -0.1",
+        ),
+        (
+            "fov = 40.0",
+            "fov = 40.0\naperture_radius = 0.1",
+            "t.toml:5:19: camera.focus_distance: focus_distance is required when aperture_radius > 0",
+        ),
     ];
     let cam = CAMERA.replace("fov = 40.0", "fov = 1e300");
     assert_err(
@@ -334,10 +347,7 @@ fn camera_semantic_errors() {
         "t.toml:5:6: camera.up: up is parallel to the view direction",
         "",
     );
-    let cam = CAMERA.replace(
-        "fov = 40.0",
-        "fov = 40.0\naperture_radius = 0.1\nfocus_distance = 0",
-    );
+    let cam = CAMERA.replace("fov = 40.0", "fov = 40.0\naperture_radius = 0.1\nfocus_distance = 0");
     assert_err(
         &scene_text(&cam, REST),
         "t.toml:6:18: camera.focus_distance: must be positive, got 0",
@@ -348,17 +358,9 @@ fn camera_semantic_errors() {
 #[test]
 fn render_semantic_errors() {
     let t = scene_text(CAMERA, &format!("{REST}\n[render]\nspp = 0\n"));
-    assert_err(
-        &t,
-        "t.toml:22:7: render.spp: must be in 1..=4294967295, got 0",
-        "",
-    );
+    assert_err(&t, "t.toml:22:7: render.spp: must be in 1..=4294967295, got 0", "");
     let t = scene_text(CAMERA, &format!("{REST}\n[render]\nseed = -3\n"));
-    assert_err(
-        &t,
-        "t.toml:22:8: render.seed: must be at least 0, got -3",
-        "",
-    );
+    assert_err(&t, "t.toml:22:8: render.seed: must be at least 0, got -3", "");
 }
 
 #[test]
@@ -381,8 +383,7 @@ fn material_errors() {
         "t.toml:9:8: material[0].type: unknown material type `mirror`",
         "lambertian",
     );
-    let rest =
-        format!("{REST}\n[[material]]\nname = \"white\"\ntype = \"lambertian\"\nalbedo = 0.1\n");
+    let rest = format!("{REST}\n[[material]]\nname = \"white\"\ntype = \"lambertian\"\nalbedo = 0.1\n");
     assert_err(
         &scene_text(CAMERA, &rest),
         "t.toml:22:8: material[1].name: duplicate material name `white`",
@@ -410,15 +411,13 @@ fn spectrum_errors() {
         "t.toml:10:10: material[0].albedo: unknown spectrum `D66`; known names: D65, A, E, F1,",
         "F12",
     );
-    let rest = REST.replace(
-        "albedo = 0.5",
-        "albedo = { nm = [500, 400], values = [0.1, 0.2] }",
+    let rest = REST.replace("albedo = 0.5", "albedo = { nm = [500, 400], values = [0.1, 0.2] }");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:10:10: material[0].albedo: invalid spectrum table: wavelengths must be strictly increasing",
+        "",
     );
-    assert_err(&scene_text(CAMERA, &rest), "t.toml:10:10: material[0].albedo: invalid spectrum table: wavelengths must be strictly increasing", "");
-    let rest = REST.replace(
-        "albedo = 0.5",
-        "albedo = { nm = [400, 500], values = [0.1] }",
-    );
+    let rest = REST.replace("albedo = 0.5", "albedo = { nm = [400, 500], values = [0.1] }");
     assert_err(
         &scene_text(CAMERA, &rest),
         "t.toml:10:10: material[0].albedo: invalid spectrum table:",
@@ -430,10 +429,7 @@ fn spectrum_errors() {
         "t.toml:10:10: material[0].albedo.values: missing field `values`",
         "",
     );
-    let rest = REST.replace(
-        "radiance = 1.0",
-        "radiance = 1.0\nspectrum = { blackbody = -5 }",
-    );
+    let rest = REST.replace("radiance = 1.0", "radiance = 1.0\nspectrum = { blackbody = -5 }");
     assert_err(
         &scene_text(CAMERA, &rest),
         "t.toml:20:12: light[0].spectrum: blackbody temperature must be positive",
@@ -484,28 +480,19 @@ fn shape_errors() {
         "t.toml:15:16: shape[0].subdivisions: must be in 0..=9, got 12",
         "",
     );
-    let rest = REST.replace(
-        "radius = 1.0",
-        "radius = 1.0\ntransform = { scale = [1, 0, 1] }",
-    );
+    let rest = REST.replace("radius = 1.0", "radius = 1.0\ntransform = { scale = [1, 0, 1] }");
     assert_err(
         &scene_text(CAMERA, &rest),
         "t.toml:15:23: shape[0].transform.scale: scale components must be non-zero",
         "",
     );
-    let rest = REST.replace(
-        "radius = 1.0",
-        "radius = 1.0\ntransform = { rotate = [1, 2] }",
-    );
+    let rest = REST.replace("radius = 1.0", "radius = 1.0\ntransform = { rotate = [1, 2] }");
     assert_err(
         &scene_text(CAMERA, &rest),
         "t.toml:15:24: shape[0].transform.rotate: invalid length 2",
         "",
     );
-    let rest = REST.replace(
-        "radius = 1.0",
-        "radius = 1.0\ntransform = { scale = \"big\" }",
-    );
+    let rest = REST.replace("radius = 1.0", "radius = 1.0\ntransform = { scale = \"big\" }");
     assert_err(
         &scene_text(CAMERA, &rest),
         "t.toml:15:23: shape[0].transform.scale: invalid type: string",
@@ -562,11 +549,7 @@ fn light_errors() {
 #[test]
 fn no_light() {
     let rest = REST.replace("[[light]]\ntype = \"environment\"\nradiance = 1.0\n", "");
-    assert_err(
-        &scene_text(CAMERA, &rest),
-        "t.toml:1:1: light: scene has no light",
-        "",
-    );
+    assert_err(&scene_text(CAMERA, &rest), "t.toml:1:1: light: scene has no light", "");
     // An emissive material that no shape uses does not count; one that a shape uses does.
     let emissive = rest.replace("albedo = 0.5", "albedo = 0.5\nemission = { scale = 1.0 }");
     let s = ok(&scene_text(CAMERA, &emissive));
@@ -728,21 +711,13 @@ fn box_room_and_disk_and_cylinder() {
     let s = one_shape("type = \"box\"\nsize = [1, 2, 3]");
     assert!((mesh_area(&s.mesh) - 22.0).abs() < 1e-4);
     for t in &s.mesh.indices {
-        let c: Vec3 = t
-            .iter()
-            .map(|&i| s.mesh.positions[i as usize])
-            .sum::<Vec3>()
-            / 3.0;
+        let c: Vec3 = t.iter().map(|&i| s.mesh.positions[i as usize]).sum::<Vec3>() / 3.0;
         assert!(tri_cross(&s.mesh.positions, t).dot(c) > 0.0, "outward");
     }
     assert_winding(&s.mesh);
     let s = one_shape("type = \"box\"\nsize = [1, 2, 3]\nflip_normals = true");
     for t in &s.mesh.indices {
-        let c: Vec3 = t
-            .iter()
-            .map(|&i| s.mesh.positions[i as usize])
-            .sum::<Vec3>()
-            / 3.0;
+        let c: Vec3 = t.iter().map(|&i| s.mesh.positions[i as usize]).sum::<Vec3>() / 3.0;
         assert!(tri_cross(&s.mesh.positions, t).dot(c) < 0.0, "inward");
     }
     assert_winding(&s.mesh);
@@ -770,16 +745,12 @@ fn transforms_through_loader() {
         assert!(n.abs_diff_eq(Vec3::Y, 1e-6));
     }
     assert_winding(&s.mesh);
-    let s = one_shape(
-        "type = \"sphere\"\nradius = 1\ntransform = { scale = 2, translate = [0, 5, 0] }",
-    );
+    let s = one_shape("type = \"sphere\"\nradius = 1\ntransform = { scale = 2, translate = [0, 5, 0] }");
     for p in &s.mesh.positions {
         assert!(((*p - Vec3::new(0.0, 5.0, 0.0)).length() - 2.0).abs() < 1e-5);
     }
     // Mirroring keeps the winding consistent with the normals.
-    let s = one_shape(
-        "type = \"sphere\"\nradius = 1\nsubdivisions = 1\ntransform = { scale = [-1, 1, 1] }",
-    );
+    let s = one_shape("type = \"sphere\"\nradius = 1\nsubdivisions = 1\ntransform = { scale = [-1, 1, 1] }");
     assert_winding(&s.mesh);
 }
 
@@ -833,11 +804,7 @@ fn example_cornell() {
     );
     assert_eq!(s.mesh.indices.len(), 6 * 2 + 2 * 12);
     assert!(s.distant_lights.is_empty() && s.environment.is_none());
-    let light = s
-        .materials
-        .iter()
-        .position(|m| m.emission.is_some())
-        .unwrap() as u32;
+    let light = s.materials.iter().position(|m| m.emission.is_some()).unwrap() as u32;
     let light_tris: Vec<_> = s
         .mesh
         .indices
@@ -855,10 +822,7 @@ fn example_cornell() {
     let centre = Vec3::new(0.0, 1.0, 0.0);
     for (t, &m) in s.mesh.indices.iter().zip(&s.mesh.material).take(10) {
         let p = s.mesh.positions[t[0] as usize];
-        assert!(
-            tri_cross(&s.mesh.positions, t).dot(centre - p) > 0.0,
-            "material {m}"
-        );
+        assert!(tri_cross(&s.mesh.positions, t).dot(centre - p) > 0.0, "material {m}");
     }
 }
 
@@ -867,22 +831,17 @@ fn example_furnace() {
     let s = load(&example("furnace.toml")).unwrap();
     let env = s.environment.as_ref().unwrap();
     assert_eq!(env.scale, 1.0);
-    assert_eq!(
-        s.spectra[env.spectrum as usize],
-        spectral::named("D65").unwrap()
-    );
-    let MaterialKind::Lambertian { albedo } = s.materials[0].kind;
+    assert_eq!(s.spectra[env.spectrum as usize], spectral::named("D65").unwrap());
+    let MaterialKind::Lambertian { albedo } = s.materials[0].kind else {
+        panic!("not lambertian")
+    };
     assert_eq!(s.spectra[albedo as usize], spectral::constant(1.0));
 }
 
 #[test]
 fn example_dense() {
     let s = load(&example("dense.toml")).unwrap();
-    assert!(
-        s.mesh.indices.len() >= 1_000_000,
-        "{}",
-        s.mesh.indices.len()
-    );
+    assert!(s.mesh.indices.len() >= 1_000_000, "{}", s.mesh.indices.len());
     assert_eq!(s.distant_lights.len(), 1);
     assert!(s.environment.is_some());
 }

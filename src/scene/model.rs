@@ -21,10 +21,7 @@ pub enum Projection {
     /// Pinhole camera.
     Pinhole,
     /// Thin lens with aperture radius (m) and focus distance (m) along the view axis.
-    ThinLens {
-        aperture_radius: f32,
-        focus_distance: f32,
-    },
+    ThinLens { aperture_radius: f32, focus_distance: f32 },
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -39,10 +36,46 @@ pub struct Camera {
     pub height: u32,
 }
 
+/// A complex refractive index η̃(λ) = n(λ) + iκ(λ) of a material relative to vacuum (the
+/// exterior medium is vacuum/air, η = 1). Both spectra index `Scene::spectra`, already
+/// evaluated on the grid from a constant, Cauchy, Sellmeier or tabulated model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ior {
+    pub n: u32,
+    pub k: u32,
+    /// n varies with λ (Cauchy B ≠ 0, Sellmeier, a table): refraction is a dispersive delta
+    /// (PHYSICS.md §2.2).
+    pub dispersive: bool,
+}
+
+/// Surface power spectral density family of a Harvey–Shack surface (PHYSICS.md §6.4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Psd {
+    /// ABC / K-correlation: T = (B/2π)² µm² from Church's correlation parameter B (µm), C > 1.
+    Abc { b_um: f32, c: f32 },
+    /// Gaussian autocovariance σ_h² exp(−r²/ℓ²) with correlation length ℓ (µm).
+    Gaussian { correlation_length_um: f32 },
+}
+
+/// A Harvey–Shack rough surface: rms height σ_h (µm) and its PSD.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoughSurface {
+    pub sigma_h_um: f32,
+    pub psd: Psd,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum MaterialKind {
-    /// Lambertian reflector; `albedo` indexes `Scene::spectra`.
+    /// Lambertian depolarizer (§6.3); `albedo` indexes `Scene::spectra`.
     Lambertian { albedo: u32 },
+    /// Smooth dielectric interface (§6.1): delta reflection and refraction.
+    SmoothDielectric { ior: Ior },
+    /// Smooth conductor (§6.2): delta reflection with a complex IOR.
+    SmoothConductor { ior: Ior },
+    /// Harvey–Shack rough conductor (§6.4, reflection only).
+    RoughConductor { ior: Ior, surface: RoughSurface },
+    /// Harvey–Shack rough dielectric (§6.4, reflection and transmission).
+    RoughDielectric { ior: Ior, surface: RoughSurface },
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -86,9 +119,24 @@ pub struct DistantLight {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Environment {
-    /// Constant radiance L(λ) = scale · spectrum(λ) from every direction.
+    /// Radiance L(λ) = scale · spectrum(λ) from every direction (times the map, if any).
     pub spectrum: u32,
     pub scale: f32,
+    /// An equirectangular (latitude–longitude) image, RGB uplifted per texel; with a map,
+    /// L(ω, λ) = scale · uplift(rgb(ω))(λ) and `spectrum` is unused.
+    pub map: Option<EnvironmentMap>,
+}
+
+/// A latitude–longitude environment image in linear sRGB, row-major, top row first. The
+/// direction ω = (sin θ cos φ, cos θ, sin θ sin φ), θ ∈ [0, π] from +Y, φ ∈ [0, 2π), maps to
+/// u = φ/2π, v = θ/π: texel (⌊u·width⌋, ⌊v·height⌋). `glsl/lights/environment_map.glsl`
+/// implements the same mapping.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvironmentMap {
+    pub path: PathBuf,
+    pub width: u32,
+    pub height: u32,
+    pub rgb: Vec<[f32; 3]>,
 }
 
 /// Optional render settings stored in the scene file; the CLI overrides them.

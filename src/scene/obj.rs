@@ -20,8 +20,8 @@ pub fn load_obj(path: &Path) -> Result<Geometry, String> {
         ignore_lines: true,
         ..Default::default()
     };
-    let (models, _materials) = tobj::load_obj(path, &opts)
-        .map_err(|e| format!("cannot load OBJ file {}: {e}", path.display()))?;
+    let (models, _materials) =
+        tobj::load_obj(path, &opts).map_err(|e| format!("cannot load OBJ file {}: {e}", path.display()))?;
     let mut g = Geometry::default();
     for m in &models {
         let mesh = &m.mesh;

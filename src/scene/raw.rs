@@ -139,9 +139,7 @@ impl<'de> Deserialize<'de> for RawSpectrum {
                         "blackbody" if bb.is_none() => bb = Some(a.next_value::<f64>()?),
                         "nm" if nm.is_none() => nm = Some(a.next_value::<Vec<f64>>()?),
                         "values" if values.is_none() => values = Some(a.next_value::<Vec<f64>>()?),
-                        "blackbody" | "nm" | "values" => {
-                            return Err(de::Error::duplicate_field("spectrum key"))
-                        }
+                        "blackbody" | "nm" | "values" => return Err(de::Error::duplicate_field("spectrum key")),
                         other => return Err(de::Error::unknown_field(other, FIELDS)),
                     }
                 }

@@ -166,12 +166,7 @@ pub fn cylinder(radius: f32, height: f32, segments: u32, capped: bool) -> Geomet
     }
     for i in 0..segments {
         let j = (i + 1) % segments;
-        let (b0, t0, b1, t1) = (
-            base + 2 * i,
-            base + 2 * i + 1,
-            base + 2 * j,
-            base + 2 * j + 1,
-        );
+        let (b0, t0, b1, t1) = (base + 2 * i, base + 2 * i + 1, base + 2 * j, base + 2 * j + 1);
         // Outward is CCW: going +θ along the bottom, then up.
         g.indices.push([b0, b1, t1]);
         g.indices.push([b0, t1, t0]);
@@ -238,9 +233,7 @@ mod tests {
         assert!((g.area() / (std::f64::consts::PI * 4.0) - 1.0).abs() < 2e-3);
         assert_consistent(&g, false);
         for t in &g.indices {
-            assert!(tri_cross(&g.positions, t)
-                .normalize()
-                .abs_diff_eq(Vec3::Z, 1e-6));
+            assert!(tri_cross(&g.positions, t).normalize().abs_diff_eq(Vec3::Z, 1e-6));
         }
     }
 
@@ -266,11 +259,7 @@ mod tests {
         let g = icosphere(r, 4);
         assert_eq!(g.indices.len(), 20 * 256);
         let exact = 4.0 * std::f64::consts::PI * (r as f64).powi(2);
-        assert!(
-            (g.area() / exact - 1.0).abs() < 0.01,
-            "{} vs {exact}",
-            g.area()
-        );
+        assert!((g.area() / exact - 1.0).abs() < 0.01, "{} vs {exact}", g.area());
         assert_consistent(&g, true);
         for (p, n) in g.positions.iter().zip(&g.normals) {
             assert!((p.length() - r).abs() < 1e-5);
@@ -285,14 +274,9 @@ mod tests {
         let (r, h, n) = (0.5f32, 2.0f32, 64u32);
         let g = cylinder(r, h, n, true);
         assert_consistent(&g, true);
-        let poly =
-            0.5 * n as f64 * (r as f64).powi(2) * (2.0 * std::f64::consts::PI / n as f64).sin();
+        let poly = 0.5 * n as f64 * (r as f64).powi(2) * (2.0 * std::f64::consts::PI / n as f64).sin();
         let side = n as f64 * 2.0 * r as f64 * (std::f64::consts::PI / n as f64).sin() * h as f64;
-        assert!(
-            (g.area() - (side + 2.0 * poly)).abs() < 1e-4,
-            "{}",
-            g.area()
-        );
+        assert!((g.area() - (side + 2.0 * poly)).abs() < 1e-4, "{}", g.area());
         let open = cylinder(r, h, n, false);
         assert_eq!(open.indices.len(), 2 * n as usize);
         assert!((open.area() - side).abs() < 1e-4);

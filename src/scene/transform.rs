@@ -92,9 +92,7 @@ mod tests {
             scale: Vec3::new(2.0, 1.0, 1.0),
         };
         // (1,0,0) → scale (2,0,0) → Rz90 (0,2,0) → translate (1,4,3).
-        assert!(t
-            .apply_point(Vec3::X)
-            .abs_diff_eq(Vec3::new(1.0, 4.0, 3.0), 1e-6));
+        assert!(t.apply_point(Vec3::X).abs_diff_eq(Vec3::new(1.0, 4.0, 3.0), 1e-6));
     }
 
     #[test]

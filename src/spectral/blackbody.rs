@@ -49,9 +49,7 @@ mod tests {
     use crate::spectral::{spectrum_to_xyz, xyz_to_linear_srgb};
 
     fn argmax(s: &SampledSpectrum) -> f32 {
-        let i = (0..s.0.len())
-            .max_by(|&a, &b| s.0[a].total_cmp(&s.0[b]))
-            .unwrap();
+        let i = (0..s.0.len()).max_by(|&a, &b| s.0[a].total_cmp(&s.0[b])).unwrap();
         wavelength_nm(i)
     }
 

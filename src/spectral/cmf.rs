@@ -10,9 +10,7 @@ pub fn cie_cmf() -> &'static [[f32; 3]] {
     CMF.get_or_init(|| {
         let t = parse_csv(CMF_1931_2DEG, 3).expect("embedded CIE CMF table is valid");
         let c: Vec<Vec<f32>> = t.columns.iter().map(|col| resample(&t.nm, col)).collect();
-        (0..c[0].len())
-            .map(|i| [c[0][i], c[1][i], c[2][i]])
-            .collect()
+        (0..c[0].len()).map(|i| [c[0][i], c[1][i], c[2][i]]).collect()
     })
 }
 

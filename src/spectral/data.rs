@@ -78,17 +78,11 @@ mod tests {
         assert_eq!((cmf.nm[0], *cmf.nm.last().unwrap()), (360.0, 830.0));
         for t in [D65, A] {
             let t = parse_csv(t, 1).unwrap();
-            assert_eq!(
-                (t.nm[0], *t.nm.last().unwrap(), t.nm.len()),
-                (300.0, 830.0, 531)
-            );
+            assert_eq!((t.nm[0], *t.nm.last().unwrap(), t.nm.len()), (300.0, 830.0, 531));
         }
         for t in F {
             let t = parse_csv(t, 1).unwrap();
-            assert_eq!(
-                (t.nm[0], *t.nm.last().unwrap(), t.nm.len()),
-                (380.0, 780.0, 81)
-            );
+            assert_eq!((t.nm[0], *t.nm.last().unwrap(), t.nm.len()), (380.0, 780.0, 81));
         }
     }
 

@@ -25,9 +25,7 @@ pub(crate) fn interp(nm: &[f32], values: &[f32], x: f64) -> f64 {
         return values[n - 1] as f64;
     }
     // First index with nm[j] > x; then nm[j-1] <= x < nm[j].
-    let j = nm[..n]
-        .partition_point(|&l| (l as f64) <= x)
-        .clamp(1, n - 1);
+    let j = nm[..n].partition_point(|&l| (l as f64) <= x).clamp(1, n - 1);
     let (x0, x1) = (nm[j - 1] as f64, nm[j] as f64);
     let (y0, y1) = (values[j - 1] as f64, values[j] as f64);
     let t = (x - x0) / (x1 - x0);

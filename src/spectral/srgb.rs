@@ -47,10 +47,7 @@ mod tests {
         for (name, expect) in cases {
             let rgb = rgb_of(name);
             for k in 0..3 {
-                assert!(
-                    (rgb[k] - expect[k]).abs() < 2e-3,
-                    "{name}: {rgb:?} vs {expect:?}"
-                );
+                assert!((rgb[k] - expect[k]).abs() < 2e-3, "{name}: {rgb:?} vs {expect:?}");
             }
         }
     }

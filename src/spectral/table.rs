@@ -22,19 +22,13 @@ pub fn from_table(nm: &[f32], values: &[f32]) -> Result<SampledSpectrum, String>
         ));
     }
     if nm.len() < 2 {
-        return Err(format!(
-            "a spectrum table needs at least 2 points, found {}",
-            nm.len()
-        ));
+        return Err(format!("a spectrum table needs at least 2 points, found {}", nm.len()));
     }
     if let Some(i) = nm.iter().position(|x| !x.is_finite()) {
         return Err(format!("nm[{i}] = {} is not a finite number", nm[i]));
     }
     if let Some(i) = values.iter().position(|x| !x.is_finite()) {
-        return Err(format!(
-            "values[{i}] = {} is not a finite number",
-            values[i]
-        ));
+        return Err(format!("values[{i}] = {} is not a finite number", values[i]));
     }
     if let Some(i) = nm.windows(2).position(|w| w[1] <= w[0]) {
         return Err(format!(

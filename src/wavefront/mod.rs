@@ -7,8 +7,7 @@ use crate::gpu::{vk, Buffer, Context, GpuError, Kernel, KernelSet, TimestampPool
 use crate::layout::{self, StagePush, B};
 
 /// Bytes of queue and path state per slot, excluding the path-vertex buffer.
-const SLOT_BYTES: u64 =
-    2 * (2 * 16 + 4) + (16 + 4) + (3 * 16 + 16) + (2 * 16 + 16) + 3 * 16 + 2 * 16;
+const SLOT_BYTES: u64 = 2 * (2 * 16 + 4) + (16 + 4) + (3 * 16 + 16) + (2 * 16 + 16) + 3 * 16 + 2 * 16;
 /// Bytes of path-vertex record per slot and depth (five vec4 fields).
 const VERTEX_BYTES: u64 = 5 * 16;
 /// Default upper bound on the wave size.
@@ -30,16 +29,10 @@ pub const STAGES: [&str; 7] = [
 pub fn choose_wave_size(ctx: &Context, pixels: u32, max_depth: u32, requested: Option<u32>) -> u32 {
     let per_slot = SLOT_BYTES + VERTEX_BYTES * max_depth.max(1) as u64;
     let by_heap = (ctx.info.heap_bytes / 4 / per_slot).max(1024);
-    let by_range =
-        (ctx.info.max_storage_buffer_range / (VERTEX_BYTES * max_depth.max(1) as u64)).max(1024);
+    let by_range = (ctx.info.max_storage_buffer_range / (VERTEX_BYTES * max_depth.max(1) as u64)).max(1024);
     let cap = requested.unwrap_or(DEFAULT_MAX_WAVE) as u64;
     let limit = (layout::GRID_ROW as u64) * 2 * layout::WORKGROUP_SIZE as u64;
-    by_heap
-        .min(by_range)
-        .min(cap)
-        .min(pixels as u64)
-        .min(limit)
-        .max(1) as u32
+    by_heap.min(by_range).min(cap).min(pixels as u64).min(limit).max(1) as u32
 }
 
 /// The queue, path-state and path-vertex buffers of one wave.
@@ -54,9 +47,7 @@ pub struct WaveBuffers {
     pub hit_data: Buffer,
     pub hit_ray: Buffer,
     pub shadow_data: Buffer,
-    pub shadow_info: Buffer,
     pub solve_data: Buffer,
-    pub solve_info: Buffer,
     pub path_state: Buffer,
     pub path_scalars: Buffer,
     pub path_contribution: Buffer,
@@ -81,10 +72,8 @@ impl WaveBuffers {
             ray_slot: b("ray_slot", 2 * w * 4)?,
             hit_data: b("hit_data", w * 16)?,
             hit_ray: b("hit_ray", w * 4)?,
-            shadow_data: b("shadow_data", 3 * w * 16)?,
-            shadow_info: b("shadow_info", w * 16)?,
-            solve_data: b("solve_data", 2 * 2 * w * 16)?,
-            solve_info: b("solve_info", 2 * w * 16)?,
+            shadow_data: b("shadow_data", 4 * w * 16)?,
+            solve_data: b("solve_data", 3 * 2 * w * 16)?,
             path_state: b("path_state", w * 16)?,
             path_scalars: b("path_scalars", w * 16)?,
             path_contribution: b("path_contribution", 2 * w * 16)?,
@@ -99,7 +88,7 @@ impl WaveBuffers {
         Ok(wb)
     }
 
-    fn all(&self) -> [&Buffer; 15] {
+    fn all(&self) -> [&Buffer; 13] {
         [
             &self.counters,
             &self.dispatch_args,
@@ -109,9 +98,7 @@ impl WaveBuffers {
             &self.hit_data,
             &self.hit_ray,
             &self.shadow_data,
-            &self.shadow_info,
             &self.solve_data,
-            &self.solve_info,
             &self.path_state,
             &self.path_scalars,
             &self.path_contribution,
@@ -130,9 +117,7 @@ impl WaveBuffers {
             (B::HitData, &self.hit_data),
             (B::HitRay, &self.hit_ray),
             (B::ShadowData, &self.shadow_data),
-            (B::ShadowInfo, &self.shadow_info),
             (B::SolveData, &self.solve_data),
-            (B::SolveInfo, &self.solve_info),
             (B::PathState, &self.path_state),
             (B::PathScalars, &self.path_scalars),
             (B::PathContribution, &self.path_contribution),
@@ -145,11 +130,8 @@ impl WaveBuffers {
         vec![
             ("ray queue", self.ray_data.size + self.ray_slot.size),
             ("hit queue", self.hit_data.size + self.hit_ray.size),
-            (
-                "shadow queue",
-                self.shadow_data.size + self.shadow_info.size,
-            ),
-            ("solve queue", self.solve_data.size + self.solve_info.size),
+            ("shadow queue", self.shadow_data.size),
+            ("solve queue", self.solve_data.size),
             (
                 "path state",
                 self.path_state.size + self.path_scalars.size + self.path_contribution.size,
@@ -167,15 +149,7 @@ impl WaveBuffers {
         let n = (self.max_depth as usize + 1) * layout::STATS_PER_BOUNCE as usize;
         let v: Vec<u32> = self.stats.read_as(ctx, n)?;
         Ok(v.chunks(5)
-            .map(|c| {
-                [
-                    c[0] as u64,
-                    c[1] as u64,
-                    c[2] as u64,
-                    c[3] as u64,
-                    c[4] as u64,
-                ]
-            })
+            .map(|c| [c[0] as u64, c[1] as u64, c[2] as u64, c[3] as u64, c[4] as u64])
             .collect())
     }
 
@@ -213,14 +187,7 @@ impl StageKernels {
 }
 
 /// Stage names used as timestamp labels: "stage@bounce".
-pub const STAGE_LABELS: [&str; 6] = [
-    "generate",
-    "intersect",
-    "sample_bsdf",
-    "nee",
-    "solve",
-    "accumulate",
-];
+pub const STAGE_LABELS: [&str; 6] = ["generate", "intersect", "sample_bsdf", "nee", "solve", "accumulate"];
 
 /// Records one wave: `count` slots starting at pixel `offset`, sample pass `sample_index`.
 /// With `timestamps`, every stage dispatch is timed ("stage@bounce").
@@ -287,21 +254,14 @@ pub fn record_wave(
         push.record_stats = 1;
         ks.cmd_dispatch(cb, k.queue_args, set, &push, 1);
         ctx.barrier(cb);
-        for q in [
-            ray_in,
-            layout::QUEUE_HIT,
-            layout::QUEUE_SHADOW,
-            layout::QUEUE_SOLVE,
-        ] {
+        for q in [ray_in, layout::QUEUE_HIT, layout::QUEUE_SHADOW, layout::QUEUE_SOLVE] {
             wb.counters.cmd_fill_range(ctx, cb, q as u64 * 4, 4, 0);
         }
         ctx.barrier(cb);
     }
     push.record_stats = 0;
-    timed(
-        &mut timestamps,
-        format!("accumulate@{}", wb.max_depth),
-        &mut || ks.cmd_dispatch(cb, k.accumulate, set, &push, count),
-    );
+    timed(&mut timestamps, format!("accumulate@{}", wb.max_depth), &mut || {
+        ks.cmd_dispatch(cb, k.accumulate, set, &push, count)
+    });
     ctx.barrier(cb);
 }

@@ -15,12 +15,7 @@ pub fn context() -> Context {
 /// Fails the test if the validation layer reported any error in this process.
 pub fn assert_no_validation_errors() {
     let n = Context::validation_errors();
-    assert_eq!(
-        n,
-        0,
-        "validation errors: {:#?}",
-        Context::validation_messages()
-    );
+    assert_eq!(n, 0, "validation errors: {:#?}", Context::validation_messages());
 }
 
 use glint::render::{render, Hooks, RenderOptions, RenderResult};
@@ -37,13 +32,7 @@ pub fn scene(text: &str) -> Scene {
 }
 
 /// Renders with the given spp, max depth and seed.
-pub fn render_scene(
-    ctx: &glint::gpu::Context,
-    s: &Scene,
-    spp: u32,
-    max_depth: u32,
-    seed: u64,
-) -> RenderResult {
+pub fn render_scene(ctx: &glint::gpu::Context, s: &Scene, spp: u32, max_depth: u32, seed: u64) -> RenderResult {
     let mut o = RenderOptions::from_scene(s);
     o.spp = spp;
     o.max_depth = max_depth;
