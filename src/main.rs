@@ -46,6 +46,9 @@ struct RenderArgs {
     /// Upper bound on path slots per wave (default chosen from device memory).
     #[arg(long)]
     wave_size: Option<u32>,
+    /// BVH layout: cwbvh (default, faster on lavapipe) or bvh2.
+    #[arg(long, default_value = "cwbvh", value_parser = ["cwbvh", "bvh2"])]
+    bvh: String,
 }
 
 #[derive(Subcommand)]
@@ -130,6 +133,11 @@ fn options(scene: &glint::scene::Scene, a: &RenderArgs) -> Result<RenderOptions,
         o.max_depth = d;
     }
     o.resolution = a.resolution;
+    o.bvh = if a.bvh == "bvh2" {
+        glint::scene::bvh::BvhLayout::Bvh2
+    } else {
+        glint::scene::bvh::BvhLayout::Cwbvh
+    };
     if let Some(t) = a.time_limit {
         if !(t > 0.0 && t.is_finite()) {
             return Err("--time-limit must be a positive number of seconds".into());

@@ -44,10 +44,19 @@ fn test_mesh() -> TriangleMesh {
 }
 
 #[test]
-fn gpu_traversal_equals_cpu_traversal() {
+fn gpu_cwbvh_traversal_equals_cpu_traversal() {
+    traversal_matches(BvhLayout::Cwbvh, "tests_bvh_trace");
+}
+
+#[test]
+fn gpu_bvh2_traversal_equals_cpu_traversal() {
+    traversal_matches(BvhLayout::Bvh2, "tests_bvh_trace_bvh2");
+}
+
+fn traversal_matches(layout: BvhLayout, kernel: &str) {
     let mesh = test_mesh();
     assert!(mesh.indices.len() >= 100_000);
-    let b = bvh::build(&mesh, BvhLayout::Cwbvh);
+    let b = bvh::build(&mesh, layout);
     let n = 100_000usize;
     let mut rng = Rng(12345);
     let mut rays: Vec<[f32; 4]> = Vec::with_capacity(2 * n);
@@ -83,7 +92,7 @@ fn gpu_traversal_equals_cpu_traversal() {
             (B::TestOutput, &output),
         ])
         .unwrap();
-    let k = ks.get("tests_bvh_trace").unwrap();
+    let k = ks.get(kernel).unwrap();
     let push = StagePush {
         wave_count: n as u32,
         ..Default::default()

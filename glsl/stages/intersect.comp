@@ -1,10 +1,15 @@
 #version 460
+// @variant bvh2 BVH_LAYOUT_BVH2
 // Stage 2, intersect: closest hit of each queued ray through the BVH. Hits go to the hit
 // queue; escaped rays become environment/sun connections in the solve queue.
 #include "common/kernel.glsl"
 #include "common/math.glsl"
 #include "common/queues.glsl"
+#ifdef BVH_LAYOUT_BVH2
+#include "bvh/traverse_bvh2.glsl"
+#else
 #include "bvh/traverse_cwbvh.glsl"
+#endif
 #include "lights/lights.glsl"
 
 void main() {

@@ -1,8 +1,13 @@
 #version 460
+// @variant bvh2 BVH_LAYOUT_BVH2
 // Stage 4, NEE: any-hit occlusion of each shadow ray; visible ones become solve connections.
 #include "common/kernel.glsl"
 #include "common/queues.glsl"
+#ifdef BVH_LAYOUT_BVH2
+#include "bvh/traverse_bvh2.glsl"
+#else
 #include "bvh/traverse_cwbvh.glsl"
+#endif
 
 void main() {
     uint j = thread_index();

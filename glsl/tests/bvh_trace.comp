@@ -1,9 +1,14 @@
 #version 460
+// @variant bvh2 BVH_LAYOUT_BVH2
 // Test kernel: closest-hit and any-hit traversal of test rays.
 // test_input[2i] = (origin, tmin), test_input[2i+1] = (direction, tmax);
 // test_output[i] = (t, triangle id bits, closest hit found, any hit found).
 #include "common/kernel.glsl"
+#ifdef BVH_LAYOUT_BVH2
+#include "bvh/traverse_bvh2.glsl"
+#else
 #include "bvh/traverse_cwbvh.glsl"
+#endif
 
 void main() {
     uint i = thread_index();

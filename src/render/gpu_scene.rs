@@ -265,8 +265,9 @@ impl GpuScene {
         scene: &Scene,
         globals_value: Globals,
         lights: &LightTables,
+        layout: BvhLayout,
     ) -> Result<Self, GpuError> {
-        let bvh: GpuBvh = bvh::build(&scene.mesh, BvhLayout::Cwbvh);
+        let bvh: GpuBvh = bvh::build(&scene.mesh, layout);
         let positions: Vec<[f32; 4]> = scene.mesh.positions.iter().map(|p| [p.x, p.y, p.z, 1.0]).collect();
         let normals: Vec<[f32; 4]> = if scene.mesh.normals.len() == scene.mesh.positions.len() {
             scene.mesh.normals.iter().map(|n| [n.x, n.y, n.z, 1.0]).collect()

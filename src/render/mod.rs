@@ -5,6 +5,7 @@ pub mod gpu_scene;
 pub mod output;
 
 use crate::gpu::{Context, GpuError, KernelSet, TimestampPool};
+use crate::scene::bvh::BvhLayout;
 use crate::scene::Scene;
 use crate::wavefront::{self, StageKernels, WaveBuffers};
 use gpu_scene::{GpuScene, LightTables};
@@ -25,6 +26,8 @@ pub struct RenderOptions {
     pub wave_size: Option<u32>,
     /// Time every stage dispatch with timestamp queries.
     pub timestamps: bool,
+    /// BVH layout built on the CPU and traversed on the GPU (CWBVH by default: see README).
+    pub bvh: BvhLayout,
 }
 
 impl RenderOptions {
@@ -38,6 +41,7 @@ impl RenderOptions {
             time_limit: None,
             wave_size: None,
             timestamps: false,
+            bvh: BvhLayout::Cwbvh,
         }
     }
 }
@@ -132,12 +136,12 @@ pub fn render(
     let lights: LightTables = gpu_scene::light_tables(scene);
     let seed32 = (opts.seed ^ (opts.seed >> 32)) as u32;
     let globals = gpu_scene::globals(scene, &lights, width, height, max_depth, seed32, wave_size);
-    let gscene = GpuScene::upload(ctx, scene, globals, &lights)?;
+    let gscene = GpuScene::upload(ctx, scene, globals, &lights, opts.bvh)?;
     let film = crate::gpu::Buffer::storage(ctx, "film", pixels as u64 * 16)?;
     ctx.run(|cb| film.cmd_fill(ctx, cb, 0))?;
     let wb = WaveBuffers::new(ctx, wave_size, max_depth)?;
     let mut ks = KernelSet::new(ctx)?;
-    let kernels = StageKernels::new(&mut ks)?;
+    let kernels = StageKernels::new(&mut ks, opts.bvh)?;
     let mut binds = gscene.bindings();
     binds.extend(wb.bindings());
     binds.push((crate::layout::B::Film, &film));

@@ -173,12 +173,17 @@ pub struct StageKernels {
 }
 
 impl StageKernels {
-    pub fn new(ks: &mut KernelSet) -> Result<Self, GpuError> {
+    /// The stage pipelines; the traversal kernels in the variant of the BVH layout.
+    pub fn new(ks: &mut KernelSet, bvh: crate::scene::bvh::BvhLayout) -> Result<Self, GpuError> {
+        let variant = |name: &str| match bvh {
+            crate::scene::bvh::BvhLayout::Cwbvh => name.to_string(),
+            crate::scene::bvh::BvhLayout::Bvh2 => format!("{name}_bvh2"),
+        };
         Ok(StageKernels {
             generate: ks.get(STAGES[0])?,
-            intersect: ks.get(STAGES[1])?,
+            intersect: ks.get(&variant(STAGES[1]))?,
             sample_bsdf: ks.get(STAGES[2])?,
-            nee: ks.get(STAGES[3])?,
+            nee: ks.get(&variant(STAGES[3]))?,
             solve: ks.get(STAGES[4])?,
             accumulate: ks.get(STAGES[5])?,
             queue_args: ks.get(STAGES[6])?,
