@@ -58,6 +58,10 @@ pub const SPECTRUM_SAMPLES: u32 = 401;
 pub const LAMBDA_MIN: f32 = 380.0;
 pub const LAMBDA_MAX: f32 = 780.0;
 
+/// Film flags (`Globals::film_flags`).
+pub const FILM_POLARIZER: u32 = 1;
+pub const FILM_STOKES: u32 = 2;
+
 /// Render modes (`Globals::mode`); only classical radiometric transport so far.
 pub const MODE_CLASSICAL: u32 = 0;
 
@@ -159,6 +163,13 @@ gpu_struct! {
         rr_start_depth: u32,
         /// Ray epsilon (m) for spawning secondary rays.
         ray_epsilon: f32,
+        /// FILM_* flags.
+        film_flags: u32,
+        /// Camera polarizer transmission axis, radians from the camera's right axis toward up.
+        polarizer_angle: f32,
+        /// Environment map size in texels (0 × 0: no map).
+        env_width: u32,
+        env_height: u32,
     }
 }
 
@@ -352,6 +363,8 @@ pub fn glsl_header() -> String {
         ("PSD_GAUSSIAN", PSD_GAUSSIAN),
         ("SPECTRUM_SAMPLES", SPECTRUM_SAMPLES),
         ("MODE_CLASSICAL", MODE_CLASSICAL),
+        ("FILM_POLARIZER", FILM_POLARIZER),
+        ("FILM_STOKES", FILM_STOKES),
     ];
     for (n, v) in consts {
         s.push_str(&format!("#define {n} {v}u\n"));

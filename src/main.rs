@@ -46,6 +46,13 @@ struct RenderArgs {
     /// Upper bound on path slots per wave (default chosen from device memory).
     #[arg(long)]
     wave_size: Option<u32>,
+    /// Put an ideal linear polarizer in front of the camera, transmission axis at this many
+    /// degrees from the image's right axis toward up.
+    #[arg(long)]
+    polarizer: Option<f32>,
+    /// Also write the Stokes vector S0..S3 (luminance-weighted) as EXR layers stokes.S0..S3.
+    #[arg(long)]
+    stokes: bool,
     /// BVH layout: cwbvh (default, faster on lavapipe) or bvh2.
     #[arg(long, default_value = "cwbvh", value_parser = ["cwbvh", "bvh2"])]
     bvh: String,
@@ -133,6 +140,13 @@ fn options(scene: &glint::scene::Scene, a: &RenderArgs) -> Result<RenderOptions,
         o.max_depth = d;
     }
     o.resolution = a.resolution;
+    if let Some(p) = a.polarizer {
+        if !p.is_finite() {
+            return Err("--polarizer must be an angle in degrees".into());
+        }
+        o.polarizer = Some(p.to_radians());
+    }
+    o.stokes = a.stokes;
     o.bvh = if a.bvh == "bvh2" {
         glint::scene::bvh::BvhLayout::Bvh2
     } else {

@@ -49,7 +49,11 @@ uint vertex_index(uint field, uint depth, uint slot) {
     return (field * GLOBALS.max_depth + depth) * WAVE + slot;
 }
 
-// Per-slot contribution sections: 0 = emitter hits and escapes, 1 = NEE.
+// Per-slot contribution sections: XYZ of emitter hits and escapes, XYZ of NEE, then the
+// luminance-weighted Stokes vectors of the same two (written only with FILM_STOKES).
 #define CONTRIBUTION_HIT 0u
 #define CONTRIBUTION_NEE 1u
+#define CONTRIBUTION_STOKES_HIT 2u
+#define CONTRIBUTION_STOKES_NEE 3u
+#define CONTRIBUTION_SECTIONS 4u
 #endif

@@ -15,4 +15,9 @@ void main() {
         c = vec3(0.0);
     }
     film[pixel] = vec4(f.xyz + c, f.w + 1.0);
+    if ((GLOBALS.film_flags & FILM_STOKES) != 0u) {
+        vec4 s = path_contribution[CONTRIBUTION_STOKES_HIT * WAVE + slot] + path_contribution[CONTRIBUTION_STOKES_NEE * WAVE + slot];
+        if (any(isnan(s)) || any(isinf(s))) s = vec4(0.0);
+        film_stokes[pixel] += s;
+    }
 }

@@ -37,6 +37,5 @@ void main() {
     path_state[slot] = uvec4(rng, pixel, 0u, 0u);
     // λ₀, path factor, pdf of the last BSDF sample (0: camera, no MIS), RR throughput.
     path_scalars[slot] = vec4(lambda, 1.0, 0.0, 1.0);
-    path_contribution[CONTRIBUTION_HIT * WAVE + slot] = vec4(0.0);
-    path_contribution[CONTRIBUTION_NEE * WAVE + slot] = vec4(0.0);
+    for (uint c = 0u; c < CONTRIBUTION_SECTIONS; ++c) path_contribution[c * WAVE + slot] = vec4(0.0);
 }

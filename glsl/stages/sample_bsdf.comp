@@ -1,7 +1,8 @@
 #version 460
 // Stage 3, sample BSDF (the sample stage, PHYSICS.md §4): at the hero wavelength with a
 // scalar throughput. For each hit: pushes an emitter-hit connection, records the path
-// vertex, pushes an NEE shadow ray, samples the next direction, applies Russian roulette.
+// vertex (with its lobe and delta flag), pushes an NEE shadow ray at non-delta materials,
+// samples the next direction from the coherent BSDF, applies Russian roulette.
 // BSDF values are not baked into the path factor; the solve stage evaluates them.
 #include "common/kernel.glsl"
 #include "common/math.glsl"
@@ -28,7 +29,8 @@ void main() {
     uint b = push.bounce;
     vec3 wo = -d;
 
-    // Emitter hit: connection with the vertices recorded so far (count b).
+    // Emitter hit: connection with the vertices recorded so far (count b). sc.z = 0 after a
+    // delta lobe or at the camera: MIS weight 1.
     if (emits_toward(s.material, s.ng, d)) {
         float pdf_light = sc.z > 0.0 ? triangle_light_pdf_solid_angle(tri, hd.x, abs(dot(s.ng, d))) : 0.0;
         solve_push(uvec4(slot, b, light_ref(LIGHT_KIND_TRIANGLE, tri), CONNECT_EMITTER_HIT),
@@ -36,26 +38,22 @@ void main() {
     }
     if (b >= GLOBALS.max_depth) return;
 
-    // Two-sided reflectors: normals on the side of ω_o.
+    // Two-sided materials see their normals on the side of ω_o; dielectrics keep the front.
     vec3 ng = s.ng, ns = s.ns;
-    if (dot(ng, wo) < 0.0) { ng = -ng; ns = -ns; }
-    path_vertices[vertex_index(VERTEX_POSITION, b, slot)] = vec4(s.position, uintBitsToFloat(s.material));
-    path_vertices[vertex_index(VERTEX_SHADING_NORMAL, b, slot)] = vec4(ns, 0.0);
-    path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)] = vec4(ng, 0.0);
-    path_vertices[vertex_index(VERTEX_OUTGOING, b, slot)] = vec4(wo, 0.0);
+    if (material_is_two_sided(s.material) && dot(ng, wo) < 0.0) { ng = -ng; ns = -ns; }
 
     // Fixed number of random numbers per vertex, whatever the branch (determinism).
     vec3 u_light = vec3(rng_next(rng), rng_next2(rng));
-    vec2 u_bsdf = rng_next2(rng);
+    vec3 u_bsdf = vec3(rng_next(rng), rng_next2(rng));
     float u_rr = rng_next(rng);
     float eps = GLOBALS.ray_epsilon;
 
-    // NEE: a shadow ray carrying the connection it becomes if unoccluded.
+    // NEE at non-delta materials: a shadow ray carrying the connection it becomes if unoccluded.
     LightSample ls;
-    if (sample_light(s.position, u_light, ls)) {
+    if (!material_is_delta_only(s.material) && sample_light(s.position, u_light, ls)) {
         float f = bsdf_eval(s.material, lambda, ns, ng, wo, ls.wi);
         if (f > 0.0) {
-            float pdf_b = ls.delta ? 0.0 : bsdf_pdf(s.material, ns, ng, wo, ls.wi);
+            float pdf_b = ls.delta ? 0.0 : bsdf_pdf(s.material, lambda, ns, ng, wo, ls.wi);
             vec3 o = offset_origin(s.position, ng, ls.wi, eps);
             float tmax = ls.distance < 1e29 ? ls.distance * (1.0 - 1e-4) : 1e30;
             uint q = atomicAdd(queue_counters[QUEUE_SHADOW], 1u);
@@ -64,22 +62,26 @@ void main() {
         }
     }
 
-    // Continue the path.
-    vec3 wi;
-    float pdf = bsdf_sample(s.material, ns, ng, wo, u_bsdf, wi);
-    float f = pdf > 0.0 ? bsdf_eval(s.material, lambda, ns, ng, wo, wi) : 0.0;
-    path_vertices[vertex_index(VERTEX_INCIDENT, b, slot)] = vec4(wi, pdf);
+    // Continue the path: sample the coherent BSDF at λ₀.
+    BsdfSample bs;
+    bool ok = bsdf_sample(s.material, lambda, ns, ng, wo, u_bsdf, bs);
+    path_vertices[vertex_index(VERTEX_POSITION, b, slot)] = vec4(s.position, uintBitsToFloat(s.material));
+    path_vertices[vertex_index(VERTEX_SHADING_NORMAL, b, slot)] = vec4(ns, uintBitsToFloat(bs.lobe));
+    path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)] = vec4(ng, 0.0);
+    path_vertices[vertex_index(VERTEX_OUTGOING, b, slot)] = vec4(wo, 0.0);
+    path_vertices[vertex_index(VERTEX_INCIDENT, b, slot)] = vec4(bs.wi, ok ? bs.pdf : 0.0);
     path_state[slot] = uvec4(rng, st.y, b + 1u, st.w);
-    if (pdf <= 0.0 || f <= 0.0) return;
-    float beta = sc.w * f * abs(dot(ns, wi)) / pdf;
-    float factor = sc.y / pdf;
+    if (!ok) return;
+    float beta = sc.w * bs.weight;
+    float factor = sc.y / bs.pdf;
     if (b + 1u >= GLOBALS.rr_start_depth) {
         float q = clamp(beta, 0.05, 1.0);
         if (u_rr >= q) return;
         factor /= q;
         beta /= q;
     }
-    path_scalars[slot] = vec4(lambda, factor, pdf, beta);
+    bool delta = (bs.lobe & LOBE_DELTA_BIT) != 0u;
+    path_scalars[slot] = vec4(lambda, factor, delta ? 0.0 : bs.pdf, beta);
     uint r = atomicAdd(queue_counters[push.parity == 0u ? QUEUE_RAY1 : QUEUE_RAY0], 1u);
-    ray_write(1u - push.parity, r, offset_origin(s.position, ng, wi, eps), 0.0, wi, 1e30, slot);
+    ray_write(1u - push.parity, r, offset_origin(s.position, ng, bs.wi, eps), 0.0, bs.wi, 1e30, slot);
 }

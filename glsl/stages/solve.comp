@@ -1,13 +1,16 @@
 #version 460
-// Stage 5, solve: for each light connection, sources the light's emission at λ₀ and walks
-// the recorded vertices forward (light → camera), evaluating each BSDF times |cos θ_i|.
-// Classical radiometric transport for now; the PLT solve (PHYSICS.md §5) replaces the
-// per-vertex scalar product with Stokes/Mueller and coherence transforms.
+// Stage 5, solve (PHYSICS.md §5.4 without the coherence terms yet): for each light
+// connection, sources an unpolarized Stokes vector at the light and walks the recorded
+// vertices forward (light → camera): rotate into the interaction frame (§1.4), apply the
+// recorded lobe's Mueller matrix at λ₀, times |cos θ_i| at non-delta vertices. At the
+// camera: rotate into the sensor frame, apply the optional polarizer, accumulate S₀ (and S).
 #include "common/kernel.glsl"
 #include "common/math.glsl"
 #include "common/queues.glsl"
 #include "spectral/spectrum.glsl"
 #include "lights/lights.glsl"
+#include "polar/stokes.glsl"
+#include "polar/retarder.glsl"
 #include "bsdf/bsdf.glsl"
 
 // Emission arriving along an escaped ray, with MIS against the BSDF pdf `pdf_bsdf`
@@ -37,7 +40,7 @@ void main() {
     float lambda = path_scalars[slot].x;
     vec3 wl = dir_factor.xyz;
 
-    // Source: emitted radiance at λ₀ with its MIS weight.
+    // Source: unpolarized emitted radiance at λ₀ with its MIS weight and path factor.
     float value;
     if (kind == CONNECT_ESCAPE) {
         value = escape_emission(wl, lambda, w.x);
@@ -48,21 +51,43 @@ void main() {
         float mis = w.x > 0.0 ? power_heuristic(w.x, w.y) : 1.0;
         value = mis * light_emission(ref, wl, lambda);
     }
-    value *= dir_factor.w;
+    vec4 S = vec4(value * dir_factor.w, 0.0, 0.0, 0.0);
+    vec3 x = perpendicular_axis(-wl);  // bundle frame x̂ about the travel direction
 
     // Forward walk over the recorded vertices, light to camera.
-    for (int v = int(n) - 1; v >= 0 && value != 0.0; --v) {
+    vec3 travel = -wl;
+    for (int v = int(n) - 1; v >= 0 && S.x != 0.0; --v) {
         uint dv = uint(v);
         vec4 pos = path_vertices[vertex_index(VERTEX_POSITION, dv, slot)];
-        vec3 ns = path_vertices[vertex_index(VERTEX_SHADING_NORMAL, dv, slot)].xyz;
+        vec4 ns_lobe = path_vertices[vertex_index(VERTEX_SHADING_NORMAL, dv, slot)];
         vec3 ng = path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, dv, slot)].xyz;
         vec3 wo = path_vertices[vertex_index(VERTEX_OUTGOING, dv, slot)].xyz;
-        vec3 wi = dv + 1u == n ? wl : path_vertices[vertex_index(VERTEX_INCIDENT, dv, slot)].xyz;
-        value *= bsdf_eval(floatBitsToUint(pos.w), lambda, ns, ng, wo, wi) * abs(dot(ns, wi));
+        bool last = dv + 1u == n;
+        vec3 wi = last ? wl : path_vertices[vertex_index(VERTEX_INCIDENT, dv, slot)].xyz;
+        uint lobe = floatBitsToUint(ns_lobe.w);
+        // An NEE connection uses the vertex's non-delta lobe on the side of the light.
+        if (last && kind == CONNECT_NEE) lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+        mat4 M = bsdf_mueller(floatBitsToUint(pos.w), lambda, ns_lobe.xyz, ng, wo, wi, lobe);
+        vec3 s_axis = interaction_s_axis(-wi, wo, x);
+        S = M * stokes_to_frame(S, x, s_axis, -wi);
+        if ((lobe & LOBE_DELTA_BIT) == 0u) S *= abs(dot(ns_lobe.xyz, wi));
+        x = s_axis;
+        travel = wo;
     }
 
+    // Sensor frame: x̂ = the image's right axis (ŷ = travel × x̂ is the image's up).
+    vec3 right = GLOBALS.camera_right.xyz;
+    vec3 x_cam = right - dot(right, travel) * travel;
+    x_cam = dot(x_cam, x_cam) > 1e-12 ? normalize(x_cam) : perpendicular_axis(travel);
+    S = stokes_to_frame(S, x, x_cam, travel);
+    if ((GLOBALS.film_flags & FILM_POLARIZER) != 0u) S = linear_polarizer(GLOBALS.polarizer_angle) * S;
+
     // Hero-wavelength estimator (PHYSICS.md §2.2, hero only): g(λ₀)/p_u into XYZ.
-    vec3 xyz = value * cmf_eval(lambda) / HERO_PDF;
-    uint section = kind == CONNECT_NEE ? CONTRIBUTION_NEE : CONTRIBUTION_HIT;
-    path_contribution[section * WAVE + slot] += vec4(xyz, 0.0);
+    vec3 cmf_l = cmf_eval(lambda);
+    vec3 xyz = S.x * cmf_l / HERO_PDF;
+    bool nee = kind == CONNECT_NEE;
+    path_contribution[(nee ? CONTRIBUTION_NEE : CONTRIBUTION_HIT) * WAVE + slot] += vec4(xyz, 0.0);
+    if ((GLOBALS.film_flags & FILM_STOKES) != 0u) {
+        path_contribution[(nee ? CONTRIBUTION_STOKES_NEE : CONTRIBUTION_STOKES_HIT) * WAVE + slot] += S * (cmf_l.y / HERO_PDF);
+    }
 }

@@ -126,6 +126,7 @@ pub fn globals(
         rr_start_depth: 3,
         // Absolute floor of the spawn offset; offset_origin also scales with |p| (math.glsl).
         ray_epsilon: 1e-5 * extent,
+        ..Default::default()
     }
 }
 

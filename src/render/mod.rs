@@ -28,6 +28,11 @@ pub struct RenderOptions {
     pub timestamps: bool,
     /// BVH layout built on the CPU and traversed on the GPU (CWBVH by default: see README).
     pub bvh: BvhLayout,
+    /// An ideal linear polarizer in front of the camera: transmission axis in radians from the
+    /// image's right axis toward up.
+    pub polarizer: Option<f32>,
+    /// Accumulate the Stokes vector S0..S3 (luminance-weighted) per pixel.
+    pub stokes: bool,
 }
 
 impl RenderOptions {
@@ -42,6 +47,8 @@ impl RenderOptions {
             wave_size: None,
             timestamps: false,
             bvh: BvhLayout::Cwbvh,
+            polarizer: None,
+            stokes: false,
         }
     }
 }
@@ -64,6 +71,8 @@ pub struct RenderResult {
     pub xyz: Vec<[f32; 3]>,
     /// Samples accumulated per pixel.
     pub samples: Vec<u32>,
+    /// Mean luminance-weighted Stokes vector S0..S3 per pixel (with `RenderOptions::stokes`).
+    pub stokes: Option<Vec<[f32; 4]>>,
     /// Complete passes over the image.
     pub passes: u32,
     pub elapsed: Duration,
@@ -135,16 +144,29 @@ pub fn render(
     let wave_size = wavefront::choose_wave_size(ctx, pixels, max_depth, opts.wave_size);
     let lights: LightTables = gpu_scene::light_tables(scene);
     let seed32 = (opts.seed ^ (opts.seed >> 32)) as u32;
-    let globals = gpu_scene::globals(scene, &lights, width, height, max_depth, seed32, wave_size);
+    let mut globals = gpu_scene::globals(scene, &lights, width, height, max_depth, seed32, wave_size);
+    if let Some(angle) = opts.polarizer {
+        globals.film_flags |= crate::layout::FILM_POLARIZER;
+        globals.polarizer_angle = angle;
+    }
+    if opts.stokes {
+        globals.film_flags |= crate::layout::FILM_STOKES;
+    }
     let gscene = GpuScene::upload(ctx, scene, globals, &lights, opts.bvh)?;
     let film = crate::gpu::Buffer::storage(ctx, "film", pixels as u64 * 16)?;
-    ctx.run(|cb| film.cmd_fill(ctx, cb, 0))?;
+    let film_stokes =
+        crate::gpu::Buffer::storage(ctx, "film_stokes", if opts.stokes { pixels as u64 * 16 } else { 16 })?;
+    ctx.run(|cb| {
+        film.cmd_fill(ctx, cb, 0);
+        film_stokes.cmd_fill(ctx, cb, 0);
+    })?;
     let wb = WaveBuffers::new(ctx, wave_size, max_depth)?;
     let mut ks = KernelSet::new(ctx)?;
     let kernels = StageKernels::new(&mut ks, opts.bvh)?;
     let mut binds = gscene.bindings();
     binds.extend(wb.bindings());
     binds.push((crate::layout::B::Film, &film));
+    binds.push((crate::layout::B::FilmStokes, &film_stokes));
     let set = ks.bind(&binds)?;
     let mut ts = if opts.timestamps {
         Some(TimestampPool::new(ctx, 8 * (max_depth + 2))?)
@@ -218,7 +240,19 @@ pub fn render(
             if let Some((f, every)) = hooks.checkpoint.as_mut() {
                 if last_checkpoint.elapsed() >= *every {
                     let partial = finish(
-                        ctx, &film, &wb, &gscene, width, height, passes, start, &stage_ms, true, wave_size, max_depth,
+                        ctx,
+                        &film,
+                        opts.stokes.then_some(&film_stokes),
+                        &wb,
+                        &gscene,
+                        width,
+                        height,
+                        passes,
+                        start,
+                        &stage_ms,
+                        true,
+                        wave_size,
+                        max_depth,
                         opts.seed,
                     )?;
                     f(&partial);
@@ -232,6 +266,7 @@ pub fn render(
     let result = finish(
         ctx,
         &film,
+        opts.stokes.then_some(&film_stokes),
         &wb,
         &gscene,
         width,
@@ -252,6 +287,7 @@ pub fn render(
 fn finish(
     ctx: &Context,
     film: &crate::gpu::Buffer,
+    film_stokes: Option<&crate::gpu::Buffer>,
     wb: &WaveBuffers,
     gscene: &GpuScene,
     width: u32,
@@ -275,12 +311,25 @@ fn finish(
             }
         })
         .collect();
-    let samples = raw.iter().map(|p| p[3] as u32).collect();
+    let samples: Vec<u32> = raw.iter().map(|p| p[3] as u32).collect();
+    let stokes = match film_stokes {
+        Some(b) => {
+            let st: Vec<[f32; 4]> = b.read_as(ctx, (width * height) as usize)?;
+            Some(
+                st.iter()
+                    .zip(&raw)
+                    .map(|(s, p)| if p[3] > 0.0 { s.map(|c| c / p[3]) } else { [0.0; 4] })
+                    .collect(),
+            )
+        }
+        None => None,
+    };
     Ok(RenderResult {
         width,
         height,
         xyz,
         samples,
+        stokes,
         passes,
         elapsed: start.elapsed(),
         wave_size,

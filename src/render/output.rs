@@ -38,6 +38,14 @@ pub fn write(r: &RenderResult, exr: &Path, scene: &Path) -> Result<(), String> {
             ("Z".into(), r.xyz.iter().map(|p| p[2]).collect()),
         ],
     });
+    if let Some(st) = &r.stokes {
+        layers.push(ExrLayer {
+            name: Some("stokes".into()),
+            channels: (0..4)
+                .map(|i| (format!("S{i}"), st.iter().map(|p| p[i]).collect()))
+                .collect(),
+        });
+    }
     film::write_exr(exr, w, h, &layers, &metadata(r, scene))?;
     film::write_png_preview(&preview_path(exr), w, h, &rgb, 0.0)
 }

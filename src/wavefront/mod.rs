@@ -76,7 +76,7 @@ impl WaveBuffers {
             solve_data: b("solve_data", 3 * 2 * w * 16)?,
             path_state: b("path_state", w * 16)?,
             path_scalars: b("path_scalars", w * 16)?,
-            path_contribution: b("path_contribution", 2 * w * 16)?,
+            path_contribution: b("path_contribution", 4 * w * 16)?,
             path_vertices: b("path_vertices", 5 * d * w * 16)?,
         };
         // gpu-allocator does not zero memory (PLATFORM.md): clear everything once.
