@@ -182,6 +182,16 @@ pub fn render(
     let mut waves_done = 0u64;
     let mut passes = 0u32;
     let mut interrupted = false;
+    let snapshot = Snapshot {
+        ctx,
+        film: &film,
+        film_stokes: opts.stokes.then_some(&film_stokes),
+        wb: &wb,
+        gscene: &gscene,
+        width,
+        height,
+        seed: opts.seed,
+    };
     let cb = ctx.command_buffer()?;
     'passes: for sample_index in 0..opts.spp {
         let mut offset = 0u32;
@@ -239,22 +249,7 @@ pub fn render(
             }
             if let Some((f, every)) = hooks.checkpoint.as_mut() {
                 if last_checkpoint.elapsed() >= *every {
-                    let partial = finish(
-                        ctx,
-                        &film,
-                        opts.stokes.then_some(&film_stokes),
-                        &wb,
-                        &gscene,
-                        width,
-                        height,
-                        passes,
-                        start,
-                        &stage_ms,
-                        true,
-                        wave_size,
-                        max_depth,
-                        opts.seed,
-                    )?;
+                    let partial = snapshot.read(passes, start.elapsed(), &stage_ms, true)?;
                     f(&partial);
                     last_checkpoint = Instant::now();
                 }
@@ -263,85 +258,86 @@ pub fn render(
         passes += 1;
     }
     unsafe { ctx.device.free_command_buffers(ctx.command_pool, &[cb]) };
-    let result = finish(
-        ctx,
-        &film,
-        opts.stokes.then_some(&film_stokes),
-        &wb,
-        &gscene,
-        width,
-        height,
-        passes,
-        start,
-        &stage_ms,
-        interrupted,
-        wave_size,
-        max_depth,
-        opts.seed,
-    )?;
+    let result = snapshot.read(passes, start.elapsed(), &stage_ms, interrupted)?;
     ks.unbind(set);
     Ok(result)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn finish(
-    ctx: &Context,
-    film: &crate::gpu::Buffer,
-    film_stokes: Option<&crate::gpu::Buffer>,
-    wb: &WaveBuffers,
-    gscene: &GpuScene,
+/// What a readback of the film needs: the buffers and the render's fixed parameters.
+struct Snapshot<'a> {
+    ctx: &'a Context,
+    film: &'a crate::gpu::Buffer,
+    film_stokes: Option<&'a crate::gpu::Buffer>,
+    wb: &'a WaveBuffers,
+    gscene: &'a GpuScene,
     width: u32,
     height: u32,
-    passes: u32,
-    start: Instant,
-    stage_ms: &BTreeMap<String, f64>,
-    interrupted: bool,
-    wave_size: u32,
-    max_depth: u32,
     seed: u64,
-) -> Result<RenderResult, GpuError> {
-    let raw: Vec<[f32; 4]> = film.read_as(ctx, (width * height) as usize)?;
-    let xyz = raw
-        .iter()
-        .map(|p| {
-            if p[3] > 0.0 {
-                [p[0] / p[3], p[1] / p[3], p[2] / p[3]]
-            } else {
-                [0.0; 3]
+}
+
+impl Snapshot<'_> {
+    /// Reads the film and the statistics back into a `RenderResult`.
+    fn read(
+        &self,
+        passes: u32,
+        elapsed: Duration,
+        stage_ms: &BTreeMap<String, f64>,
+        interrupted: bool,
+    ) -> Result<RenderResult, GpuError> {
+        let Snapshot {
+            ctx,
+            film,
+            film_stokes,
+            wb,
+            gscene,
+            width,
+            height,
+            seed,
+        } = *self;
+        let (wave_size, max_depth) = (wb.wave_size, wb.max_depth);
+        let raw: Vec<[f32; 4]> = film.read_as(ctx, (width * height) as usize)?;
+        let xyz = raw
+            .iter()
+            .map(|p| {
+                if p[3] > 0.0 {
+                    [p[0] / p[3], p[1] / p[3], p[2] / p[3]]
+                } else {
+                    [0.0; 3]
+                }
+            })
+            .collect();
+        let samples: Vec<u32> = raw.iter().map(|p| p[3] as u32).collect();
+        let stokes = match film_stokes {
+            Some(b) => {
+                let st: Vec<[f32; 4]> = b.read_as(ctx, (width * height) as usize)?;
+                Some(
+                    st.iter()
+                        .zip(&raw)
+                        .map(|(s, p)| if p[3] > 0.0 { s.map(|c| c / p[3]) } else { [0.0; 4] })
+                        .collect(),
+                )
             }
+            None => None,
+        };
+        Ok(RenderResult {
+            width,
+            height,
+            xyz,
+            samples,
+            stokes,
+            passes,
+            elapsed,
+            wave_size,
+            max_depth,
+            seed,
+            device: ctx.info.name.clone(),
+            queue_stats: wb.read_stats(ctx)?,
+            stage_ms: stage_ms.clone(),
+            dropped_samples: wb.read_dropped(ctx)?,
+            interrupted,
+            bvh_build_time: gscene.bvh_build_time,
+            memory_by_stage: wb.memory_by_stage(),
+            scene_memory: gscene.memory(),
         })
-        .collect();
-    let samples: Vec<u32> = raw.iter().map(|p| p[3] as u32).collect();
-    let stokes = match film_stokes {
-        Some(b) => {
-            let st: Vec<[f32; 4]> = b.read_as(ctx, (width * height) as usize)?;
-            Some(
-                st.iter()
-                    .zip(&raw)
-                    .map(|(s, p)| if p[3] > 0.0 { s.map(|c| c / p[3]) } else { [0.0; 4] })
-                    .collect(),
-            )
-        }
-        None => None,
-    };
-    Ok(RenderResult {
-        width,
-        height,
-        xyz,
-        samples,
-        stokes,
-        passes,
-        elapsed: start.elapsed(),
-        wave_size,
-        max_depth,
-        seed,
-        device: ctx.info.name.clone(),
-        queue_stats: wb.read_stats(ctx)?,
-        stage_ms: stage_ms.clone(),
-        dropped_samples: wb.read_dropped(ctx)?,
-        interrupted,
-        bvh_build_time: gscene.bvh_build_time,
-        memory_by_stage: wb.memory_by_stage(),
-        scene_memory: gscene.memory(),
-    })
+    }
 }
