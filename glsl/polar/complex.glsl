@@ -12,7 +12,11 @@ vec2 c_conj(vec2 a) { return vec2(a.x, -a.y); }
 // |a|².
 float c_abs2(vec2 a) { return dot(a, a); }
 
-float c_abs(vec2 a) { return length(a); }
+// |a|, pre-scaled so that tiny or huge components do not underflow/overflow when squared.
+float c_abs(vec2 a) {
+    float m = max(abs(a.x), abs(a.y));
+    return m > 0.0 ? m * length(a / m) : 0.0;
+}
 
 // a / b; returns 0 when b = 0 (never NaN/Inf for finite inputs; callers guard the limits).
 // The divisor is pre-scaled by its largest component so that |b|² does not overflow or
@@ -28,7 +32,7 @@ vec2 c_div(vec2 a, vec2 b) {
 // +i√|z| (an imaginary part of −0.0 is treated as +0). Uses the cancellation-free form:
 // t = √((|z| + |Re z|)/2), then the other component is Im z / (2t).
 vec2 c_sqrt(vec2 z) {
-    float r = length(z);
+    float r = c_abs(z);
     if (!(r > 0.0)) return vec2(0.0);
     float t = sqrt(0.5 * (r + abs(z.x)));
     float u = 0.5 * z.y / t;

@@ -21,19 +21,21 @@ struct FresnelAmplitudes {
 };
 
 // Transmitted cosine for incidence cosine c_i (clamped to [0, 1]) and complex η; Im ≥ 0.
-// Evaluated as c_t² = (η² − 1 + c_i²)/η², which keeps full f32 precision near grazing
+// Evaluated as c_t² = ((η − 1)(η + 1) + c_i²)/η², which keeps full f32 precision near grazing
 // incidence (for η = 1 it gives c_t = c_i exactly, where 1 − sin²θ_i would round to 0).
 vec2 fresnel_cos_t(float cos_i, vec2 eta) {
     float ci = clamp(cos_i, 0.0, 1.0);
     vec2 eta2 = c_mul(eta, eta);
-    vec2 ct = c_sqrt(c_div(eta2 + vec2(ci * ci - 1.0, 0.0), eta2));
+    // η² − 1 = (η − 1)(η + 1) is exact enough for η → 1; c_i² is added last so that it survives.
+    vec2 num = c_mul(eta - vec2(1.0, 0.0), eta + vec2(1.0, 0.0)) + vec2(ci * ci, 0.0);
+    vec2 ct = c_sqrt(c_div(num, eta2));
     return ct.y < 0.0 ? -ct : ct;
 }
 
 // Total internal reflection: real η and sin²θ_i > η², tested as η² − 1 + c_i² < 0.
 bool fresnel_is_tir(float cos_i, vec2 eta) {
     float ci = clamp(cos_i, 0.0, 1.0);
-    return eta.y == 0.0 && (eta.x * eta.x - 1.0) + ci * ci < 0.0;
+    return eta.y == 0.0 && (eta.x - 1.0) * (eta.x + 1.0) + ci * ci < 0.0;
 }
 
 // Denominators d_s = c_i + η c_t and d_p = η c_i + c_t. Both vanish only at c_i = 0 with
@@ -109,6 +111,22 @@ mat4 fresnel_transmission_mueller(float cos_i, vec2 eta) {
     vec2 ts = c_div(vec2(2.0 * sqrt(ci * fs), 0.0), den_s);
     vec2 tp = c_div(vec2(2.0 * sqrt(ci * fp), 0.0), den_p);
     return radiance * mueller_from_amplitudes(ts, tp);
+}
+
+// M_T for real η when both cosines are known (c_i on the incident side, c_t ≥ 0 on the
+// transmitted side, e.g. a delta lobe's two directions): the same radiance form,
+// η² · M(2√(c_i η c_t)/(c_i + η c_t), 2√(c_i η c_t)/(η c_i + c_t)). Recomputing c_t from c_i
+// loses all f32 precision near the critical angle (c_t² is a difference of two O(1) terms);
+// with the given pair, R + T = 1 holds to rounding for any (c_i, c_t).
+mat4 fresnel_transmission_mueller_cosines(float cos_i, float cos_t, float eta) {
+    float ci = clamp(cos_i, 0.0, 1.0), ct = clamp(cos_t, 0.0, 1.0);
+    float e = max(eta, 0.0);
+    float den_s = ci + e * ct, den_p = e * ci + ct;
+    if (!(den_s > 1e-30) || !(den_p > 1e-30)) {
+        return (e * e) * mueller_from_amplitudes(vec2(1.0, 0.0), vec2(1.0, 0.0));
+    }
+    float num = 2.0 * sqrt(ci * e * ct);
+    return (e * e) * mueller_from_amplitudes(vec2(num / den_s, 0.0), vec2(num / den_p, 0.0));
 }
 
 // Unpolarized reflectance ½(R_s + R_p) in [0, 1]; exactly 1 under TIR (real η).
