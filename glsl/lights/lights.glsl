@@ -4,6 +4,8 @@
 #ifndef GLINT_LIGHTS_GLSL
 #define GLINT_LIGHTS_GLSL
 #include "spectral/spectrum.glsl"
+#include "spectral/rgb_uplift.glsl"
+#include "lights/environment_map.glsl"
 
 struct LightSample {
     vec3 wi;         // unit direction from the shading point toward the light
@@ -18,6 +20,13 @@ uint light_kind(uint ref) { return ref >> LIGHT_KIND_SHIFT; }
 uint light_index(uint ref) { return ref & ((1u << LIGHT_KIND_SHIFT) - 1u); }
 
 bool has_environment() { return GLOBALS.environment_spectrum != 0xffffffffu; }
+bool has_environment_map() { return GLOBALS.env_width > 0u && GLOBALS.env_height > 0u; }
+
+// Solid-angle pdf of NEE choosing the environment and then direction wi.
+float environment_light_pdf(vec3 wi) {
+    float p = has_environment_map() ? env_map_pdf(wi, GLOBALS.env_width, GLOBALS.env_height) : INV_FOUR_PI;
+    return GLOBALS.select_environment * p;
+}
 
 // Index of the emitter whose CDF interval contains u (emitter_cdf has emitter_count + 1 entries).
 uint emitter_search(float u) {
@@ -88,10 +97,16 @@ bool sample_light(vec3 p, vec3 u, out LightSample ls) {
         }
         x -= GLOBALS.select_distant;
     }
-    // Environment: uniform sphere.
+    // Environment: the map by luminance, or the uniform sphere.
     if (has_environment()) {
-        ls.wi = sample_uniform_sphere(u.yz);
-        ls.pdf = GLOBALS.select_environment * INV_FOUR_PI;
+        if (has_environment_map()) {
+            float pdf;
+            ls.wi = env_map_sample(u.yz, GLOBALS.env_width, GLOBALS.env_height, pdf);
+            ls.pdf = GLOBALS.select_environment * pdf;
+        } else {
+            ls.wi = sample_uniform_sphere(u.yz);
+            ls.pdf = GLOBALS.select_environment * INV_FOUR_PI;
+        }
         ls.light_ref = light_ref(LIGHT_KIND_ENVIRONMENT, 0u);
         return true;
     }
@@ -111,6 +126,12 @@ float light_emission(uint ref, vec3 wi, float lambda) {
         if (dot(wi, l.to_light.xyz) < l.to_light.w) return 0.0;
         return l.radiance * spectrum_eval(l.spectrum, lambda);
     }
-    return GLOBALS.environment_scale * spectrum_eval(GLOBALS.environment_spectrum, lambda);
+    // Environment: constant spectrum, or the map's RGB uplifted under the emission white
+    // (environment_spectrum then holds spectral::emission_white, so rgb (1,1,1) has Y = 1).
+    float white = spectrum_eval(GLOBALS.environment_spectrum, lambda);
+    if (has_environment_map()) {
+        return GLOBALS.environment_scale * white * max(rgb_uplift(env_map_rgb(wi, GLOBALS.env_width, GLOBALS.env_height), lambda), 0.0);
+    }
+    return GLOBALS.environment_scale * white;
 }
 #endif

@@ -18,7 +18,7 @@
 float escape_emission(vec3 wi, float lambda, float pdf_bsdf) {
     float sum = 0.0;
     if (has_environment()) {
-        float w = pdf_bsdf > 0.0 ? power_heuristic(pdf_bsdf, GLOBALS.select_environment * INV_FOUR_PI) : 1.0;
+        float w = pdf_bsdf > 0.0 ? power_heuristic(pdf_bsdf, environment_light_pdf(wi)) : 1.0;
         sum += w * light_emission(light_ref(LIGHT_KIND_ENVIRONMENT, 0u), wi, lambda);
     }
     for (uint i = 0u; i < GLOBALS.distant_count; ++i) {

@@ -4,6 +4,7 @@
 use crate::gpu::{Buffer, Context, GpuError};
 use crate::layout::{self, Globals, GpuDistantLight, GpuMaterial, B};
 use crate::scene::bvh::{self, BvhLayout, GpuBvh};
+use crate::scene::environment_map::EnvMapSampler;
 use crate::scene::{MaterialKind, Projection, Psd, Scene};
 use std::time::Duration;
 
@@ -118,7 +119,23 @@ pub fn globals(
         triangle_count: scene.mesh.indices.len() as u32,
         emitter_count: lights.emitter_triangles.len() as u32,
         distant_count: scene.distant_lights.len() as u32,
-        environment_spectrum: scene.environment.as_ref().map(|e| e.spectrum).unwrap_or(u32::MAX),
+        // With a map, the environment's spectrum is the emission white appended after the
+        // scene's spectra by `GpuScene::upload`.
+        environment_spectrum: match &scene.environment {
+            Some(e) if e.map.is_some() => scene.spectra.len() as u32,
+            Some(e) => e.spectrum,
+            None => u32::MAX,
+        },
+        env_width: scene
+            .environment
+            .as_ref()
+            .and_then(|e| e.map.as_ref())
+            .map_or(0, |m| m.width),
+        env_height: scene
+            .environment
+            .as_ref()
+            .and_then(|e| e.map.as_ref())
+            .map_or(0, |m| m.height),
         environment_scale: scene.environment.as_ref().map(|e| e.scale).unwrap_or(0.0),
         select_emitters: lights.select_emitters,
         select_distant: lights.select_distant,
@@ -150,6 +167,8 @@ pub struct GpuScene {
     pub distant_lights: Buffer,
     pub spectra: Buffer,
     pub cmf: Buffer,
+    pub env_texels: Buffer,
+    pub env_cdf: Buffer,
     pub globals_value: Globals,
     pub bvh_build_time: Duration,
     pub bvh_nodes_count: usize,
@@ -282,7 +301,16 @@ impl GpuScene {
             .zip(&scene.mesh.material)
             .map(|(i, m)| [i[0], i[1], i[2], *m])
             .collect();
-        let spectra: Vec<f32> = scene.spectra.iter().flat_map(|s| s.0.iter().copied()).collect();
+        let mut spectra: Vec<f32> = scene.spectra.iter().flat_map(|s| s.0.iter().copied()).collect();
+        let map = scene.environment.as_ref().and_then(|e| e.map.as_ref());
+        let sampler = map.map(EnvMapSampler::new);
+        if map.is_some() {
+            spectra.extend(crate::spectral::uplift::emission_white().0);
+        }
+        let (env_texels, env_cdf) = match &sampler {
+            Some(s) => (bytes(&s.texels).to_vec(), bytes(&s.cdf).to_vec()),
+            None => (vec![0u8; 16], vec![0u8; 16]),
+        };
         let up = |name: &str, data: &[u8]| Buffer::with_data(ctx, name, data);
         Ok(GpuScene {
             globals: up("globals", bytes(&[globals_value]))?,
@@ -298,6 +326,8 @@ impl GpuScene {
             distant_lights: up("distant_lights", bytes(&distant_lights(scene)))?,
             spectra: up("spectra", bytes(&spectra))?,
             cmf: up("cmf", bytes(&cmf_table()))?,
+            env_texels: up("env_texels", &env_texels)?,
+            env_cdf: up("env_cdf", &env_cdf)?,
             globals_value,
             bvh_build_time: bvh.build_time,
             bvh_nodes_count: bvh.node_count,
@@ -319,6 +349,8 @@ impl GpuScene {
             (B::DistantLights, &self.distant_lights),
             (B::Spectra, &self.spectra),
             (B::Cmf, &self.cmf),
+            (B::EnvTexels, &self.env_texels),
+            (B::EnvCdf, &self.env_cdf),
         ]
     }
 
