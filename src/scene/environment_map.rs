@@ -66,7 +66,11 @@ pub fn texel_solid_angle(y: u32, width: u32, height: u32) -> f32 {
 pub fn texel_of(dir: Vec3, width: u32, height: u32) -> (u32, u32) {
     let len = dir.length();
     let cos_theta = if len > 0.0 { (dir.y / len).clamp(-1.0, 1.0) } else { 1.0 };
-    let mut phi = if dir.x == 0.0 && dir.z == 0.0 { 0.0 } else { dir.z.atan2(dir.x) };
+    let mut phi = if dir.x == 0.0 && dir.z == 0.0 {
+        0.0
+    } else {
+        dir.z.atan2(dir.x)
+    };
     if phi < 0.0 {
         phi += 2.0 * PI;
     }
@@ -133,7 +137,11 @@ impl EnvMapSampler {
             let row = &mut cdf[h + 1 + y * (w + 1)..h + 1 + (y + 1) * (w + 1)];
             let mut acc = 0.0f64;
             for x in 0..w {
-                row[x] = if sum > 0.0 { (acc / sum) as f32 } else { x as f32 / w as f32 };
+                row[x] = if sum > 0.0 {
+                    (acc / sum) as f32
+                } else {
+                    x as f32 / w as f32
+                };
                 acc += weights[x];
             }
             row[w] = 1.0;

@@ -23,11 +23,41 @@
 //!
 //! [[material]]
 //! name = "white"              # unique
-//! type = "lambertian"         # the only type so far
-//! albedo = 0.8                # a spectrum value (see below), must lie in [0, 1]
+//! type = "lambertian"         # lambertian | dielectric | conductor | rough_conductor |
+//!                             # rough_dielectric (PHYSICS.md §6.1–§6.4)
+//! albedo = 0.8                # lambertian only: a spectrum value (see below) in [0, 1],
+//!                             # e.g. { rgb = [0.8, 0.3, 0.1] } (each component in [0, 1])
 //! emission = { spectrum = "D65", scale = 5.0, two_sided = false }
-//!                             # optional; spectrum default "D65", scale (>= 0) default 1,
-//!                             # two_sided default false (emit on the normal side only)
+//!                             # optional, any type; spectrum default "D65", scale (>= 0)
+//!                             # default 1, two_sided default false (emit on the normal side
+//!                             # only); or rgb = [r, g, b] (>= 0, linear sRGB) instead of
+//!                             # spectrum: uplift(rgb) × D65, so [1, 1, 1] is D65 of Y = 1
+//!
+//! [[material]]
+//! name = "glass"
+//! type = "dielectric"         # smooth; also "conductor" (smooth, e.g. ior = "au")
+//! ior = 1.5                   # required for every type but lambertian; one of:
+//!                             #   1.5                        constant n (> 0), k = 0
+//!                             #   "bk7"                      an embedded table (case-insensitive):
+//!                             #     ag al au cr cu fe ni pt ti cu2o cuo tio2 tio2_rutile_o
+//!                             #     tio2_rutile_e bk7 sio2 mgf2 mgf2_e pmma polycarbonate water
+//!                             #     chitin keratin melanin  (see crate::spectral::ior)
+//!                             #   { cauchy = [A, B] }        n = A + B/λ², λ in µm, B in µm²
+//!                             #   { sellmeier = { b = [B1, B2, B3], c = [C1, C2, C3] } }
+//!                             #                              n² = 1 + Σ Bᵢλ²/(λ² − Cᵢ), C in µm²
+//!                             #   { n = <value>, k = <value> } numbers or { nm, values } tables;
+//!                             #                              k optional (default 0)
+//!                             # n must be finite and > 0 and k finite and >= 0 over 380–780 nm.
+//!                             # The IOR is dispersive (PHYSICS.md §2.2) when n varies by more
+//!                             # than 1e-6 relative over the grid.
+//!
+//! [[material]]
+//! name = "brushed"
+//! type = "rough_conductor"    # or "rough_dielectric": Harvey–Shack (§6.4)
+//! ior = "al"
+//! sigma_h = 0.05              # rms height, µm, > 0
+//! psd = { type = "abc", b = 5.0, c = 3.0 }    # B in µm (> 0), C > 1 (optional, default 3)
+//! # psd = { type = "gaussian", correlation_length = 2.0 }    # ℓ in µm, > 0
 //!
 //! [[shape]]
 //! type = "obj"                # obj | quad | disk | box | sphere | cylinder
@@ -54,14 +84,23 @@
 //! spectrum = "D65"                # optional, default "D65"
 //!
 //! [[light]]
-//! type = "environment"            # at most one; constant radiance from every direction
-//! radiance = 1.0                  # >= 0
-//! spectrum = "D65"                # optional, default "D65"
+//! type = "environment"            # at most one; exactly one of the two forms:
+//! radiance = 1.0                  # constant: >= 0, radiance from every direction
+//! spectrum = "D65"                #   optional, default "D65"
+//! # file = "sky.exr"              # or a map: equirectangular EXR (R, G, B linear sRGB,
+//! # scale = 1.0                   #   finite, >= 0), relative to the scene file; scale >= 0,
+//!                                 #   default 1. L(ω, λ) = scale · uplift(rgb(ω))(λ) · W(λ)
+//!                                 #   with W = spectral::emission_white() (D65, Y(rgb 1,1,1)
+//!                                 #   = 1), which `Environment::spectrum` points to. Mapping:
+//!                                 #   see model::EnvironmentMap. At most 2^27 texels.
 //! ```
 //!
 //! **Spectrum values** are a number (constant), a name of a CIE illuminant (`"D65"`, `"A"`,
-//! `"E"`, `"F1"`..`"F12"`, case-insensitive), `{ blackbody = 5500 }` (kelvin), or a table
-//! `{ nm = [...], values = [...] }` (linear interpolation, clamped outside the table).
+//! `"E"`, `"F1"`..`"F12"`, case-insensitive), `{ blackbody = 5500 }` (kelvin), a table
+//! `{ nm = [...], values = [...] }` (linear interpolation, clamped outside the table), or
+//! `{ rgb = [r, g, b] }` (linear sRGB, Smits 1999 uplift, [`crate::spectral::uplift`]): as a
+//! reflectance the uplift clamped to [0, 1] (components in [0, 1]); as an emission or light
+//! spectrum uplift(rgb) × D65 scaled so that [1, 1, 1] has Y = 1 (components >= 0).
 //! Named illuminants and blackbodies are normalised to luminance Y = 1 (see
 //! [`crate::spectral`]), so a D65 light of scale k has luminance k; numbers and tables are
 //! used as written. Reflectances must lie in [0, 1], emission spectra must be >= 0.
@@ -83,6 +122,7 @@ use super::obj::load_obj;
 use super::raw::*;
 use super::shapes::{self, tri_cross, Geometry};
 use super::transform::Transform;
+use crate::film::read_exr_rgb;
 use crate::spectral;
 use glam::Vec3;
 use std::collections::HashMap;
@@ -119,7 +159,10 @@ pub fn load_str(text: &str, source: &Path) -> Result<Scene, SceneError> {
 
 const SHAPE_TYPES: &str = "obj, quad, disk, box, sphere, cylinder";
 const LIGHT_TYPES: &str = "distant, environment";
-const MATERIAL_TYPES: &str = "lambertian";
+const MATERIAL_TYPES: &str = "lambertian, dielectric, conductor, rough_conductor, rough_dielectric";
+const PSD_TYPES: &str = "abc, gaussian";
+/// Largest environment map accepted (texels): 2^27, e.g. 16384 × 8192.
+const MAX_ENV_TEXELS: usize = 1 << 27;
 const MAX_RESOLUTION: i64 = 65536;
 const MAX_SEGMENTS: i64 = 1 << 20;
 const MAX_SUBDIVISIONS: i64 = 9;
@@ -255,6 +298,31 @@ impl Builder<'_> {
                 match spectral::from_table(&nm, &values) {
                     Ok(s) => s,
                     Err(e) => return self.err(span, field, format!("invalid spectrum table: {e}")),
+                }
+            }
+            RawSpectrum::Rgb(c) => {
+                let rgb = self.vec3(&S::new(span.clone(), *c), field)?.to_array();
+                match usage {
+                    SpectrumUse::Reflectance => {
+                        if rgb.iter().any(|c| !(0.0..=1.0).contains(c)) {
+                            return self.err(
+                                span,
+                                field,
+                                format!("the rgb components of a reflectance must lie in [0, 1], got {c:?}"),
+                            );
+                        }
+                        spectral::rgb_to_spectrum(rgb)
+                    }
+                    SpectrumUse::Emission => {
+                        if rgb.iter().any(|c| *c < 0.0) {
+                            return self.err(
+                                span,
+                                field,
+                                format!("the rgb components of an emission must not be negative, got {c:?}"),
+                            );
+                        }
+                        spectral::rgb_to_emission_spectrum(rgb)
+                    }
                 }
             }
         };
@@ -445,24 +513,100 @@ impl Builder<'_> {
                     format!("duplicate material name `{name}` (first defined as material[{j}])"),
                 );
             }
-            if m.kind.get_ref() != "lambertian" {
-                return self.err(
-                    m.kind.span(),
-                    &f("type"),
-                    format!(
-                        "unknown material type `{}`; expected one of: {MATERIAL_TYPES}",
-                        m.kind.get_ref()
-                    ),
-                );
+            let kind = m.kind.get_ref().as_str();
+            let allowed: &[&str] = match kind {
+                "lambertian" => &["albedo"],
+                "dielectric" | "conductor" => &["ior"],
+                "rough_conductor" | "rough_dielectric" => &["ior", "sigma_h", "psd"],
+                other => {
+                    return self.err(
+                        m.kind.span(),
+                        &f("type"),
+                        format!("unknown material type `{other}`; expected one of: {MATERIAL_TYPES}"),
+                    )
+                }
+            };
+            let present: [(&str, Option<Range<usize>>); 4] = [
+                ("albedo", m.albedo.as_ref().map(|v| v.span())),
+                ("ior", m.ior.as_ref().map(|v| v.span())),
+                ("sigma_h", m.sigma_h.as_ref().map(|v| v.span())),
+                ("psd", m.psd.as_ref().map(|v| v.span())),
+            ];
+            for (field, span) in present {
+                if let Some(span) = span {
+                    if !allowed.contains(&field) {
+                        let mut takes: Vec<&str> = vec!["name", "type"];
+                        takes.extend(allowed);
+                        takes.push("emission");
+                        return self.err(
+                            span,
+                            &f(field),
+                            format!(
+                                "`{field}` is not a field of a `{kind}` material (it takes: {})",
+                                takes.join(", ")
+                            ),
+                        );
+                    }
+                }
             }
-            let albedo = self.spectrum(&m.albedo, &f("albedo"), SpectrumUse::Reflectance)?;
+            let need = |this: &Self, present: bool, field: &str, what: &str| -> R<()> {
+                if present {
+                    Ok(())
+                } else {
+                    this.err(
+                        m.kind.span(),
+                        &f(field),
+                        format!("a `{kind}` material needs `{field}` ({what})"),
+                    )
+                }
+            };
+            let material_kind = if kind == "lambertian" {
+                need(self, m.albedo.is_some(), "albedo", "a reflectance spectrum in [0, 1]")?;
+                let albedo = self.spectrum(m.albedo.as_ref().unwrap(), &f("albedo"), SpectrumUse::Reflectance)?;
+                MaterialKind::Lambertian { albedo }
+            } else {
+                need(self, m.ior.is_some(), "ior", "a refractive index")?;
+                let ior = self.ior(m.ior.as_ref().unwrap(), &f("ior"))?;
+                match kind {
+                    "dielectric" => MaterialKind::SmoothDielectric { ior },
+                    "conductor" => MaterialKind::SmoothConductor { ior },
+                    _ => {
+                        need(self, m.sigma_h.is_some(), "sigma_h", "the rms surface height in µm")?;
+                        need(
+                            self,
+                            m.psd.is_some(),
+                            "psd",
+                            "{ type = \"abc\", b, c } or { type = \"gaussian\", correlation_length }",
+                        )?;
+                        let sigma_h_um = self.positive(m.sigma_h.as_ref().unwrap(), &f("sigma_h"))?;
+                        let psd = self.psd(m.psd.as_ref().unwrap(), &f("psd"))?;
+                        let surface = RoughSurface { sigma_h_um, psd };
+                        if kind == "rough_conductor" {
+                            MaterialKind::RoughConductor { ior, surface }
+                        } else {
+                            MaterialKind::RoughDielectric { ior, surface }
+                        }
+                    }
+                }
+            };
             let emission = match &m.emission {
                 None => None,
                 Some(e) => {
                     let e = e.get_ref();
-                    let spectrum = match &e.spectrum {
-                        Some(s) => self.spectrum(s, &f("emission.spectrum"), SpectrumUse::Emission)?,
-                        None => self.default_d65(),
+                    let spectrum = match (&e.spectrum, &e.rgb) {
+                        (Some(_), Some(rgb)) => {
+                            return self.err(
+                                rgb.span(),
+                                &f("emission.rgb"),
+                                "give either `spectrum` or `rgb`, not both",
+                            )
+                        }
+                        (Some(s), None) => self.spectrum(s, &f("emission.spectrum"), SpectrumUse::Emission)?,
+                        (None, Some(rgb)) => {
+                            let raw = S::new(rgb.span(), RawSpectrum::Rgb(*rgb.get_ref()));
+                            self.spectrum(&raw, &f("emission.rgb"), SpectrumUse::Emission)?
+                        }
+                        (None, None) => self.default_d65(),
                     };
                     let scale = match &e.scale {
                         Some(s) => self.non_negative(s, &f("emission.scale"))?,
@@ -478,11 +622,170 @@ impl Builder<'_> {
             by_name.insert(name.clone(), out.len() as u32);
             out.push(Material {
                 name,
-                kind: MaterialKind::Lambertian { albedo },
+                kind: material_kind,
                 emission,
             });
         }
         Ok((out, by_name))
+    }
+
+    /// An IOR value → `Ior` (n and k added to the spectra). n must be positive and k
+    /// non-negative (and both finite) at every grid wavelength.
+    fn ior(&mut self, v: &S<RawIor>, field: &str) -> R<Ior> {
+        let span = v.span();
+        // (n, k, and where to report a bad n / k: field and span).
+        let whole = |f: String| ((f.clone(), span.clone()), (f, span.clone()));
+        let (n, k, (n_at, k_at)) = match v.get_ref() {
+            RawIor::Constant(x) => {
+                let x = self.positive(&S::new(span.clone(), *x), field)?;
+                (spectral::constant(x), spectral::constant(0.0), whole(field.to_string()))
+            }
+            RawIor::Named(name) => match spectral::named_ior(name) {
+                Some((n, k)) => (n, k, whole(field.to_string())),
+                None => {
+                    return self.err(
+                        span,
+                        field,
+                        format!("unknown IOR `{name}`; known names: {}", spectral::IOR_NAMES.join(", ")),
+                    )
+                }
+            },
+            RawIor::Cauchy([a, b]) => {
+                let f = format!("{field}.cauchy");
+                let a = self.num(&S::new(span.clone(), *a), &f)?;
+                let b = self.num(&S::new(span.clone(), *b), &f)?;
+                (spectral::cauchy(a, b), spectral::constant(0.0), whole(f))
+            }
+            RawIor::Sellmeier(s) => {
+                let f = format!("{field}.sellmeier");
+                let b = self.vec3(&S::new(span.clone(), s.b), &f)?.to_array();
+                let c = self.vec3(&S::new(span.clone(), s.c), &f)?.to_array();
+                (spectral::sellmeier(b, c), spectral::constant(0.0), whole(f))
+            }
+            RawIor::Nk { n, k } => {
+                let (nf, kf) = (format!("{field}.n"), format!("{field}.k"));
+                let nn = self.ior_spectrum(n, &nf)?;
+                let kk = match k {
+                    Some(k) => self.ior_spectrum(k, &kf)?,
+                    None => spectral::constant(0.0),
+                };
+                let k_span = k.as_ref().map_or(span.clone(), |k| k.span());
+                (nn, kk, ((nf, n.span()), (kf, k_span)))
+            }
+        };
+        self.check_ior(&n, n_at.1, &n_at.0, "n", true)?;
+        self.check_ior(&k, k_at.1, &k_at.0, "k", false)?;
+        let dispersive = spectral::ior::is_dispersive(&n);
+        Ok(Ior {
+            n: self.add_spectrum(n),
+            k: self.add_spectrum(k),
+            dispersive,
+        })
+    }
+
+    /// `n` (positive) or `k` (non-negative) must hold at every grid wavelength.
+    fn check_ior(&self, s: &SampledSpectrum, span: Range<usize>, field: &str, what: &str, positive: bool) -> R<()> {
+        for (i, &v) in s.0.iter().enumerate() {
+            let bad = !v.is_finite() || if positive { v <= 0.0 } else { v < 0.0 };
+            if bad {
+                let need = if positive { "positive" } else { "non-negative" };
+                return self.err(
+                    span,
+                    field,
+                    format!(
+                        "{what} must be finite and {need} over 380–780 nm, but {what}({} nm) = {}",
+                        spectral::wavelength_nm(i),
+                        fmt_num(v as f64)
+                    ),
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// The `n` or `k` of an `{ n, k }` IOR: a number or a `{ nm, values }` table.
+    fn ior_spectrum(&mut self, v: &S<RawSpectrum>, field: &str) -> R<SampledSpectrum> {
+        let span = v.span();
+        match v.get_ref() {
+            RawSpectrum::Constant(c) => Ok(spectral::constant(self.num(&S::new(span, *c), field)?)),
+            RawSpectrum::Table { nm, values } => {
+                let nm: Vec<f32> = nm.iter().map(|&x| x as f32).collect();
+                let values: Vec<f32> = values.iter().map(|&x| x as f32).collect();
+                spectral::from_table(&nm, &values).or_else(|e| self.err(span, field, format!("invalid table: {e}")))
+            }
+            _ => self.err(
+                span,
+                field,
+                "an IOR component must be a number or a table { nm = [...], values = [...] }",
+            ),
+        }
+    }
+
+    fn psd(&self, v: &S<RawPsd>, field: &str) -> R<Psd> {
+        let p = v.get_ref();
+        let f = |name: &str| format!("{field}.{name}");
+        let kind = p.kind.get_ref().as_str();
+        let allowed: &[&str] = match kind {
+            "abc" => &["b", "c"],
+            "gaussian" => &["correlation_length"],
+            other => {
+                return self.err(
+                    p.kind.span(),
+                    &f("type"),
+                    format!("unknown PSD type `{other}`; expected one of: {PSD_TYPES}"),
+                )
+            }
+        };
+        let present: [(&str, Option<Range<usize>>); 3] = [
+            ("b", p.b.as_ref().map(|v| v.span())),
+            ("c", p.c.as_ref().map(|v| v.span())),
+            ("correlation_length", p.correlation_length.as_ref().map(|v| v.span())),
+        ];
+        for (name, span) in present {
+            if let Some(span) = span {
+                if !allowed.contains(&name) {
+                    return self.err(
+                        span,
+                        &f(name),
+                        format!(
+                            "`{name}` is not a field of a `{kind}` PSD (it takes: type, {})",
+                            allowed.join(", ")
+                        ),
+                    );
+                }
+            }
+        }
+        let need = |v: Option<&S<f64>>, name: &str, what: &str| -> R<f32> {
+            match v {
+                Some(v) => self.positive(v, &f(name)),
+                None => self.err(
+                    p.kind.span(),
+                    &f(name),
+                    format!("a `{kind}` PSD needs `{name}` ({what})"),
+                ),
+            }
+        };
+        if kind == "abc" {
+            let b_um = need(p.b.as_ref(), "b", "Church's correlation parameter B in µm")?;
+            let c = match &p.c {
+                Some(c) => {
+                    let x = self.num(c, &f("c"))?;
+                    if x <= 1.0 {
+                        return self.err(
+                            c.span(),
+                            &f("c"),
+                            format!("must be greater than 1, got {}", fmt_num(x as f64)),
+                        );
+                    }
+                    x
+                }
+                None => 3.0,
+            };
+            Ok(Psd::Abc { b_um, c })
+        } else {
+            let correlation_length_um = need(p.correlation_length.as_ref(), "correlation_length", "in µm")?;
+            Ok(Psd::Gaussian { correlation_length_um })
+        }
     }
 
     fn shape(&self, s: &S<RawShape>, i: usize, by_name: &HashMap<String, u32>, mesh: &mut TriangleMesh) -> R<()> {
@@ -648,16 +951,64 @@ impl Builder<'_> {
         Ok(out)
     }
 
+    /// Read and validate the environment map `file` (relative to the scene file's folder).
+    fn environment_map(&self, file: &S<String>, field: &str) -> R<EnvironmentMap> {
+        let dir = self.source.parent().unwrap_or(Path::new(""));
+        let path = dir.join(file.get_ref());
+        if !path.is_file() {
+            let why = if path.exists() { "is not a file" } else { "not found" };
+            return self.err(file.span(), field, format!("environment map {} {why}", path.display()));
+        }
+        let (width, height, rgb) = read_exr_rgb(&path)
+            .or_else(|e| self.err(file.span(), field, format!("cannot read environment map: {e}")))?;
+        if width == 0 || height == 0 || width.saturating_mul(height) > MAX_ENV_TEXELS {
+            return self.err(
+                file.span(),
+                field,
+                format!(
+                    "environment map {} is {width}x{height}; it must have between 1 and {MAX_ENV_TEXELS} texels",
+                    path.display()
+                ),
+            );
+        }
+        if let Some(i) = rgb.iter().position(|c| c.iter().any(|v| !v.is_finite() || *v < 0.0)) {
+            return self.err(
+                file.span(),
+                field,
+                format!(
+                    "environment map {}: texel ({}, {}) is {:?}; every R, G, B must be finite and non-negative",
+                    path.display(),
+                    i % width,
+                    i / width,
+                    rgb[i]
+                ),
+            );
+        }
+        Ok(EnvironmentMap {
+            path,
+            width: width as u32,
+            height: height as u32,
+            rgb,
+        })
+    }
+
     /// A light's required non-negative amount (`irradiance` / `radiance`).
     fn light_amount(&self, l: &RawLight, i: usize, name: &str, v: Option<&S<f64>>) -> R<f32> {
         let field = format!("light[{i}].{name}");
         match v {
             Some(v) => self.non_negative(v, &field),
-            None => self.err(
-                l.kind.span(),
-                &field,
-                format!("a `{}` light needs `{name}`", l.kind.get_ref()),
-            ),
+            None => {
+                let alt = if l.kind.get_ref() == "environment" {
+                    " (or `file` for an environment map)"
+                } else {
+                    ""
+                };
+                self.err(
+                    l.kind.span(),
+                    &field,
+                    format!("a `{}` light needs `{name}`{alt}", l.kind.get_ref()),
+                )
+            }
         }
     }
 
@@ -670,7 +1021,7 @@ impl Builder<'_> {
             let kind = l.kind.get_ref().as_str();
             let allowed: &[&str] = match kind {
                 "distant" => &["direction", "angular_diameter", "irradiance", "spectrum"],
-                "environment" => &["radiance", "spectrum"],
+                "environment" => &["radiance", "spectrum", "file", "scale"],
                 other => {
                     return self.err(
                         l.kind.span(),
@@ -679,12 +1030,14 @@ impl Builder<'_> {
                     )
                 }
             };
-            let present: [(&str, Option<Range<usize>>); 5] = [
+            let present: [(&str, Option<Range<usize>>); 7] = [
                 ("direction", l.direction.as_ref().map(|v| v.span())),
                 ("angular_diameter", l.angular_diameter.as_ref().map(|v| v.span())),
                 ("irradiance", l.irradiance.as_ref().map(|v| v.span())),
                 ("radiance", l.radiance.as_ref().map(|v| v.span())),
                 ("spectrum", l.spectrum.as_ref().map(|v| v.span())),
+                ("file", l.file.as_ref().map(|v| v.span())),
+                ("scale", l.scale.as_ref().map(|v| v.span())),
             ];
             for (name, span) in present {
                 if let Some(span) = span {
@@ -699,6 +1052,62 @@ impl Builder<'_> {
                         );
                     }
                 }
+            }
+            if kind == "environment" {
+                // Exactly one of the two forms: `file` (+ `scale`) or `radiance` (+ `spectrum`).
+                let map_field = match (&l.file, &l.scale) {
+                    (Some(_), _) => Some("file"),
+                    (None, Some(_)) => Some("scale"),
+                    _ => None,
+                };
+                let const_field = match (&l.radiance, &l.spectrum) {
+                    (Some(v), _) => Some(("radiance", v.span())),
+                    (None, Some(v)) => Some(("spectrum", v.span())),
+                    _ => None,
+                };
+                if let (Some(mf), Some((cf, span))) = (map_field, const_field) {
+                    return self.err(
+                        span,
+                        &f(cf),
+                        format!(
+                            "`{cf}` cannot be combined with `{mf}`: an environment light is either a map \
+                             (`file`, optional `scale`) or constant (`radiance`, optional `spectrum`)"
+                        ),
+                    );
+                }
+                if l.file.is_none() {
+                    if let Some(sc) = &l.scale {
+                        return self.err(
+                            sc.span(),
+                            &f("scale"),
+                            "`scale` belongs to an environment map; give `file` too, or use `radiance` for a constant environment",
+                        );
+                    }
+                }
+            }
+            if let (Some(file), "environment") = (&l.file, kind) {
+                if let Some((j, _)) = env {
+                    return self.err(
+                        l.kind.span(),
+                        &f("type"),
+                        format!("at most one environment light is allowed (the first is light[{j}])"),
+                    );
+                }
+                let scale = match &l.scale {
+                    Some(s) => self.non_negative(s, &f("scale"))?,
+                    None => 1.0,
+                };
+                let map = self.environment_map(file, &f("file"))?;
+                let spectrum = self.add_spectrum(spectral::emission_white());
+                env = Some((
+                    i,
+                    Environment {
+                        spectrum,
+                        scale,
+                        map: Some(map),
+                    },
+                ));
+                continue;
             }
             let spectrum = match &l.spectrum {
                 Some(s) => self.spectrum(s, &f("spectrum"), SpectrumUse::Emission)?,

@@ -441,7 +441,7 @@ fn spectrum_errors() {
     );
     assert_err(
         &scene_text(CAMERA, &rest),
-        "t.toml:20:12: light[0].spectrum: a spectrum table must be either",
+        "t.toml:20:12: light[0].spectrum: a spectrum table must be exactly one of",
         "",
     );
 }
@@ -844,4 +844,481 @@ fn example_dense() {
     assert!(s.mesh.indices.len() >= 1_000_000, "{}", s.mesh.indices.len());
     assert_eq!(s.distant_lights.len(), 1);
     assert!(s.environment.is_some());
+}
+
+// ---- optical materials, RGB values, environment maps -------------------------------------
+
+/// A scene whose only material (`m`, lines 7–8 + `body` from line 9) is used by a sphere.
+fn with_material(body: &str) -> String {
+    format!(
+        "{CAMERA}\n[[material]]\nname = \"m\"\n{body}\n\n[[shape]]\ntype = \"sphere\"\nradius = 1.0\nsubdivisions = 0\nmaterial = \"m\"\n\n[[light]]\ntype = \"environment\"\nradiance = 1.0\n"
+    )
+}
+
+fn material_of(body: &str) -> (Scene, MaterialKind) {
+    let s = ok(&with_material(body));
+    let k = s.materials[0].kind.clone();
+    (s, k)
+}
+
+fn ior_of(kind: &MaterialKind) -> Ior {
+    match kind {
+        MaterialKind::SmoothDielectric { ior }
+        | MaterialKind::SmoothConductor { ior }
+        | MaterialKind::RoughConductor { ior, .. }
+        | MaterialKind::RoughDielectric { ior, .. } => ior.clone(),
+        MaterialKind::Lambertian { .. } => panic!("lambertian has no IOR"),
+    }
+}
+
+#[test]
+fn dielectric_ior_forms() {
+    // Constant: not dispersive, k = 0.
+    let (s, k) = material_of("type = \"dielectric\"\nior = 1.5");
+    let MaterialKind::SmoothDielectric { ior } = k else {
+        panic!("{k:?}")
+    };
+    assert!(!ior.dispersive);
+    assert_eq!(s.spectra[ior.n as usize], spectral::constant(1.5));
+    assert_eq!(s.spectra[ior.k as usize], spectral::constant(0.0));
+    // Integer IOR.
+    let (s, k) = material_of("type = \"dielectric\"\nior = 2");
+    assert_eq!(s.spectra[ior_of(&k).n as usize], spectral::constant(2.0));
+    // Named table, case-insensitive.
+    let (s, k) = material_of("type = \"dielectric\"\nior = \"BK7\"");
+    let ior = ior_of(&k);
+    assert!(ior.dispersive);
+    let (n, kk) = spectral::named_ior("bk7").unwrap();
+    assert_eq!((&s.spectra[ior.n as usize], &s.spectra[ior.k as usize]), (&n, &kk));
+    // Cauchy: the paper's prism, η(550) = 1.2.
+    let (s, k) = material_of("type = \"dielectric\"\nior = { cauchy = [1.18347107, 0.005] }");
+    let ior = ior_of(&k);
+    assert!(ior.dispersive);
+    assert!((spectral::eval(&s.spectra[ior.n as usize], 550.0) - 1.2).abs() < 1e-6);
+    // Cauchy with B = 0 is not dispersive.
+    let (_, k) = material_of("type = \"dielectric\"\nior = { cauchy = [1.5, 0] }");
+    assert!(!ior_of(&k).dispersive);
+    // Sellmeier (N-BK7 coefficients) agrees with the table.
+    let (s, k) = material_of(
+        "type = \"dielectric\"\nior = { sellmeier = { b = [1.03961212, 0.231792344, 1.01046945], c = [0.00600069867, 0.0200179144, 103.560653] } }",
+    );
+    let ior = ior_of(&k);
+    assert!(ior.dispersive);
+    assert!((spectral::eval(&s.spectra[ior.n as usize], 550.0) - 1.51852).abs() < 1e-5);
+    // { n, k } with spectrum values; k optional.
+    let (s, k) =
+        material_of("type = \"dielectric\"\nior = { n = { nm = [400, 700], values = [1.6, 1.5] }, k = 0.001 }");
+    let ior = ior_of(&k);
+    assert!(ior.dispersive);
+    assert!((spectral::eval(&s.spectra[ior.n as usize], 550.0) - 1.55).abs() < 1e-6);
+    assert_eq!(s.spectra[ior.k as usize], spectral::constant(0.001));
+    let (s, k) = material_of("type = \"dielectric\"\nior = { n = 1.33 }");
+    let ior = ior_of(&k);
+    assert!(!ior.dispersive);
+    assert_eq!(s.spectra[ior.k as usize], spectral::constant(0.0));
+}
+
+#[test]
+fn conductor_and_rough_materials() {
+    let (s, k) = material_of("type = \"conductor\"\nior = \"Au\"");
+    let MaterialKind::SmoothConductor { ior } = k else {
+        panic!("{k:?}")
+    };
+    let (n, kk) = spectral::named_ior("au").unwrap();
+    assert_eq!((&s.spectra[ior.n as usize], &s.spectra[ior.k as usize]), (&n, &kk));
+    let (s, k) = material_of("type = \"conductor\"\nior = { n = 0.2, k = 3.5 }");
+    let ior = ior_of(&k);
+    assert_eq!(s.spectra[ior.k as usize], spectral::constant(3.5));
+    // Rough conductor, ABC PSD with the default C = 3.
+    let (_, k) =
+        material_of("type = \"rough_conductor\"\nior = \"al\"\nsigma_h = 0.05\npsd = { type = \"abc\", b = 5.0 }");
+    let MaterialKind::RoughConductor { surface, .. } = k else {
+        panic!("{k:?}")
+    };
+    assert_eq!(
+        surface,
+        RoughSurface {
+            sigma_h_um: 0.05,
+            psd: Psd::Abc { b_um: 5.0, c: 3.0 }
+        }
+    );
+    let (_, k) = material_of(
+        "type = \"rough_conductor\"\nior = \"al\"\nsigma_h = 0.05\npsd = { type = \"abc\", b = 5, c = 2.5 }",
+    );
+    let MaterialKind::RoughConductor { surface, .. } = k else {
+        panic!("{k:?}")
+    };
+    assert_eq!(surface.psd, Psd::Abc { b_um: 5.0, c: 2.5 });
+    // Rough dielectric, Gaussian PSD.
+    let (_, k) = material_of(
+        "type = \"rough_dielectric\"\nior = 1.5\nsigma_h = 0.1\npsd = { type = \"gaussian\", correlation_length = 2.0 }",
+    );
+    let MaterialKind::RoughDielectric { ior, surface } = k else {
+        panic!("{k:?}")
+    };
+    assert!(!ior.dispersive);
+    assert_eq!(
+        surface,
+        RoughSurface {
+            sigma_h_um: 0.1,
+            psd: Psd::Gaussian {
+                correlation_length_um: 2.0
+            }
+        }
+    );
+    // Emission on a non-Lambertian material.
+    let (s, _) = material_of("type = \"conductor\"\nior = \"cu\"\nemission = { scale = 2 }");
+    assert_eq!(s.materials[0].emission.as_ref().unwrap().scale, 2.0);
+}
+
+#[test]
+fn rgb_albedo_and_emission() {
+    let (s, k) = material_of("type = \"lambertian\"\nalbedo = { rgb = [0.8, 0.3, 0.1] }");
+    let MaterialKind::Lambertian { albedo } = k else {
+        panic!("{k:?}")
+    };
+    assert_eq!(s.spectra[albedo as usize], spectral::rgb_to_spectrum([0.8, 0.3, 0.1]));
+    let (s, _) = material_of("type = \"lambertian\"\nalbedo = 0.5\nemission = { rgb = [1, 1, 1], scale = 3 }");
+    let e = s.materials[0].emission.as_ref().unwrap();
+    assert_eq!(e.scale, 3.0);
+    let spec = &s.spectra[e.spectrum as usize];
+    assert_eq!(*spec, spectral::rgb_to_emission_spectrum([1.0; 3]));
+    assert!((spectral::luminance(spec) - 1.0).abs() < 1e-6);
+    // HDR emission colours are allowed; `spectrum = { rgb }` means the same as `rgb`.
+    let (s, _) = material_of("type = \"lambertian\"\nalbedo = 0.5\nemission = { spectrum = { rgb = [4, 2, 0] } }");
+    let e = s.materials[0].emission.as_ref().unwrap();
+    assert_eq!(
+        s.spectra[e.spectrum as usize],
+        spectral::rgb_to_emission_spectrum([4.0, 2.0, 0.0])
+    );
+    // Light spectra take rgb too.
+    let rest = REST.replace("radiance = 1.0", "radiance = 1.0\nspectrum = { rgb = [1, 0.5, 0.25] }");
+    let s = ok(&scene_text(CAMERA, &rest));
+    let env = s.environment.unwrap();
+    assert_eq!(
+        s.spectra[env.spectrum as usize],
+        spectral::rgb_to_emission_spectrum([1.0, 0.5, 0.25])
+    );
+}
+
+#[test]
+fn ior_errors() {
+    let t = |body: &str| with_material(body);
+    assert_err(
+        &t("type = \"dielectric\"\nior = 0"),
+        "t.toml:10:7: material[0].ior: must be positive, got 0",
+        "",
+    );
+    assert_err(
+        &t("type = \"dielectric\"\nior = -1.5"),
+        "t.toml:10:7: material[0].ior: must be positive, got -1.5",
+        "",
+    );
+    assert_err(
+        &t("type = \"dielectric\"\nior = nan"),
+        "t.toml:10:7: material[0].ior: must be a finite number, got NaN",
+        "",
+    );
+    assert_err(
+        &t("type = \"conductor\"\nior = \"gold\""),
+        "t.toml:10:7: material[0].ior: unknown IOR `gold`; known names: ag, al, au, cr, cu,",
+        "bk7, sio2",
+    );
+    assert_err(
+        &t("type = \"conductor\"\nior = { n = 0.2, k = -0.1 }"),
+        "t.toml:10:22: material[0].ior.k: k must be finite and non-negative over 380–780 nm, but k(380 nm) = -0.1",
+        "",
+    );
+    assert_err(
+        &t("type = \"conductor\"\nior = { n = { nm = [400, 700], values = [1, -1] }, k = 1 }"),
+        "t.toml:10:13: material[0].ior.n: n must be finite and positive over 380–780 nm, but n(550 nm) = 0",
+        "",
+    );
+    assert_err(
+        &t("type = \"conductor\"\nior = { n = { nm = [400, 300], values = [1, 1] } }"),
+        "t.toml:10:13: material[0].ior.n: invalid table: wavelengths must be strictly increasing",
+        "",
+    );
+    assert_err(
+        &t("type = \"conductor\"\nior = { n = \"D65\" }"),
+        "t.toml:10:13: material[0].ior.n: an IOR component must be a number or a table",
+        "",
+    );
+    assert_err(
+        &t("type = \"dielectric\"\nior = { cauchy = [0.5, -0.2] }"),
+        "t.toml:10:7: material[0].ior.cauchy: n must be finite and positive over 380–780 nm, but n(",
+        "",
+    );
+    assert_err(
+        &t("type = \"dielectric\"\nior = { cauchy = [1.5] }"),
+        "t.toml:10:18: material[0].ior.cauchy: invalid length 1",
+        "",
+    );
+    assert_err(
+        &t("type = \"dielectric\"\nior = { sellmeier = { b = [1, 0, 0], c = [0.25, 0, 0] } }"),
+        "t.toml:10:7: material[0].ior.sellmeier: n must be finite and positive over 380–780 nm, but n(380 nm) = NaN",
+        "",
+    );
+    assert_err(
+        &t("type = \"dielectric\"\nior = { sellmeier = { b = [1, 0, 0] } }"),
+        "t.toml:10:21: material[0].ior.sellmeier.c: missing field `c`",
+        "",
+    );
+    assert_err(
+        &t("type = \"dielectric\"\nior = { cauchy = [1.5, 0], n = 1.5 }"),
+        "t.toml:10:7: material[0].ior: an IOR table must be exactly one of",
+        "",
+    );
+    assert_err(
+        &t("type = \"dielectric\"\nior = { eta = 1.5 }"),
+        "t.toml:10:7: material[0].ior: unknown field `eta`",
+        "cauchy",
+    );
+    assert_err(
+        &t("type = \"dielectric\"\nior = { k = 1 }"),
+        "t.toml:10:7: material[0].ior.n: missing field `n`",
+        "",
+    );
+    assert_err(
+        &t("type = \"dielectric\"\nior = true"),
+        "t.toml:10:7: material[0].ior: invalid type: boolean `true`",
+        "an IOR",
+    );
+    assert_err(
+        &t("type = \"dielectric\""),
+        "t.toml:9:8: material[0].ior: a `dielectric` material needs `ior` (a refractive index)",
+        "",
+    );
+    assert_err(
+        &t("type = \"lambertian\"\nalbedo = 0.5\nior = 1.5"),
+        "t.toml:11:7: material[0].ior: `ior` is not a field of a `lambertian` material (it takes: name, type, albedo, emission)",
+        "",
+    );
+    assert_err(
+        &t("type = \"conductor\"\nior = \"au\"\nalbedo = 0.5"),
+        "t.toml:11:10: material[0].albedo: `albedo` is not a field of a `conductor` material (it takes: name, type, ior, emission)",
+        "",
+    );
+    assert_err(
+        &t("type = \"lambertian\""),
+        "t.toml:9:8: material[0].albedo: a `lambertian` material needs `albedo`",
+        "",
+    );
+    assert_err(
+        &t("type = \"glass\""),
+        "t.toml:9:8: material[0].type: unknown material type `glass`; expected one of: lambertian, dielectric, conductor, rough_conductor, rough_dielectric",
+        "",
+    );
+}
+
+#[test]
+fn rough_surface_errors() {
+    let t = |extra: &str| with_material(&format!("type = \"rough_conductor\"\nior = \"au\"\n{extra}"));
+    let psd = "psd = { type = \"abc\", b = 5 }";
+    assert_err(
+        &t(psd),
+        "t.toml:9:8: material[0].sigma_h: a `rough_conductor` material needs `sigma_h` (the rms surface height in µm)",
+        "",
+    );
+    assert_err(
+        &t("sigma_h = 0.05"),
+        "t.toml:9:8: material[0].psd: a `rough_conductor` material needs `psd`",
+        "gaussian",
+    );
+    assert_err(
+        &t(&format!("sigma_h = 0\n{psd}")),
+        "t.toml:11:11: material[0].sigma_h: must be positive, got 0",
+        "",
+    );
+    assert_err(
+        &t("sigma_h = 0.05\npsd = { type = \"fractal\", b = 5 }"),
+        "t.toml:12:16: material[0].psd.type: unknown PSD type `fractal`; expected one of: abc, gaussian",
+        "",
+    );
+    assert_err(
+        &t("sigma_h = 0.05\npsd = { type = \"abc\" }"),
+        "t.toml:12:16: material[0].psd.b: a `abc` PSD needs `b`",
+        "",
+    );
+    assert_err(
+        &t("sigma_h = 0.05\npsd = { type = \"abc\", b = -5 }"),
+        "t.toml:12:27: material[0].psd.b: must be positive, got -5",
+        "",
+    );
+    assert_err(
+        &t("sigma_h = 0.05\npsd = { type = \"abc\", b = 5, c = 1 }"),
+        "t.toml:12:34: material[0].psd.c: must be greater than 1, got 1",
+        "",
+    );
+    assert_err(
+        &t("sigma_h = 0.05\npsd = { type = \"gaussian\", b = 5 }"),
+        "t.toml:12:32: material[0].psd.b: `b` is not a field of a `gaussian` PSD (it takes: type, correlation_length)",
+        "",
+    );
+    assert_err(
+        &t("sigma_h = 0.05\npsd = { type = \"gaussian\", correlation_length = 0 }"),
+        "t.toml:12:49: material[0].psd.correlation_length: must be positive, got 0",
+        "",
+    );
+    assert_err(
+        &t("sigma_h = 0.05\npsd = { type = \"gaussian\", ell = 1 }"),
+        "t.toml:12:28: material[0].psd.ell: unknown field `ell`",
+        "",
+    );
+    assert_err(
+        &with_material("type = \"conductor\"\nior = \"au\"\nsigma_h = 0.05"),
+        "t.toml:11:11: material[0].sigma_h: `sigma_h` is not a field of a `conductor` material",
+        "",
+    );
+}
+
+#[test]
+fn rgb_errors() {
+    assert_err(
+        &with_material("type = \"lambertian\"\nalbedo = { rgb = [1.2, 0.5, 0.5] }"),
+        "t.toml:10:10: material[0].albedo: the rgb components of a reflectance must lie in [0, 1], got [1.2, 0.5, 0.5]",
+        "",
+    );
+    assert_err(
+        &with_material("type = \"lambertian\"\nalbedo = { rgb = [0.5, 0.5] }"),
+        "t.toml:10:18: material[0].albedo.rgb: invalid length 2",
+        "",
+    );
+    assert_err(
+        &with_material("type = \"lambertian\"\nalbedo = 0.5\nemission = { rgb = [1, -1, 1] }"),
+        "t.toml:11:20: material[0].emission.rgb: the rgb components of an emission must not be negative",
+        "",
+    );
+    assert_err(
+        &with_material("type = \"lambertian\"\nalbedo = 0.5\nemission = { rgb = [1, inf, 1] }"),
+        "t.toml:11:20: material[0].emission.rgb: components must be finite numbers, got inf",
+        "",
+    );
+    assert_err(
+        &with_material("type = \"lambertian\"\nalbedo = 0.5\nemission = { spectrum = \"D65\", rgb = [1, 1, 1] }"),
+        "t.toml:11:38: material[0].emission.rgb: give either `spectrum` or `rgb`, not both",
+        "",
+    );
+    assert_err(
+        &with_material("type = \"lambertian\"\nalbedo = { rgb = [1, 1, 1], nm = [1, 2] }"),
+        "t.toml:10:10: material[0].albedo: a spectrum table must be exactly one of",
+        "",
+    );
+}
+
+/// A scene in `dir` with the environment light `light` (after `type = "environment"`).
+fn env_scene(dir: &Path, light: &str) -> PathBuf {
+    let text = scene_text(
+        CAMERA,
+        &REST.replace(
+            "type = \"environment\"\nradiance = 1.0\n",
+            &format!("type = \"environment\"\n{light}\n"),
+        ),
+    );
+    let p = dir.join("scene.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn write_env_exr(path: &Path, w: usize, h: usize, f: impl Fn(usize, usize) -> [f32; 3]) {
+    let px: Vec<[f32; 3]> = (0..w * h).map(|i| f(i % w, i / w)).collect();
+    crate::film::write_exr(path, w, h, &[crate::film::ExrLayer::rgb(&px)], &[]).unwrap();
+}
+
+#[test]
+fn environment_map_loads() {
+    let dir = temp_dir("env-map");
+    std::fs::create_dir_all(dir.join("sky")).unwrap();
+    write_env_exr(&dir.join("sky/sky.exr"), 8, 4, |x, y| [x as f32, y as f32, 0.5]);
+    let s = load(&env_scene(&dir, "file = \"sky/sky.exr\"\nscale = 2.5")).unwrap();
+    let env = s.environment.as_ref().unwrap();
+    assert_eq!(env.scale, 2.5);
+    assert_eq!(s.spectra[env.spectrum as usize], spectral::emission_white());
+    let map = env.map.as_ref().unwrap();
+    assert_eq!((map.width, map.height), (8, 4));
+    assert_eq!(map.path, dir.join("sky/sky.exr"));
+    assert_eq!(map.rgb[3 * 8 + 5], [5.0, 3.0, 0.5]);
+    // scale defaults to 1.
+    let s = load(&env_scene(&dir, "file = \"sky/sky.exr\"")).unwrap();
+    assert_eq!(s.environment.unwrap().scale, 1.0);
+    // The constant form still has no map.
+    assert!(ok(&scene_text(CAMERA, REST)).environment.unwrap().map.is_none());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn environment_map_errors() {
+    let dir = temp_dir("env-map-errors");
+    write_env_exr(&dir.join("sky.exr"), 4, 2, |_, _| [1.0; 3]);
+    let e = |light: &str| load(&env_scene(&dir, light)).unwrap_err().to_string();
+    let file = |tail: &str| format!("{}:{tail}", dir.join("scene.toml").display());
+    let msg = e("file = \"nope.exr\"");
+    assert_eq!(
+        msg,
+        file(&format!(
+            "19:8: light[0].file: environment map {} not found",
+            dir.join("nope.exr").display()
+        ))
+    );
+    std::fs::write(dir.join("broken.exr"), b"not an exr").unwrap();
+    let msg = e("file = \"broken.exr\"");
+    assert!(
+        msg.starts_with(&file("19:8: light[0].file: cannot read environment map: ")),
+        "{msg}"
+    );
+    assert!(msg.contains("broken.exr"), "{msg}");
+    std::fs::create_dir_all(dir.join("folder.exr")).unwrap();
+    assert!(e("file = \"folder.exr\"").ends_with("folder.exr is not a file"));
+    write_env_exr(&dir.join("neg.exr"), 4, 2, |x, y| {
+        if (x, y) == (2, 1) {
+            [1.0, -0.5, 1.0]
+        } else {
+            [1.0; 3]
+        }
+    });
+    let msg = e("file = \"neg.exr\"");
+    assert!(
+        msg.starts_with(&file("19:8: light[0].file: environment map "))
+            && msg.ends_with("texel (2, 1) is [1.0, -0.5, 1.0]; every R, G, B must be finite and non-negative"),
+        "{msg}"
+    );
+    write_env_exr(&dir.join("nan.exr"), 4, 2, |x, _| {
+        if x == 3 {
+            [f32::NAN, 0.0, 0.0]
+        } else {
+            [1.0; 3]
+        }
+    });
+    assert!(e("file = \"nan.exr\"").contains("texel (3, 0) is [NaN, 0.0, 0.0]"));
+    assert_eq!(
+        e("file = \"sky.exr\"\nradiance = 1.0"),
+        file("20:12: light[0].radiance: `radiance` cannot be combined with `file`: an environment light is either a map (`file`, optional `scale`) or constant (`radiance`, optional `spectrum`)")
+    );
+    assert!(e("file = \"sky.exr\"\nspectrum = \"D65\"").starts_with(&file(
+        "20:12: light[0].spectrum: `spectrum` cannot be combined with `file`"
+    )));
+    assert!(e("radiance = 1.0\nscale = 2").starts_with(&file(
+        "19:12: light[0].radiance: `radiance` cannot be combined with `scale`"
+    )));
+    assert!(e("scale = 2").starts_with(&file("19:9: light[0].scale: `scale` belongs to an environment map")));
+    assert!(e("file = \"sky.exr\"\nscale = -1").starts_with(&file("20:9: light[0].scale: must not be negative")));
+    assert!(e("file = 3").starts_with(&file("19:8: light[0].file: invalid type: integer `3`")));
+    // `file` and `scale` are not fields of a distant light.
+    let rest = REST.replace(
+        "type = \"environment\"\nradiance = 1.0",
+        "type = \"distant\"\ndirection = [0, -1, 0]\nirradiance = 1\nfile = \"sky.exr\"",
+    );
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:21:8: light[0].file: `file` is not a field of a `distant` light",
+        "",
+    );
+    // Two environment lights, the second a map.
+    let two = scene_text(
+        CAMERA,
+        &format!("{REST}\n[[light]]\ntype = \"environment\"\nfile = \"sky.exr\"\n"),
+    );
+    let e = load_str(&two, &dir.join("s.toml")).unwrap_err();
+    assert!(e.message.starts_with("at most one environment light is allowed"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

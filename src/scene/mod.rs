@@ -2,9 +2,11 @@
 //!
 //! Files: `model.rs` (the contract), `load.rs` (format + validation), `raw.rs` (serde view
 //! of the file), `error.rs` ([`SceneError`] and span → line/column/field), `shapes.rs`
-//! (procedural geometry), `transform.rs`, `obj.rs` (OBJ meshes), `bvh.rs`.
+//! (procedural geometry), `transform.rs`, `obj.rs` (OBJ meshes), `bvh.rs`,
+//! `environment_map.rs` (luminance sampling tables of an environment map).
 
 pub mod bvh;
+pub mod environment_map;
 pub mod error;
 pub mod load;
 pub mod model;

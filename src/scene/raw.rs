@@ -48,14 +48,109 @@ pub(crate) struct RawMaterial {
     pub name: S<String>,
     #[serde(rename = "type")]
     pub kind: S<String>,
-    pub albedo: S<RawSpectrum>,
+    /// `lambertian` only (checked in `load.rs`).
+    pub albedo: Option<S<RawSpectrum>>,
+    /// Every type but `lambertian`.
+    pub ior: Option<S<RawIor>>,
+    /// `rough_*` only: rms height, µm.
+    pub sigma_h: Option<S<f64>>,
+    /// `rough_*` only.
+    pub psd: Option<S<RawPsd>>,
     pub emission: Option<S<RawEmission>>,
+}
+
+/// `psd = { type = "abc", b = .., c = .. }` or `{ type = "gaussian", correlation_length = .. }`:
+/// the union of both families' fields; which ones a type accepts is checked in `load.rs`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawPsd {
+    #[serde(rename = "type")]
+    pub kind: S<String>,
+    pub b: Option<S<f64>>,
+    pub c: Option<S<f64>>,
+    pub correlation_length: Option<S<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSellmeier {
+    pub b: [f64; 3],
+    pub c: [f64; 3],
+}
+
+/// An IOR value: a number, a table name, `{ cauchy = [A, B] }`, `{ sellmeier = { b, c } }` or
+/// `{ n = <spectrum>, k = <spectrum> }` (k optional).
+#[derive(Debug)]
+pub(crate) enum RawIor {
+    Constant(f64),
+    Named(String),
+    Cauchy([f64; 2]),
+    Sellmeier(RawSellmeier),
+    Nk {
+        n: S<RawSpectrum>,
+        k: Option<S<RawSpectrum>>,
+    },
+}
+
+const IOR_EXPECTING: &str = "an IOR: a number, a material name such as \"bk7\" or \"au\", { cauchy = [A, B] }, { sellmeier = { b = [..], c = [..] } } or { n = .., k = .. }";
+
+impl<'de> Deserialize<'de> for RawIor {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RawIor;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(IOR_EXPECTING)
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<RawIor, E> {
+                Ok(RawIor::Constant(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<RawIor, E> {
+                Ok(RawIor::Constant(v as f64))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<RawIor, E> {
+                Ok(RawIor::Constant(v))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<RawIor, E> {
+                Ok(RawIor::Named(v.to_string()))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut a: A) -> Result<RawIor, A::Error> {
+                const FIELDS: &[&str] = &["cauchy", "sellmeier", "n", "k"];
+                let (mut cauchy, mut sellmeier, mut n, mut k) = (None, None, None, None);
+                while let Some(key) = a.next_key::<String>()? {
+                    match key.as_str() {
+                        "cauchy" if cauchy.is_none() => cauchy = Some(a.next_value::<[f64; 2]>()?),
+                        "sellmeier" if sellmeier.is_none() => sellmeier = Some(a.next_value::<RawSellmeier>()?),
+                        "n" if n.is_none() => n = Some(a.next_value::<S<RawSpectrum>>()?),
+                        "k" if k.is_none() => k = Some(a.next_value::<S<RawSpectrum>>()?),
+                        "cauchy" | "sellmeier" | "n" | "k" => return Err(de::Error::duplicate_field("ior key")),
+                        other => return Err(de::Error::unknown_field(other, FIELDS)),
+                    }
+                }
+                match (cauchy, sellmeier, n, k) {
+                    (Some(c), None, None, None) => Ok(RawIor::Cauchy(c)),
+                    (None, Some(s), None, None) => Ok(RawIor::Sellmeier(s)),
+                    (None, None, Some(n), k) => Ok(RawIor::Nk { n, k }),
+                    (None, None, None, Some(_)) => Err(de::Error::missing_field("n")),
+                    (None, None, None, None) => Err(de::Error::custom(
+                        "an empty IOR table; give { cauchy = [A, B] }, { sellmeier = { b = [..], c = [..] } } or { n = .., k = .. }",
+                    )),
+                    _ => Err(de::Error::custom(
+                        "an IOR table must be exactly one of { cauchy = [A, B] }, { sellmeier = { b = [..], c = [..] } } or { n = .., k = .. }",
+                    )),
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawEmission {
     pub spectrum: Option<S<RawSpectrum>>,
+    /// Linear sRGB radiance (alternative to `spectrum`).
+    pub rgb: Option<S<[f64; 3]>>,
     pub scale: Option<S<f64>>,
     pub two_sided: Option<bool>,
 }
@@ -97,19 +192,25 @@ pub(crate) struct RawLight {
     pub irradiance: Option<S<f64>>,
     pub radiance: Option<S<f64>>,
     pub spectrum: Option<S<RawSpectrum>>,
+    /// Environment map (EXR), relative to the scene file.
+    pub file: Option<S<String>>,
+    /// Environment map radiance scale.
+    pub scale: Option<S<f64>>,
 }
 
-/// A spectrum value: a number, a name, `{ blackbody = K }` or `{ nm = [..], values = [..] }`.
+/// A spectrum value: a number, a name, `{ blackbody = K }`, `{ nm = [..], values = [..] }` or
+/// `{ rgb = [r, g, b] }`.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum RawSpectrum {
     Constant(f64),
     Named(String),
     Blackbody(f64),
     Table { nm: Vec<f64>, values: Vec<f64> },
+    Rgb([f64; 3]),
 }
 
 const SPECTRUM_EXPECTING: &str =
-    "a spectrum: a number, a named illuminant such as \"D65\", { blackbody = 5500 } or { nm = [...], values = [...] }";
+    "a spectrum: a number, a named illuminant such as \"D65\", { blackbody = 5500 }, { nm = [...], values = [...] } or { rgb = [r, g, b] }";
 
 impl<'de> Deserialize<'de> for RawSpectrum {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
@@ -132,24 +233,28 @@ impl<'de> Deserialize<'de> for RawSpectrum {
                 Ok(RawSpectrum::Named(v.to_string()))
             }
             fn visit_map<A: MapAccess<'de>>(self, mut a: A) -> Result<RawSpectrum, A::Error> {
-                const FIELDS: &[&str] = &["blackbody", "nm", "values"];
-                let (mut bb, mut nm, mut values) = (None, None, None);
+                const FIELDS: &[&str] = &["blackbody", "nm", "values", "rgb"];
+                let (mut bb, mut nm, mut values, mut rgb) = (None, None, None, None);
                 while let Some(k) = a.next_key::<String>()? {
                     match k.as_str() {
                         "blackbody" if bb.is_none() => bb = Some(a.next_value::<f64>()?),
                         "nm" if nm.is_none() => nm = Some(a.next_value::<Vec<f64>>()?),
                         "values" if values.is_none() => values = Some(a.next_value::<Vec<f64>>()?),
-                        "blackbody" | "nm" | "values" => return Err(de::Error::duplicate_field("spectrum key")),
+                        "rgb" if rgb.is_none() => rgb = Some(a.next_value::<[f64; 3]>()?),
+                        "blackbody" | "nm" | "values" | "rgb" => {
+                            return Err(de::Error::duplicate_field("spectrum key"))
+                        }
                         other => return Err(de::Error::unknown_field(other, FIELDS)),
                     }
                 }
-                match (bb, nm, values) {
-                    (Some(k), None, None) => Ok(RawSpectrum::Blackbody(k)),
-                    (None, Some(nm), Some(values)) => Ok(RawSpectrum::Table { nm, values }),
-                    (None, Some(_), None) => Err(de::Error::missing_field("values")),
-                    (None, None, Some(_)) => Err(de::Error::missing_field("nm")),
+                match (bb, nm, values, rgb) {
+                    (Some(k), None, None, None) => Ok(RawSpectrum::Blackbody(k)),
+                    (None, Some(nm), Some(values), None) => Ok(RawSpectrum::Table { nm, values }),
+                    (None, None, None, Some(rgb)) => Ok(RawSpectrum::Rgb(rgb)),
+                    (None, Some(_), None, None) => Err(de::Error::missing_field("values")),
+                    (None, None, Some(_), None) => Err(de::Error::missing_field("nm")),
                     _ => Err(de::Error::custom(
-                        "a spectrum table must be either { blackbody = K } or { nm = [...], values = [...] }",
+                        "a spectrum table must be exactly one of { blackbody = K }, { nm = [...], values = [...] } or { rgb = [r, g, b] }",
                     )),
                 }
             }

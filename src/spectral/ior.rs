@@ -97,10 +97,7 @@ pub fn sellmeier(b: [f32; 3], c_um2: [f32; 3]) -> SampledSpectrum {
         (0..SPECTRUM_SAMPLES)
             .map(|i| {
                 let l2 = (wavelength_nm(i) as f64 * 1e-3).powi(2);
-                let n2 = 1.0
-                    + (0..3)
-                        .map(|j| b[j] as f64 * l2 / (l2 - c_um2[j] as f64))
-                        .sum::<f64>();
+                let n2 = 1.0 + (0..3).map(|j| b[j] as f64 * l2 / (l2 - c_um2[j] as f64)).sum::<f64>();
                 if n2 > 0.0 && n2.is_finite() {
                     n2.sqrt() as f32
                 } else {
@@ -207,7 +204,11 @@ mod tests {
         let (table, _) = named_ior("BK7").unwrap();
         // The table is the same formula sampled every 5 nm; the 1 nm grid interpolates it
         // linearly, so between rows the two differ by the curvature term only (< 1e-5).
-        let worst = s.0.iter().zip(&table.0).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        let worst =
+            s.0.iter()
+                .zip(&table.0)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
         assert!(worst < 2e-5, "worst |Δn| = {worst}");
         assert!((eval(&s, 550.0) - 1.51852).abs() < 1e-5);
     }

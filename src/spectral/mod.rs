@@ -14,7 +14,8 @@
 //!
 //! One concept per file: [`data`] (embedded CIE tables), [`grid`] (wavelength grid and
 //! interpolation), [`cmf`], [`illuminant`], [`blackbody`], [`table`] (user tables and
-//! constants), [`xyz`] (integration), [`srgb`] (XYZ → linear sRGB).
+//! constants), [`xyz`] (integration), [`srgb`] (XYZ → linear sRGB), [`ior`] (optical
+//! constants, Cauchy, Sellmeier), [`uplift`] (RGB → spectrum, Smits 1999).
 //!
 //! [`SPECTRUM_SAMPLES`]: crate::scene::model::SPECTRUM_SAMPLES
 
@@ -23,14 +24,18 @@ pub mod cmf;
 pub mod data;
 pub mod grid;
 pub mod illuminant;
+pub mod ior;
 pub mod srgb;
 pub mod table;
+pub mod uplift;
 pub mod xyz;
 
 pub use blackbody::{blackbody, planck_radiance};
 pub use cmf::cie_cmf;
 pub use grid::{eval, wavelength_nm};
 pub use illuminant::{named, NAMED_SPECTRA};
+pub use ior::{cauchy, named_ior, sellmeier, IOR_NAMES};
 pub use srgb::{xyz_to_linear_srgb, XYZ_TO_LINEAR_SRGB};
 pub use table::{constant, from_table};
+pub use uplift::{emission_white, rgb_to_emission_spectrum, rgb_to_spectrum, rgb_uplift};
 pub use xyz::{luminance, normalised_to_unit_luminance, spectrum_to_xyz};

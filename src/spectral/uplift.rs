@@ -3,12 +3,15 @@
 //! reference implementation uses.
 //!
 //! **Basis table.** B. Smits, "An RGB-to-Spectrum Conversion for Reflectances", Journal of
-//! Graphics Tools 4(4), 11–22 (1999), doi:10.1080/10867651.1999.10487511: 10 values per basis
-//! spectrum over 380–720 nm. The numbers below are the paper's table as tabulated by
-//! colour-science (BSD-3-Clause, `colour/recovery/datasets/smits1999.py`), which places the
-//! 10 values at λᵢ = 380 + i·340/9 nm (i = 0..9) and interpolates linearly between them; glint
-//! does the same and holds the end values outside 380–720 nm (so 720–780 nm repeat the 720 nm
-//! value). `glsl/spectral/rgb_uplift.glsl` holds the same numbers; a test compares the two.
+//! Graphics Tools 4(4), 11–22 (1999), doi:10.1080/10867651.1999.10487511: one value per basis
+//! spectrum for each of 10 bins of 34 nm covering 380–720 nm. The numbers are the paper's
+//! table (cross-checked against the copy in colour-science, BSD-3-Clause,
+//! `colour/recovery/datasets/smits1999.py`). glint places each value at its bin centre,
+//! λᵢ = 397 + 34·i nm (i = 0..9), interpolates linearly between centres and holds the end values
+//! outside 397–703 nm (so 703–780 nm repeat the last bin). This continuous reading reproduces
+//! saturated sRGB primaries under D65 within 3.5 %; piecewise-constant bins give 5.7 %, and
+//! colour-science's placement of the values at 380 + 37.8·i nm gives 10 %.
+//! `glsl/spectral/rgb_uplift.glsl` holds the same numbers; a GPU test compares the two.
 //!
 //! **Algorithm** (Smits 1999): with the smallest component m, the spectrum is m·white plus
 //! the two-colour part: e.g. for r ≤ g ≤ b, r·white + (g − r)·cyan + (b − g)·blue. It is
@@ -28,21 +31,35 @@ use super::xyz::luminance;
 use crate::scene::model::{SampledSpectrum, SPECTRUM_SAMPLES};
 use std::sync::OnceLock;
 
-/// Wavelength of basis sample 0 (nm).
-pub const SMITS_LAMBDA_MIN_NM: f32 = 380.0;
-/// Spacing of the basis samples (nm): 340/9, so sample 9 is at 720 nm.
-pub const SMITS_STEP_NM: f32 = 340.0 / 9.0;
+/// Centre of Smits' first bin (nm): the bins are 380–414, 414–448, ..., 686–720 nm.
+pub const SMITS_FIRST_CENTRE_NM: f32 = 397.0;
+/// Bin width = spacing of the bin centres (nm).
+pub const SMITS_STEP_NM: f32 = 34.0;
 
 /// Smits 1999 basis, rows white, cyan, magenta, yellow, red, green, blue; columns the 10
-/// samples at 380 + i·340/9 nm.
+/// bins, placed at their centres 397 + 34·i nm.
 pub const SMITS_BASIS: [[f32; 10]; 7] = [
-    [1.0000, 1.0000, 0.9999, 0.9993, 0.9992, 0.9998, 1.0000, 1.0000, 1.0000, 1.0000],
-    [0.9710, 0.9426, 1.0007, 1.0007, 1.0007, 1.0007, 0.1564, 0.0000, 0.0000, 0.0000],
-    [1.0000, 1.0000, 0.9685, 0.2229, 0.0000, 0.0458, 0.8369, 1.0000, 1.0000, 0.9959],
-    [0.0001, 0.0000, 0.1088, 0.6651, 1.0000, 1.0000, 0.9996, 0.9586, 0.9685, 0.9840],
-    [0.1012, 0.0515, 0.0000, 0.0000, 0.0000, 0.0000, 0.8325, 1.0149, 1.0149, 1.0149],
-    [0.0000, 0.0000, 0.0273, 0.7937, 1.0000, 0.9418, 0.1719, 0.0000, 0.0000, 0.0025],
-    [1.0000, 1.0000, 0.8916, 0.3323, 0.0000, 0.0000, 0.0003, 0.0369, 0.0483, 0.0496],
+    [
+        1.0000, 1.0000, 0.9999, 0.9993, 0.9992, 0.9998, 1.0000, 1.0000, 1.0000, 1.0000,
+    ],
+    [
+        0.9710, 0.9426, 1.0007, 1.0007, 1.0007, 1.0007, 0.1564, 0.0000, 0.0000, 0.0000,
+    ],
+    [
+        1.0000, 1.0000, 0.9685, 0.2229, 0.0000, 0.0458, 0.8369, 1.0000, 1.0000, 0.9959,
+    ],
+    [
+        0.0001, 0.0000, 0.1088, 0.6651, 1.0000, 1.0000, 0.9996, 0.9586, 0.9685, 0.9840,
+    ],
+    [
+        0.1012, 0.0515, 0.0000, 0.0000, 0.0000, 0.0000, 0.8325, 1.0149, 1.0149, 1.0149,
+    ],
+    [
+        0.0000, 0.0000, 0.0273, 0.7937, 1.0000, 0.9418, 0.1719, 0.0000, 0.0000, 0.0025,
+    ],
+    [
+        1.0000, 1.0000, 0.8916, 0.3323, 0.0000, 0.0000, 0.0003, 0.0369, 0.0483, 0.0496,
+    ],
 ];
 
 const WHITE: usize = 0;
@@ -92,7 +109,7 @@ pub fn smits_weights(rgb: [f32; 3]) -> [f32; 7] {
 /// the host twin of GLSL `rgb_uplift`, in the same f32 arithmetic.
 pub fn rgb_uplift(rgb: [f32; 3], lambda_nm: f32) -> f32 {
     let w = smits_weights(rgb);
-    let t = ((lambda_nm - SMITS_LAMBDA_MIN_NM) / SMITS_STEP_NM).clamp(0.0, 9.0);
+    let t = ((lambda_nm - SMITS_FIRST_CENTRE_NM) / SMITS_STEP_NM).clamp(0.0, 9.0);
     let t = if t.is_finite() { t } else { 0.0 };
     let i = (t as usize).min(8);
     let f = t - i as f32;
@@ -221,10 +238,12 @@ mod tests {
         }
         // Negative components are treated as 0.
         assert_eq!(rgb_uplift([-1.0, 0.0, 0.0], 600.0), 0.0);
-        // Beyond 720 nm the 720 nm sample is held.
+        // Outside the first/last bin centres the end values are held.
         assert_eq!(rgb_uplift([1.0, 0.0, 0.0], 780.0), 1.0149);
         assert_eq!(rgb_uplift([1.0, 0.0, 0.0], 720.0), 1.0149);
         assert_eq!(rgb_uplift([0.0, 0.0, 1.0], 380.0), 1.0);
+        assert_eq!(rgb_uplift([0.0, 1.0, 0.0], 397.0 + 4.0 * 34.0), 1.0);
+        assert!((rgb_uplift([0.0, 1.0, 0.0], 397.0 + 3.5 * 34.0) - 0.5 * (0.7937 + 1.0)).abs() < 1e-6);
     }
 
     #[test]

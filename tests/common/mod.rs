@@ -1,6 +1,8 @@
 //! Shared helpers of the integration tests: a validated lavapipe context.
 #![allow(dead_code)]
 
+pub mod chi_square;
+
 use glint::gpu::{Context, DeviceSelector};
 
 /// A context with the validation layer on (tests always validate). The device is the
