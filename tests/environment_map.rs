@@ -176,7 +176,9 @@ fn gpu_environment_map_matches_host() {
         );
         assert_eq!(o.rgb, s.rgb(q), "query {q:?}");
     }
-    assert!(boundary < n / 10_000, "{boundary} samples with a GPU/host pdf mismatch");
+    // GPU atan/sin/cos are less exact than the host's: a direction within ~1e-6 of a texel
+    // boundary may land on the other side. Expect a handful at most (1 seen on lavapipe).
+    assert!(boundary < n / 40_000, "{boundary} samples with a GPU/host pdf mismatch");
     // χ² of the GPU samples against the texel probabilities.
     let (mut chi2, mut dof) = (0.0f64, 0usize);
     for y in 0..h {

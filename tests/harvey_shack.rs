@@ -409,7 +409,20 @@ fn gpu_values_match_oracle_and_cpu_reference() {
             0.0
         };
         let f_scale = 1e-6 * (1.0 + peak_r.max(peak_t));
-        assert!(close(o.f, f, 1e-3, f_scale), "f: {ctx}");
+        // Near the facet's critical angle (transmitted facet cosine → 0) M_T is steep (∝ √c_t):
+        // f32 rounding of the directions moves it by more than 1e-3 there.
+        let facet_ct = {
+            let (ei, eo) = (
+                if c.wi[2] > 0.0 { 1.0 } else { r.eta[0] },
+                if c.wo[2] > 0.0 { 1.0 } else { r.eta[0] },
+            );
+            let h: Vec<f64> = (0..3).map(|k| -(ei * c.wi[k] + eo * c.wo[k])).collect();
+            let hl = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt().max(1e-12);
+            let d = (h[0] * c.wo[0] + h[1] * c.wo[1] + h[2] * c.wo[2]) / hl;
+            if c.wo[2] * c.wi[2] > 0.0 { 1.0 } else { d.abs() }
+        };
+        let rel = if facet_ct < 0.05 { 3e-2 } else { 1e-3 };
+        assert!(close(o.f, f, rel, f_scale), "f: {ctx}");
         assert!(close(o.pdf, pdf, 1e-3, 1e-6), "pdf: {ctx}");
         assert!(
             close(o.scatter[0][0] as f64, o.f, 1e-5, 1e-30),

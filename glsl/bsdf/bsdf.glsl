@@ -10,6 +10,7 @@
 #include "bsdf/lambertian.glsl"
 #include "bsdf/smooth_dielectric.glsl"
 #include "bsdf/smooth_conductor.glsl"
+#include "bsdf/harvey_shack.glsl"
 
 // Recorded lobe ids (vertex flags, bits 0..7) and the delta flag (bit 8).
 #define LOBE_REFLECTION 0u
@@ -56,6 +57,13 @@ float bsdf_eval(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi)
     if (m.kind == MATERIAL_LAMBERTIAN) {
         return lambertian_eval(spectrum_eval(m.albedo_spectrum, lambda), ns, ng, wo, wi);
     }
+    if (m.kind == MATERIAL_ROUGH_CONDUCTOR || m.kind == MATERIAL_ROUGH_DIELECTRIC) {
+        uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+        if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return 0.0;
+        if (!geometric_side_ok(ng, wo, wi, lobe)) return 0.0;
+        LocalFrame f = local_frame(ns);
+        return hs_scatter_eval(m, lambda, material_eta(m, lambda), to_local(f, wo), to_local(f, wi));
+    }
     return 0.0;
 }
 
@@ -63,6 +71,12 @@ float bsdf_eval(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi)
 float bsdf_pdf(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
     GpuMaterial m = materials[material];
     if (m.kind == MATERIAL_LAMBERTIAN) return lambertian_pdf(ns, ng, wi);
+    if (m.kind == MATERIAL_ROUGH_CONDUCTOR || m.kind == MATERIAL_ROUGH_DIELECTRIC) {
+        uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+        if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return 0.0;
+        LocalFrame f = local_frame(ns);
+        return hs_scatter_pdf(m, lambda, material_eta(m, lambda), to_local(f, wo), to_local(f, wi));
+    }
     return 0.0;
 }
 
@@ -108,7 +122,19 @@ bool bsdf_sample(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 u,
         s.pdf = 1.0;
         s.weight = M[0][0];
     } else {
-        return false;
+        bool specular;
+        uint lobe;
+        float pdf;
+        if (!hs_sample(m, lambda, eta, wo_l, u, wi_l, pdf, specular, lobe)) return false;
+        if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return false;
+        s.pdf = pdf;
+        if (specular) {
+            s.lobe = lobe | LOBE_DELTA_BIT;
+            s.weight = hs_specular_mueller(m, lambda, eta, wo_l, wi_l, lobe)[0][0] / pdf;
+        } else {
+            s.lobe = lobe;
+            s.weight = hs_scatter_eval(m, lambda, eta, wo_l, wi_l) * abs(wi_l.z) / pdf;
+        }
     }
     s.wi = from_local(f, wi_l);
     if (!(s.pdf > 0.0) || !geometric_side_ok(ng, wo, s.wi, s.lobe & 255u)) return false;
@@ -134,6 +160,8 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 w
     vec2 eta = material_eta(m, lambda);
     if (m.kind == MATERIAL_SMOOTH_DIELECTRIC) return smooth_dielectric_mueller(wo_l, wi_l, eta.x, lobe);
     if (m.kind == MATERIAL_SMOOTH_CONDUCTOR) return smooth_conductor_mueller(wo_l, eta);
-    return mat4(0.0);
+    if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return mat4(0.0);
+    if (delta) return hs_specular_mueller(m, lambda, eta, wo_l, wi_l, lobe);
+    return hs_scatter_mueller(m, lambda, eta, wo_l, wi_l);
 }
 #endif

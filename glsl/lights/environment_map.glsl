@@ -15,12 +15,15 @@
 
 // Texel (x, y) containing direction `dir` (any length > 0).
 uvec2 env_map_texel(vec3 dir, uint width, uint height) {
-    float len = length(dir);
-    float cos_theta = len > 0.0 ? clamp(dir.y / len, -1.0, 1.0) : 1.0;
-    float phi = (dir.x == 0.0 && dir.z == 0.0) ? 0.0 : atan(dir.z, dir.x);
+    // theta = atan2(|dir.xz|, dir.y) (more accurate than acos near the row boundaries and the
+    // poles); both atan arguments 0 only for the zero vector, which maps to texel (0, 0).
+    float rho = length(dir.xz);
+    bool pole = dir.x == 0.0 && dir.z == 0.0;
+    float theta = pole ? (dir.y < 0.0 ? PI : 0.0) : atan(rho, dir.y);
+    float phi = pole ? 0.0 : atan(dir.z, dir.x);
     if (phi < 0.0) phi += TWO_PI;
     float u = phi / TWO_PI;
-    float v = acos(cos_theta) / PI;
+    float v = theta / PI;
     uint x = min(uint(u * float(width)), width - 1u);
     uint y = min(uint(v * float(height)), height - 1u);
     return uvec2(x, y);

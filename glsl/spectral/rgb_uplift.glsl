@@ -8,6 +8,7 @@
 
 #define SMITS_FIRST_CENTRE_NM 397.0
 #define SMITS_STEP_NM 34.0
+#define SMITS_INV_STEP_PER_NM 0.029411764705882353  // 1/34, a multiply (exact rounding) not a divide
 
 const float SMITS_WHITE[10] = float[10](1.0000, 1.0000, 0.9999, 0.9993, 0.9992, 0.9998, 1.0000, 1.0000, 1.0000, 1.0000);
 const float SMITS_CYAN[10] = float[10](0.9710, 0.9426, 1.0007, 1.0007, 1.0007, 1.0007, 0.1564, 0.0000, 0.0000, 0.0000);
@@ -21,7 +22,7 @@ const float SMITS_BLUE[10] = float[10](1.0000, 1.0000, 0.8916, 0.3323, 0.0000, 0
 // fine: the uplift is positively homogeneous); negative components count as 0; result >= 0.
 float rgb_uplift(vec3 rgb, float lambda_nm) {
     vec3 c = max(rgb, vec3(0.0));
-    float t = clamp((lambda_nm - SMITS_FIRST_CENTRE_NM) / SMITS_STEP_NM, 0.0, 9.0);
+    float t = clamp((lambda_nm - SMITS_FIRST_CENTRE_NM) * SMITS_INV_STEP_PER_NM, 0.0, 9.0);
     if (!(t == t)) t = 0.0;  // NaN wavelength
     uint i = min(uint(t), 8u);
     float f = t - float(i);

@@ -174,7 +174,28 @@ pub struct GpuScene {
     pub bvh_nodes_count: usize,
 }
 
-/// Packs a scene's materials.
+/// Packs a scene's materials, appending each Harvey–Shack material's τ/N_T table
+/// (bsdf_tables::harvey_shack) to `tables`, whose first element will sit at `spectra[base]`.
+pub fn materials_with_tables(scene: &Scene, base: usize, tables: &mut Vec<f32>) -> Vec<GpuMaterial> {
+    let mut out = materials(scene);
+    for (g, m) in out.iter_mut().zip(&scene.materials) {
+        let (ior, surface, dielectric) = match &m.kind {
+            MaterialKind::RoughConductor { ior, surface } => (ior, surface, false),
+            MaterialKind::RoughDielectric { ior, surface } => (ior, surface, true),
+            _ => continue,
+        };
+        let n = &scene.spectra[ior.n as usize];
+        g.table_offset = (base + tables.len()) as u32;
+        tables.extend(crate::bsdf_tables::harvey_shack::harvey_shack_tables(
+            surface,
+            |nm| crate::spectral::eval(n, nm),
+            dielectric,
+        ));
+    }
+    out
+}
+
+/// Packs a scene's materials (without table offsets: see `materials_with_tables`).
 pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
     scene
         .materials
@@ -307,6 +328,9 @@ impl GpuScene {
         if map.is_some() {
             spectra.extend(crate::spectral::uplift::emission_white().0);
         }
+        let mut tables = Vec::new();
+        let packed_materials = materials_with_tables(scene, spectra.len(), &mut tables);
+        spectra.extend(tables);
         let (env_texels, env_cdf) = match &sampler {
             Some(s) => (bytes(&s.texels).to_vec(), bytes(&s.cdf).to_vec()),
             None => (vec![0u8; 16], vec![0u8; 16]),
@@ -322,7 +346,7 @@ impl GpuScene {
             triangle_light_pdf: up("triangle_light_pdf", bytes(&lights.triangle_light_pdf))?,
             emitter_triangles: up("emitter_triangles", bytes(&lights.emitter_triangles))?,
             emitter_cdf: up("emitter_cdf", bytes(&lights.emitter_cdf))?,
-            materials: up("materials", bytes(&materials(scene)))?,
+            materials: up("materials", bytes(&packed_materials))?,
             distant_lights: up("distant_lights", bytes(&distant_lights(scene)))?,
             spectra: up("spectra", bytes(&spectra))?,
             cmf: up("cmf", bytes(&cmf_table()))?,

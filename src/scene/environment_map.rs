@@ -64,18 +64,23 @@ pub fn texel_solid_angle(y: u32, width: u32, height: u32) -> f32 {
 
 /// The texel (x, y) that direction `dir` (any length > 0) falls in.
 pub fn texel_of(dir: Vec3, width: u32, height: u32) -> (u32, u32) {
-    let len = dir.length();
-    let cos_theta = if len > 0.0 { (dir.y / len).clamp(-1.0, 1.0) } else { 1.0 };
-    let mut phi = if dir.x == 0.0 && dir.z == 0.0 {
-        0.0
+    // θ = atan2(|ω_xz|, ω_y): accurate near row boundaries and poles (acos is not, on GPUs).
+    let pole = dir.x == 0.0 && dir.z == 0.0;
+    let theta = if pole {
+        if dir.y < 0.0 {
+            PI
+        } else {
+            0.0
+        }
     } else {
-        dir.z.atan2(dir.x)
+        (dir.x * dir.x + dir.z * dir.z).sqrt().atan2(dir.y)
     };
+    let mut phi = if pole { 0.0 } else { dir.z.atan2(dir.x) };
     if phi < 0.0 {
         phi += 2.0 * PI;
     }
     let u = phi / (2.0 * PI);
-    let v = cos_theta.acos() / PI;
+    let v = theta / PI;
     let x = ((u * width as f32) as u32).min(width - 1);
     let y = ((v * height as f32) as u32).min(height - 1);
     (x, y)

@@ -35,6 +35,10 @@ use std::sync::OnceLock;
 pub const SMITS_FIRST_CENTRE_NM: f32 = 397.0;
 /// Bin width = spacing of the bin centres (nm).
 pub const SMITS_STEP_NM: f32 = 34.0;
+/// 1 / [`SMITS_STEP_NM`] as the literal the GLSL uses (a multiply is exactly rounded on every
+/// Vulkan device, a divide is not).
+#[allow(clippy::excessive_precision)]
+pub const SMITS_INV_STEP_PER_NM: f32 = 0.029411764705882353;
 
 /// Smits 1999 basis, rows white, cyan, magenta, yellow, red, green, blue; columns the 10
 /// bins, placed at their centres 397 + 34·i nm.
@@ -109,7 +113,7 @@ pub fn smits_weights(rgb: [f32; 3]) -> [f32; 7] {
 /// the host twin of GLSL `rgb_uplift`, in the same f32 arithmetic.
 pub fn rgb_uplift(rgb: [f32; 3], lambda_nm: f32) -> f32 {
     let w = smits_weights(rgb);
-    let t = ((lambda_nm - SMITS_FIRST_CENTRE_NM) / SMITS_STEP_NM).clamp(0.0, 9.0);
+    let t = ((lambda_nm - SMITS_FIRST_CENTRE_NM) * SMITS_INV_STEP_PER_NM).clamp(0.0, 9.0);
     let t = if t.is_finite() { t } else { 0.0 };
     let i = (t as usize).min(8);
     let f = t - i as f32;
