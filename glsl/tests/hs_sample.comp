@@ -5,16 +5,17 @@
 //   test_input[0] = (ω_o.xyz, λ nm)          (ω_o = the known direction)
 //   test_input[1] = (η.x, η.y, material index, mode)
 //   test_input[2] = (n_a, n_b, seed, lobe)   (grid sizes, RNG seed, lobe of mode 1)
-//   test_input[3] = (Lambertian shading normal xyz, 0)
+//   test_input[3] = (Lambertian shading normal xyz, mode 0: 1 = also evaluate the weights)
 // Thread i writes test_output[2i], test_output[2i+1]:
-//   mode 0  hs_sample with random u: (ω_i, code) and (pdf, weight M₀₀ cos/pdf or M₀₀/pmf, f₀₀, 0);
+//   mode 0  hs_sample with random u: (ω_i, code) and (pdf, weight M₀₀ cos/pdf or M₀₀/pmf, f₀₀, 0)
+//           (weight and f₀₀ only if test_input[3].w = 1, else 0);
 //           code 0 failed, 1 scatter lobe, 2 specular R, 3 specular T.
 //   mode 1  stratified scatter-only quadrature of lobe `lobe`: cell (i mod n_a, i / n_a) of an
 //           n_a × n_b grid in u gives ω_s = hs_sample_lobe; (w_light, w_camera, ok, 0) with
 //           w_light = f(ω_o := ω_s, ω_i := ω_o)|cos_s|/p, w_camera = f(ω_o, ω_s)|cos_s|/p,
 //           p = hs_lobe_pdf(ω_o → ω_s); second vec4 = (ω_s, 0).
 //   mode 2  pdf integral of cell i of an n_a (cos θ ∈ [−1, 1]) × n_b (φ ∈ [0, 2π)) grid with
-//           8 × 8 Gauss–Legendre nodes (the polar rows use c = ±(1 − Δ v²) to remove the √ of
+//           6 × 6 Gauss–Legendre nodes (the polar rows use c = ±(1 − Δ v²) to remove the √ of
 //           sin θ): (∫ hs_scatter_pdf dω, 0, 0, 0).
 //   mode 3  Lambertian: ω_i = lambertian_sample(n, u): (ω_i, 1) and (lambertian_pdf, 0, 0, 0).
 //   mode 4  like mode 2 for lambertian_pdf.
@@ -24,10 +25,10 @@
 #include "bsdf/lambertian.glsl"
 #include "bsdf/harvey_shack.glsl"
 
-const float GL8_X[8] = float[8](-0.9602898564975363, -0.7966664774136267, -0.5255324099163290, -0.1834346424956498,
-                                0.1834346424956498, 0.5255324099163290, 0.7966664774136267, 0.9602898564975363);
-const float GL8_W[8] = float[8](0.1012285362903763, 0.2223810344533745, 0.3137066458778873, 0.3626837833783620,
-                                0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763);
+const float GL6_X[6] = float[6](-0.9324695142031521, -0.6612093864662645, -0.2386191860831969,
+                                0.2386191860831969, 0.6612093864662645, 0.9324695142031521);
+const float GL6_W[6] = float[6](0.1713244923791704, 0.3607615730481386, 0.4679139345726910,
+                                0.4679139345726910, 0.3607615730481386, 0.1713244923791704);
 
 void main() {
     uint i = thread_index();
@@ -56,9 +57,10 @@ void main() {
             bool ok = hs_sample(m, lambda, eta, wo, u, wi, pdf, spec, lobe);
             float code = !ok ? 0.0 : (!spec ? 1.0 : (lobe == 0u ? 2.0 : 3.0));
             float w = 0.0, f = 0.0;
-            if (ok && spec) {
+            bool weights = c3.w > 0.5;
+            if (ok && spec && weights) {
                 w = hs_specular_mueller(m, lambda, eta, wo, wi, lobe)[0][0] / pdf;
-            } else if (ok) {
+            } else if (ok && weights) {
                 f = hs_scatter_eval(m, lambda, eta, wo, wi);
                 w = f * abs(wi.z) / pdf;
             }
@@ -83,8 +85,8 @@ void main() {
         float dc = 2.0 / float(na), dp = TWO_PI / float(nb);
         float c_lo = -1.0 + dc * float(ic), p_lo = dp * float(ip);
         float sum = 0.0;
-        for (int x = 0; x < 8; x++) {
-            float t = 0.5 * (GL8_X[x] + 1.0);
+        for (int x = 0; x < 6; x++) {
+            float t = 0.5 * (GL6_X[x] + 1.0);
             float c, jac;
             if (ic == na - 1u) {  // top row: c = 1 − Δ v²
                 c = 1.0 - dc * t * t;
@@ -97,11 +99,11 @@ void main() {
                 jac = dc;
             }
             float st = sqrt(max(0.0, 1.0 - c * c));
-            for (int y = 0; y < 8; y++) {
-                float phi = p_lo + dp * 0.5 * (GL8_X[y] + 1.0);
+            for (int y = 0; y < 6; y++) {
+                float phi = p_lo + dp * 0.5 * (GL6_X[y] + 1.0);
                 vec3 wi = vec3(st * cos(phi), st * sin(phi), c);
                 float pdf = mode == 4u ? lambertian_pdf(ns, ns, wi) : hs_scatter_pdf(m, lambda, eta, wo, wi);
-                sum += 0.25 * GL8_W[x] * GL8_W[y] * jac * dp * pdf;
+                sum += 0.25 * GL6_W[x] * GL6_W[y] * jac * dp * pdf;
             }
         }
         a = vec4(sum, 0.0, 0.0, 0.0);

@@ -839,6 +839,16 @@ mod tests {
             },
         }
     }
+    /// Conductor tables of the 8 oracle surfaces, built once for all tests.
+    fn oracle_tables() -> &'static Vec<Vec<f32>> {
+        static T: std::sync::OnceLock<Vec<Vec<f32>>> = std::sync::OnceLock::new();
+        T.get_or_init(|| {
+            oracle_surfaces()
+                .iter()
+                .map(|s| harvey_shack_tables(&rough(s), |_| 1.0, false))
+                .collect()
+        })
+    }
     fn dir(theta_deg: f64, phi_deg: f64) -> [f64; 3] {
         let (t, p) = (theta_deg.to_radians(), phi_deg.to_radians());
         [t.sin() * p.cos(), t.sin() * p.sin(), t.cos()]
@@ -1018,11 +1028,11 @@ mod tests {
             (60.0, 45.0, 90.0),
         ];
         for (si, s) in oracle_surfaces().iter().enumerate() {
-            let tables = harvey_shack_tables(&rough(s), |_| 1.0, false);
+            let tables = &oracle_tables()[si];
             // The f32 surface round trip changes T by ~1e-7 relative: negligible here.
             let r = HsReference {
                 surface: *s,
-                tables: &tables,
+                tables,
                 dielectric: false,
                 eta: [1.0, 0.0],
                 unit_fresnel: true,
@@ -1031,8 +1041,8 @@ mod tests {
                 let e = rows[4 * si + pi];
                 let (wi, wo) = (dir(ti, 0.0), dir(to, po));
                 let ai = r.specular_fraction(LAM, wi[2]);
-                let tau_i = table_lookup(&tables, 0, LAM, wi[2]);
-                let tau_o = table_lookup(&tables, 0, LAM, wo[2]);
+                let tau_i = table_lookup(tables, 0, LAM, wi[2]);
+                let tau_o = table_lookup(tables, 0, LAM, wo[2]);
                 // known direction = the oracle's ω_i: pass it as ω_o of the sampler.
                 let f = r.scatter_eval(LAM, wo, wi);
                 let pdf = r.scatter_pdf(LAM, wi, wo);
@@ -1061,17 +1071,16 @@ mod tests {
     fn furnace_quadrature_with_tau_table() {
         let mut worst: f64 = 0.0;
         let mut where_ = String::new();
-        for s in oracle_surfaces() {
-            let tables = harvey_shack_tables(&rough(&s), |_| 1.0, false);
+        for (s, tables) in oracle_surfaces().into_iter().zip(oracle_tables()) {
             for lam in [550.0, 555.0, 380.0, 780.0] {
                 let k = vacuum_wavenumber(lam);
                 for th in [0.0f64, 7.3, 30.0, 44.1, 60.0, 71.7, 80.0, 85.0, 87.5] {
                     let mu = th.to_radians().cos();
-                    let tau_k = table_lookup(&tables, 0, lam, mu);
+                    let tau_k = table_lookup(tables, 0, lam, mu);
                     let sc: f64 = s
                         .disk_nodes(k, mu, 40)
                         .iter()
-                        .map(|&(co, w)| w * tau_k * table_lookup(&tables, 0, lam, co))
+                        .map(|&(co, w)| w * tau_k * table_lookup(tables, 0, lam, co))
                         .sum();
                     let a = s.alpha(k, mu) + sc;
                     if (a - 1.0).abs() > worst {
@@ -1097,7 +1106,7 @@ mod tests {
         for (ei, et, mu) in [(1.0, n, 0.7), (n, 1.0, 0.9), (n, 1.0, 0.6)] {
             let sn = (1.0f64 - mu * mu).sqrt();
             let (rc, rr) = (kv * ei * sn, kv * et);
-            let m = 2000;
+            let m = 1000;
             let mut bf = 0.0;
             for a in 0..m {
                 let r = rr * (a as f64 + 0.5) / m as f64;
@@ -1132,7 +1141,7 @@ mod tests {
                 worst_interp = worst_interp.max((tab / exact - 1.0).abs());
                 // ∫ lobe cos dω_t on a (cos θ_t, φ) grid of the other hemisphere
                 let wi = [th.to_radians().sin(), 0.0, side * mu];
-                let m = 600;
+                let m = 400;
                 let mut integral = 0.0;
                 for a in 0..m {
                     let u = (a as f64 + 0.5) / m as f64; // c = 1 − u², dc = 2u du

@@ -196,9 +196,17 @@ pub fn describe_scene(s: &Scene) -> String {
         s.distant_lights.len(),
         if s.environment.is_some() { "constant" } else { "none" }
     );
-    let _ = writeln!(
-        o,
-        "  models: classical radiometric transport at the hero wavelength (no diffractive or polarizing material: no coherence solve, no polarization, 1 wavelength per path)"
-    );
+    let polarizing: Vec<&str> = s
+        .materials
+        .iter()
+        .filter(|m| !matches!(m.kind, MaterialKind::Lambertian { .. }))
+        .map(|m| m.name.as_str())
+        .collect();
+    let polarization = if polarizing.is_empty() {
+        "Stokes transport is carried but every material depolarizes (Lambertian only)".to_string()
+    } else {
+        format!("Mueller matrices at Fresnel interfaces of {}", polarizing.join(", "))
+    };
+    let _ = writeln!(o, "  models: hero wavelength only (1 wavelength per path); {polarization}; no coherence solve yet (all materials non-diffractive)");
     o
 }
