@@ -245,6 +245,13 @@ fn run(cli: Cli) -> Result<(), String> {
                     }
                 });
             }
+            let (w, h) = opts.resolution.unwrap_or((scene.camera.width, scene.camera.height));
+            eprintln!(
+                "glint: rendering {} at {w}x{h}, {} spp on {} (Ctrl-C writes the image so far)",
+                args.scene.display(),
+                opts.spp,
+                ctx.info.name
+            );
             let mut progress = progress_bar;
             let scene_path = args.scene.clone();
             let out_ck = out.clone();

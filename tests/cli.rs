@@ -120,3 +120,73 @@ fn render_writes_exr_and_png_with_metadata() {
     assert!(get("glint.device").is_some() && get("glint.scene").is_some() && get("glint.time_s").is_some());
     assert!(Path::new(&d.join("out.png")).exists());
 }
+
+/// Starts `glint render` with far more samples than it can finish, interrupts it with SIGINT
+/// once it has started rendering, and checks the partial image was written.
+#[test]
+fn ctrl_c_writes_the_partial_image() {
+    let d = temp_dir("interrupt");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, GOOD.replace("resolution = [16, 12]", "resolution = [64, 64]")).unwrap();
+    let exr = d.join("out.exr");
+    let mut child = glint()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&exr)
+        .args(["--spp", "1000000", "--wave-size", "1024"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait for the start line (printed once the Ctrl-C handler is installed), then a moment.
+    let mut stderr_pipe = std::io::BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    use std::io::BufRead;
+    while stderr_pipe.read_line(&mut line).unwrap() > 0 && !line.contains("glint: rendering") {
+        line.clear();
+    }
+    assert!(line.contains("glint: rendering"), "no start line");
+    std::thread::sleep(std::time::Duration::from_millis(1000));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stderr_pipe, &mut rest).unwrap();
+    let stderr = rest;
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!out.status.success(), "an interrupted render exits non-zero");
+    let meta = glint::film::read_exr_metadata(&exr).expect("partial EXR written");
+    let get = |k: &str| meta.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
+    assert_eq!(get("glint.interrupted").as_deref(), Some("true"));
+    let samples: u64 = get("glint.samples").unwrap().parse().unwrap();
+    assert!(samples > 0, "some samples were accumulated");
+    let (_, _, px) = glint::film::read_exr_rgb(&exr).unwrap();
+    assert!(px.iter().any(|p| p[1] > 0.0) && px.iter().all(|p| p.iter().all(|c| c.is_finite())));
+    assert!(d.join("out.png").exists());
+}
+
+#[test]
+fn time_limit_stops_the_render() {
+    let d = temp_dir("time-limit");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, GOOD).unwrap();
+    let exr = d.join("out.exr");
+    let t = std::time::Instant::now();
+    let out = glint()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&exr)
+        .args(["--spp", "100000000", "--time-limit", "1.0", "--wave-size", "64"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(t.elapsed().as_secs_f64() < 60.0);
+    let meta = glint::film::read_exr_metadata(&exr).unwrap();
+    let spp: u64 = meta.iter().find(|(n, _)| n == "glint.spp").unwrap().1.parse().unwrap();
+    assert!(spp < 100000000);
+}

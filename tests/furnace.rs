@@ -108,7 +108,12 @@ fn rough_perfect_conductor_furnace_is_one() {
     // Harvey–Shack V4 is energy conserving from the camera side too (PHYSICS.md §6.4: albedo
     // 1 ± 2e-4 with M_R = I); a κ → ∞ conductor has M_R ≈ I. Two surfaces: ABC and Gaussian.
     use glint::scene::{Psd, RoughSurface};
-    for psd in [Psd::Abc { b_um: 5.0, c: 3.0 }, Psd::Gaussian { correlation_length_um: 1.0 }] {
+    for psd in [
+        Psd::Abc { b_um: 5.0, c: 3.0 },
+        Psd::Gaussian {
+            correlation_length_um: 1.0,
+        },
+    ] {
         let s = furnace(|s| MaterialKind::RoughConductor {
             ior: constant_ior(s, 0.0, 1e4),
             surface: RoughSurface { sigma_h_um: 0.1, psd },
