@@ -768,7 +768,7 @@ fn chi_square_tail_function() {
     assert!(r.p_value < 1e-6, "{r:?}");
     let mut zero = vec![10.0; 10];
     zero[3] = 0.0;
-    assert!(chi_square::pearson(&vec![10.0; 10], &zero, 5.0).is_err());
+    assert!(chi_square::pearson(&[10.0; 10], &zero, 5.0).is_err());
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -26,6 +26,22 @@
 //! radius ρ_r = k_v η_t); tabulating it keeps the GPU evaluation free of quadrature. It is
 //! continuous in μ but has a kink at the critical angle (interior incidence), where the linear
 //! interpolation errs most (measured by the unit tests).
+//!
+//! # Choices within §6.4
+//!
+//! * The fixed point is solved for the tabulated τ_j itself, with τ interpolated linearly in μ
+//!   and clamped exactly as the GPU does ([`HsSurface::solve_chi`]), so the V4 energy condition
+//!   holds at every node for the interpolant the renderer uses; χ_j = τ_j/√((1 − α_j)/N_j) agrees
+//!   with the oracle's χ table to < 1e-3.
+//! * Rough-dielectric transmission beyond the critical angle: there is no specular transmission
+//!   (pmf 0, ξ_T = 1), and the scatter weight 1 − α_T uses cos θ_t := 0, the continuous extension
+//!   of α_T = exp(−(k_v σ_h (η_i cos θ_i − η_t |cos θ_t|))²). The spec's α_T := 0 would give the
+//!   lobe the full weight 1 however smooth the surface (energy gain at total internal reflection
+//!   even for σ_h → 0). Even so the separately normalised R and T lobes are not jointly energy
+//!   conserving inside the dielectric beyond the critical angle (open, §11 item 7).
+
+// `!(x > 0.0)` is used on purpose: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use crate::scene::{Psd, RoughSurface};
 use std::f64::consts::PI;
@@ -151,7 +167,8 @@ pub fn phi_max(rho: f64, rho_c: f64, rho_r: f64) -> f64 {
 /// Gauss–Legendre nodes and weights on [−1, 1], cached for the sizes used here.
 fn gauss_legendre(n: usize) -> std::sync::Arc<Vec<(f64, f64)>> {
     use std::sync::{Arc, Mutex, OnceLock};
-    static CACHE: OnceLock<Mutex<Vec<(usize, Arc<Vec<(f64, f64)>>)>>> = OnceLock::new();
+    type Nodes = Arc<Vec<(f64, f64)>>;
+    static CACHE: OnceLock<Mutex<Vec<(usize, Nodes)>>> = OnceLock::new();
     let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
     if let Some((_, v)) = cache.lock().unwrap().iter().find(|(m, _)| *m == n) {
         return v.clone();

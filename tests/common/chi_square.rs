@@ -61,13 +61,10 @@ pub fn pearson(observed: &[f64], expected: &[f64], min_expected: f64) -> Result<
     let mut impossible = 0.0;
     for &i in &idx {
         let (o, e) = (observed[i], expected[i]);
-        if !(e > 0.0) {
+        if e <= 0.0 || e.is_nan() {
             impossible += o;
-        } else if e < min_expected {
-            pooled_obs += o;
-            pooled_exp += e;
-            pooled += 1;
-        } else if pooled_exp > 0.0 && pooled_exp < min_expected {
+        } else if e < min_expected || (pooled_exp > 0.0 && pooled_exp < min_expected) {
+            // low-expectation cells, then larger ones until the pool reaches the threshold
             pooled_obs += o;
             pooled_exp += e;
             pooled += 1;
