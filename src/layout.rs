@@ -170,6 +170,12 @@ gpu_struct! {
         /// Environment map size in texels (0 × 0: no map).
         env_width: u32,
         env_height: u32,
+        /// Index in `spectra` of the first of the 7 Smits uplift basis spectra (white, cyan,
+        /// magenta, yellow, red, green, blue; spectral::uplift::smits_basis_spectra).
+        uplift_basis: u32,
+        pad0: u32,
+        pad1: u32,
+        pad2: u32,
     }
 }
 
@@ -294,6 +300,26 @@ bindings! {
     TestOutput = "test_output" : "vec4", 16, "test kernels: outputs";
 }
 
+/// Bindings no kernel writes (declared `readonly`, which lets the compiler cache loads).
+pub const READ_ONLY: &[&str] = &[
+    "globals",
+    "bvh_nodes",
+    "bvh_triangles",
+    "vertex_positions",
+    "vertex_normals",
+    "triangle_vertices",
+    "triangle_light_pdf",
+    "emitter_triangles",
+    "emitter_cdf",
+    "materials",
+    "distant_lights",
+    "spectra",
+    "cmf",
+    "env_texels",
+    "env_cdf",
+    "test_input",
+];
+
 /// Every struct shared with GLSL.
 pub fn struct_decls() -> Vec<(&'static str, String, Vec<(&'static str, usize, usize)>)> {
     fn one<T: GpuStruct>() -> (&'static str, String, Vec<(&'static str, usize, usize)>) {
@@ -382,9 +408,15 @@ pub fn glsl_header() -> String {
         .replace("struct StagePush {", "layout(push_constant) uniform StagePushBlock {")
         .replace("};\n", "} push;\n");
     s.push_str(&push);
+    // Every binding is its own buffer (restrict); kernels only read the scene (readonly).
     for (i, b) in BINDINGS.iter().enumerate() {
+        let access = if READ_ONLY.contains(&b.name) {
+            "restrict readonly "
+        } else {
+            "restrict "
+        };
         s.push_str(&format!(
-            "layout(std430, set = 0, binding = {i}) buffer Binding_{name} {{ {elem} {name}[]; }};\n",
+            "layout(std430, set = 0, binding = {i}) {access}buffer Binding_{name} {{ {elem} {name}[]; }};\n",
             name = b.name,
             elem = b.glsl_element
         ));

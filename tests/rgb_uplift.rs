@@ -66,7 +66,25 @@ fn gpu_uplift_equals_host() {
     let mut ks = KernelSet::new(&ctx).unwrap();
     let inbuf = Buffer::with_data(&ctx, "in", bytemuck::cast_slice(&input)).unwrap();
     let outbuf = Buffer::storage(&ctx, "out", n as u64 * 16).unwrap();
-    let set = ks.bind(&[(B::TestInput, &inbuf), (B::TestOutput, &outbuf)]).unwrap();
+    // The kernel reads the uplift basis from `spectra` at globals.uplift_basis (here 0).
+    let basis: Vec<f32> = glint::spectral::uplift::smits_basis_spectra()
+        .iter()
+        .flat_map(|s| s.0.clone())
+        .collect();
+    let spectra = Buffer::with_data(&ctx, "basis", bytemuck::cast_slice(&basis)).unwrap();
+    let g = glint::layout::Globals::default();
+    let globals = Buffer::with_data(&ctx, "globals", unsafe {
+        std::slice::from_raw_parts(&g as *const _ as *const u8, std::mem::size_of_val(&g))
+    })
+    .unwrap();
+    let set = ks
+        .bind(&[
+            (B::TestInput, &inbuf),
+            (B::TestOutput, &outbuf),
+            (B::Spectra, &spectra),
+            (B::Globals, &globals),
+        ])
+        .unwrap();
     let k = ks.get("tests_rgb_uplift").unwrap();
     let push = StagePush {
         wave_count: n as u32,

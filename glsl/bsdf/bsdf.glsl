@@ -141,27 +141,30 @@ bool bsdf_sample(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 u,
     return s.weight > 0.0 && !isinf(s.weight) && !isnan(s.weight);
 }
 
-// Mueller matrix of the recorded lobe at λ for light arriving along −ω_i and leaving along
-// ω_o, in the interaction frames of §1.4 (the caller rotates the Stokes vector). A non-delta
-// lobe returns f (sr⁻¹); the caller multiplies by |cos θ_i| (§5.4). Zero if not allowed.
-mat4 bsdf_mueller(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits) {
+// The recorded lobe at λ for light arriving along −ω_i and leaving along ω_o, as scale × one
+// Fresnel matrix in the interaction frames of §1.4 (the caller rotates the Stokes vector). A
+// non-delta lobe is f (sr⁻¹); the caller multiplies by |cos θ_i| (§5.4). Zero if not allowed.
+FresnelLobe bsdf_lobe(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits) {
     GpuMaterial m = materials[material];
     uint lobe = lobe_bits & 255u;
     bool delta = (lobe_bits & LOBE_DELTA_BIT) != 0u;
-    if (!geometric_side_ok(ng, wo, wi, lobe)) return mat4(0.0);
+    if (!geometric_side_ok(ng, wo, wi, lobe)) return fresnel_lobe_zero();
     if (m.kind == MATERIAL_LAMBERTIAN) {
         // Depolarizer: only M₀₀ (§6.3).
-        mat4 M = mat4(0.0);
-        M[0][0] = lambertian_eval(spectrum_eval(m.albedo_spectrum, lambda), ns, ng, wo, wi);
-        return M;
+        float f = lambertian_eval(spectrum_eval(m.albedo_spectrum, lambda), ns, ng, wo, wi);
+        return fresnel_lobe(FRESNEL_LOBE_DEPOLARIZE, f, 1.0, 1.0, vec2(1.0, 0.0));
     }
     LocalFrame f = local_frame(ns);
     vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
     vec2 eta = material_eta(m, lambda);
-    if (m.kind == MATERIAL_SMOOTH_DIELECTRIC) return smooth_dielectric_mueller(wo_l, wi_l, eta.x, lobe);
-    if (m.kind == MATERIAL_SMOOTH_CONDUCTOR) return smooth_conductor_mueller(wo_l, eta);
-    if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return mat4(0.0);
-    if (delta) return hs_specular_mueller(m, lambda, eta, wo_l, wi_l, lobe);
-    return hs_scatter_mueller(m, lambda, eta, wo_l, wi_l);
+    if (m.kind == MATERIAL_SMOOTH_DIELECTRIC) return smooth_dielectric_lobe(wo_l, wi_l, eta.x, lobe);
+    if (m.kind == MATERIAL_SMOOTH_CONDUCTOR) return smooth_conductor_lobe(wo_l, eta);
+    if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return fresnel_lobe_zero();
+    if (delta) return hs_specular_lobe(m, lambda, eta, wo_l, wi_l, lobe);
+    return hs_scatter_lobe(m, lambda, eta, wo_l, wi_l);
+}
+
+mat4 bsdf_mueller(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits) {
+    return fresnel_lobe_mueller(bsdf_lobe(material, lambda, ns, ng, wo, wi, lobe_bits));
 }
 #endif

@@ -252,19 +252,33 @@ float hs_lobe_factor(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi,
     return one_minus_at * kv * kv * eo * eo * p / nt;
 }
 
-// Mueller matrix of the scatter lobe (sr⁻¹, no cosine) in the (d_in = −ω_i, d_out = ω_o) frames.
-mat4 hs_scatter_mueller(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi) {
+// The scatter lobe (sr⁻¹, no cosine) as scale × Fresnel at the half vector, in the
+// (d_in = −ω_i, d_out = ω_o) frames.
+FresnelLobe hs_scatter_lobe(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi) {
     float c;
     vec2 e;
     bool trans;
     float f = hs_lobe_factor(m, lambda_nm, eta, wo, wi, c, e, trans);
-    if (!(f > 0.0)) return mat4(0.0);
+    if (!(f > 0.0)) return fresnel_lobe_zero();
 #ifdef HS_WHITE_FURNACE
-    return f * mat4(1.0);
+    return fresnel_lobe(FRESNEL_LOBE_DEPOLARIZE, f, 1.0, 1.0, e);  // M₀₀ only (furnace tests)
 #else
-    if (!trans) return f * fresnel_reflection_mueller(c, e);
-    if (!(c > 0.0)) return mat4(0.0);
-    return f * fresnel_transmission_mueller(c, e);
+    if (!trans) return fresnel_lobe(FRESNEL_LOBE_REFLECT, f, c, 0.0, e);
+    if (!(c > 0.0)) return fresnel_lobe_zero();
+    return fresnel_lobe(FRESNEL_LOBE_TRANSMIT, f, c, 0.0, e);
+#endif
+}
+
+// Mueller matrix of the scatter lobe (sr⁻¹, no cosine) in the (d_in = −ω_i, d_out = ω_o) frames.
+mat4 hs_scatter_mueller(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi) {
+#ifdef HS_WHITE_FURNACE
+    float c;
+    vec2 e;
+    bool trans;
+    float f = hs_lobe_factor(m, lambda_nm, eta, wo, wi, c, e, trans);
+    return f > 0.0 ? f * mat4(1.0) : mat4(0.0);
+#else
+    return fresnel_lobe_mueller(hs_scatter_lobe(m, lambda_nm, eta, wo, wi));
 #endif
 }
 
@@ -361,27 +375,27 @@ float hs_specular_pmf(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, uint lo
 
 // Delta-lobe Mueller matrix α · M_R(cos θ) or α_T · M_T(cos θ_i) (incidence from ω_i's side) in
 // the (d_in = −ω_i, d_out = ω_o) frames; ω_i is the specular partner of ω_o.
-mat4 hs_specular_mueller(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi, uint lobe) {
-    if (!hs_pair_valid(m, wo, wi)) return mat4(0.0);
+FresnelLobe hs_specular_lobe(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi, uint lobe) {
+    if (!hs_pair_valid(m, wo, wi)) return fresnel_lobe_zero();
     float kv = hs_kv(lambda_nm);
-    float a;
     if (lobe == HS_LOBE_R) {
-        if (wo.z * wi.z < 0.0) return mat4(0.0);
-        a = exp(-hs_alpha_exponent(m.surface.x, hs_medium(eta, wo.z) * kv, abs(wo.z)));
-#ifdef HS_WHITE_FURNACE
-        return a * mat4(1.0);
-#else
-        return a * fresnel_reflection_mueller(abs(wi.z), hs_rel_eta(eta, wi.z));
-#endif
+        if (wo.z * wi.z < 0.0) return fresnel_lobe_zero();
+        float a = exp(-hs_alpha_exponent(m.surface.x, hs_medium(eta, wo.z) * kv, abs(wo.z)));
+        return fresnel_lobe(FRESNEL_LOBE_REFLECT, a, abs(wi.z), 0.0, hs_rel_eta(eta, wi.z));
     }
-    if (wo.z * wi.z > 0.0) return mat4(0.0);
+    if (wo.z * wi.z > 0.0) return fresnel_lobe_zero();
     bool tir;
-    a = exp(-hs_alpha_t_exponent(m, kv, eta, wi, tir));
-    if (tir) return mat4(0.0);
+    float a = exp(-hs_alpha_t_exponent(m, kv, eta, wi, tir));
+    if (tir) return fresnel_lobe_zero();
+    return fresnel_lobe(FRESNEL_LOBE_TRANSMIT, a, abs(wi.z), 0.0, hs_rel_eta(eta, wi.z));
+}
+
+mat4 hs_specular_mueller(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi, uint lobe) {
+    FresnelLobe l = hs_specular_lobe(m, lambda_nm, eta, wo, wi, lobe);
 #ifdef HS_WHITE_FURNACE
-    return a * mat4(1.0);
+    return l.kind == FRESNEL_LOBE_ZERO ? mat4(0.0) : l.scale * mat4(1.0);
 #else
-    return a * fresnel_transmission_mueller(abs(wi.z), hs_rel_eta(eta, wi.z));
+    return fresnel_lobe_mueller(l);
 #endif
 }
 

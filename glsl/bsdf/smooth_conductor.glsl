@@ -9,6 +9,10 @@
 vec3 smooth_conductor_direction(vec3 wo) { return vec3(-wo.x, -wo.y, wo.z); }
 
 // M_R(cos θ, η̃) in the §1.4 interaction frames (x̂ = ŝ).
+FresnelLobe smooth_conductor_lobe(vec3 wo, vec2 eta) {
+    return fresnel_lobe(FRESNEL_LOBE_REFLECT, 1.0, abs(wo.z), 0.0, eta);
+}
+
 mat4 smooth_conductor_mueller(vec3 wo, vec2 eta) {
     return fresnel_reflection_mueller(abs(wo.z), eta);
 }

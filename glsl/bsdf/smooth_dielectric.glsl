@@ -65,14 +65,18 @@ bool smooth_dielectric_sample(vec3 wo, float n_int, float u, out vec3 wi, out fl
 // the transmitted cosine is taken as |ω_o.z| (exact for the delta partner, and well conditioned
 // near the critical angle, where recomputing it from cos_i is not).
 // Zero when ω_i is strictly on the wrong side for the lobe (ω_i.z = 0 is accepted by both).
-mat4 smooth_dielectric_mueller(vec3 wo, vec3 wi, float n_int, uint lobe) {
+FresnelLobe smooth_dielectric_lobe(vec3 wo, vec3 wi, float n_int, uint lobe) {
     float eta_o = smooth_dielectric_side_index(wo, n_int);
     float eta_x = smooth_dielectric_other_index(wo, n_int);
     if (lobe == SMOOTH_LOBE_REFLECTION) {
-        if (wo.z * wi.z < 0.0) return mat4(0.0);
-        return fresnel_reflection_mueller(abs(wi.z), vec2(eta_x / eta_o, 0.0));
+        if (wo.z * wi.z < 0.0) return fresnel_lobe_zero();
+        return fresnel_lobe(FRESNEL_LOBE_REFLECT, 1.0, abs(wi.z), 0.0, vec2(eta_x / eta_o, 0.0));
     }
-    if (wo.z * wi.z > 0.0) return mat4(0.0);
-    return fresnel_transmission_mueller_cosines(abs(wi.z), abs(wo.z), eta_o / eta_x);
+    if (wo.z * wi.z > 0.0) return fresnel_lobe_zero();
+    return fresnel_lobe(FRESNEL_LOBE_TRANSMIT_COSINES, 1.0, abs(wi.z), abs(wo.z), vec2(eta_o / eta_x, 0.0));
+}
+
+mat4 smooth_dielectric_mueller(vec3 wo, vec3 wi, float n_int, uint lobe) {
+    return fresnel_lobe_mueller(smooth_dielectric_lobe(wo, wi, n_int, lobe));
 }
 #endif

@@ -136,4 +136,36 @@ float fresnel_reflectance(float cos_i, vec2 eta) {
     FresnelAmplitudes f = fresnel_amplitudes(ci, eta);
     return clamp(0.5 * (c_abs2(f.rs) + c_abs2(f.rp)), 0.0, 1.0);
 }
+// A lobe's Mueller matrix as "scale × one Fresnel matrix": BSDFs describe their lobe with
+// these parameters and `fresnel_lobe_mueller` evaluates it once, so a kernel that handles many
+// materials inlines each Fresnel form once (lavapipe compiles such kernels far faster).
+#define FRESNEL_LOBE_ZERO 0u
+#define FRESNEL_LOBE_DEPOLARIZE 1u          // scale · diag(1, 0, 0, 0)
+#define FRESNEL_LOBE_REFLECT 2u             // scale · M_R(cos_i, eta)
+#define FRESNEL_LOBE_TRANSMIT 3u            // scale · M_T(cos_i, eta)
+#define FRESNEL_LOBE_TRANSMIT_COSINES 4u    // scale · M_T(cos_i, cos_t, eta.x), real η
+struct FresnelLobe { uint kind; float scale; float cos_i; float cos_t; vec2 eta; };
+
+FresnelLobe fresnel_lobe(uint kind, float scale, float cos_i, float cos_t, vec2 eta) {
+    FresnelLobe l;
+    l.kind = kind;
+    l.scale = scale;
+    l.cos_i = cos_i;
+    l.cos_t = cos_t;
+    l.eta = eta;
+    return l;
+}
+FresnelLobe fresnel_lobe_zero() { return fresnel_lobe(FRESNEL_LOBE_ZERO, 0.0, 1.0, 1.0, vec2(1.0, 0.0)); }
+
+mat4 fresnel_lobe_mueller(FresnelLobe l) {
+    if (l.kind == FRESNEL_LOBE_ZERO || !(l.scale > 0.0)) return mat4(0.0);
+    if (l.kind == FRESNEL_LOBE_DEPOLARIZE) {
+        mat4 m = mat4(0.0);
+        m[0][0] = l.scale;
+        return m;
+    }
+    if (l.kind == FRESNEL_LOBE_REFLECT) return l.scale * fresnel_reflection_mueller(l.cos_i, l.eta);
+    if (l.kind == FRESNEL_LOBE_TRANSMIT_COSINES) return l.scale * fresnel_transmission_mueller_cosines(l.cos_i, l.cos_t, l.eta.x);
+    return l.scale * fresnel_transmission_mueller(l.cos_i, l.eta);
+}
 #endif

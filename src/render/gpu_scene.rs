@@ -136,6 +136,7 @@ pub fn globals(
             .as_ref()
             .and_then(|e| e.map.as_ref())
             .map_or(0, |m| m.height),
+        uplift_basis: uplift_basis_index(scene),
         environment_scale: scene.environment.as_ref().map(|e| e.scale).unwrap_or(0.0),
         select_emitters: lights.select_emitters,
         select_distant: lights.select_distant,
@@ -145,6 +146,13 @@ pub fn globals(
         ray_epsilon: 1e-5 * extent,
         ..Default::default()
     }
+}
+
+/// Where `GpuScene::upload` puts the 7 uplift basis spectra: after the scene's spectra and the
+/// environment map's emission white.
+fn uplift_basis_index(scene: &Scene) -> u32 {
+    let map = scene.environment.as_ref().is_some_and(|e| e.map.is_some());
+    scene.spectra.len() as u32 + map as u32
 }
 
 fn bytes<T: Copy>(v: &[T]) -> &[u8] {
@@ -327,6 +335,13 @@ impl GpuScene {
         let sampler = map.map(EnvMapSampler::new);
         if map.is_some() {
             spectra.extend(crate::spectral::uplift::emission_white().0);
+        }
+        debug_assert_eq!(
+            spectra.len(),
+            uplift_basis_index(scene) as usize * crate::scene::SPECTRUM_SAMPLES
+        );
+        for b in crate::spectral::uplift::smits_basis_spectra() {
+            spectra.extend(b.0);
         }
         let mut tables = Vec::new();
         let packed_materials = materials_with_tables(scene, spectra.len(), &mut tables);

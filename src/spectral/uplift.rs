@@ -268,3 +268,25 @@ mod tests {
         assert!((ratio - 1.0).abs() < 1e-3, "W is D65 up to a factor ~1: {ratio}");
     }
 }
+
+/// The 7 Smits basis spectra on the grid (white, cyan, magenta, yellow, red, green, blue), as
+/// uploaded for the GPU's `rgb_uplift`: the basis is piecewise linear between knots at whole
+/// nanometres, so linear interpolation on the 1 nm grid reproduces it.
+pub fn smits_basis_spectra() -> [SampledSpectrum; 7] {
+    let pure: [[f32; 3]; 7] = [
+        [1.0, 1.0, 1.0],
+        [0.0, 1.0, 1.0],
+        [1.0, 0.0, 1.0],
+        [1.0, 1.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+    ];
+    pure.map(|rgb| {
+        SampledSpectrum(
+            (0..SPECTRUM_SAMPLES)
+                .map(|i| rgb_uplift(rgb, wavelength_nm(i)))
+                .collect(),
+        )
+    })
+}
