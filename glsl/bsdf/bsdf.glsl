@@ -6,11 +6,16 @@
 // stage needs the Mueller matrix of the recorded lobe at each wavelength (§5.4).
 #ifndef GLINT_BSDF_GLSL
 #define GLINT_BSDF_GLSL
+// GLINT_LAMBERTIAN_ONLY (a kernel variant, chosen by the host when every material of the
+// scene is Lambertian) compiles only the Lambertian branches: "model no more than a scene
+// needs". The general kernels give the same pixels (tests/specialization.rs).
 #include "polar/fresnel.glsl"
 #include "bsdf/lambertian.glsl"
+#ifndef GLINT_LAMBERTIAN_ONLY
 #include "bsdf/smooth_dielectric.glsl"
 #include "bsdf/smooth_conductor.glsl"
 #include "bsdf/harvey_shack.glsl"
+#endif
 
 // Recorded lobe ids (vertex flags, bits 0..7) and the delta flag (bit 8).
 #define LOBE_REFLECTION 0u
@@ -19,12 +24,18 @@
 
 // Dielectrics distinguish the two faces; every other material is two-sided (PHYSICS.md §6.8 [A]).
 bool material_is_two_sided(uint material) {
+#ifdef GLINT_LAMBERTIAN_ONLY
+    return true;
+#endif
     uint kind = materials[material].kind;
     return kind != MATERIAL_SMOOTH_DIELECTRIC && kind != MATERIAL_ROUGH_DIELECTRIC;
 }
 
 // Only delta lobes: NEE cannot connect through it.
 bool material_is_delta_only(uint material) {
+#ifdef GLINT_LAMBERTIAN_ONLY
+    return false;
+#endif
     uint kind = materials[material].kind;
     return kind == MATERIAL_SMOOTH_DIELECTRIC || kind == MATERIAL_SMOOTH_CONDUCTOR;
 }
@@ -57,6 +68,7 @@ float bsdf_eval(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi)
     if (m.kind == MATERIAL_LAMBERTIAN) {
         return lambertian_eval(spectrum_eval(m.albedo_spectrum, lambda), ns, ng, wo, wi);
     }
+#ifndef GLINT_LAMBERTIAN_ONLY
     if (m.kind == MATERIAL_ROUGH_CONDUCTOR || m.kind == MATERIAL_ROUGH_DIELECTRIC) {
         uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
         if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return 0.0;
@@ -64,6 +76,7 @@ float bsdf_eval(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi)
         LocalFrame f = local_frame(ns);
         return hs_scatter_eval(m, lambda, material_eta(m, lambda), to_local(f, wo), to_local(f, wi));
     }
+#endif
     return 0.0;
 }
 
@@ -71,12 +84,14 @@ float bsdf_eval(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi)
 float bsdf_pdf(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
     GpuMaterial m = materials[material];
     if (m.kind == MATERIAL_LAMBERTIAN) return lambertian_pdf(ns, ng, wi);
+#ifndef GLINT_LAMBERTIAN_ONLY
     if (m.kind == MATERIAL_ROUGH_CONDUCTOR || m.kind == MATERIAL_ROUGH_DIELECTRIC) {
         uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
         if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return 0.0;
         LocalFrame f = local_frame(ns);
         return hs_scatter_pdf(m, lambda, material_eta(m, lambda), to_local(f, wo), to_local(f, wi));
     }
+#endif
     return 0.0;
 }
 
@@ -104,6 +119,9 @@ bool bsdf_sample(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 u,
         s.weight = fv * abs(dot(ns, s.wi)) / s.pdf;
         return true;
     }
+#ifdef GLINT_LAMBERTIAN_ONLY
+    return false;
+#else
     vec2 eta = material_eta(m, lambda);
     vec3 wi_l;
     mat4 M;
@@ -139,6 +157,7 @@ bool bsdf_sample(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 u,
     s.wi = from_local(f, wi_l);
     if (!(s.pdf > 0.0) || !geometric_side_ok(ng, wo, s.wi, s.lobe & 255u)) return false;
     return s.weight > 0.0 && !isinf(s.weight) && !isnan(s.weight);
+#endif
 }
 
 // The recorded lobe at λ for light arriving along −ω_i and leaving along ω_o, as scale × one
@@ -154,6 +173,9 @@ FresnelLobe bsdf_lobe(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, ve
         float f = lambertian_eval(spectrum_eval(m.albedo_spectrum, lambda), ns, ng, wo, wi);
         return fresnel_lobe(FRESNEL_LOBE_DEPOLARIZE, f, 1.0, 1.0, vec2(1.0, 0.0));
     }
+#ifdef GLINT_LAMBERTIAN_ONLY
+    return fresnel_lobe_zero();
+#else
     LocalFrame f = local_frame(ns);
     vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
     vec2 eta = material_eta(m, lambda);
@@ -162,6 +184,7 @@ FresnelLobe bsdf_lobe(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, ve
     if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return fresnel_lobe_zero();
     if (delta) return hs_specular_lobe(m, lambda, eta, wo_l, wi_l, lobe);
     return hs_scatter_lobe(m, lambda, eta, wo_l, wi_l);
+#endif
 }
 
 mat4 bsdf_mueller(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits) {

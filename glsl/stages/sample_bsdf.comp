@@ -1,4 +1,5 @@
 #version 460
+// @variant lambertian GLINT_LAMBERTIAN_ONLY
 // Stage 3, sample BSDF (the sample stage, PHYSICS.md §4): at the hero wavelength with a
 // scalar throughput. For each hit: pushes an emitter-hit connection, records the path
 // vertex (with its lobe and delta flag), pushes an NEE shadow ray at non-delta materials,

@@ -1,4 +1,5 @@
 #version 460
+// @variant lambertian GLINT_LAMBERTIAN_ONLY
 // Stage 5, solve (PHYSICS.md §5.4 without the coherence terms yet): for each light
 // connection, sources an unpolarized Stokes vector at the light and walks the recorded
 // vertices forward (light → camera): rotate into the interaction frame (§1.4), apply the
@@ -67,11 +68,18 @@ void main() {
         uint lobe = floatBitsToUint(ns_lobe.w);
         // An NEE connection uses the vertex's non-delta lobe on the side of the light.
         if (last && kind == CONNECT_NEE) lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+#ifdef GLINT_LAMBERTIAN_ONLY
+        // Depolarizers only: S stays (S₀, 0, 0, 0), which frame rotations leave unchanged, and
+        // M = diag(f, 0, 0, 0): the same arithmetic on S₀ as the general kernel.
+        float f = lambertian_eval(spectrum_eval(materials[floatBitsToUint(pos.w)].albedo_spectrum, lambda), ns_lobe.xyz, ng, wo, wi);
+        S = vec4(f * S.x, 0.0, 0.0, 0.0) * abs(dot(ns_lobe.xyz, wi));
+#else
         mat4 M = bsdf_mueller(floatBitsToUint(pos.w), lambda, ns_lobe.xyz, ng, wo, wi, lobe);
         vec3 s_axis = interaction_s_axis(-wi, wo, x);
         S = M * stokes_to_frame(S, x, s_axis, -wi);
         if ((lobe & LOBE_DELTA_BIT) == 0u) S *= abs(dot(ns_lobe.xyz, wi));
         x = s_axis;
+#endif
         travel = wo;
     }
 
@@ -79,7 +87,9 @@ void main() {
     vec3 right = GLOBALS.camera_right.xyz;
     vec3 x_cam = right - dot(right, travel) * travel;
     x_cam = dot(x_cam, x_cam) > 1e-12 ? normalize(x_cam) : perpendicular_axis(travel);
+#ifndef GLINT_LAMBERTIAN_ONLY
     S = stokes_to_frame(S, x, x_cam, travel);
+#endif
     if ((GLOBALS.film_flags & FILM_POLARIZER) != 0u) S = linear_polarizer(GLOBALS.polarizer_angle) * S;
 
     // Hero-wavelength estimator (PHYSICS.md §2.2, hero only): g(λ₀)/p_u into XYZ.

@@ -207,6 +207,12 @@ pub fn describe_scene(s: &Scene) -> String {
     } else {
         format!("Mueller matrices at Fresnel interfaces of {}", polarizing.join(", "))
     };
+    let kernels = if crate::render::lambertian_only(s) {
+        "Lambertian-only specialisation of the sample and solve kernels (no Fresnel, Harvey–Shack or Stokes rotations compiled in)"
+    } else {
+        "general material kernels"
+    };
+    let _ = writeln!(o, "  kernels: {kernels}");
     let _ = writeln!(o, "  models: hero wavelength only (1 wavelength per path); {polarization}; no coherence solve yet (all materials non-diffractive)");
     o
 }

@@ -33,6 +33,8 @@ pub struct RenderOptions {
     pub polarizer: Option<f32>,
     /// Accumulate the Stokes vector S0..S3 (luminance-weighted) per pixel.
     pub stokes: bool,
+    /// Use the general material kernels even where a specialised variant applies (tests).
+    pub general_kernels: bool,
 }
 
 impl RenderOptions {
@@ -49,6 +51,7 @@ impl RenderOptions {
             bvh: BvhLayout::Cwbvh,
             polarizer: None,
             stokes: false,
+            general_kernels: false,
         }
     }
 }
@@ -126,6 +129,14 @@ impl Default for Hooks<'_> {
     }
 }
 
+/// Whether every material is Lambertian, so the specialised material kernels apply.
+pub fn lambertian_only(scene: &Scene) -> bool {
+    scene
+        .materials
+        .iter()
+        .all(|m| matches!(m.kind, crate::scene::MaterialKind::Lambertian { .. }))
+}
+
 /// Renders `scene` on `ctx`.
 pub fn render(
     ctx: &Context,
@@ -162,7 +173,7 @@ pub fn render(
     })?;
     let wb = WaveBuffers::new(ctx, wave_size, max_depth)?;
     let mut ks = KernelSet::new(ctx)?;
-    let kernels = StageKernels::new(&mut ks, opts.bvh)?;
+    let kernels = StageKernels::new(&mut ks, opts.bvh, lambertian_only(scene) && !opts.general_kernels)?;
     let mut binds = gscene.bindings();
     binds.extend(wb.bindings());
     binds.push((crate::layout::B::Film, &film));
