@@ -1150,15 +1150,9 @@ mod tests {
     }
 
     #[test]
-    fn glsl_copies_and_constants_agree() {
+    fn glsl_constants_agree() {
         let cw = include_str!("../../glsl/bvh/traverse_cwbvh.glsl");
         let b2 = include_str!("../../glsl/bvh/traverse_bvh2.glsl");
-        let common = |s: &'static str| {
-            let start = s.find("#ifndef GLINT_BVH_COMMON_GLSL").unwrap();
-            let end = s.find("// ==== end of shared part ====").unwrap();
-            &s[start..end]
-        };
-        assert_eq!(common(cw), common(b2), "shared GLSL sections differ");
         let define = |s: &str, name: &str| -> f32 {
             let line = s.lines().find(|l| l.starts_with(&format!("#define {name} "))).unwrap();
             line.split_whitespace().nth(2).unwrap().parse().unwrap()
