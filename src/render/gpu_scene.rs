@@ -350,7 +350,22 @@ impl GpuScene {
             Some(s) => (bytes(&s.texels).to_vec(), bytes(&s.cdf).to_vec()),
             None => (vec![0u8; 16], vec![0u8; 16]),
         };
-        let up = |name: &str, data: &[u8]| Buffer::with_data(ctx, name, data);
+        // One storage buffer may not exceed the device's maxStorageBufferRange (128 MiB on
+        // lavapipe): say so clearly instead of binding a buffer the kernels cannot address.
+        let limit = ctx.info.max_storage_buffer_range;
+        let up = |name: &str, data: &[u8]| {
+            if data.len() as u64 > limit {
+                return Err(GpuError(format!(
+                    "scene too large for {}: {name} needs {:.1} MiB, more than the {:.0} MiB a storage buffer may hold \
+                     ({} triangles)",
+                    ctx.info.name,
+                    data.len() as f64 / (1u64 << 20) as f64,
+                    limit as f64 / (1u64 << 20) as f64,
+                    scene.mesh.indices.len()
+                )));
+            }
+            Buffer::with_data(ctx, name, data)
+        };
         Ok(GpuScene {
             globals: up("globals", bytes(&[globals_value]))?,
             bvh_nodes: up("bvh_nodes", bytes(&bvh.nodes))?,
