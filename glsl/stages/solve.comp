@@ -1,10 +1,11 @@
 #version 460
 // @variant lambertian GLINT_LAMBERTIAN_ONLY
 // Stage 5, solve (PHYSICS.md §5.4 without the coherence terms yet): for each light
-// connection, sources an unpolarized Stokes vector at the light and walks the recorded
-// vertices forward (light → camera): rotate into the interaction frame (§1.4), apply the
-// recorded lobe's Mueller matrix at λ₀, times |cos θ_i| at non-delta vertices. At the
-// camera: rotate into the sensor frame, apply the optional polarizer, accumulate S₀ (and S).
+// connection and each spectral sample (λ₀ and three rotated wavelengths, or λ₀ alone, §2.2),
+// sources an unpolarized Stokes vector at the light and walks the recorded vertices forward
+// (light → camera): rotate into the interaction frame (§1.4), apply the recorded lobe's Mueller
+// matrix at that wavelength, times |cos θ_i| at non-delta vertices. At the camera: rotate into
+// the sensor frame, apply the optional polarizer, accumulate S₀ (and S).
 #include "common/kernel.glsl"
 #include "common/math.glsl"
 #include "common/queues.glsl"
@@ -31,17 +32,33 @@ float escape_emission(vec3 wi, float lambda, float pdf_bsdf) {
     return sum;
 }
 
-void main() {
-    uint k = thread_index();
-    if (k >= queue_counters[QUEUE_SOLVE]) return;
-    uvec4 info = solve_info_at(k);
-    vec4 dir_factor = solve_data[0u * SOLVE_CAPACITY + k];
-    vec4 w = solve_data[1u * SOLVE_CAPACITY + k];
-    uint slot = info.x, n = info.y, ref = info.z, kind = info.w;
-    float lambda = path_scalars[slot].x;
-    vec3 wl = dir_factor.xyz;
+// The rotation rule of PHYSICS.md §2.2: λ_j = 380 + ((λ₀ − 380 + 100 j) mod 400).
+float rotated_wavelength(float lambda0, uint j) {
+    return LAMBDA_MIN + mod(lambda0 - LAMBDA_MIN + 100.0 * float(j), LAMBDA_MAX - LAMBDA_MIN);
+}
 
-    // Source: unpolarized emitted radiance at λ₀ with its MIS weight and path factor.
+// A path is solved at λ₀ only if it has a dispersive delta vertex (refraction through a
+// dispersive dielectric) or a Harvey–Shack vertex, whose lobe shape (scatter) or choice
+// (specular fraction) depends on λ without hero-wavelength MIS (§2.2, §6.4).
+bool path_is_hero_only(uint slot, uint n) {
+#ifdef GLINT_LAMBERTIAN_ONLY
+    return false;
+#else
+    for (uint v = 0u; v < n; ++v) {
+        GpuMaterial m = materials[floatBitsToUint(path_vertices[vertex_index(VERTEX_POSITION, v, slot)].w)];
+        if (m.kind == MATERIAL_ROUGH_CONDUCTOR || m.kind == MATERIAL_ROUGH_DIELECTRIC) return true;
+        uint lobe = floatBitsToUint(path_vertices[vertex_index(VERTEX_SHADING_NORMAL, v, slot)].w);
+        if (m.kind == MATERIAL_SMOOTH_DIELECTRIC && (m.flags & MATERIAL_DISPERSIVE) != 0u &&
+            (lobe & 255u) == LOBE_TRANSMISSION) return true;
+    }
+    return false;
+#endif
+}
+
+// Stokes vector arriving at the camera (image frame, after the polarizer) at wavelength λ.
+vec4 transport(uint slot, uint n, uint ref, uint kind, vec4 dir_factor, vec4 w, float lambda) {
+    vec3 wl = dir_factor.xyz;
+    // Source: unpolarized emitted radiance at λ with its MIS weight and path factor.
     float value;
     if (kind == CONNECT_ESCAPE) {
         value = escape_emission(wl, lambda, w.x);
@@ -92,12 +109,33 @@ void main() {
 #endif
     if ((GLOBALS.film_flags & FILM_POLARIZER) != 0u) S = linear_polarizer(GLOBALS.polarizer_angle) * S;
 
-    // Hero-wavelength estimator (PHYSICS.md §2.2, hero only): g(λ₀)/p_u into XYZ.
-    vec3 cmf_l = cmf_eval(lambda);
-    vec3 xyz = S.x * cmf_l / HERO_PDF;
+    return S;
+}
+
+void main() {
+    uint k = thread_index();
+    if (k >= queue_counters[QUEUE_SOLVE]) return;
+    uvec4 info = solve_info_at(k);
+    vec4 dir_factor = solve_data[0u * SOLVE_CAPACITY + k];
+    vec4 w = solve_data[1u * SOLVE_CAPACITY + k];
+    uint slot = info.x, n = info.y, ref = info.z, kind = info.w;
+    float lambda0 = path_scalars[slot].x;
+
+    // Estimator of §2.2: (1/4) Σ_j g(λ_j)/p_u over the rotated set, or g(λ₀)/p_u hero-only.
+    uint count = path_is_hero_only(slot, n) ? 1u : 4u;
+    vec3 xyz = vec3(0.0);
+    vec4 stokes_y = vec4(0.0);
+    for (uint j = 0u; j < count; ++j) {
+        float lambda = j == 0u ? lambda0 : rotated_wavelength(lambda0, j);
+        vec4 S = transport(slot, n, ref, kind, dir_factor, w, lambda);
+        vec3 cmf_l = cmf_eval(lambda);
+        xyz += S.x * cmf_l;
+        stokes_y += S * cmf_l.y;
+    }
+    float weight = 1.0 / (float(count) * HERO_PDF);
     bool nee = kind == CONNECT_NEE;
-    path_contribution[(nee ? CONTRIBUTION_NEE : CONTRIBUTION_HIT) * WAVE + slot] += vec4(xyz, 0.0);
+    path_contribution[(nee ? CONTRIBUTION_NEE : CONTRIBUTION_HIT) * WAVE + slot] += vec4(xyz * weight, 0.0);
     if ((GLOBALS.film_flags & FILM_STOKES) != 0u) {
-        path_contribution[(nee ? CONTRIBUTION_STOKES_NEE : CONTRIBUTION_STOKES_HIT) * WAVE + slot] += S * (cmf_l.y / HERO_PDF);
+        path_contribution[(nee ? CONTRIBUTION_STOKES_NEE : CONTRIBUTION_STOKES_HIT) * WAVE + slot] += stokes_y * weight;
     }
 }
