@@ -213,6 +213,6 @@ pub fn describe_scene(s: &Scene) -> String {
         "general material kernels"
     };
     let _ = writeln!(o, "  kernels: {kernels}");
-    let _ = writeln!(o, "  models: hero wavelength only (1 wavelength per path); {polarization}; no coherence solve yet (all materials non-diffractive)");
+    let _ = writeln!(o, "  models: 4 wavelengths per path (hero + 3 rotated; hero only through dispersive refraction or Harvey–Shack surfaces); {polarization}; no coherence solve yet (all materials non-diffractive)");
     o
 }
