@@ -182,6 +182,34 @@ struct Builder<'a> {
 type R<T> = Result<T, SceneError>;
 
 impl Builder<'_> {
+    /// Rejects the first field in `present` that is set but not in `allowed` for a `kind` of
+    /// `what` (material, shape, light, PSD); `takes` lists the fields that kind accepts.
+    fn only_allowed(
+        &self,
+        present: &[(&str, Option<Range<usize>>)],
+        allowed: &[&str],
+        takes: &[&str],
+        field: &dyn Fn(&str) -> String,
+        kind: &str,
+        what: &str,
+    ) -> R<()> {
+        for (name, span) in present {
+            if let Some(span) = span {
+                if !allowed.contains(name) {
+                    return self.err(
+                        span.clone(),
+                        &field(name),
+                        format!(
+                            "`{name}` is not a field of a `{kind}` {what} (it takes: {})",
+                            takes.join(", ")
+                        ),
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn err<T>(&self, span: Range<usize>, field: &str, msg: impl Into<String>) -> R<T> {
         Err(self.cx.at(span, field, msg))
     }
@@ -532,23 +560,10 @@ impl Builder<'_> {
                 ("sigma_h", m.sigma_h.as_ref().map(|v| v.span())),
                 ("psd", m.psd.as_ref().map(|v| v.span())),
             ];
-            for (field, span) in present {
-                if let Some(span) = span {
-                    if !allowed.contains(&field) {
-                        let mut takes: Vec<&str> = vec!["name", "type"];
-                        takes.extend(allowed);
-                        takes.push("emission");
-                        return self.err(
-                            span,
-                            &f(field),
-                            format!(
-                                "`{field}` is not a field of a `{kind}` material (it takes: {})",
-                                takes.join(", ")
-                            ),
-                        );
-                    }
-                }
-            }
+            let mut takes: Vec<&str> = vec!["name", "type"];
+            takes.extend(allowed);
+            takes.push("emission");
+            self.only_allowed(&present, allowed, &takes, &f, kind, "material")?;
             let need = |this: &Self, present: bool, field: &str, what: &str| -> R<()> {
                 if present {
                     Ok(())
@@ -741,20 +756,9 @@ impl Builder<'_> {
             ("c", p.c.as_ref().map(|v| v.span())),
             ("correlation_length", p.correlation_length.as_ref().map(|v| v.span())),
         ];
-        for (name, span) in present {
-            if let Some(span) = span {
-                if !allowed.contains(&name) {
-                    return self.err(
-                        span,
-                        &f(name),
-                        format!(
-                            "`{name}` is not a field of a `{kind}` PSD (it takes: type, {})",
-                            allowed.join(", ")
-                        ),
-                    );
-                }
-            }
-        }
+        let mut takes: Vec<&str> = vec!["type"];
+        takes.extend(allowed);
+        self.only_allowed(&present, allowed, &takes, &f, kind, "PSD")?;
         let need = |v: Option<&S<f64>>, name: &str, what: &str| -> R<f32> {
             match v {
                 Some(v) => self.positive(v, &f(name)),
@@ -817,22 +821,9 @@ impl Builder<'_> {
             ("capped", s.capped.as_ref().map(|v| v.span())),
             ("flip_normals", s.flip_normals.as_ref().map(|v| v.span())),
         ];
-        for (name, span) in present {
-            if let Some(span) = span {
-                if !allowed.contains(&name) {
-                    let mut takes: Vec<&str> = allowed.to_vec();
-                    takes.extend(["material", "transform"]);
-                    return self.err(
-                        span,
-                        &f(name),
-                        format!(
-                            "`{name}` is not a field of a `{kind}` shape (it takes: {})",
-                            takes.join(", ")
-                        ),
-                    );
-                }
-            }
-        }
+        let mut takes: Vec<&str> = allowed.to_vec();
+        takes.extend(["material", "transform"]);
+        self.only_allowed(&present, allowed, &takes, &f, kind, "shape")?;
         let material = match by_name.get(s.material.get_ref()) {
             Some(&m) => m,
             None => {
@@ -1039,20 +1030,7 @@ impl Builder<'_> {
                 ("file", l.file.as_ref().map(|v| v.span())),
                 ("scale", l.scale.as_ref().map(|v| v.span())),
             ];
-            for (name, span) in present {
-                if let Some(span) = span {
-                    if !allowed.contains(&name) {
-                        return self.err(
-                            span,
-                            &f(name),
-                            format!(
-                                "`{name}` is not a field of a `{kind}` light (it takes: {})",
-                                allowed.join(", ")
-                            ),
-                        );
-                    }
-                }
-            }
+            self.only_allowed(&present, allowed, allowed, &f, kind, "light")?;
             if kind == "environment" {
                 // Exactly one of the two forms: `file` (+ `scale`) or `radiance` (+ `spectrum`).
                 let map_field = match (&l.file, &l.scale) {
