@@ -17,27 +17,7 @@ fn assert_regions(r: &glint::render::RenderResult, expected: f64, k: f64, what: 
 #[test]
 fn white_furnace_lambertian_sphere_is_one_everywhere() {
     let ctx = common::context();
-    let s = common::scene(
-        r#"
-        [camera]
-        position = [0, 0, 3]
-        look_at = [0, 0, 0]
-        fov = 45
-        resolution = [48, 48]
-        [[material]]
-        name = "white"
-        type = "lambertian"
-        albedo = 1.0
-        [[shape]]
-        type = "sphere"
-        radius = 1.0
-        material = "white"
-        [[light]]
-        type = "environment"
-        radiance = 1.0
-        spectrum = "D65"
-        "#,
-    );
+    let s = common::scene(&common::furnace_sphere_toml(48, 45.0, 4, "D65"));
     let r = common::render_scene(&ctx, &s, 64, 8, 7);
     assert_eq!(r.dropped_samples, 0);
     // 4.5σ per region, 16 regions: a false failure has probability < 1e-4.

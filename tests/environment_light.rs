@@ -18,31 +18,17 @@ fn with_map(mut s: Scene, width: u32, height: u32, texel: impl Fn(u32, u32) -> [
     s
 }
 
-const SPHERE: &str = r#"
-    [camera]
-    position = [0, 0, 3]
-    look_at = [0, 0, 0]
-    fov = 45
-    resolution = [32, 32]
-    [[material]]
-    name = "white"
-    type = "lambertian"
-    albedo = 1.0
-    [[shape]]
-    type = "sphere"
-    radius = 1.0
-    material = "white"
-    [[light]]
-    type = "environment"
-    radiance = 1.0
-"#;
-
 #[test]
 fn white_map_furnace_is_one() {
     let ctx = common::context();
     // A furnace needs a uniform map: white on a non-square grid (the non-uniform case is the
     // analytic hemisphere test below).
-    let s = with_map(common::scene(SPHERE), 16, 8, |_, _| [1.0, 1.0, 1.0]);
+    let s = with_map(
+        common::scene(&common::furnace_sphere_toml(32, 45.0, 4, "D65")),
+        16,
+        8,
+        |_, _| [1.0, 1.0, 1.0],
+    );
     let r = common::render_scene(&ctx, &s, 64, 4, 9);
     for (i, (m, sem)) in common::region_stats(&r, 1, 4).into_iter().enumerate() {
         assert!((m - 1.0).abs() <= 4.5 * sem + 1e-4, "region {i}: Y = {m} ± {sem}");

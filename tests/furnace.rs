@@ -5,28 +5,7 @@ use glint::render::{render, Hooks, RenderOptions, RenderResult};
 use glint::scene::{Ior, MaterialKind, SampledSpectrum, Scene, SPECTRUM_SAMPLES};
 
 fn furnace(kind: impl Fn(&mut Scene) -> MaterialKind) -> Scene {
-    let mut s = common::scene(
-        r#"
-        [camera]
-        position = [0, 0, 3]
-        look_at = [0, 0, 0]
-        fov = 40
-        resolution = [32, 32]
-        [[material]]
-        name = "m"
-        type = "lambertian"
-        albedo = 1.0
-        [[shape]]
-        type = "sphere"
-        radius = 1.0
-        subdivisions = 6
-        material = "m"
-        [[light]]
-        type = "environment"
-        radiance = 1.0
-        spectrum = "E"
-        "#,
-    );
+    let mut s = common::scene(&common::furnace_sphere_toml(32, 40.0, 6, "E"));
     s.materials[0].kind = kind(&mut s);
     s
 }

@@ -63,3 +63,31 @@ pub fn region_stats(r: &RenderResult, channel: usize, blocks: u32) -> Vec<(f64, 
     }
     out
 }
+
+/// TOML of a white-furnace scene: an albedo-1 Lambertian unit sphere ("white", icosphere
+/// level `subdivisions`) seen from z = 3 with vertical field of view `fov` degrees, inside a
+/// constant environment of radiance 1 with spectrum `spectrum`.
+pub fn furnace_sphere_toml(resolution: u32, fov: f32, subdivisions: u32, spectrum: &str) -> String {
+    format!(
+        r#"
+        [camera]
+        position = [0, 0, 3]
+        look_at = [0, 0, 0]
+        fov = {fov}
+        resolution = [{resolution}, {resolution}]
+        [[material]]
+        name = "white"
+        type = "lambertian"
+        albedo = 1.0
+        [[shape]]
+        type = "sphere"
+        radius = 1.0
+        subdivisions = {subdivisions}
+        material = "white"
+        [[light]]
+        type = "environment"
+        radiance = 1.0
+        spectrum = "{spectrum}"
+        "#
+    )
+}
