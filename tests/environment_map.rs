@@ -7,9 +7,7 @@ use glam::Vec3;
 use glint::gpu::{Buffer, Context, KernelSet};
 use glint::layout::{StagePush, B};
 use glint::scene::environment_map::{texel_direction, texel_of, EnvMapSampler};
-use glint::scene::EnvironmentMap;
 use std::f32::consts::PI;
-use std::path::PathBuf;
 
 struct Rng(u64);
 impl Rng {
@@ -18,32 +16,6 @@ impl Rng {
         self.0 ^= self.0 >> 7;
         self.0 ^= self.0 << 17;
         (self.0 >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
-
-/// A dim sky gradient with a bright 2×1 spot, a black row and a bright texel in the top row.
-fn test_map(w: u32, h: u32) -> EnvironmentMap {
-    let mut rgb = Vec::new();
-    for y in 0..h {
-        for x in 0..w {
-            let mut c = [0.1 + 0.02 * y as f32, 0.2, 0.3 + 0.01 * x as f32];
-            if y == h / 2 {
-                c = [0.0; 3];
-            }
-            if y == h / 3 && (x == w / 4 || x == w / 4 + 1) {
-                c = [50.0, 40.0, 30.0];
-            }
-            if y == 0 && x == 1 {
-                c = [5.0, 5.0, 5.0];
-            }
-            rgb.push(c);
-        }
-    }
-    EnvironmentMap {
-        path: PathBuf::from("synthetic.exr"),
-        width: w,
-        height: h,
-        rgb,
     }
 }
 
@@ -120,7 +92,7 @@ fn interior_queries(rng: &mut Rng, w: u32, h: u32, n: usize) -> Vec<Vec3> {
 fn gpu_environment_map_matches_host() {
     let ctx = common::context();
     let (w, h) = (32u32, 16u32);
-    let map = test_map(w, h);
+    let map = glint::scene::environment_map::test_map(w, h);
     let s = EnvMapSampler::new(&map);
     let n = 400_000usize;
     let mut rng = Rng(0xfeed_beef_0123_4567);
@@ -227,7 +199,7 @@ fn gpu_environment_map_matches_host() {
 #[test]
 fn gpu_zero_map_is_uniform_and_poles_are_finite() {
     let ctx = common::context();
-    let mut map = test_map(12, 6);
+    let mut map = glint::scene::environment_map::test_map(12, 6);
     map.rgb.iter_mut().for_each(|c| *c = [0.0; 3]);
     let s = EnvMapSampler::new(&map);
     assert!(s.uniform);
@@ -250,7 +222,7 @@ fn gpu_zero_map_is_uniform_and_poles_are_finite() {
     }
     assert!((mean / n as f32).length() < 0.02, "mean direction {mean:?}");
     // A large map: the top/bottom rows have tiny solid angles; pdfs stay finite.
-    let big = test_map(2048, 1024);
+    let big = glint::scene::environment_map::test_map(2048, 1024);
     let s = EnvMapSampler::new(&big);
     let us = vec![[0.0f32, 0.0], [0.999_999_9, 0.999_999_9], [1e-9, 0.3], [0.5, 0.5]];
     let qs = vec![Vec3::Y, -Vec3::Y, Vec3::new(1e-7, 1.0, 0.0), Vec3::new(0.0, -1.0, 1e-7)];

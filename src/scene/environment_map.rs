@@ -223,36 +223,37 @@ pub fn texel_direction(x: u32, y: u32, fx: f32, fy: f32, width: u32, height: u32
     Vec3::new(sin_theta * phi.cos(), cos_theta, sin_theta * phi.sin())
 }
 
+/// A synthetic map for tests (unit and GPU): a dim sky gradient, a bright 2×1 spot, a black
+/// row and a bright texel in the top (pole) row.
+#[doc(hidden)]
+pub fn test_map(w: u32, h: u32) -> EnvironmentMap {
+    let mut rgb = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let mut c = [0.1 + 0.02 * y as f32, 0.2, 0.3 + 0.01 * x as f32];
+            if y == h / 2 {
+                c = [0.0; 3];
+            }
+            if y == h / 3 && (x == w / 4 || x == w / 4 + 1) {
+                c = [50.0, 40.0, 30.0];
+            }
+            if y == 0 && x == 1 {
+                c = [5.0, 5.0, 5.0];
+            }
+            rgb.push(c);
+        }
+    }
+    EnvironmentMap {
+        path: std::path::PathBuf::from("test.exr"),
+        width: w,
+        height: h,
+        rgb,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::path::PathBuf;
-
-    /// A small map: a dim sky gradient, a bright 2×1 spot, a black row and a bright pole row.
-    pub(crate) fn test_map(w: u32, h: u32) -> EnvironmentMap {
-        let mut rgb = Vec::new();
-        for y in 0..h {
-            for x in 0..w {
-                let mut c = [0.1 + 0.02 * y as f32, 0.2, 0.3 + 0.01 * x as f32];
-                if y == h / 2 {
-                    c = [0.0; 3];
-                }
-                if y == h / 3 && (x == w / 4 || x == w / 4 + 1) {
-                    c = [50.0, 40.0, 30.0];
-                }
-                if y == 0 && x == 1 {
-                    c = [5.0, 5.0, 5.0];
-                }
-                rgb.push(c);
-            }
-        }
-        EnvironmentMap {
-            path: PathBuf::from("test.exr"),
-            width: w,
-            height: h,
-            rgb,
-        }
-    }
 
     struct Rng(u64);
     impl Rng {
