@@ -5,5 +5,7 @@
 //!   reciprocal factor τ(μ) per wavelength and the transmission normalisation N_T(μ).
 
 pub mod harvey_shack;
+#[doc(hidden)]
+pub mod oracle_values;
 
 pub use harvey_shack::{harvey_shack_table_len, harvey_shack_tables};
