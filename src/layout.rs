@@ -62,8 +62,22 @@ pub const LAMBDA_MAX: f32 = 780.0;
 pub const FILM_POLARIZER: u32 = 1;
 pub const FILM_STOKES: u32 = 2;
 
-/// Render modes (`Globals::mode`); only classical radiometric transport so far.
-pub const MODE_CLASSICAL: u32 = 0;
+/// Render modes (`Globals::mode`, `glint render --mode`), README "Render modes".
+/// The paper's method: coherent sampling at λ₀, partially-coherent PLT solve (PHYSICS.md §4–§5).
+pub const MODE_SAMPLE_SOLVE: u32 = 0;
+/// Perfectly coherent generalized rays only: coherent BSDFs, λ₀ only, no bundle solve.
+pub const MODE_COHERENT: u32 = 1;
+/// Partially-coherent BSDFs sampled and evaluated under one global coherence bound (PLT22).
+pub const MODE_PC_SAMPLING: u32 = 2;
+/// Classical BSDFs (no interference): the conventional spectral renderer's baseline.
+pub const MODE_RAY_OPTICS: u32 = 3;
+
+/// Coherence flags (`Globals::coherence_flags`).
+/// The solve tracks the bundle diffusivity D and evaluates partially-coherent lobes.
+pub const COHERENCE_SOLVE: u32 = 1;
+/// Distant lights with Ω_s ≤ Ω_max are sampled along their axis only (delta lights for MIS)
+/// and their whole extent goes into D (PHYSICS.md §5.3, strict variant).
+pub const COHERENCE_STRICT_DISTANT: u32 = 2;
 
 /// A GLSL type name for a field type.
 pub trait GlslType {
@@ -173,9 +187,19 @@ gpu_struct! {
         /// Index in `spectra` of the first of the 7 Smits uplift basis spectra (white, cyan,
         /// magenta, yellow, red, green, blue; spectral::uplift::smits_basis_spectra).
         uplift_basis: u32,
+        /// C_src of PHYSICS.md §5.3 (every source's diffusivity is scaled by it).
+        c_src: f32,
+        /// Ω_max (sr): cap on a sourced bundle's solid angle (§5.3).
+        omega_max: f32,
+        /// Sourcing area a of emissive geometry (m²; paper: 10 mm²) (§5.3).
+        source_area: f32,
+        /// pc-sampling's global coherence bound, as the solid angle (sr) every light is assumed to
+        /// subtend: Θ_g = λ² / (C_src Ω_g).
+        pc_solid_angle: f32,
+        /// COHERENCE_* flags.
+        coherence_flags: u32,
         pad0: u32,
         pad1: u32,
-        pad2: u32,
     }
 }
 
@@ -194,8 +218,15 @@ gpu_struct! {
         table_offset: u32,
         /// Harvey–Shack surface: σ_h (µm), PSD family (PSD_*), T (µm², ABC) or ℓ (µm, Gaussian), C (ABC).
         surface: [f32; 4],
-        /// Reserved for later materials (zero).
-        extra: [f32; 4],
+        /// Classical (ray-optics mode) counterpart: x = Beckmann roughness α of the surface's
+        /// slope statistics (Harvey–Shack materials); yzw reserved.
+        classical: [f32; 4],
+        /// Offset in `spectra` of the emission spectrum's sampling table (CDF, 401 values), or
+        /// 0xffffffff; yzw reserved.
+        emission_cdf: u32,
+        pad0: u32,
+        pad1: u32,
+        pad2: u32,
     }
 }
 
@@ -211,6 +242,11 @@ gpu_struct! {
         radiance: f32,
         /// Solid angle of the disc, sr (0 for a delta light).
         solid_angle: f32,
+        /// Offset in `spectra` of the spectrum's sampling table (CDF), or 0xffffffff.
+        emission_cdf: u32,
+        pad0: u32,
+        pad1: u32,
+        pad2: u32,
     }
 }
 
@@ -388,7 +424,12 @@ pub fn glsl_header() -> String {
         ("PSD_ABC", PSD_ABC),
         ("PSD_GAUSSIAN", PSD_GAUSSIAN),
         ("SPECTRUM_SAMPLES", SPECTRUM_SAMPLES),
-        ("MODE_CLASSICAL", MODE_CLASSICAL),
+        ("MODE_SAMPLE_SOLVE", MODE_SAMPLE_SOLVE),
+        ("MODE_COHERENT", MODE_COHERENT),
+        ("MODE_PC_SAMPLING", MODE_PC_SAMPLING),
+        ("MODE_RAY_OPTICS", MODE_RAY_OPTICS),
+        ("COHERENCE_SOLVE", COHERENCE_SOLVE),
+        ("COHERENCE_STRICT_DISTANT", COHERENCE_STRICT_DISTANT),
         ("FILM_POLARIZER", FILM_POLARIZER),
         ("FILM_STOKES", FILM_STOKES),
     ];

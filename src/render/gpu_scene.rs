@@ -115,7 +115,7 @@ pub fn globals(
         max_depth,
         seed,
         wave_size,
-        mode: layout::MODE_CLASSICAL,
+        mode: layout::MODE_SAMPLE_SOLVE,
         triangle_count: scene.mesh.indices.len() as u32,
         emitter_count: lights.emitter_triangles.len() as u32,
         distant_count: scene.distant_lights.len() as u32,
@@ -209,7 +209,10 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
         .materials
         .iter()
         .map(|m| {
-            let mut g = GpuMaterial::default();
+            let mut g = GpuMaterial {
+                emission_cdf: u32::MAX,
+                ..Default::default()
+            };
             let (kind, ior, surface) = match &m.kind {
                 MaterialKind::Lambertian { albedo } => {
                     g.albedo_spectrum = *albedo;
@@ -284,6 +287,8 @@ pub fn distant_lights(scene: &Scene) -> Vec<GpuDistantLight> {
                 irradiance: l.irradiance,
                 radiance,
                 solid_angle,
+                emission_cdf: u32::MAX,
+                ..Default::default()
             }
         })
         .collect()
