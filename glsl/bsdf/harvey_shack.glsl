@@ -32,6 +32,12 @@
 //   1 − α_T uses cos θ_t := 0 — see hs_alpha_t_exponent; σ_h = 0: ξ = 0);
 //   else the radial-CDF + arc construction on the disk of ω_o (centre k_v η_o ω_o,xy, radius k_v η_i).
 //
+// PARTIAL COHERENCE (§6.4 "Partially-coherent form", §5.5 Σ_surf): the *_pc functions take the
+// covariance Σ = (Σxx, Σxy, Σyy) µm⁻² of the bundle's tangential wavevector in the same local
+// (x, y) basis as ζ and replace p by p ⋆ N(0, Σ) (α, τ, N_T unchanged); Σ = 0 gives exactly the
+// coherent values. hs_sample_pc / hs_scatter_pdf_pc are the pc-sampling mode: ζ = ζ_p + ζ_g with
+// ζ_p from the full (untruncated) PSD and ζ_g ~ N(0, σ_iso I), a global isotropic bound.
+//
 // Define HS_WHITE_FURNACE before including to replace every Fresnel Mueller matrix (M_R, M_T) by
 // the identity (white-furnace tests); the sampling pmfs are unchanged.
 //
@@ -108,11 +114,18 @@ float hs_psd_mass(GpuMaterial m, float lo, float hi) {
     return max(hs_psd_survival(m, lo) - hs_psd_survival(m, hi), 0.0);
 }
 
-// Radius with the PSD's radial distribution restricted to [lo, hi], u ∈ [0, 1).
-float hs_psd_radius(GpuMaterial m, float lo, float hi, float u) {
+// Radius at which the survival 1 − P(ρ) equals exp(lg), lg ≤ 0.
+float hs_psd_radius_at(GpuMaterial m, float lg) {
     bool gauss = hs_psd_gaussian(m);
     float a = gauss ? 0.25 * m.surface.z * m.surface.z : m.surface.z;  // ℓ²/4 or T
     float e = gauss ? 1.0 : 2.0 / (m.surface.w - 1.0);
+    // Gaussian: ρ² = −4 ln S / ℓ²;  ABC: ρ² = (S^{−2/(C−1)} − 1)/T.
+    float r2 = gauss ? -lg / a : hs_expm1(-e * lg) / a;
+    return sqrt(max(r2, 0.0));
+}
+
+// Radius with the PSD's radial distribution restricted to [lo, hi], u ∈ [0, 1).
+float hs_psd_radius(GpuMaterial m, float lo, float hi, float u) {
     float lg;  // log of the survival value 1 − P(ρ) to invert (≤ 0)
     if (lo <= 0.0) {
         float q = min(u * hs_psd_cdf(m, hi), 0.99999994);
@@ -120,9 +133,7 @@ float hs_psd_radius(GpuMaterial m, float lo, float hi, float u) {
     } else {
         lg = log(max(mix(hs_psd_survival(m, lo), hs_psd_survival(m, hi), u), 1e-38));
     }
-    // Gaussian: ρ² = −4 ln S / ℓ²;  ABC: ρ² = (S^{−2/(C−1)} − 1)/T.
-    float r2 = gauss ? -lg / a : hs_expm1(-e * lg) / a;
-    return sqrt(max(r2, 0.0));
+    return hs_psd_radius_at(m, lg);
 }
 
 // Half-angle of the arc |ζ| = ρ inside the disk |ζ − c| ≤ ρ_r, |c| = ρ_c (π if the arc is a
@@ -132,6 +143,53 @@ float hs_phi_max(float rho, float rho_c, float rho_r) {
     if (rho <= 0.0) return rho_c <= rho_r ? PI : 0.0;
     float c = ((rho - rho_r) * (rho + rho_r) + rho_c * rho_c) / (2.0 * rho * rho_c);
     return acos(clamp(c, -1.0, 1.0));
+}
+
+// ---- partially-coherent PSD (§6.4 "Partially-coherent form") ---------------------------------
+
+// ln Γ(x), x > 0: Stirling's series at x + 6 and the recurrence (error ~1e-6 absolute in f32).
+float hs_lgamma(float x) {
+    float p = 1.0;
+    for (int i = 0; i < 6; i++) {
+        p *= x;
+        x += 1.0;
+    }
+    float r = 1.0 / x, r2 = r * r;
+    return (x - 0.5) * log(x) - x + 0.91893853320467274 +
+           r * (1.0 / 12.0 - r2 * (1.0 / 360.0 - r2 * (1.0 / 1260.0))) - log(p);
+}
+
+// N(z; 0, b I + Σ) for b > 0 and a symmetric positive semi-definite Σ = (Σxx, Σxy, Σyy). The
+// determinant and the quadratic form are written as sums of non-negative terms, so a
+// near-singular Σ loses no precision; 0 where the determinant overflows.
+float hs_normal2(vec2 z, float b, vec3 s) {
+    float det = b * (b + s.x + s.z) + max(s.x * s.z - s.y * s.y, 0.0);
+    float q = b * dot(z, z) + max(s.z * z.x * z.x - 2.0 * s.y * z.x * z.y + s.x * z.y * z.y, 0.0);
+    if (!(det < 1e37)) return 0.0;
+    return exp(-0.5 * q / det) / (TWO_PI * sqrt(det));
+}
+
+// (p ⋆ N(0, Σ))(ζ), rad⁻² µm², Σ = sigma = (Σxx, Σxy, Σyy) µm⁻²; exactly hs_psd_density at Σ = 0.
+//   Gaussian: N(ζ; 0, (2/ℓ²) I + Σ).
+//   ABC: p is a 2D Student-t (ν = C − 1), p = ∫ Gamma(t; ν/2, 1) N(0, I/(2Tt)) dt, so
+//   p ⋆ N(0, Σ) = ∫ Gamma(t; ν/2, 1) N(0, I/(2Tt) + Σ) dt: trapezoid rule in u = ln t with 64
+//   nodes on [min(−16, c − 16), max(4, c + 4)], c = ln(ν/2) (≤ 2e-7 relative for 1.2 ≤ C ≤ 9,
+//   rough_surface_hs.py §4; the Gamma narrows with C: ~1e-5 at C = 20, ~5e-3 at C = 50).
+float hs_psd_density_pc(GpuMaterial m, vec2 zeta, vec3 sigma) {
+    float rho2 = dot(zeta, zeta);
+    if (sigma.x == 0.0 && sigma.y == 0.0 && sigma.z == 0.0) return hs_psd_density(m, rho2);
+    if (hs_psd_gaussian(m)) return hs_normal2(zeta, 2.0 / (m.surface.z * m.surface.z), sigma);
+    float a = 0.5 * (m.surface.w - 1.0), b0 = 0.5 / m.surface.z;
+    float c = log(a);
+    float lo = min(-16.0, c - 16.0), h = (max(4.0, c + 4.0) - lo) * (1.0 / 63.0);
+    float lg = hs_lgamma(a);
+    float sum = 0.0;
+    for (int j = 0; j < 64; j++) {
+        float u = lo + h * float(j);
+        float w = exp(a * u - exp(u) - lg) * (j == 0 || j == 63 ? 0.5 : 1.0);
+        sum += w * hs_normal2(zeta, b0 * exp(-u), sigma);
+    }
+    return h * sum;
 }
 
 // ---- specular fractions ----------------------------------------------------------------------
@@ -216,7 +274,9 @@ float hs_table(GpuMaterial m, uint section, float lambda_nm, float mu) {
 
 // The scatter lobe's scalar factor without Fresnel (sr⁻¹), and the facet incidence: cosine at the
 // half vector (0: no valid refraction at m) and the relative index there; `trans` = T lobe.
-float hs_lobe_factor(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi,
+// sigma: the bundle covariance Σ of the *_pc functions (vec3(0.0): coherent); it convolves p at
+// the lobe's ζ, reflection and transmission alike.
+float hs_lobe_factor(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi, vec3 sigma,
                      out float cos_m, out vec2 eta_m, out bool trans) {
     cos_m = 0.0;
     eta_m = vec2(1.0, 0.0);
@@ -227,7 +287,7 @@ float hs_lobe_factor(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi,
     if (wo.z * wi.z > 0.0) {
         float k = hs_medium(eta, wo.z) * kv;
         vec2 zeta = k * (wi.xy + wo.xy);
-        float p = hs_psd_density(m, dot(zeta, zeta));
+        float p = hs_psd_density_pc(m, zeta, sigma);
         uint sec = wo.z > 0.0 ? HS_SECTION_TAU_EXTERIOR : HS_SECTION_TAU_INTERIOR;
         float tau_o = hs_table(m, sec, lambda_nm, abs(wo.z));
         float tau_i = hs_table(m, sec, lambda_nm, abs(wi.z));
@@ -238,7 +298,7 @@ float hs_lobe_factor(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi,
     trans = true;
     float ei = hs_medium(eta, wi.z), eo = hs_medium(eta, wo.z);
     vec2 zeta = kv * (ei * wi.xy + eo * wo.xy);
-    float p = hs_psd_density(m, dot(zeta, zeta));
+    float p = hs_psd_density_pc(m, zeta, sigma);
     float nt = hs_table(m, wi.z > 0.0 ? HS_SECTION_NT_EXTERIOR : HS_SECTION_NT_INTERIOR, lambda_nm, abs(wi.z));
     if (!(nt > 1e-30)) return 0.0;
     bool tir;
@@ -253,12 +313,12 @@ float hs_lobe_factor(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi,
 }
 
 // The scatter lobe (sr⁻¹, no cosine) as scale × Fresnel at the half vector, in the
-// (d_in = −ω_i, d_out = ω_o) frames.
-FresnelLobe hs_scatter_lobe(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi) {
+// (d_in = −ω_i, d_out = ω_o) frames; p convolved with N(0, Σ), sigma = (Σxx, Σxy, Σyy) µm⁻².
+FresnelLobe hs_scatter_lobe_pc(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi, vec3 sigma) {
     float c;
     vec2 e;
     bool trans;
-    float f = hs_lobe_factor(m, lambda_nm, eta, wo, wi, c, e, trans);
+    float f = hs_lobe_factor(m, lambda_nm, eta, wo, wi, sigma, c, e, trans);
     if (!(f > 0.0)) return fresnel_lobe_zero();
 #ifdef HS_WHITE_FURNACE
     return fresnel_lobe(FRESNEL_LOBE_DEPOLARIZE, f, 1.0, 1.0, e);  // M₀₀ only (furnace tests)
@@ -269,25 +329,26 @@ FresnelLobe hs_scatter_lobe(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, v
 #endif
 }
 
-// Mueller matrix of the scatter lobe (sr⁻¹, no cosine) in the (d_in = −ω_i, d_out = ω_o) frames.
-mat4 hs_scatter_mueller(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi) {
+// Mueller matrix of the scatter lobe (sr⁻¹, no cosine) in the (d_in = −ω_i, d_out = ω_o) frames,
+// p convolved with N(0, Σ).
+mat4 hs_scatter_mueller_pc(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi, vec3 sigma) {
 #ifdef HS_WHITE_FURNACE
     float c;
     vec2 e;
     bool trans;
-    float f = hs_lobe_factor(m, lambda_nm, eta, wo, wi, c, e, trans);
+    float f = hs_lobe_factor(m, lambda_nm, eta, wo, wi, sigma, c, e, trans);
     return f > 0.0 ? f * mat4(1.0) : mat4(0.0);
 #else
-    return fresnel_lobe_mueller(hs_scatter_lobe(m, lambda_nm, eta, wo, wi));
+    return fresnel_lobe_mueller(hs_scatter_lobe_pc(m, lambda_nm, eta, wo, wi, sigma));
 #endif
 }
 
-// f₀₀ of the scatter lobe (sr⁻¹, no cosine).
-float hs_scatter_eval(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi) {
+// f₀₀ of the scatter lobe (sr⁻¹, no cosine), p convolved with N(0, Σ).
+float hs_scatter_eval_pc(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi, vec3 sigma) {
     float c;
     vec2 e;
     bool trans;
-    float f = hs_lobe_factor(m, lambda_nm, eta, wo, wi, c, e, trans);
+    float f = hs_lobe_factor(m, lambda_nm, eta, wo, wi, sigma, c, e, trans);
     if (!(f > 0.0)) return 0.0;
 #ifdef HS_WHITE_FURNACE
     return f;
@@ -296,6 +357,19 @@ float hs_scatter_eval(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi
     if (!(c > 0.0)) return 0.0;
     return f * fresnel_transmission_mueller(c, e)[0][0];
 #endif
+}
+
+// The coherent scatter lobe (Σ = 0).
+FresnelLobe hs_scatter_lobe(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi) {
+    return hs_scatter_lobe_pc(m, lambda_nm, eta, wo, wi, vec3(0.0));
+}
+
+mat4 hs_scatter_mueller(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi) {
+    return hs_scatter_mueller_pc(m, lambda_nm, eta, wo, wi, vec3(0.0));
+}
+
+float hs_scatter_eval(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi) {
+    return hs_scatter_eval_pc(m, lambda_nm, eta, wo, wi, vec3(0.0));
 }
 
 // Solid-angle density of sampling ω_i from the scatter lobe of its side, given that lobe
@@ -314,13 +388,47 @@ float hs_lobe_pdf(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi) {
     return pdf < 3.0e38 ? pdf : 0.0;
 }
 
-// Solid-angle pdf of the scatter lobe at ω_i for known ω_o, including ξ and the R/T choice.
-float hs_scatter_pdf(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi) {
+// Solid-angle density of hs_sample_pc's scatter draw given its lobe (no ξ, no R/T choice):
+// (p ⋆ N(0, σ_iso I))(ζ) k_v² η_i² |cos θ_i|, untruncated, so it integrates to the probability
+// that ζ = ζ_p + ζ_g lands in the disk of ω_o (≤ 1).
+float hs_lobe_pdf_pc(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi, float sigma_iso) {
+    if (wo.z == 0.0 || wi.z == 0.0) return 0.0;
+    float kv = hs_kv(lambda_nm);
+    float es = hs_medium(eta, wi.z);
+    vec2 zeta = kv * (es * wi.xy + hs_medium(eta, wo.z) * wo.xy);
+    float s = max(sigma_iso, 0.0);
+    float pdf = hs_psd_density_pc(m, zeta, vec3(s, 0.0, s)) * (kv * es) * (kv * es) * abs(wi.z);
+    return pdf < 3.0e38 ? pdf : 0.0;
+}
+
+// p_lobe · ξ_lobe of the scatter lobe that contains ω_i, for known ω_o (0 for an invalid pair).
+float hs_scatter_prob(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi) {
     if (!hs_pair_valid(m, wo, wi)) return 0.0;
     uint lobe = wo.z * wi.z > 0.0 ? HS_LOBE_R : HS_LOBE_T;
     float pr = hs_prob_r(m, eta, wo);
     float pl = lobe == HS_LOBE_R ? pr : 1.0 - pr;
-    return pl * hs_xi(m, hs_kv(lambda_nm), eta, wo, lobe) * hs_lobe_pdf(m, lambda_nm, eta, wo, wi);
+    return pl * hs_xi(m, hs_kv(lambda_nm), eta, wo, lobe);
+}
+
+// Solid-angle pdf of the scatter lobe at ω_i for known ω_o, including ξ and the R/T choice.
+float hs_scatter_pdf(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi) {
+    return hs_scatter_prob(m, lambda_nm, eta, wo, wi) * hs_lobe_pdf(m, lambda_nm, eta, wo, wi);
+}
+
+// The same for hs_sample_pc (pc-sampling mode, isotropic bound σ_iso µm⁻² per axis), for MIS.
+float hs_scatter_pdf_pc(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 wi, float sigma_iso) {
+    return hs_scatter_prob(m, lambda_nm, eta, wo, wi) * hs_lobe_pdf_pc(m, lambda_nm, eta, wo, wi, sigma_iso);
+}
+
+// ω_i on the side `side` (z sign) with ζ = k_v (es ω_i,xy + ek ω_o,xy); false outside the
+// propagating disk (centre k_v ek ω_o,xy, radius k_v es).
+bool hs_direction_from_zeta(vec2 zeta, float kv, float ek, float es, float side, vec3 wo, out vec3 wi) {
+    wi = vec3(0.0, 0.0, 1.0);
+    vec2 xy = (zeta - (kv * ek) * wo.xy) / (kv * es);
+    float r2 = dot(xy, xy);
+    if (!(r2 < 1.0)) return false;
+    wi = vec3(xy, side * sqrt(1.0 - r2));
+    return wi.z != 0.0;
 }
 
 // Samples ω_i from the scatter lobe `lobe` of known ω_o with u ∈ [0, 1)² (radial, arc).
@@ -337,12 +445,7 @@ bool hs_sample_lobe(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, uint lobe
     float pm = hs_phi_max(rho, rho_c, rho_r);
     float phk = so > 0.0 ? atan(wo.y, wo.x) : 0.0;
     float ph = phk + (2.0 * u.y - 1.0) * pm;
-    vec2 zeta = rho * vec2(cos(ph), sin(ph));
-    vec2 xy = (zeta - (kv * ek) * wo.xy) / (kv * es);
-    float r2 = dot(xy, xy);
-    if (!(r2 < 1.0)) return false;
-    wi = vec3(xy, side * sqrt(1.0 - r2));
-    return wi.z != 0.0;
+    return hs_direction_from_zeta(rho * vec2(cos(ph), sin(ph)), kv, ek, es, side, wo, wi);
 }
 
 // ---- public sampling API ------------------------------------------------------------------------
@@ -399,6 +502,26 @@ mat4 hs_specular_mueller(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3
 #endif
 }
 
+// First step of the backward samplers: u_x picks the lobe (pmf pl = p_R or p_T) and then the
+// specular branch (pmf 1 − ξ) or the scatter branch (ξ). True = scatter, with u_x rescaled to a
+// fresh uniform number in [0, 1).
+bool hs_sample_branch(GpuMaterial m, float kv, vec2 eta, vec3 wo, inout float ux, out uint lobe,
+                      out float pl, out float xi) {
+    float pr = hs_prob_r(m, eta, wo);
+    lobe = HS_LOBE_R;
+    if (ux < pr) {
+        ux = ux / pr;
+    } else {
+        lobe = HS_LOBE_T;
+        ux = (ux - pr) / (1.0 - pr);
+    }
+    pl = lobe == HS_LOBE_R ? pr : 1.0 - pr;
+    xi = hs_xi(m, kv, eta, wo, lobe);
+    if (ux >= xi) return false;
+    ux = min(ux / xi, 0.99999994);
+    return true;
+}
+
 // Backward sample for known ω_o: u.x picks the lobe (R/T) and then specular vs scatter, u.yz
 // the scatter direction. is_specular: the delta branch was taken (ω_i = its specular direction,
 // pdf = the discrete pmf). Otherwise pdf = hs_scatter_pdf(ω_o, ω_i). lobe: 0 R, 1 T.
@@ -410,17 +533,8 @@ bool hs_sample(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 u,
     lobe = HS_LOBE_R;
     if (wo.z == 0.0 || (!hs_is_dielectric(m) && wo.z < 0.0)) return false;
     float kv = hs_kv(lambda_nm);
-    float pr = hs_prob_r(m, eta, wo);
-    float ux = u.x;
-    if (ux < pr) {
-        ux = ux / pr;
-    } else {
-        lobe = HS_LOBE_T;
-        ux = (ux - pr) / (1.0 - pr);
-    }
-    float pl = lobe == HS_LOBE_R ? pr : 1.0 - pr;
-    float xi = hs_xi(m, kv, eta, wo, lobe);
-    if (ux >= xi) {
+    float ux = u.x, pl, xi;
+    if (!hs_sample_branch(m, kv, eta, wo, ux, lobe, pl, xi)) {
         is_specular = true;
         if (!hs_specular_direction(eta, wo, lobe, wi)) return false;
         pdf = pl * (1.0 - xi);
@@ -428,6 +542,37 @@ bool hs_sample(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 u,
     }
     if (!hs_sample_lobe(m, lambda_nm, eta, wo, lobe, u.yz, wi)) return false;
     pdf = pl * xi * hs_lobe_pdf(m, lambda_nm, eta, wo, wi);
+    return pdf > 0.0;
+}
+
+// pc-sampling mode (importance sampling under a global isotropic coherence bound σ_iso µm⁻² per
+// axis): hs_sample with the same lobe choice, ξ and specular branch, but the scatter branch draws
+// ζ = ζ_p + ζ_g, ζ_p from the full (untruncated) PSD (radius: u.y; angle: u.x rescaled by the
+// branch choice), ζ_g ~ N(0, σ_iso I) (Box–Muller from u.zw), and maps ζ to ω_i as hs_sample_lobe.
+// A ζ outside the propagating disk fails (returns false): the draw has a sub-probability density,
+// pdf = hs_scatter_pdf_pc(ω_o, ω_i) = p_lobe ξ (p ⋆ N(0, σ_iso I))(ζ) k_v² η_i² |cos θ_i|.
+bool hs_sample_pc(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec4 u, float sigma_iso,
+                  out vec3 wi, out float pdf, out bool is_specular, out uint lobe) {
+    wi = vec3(0.0, 0.0, 1.0);
+    pdf = 0.0;
+    is_specular = false;
+    lobe = HS_LOBE_R;
+    if (wo.z == 0.0 || (!hs_is_dielectric(m) && wo.z < 0.0)) return false;
+    float kv = hs_kv(lambda_nm);
+    float ux = u.x, pl, xi;
+    if (!hs_sample_branch(m, kv, eta, wo, ux, lobe, pl, xi)) {
+        is_specular = true;
+        if (!hs_specular_direction(eta, wo, lobe, wi)) return false;
+        pdf = pl * (1.0 - xi);
+        return pdf > 0.0;
+    }
+    float side = (lobe == HS_LOBE_R) == (wo.z > 0.0) ? 1.0 : -1.0;  // z sign of ω_i
+    float rho = hs_psd_radius_at(m, hs_log1p(-min(u.y, 0.99999994)));
+    float rg = sqrt(-2.0 * max(sigma_iso, 0.0) * hs_log1p(-u.z));
+    float ph = TWO_PI * ux, pg = TWO_PI * u.w;
+    vec2 zeta = rho * vec2(cos(ph), sin(ph)) + rg * vec2(cos(pg), sin(pg));
+    if (!hs_direction_from_zeta(zeta, kv, hs_medium(eta, wo.z), hs_medium(eta, side), side, wo, wi)) return false;
+    pdf = pl * xi * hs_lobe_pdf_pc(m, lambda_nm, eta, wo, wi, sigma_iso);
     return pdf > 0.0;
 }
 #endif
