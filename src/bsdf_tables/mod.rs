@@ -4,6 +4,7 @@
 //! * [`harvey_shack`]: the Harvey–Shack rough conductor / dielectric (PHYSICS.md §6.4): the V4
 //!   reciprocal factor τ(μ) per wavelength and the transmission normalisation N_T(μ).
 
+pub mod classical;
 pub mod harvey_shack;
 #[doc(hidden)]
 pub mod oracle_values;
