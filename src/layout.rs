@@ -75,9 +75,9 @@ pub const MODE_RAY_OPTICS: u32 = 3;
 /// Coherence flags (`Globals::coherence_flags`).
 /// The solve tracks the bundle diffusivity D and evaluates partially-coherent lobes.
 pub const COHERENCE_SOLVE: u32 = 1;
-/// Distant lights with Ω_s ≤ Ω_max are sampled along their axis only (delta lights for MIS)
-/// and their whole extent goes into D (PHYSICS.md §5.3, strict variant).
-pub const COHERENCE_STRICT_DISTANT: u32 = 2;
+/// Track D on every path, even those without a coherence-sensitive vertex (tests only: the
+/// skipped bookkeeping must change no pixel).
+pub const COHERENCE_TRACK_ALL: u32 = 2;
 
 /// A GLSL type name for a field type.
 pub trait GlslType {
@@ -429,7 +429,7 @@ pub fn glsl_header() -> String {
         ("MODE_PC_SAMPLING", MODE_PC_SAMPLING),
         ("MODE_RAY_OPTICS", MODE_RAY_OPTICS),
         ("COHERENCE_SOLVE", COHERENCE_SOLVE),
-        ("COHERENCE_STRICT_DISTANT", COHERENCE_STRICT_DISTANT),
+        ("COHERENCE_TRACK_ALL", COHERENCE_TRACK_ALL),
         ("FILM_POLARIZER", FILM_POLARIZER),
         ("FILM_STOKES", FILM_STOKES),
     ];

@@ -56,6 +56,10 @@ struct RenderArgs {
     /// BVH layout: cwbvh (default, faster on lavapipe) or bvh2.
     #[arg(long, default_value = "cwbvh", value_parser = ["cwbvh", "bvh2"])]
     bvh: String,
+    /// Render mode: sample-solve (the paper's method), coherent, pc-sampling or ray-optics
+    /// (default: the scene's [render] mode, else sample-solve).
+    #[arg(long, value_parser = ["sample-solve", "coherent", "pc-sampling", "ray-optics"])]
+    mode: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -86,6 +90,9 @@ enum Command {
         devices: bool,
         /// A scene to describe.
         scene: Option<PathBuf>,
+        /// The render mode whose models to describe (default: the scene's, else sample-solve).
+        #[arg(long, value_parser = ["sample-solve", "coherent", "pc-sampling", "ray-optics"])]
+        mode: Option<String>,
     },
 }
 
@@ -147,6 +154,9 @@ fn options(scene: &glint::scene::Scene, a: &RenderArgs) -> Result<RenderOptions,
         o.polarizer = Some(p.to_radians());
     }
     o.stokes = a.stokes;
+    if let Some(m) = &a.mode {
+        o.mode = glint::scene::RenderMode::parse(m).ok_or_else(|| format!("unknown mode {m:?}"))?;
+    }
     o.bvh = if a.bvh == "bvh2" {
         glint::scene::bvh::BvhLayout::Bvh2
     } else {
@@ -207,7 +217,7 @@ fn summary(r: &RenderResult) -> String {
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
-        Command::Info { devices, scene } => {
+        Command::Info { devices, scene, mode } => {
             if devices || scene.is_none() {
                 let list = glint::gpu::list_devices().map_err(|e| e.to_string())?;
                 for d in list {
@@ -223,7 +233,11 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             if let Some(path) = scene {
                 let s = glint::scene::load(&path).map_err(|e| e.to_string())?;
-                println!("{}", glint::profile::describe_scene(&s));
+                let mode = match &mode {
+                    Some(m) => glint::scene::RenderMode::parse(m).ok_or_else(|| format!("unknown mode {m:?}"))?,
+                    None => s.render.mode.unwrap_or_default(),
+                };
+                println!("{}", glint::profile::describe_scene(&s, mode));
             }
             Ok(())
         }

@@ -190,3 +190,69 @@ fn time_limit_stops_the_render() {
     let spp: u64 = meta.iter().find(|(n, _)| n == "glint.spp").unwrap().1.parse().unwrap();
     assert!(spp < 100000000);
 }
+
+/// `glint info SCENE [--mode M]` prints the models chosen and why.
+#[test]
+fn info_prints_the_models_and_why() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let info = |scene: &str, mode: Option<&str>| {
+        let mut c = glint();
+        c.arg("info").arg(root.join("scenes").join(scene));
+        if let Some(m) = mode {
+            c.arg("--mode").arg(m);
+        }
+        let out = c.output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let metals = info("rough_metals.toml", None);
+    for want in [
+        "mode: sample-solve",
+        "polarization: on",
+        "coherence solve: on",
+        "kernels: stages_sample_bsdf, stages_solve",
+        "hero-wavelength MIS",
+        "why:",
+    ] {
+        assert!(metals.contains(want), "missing {want:?} in\n{metals}");
+    }
+    let coherent = info("rough_metals.toml", Some("coherent"));
+    assert!(
+        coherent.contains("coherence solve: off") && coherent.contains("stages_solve_nocoherence"),
+        "{coherent}"
+    );
+    let rays = info("rough_metals.toml", Some("ray-optics"));
+    assert!(rays.contains("Beckmann microfacet"), "{rays}");
+    let cornell = info("cornell.toml", None);
+    assert!(
+        cornell.contains("polarization: off") && cornell.contains("stages_solve_lambertian"),
+        "{cornell}"
+    );
+}
+
+#[test]
+fn bad_mode_and_coherence_settings_name_the_field() {
+    for (text, field) in [
+        (
+            GOOD.replace("[[material]]", "[render]\nmode = \"wave\"\n\n[[material]]"),
+            "render.mode",
+        ),
+        (
+            GOOD.replace("[[material]]", "[coherence]\nc_src = -1\n\n[[material]]"),
+            "coherence.c_src",
+        ),
+        (
+            GOOD.replace("[[material]]", "[coherence]\nmax_solid_angle = 20.0\n\n[[material]]"),
+            "coherence.max_solid_angle",
+        ),
+        (
+            GOOD.replace("[[material]]", "[coherence]\nsource_area = 0\n\n[[material]]"),
+            "coherence.source_area",
+        ),
+    ] {
+        let (ok, err, _) = render_text("badmode", &text);
+        assert!(!ok, "accepted: {text}");
+        assert!(err.contains(field) && err.contains("scene.toml:"), "{field}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}

@@ -59,7 +59,12 @@ fn from_xy(xy: [f64; 2]) -> V3 {
 const N: V3 = [0.0, 0.0, 1.0];
 
 fn interface_case(d_in: V3, d_out: V3, d: V3, ratio: f64) -> Case {
-    [[1.0, ratio as f32, 0.0, 0.0], v4(d_in, d[0]), v4(d_out, d[1]), v4(N, d[2])]
+    [
+        [1.0, ratio as f32, 0.0, 0.0],
+        v4(d_in, d[0]),
+        v4(d_out, d[1]),
+        v4(N, d[2]),
+    ]
 }
 
 /// The oracle's §5 interaction cases (coherence.py `interaction_cases`).
@@ -120,7 +125,12 @@ fn sourcing_matches_oracle_sections_1_and_2() {
         }
     }
     // The clamp a ≤ Ω_max r₁² (after C_src): a 10 mm² source 1 mm away is capped at Ω_max.
-    let capped = run(&[[[2.0, 0.0, std::f32::consts::PI, 0.025], [1e-5, 1e-3, 0.0, 0.0], [0.0; 4], [0.0; 4]]]);
+    let capped = run(&[[
+        [2.0, 0.0, std::f32::consts::PI, 0.025],
+        [1e-5, 1e-3, 0.0, 0.0],
+        [0.0; 4],
+        [0.0; 4],
+    ]]);
     close(capped[0][1][0] as f64, 0.025, 1e-6, 0.0, "area clamp");
     common::assert_no_validation_errors();
 }
@@ -137,7 +147,12 @@ fn frame_rotation_matches_oracle_section_4() {
         .iter()
         .map(|(psi, _)| {
             let p = (*psi as f64).to_radians();
-            [[0.0, 0.0, 0.0, 1.0], v4(d, 0.0), [1.0, 0.0, 0.0, 0.0], v4([p.cos(), p.sin(), 0.0], 0.0)]
+            [
+                [0.0, 0.0, 0.0, 1.0],
+                v4(d, 0.0),
+                [1.0, 0.0, 0.0, 0.0],
+                v4([p.cos(), p.sin(), 0.0], 0.0),
+            ]
         })
         .collect();
     let out = run(&cases);
@@ -164,7 +179,12 @@ fn interface_transfer_matches_oracle_section_5() {
     let iso = [1e-3, 0.0, 1e-3];
     let basic = [
         // (case, want P diag, want D_o diag, want Θ_o diag)
-        (interface_case(d_m, [d_m[0], 0.0, -d_m[2]], iso, 1.0), [1.0, -1.0], [1e-3, 1e-3], [302.5, 302.5]),
+        (
+            interface_case(d_m, [d_m[0], 0.0, -d_m[2]], iso, 1.0),
+            [1.0, -1.0],
+            [1e-3, 1e-3],
+            [302.5, 302.5],
+        ),
         (
             interface_case(d60, refract(d60, 1.5), iso, 1.0 / 1.5),
             [1.0, 1.632993],
@@ -225,8 +245,14 @@ fn interface_transfer_matches_oracle_section_5() {
     let det = th_i[0][0] * th_i[1][1] - th_i[0][1] * th_i[1][0];
     let d_aniso = [th_i[1][1] / det, -th_i[0][1] / det, th_i[0][0] / det];
     let cases = interaction_cases();
-    let a = run(&cases.iter().map(|c| interface_case(c.1, c.2, d_aniso, 1.0)).collect::<Vec<_>>());
-    let s = run(&cases.iter().map(|c| interface_case(c.1, c.2, [3e-3, 1e-3, 1e-3], 1.0)).collect::<Vec<_>>());
+    let a = run(&cases
+        .iter()
+        .map(|c| interface_case(c.1, c.2, d_aniso, 1.0))
+        .collect::<Vec<_>>());
+    let s = run(&cases
+        .iter()
+        .map(|c| interface_case(c.1, c.2, [3e-3, 1e-3, 1e-3], 1.0))
+        .collect::<Vec<_>>());
     for (k, (name, _, _)) in cases.iter().enumerate() {
         // P as (P11, P21, P12, P22) vs the oracle's [[P11, P12], [P21, P22]].
         let p = a[k][0];
@@ -243,7 +269,13 @@ fn interface_transfer_matches_oracle_section_5() {
             close(theta[c], want_theta[k][c], 2e-4, 0.02, &format!("{name} Θ_o[{c}]"));
         }
         for c in 0..3 {
-            close(s[k][3][c] as f64, want_sigma[k][c], 1e-4, 1e-9, &format!("{name} Σ_surf[{c}]"));
+            close(
+                s[k][3][c] as f64,
+                want_sigma[k][c],
+                1e-4,
+                1e-9,
+                &format!("{name} Σ_surf[{c}]"),
+            );
         }
     }
     common::assert_no_validation_errors();
@@ -295,7 +327,10 @@ fn grazing_transfers_stay_finite() {
     for o in run(&cases) {
         let d = o[1];
         assert!(d.iter().all(|x| x.is_finite()), "{d:?}");
-        assert!(d[0] >= 0.0 && d[2] >= 0.0 && d[1] * d[1] <= d[0] * d[2] * 1.0001 + 1e-30, "{d:?}");
+        assert!(
+            d[0] >= 0.0 && d[2] >= 0.0 && d[1] * d[1] <= d[0] * d[2] * 1.0001 + 1e-30,
+            "{d:?}"
+        );
         assert!(d[0] + d[2] <= 12.6, "{d:?}");
         assert!(o[3].iter().all(|x| x.is_finite()));
     }

@@ -10,11 +10,14 @@
 // scene is Lambertian) compiles only the Lambertian branches: "model no more than a scene
 // needs". The general kernels give the same pixels (tests/specialization.rs).
 #include "polar/fresnel.glsl"
+#include "polar/stokes.glsl"
+#include "plt/coherence.glsl"
 #include "bsdf/lambertian.glsl"
 #ifndef GLINT_LAMBERTIAN_ONLY
 #include "bsdf/smooth_dielectric.glsl"
 #include "bsdf/smooth_conductor.glsl"
 #include "bsdf/harvey_shack.glsl"
+#include "bsdf/microfacet.glsl"
 #endif
 
 // Recorded lobe ids (vertex flags, bits 0..7) and the delta flag (bit 8).
@@ -62,34 +65,81 @@ bool geometric_side_ok(vec3 ng, vec3 wo, vec3 wi, uint lobe) {
     return lobe == LOBE_TRANSMISSION ? s < 0.0 : s > 0.0;
 }
 
-// Scalar f₀₀ of the non-delta part at λ (sr⁻¹, no cosine).
+bool material_is_rough(GpuMaterial m) {
+    return m.kind == MATERIAL_ROUGH_CONDUCTOR || m.kind == MATERIAL_ROUGH_DIELECTRIC;
+}
+
+// Render mode (layout.rs MODE_*): which form of each BSDF the kernels use.
+bool mode_ray_optics() { return GLOBALS.mode == MODE_RAY_OPTICS; }
+bool mode_pc_sampling() { return GLOBALS.mode == MODE_PC_SAMPLING; }
+
+// pc-sampling's global coherence bound as an isotropic diffusivity (Θ_g = λ²/(C_src Ω_g)).
+float pc_bound_diffusivity() { return GLOBALS.c_src * GLOBALS.pc_solid_angle; }
+
+// pc-sampling's isotropic sampling covariance of ζ (µm⁻², per axis) at a vertex whose known
+// direction lies in the medium of index eta_k: Θ_g⁻¹ = C_src Ω_g / λ_med² bounds Σ_surf from above.
+float pc_sampling_sigma(float lambda_nm, float eta_k) {
+    float lm = lambda_nm * 1e-3 / eta_k;
+    return pc_bound_diffusivity() / (lm * lm);
+}
+
+// Whether the recorded lobe's value depends on the bundle's coherence (PHYSICS.md §5.4 step 3):
+// the Harvey–Shack scatter lobe (in every mode but ray-optics). Lambertian, smooth and specular
+// delta lobes do not; their D transform still matters for later vertices.
+bool bsdf_coherence_sensitive(uint material, uint lobe_bits) {
+#ifdef GLINT_LAMBERTIAN_ONLY
+    return false;
+#else
+    return material_is_rough(materials[material]) && (lobe_bits & LOBE_DELTA_BIT) == 0u && !mode_ray_optics();
+#endif
+}
+
+// Scalar f₀₀ of the non-delta part at λ (sr⁻¹, no cosine), in the mode's form (pc-sampling:
+// under the global coherence bound, isotropic in the incident frame).
 float bsdf_eval(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
     GpuMaterial m = materials[material];
     if (m.kind == MATERIAL_LAMBERTIAN) {
         return lambertian_eval(spectrum_eval(m.albedo_spectrum, lambda), ns, ng, wo, wi);
     }
 #ifndef GLINT_LAMBERTIAN_ONLY
-    if (m.kind == MATERIAL_ROUGH_CONDUCTOR || m.kind == MATERIAL_ROUGH_DIELECTRIC) {
+    if (material_is_rough(m)) {
         uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
         if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return 0.0;
         if (!geometric_side_ok(ng, wo, wi, lobe)) return 0.0;
         LocalFrame f = local_frame(ns);
-        return hs_scatter_eval(m, lambda, material_eta(m, lambda), to_local(f, wo), to_local(f, wi));
+        vec2 eta = material_eta(m, lambda);
+        vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
+        if (mode_ray_optics()) return mf_eval(m, m.classical.x, eta, wo_l, wi_l);
+        if (mode_pc_sampling()) {
+            vec3 s_axis = interaction_s_axis(-wi, wo, f.t);
+            float lm = lambda * 1e-3 / hs_medium(eta, wi_l.z);
+            vec3 ti = coherence_theta_inv(vec3(pc_bound_diffusivity(), 0.0, pc_bound_diffusivity()), lm);
+            vec3 sig = coherence_sigma_surf(ti, s_axis, cross(-wi, s_axis), f.t, f.b);
+            return hs_scatter_eval_pc(m, lambda, eta, wo_l, wi_l, sig);
+        }
+        return hs_scatter_eval(m, lambda, eta, wo_l, wi_l);
     }
 #endif
     return 0.0;
 }
 
-// Solid-angle pdf of sampling ω_i (non-delta part, including lobe-selection probabilities).
+// Solid-angle pdf of sampling ω_i (non-delta part, including lobe-selection probabilities),
+// for the mode's sampler.
 float bsdf_pdf(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
     GpuMaterial m = materials[material];
     if (m.kind == MATERIAL_LAMBERTIAN) return lambertian_pdf(ns, ng, wi);
 #ifndef GLINT_LAMBERTIAN_ONLY
-    if (m.kind == MATERIAL_ROUGH_CONDUCTOR || m.kind == MATERIAL_ROUGH_DIELECTRIC) {
+    if (material_is_rough(m)) {
         uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
         if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return 0.0;
         LocalFrame f = local_frame(ns);
-        return hs_scatter_pdf(m, lambda, material_eta(m, lambda), to_local(f, wo), to_local(f, wi));
+        vec2 eta = material_eta(m, lambda);
+        vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
+        if (mode_ray_optics()) return mf_pdf(m, m.classical.x, eta, wo_l, wi_l);
+        if (mode_pc_sampling()) {
+            return hs_scatter_pdf_pc(m, lambda, eta, wo_l, wi_l, pc_sampling_sigma(lambda, hs_medium(eta, wo_l.z)));
+        }
+        return hs_scatter_pdf(m, lambda, eta, wo_l, wi_l);
     }
 #endif
     return 0.0;
@@ -102,8 +152,10 @@ struct BsdfSample {
     float weight;  // f₀₀ |cos θ_i| / pdf (or M₀₀ / pmf): the scalar throughput for RR
 };
 
-// Backward sampling of ω_i for known ω_o at λ (the sample stage, §4).
-bool bsdf_sample(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 u, out BsdfSample s) {
+// Backward sampling of ω_i for known ω_o at λ (the sample stage, §4), from the mode's form of
+// the BSDF: coherent (sample-solve, coherent), partially coherent under the global bound
+// (pc-sampling), classical microfacet (ray-optics).
+bool bsdf_sample(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec4 u, out BsdfSample s) {
     GpuMaterial m = materials[material];
     s.wi = vec3(0.0, 0.0, 1.0);
     s.pdf = 0.0;
@@ -139,11 +191,24 @@ bool bsdf_sample(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 u,
         s.lobe = LOBE_REFLECTION | LOBE_DELTA_BIT;
         s.pdf = 1.0;
         s.weight = M[0][0];
+    } else if (mode_ray_optics()) {
+        uint lobe;
+        float pdf;
+        if (!mf_sample(m, m.classical.x, eta, wo_l, u.xyz, wi_l, pdf, lobe)) return false;
+        s.wi = from_local(f, wi_l);
+        s.lobe = lobe;
+        s.pdf = pdf;
+        s.weight = mf_eval(m, m.classical.x, eta, wo_l, wi_l) * abs(wi_l.z) / pdf;
     } else {
         bool specular;
         uint lobe;
         float pdf;
-        if (!hs_sample(m, lambda, eta, wo_l, u, wi_l, pdf, specular, lobe)) return false;
+        if (mode_pc_sampling()) {
+            float sig = pc_sampling_sigma(lambda, hs_medium(eta, wo_l.z));
+            if (!hs_sample_pc(m, lambda, eta, wo_l, u, sig, wi_l, pdf, specular, lobe)) return false;
+        } else {
+            if (!hs_sample(m, lambda, eta, wo_l, u.xyz, wi_l, pdf, specular, lobe)) return false;
+        }
         if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return false;
         s.pdf = pdf;
         if (specular) {
@@ -151,7 +216,9 @@ bool bsdf_sample(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 u,
             s.weight = hs_specular_mueller(m, lambda, eta, wo_l, wi_l, lobe)[0][0] / pdf;
         } else {
             s.lobe = lobe;
-            s.weight = hs_scatter_eval(m, lambda, eta, wo_l, wi_l) * abs(wi_l.z) / pdf;
+            float fv = mode_pc_sampling() ? bsdf_eval(material, lambda, ns, ng, wo, from_local(f, wi_l))
+                                          : hs_scatter_eval(m, lambda, eta, wo_l, wi_l);
+            s.weight = fv * abs(wi_l.z) / pdf;
         }
     }
     s.wi = from_local(f, wi_l);
@@ -163,7 +230,10 @@ bool bsdf_sample(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 u,
 // The recorded lobe at λ for light arriving along −ω_i and leaving along ω_o, as scale × one
 // Fresnel matrix in the interaction frames of §1.4 (the caller rotates the Stokes vector). A
 // non-delta lobe is f (sr⁻¹); the caller multiplies by |cos θ_i| (§5.4). Zero if not allowed.
-FresnelLobe bsdf_lobe(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits) {
+// d_in: the incident bundle's diffusivity D_eff (xx, xy, yy) in the incident interaction frame
+// (e1, −ω_i × e1) (plt/coherence.glsl); the partially-coherent lobe uses it (0: coherent).
+FresnelLobe bsdf_lobe(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits,
+                      vec3 d_in, vec3 e1) {
     GpuMaterial m = materials[material];
     uint lobe = lobe_bits & 255u;
     bool delta = (lobe_bits & LOBE_DELTA_BIT) != 0u;
@@ -182,12 +252,45 @@ FresnelLobe bsdf_lobe(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, ve
     if (m.kind == MATERIAL_SMOOTH_DIELECTRIC) return smooth_dielectric_lobe(wo_l, wi_l, eta.x, lobe);
     if (m.kind == MATERIAL_SMOOTH_CONDUCTOR) return smooth_conductor_lobe(wo_l, eta);
     if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return fresnel_lobe_zero();
+    if (mode_ray_optics()) return mf_lobe(m, m.classical.x, eta, wo_l, wi_l);
     if (delta) return hs_specular_lobe(m, lambda, eta, wo_l, wi_l, lobe);
-    return hs_scatter_lobe(m, lambda, eta, wo_l, wi_l);
+    if (d_in == vec3(0.0)) return hs_scatter_lobe(m, lambda, eta, wo_l, wi_l);
+    // Σ_surf = W Θ⁻¹ Wᵀ in the local tangent frame, Θ⁻¹ = D_eff / λ_med² on ω_i's side (§5.5).
+    float lm = lambda * 1e-3 / hs_medium(eta, wi_l.z);
+    vec3 sig = coherence_sigma_surf(coherence_theta_inv(d_in, lm), e1, cross(-wi, e1), f.t, f.b);
+    return hs_scatter_lobe_pc(m, lambda, eta, wo_l, wi_l, sig);
 #endif
 }
 
-mat4 bsdf_mueller(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits) {
-    return fresnel_lobe_mueller(bsdf_lobe(material, lambda, ns, ng, wo, wi, lobe_bits));
+// The sample stage's density of the recorded lobe at λ: the solid-angle pdf of a non-delta
+// lobe (bsdf_pdf), or the pmf of a delta lobe (hero-wavelength MIS, PHYSICS.md §2.2).
+float bsdf_lobe_density(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits) {
+    if ((lobe_bits & LOBE_DELTA_BIT) == 0u) return bsdf_pdf(material, lambda, ns, ng, wo, wi);
+#ifdef GLINT_LAMBERTIAN_ONLY
+    return 0.0;
+#else
+    GpuMaterial m = materials[material];
+    uint lobe = lobe_bits & 255u;
+    LocalFrame f = local_frame(ns);
+    vec3 wo_l = to_local(f, wo);
+    vec2 eta = material_eta(m, lambda);
+    if (m.kind == MATERIAL_SMOOTH_DIELECTRIC) return smooth_dielectric_pmf(wo_l, eta.x, lobe);
+    if (m.kind == MATERIAL_SMOOTH_CONDUCTOR) return 1.0;
+    if (material_is_rough(m)) return hs_specular_pmf(m, lambda, eta, wo_l, lobe);
+    return 0.0;
+#endif
+}
+
+// η_i/η_o = λ_med,o/λ_med,i across the recorded lobe at λ (1 for reflection) (§5.5).
+float bsdf_medium_ratio(uint material, float lambda, vec3 ng, vec3 wo, vec3 wi) {
+#ifdef GLINT_LAMBERTIAN_ONLY
+    return 1.0;
+#else
+    if (dot(ng, wo) * dot(ng, wi) > 0.0) return 1.0;
+    GpuMaterial m = materials[material];
+    float n = spectrum_eval(m.ior_n_spectrum, lambda);
+    // Dielectrics keep their front normal: ω on the front side lies in the exterior (η = 1).
+    return dot(ng, wi) > 0.0 ? 1.0 / n : n;
+#endif
 }
 #endif

@@ -179,6 +179,9 @@ float hs_psd_density_pc(GpuMaterial m, vec2 zeta, vec3 sigma) {
     float rho2 = dot(zeta, zeta);
     if (sigma.x == 0.0 && sigma.y == 0.0 && sigma.z == 0.0) return hs_psd_density(m, rho2);
     if (hs_psd_gaussian(m)) return hs_normal2(zeta, 2.0 / (m.surface.z * m.surface.z), sigma);
+    // A bundle spread below 1e-7 of the PSD's own scale (1/T) changes p by less than f32
+    // resolution: skip the 64-node mixture (most area-light bundles, a = 10 mm² at metres).
+    if ((sigma.x + sigma.z) * m.surface.z < 1e-7) return hs_psd_density(m, rho2);
     float a = 0.5 * (m.surface.w - 1.0), b0 = 0.5 / m.surface.z;
     float c = log(a);
     float lo = min(-16.0, c - 16.0), h = (max(4.0, c + 4.0) - lo) * (1.0 / 63.0);

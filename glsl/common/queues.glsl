@@ -28,7 +28,8 @@ uvec4 shadow_info_at(uint j) { return floatBitsToUint(shadow_data[3u * WAVE + j]
 
 // Solve queue: info = (slot, vertex count, light ref, kind);
 // dir_factor = (ω_i at the last vertex, path factor with the last 1/pdf);
-// weights = (bsdf pdf of ω_i, light pdf of ω_i, flags, 0).
+// weights = (bsdf pdf of ω_i, light pdf of ω_i, 1 if the light is a delta light, distance to
+// the light in m: the area bundle's first propagation, §5.3).
 // Capacity 2 × wave: per bounce a slot makes at most one NEE and one hit-or-escape entry.
 #define SOLVE_CAPACITY (2u * WAVE)
 void solve_push(uvec4 info, vec4 dir_factor, vec4 weights) {

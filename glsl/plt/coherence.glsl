@@ -85,12 +85,15 @@ vec3 coherence_transform(vec3 d, mat2 P, float lambda_ratio) {
     return coherence_clamp(r2 * vec3(O[0][0], 0.5 * (O[1][0] + O[0][1]), O[1][1]));
 }
 
-// Σ_surf = W Θ⁻¹ Wᵀ (µm⁻²) in the tangent basis (t, b), W_ab = t̂_a·ê_b, with Θ⁻¹ = D_eff/λ_med²
-// expressed in the incident frame (e1, e2 = d_in × e1) (§5.5 "BSDF-side quantity").
-vec3 coherence_sigma_surf(vec3 d, float lambda_med_um, vec3 e1, vec3 e2, vec3 t, vec3 b) {
-    float inv = 1.0 / (lambda_med_um * lambda_med_um);
+// Θ⁻¹ = D_eff / λ_med² (µm⁻²; λ_med in µm), the transverse-wavevector covariance (§5.2).
+vec3 coherence_theta_inv(vec3 d, float lambda_med_um) { return d / (lambda_med_um * lambda_med_um); }
+
+// Σ_surf = W Θ⁻¹ Wᵀ (µm⁻²) in the tangent basis (t, b), W_ab = t̂_a·ê_b, with Θ⁻¹ expressed in
+// the incident frame (e1, e2 = d_in × e1) (§5.5 "BSDF-side quantity").
+vec3 coherence_sigma_surf(vec3 theta_inv, vec3 e1, vec3 e2, vec3 t, vec3 b) {
+    vec3 d = theta_inv;
     mat2 W = mat2(vec2(dot(t, e1), dot(b, e1)), vec2(dot(t, e2), dot(b, e2)));
-    mat2 Ti = mat2(vec2(d.x, d.y), vec2(d.y, d.z)) * inv;
+    mat2 Ti = mat2(vec2(d.x, d.y), vec2(d.y, d.z));
     mat2 S = W * Ti * transpose(W);
     return vec3(S[0][0], 0.5 * (S[1][0] + S[0][1]), S[1][1]);
 }

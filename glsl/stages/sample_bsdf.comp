@@ -35,7 +35,7 @@ void main() {
     if (emits_toward(s.material, s.ng, d)) {
         float pdf_light = sc.z > 0.0 ? triangle_light_pdf_solid_angle(tri, hd.x, abs(dot(s.ng, d))) : 0.0;
         solve_push(uvec4(slot, b, light_ref(LIGHT_KIND_TRIANGLE, tri), CONNECT_EMITTER_HIT),
-                   vec4(d, sc.y), vec4(sc.z, pdf_light, 0.0, 0.0));
+                   vec4(d, sc.y), vec4(sc.z, pdf_light, 0.0, hd.x));
     }
     if (b >= GLOBALS.max_depth) return;
 
@@ -45,7 +45,7 @@ void main() {
 
     // Fixed number of random numbers per vertex, whatever the branch (determinism).
     vec3 u_light = vec3(rng_next(rng), rng_next2(rng));
-    vec3 u_bsdf = vec3(rng_next(rng), rng_next2(rng));
+    vec4 u_bsdf = vec4(rng_next2(rng), rng_next2(rng));
     float u_rr = rng_next(rng);
     float eps = GLOBALS.ray_epsilon;
 
@@ -59,7 +59,7 @@ void main() {
             float tmax = ls.distance < 1e29 ? ls.distance * (1.0 - 1e-4) : 1e30;
             uint q = atomicAdd(queue_counters[QUEUE_SHADOW], 1u);
             shadow_write(q, o, tmax, uvec4(slot, b + 1u, ls.light_ref, CONNECT_NEE),
-                         vec4(ls.wi, sc.y / ls.pdf), vec4(pdf_b, ls.pdf, ls.delta ? 1.0 : 0.0, 0.0));
+                         vec4(ls.wi, sc.y / ls.pdf), vec4(pdf_b, ls.pdf, ls.delta ? 1.0 : 0.0, min(ls.distance, 1e30)));
         }
     }
 

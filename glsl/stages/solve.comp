@@ -1,102 +1,255 @@
 #version 460
 // @variant lambertian GLINT_LAMBERTIAN_ONLY
-// Stage 5, solve (PHYSICS.md §5.4 without the coherence terms yet): for each light
-// connection and each spectral sample (λ₀ and three rotated wavelengths, or λ₀ alone, §2.2),
-// sources an unpolarized Stokes vector at the light and walks the recorded vertices forward
-// (light → camera): rotate into the interaction frame (§1.4), apply the recorded lobe's Mueller
-// matrix at that wavelength, times |cos θ_i| at non-delta vertices. At the camera: rotate into
-// the sensor frame, apply the optional polarizer, accumulate S₀ (and S).
+// @variant nocoherence GLINT_NO_COHERENCE
+// Stage 5, the PLT solve (PHYSICS.md §5). For each light connection: source a ray bundle at the
+// light (unpolarized Stokes vector, diffusivity D_eff, §5.3), then walk the recorded vertices
+// forward, light → camera (§5.4): propagate (area bundles), rotate S and D into the interaction
+// frame (§1.4), apply the recorded lobe's Mueller matrix at each wavelength (partially coherent:
+// the lobe sees the bundle's Σ_surf), × |cos θ_i| at non-delta vertices, transform D (§5.5).
+// At the camera: rotate into the sensor frame, apply the optional polarizer, and accumulate S₀
+// with the spectral estimator of §2.2 (hero only, rotation rule, or emission sampling).
+//
+// Variants ("model no more than a scene needs"): `lambertian` (depolarizers only: scalar S₀, no
+// frames, no coherence), `nocoherence` (no D bookkeeping: chosen when the mode or the scene's
+// materials need none). The general kernel tracks D only on paths with a coherence-sensitive
+// vertex; tests/specialization.rs shows that the skipped work changes no pixel.
 #include "common/kernel.glsl"
 #include "common/math.glsl"
+#include "common/rng.glsl"
 #include "common/queues.glsl"
 #include "spectral/spectrum.glsl"
+#include "spectral/emission_sampling.glsl"
 #include "lights/lights.glsl"
 #include "polar/stokes.glsl"
 #include "polar/retarder.glsl"
 #include "bsdf/bsdf.glsl"
+#include "plt/coherence.glsl"
 
-// Emission arriving along an escaped ray, with MIS against the BSDF pdf `pdf_bsdf`
-// (0: the previous vertex was the camera or a delta lobe, so no MIS).
-float escape_emission(vec3 wi, float lambda, float pdf_bsdf) {
-    float sum = 0.0;
-    if (has_environment()) {
-        float w = pdf_bsdf > 0.0 ? power_heuristic(pdf_bsdf, environment_light_pdf(wi)) : 1.0;
-        sum += w * light_emission(light_ref(LIGHT_KIND_ENVIRONMENT, 0u), wi, lambda);
-    }
-    for (uint i = 0u; i < GLOBALS.distant_count; ++i) {
-        GpuDistantLight l = distant_lights[i];
-        if (l.to_light.w >= 1.0 || dot(wi, l.to_light.xyz) < l.to_light.w) continue;
-        float w = pdf_bsdf > 0.0 ? power_heuristic(pdf_bsdf, GLOBALS.select_distant / l.solid_angle) : 1.0;
-        sum += w * light_emission(light_ref(LIGHT_KIND_DISTANT, i), wi, lambda);
-    }
-    return sum;
-}
+#if defined(GLINT_LAMBERTIAN_ONLY) || defined(GLINT_NO_COHERENCE)
+#define SOLVE_COHERENCE false
+#else
+#define SOLVE_COHERENCE ((GLOBALS.coherence_flags & COHERENCE_SOLVE) != 0u)
+#endif
 
 // The rotation rule of PHYSICS.md §2.2: λ_j = 380 + ((λ₀ − 380 + 100 j) mod 400).
 float rotated_wavelength(float lambda0, uint j) {
     return LAMBDA_MIN + mod(lambda0 - LAMBDA_MIN + 100.0 * float(j), LAMBDA_MAX - LAMBDA_MIN);
 }
 
-// A path is solved at λ₀ only if it has a dispersive delta vertex (refraction through a
-// dispersive dielectric) or a Harvey–Shack vertex, whose lobe shape (scatter) or choice
-// (specular fraction) depends on λ without hero-wavelength MIS (§2.2, §6.4).
-bool path_is_hero_only(uint slot, uint n) {
-#ifdef GLINT_LAMBERTIAN_ONLY
-    return false;
-#else
-    for (uint v = 0u; v < n; ++v) {
-        GpuMaterial m = materials[floatBitsToUint(path_vertices[vertex_index(VERTEX_POSITION, v, slot)].w)];
-        if (m.kind == MATERIAL_ROUGH_CONDUCTOR || m.kind == MATERIAL_ROUGH_DIELECTRIC) return true;
-        uint lobe = floatBitsToUint(path_vertices[vertex_index(VERTEX_SHADING_NORMAL, v, slot)].w);
-        if (m.kind == MATERIAL_SMOOTH_DIELECTRIC && (m.flags & MATERIAL_DISPERSIVE) != 0u &&
-            (lobe & 255u) == LOBE_TRANSMISSION) return true;
+// The recorded lobe of vertex v; an NEE connection uses the last vertex's non-delta lobe on the
+// side of the light (§5.4).
+uint vertex_lobe(uint slot, uint v, uint n, uint kind, vec3 wl) {
+    uint lobe = floatBitsToUint(path_vertices[vertex_index(VERTEX_SHADING_NORMAL, v, slot)].w);
+    if (v + 1u == n && kind == CONNECT_NEE) {
+        vec3 ng = path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, v, slot)].xyz;
+        vec3 wo = path_vertices[vertex_index(VERTEX_OUTGOING, v, slot)].xyz;
+        lobe = dot(ng, wo) * dot(ng, wl) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
     }
-    return false;
-#endif
+    return lobe;
 }
 
-// Stokes vector arriving at the camera (image frame, after the polarizer) at wavelength λ.
-vec4 transport(uint slot, uint n, uint ref, uint kind, vec4 dir_factor, vec4 w, float lambda) {
-    vec3 wl = dir_factor.xyz;
-    // Source: unpolarized emitted radiance at λ with its MIS weight and path factor.
-    float value;
-    if (kind == CONNECT_ESCAPE) {
-        value = escape_emission(wl, lambda, w.x);
-    } else if (kind == CONNECT_NEE) {
-        float mis = w.z != 0.0 ? 1.0 : power_heuristic(w.y, w.x);
-        value = mis * light_emission(ref, wl, lambda);
-    } else {
-        float mis = w.x > 0.0 ? power_heuristic(w.x, w.y) : 1.0;
-        value = mis * light_emission(ref, wl, lambda);
-    }
-    vec4 S = vec4(value * dir_factor.w, 0.0, 0.0, 0.0);
-    vec3 x = perpendicular_axis(-wl);  // bundle frame x̂ about the travel direction
+uint vertex_material(uint slot, uint v) {
+    return floatBitsToUint(path_vertices[vertex_index(VERTEX_POSITION, v, slot)].w);
+}
 
-    // Forward walk over the recorded vertices, light to camera.
-    vec3 travel = -wl;
-    for (int v = int(n) - 1; v >= 0 && S.x != 0.0; --v) {
+// What a path needs (§2.2, §5): λ₀ only if it has a dispersive delta vertex or a Harvey–Shack
+// scatter/specular vertex (its lobe shape or choice depends on λ, no hero-wavelength MIS), or in
+// the coherent and pc-sampling modes (one generalized ray has one wavelength); the coherence
+// bookkeeping only if some vertex's lobe depends on the bundle's coherence.
+struct PathModels {
+    bool hero_only;
+    bool hero_mis;        // four rotated wavelengths with hero-wavelength MIS (λ-dependent lobes)
+    bool coherence;
+    bool last_sensitive;  // the vertex nearest the light is coherence-sensitive
+};
+
+PathModels path_models(uint slot, uint n, uint kind, vec3 wl) {
+    PathModels pm;
+    pm.hero_only = GLOBALS.mode == MODE_COHERENT || GLOBALS.mode == MODE_PC_SAMPLING;
+    pm.hero_mis = false;
+    pm.coherence = false;
+    pm.last_sensitive = false;
+#ifndef GLINT_LAMBERTIAN_ONLY
+    bool classical = GLOBALS.mode == MODE_RAY_OPTICS;
+    bool lambda_lobe = false;
+    for (uint v = 0u; v < n; ++v) {
+        uint mi = vertex_material(slot, v);
+        GpuMaterial m = materials[mi];
+        uint lobe = vertex_lobe(slot, v, n, kind, wl);
+        if (material_is_rough(m) && !classical) lambda_lobe = true;
+        if (m.kind == MATERIAL_SMOOTH_DIELECTRIC && (m.flags & MATERIAL_DISPERSIVE) != 0u &&
+            (lobe & 255u) == LOBE_TRANSMISSION) pm.hero_only = true;
+        bool sensitive = bsdf_coherence_sensitive(mi, lobe);
+        pm.coherence = pm.coherence || sensitive;
+        if (v + 1u == n) pm.last_sensitive = sensitive;
+    }
+    // A Harvey–Shack vertex (lobe shape and specular/scatter choice depend on λ) keeps four
+    // wavelengths only with hero-wavelength MIS over the symmetric rotated set (§2.2).
+    pm.hero_mis = lambda_lobe && !pm.hero_only;
+    if (!SOLVE_COHERENCE) {
+        pm.coherence = false;
+        pm.last_sensitive = false;
+    } else if ((GLOBALS.coherence_flags & COHERENCE_TRACK_ALL) != 0u) {
+        pm.coherence = true;
+    }
+#endif
+    return pm;
+}
+
+// A sourced bundle (§5.3): the direction it arrives from at the last vertex, its D_eff there,
+// and whether it is an area bundle (D_eff ∝ 1/r², r = its distance from the source, m).
+struct Bundle {
+    vec3 dir;
+    vec3 d;
+    bool area;
+    float r;
+};
+
+// Whether the distant light `ref` is integrated analytically over its disk at the last vertex:
+// the vertex is coherence-sensitive and the disk fits the bundle (Ω_s ≤ Ω_max). The bundle then
+// arrives along the axis with D = C_src Ω_s (C_src = π matches the disk's second moment,
+// coherence.py §3), the sample stage's disk sample only decides visibility, and for MIS the
+// light is a delta light there: NEE weight 1, BSDF-sampled escapes do not add it (§4) [A].
+bool distant_integrated(uint ref, PathModels pm) {
+    if (!pm.last_sensitive || light_kind(ref) != LIGHT_KIND_DISTANT) return false;
+    GpuDistantLight l = distant_lights[light_index(ref)];
+    return l.to_light.w < 1.0 && l.solid_angle <= GLOBALS.omega_max;
+}
+
+// Emitted radiance at λ toward the last vertex for the connection, times its MIS weight
+// (pdf_bsdf = w.x: 0 after a delta lobe or at the camera, no MIS).
+float source_value(uint kind, uint ref, vec3 wl, vec4 w, float lambda, bool integrated) {
+    if (integrated) return kind == CONNECT_NEE ? light_emission(ref, wl, lambda) : 0.0;
+    if (kind == CONNECT_NEE) {
+        float mis = w.z != 0.0 ? 1.0 : power_heuristic(w.y, w.x);
+        return mis * light_emission(ref, wl, lambda);
+    }
+    if (kind == CONNECT_EMITTER_HIT) {
+        float mis = w.x > 0.0 ? power_heuristic(w.x, w.y) : 1.0;
+        return mis * light_emission(ref, wl, lambda);
+    }
+    // Escape: ref names one source (the environment or one distant light) hit along wl.
+    float light_pdf;
+    if (light_kind(ref) == LIGHT_KIND_ENVIRONMENT) {
+        light_pdf = environment_light_pdf(wl);
+    } else {
+        light_pdf = GLOBALS.select_distant / distant_lights[light_index(ref)].solid_angle;
+    }
+    float mis = w.x > 0.0 ? power_heuristic(w.x, light_pdf) : 1.0;
+    return mis * light_emission(ref, wl, lambda);
+}
+
+// The bundle of §5.3 for a connection to light `ref` reached along wl (distance w.w, m).
+Bundle source_bundle(uint ref, vec3 wl, vec4 w, PathModels pm) {
+    Bundle b;
+    b.dir = wl;
+    b.d = vec3(0.0);
+    b.area = false;
+    b.r = 0.0;
+    if (!pm.coherence) return b;
+    uint lk = light_kind(ref);
+    if (lk == LIGHT_KIND_TRIANGLE) {
+        b.area = true;
+        b.r = w.w;
+        b.d = coherence_source_area(GLOBALS.source_area, w.w, GLOBALS.c_src, GLOBALS.omega_max);
+    } else if (lk == LIGHT_KIND_DISTANT) {
+        // The sample stage's disk sample already spreads a distant light over its cone, so a
+        // bundle along it carries no extra spread (D = 0, §5.3 "avoid double counting"), unless
+        // the disk is integrated analytically (distant_integrated).
+        GpuDistantLight l = distant_lights[light_index(ref)];
+        if (distant_integrated(ref, pm)) {
+            b.dir = l.to_light.xyz;
+            b.d = coherence_source_distant(l.solid_angle, GLOBALS.c_src, GLOBALS.omega_max);
+        }
+    } else {
+        // Environment: a cluster of 3 × 3 texels around the direction, or Ω_max for a constant
+        // environment (§5.3).
+        float om = GLOBALS.omega_max;
+        if (has_environment_map()) {
+            float st = sqrt(max(0.0, 1.0 - wl.y * wl.y));
+            om = 9.0 * (TWO_PI / float(GLOBALS.env_width)) * (PI / float(GLOBALS.env_height)) * st;
+        }
+        b.d = coherence_source_distant(om, GLOBALS.c_src, GLOBALS.omega_max);
+    }
+    return b;
+}
+
+// Stokes vector arriving at the camera (image frame, after the polarizer) at wavelength λ for
+// the source value `value` (emission × MIS × path factor) and the bundle `bun`. With `densities`
+// (hero-wavelength MIS) it also returns the sample stage's densities at λ: log Π p_v over the
+// vertices before the last (log_prefix), and the last vertex's density of the connection
+// direction (p_last), and then walks the whole path even where S vanishes.
+vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, float lambda, bool track,
+               bool densities, out float log_prefix, out float p_last) {
+    log_prefix = 0.0;
+    p_last = 0.0;
+    vec4 S = vec4(value, 0.0, 0.0, 0.0);
+    vec3 x = perpendicular_axis(-bun.dir);  // bundle frame x̂ about the travel direction
+    vec3 D = bun.d;
+    bool area = bun.area, pending = false;
+    float r = bun.r;
+    vec3 prev = vec3(0.0);
+    vec3 travel = -bun.dir;
+    for (int v = int(n) - 1; v >= 0 && (S.x != 0.0 || densities); --v) {
         uint dv = uint(v);
         vec4 pos = path_vertices[vertex_index(VERTEX_POSITION, dv, slot)];
         vec4 ns_lobe = path_vertices[vertex_index(VERTEX_SHADING_NORMAL, dv, slot)];
         vec3 ng = path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, dv, slot)].xyz;
         vec3 wo = path_vertices[vertex_index(VERTEX_OUTGOING, dv, slot)].xyz;
         bool last = dv + 1u == n;
-        vec3 wi = last ? wl : path_vertices[vertex_index(VERTEX_INCIDENT, dv, slot)].xyz;
-        uint lobe = floatBitsToUint(ns_lobe.w);
-        // An NEE connection uses the vertex's non-delta lobe on the side of the light.
-        if (last && kind == CONNECT_NEE) lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+        vec3 wi = last ? bun.dir : path_vertices[vertex_index(VERTEX_INCIDENT, dv, slot)].xyz;
+        uint lobe = vertex_lobe(slot, dv, n, kind, wl);
+        uint mi = floatBitsToUint(pos.w);
 #ifdef GLINT_LAMBERTIAN_ONLY
         // Depolarizers only: S stays (S₀, 0, 0, 0), which frame rotations leave unchanged, and
         // M = diag(f, 0, 0, 0): the same arithmetic on S₀ as the general kernel.
-        float f = lambertian_eval(spectrum_eval(materials[floatBitsToUint(pos.w)].albedo_spectrum, lambda), ns_lobe.xyz, ng, wo, wi);
+        float f = lambertian_eval(spectrum_eval(materials[mi].albedo_spectrum, lambda), ns_lobe.xyz, ng, wo, wi);
         S = vec4(f * S.x, 0.0, 0.0, 0.0) * abs(dot(ns_lobe.xyz, wi));
 #else
-        mat4 M = bsdf_mueller(floatBitsToUint(pos.w), lambda, ns_lobe.xyz, ng, wo, wi, lobe);
         vec3 s_axis = interaction_s_axis(-wi, wo, x);
+        vec3 d_in = vec3(0.0);
+        if (track) {
+            // 1. Propagate from the previous vertex (area bundles; a Lambertian vertex sources a
+            //    new area bundle at the next receiver, §5.5 [A]).
+            if (!last) {
+                float dist = distance(pos.xyz, prev);
+                if (pending) {
+                    D = coherence_source_area(GLOBALS.source_area, dist, GLOBALS.c_src, GLOBALS.omega_max);
+                    r = dist;
+                    area = true;
+                    pending = false;
+                } else if (area) {
+                    D = coherence_propagate(D, r, dist);
+                    r += dist;
+                }
+            }
+            // 2. Rotate D into the incident interaction frame.
+            D = coherence_to_frame(D, x, s_axis, -wi);
+            d_in = D;
+        } else if (GLOBALS.mode == MODE_PC_SAMPLING) {
+            // pc-sampling: every vertex sees the global coherence bound, isotropic.
+            d_in = vec3(pc_bound_diffusivity(), 0.0, pc_bound_diffusivity());
+        }
+        if (densities) {
+            float p = bsdf_lobe_density(mi, lambda, ns_lobe.xyz, ng, wo, wi, lobe);
+            if (last) p_last = p; else log_prefix += log(max(p, 1e-30));
+        }
+        // 3. The recorded lobe at λ (partially coherent through d_in), × |cos θ_i| if non-delta.
+        mat4 M = fresnel_lobe_mueller(bsdf_lobe(mi, lambda, ns_lobe.xyz, ng, wo, wi, lobe, d_in, s_axis));
         S = M * stokes_to_frame(S, x, s_axis, -wi);
         if ((lobe & LOBE_DELTA_BIT) == 0u) S *= abs(dot(ns_lobe.xyz, wi));
+        // 4. Transform D into the outgoing frame (§5.5): P for every lobe but the Lambertian reset.
+        if (track) {
+            if (materials[mi].kind == MATERIAL_LAMBERTIAN) {
+                pending = true;
+            } else {
+                mat2 P = coherence_transfer(-wi, wo, s_axis, ns_lobe.xyz);
+                D = coherence_transform(D, P, bsdf_medium_ratio(mi, lambda, ng, wo, wi));
+            }
+        }
         x = s_axis;
 #endif
+        prev = pos.xyz;
         travel = wo;
     }
 
@@ -108,8 +261,79 @@ vec4 transport(uint slot, uint n, uint ref, uint kind, vec4 dir_factor, vec4 w, 
     S = stokes_to_frame(S, x, x_cam, travel);
 #endif
     if ((GLOBALS.film_flags & FILM_POLARIZER) != 0u) S = linear_polarizer(GLOBALS.polarizer_angle) * S;
-
     return S;
+}
+
+// Offset in `spectra` of the emission CDF of light `ref`, or EMISSION_CDF_NONE (rotation rule).
+uint source_emission_cdf(uint ref) {
+    uint lk = light_kind(ref);
+    if (lk == LIGHT_KIND_TRIANGLE) return materials[triangle_vertices[light_index(ref)].w].emission_cdf;
+    if (lk == LIGHT_KIND_DISTANT) return distant_lights[light_index(ref)].emission_cdf;
+    return EMISSION_CDF_NONE;
+}
+
+// The NEE technique's solid-angle density of reaching the light along wl (hero-wavelength MIS).
+float light_pdf_of(uint kind, uint ref, vec3 wl, vec4 w) {
+    if (kind != CONNECT_ESCAPE) return w.y;
+    if (light_kind(ref) == LIGHT_KIND_ENVIRONMENT) return environment_light_pdf(wl);
+    return GLOBALS.select_distant / distant_lights[light_index(ref)].solid_angle;
+}
+
+vec3 xyz_sum;
+vec4 stokes_sum;
+
+// One source's contribution with the estimator of §2.2 [D]:
+//   emission sampling: F̂ = Σ_s g(λ_s) / (p_u + 3 p_e(λ_s)), λ₁..λ₃ ~ p_e;
+//   rotation rule:     F̂ = ¼ Σ_s g(λ_s) / p_u;   hero only: F̂ = g(λ₀) / p_u.
+void contribute(uint slot, uint n, uint kind, uint ref, vec3 wl, vec4 dir_factor, vec4 w, PathModels pm,
+                float lambda0, uint rng) {
+    bool integrated = distant_integrated(ref, pm);
+    if (integrated && kind != CONNECT_NEE) return;
+    Bundle bun = source_bundle(ref, wl, w, pm);
+    uint count = pm.hero_only ? 1u : 4u;
+    uint cdf = count == 4u && !pm.hero_mis ? source_emission_cdf(ref) : EMISSION_CDF_NONE;
+    vec3 xyz = vec3(0.0);
+    vec4 stokes = vec4(0.0);
+    // Hero-wavelength MIS: Σ_k exp(log_prefix_k − log_prefix_0) · P_k, P_k = the densities at λ_k
+    // of every technique that generates the last segment.
+    float denominator = 0.0, log_prefix0 = 0.0, p_technique = 0.0;
+    float p_light = light_pdf_of(kind, ref, wl, w);
+    bool light_delta = integrated || (kind == CONNECT_NEE && w.z != 0.0);
+    for (uint j = 0u; j < count; ++j) {
+        float u = rng_next(rng);
+        float lambda = j == 0u ? lambda0
+                     : (cdf != EMISSION_CDF_NONE ? sample_emission_wavelength(cdf, u) : rotated_wavelength(lambda0, j));
+        float weight = cdf != EMISSION_CDF_NONE ? 1.0 / (HERO_PDF + 3.0 * emission_wavelength_pdf(cdf, lambda))
+                                                : 1.0 / (float(count) * HERO_PDF);
+        float value;
+        if (pm.hero_mis) {
+            value = (integrated ? (kind == CONNECT_NEE ? 1.0 : 0.0) : 1.0) * light_emission(ref, wl, lambda) * dir_factor.w;
+            weight = 1.0 / HERO_PDF;  // the MIS weight replaces the ¼ (§2.2)
+        } else {
+            value = source_value(kind, ref, wl, w, lambda, integrated) * dir_factor.w;
+            if (!(value != 0.0)) continue;
+        }
+        float lp, pl;
+        vec4 S = transport(slot, n, kind, wl, bun, value, lambda, pm.coherence, pm.hero_mis, lp, pl) * weight;
+        if (pm.hero_mis) {
+            if (j == 0u) {
+                log_prefix0 = lp;
+                p_technique = kind == CONNECT_NEE ? p_light : pl;
+            }
+            // Techniques of the last segment: NEE (p_light) unless the last lobe is a delta, and
+            // BSDF sampling (pl) unless the light is a delta light.
+            bool last_delta = kind != CONNECT_NEE && w.x == 0.0;
+            float pk = last_delta ? pl : p_light + (light_delta ? 0.0 : pl);
+            denominator += exp(min(lp - log_prefix0, 80.0)) * pk;
+        }
+        vec3 cmf_l = cmf_eval(lambda);
+        xyz += S.x * cmf_l;
+        stokes += S * cmf_l.y;
+    }
+    float mis = 1.0;
+    if (pm.hero_mis) mis = denominator > 0.0 && p_technique > 0.0 ? p_technique / denominator : 0.0;
+    xyz_sum += xyz * mis;
+    stokes_sum += stokes * mis;
 }
 
 void main() {
@@ -120,22 +344,27 @@ void main() {
     vec4 w = solve_data[1u * SOLVE_CAPACITY + k];
     uint slot = info.x, n = info.y, ref = info.z, kind = info.w;
     float lambda0 = path_scalars[slot].x;
+    vec3 wl = dir_factor.xyz;
+    PathModels pm = path_models(slot, n, kind, wl);
+    // Per-connection random numbers from the connection's identity (pixel, pass, depth, kind),
+    // so renders are deterministic whatever the order of the solve queue.
+    uint rng = rng_seed(path_state[slot].y, push.sample_index, pcg_hash(GLOBALS.seed ^ (n * 4u + kind) * 2654435761u));
 
-    // Estimator of §2.2: (1/4) Σ_j g(λ_j)/p_u over the rotated set, or g(λ₀)/p_u hero-only.
-    uint count = path_is_hero_only(slot, n) ? 1u : 4u;
-    vec3 xyz = vec3(0.0);
-    vec4 stokes_y = vec4(0.0);
-    for (uint j = 0u; j < count; ++j) {
-        float lambda = j == 0u ? lambda0 : rotated_wavelength(lambda0, j);
-        vec4 S = transport(slot, n, ref, kind, dir_factor, w, lambda);
-        vec3 cmf_l = cmf_eval(lambda);
-        xyz += S.x * cmf_l;
-        stokes_y += S * cmf_l.y;
+    xyz_sum = vec3(0.0);
+    stokes_sum = vec4(0.0);
+    if (kind == CONNECT_ESCAPE) {
+        if (has_environment()) contribute(slot, n, kind, light_ref(LIGHT_KIND_ENVIRONMENT, 0u), wl, dir_factor, w, pm, lambda0, rng);
+        for (uint i = 0u; i < GLOBALS.distant_count; ++i) {
+            vec4 tl = distant_lights[i].to_light;
+            if (tl.w >= 1.0 || dot(wl, tl.xyz) < tl.w) continue;
+            contribute(slot, n, kind, light_ref(LIGHT_KIND_DISTANT, i), wl, dir_factor, w, pm, lambda0, rng);
+        }
+    } else {
+        contribute(slot, n, kind, ref, wl, dir_factor, w, pm, lambda0, rng);
     }
-    float weight = 1.0 / (float(count) * HERO_PDF);
     bool nee = kind == CONNECT_NEE;
-    path_contribution[(nee ? CONTRIBUTION_NEE : CONTRIBUTION_HIT) * WAVE + slot] += vec4(xyz * weight, 0.0);
+    path_contribution[(nee ? CONTRIBUTION_NEE : CONTRIBUTION_HIT) * WAVE + slot] += vec4(xyz_sum, 0.0);
     if ((GLOBALS.film_flags & FILM_STOKES) != 0u) {
-        path_contribution[(nee ? CONTRIBUTION_STOKES_NEE : CONTRIBUTION_STOKES_HIT) * WAVE + slot] += stokes_y * weight;
+        path_contribution[(nee ? CONTRIBUTION_STOKES_NEE : CONTRIBUTION_STOKES_HIT) * WAVE + slot] += stokes_sum;
     }
 }

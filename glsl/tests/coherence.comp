@@ -31,7 +31,7 @@ void main() {
         o0 = vec4(P[0], P[1]);
         o1.xyz = coherence_transform(D, P, in0.y);
         o2.xyz = s;
-        o3.xyz = coherence_sigma_surf(D, 1.0, s, cross(d_in, s), vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0));
+        o3.xyz = coherence_sigma_surf(coherence_theta_inv(D, 1.0), s, cross(d_in, s), vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0));
     } else if (op == 2) {
         o0.xyz = coherence_source_distant(in0.y, in0.z, in0.w);
         o1.xyz = coherence_source_area(in1.x, in1.y, in0.z, in0.w);

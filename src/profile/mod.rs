@@ -70,6 +70,16 @@ impl Profile {
         t
     }
 
+    /// Solve-stage GPU time per connection at bounce `b` (µs): the solve's cost against path
+    /// depth (its walk is O(depth)).
+    pub fn solve_us_per_connection(&self, b: usize) -> f64 {
+        let n = self.queues.get(b).map_or(0, |q| q[3]);
+        if n == 0 {
+            return 0.0;
+        }
+        self.stage_ms.get(b).map_or(0.0, |r| r[4]) * 1e3 / n as f64
+    }
+
     pub fn table(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(
@@ -84,8 +94,8 @@ impl Profile {
         }
         let _ = writeln!(
             s,
-            " | {:>10} {:>10} {:>10} {:>10} {:>10}",
-            "rays in", "hits", "shadow", "solve", "rays out"
+            " | {:>10} {:>10} {:>10} {:>10} {:>10} | {:>13}",
+            "rays in", "hits", "shadow", "solve", "rays out", "solve µs/conn"
         );
         for (b, row) in self.stage_ms.iter().enumerate() {
             let _ = write!(s, "{b:>6}");
@@ -93,8 +103,21 @@ impl Profile {
                 let _ = write!(s, " {v:>11.3}");
             }
             let q = self.queues.get(b).copied().unwrap_or_default();
-            let _ = writeln!(s, " | {:>10} {:>10} {:>10} {:>10} {:>10}", q[0], q[1], q[2], q[3], q[4]);
+            let _ = writeln!(
+                s,
+                " | {:>10} {:>10} {:>10} {:>10} {:>10} | {:>13.3}",
+                q[0],
+                q[1],
+                q[2],
+                q[3],
+                q[4],
+                self.solve_us_per_connection(b)
+            );
         }
+        let _ = writeln!(
+            s,
+            "(the solve at bounce b walks b vertices for emitter hits and escapes, b + 1 for NEE connections)"
+        );
         let totals = self.stage_totals();
         let all: f64 = totals.iter().sum::<f64>().max(1e-12);
         let _ = write!(s, "{:>6}", "total");
@@ -139,6 +162,7 @@ impl Profile {
                 m.insert("shadow_rays".into(), q[2].into());
                 m.insert("solve_connections".into(), q[3].into());
                 m.insert("rays_out".into(), q[4].into());
+                m.insert("solve_us_per_connection".into(), self.solve_us_per_connection(b).into());
                 serde_json::Value::Object(m)
             })
             .collect();
@@ -161,7 +185,7 @@ impl Profile {
 }
 
 /// What `glint info SCENE` prints: the scene's contents and the models it needs.
-pub fn describe_scene(s: &Scene) -> String {
+pub fn describe_scene(s: &Scene, mode: crate::scene::RenderMode) -> String {
     let mut o = String::new();
     let emissive = s.materials.iter().filter(|m| m.emission.is_some()).count();
     let _ = writeln!(o, "scene {}", s.source.display());
@@ -196,23 +220,9 @@ pub fn describe_scene(s: &Scene) -> String {
         s.distant_lights.len(),
         if s.environment.is_some() { "constant" } else { "none" }
     );
-    let polarizing: Vec<&str> = s
-        .materials
-        .iter()
-        .filter(|m| !matches!(m.kind, MaterialKind::Lambertian { .. }))
-        .map(|m| m.name.as_str())
-        .collect();
-    let polarization = if polarizing.is_empty() {
-        "Stokes transport is carried but every material depolarizes (Lambertian only)".to_string()
-    } else {
-        format!("Mueller matrices at Fresnel interfaces of {}", polarizing.join(", "))
-    };
-    let kernels = if crate::render::lambertian_only(s) {
-        "Lambertian-only specialisation of the sample and solve kernels (no Fresnel, Harvey–Shack or Stokes rotations compiled in)"
-    } else {
-        "general material kernels"
-    };
-    let _ = writeln!(o, "  kernels: {kernels}");
-    let _ = writeln!(o, "  models: 4 wavelengths per path (hero + 3 rotated; hero only through dispersive refraction or Harvey–Shack surfaces); {polarization}; no coherence solve yet (all materials non-diffractive)");
+    let models = crate::render::models::choose(s, mode);
+    for line in crate::render::models::describe(&models).lines() {
+        let _ = writeln!(o, "  {line}");
+    }
     o
 }

@@ -142,6 +142,10 @@ pub fn globals(
         select_distant: lights.select_distant,
         select_environment: lights.select_environment,
         rr_start_depth: 3,
+        c_src: scene.coherence.c_src,
+        omega_max: scene.coherence.omega_max,
+        source_area: scene.coherence.source_area_m2,
+        pc_solid_angle: scene.coherence.pc_solid_angle,
         // Absolute floor of the spawn offset; offset_origin also scales with |p| (math.glsl).
         ray_epsilon: 1e-5 * extent,
         ..Default::default()
@@ -236,6 +240,8 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
                 }
             }
             if let Some(s) = surface {
+                // ray-optics mode's classical counterpart: Beckmann α of the surface slopes.
+                g.classical[0] = crate::bsdf_tables::classical::beckmann_alpha(s.sigma_h_um, &s.psd);
                 g.surface = match s.psd {
                     // T = (B/2π)² µm² (PHYSICS.md §6.4 table).
                     Psd::Abc { b_um, c } => [
@@ -349,8 +355,28 @@ impl GpuScene {
             spectra.extend(b.0);
         }
         let mut tables = Vec::new();
-        let packed_materials = materials_with_tables(scene, spectra.len(), &mut tables);
+        let mut packed_materials = materials_with_tables(scene, spectra.len(), &mut tables);
         spectra.extend(tables);
+        // Emission-sampling tables for the solve's extra wavelengths (PHYSICS.md §2.2).
+        let mut packed_distant = distant_lights(scene);
+        let cdf_of = |spectra: &mut Vec<f32>, index: u32| -> u32 {
+            match crate::spectral::emission_cdf::emission_cdf(&scene.spectra[index as usize].0) {
+                Some(cdf) => {
+                    let off = spectra.len() as u32;
+                    spectra.extend(cdf);
+                    off
+                }
+                None => u32::MAX,
+            }
+        };
+        for (g, m) in packed_materials.iter_mut().zip(&scene.materials) {
+            if let Some(e) = &m.emission {
+                g.emission_cdf = cdf_of(&mut spectra, e.spectrum);
+            }
+        }
+        for (g, l) in packed_distant.iter_mut().zip(&scene.distant_lights) {
+            g.emission_cdf = cdf_of(&mut spectra, l.spectrum);
+        }
         let (env_texels, env_cdf) = match &sampler {
             Some(s) => (bytes(&s.texels).to_vec(), bytes(&s.cdf).to_vec()),
             None => (vec![0u8; 16], vec![0u8; 16]),
@@ -382,7 +408,7 @@ impl GpuScene {
             emitter_triangles: up("emitter_triangles", bytes(&lights.emitter_triangles))?,
             emitter_cdf: up("emitter_cdf", bytes(&lights.emitter_cdf))?,
             materials: up("materials", bytes(&packed_materials))?,
-            distant_lights: up("distant_lights", bytes(&distant_lights(scene)))?,
+            distant_lights: up("distant_lights", bytes(&packed_distant))?,
             spectra: up("spectra", bytes(&spectra))?,
             cmf: up("cmf", bytes(&cmf_table()))?,
             env_texels: up("env_texels", &env_texels)?,

@@ -2,11 +2,12 @@
 //! and the tests alike.
 
 pub mod gpu_scene;
+pub mod models;
 pub mod output;
 
 use crate::gpu::{Context, GpuError, KernelSet, TimestampPool};
 use crate::scene::bvh::BvhLayout;
-use crate::scene::Scene;
+use crate::scene::{RenderMode, Scene};
 use crate::wavefront::{self, StageKernels, WaveBuffers};
 use gpu_scene::{GpuScene, LightTables};
 use std::collections::BTreeMap;
@@ -35,6 +36,11 @@ pub struct RenderOptions {
     pub stokes: bool,
     /// Use the general material kernels even where a specialised variant applies (tests).
     pub general_kernels: bool,
+    /// The render mode (README "Render modes").
+    pub mode: RenderMode,
+    /// Track the bundle diffusivity on every path, also where no vertex needs it (tests: the
+    /// skipped bookkeeping must change no pixel). Implies the general kernels.
+    pub track_all_coherence: bool,
 }
 
 impl RenderOptions {
@@ -52,6 +58,8 @@ impl RenderOptions {
             polarizer: None,
             stokes: false,
             general_kernels: false,
+            mode: scene.render.mode.unwrap_or_default(),
+            track_all_coherence: false,
         }
     }
 }
@@ -163,6 +171,14 @@ pub fn render(
     if opts.stokes {
         globals.film_flags |= crate::layout::FILM_STOKES;
     }
+    let models = models::choose(scene, opts.mode);
+    globals.mode = opts.mode.gpu();
+    if models.coherence_solve || (opts.track_all_coherence && opts.mode == RenderMode::SampleSolve) {
+        globals.coherence_flags |= crate::layout::COHERENCE_SOLVE;
+    }
+    if opts.track_all_coherence {
+        globals.coherence_flags |= crate::layout::COHERENCE_TRACK_ALL;
+    }
     let gscene = GpuScene::upload(ctx, scene, globals, &lights, opts.bvh)?;
     let film = crate::gpu::Buffer::storage(ctx, "film", pixels as u64 * 16)?;
     let film_stokes =
@@ -173,7 +189,8 @@ pub fn render(
     })?;
     let wb = WaveBuffers::new(ctx, wave_size, max_depth)?;
     let mut ks = KernelSet::new(ctx)?;
-    let kernels = StageKernels::new(&mut ks, opts.bvh, lambertian_only(scene) && !opts.general_kernels)?;
+    let (sample_suffix, solve_suffix) = models.kernel_suffix(opts.general_kernels || opts.track_all_coherence);
+    let kernels = StageKernels::new(&mut ks, opts.bvh, sample_suffix, solve_suffix)?;
     let mut binds = gscene.bindings();
     binds.extend(wb.bindings());
     binds.push((crate::layout::B::Film, &film));

@@ -20,6 +20,13 @@
 //! spp = 16                    # >= 1
 //! max_depth = 8               # >= 0
 //! seed = 1                    # >= 0
+//! mode = "sample-solve"       # sample-solve | coherent | pc-sampling | ray-optics
+//!
+//! [coherence]                 # optional table (PHYSICS.md §5.3); all optional
+//! c_src = 3.14159             # > 0: sourced diffusivity = c_src × solid angle (default π)
+//! max_solid_angle = 0.025     # Ω_max, sr, in (0, 4π]: cap on a bundle's solid angle
+//! source_area = 10.0          # mm², > 0: sourcing area of emissive geometry
+//! pc_solid_angle = 0.025      # sr, in (0, 4π]: pc-sampling's global coherence bound
 //!
 //! [[material]]
 //! name = "white"              # unique
@@ -382,6 +389,7 @@ impl Builder<'_> {
     fn build(mut self, raw: RawScene) -> R<Scene> {
         let camera = self.camera(&raw.camera)?;
         let render = self.render(raw.render.as_ref())?;
+        let coherence = self.coherence(raw.coherence.as_ref())?;
         let (materials, by_name) = self.materials(&raw.material)?;
         let mut mesh = TriangleMesh::default();
         for (i, s) in raw.shape.iter().enumerate() {
@@ -402,6 +410,7 @@ impl Builder<'_> {
             source: self.source.to_path_buf(),
             camera,
             render,
+            coherence,
             spectra: self.spectra,
             materials,
             mesh,
@@ -521,7 +530,48 @@ impl Builder<'_> {
                 .map(|v| self.int(v, "render.seed", 0, i64::MAX))
                 .transpose()?
                 .map(|v| v as u64),
+            mode: match &r.mode {
+                None => None,
+                Some(m) => Some(RenderMode::parse(m.get_ref()).ok_or_else(|| {
+                    self.cx.at(
+                        m.span(),
+                        "render.mode",
+                        format!(
+                            "unknown mode {:?} (expected one of: sample-solve, coherent, pc-sampling, ray-optics)",
+                            m.get_ref()
+                        ),
+                    )
+                })?),
+            },
         })
+    }
+
+    fn coherence(&self, r: Option<&S<RawCoherence>>) -> R<CoherenceSettings> {
+        let mut c = CoherenceSettings::default();
+        let Some(r) = r else { return Ok(c) };
+        let r = r.get_ref();
+        let four_pi = 4.0 * std::f32::consts::PI;
+        let solid_angle = |v: &S<f64>, field: &str| -> R<f32> {
+            let x = self.positive(v, field)?;
+            if x > four_pi {
+                return self.err(v.span(), field, format!("a solid angle must be at most 4π sr, got {x}"));
+            }
+            Ok(x)
+        };
+        if let Some(v) = &r.c_src {
+            c.c_src = self.positive(v, "coherence.c_src")?;
+        }
+        if let Some(v) = &r.max_solid_angle {
+            c.omega_max = solid_angle(v, "coherence.max_solid_angle")?;
+            c.pc_solid_angle = c.omega_max;
+        }
+        if let Some(v) = &r.source_area {
+            c.source_area_m2 = self.positive(v, "coherence.source_area")? * 1e-6;
+        }
+        if let Some(v) = &r.pc_solid_angle {
+            c.pc_solid_angle = solid_angle(v, "coherence.pc_solid_angle")?;
+        }
+        Ok(c)
     }
 
     fn materials(&mut self, raw: &[S<RawMaterial>]) -> R<(Vec<Material>, HashMap<String, u32>)> {

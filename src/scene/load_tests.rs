@@ -149,7 +149,8 @@ spectrum = \"f11\"
         RenderSettings {
             spp: Some(7),
             max_depth: Some(3),
-            seed: Some(42)
+            seed: Some(42),
+            mode: None
         }
     );
     // a and b share the constant 0.5 albedo; b's emission defaults to D65.
@@ -799,7 +800,8 @@ fn example_cornell() {
         RenderSettings {
             spp: Some(16),
             max_depth: Some(8),
-            seed: Some(1)
+            seed: Some(1),
+            mode: None
         }
     );
     assert_eq!(s.mesh.indices.len(), 6 * 2 + 2 * 12);

@@ -145,6 +145,77 @@ pub struct RenderSettings {
     pub spp: Option<u32>,
     pub max_depth: Option<u32>,
     pub seed: Option<u64>,
+    pub mode: Option<RenderMode>,
+}
+
+/// The render modes (README "Render modes"; layout.rs MODE_*).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RenderMode {
+    /// The paper's method: coherent sampling at λ₀, partially-coherent PLT solve.
+    #[default]
+    SampleSolve,
+    /// Perfectly coherent generalized rays only (no bundle solve, λ₀ only).
+    Coherent,
+    /// Partially-coherent BSDFs under one global coherence bound, sampled and evaluated (PLT22).
+    PcSampling,
+    /// Classical BSDFs, no interference.
+    RayOptics,
+}
+
+impl RenderMode {
+    pub const ALL: [RenderMode; 4] = [
+        RenderMode::SampleSolve,
+        RenderMode::Coherent,
+        RenderMode::PcSampling,
+        RenderMode::RayOptics,
+    ];
+    pub fn name(self) -> &'static str {
+        match self {
+            RenderMode::SampleSolve => "sample-solve",
+            RenderMode::Coherent => "coherent",
+            RenderMode::PcSampling => "pc-sampling",
+            RenderMode::RayOptics => "ray-optics",
+        }
+    }
+    pub fn parse(s: &str) -> Option<RenderMode> {
+        RenderMode::ALL.into_iter().find(|m| m.name() == s)
+    }
+    /// The layout.rs MODE_* value.
+    pub fn gpu(self) -> u32 {
+        match self {
+            RenderMode::SampleSolve => crate::layout::MODE_SAMPLE_SOLVE,
+            RenderMode::Coherent => crate::layout::MODE_COHERENT,
+            RenderMode::PcSampling => crate::layout::MODE_PC_SAMPLING,
+            RenderMode::RayOptics => crate::layout::MODE_RAY_OPTICS,
+        }
+    }
+}
+
+/// Coherence settings of the PLT solve (PHYSICS.md §5.3, §11.1; scene table `[coherence]`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CoherenceSettings {
+    /// C_src: every source's diffusivity is C_src × its solid angle (or area). Default π, the
+    /// van Cittert–Zernike second-moment match of a uniform disk (coherence.py §3); the paper
+    /// is literal with 1.
+    pub c_src: f32,
+    /// Ω_max (sr): cap on a sourced bundle's solid angle.
+    pub omega_max: f32,
+    /// Sourcing area of emissive geometry, m² (paper: 10 mm²).
+    pub source_area_m2: f32,
+    /// pc-sampling's global coherence bound: the solid angle (sr) every light is assumed to
+    /// subtend, Θ_g = λ²/(C_src Ω_g). Default Ω_max, the least coherent bundle the solve sources.
+    pub pc_solid_angle: f32,
+}
+
+impl Default for CoherenceSettings {
+    fn default() -> Self {
+        CoherenceSettings {
+            c_src: std::f32::consts::PI,
+            omega_max: 0.025,
+            source_area_m2: 10e-6,
+            pc_solid_angle: 0.025,
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -153,6 +224,7 @@ pub struct Scene {
     pub source: PathBuf,
     pub camera: Camera,
     pub render: RenderSettings,
+    pub coherence: CoherenceSettings,
     pub spectra: Vec<SampledSpectrum>,
     pub materials: Vec<Material>,
     pub mesh: TriangleMesh,

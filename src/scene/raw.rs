@@ -15,6 +15,8 @@ pub(crate) struct RawScene {
     #[serde(default)]
     pub render: Option<S<RawRender>>,
     #[serde(default)]
+    pub coherence: Option<S<RawCoherence>>,
+    #[serde(default)]
     pub material: Vec<S<RawMaterial>>,
     #[serde(default)]
     pub shape: Vec<S<RawShape>>,
@@ -40,6 +42,17 @@ pub(crate) struct RawRender {
     pub spp: Option<S<i64>>,
     pub max_depth: Option<S<i64>>,
     pub seed: Option<S<i64>>,
+    pub mode: Option<S<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawCoherence {
+    pub c_src: Option<S<f64>>,
+    pub max_solid_angle: Option<S<f64>>,
+    /// mm²
+    pub source_area: Option<S<f64>>,
+    pub pc_solid_angle: Option<S<f64>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -22,6 +22,7 @@
 pub mod blackbody;
 pub mod cmf;
 pub mod data;
+pub mod emission_cdf;
 pub mod grid;
 pub mod illuminant;
 pub mod ior;

@@ -174,25 +174,24 @@ pub struct StageKernels {
 
 impl StageKernels {
     /// The stage pipelines: the traversal kernels in the variant of the BVH layout, and the
-    /// material kernels specialised to Lambertian-only scenes when `lambertian_only`.
-    pub fn new(ks: &mut KernelSet, bvh: crate::scene::bvh::BvhLayout, lambertian_only: bool) -> Result<Self, GpuError> {
+    /// sample and solve kernels in the variants model selection chose (render::models:
+    /// `""`, `"_lambertian"`, `"_nocoherence"`).
+    pub fn new(
+        ks: &mut KernelSet,
+        bvh: crate::scene::bvh::BvhLayout,
+        sample_suffix: &str,
+        solve_suffix: &str,
+    ) -> Result<Self, GpuError> {
         let variant = |name: &str| match bvh {
             crate::scene::bvh::BvhLayout::Cwbvh => name.to_string(),
             crate::scene::bvh::BvhLayout::Bvh2 => format!("{name}_bvh2"),
         };
-        let material = |name: &str| {
-            if lambertian_only {
-                format!("{name}_lambertian")
-            } else {
-                name.to_string()
-            }
-        };
         Ok(StageKernels {
             generate: ks.get(STAGES[0])?,
             intersect: ks.get(&variant(STAGES[1]))?,
-            sample_bsdf: ks.get(&material(STAGES[2]))?,
+            sample_bsdf: ks.get(&format!("{}{sample_suffix}", STAGES[2]))?,
             nee: ks.get(&variant(STAGES[3]))?,
-            solve: ks.get(&material(STAGES[4]))?,
+            solve: ks.get(&format!("{}{solve_suffix}", STAGES[4]))?,
             accumulate: ks.get(STAGES[5])?,
             queue_args: ks.get(STAGES[6])?,
         })

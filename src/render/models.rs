@@ -1,0 +1,213 @@
+//! Model selection: "model no more than a scene needs". From the scene's materials and lights
+//! and the render mode, decide which kernel variants run, whether the coherence solve and
+//! polarization are active, and how many wavelengths each path carries, with the reason for
+//! each choice (printed by `glint info SCENE`).
+
+use crate::scene::{MaterialKind, RenderMode, Scene};
+
+/// What one render computes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Models {
+    pub mode: RenderMode,
+    /// Every material is a Lambertian depolarizer: scalar S₀ kernels (`*_lambertian`).
+    pub lambertian_only: bool,
+    /// The solve tracks the bundle diffusivity D (kernel `solve`; otherwise `solve_nocoherence`).
+    pub coherence_solve: bool,
+    /// Some vertex can polarize light, so Stokes vectors and frames are carried.
+    pub polarization: bool,
+    /// Per material: (name, model used in this mode).
+    pub bsdfs: Vec<(String, String)>,
+    /// Per light: (description, wavelengths per path and the rule).
+    pub wavelengths: Vec<(String, String)>,
+    /// One line per decision, saying why.
+    pub reasons: Vec<String>,
+}
+
+impl Models {
+    /// The sample and solve kernel names for this choice (`general`: force the general kernels).
+    pub fn kernel_suffix(&self, general: bool) -> (&'static str, &'static str) {
+        if self.lambertian_only && !general {
+            ("_lambertian", "_lambertian")
+        } else if !self.coherence_solve && !general {
+            ("", "_nocoherence")
+        } else {
+            ("", "")
+        }
+    }
+}
+
+/// Whether a material's lobe value depends on the bundle's coherence in `mode` (the
+/// Harvey–Shack scatter lobe, glsl/bsdf/bsdf.glsl `bsdf_coherence_sensitive`).
+pub fn coherence_sensitive(kind: &MaterialKind, mode: RenderMode) -> bool {
+    mode != RenderMode::RayOptics
+        && matches!(
+            kind,
+            MaterialKind::RoughConductor { .. } | MaterialKind::RoughDielectric { .. }
+        )
+}
+
+fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
+    let rough = |what: &str| match mode {
+        RenderMode::SampleSolve => {
+            format!("Harvey–Shack rough {what} (V4), coherent sampling, partially-coherent solve")
+        }
+        RenderMode::Coherent => format!("Harvey–Shack rough {what} (V4), coherent"),
+        RenderMode::PcSampling => {
+            format!("Harvey–Shack rough {what} (V4), partially coherent under the global bound (sampled and evaluated)")
+        }
+        RenderMode::RayOptics => {
+            format!("Beckmann microfacet {what} (classical counterpart of the Harvey–Shack surface)")
+        }
+    };
+    match kind {
+        MaterialKind::Lambertian { .. } => "Lambertian depolarizer".into(),
+        MaterialKind::SmoothDielectric { ior } => format!(
+            "smooth dielectric (Fresnel Mueller{})",
+            if ior.dispersive { ", dispersive" } else { "" }
+        ),
+        MaterialKind::SmoothConductor { .. } => "smooth conductor (Fresnel Mueller)".into(),
+        MaterialKind::RoughConductor { .. } => rough("conductor"),
+        MaterialKind::RoughDielectric { .. } => rough("dielectric"),
+    }
+}
+
+pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
+    let mut reasons = Vec::new();
+    let lambertian_only = scene
+        .materials
+        .iter()
+        .all(|m| matches!(m.kind, MaterialKind::Lambertian { .. }));
+    let polarization = !lambertian_only;
+    if lambertian_only {
+        reasons.push(
+            "polarization off: every material is a Lambertian depolarizer, so S stays (S₀, 0, 0, 0) and the \
+             scalar *_lambertian kernels run"
+                .into(),
+        );
+    } else {
+        reasons.push("polarization on: Fresnel interfaces polarize light (Stokes vectors, Mueller matrices)".into());
+    }
+    let sensitive: Vec<&str> = scene
+        .materials
+        .iter()
+        .filter(|m| coherence_sensitive(&m.kind, mode))
+        .map(|m| m.name.as_str())
+        .collect();
+    let coherence_solve = mode == RenderMode::SampleSolve && !sensitive.is_empty();
+    match mode {
+        RenderMode::SampleSolve if coherence_solve => reasons.push(format!(
+            "coherence solve on: the lobes of {} depend on the bundle's coherence; D is tracked only on paths \
+             through them",
+            sensitive.join(", ")
+        )),
+        RenderMode::SampleSolve => reasons.push(
+            "coherence solve off: no material's lobe depends on coherence (Lambertian, smooth and specular lobes \
+             do not), so the solve skips the D bookkeeping"
+                .into(),
+        ),
+        RenderMode::Coherent => {
+            reasons.push("coherence solve off: coherent mode transports perfectly coherent generalized rays".into())
+        }
+        RenderMode::PcSampling => reasons.push(
+            "coherence solve off: pc-sampling evaluates every lobe under the global coherence bound instead".into(),
+        ),
+        RenderMode::RayOptics => reasons.push("coherence solve off: ray-optics uses classical BSDFs".into()),
+    }
+    let dispersive: Vec<&str> = scene
+        .materials
+        .iter()
+        .filter(|m| matches!(&m.kind, MaterialKind::SmoothDielectric { ior } if ior.dispersive))
+        .map(|m| m.name.as_str())
+        .collect();
+    let lambda_lobes: Vec<&str> = scene
+        .materials
+        .iter()
+        .filter(|m| {
+            mode != RenderMode::RayOptics
+                && matches!(
+                    m.kind,
+                    MaterialKind::RoughConductor { .. } | MaterialKind::RoughDielectric { .. }
+                )
+        })
+        .map(|m| m.name.as_str())
+        .collect();
+    let bsdfs = scene
+        .materials
+        .iter()
+        .map(|m| (m.name.clone(), bsdf_model(&m.kind, mode)))
+        .collect();
+    let one = matches!(mode, RenderMode::Coherent | RenderMode::PcSampling);
+    let rule = |emission_sampled: bool| -> String {
+        if one {
+            return "1 (λ₀: one generalized ray has one wavelength in this mode)".into();
+        }
+        let mut r = if emission_sampled {
+            "4 (λ₀ + 3 drawn from the emission spectrum, balance heuristic)".to_string()
+        } else {
+            "4 (λ₀ + 3 by the rotation rule)".to_string()
+        };
+        if !lambda_lobes.is_empty() {
+            r.push_str(&format!(
+                "; through {} (λ-dependent Harvey–Shack lobe): 4 by the rotation rule with hero-wavelength MIS",
+                lambda_lobes.join(", ")
+            ));
+        }
+        if !dispersive.is_empty() {
+            r.push_str(&format!(
+                "; λ₀ only through the dispersive refraction of {}",
+                dispersive.join(", ")
+            ));
+        }
+        r
+    };
+    let mut wavelengths = Vec::new();
+    let emissive = scene
+        .materials
+        .iter()
+        .filter(|m| m.emission.as_ref().is_some_and(|e| e.scale > 0.0))
+        .count();
+    if emissive > 0 {
+        wavelengths.push((format!("emissive triangles ({emissive} materials)"), rule(true)));
+    }
+    for (i, _) in scene.distant_lights.iter().enumerate() {
+        wavelengths.push((format!("distant light {i}"), rule(true)));
+    }
+    if scene.environment.is_some() {
+        wavelengths.push(("environment".into(), rule(false)));
+    }
+    Models {
+        mode,
+        lambertian_only,
+        coherence_solve,
+        polarization,
+        bsdfs,
+        wavelengths,
+        reasons,
+    }
+}
+
+/// The report of `glint info SCENE`.
+pub fn describe(models: &Models) -> String {
+    let mut s = format!("mode: {}\n", models.mode.name());
+    s.push_str("materials:\n");
+    for (n, m) in &models.bsdfs {
+        s.push_str(&format!("  {n}: {m}\n"));
+    }
+    s.push_str(&format!(
+        "polarization: {}\ncoherence solve: {}\n",
+        if models.polarization { "on" } else { "off" },
+        if models.coherence_solve { "on" } else { "off" }
+    ));
+    s.push_str("wavelengths per path:\n");
+    for (l, w) in &models.wavelengths {
+        s.push_str(&format!("  {l}: {w}\n"));
+    }
+    let (sample, solve) = models.kernel_suffix(false);
+    s.push_str(&format!(
+        "kernels: stages_sample_bsdf{sample}, stages_solve{solve}\nwhy:\n"
+    ));
+    for r in &models.reasons {
+        s.push_str(&format!("  - {r}\n"));
+    }
+    s
+}
