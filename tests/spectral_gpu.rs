@@ -117,3 +117,64 @@ fn gpu_xyz_of_test_spectra_matches_oracle() {
     drop(ks);
     common::assert_no_validation_errors();
 }
+
+/// The solve's emission-sampled wavelengths (PHYSICS.md §2.2): λ ~ p_e from the tabulated CDF of
+/// an F11 spectrum (spectral::emission_cdf, glsl/spectral/emission_sampling.glsl). A chi-square
+/// test of the histogram against p_e over 400 one-nanometre bins, and p_e integrates to 1.
+#[test]
+fn emission_wavelength_sampling_matches_its_pdf() {
+    let f11 = spectral::named("F11").unwrap();
+    let cdf = spectral::emission_cdf::emission_cdf(&f11.0).unwrap();
+    let n = 1usize << 18;
+    let input: Vec<[f32; 4]> = (0..n)
+        .map(|i| {
+            let u = (i as f64 + 0.5) / n as f64;
+            // a scrambled stratified sequence: van der Corput in base 2
+            let mut v = 0.0f64;
+            let (mut f, mut k) = (0.5, i);
+            while k > 0 {
+                v += f * (k & 1) as f64;
+                k >>= 1;
+                f *= 0.5;
+            }
+            [v as f32, (380.0 + 400.0 * u) as f32, 0.0, 0.0]
+        })
+        .collect();
+    let ctx = common::context();
+    let mut ks = KernelSet::new(&ctx).unwrap();
+    let sb = Buffer::with_data(&ctx, "spectra", bytemuck::cast_slice(&cdf)).unwrap();
+    let ib = Buffer::with_data(&ctx, "in", bytemuck::cast_slice(&input)).unwrap();
+    let ob = Buffer::storage(&ctx, "out", (n * 16) as u64).unwrap();
+    let set = ks
+        .bind(&[(B::Spectra, &sb), (B::TestInput, &ib), (B::TestOutput, &ob)])
+        .unwrap();
+    let k = ks.get("tests_emission_sampling").unwrap();
+    let push = StagePush {
+        wave_count: n as u32,
+        ..Default::default()
+    };
+    ctx.run(|cb| ks.cmd_dispatch(cb, k, set, &push, n as u32)).unwrap();
+    let out: Vec<[f32; 4]> = ob.read_as(&ctx, n).unwrap();
+    ks.unbind(set);
+    let mut hist = vec![0f64; 400];
+    let mut integral = 0.0f64;
+    for (o, i) in out.iter().zip(&input) {
+        assert!((380.0..780.0).contains(&o[0]), "λ = {}", o[0]);
+        let b = ((o[0] - 380.0) as usize).min(399);
+        hist[b] += 1.0;
+        // The density at the sample equals its bin's mass.
+        assert!((o[1] as f64 - (cdf[b + 1] - cdf[b]) as f64).abs() < 1e-6);
+        integral += o[2] as f64 * 400.0 / n as f64;
+        let _ = i;
+    }
+    assert!((integral - 1.0).abs() < 2e-3, "∫ p_e = {integral}");
+    let expected: Vec<f64> = (0..400).map(|b| (cdf[b + 1] - cdf[b]) as f64 * n as f64).collect();
+    let (chi2, dof) = expected
+        .iter()
+        .zip(&hist)
+        .filter(|(e, _)| **e > 5.0)
+        .fold((0.0, 0usize), |(c, d), (e, o)| (c + (o - e) * (o - e) / e, d + 1));
+    // Stratified u: far below the χ² mean; a wrong bin search shows up as χ² ≫ dof.
+    assert!(chi2 < dof as f64 * 1.5, "χ² = {chi2} over {dof} bins");
+    common::assert_no_validation_errors();
+}
