@@ -125,6 +125,15 @@ fn modes_agree_on_rough_conductors_and_lambertian_slow() {
     // plus 1% of the mean for the small, documented biases (Gaussian vs disk spread of the sun,
     // the pc bound's blur, the 10 mm² sourcing area).
     for (mode, st) in &stats[1..] {
+        let zmax = reference
+            .iter()
+            .zip(st)
+            .map(|(a, b)| ((a.0 - b.0) / (a.1 + b.1).sqrt().max(1e-12)).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "sample-solve vs {mode:?}: max |z| over {} regions = {zmax:.2}",
+            st.len()
+        );
         for (i, (a, b)) in reference.iter().zip(st).enumerate() {
             let z = (a.0 - b.0) / (a.1 + b.1).sqrt().max(1e-12);
             let allowed = 4.5 + 0.01 * a.0 / (a.1 + b.1).sqrt().max(1e-12);
