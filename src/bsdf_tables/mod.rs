@@ -6,6 +6,7 @@
 
 pub mod classical;
 pub mod harvey_shack;
+pub mod thin_film;
 #[doc(hidden)]
 pub mod oracle_values;
 
