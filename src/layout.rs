@@ -44,11 +44,17 @@ pub const MATERIAL_SMOOTH_DIELECTRIC: u32 = 1;
 pub const MATERIAL_SMOOTH_CONDUCTOR: u32 = 2;
 pub const MATERIAL_ROUGH_CONDUCTOR: u32 = 3;
 pub const MATERIAL_ROUGH_DIELECTRIC: u32 = 4;
+/// Thin film / multilayer stack (§6.5); `table_offset` points at its packed stack.
+pub const MATERIAL_THIN_FILM: u32 = 5;
 /// Material flags (`GpuMaterial::flags`).
 pub const MATERIAL_EMISSIVE: u32 = 1;
 pub const MATERIAL_TWO_SIDED_EMISSION: u32 = 2;
 /// The IOR depends on λ: refraction is a dispersive delta (PHYSICS.md §2.2).
 pub const MATERIAL_DISPERSIVE: u32 = 4;
+/// Thin film without a substrate (the outside on both sides).
+pub const MATERIAL_FILM_FREE_STANDING: u32 = 8;
+/// Thin film on an absorbing substrate: reflection only.
+pub const MATERIAL_FILM_OPAQUE: u32 = 16;
 /// PSD families (`GpuMaterial::surface.y`).
 pub const PSD_ABC: u32 = 0;
 pub const PSD_GAUSSIAN: u32 = 1;
@@ -418,6 +424,9 @@ pub fn glsl_header() -> String {
         ("MATERIAL_SMOOTH_CONDUCTOR", MATERIAL_SMOOTH_CONDUCTOR),
         ("MATERIAL_ROUGH_CONDUCTOR", MATERIAL_ROUGH_CONDUCTOR),
         ("MATERIAL_ROUGH_DIELECTRIC", MATERIAL_ROUGH_DIELECTRIC),
+        ("MATERIAL_THIN_FILM", MATERIAL_THIN_FILM),
+        ("MATERIAL_FILM_FREE_STANDING", MATERIAL_FILM_FREE_STANDING),
+        ("MATERIAL_FILM_OPAQUE", MATERIAL_FILM_OPAQUE),
         ("MATERIAL_EMISSIVE", MATERIAL_EMISSIVE),
         ("MATERIAL_TWO_SIDED_EMISSION", MATERIAL_TWO_SIDED_EMISSION),
         ("MATERIAL_DISPERSIVE", MATERIAL_DISPERSIVE),

@@ -195,7 +195,11 @@ impl Err {
     }
     fn check(&mut self, what: &str, got: f64, want: f64, tol: f64) {
         let d = (got - want).abs();
-        assert!(got.is_finite() && d <= tol, "{}: {what}: got {got:.8}, want {want:.8} (|diff| {d:.2e} > {tol:.1e})", self.name);
+        assert!(
+            got.is_finite() && d <= tol,
+            "{}: {what}: got {got:.8}, want {want:.8} (|diff| {d:.2e} > {tol:.1e})",
+            self.name
+        );
         self.max = self.max.max(d);
     }
     fn report(&self) {
@@ -389,7 +393,15 @@ fn oracle_directions() {
         let line = line.trim();
         if let Some(r) = line.strip_prefix("-- wi: theta=") {
             let th: f64 = r.split(" deg").next().unwrap().parse().unwrap();
-            let ph: f64 = r.split("phi=").nth(1).unwrap().split(" deg").next().unwrap().parse().unwrap();
+            let ph: f64 = r
+                .split("phi=")
+                .nth(1)
+                .unwrap()
+                .split(" deg")
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
             w = dir(th, ph);
         } else if let Some(r) = line.strip_prefix("lam=") {
             let lam: f64 = r.split("nm").next().unwrap().parse().unwrap();
@@ -404,7 +416,11 @@ fn oracle_directions() {
                     assert_eq!(toks[i], "evanescent");
                     None
                 } else {
-                    let v: Vec<f64> = rest.trim_matches(|c| c == '(' || c == ')').split(',').map(|x| x.parse().unwrap()).collect();
+                    let v: Vec<f64> = rest
+                        .trim_matches(|c| c == '(' || c == ')')
+                        .split(',')
+                        .map(|x| x.parse().unwrap())
+                        .collect();
                     Some([v[0], v[1], v[2]])
                 };
                 let mut c = base(0, gr, lam, w);
@@ -446,7 +462,11 @@ fn oracle_directions() {
         want.push((r2 <= 1.0).then(|| [x, y, -(1.0 - r2).sqrt()]));
     }
     let out = run(&cases);
-    let mut errs = [Err::new("§1 directions (oracle, 5 decimals)"), Err::new("§2 crossed directions"), Err::new("§1 vs exact f64 + transmitted directions")];
+    let mut errs = [
+        Err::new("§1 directions (oracle, 5 decimals)"),
+        Err::new("§2 crossed directions"),
+        Err::new("§1 vs exact f64 + transmitted directions"),
+    ];
     for (k, (o, wnt)) in out.iter().zip(&want).enumerate() {
         let which = if k < n1 {
             0
@@ -480,7 +500,11 @@ fn oracle_directions() {
         if k < n1 {
             let (lo, hi) = (o[1][0] as i32, o[1][1] as i32);
             let m = cases[k].mn.0;
-            assert_eq!(wnt.is_some(), lo <= m && m <= hi, "case {k}: order range [{lo}, {hi}] vs m = {m}");
+            assert_eq!(
+                wnt.is_some(),
+                lo <= m && m <= hi,
+                "case {k}: order range [{lo}, {hi}] vs m = {m}"
+            );
         }
     }
     for e in &errs {
@@ -492,7 +516,7 @@ fn oracle_directions() {
 fn oracle_efficiencies() {
     let mut cases = Vec::new();
     let mut want = Vec::new(); // (what, e_m or sum, tol)
-    // §3 table.
+                               // §3 table.
     for line in S3.lines().skip(2) {
         let t: Vec<&str> = line.split_whitespace().collect();
         if t.len() != 10 || t[0] == "profile" {
@@ -514,14 +538,26 @@ fn oracle_efficiencies() {
             c.mn = (m, 0);
             c.x7 = [phi, -40.0, 40.0];
             cases.push(c);
-            want.push((format!("§3 {} Φ={} m={m}", t[0], t[1]), t[2 + j].parse::<f64>().unwrap(), 1e-5, j == 3));
+            want.push((
+                format!("§3 {} Φ={} m={m}", t[0], t[1]),
+                t[2 + j].parse::<f64>().unwrap(),
+                1e-5,
+                j == 3,
+            ));
         }
     }
     let n3 = cases.len();
     // Extra: every profile (both sawtooth senses), |m| ≤ 40, against the f64 quadrature of the
     // phase screen, incl. rect duty 0.3 and signed phases.
     let mut extra = Vec::new();
-    for &(p, duty) in &[(SINUS, 0.5), (RECT, 0.5), (RECT, 0.3), (TRIANGLE, 0.5), (SAW_RISE, 0.5), (SAW_FALL, 0.5)] {
+    for &(p, duty) in &[
+        (SINUS, 0.5),
+        (RECT, 0.5),
+        (RECT, 0.3),
+        (TRIANGLE, 0.5),
+        (SAW_RISE, 0.5),
+        (SAW_FALL, 0.5),
+    ] {
         for &a in &[0.5, 1.0, 2.5, -2.5, PI, 2.0 * PI, 7.3, -15.0, 40.0] {
             let e = screen_eff(p, duty, a, 40);
             let gr = grating1(axis(0.0, 1.6, 0.0, p, duty));
@@ -560,8 +596,16 @@ fn oracle_efficiencies() {
         if t.len() != 10 || t[0] == "profile" {
             continue;
         }
-        let idx = want.iter().position(|w| w.0.starts_with(&format!("§3 {} Φ={} m=0", t[0], t[1]))).unwrap();
-        es.check(&format!("{} {}", t[0], t[1]), out[idx][0][1] as f64, t[9].parse().unwrap(), 1e-5);
+        let idx = want
+            .iter()
+            .position(|w| w.0.starts_with(&format!("§3 {} Φ={} m=0", t[0], t[1])))
+            .unwrap();
+        es.check(
+            &format!("{} {}", t[0], t[1]),
+            out[idx][0][1] as f64,
+            t[9].parse().unwrap(),
+            1e-5,
+        );
     }
     let mut ex = Err::new("efficiencies vs f64 phase-screen quadrature (|m|<=40, all profiles)");
     let mut ex_sum = Err::new("Σ_{|m|<=40} e_m vs quadrature");
@@ -609,13 +653,55 @@ fn renormalisation_and_light_side_furnace() {
     }
     // Furnace configurations: (grating, λ, ω_i, transmit, η_t).
     let configs: Vec<(Grating, f64, [f64; 3], bool, f64)> = vec![
-        (grating1(axis(0.0, 1.6, 0.06, SINUS, 0.5)), 550.0, dir(30.0, 0.0), false, 1.5),
-        (grating1(axis(20.0, 2.3, 0.15, RECT, 0.3)), 480.0, dir(50.0, 70.0), false, 1.5),
-        (grating1(axis(-35.0, 1.1, 0.2, TRIANGLE, 0.5)), 650.0, dir(10.0, 200.0), false, 1.5),
-        (grating1(axis(0.0, 3.0, 0.25, SAW_RISE, 0.5)), 550.0, dir(75.0, 30.0), false, 1.5),
-        (grating1(axis(90.0, 1.4, 0.3, SAW_FALL, 0.5)), 420.0, dir(40.0, 120.0), false, 1.5),
-        (grating1(axis(0.0, 2.0, 0.5, SAW_RISE, 0.5)), 550.0, dir(20.0, 0.0), true, 1.5),
-        (grating1(axis(30.0, 1.7, 0.4, SINUS, 0.5)), 600.0, dir(35.0, 80.0), true, 1.33),
+        (
+            grating1(axis(0.0, 1.6, 0.06, SINUS, 0.5)),
+            550.0,
+            dir(30.0, 0.0),
+            false,
+            1.5,
+        ),
+        (
+            grating1(axis(20.0, 2.3, 0.15, RECT, 0.3)),
+            480.0,
+            dir(50.0, 70.0),
+            false,
+            1.5,
+        ),
+        (
+            grating1(axis(-35.0, 1.1, 0.2, TRIANGLE, 0.5)),
+            650.0,
+            dir(10.0, 200.0),
+            false,
+            1.5,
+        ),
+        (
+            grating1(axis(0.0, 3.0, 0.25, SAW_RISE, 0.5)),
+            550.0,
+            dir(75.0, 30.0),
+            false,
+            1.5,
+        ),
+        (
+            grating1(axis(90.0, 1.4, 0.3, SAW_FALL, 0.5)),
+            420.0,
+            dir(40.0, 120.0),
+            false,
+            1.5,
+        ),
+        (
+            grating1(axis(0.0, 2.0, 0.5, SAW_RISE, 0.5)),
+            550.0,
+            dir(20.0, 0.0),
+            true,
+            1.5,
+        ),
+        (
+            grating1(axis(30.0, 1.7, 0.4, SINUS, 0.5)),
+            600.0,
+            dir(35.0, 80.0),
+            true,
+            1.33,
+        ),
         (
             Grating {
                 a1: axis(0.0, 1.0, 0.05, SINUS, 0.5),
@@ -657,7 +743,12 @@ fn renormalisation_and_light_side_furnace() {
     for (j, &(m, th, raw, ren)) in S4.iter().enumerate() {
         let (od, oe) = (out[2 * j], out[2 * j + 1]);
         assert_eq!(od[0][3], 1.0);
-        e4.check(&format!("m={m} θ_o"), (od[0][0] as f64).atan2(od[0][2] as f64).to_degrees(), th, 1e-3);
+        e4.check(
+            &format!("m={m} θ_o"),
+            (od[0][0] as f64).atan2(od[0][2] as f64).to_degrees(),
+            th,
+            1e-3,
+        );
         e4.check(&format!("m={m} raw"), oe[0][0] as f64, raw, 1e-5);
         e4.check(&format!("m={m} renorm"), oe[0][1] as f64, ren, 1e-5);
         e4.check("sum over propagating (raw)", oe[0][2] as f64, 0.974504, 1e-5);
@@ -691,7 +782,11 @@ fn renormalisation_and_light_side_furnace() {
             let o = out[n4 + k];
             sum += o[0][1] as f64;
             let prop = Model::prop(model.xy(1.0, model.eta_o(), wi, m, n));
-            let want = if prop { e1[(m + MB) as usize] * e2[(n + MB) as usize] / tot_ref } else { 0.0 };
+            let want = if prop {
+                e1[(m + MB) as usize] * e2[(n + MB) as usize] / tot_ref
+            } else {
+                0.0
+            };
             em.check(&format!("config {ci} ({m},{n})"), o[0][1] as f64, want, 2e-5);
             em.check(&format!("config {ci} propagating sum"), o[0][2] as f64, tot_ref, 2e-5);
         }
@@ -760,10 +855,33 @@ fn oracle_phase_sign_blaze_side() {
 #[test]
 fn oracle_backward_sampling() {
     const S7: [(f64, f64, &[(i32, f64)]); 4] = [
-        (0.0, 0.93189, &[(-2, 0.0164), (-1, 0.2791), (0, 0.3410), (1, 0.2791), (2, 0.0164)]),
-        (30.0, 0.92924, &[(-1, 0.1345), (0, 0.4710), (1, 0.2850), (2, 0.0378), (3, 0.0009), (4, 0.0)]),
-        (60.0, 1.16590, &[(0, 0.8795), (1, 0.2462), (2, 0.0380), (3, 0.0021), (4, 0.0), (5, 0.0)]),
-        (80.0, 1.23436, &[(0, 0.9858), (1, 0.2119), (2, 0.0344), (3, 0.0023), (4, 0.0), (5, 0.0)]),
+        (
+            0.0,
+            0.93189,
+            &[(-2, 0.0164), (-1, 0.2791), (0, 0.3410), (1, 0.2791), (2, 0.0164)],
+        ),
+        (
+            30.0,
+            0.92924,
+            &[
+                (-1, 0.1345),
+                (0, 0.4710),
+                (1, 0.2850),
+                (2, 0.0378),
+                (3, 0.0009),
+                (4, 0.0),
+            ],
+        ),
+        (
+            60.0,
+            1.16590,
+            &[(0, 0.8795), (1, 0.2462), (2, 0.0380), (3, 0.0021), (4, 0.0), (5, 0.0)],
+        ),
+        (
+            80.0,
+            1.23436,
+            &[(0, 0.9858), (1, 0.2119), (2, 0.0344), (3, 0.0023), (4, 0.0), (5, 0.0)],
+        ),
     ];
     let gr = grating1(axis(0.0, 1.6, 0.06, SINUS, 0.5));
     let mut cases = Vec::new();
@@ -833,7 +951,11 @@ fn oracle_backward_sampling() {
         }
         let o = out[k];
         k += 1;
-        assert_eq!((o[0][0], o[0][3], o[5][3]), (0.0, 0.0, 0.0), "evanescent backward order");
+        assert_eq!(
+            (o[0][0], o[0][3], o[5][3]),
+            (0.0, 0.0, 0.0),
+            "evanescent backward order"
+        );
     }
     e7.report();
     ew.report();
@@ -850,9 +972,30 @@ fn xorshift(s: &mut u64) -> f32 {
 #[test]
 fn order_sampler_chi_square() {
     let configs: Vec<(&str, Grating, f64, [f64; 3], bool, f64)> = vec![
-        ("§7 sinusoid θ_o=30°", grating1(axis(0.0, 1.6, 0.06, SINUS, 0.5)), -1.0, dir(30.0, 0.0), false, 1.5),
-        ("§7 sinusoid θ_o=30°, robust p0", grating1(axis(0.0, 1.6, 0.06, SINUS, 0.5)), 0.25, dir(30.0, 0.0), false, 1.5),
-        ("rect 0.3 conical", grating1(axis(30.0, 2.2, 0.2, RECT, 0.3)), -1.0, dir(40.0, 100.0), false, 1.5),
+        (
+            "§7 sinusoid θ_o=30°",
+            grating1(axis(0.0, 1.6, 0.06, SINUS, 0.5)),
+            -1.0,
+            dir(30.0, 0.0),
+            false,
+            1.5,
+        ),
+        (
+            "§7 sinusoid θ_o=30°, robust p0",
+            grating1(axis(0.0, 1.6, 0.06, SINUS, 0.5)),
+            0.25,
+            dir(30.0, 0.0),
+            false,
+            1.5,
+        ),
+        (
+            "rect 0.3 conical",
+            grating1(axis(30.0, 2.2, 0.2, RECT, 0.3)),
+            -1.0,
+            dir(40.0, 100.0),
+            false,
+            1.5,
+        ),
         (
             "crossed sin × saw",
             Grating {
@@ -864,7 +1007,14 @@ fn order_sampler_chi_square() {
             false,
             1.5,
         ),
-        ("transmission saw", grating1(axis(0.0, 2.0, 0.6, SAW_RISE, 0.5)), -1.0, [0.2, 0.1, -(1.0f64 - 0.05).sqrt()], true, 1.5),
+        (
+            "transmission saw",
+            grating1(axis(0.0, 2.0, 0.6, SAW_RISE, 0.5)),
+            -1.0,
+            [0.2, 0.1, -(1.0f64 - 0.05).sqrt()],
+            true,
+            1.5,
+        ),
     ];
     const N: usize = 40000;
     let mut seed = 0x9e3779b97f4a7c15u64;
@@ -917,14 +1067,25 @@ fn order_sampler_chi_square() {
         for o in &out[ci * N..(ci + 1) * N] {
             assert_eq!(o[4][2], 1.0, "{name}: sampling failed");
             let mn = (o[1][0] as i32, o[1][1] as i32);
-            let j = orders.iter().position(|&x| x == mn).unwrap_or_else(|| panic!("{name}: order {mn:?} out of range"));
+            let j = orders
+                .iter()
+                .position(|&x| x == mn)
+                .unwrap_or_else(|| panic!("{name}: order {mn:?} out of range"));
             obs[j] += 1.0;
             // the sampler's pmf equals the pmf function
-            assert!((o[1][2] as f64 - pmf[j]).abs() < 1e-5, "{name}: sampler pmf {} vs {}", o[1][2], pmf[j]);
+            assert!(
+                (o[1][2] as f64 - pmf[j]).abs() < 1e-5,
+                "{name}: sampler pmf {} vs {}",
+                o[1][2],
+                pmf[j]
+            );
         }
         let exp: Vec<f64> = pmf.iter().map(|p| p * N as f64).collect();
         let r = chi_square::pearson(&obs, &exp, 5.0).unwrap_or_else(|e| panic!("{name}: {e}"));
-        println!("chi-square {name}: χ² = {:.2}, dof = {}, p = {:.4}", r.statistic, r.dof, r.p_value);
+        println!(
+            "chi-square {name}: χ² = {:.2}, dof = {}, p = {:.4}",
+            r.statistic, r.dof, r.p_value
+        );
         assert!(r.p_value > alpha, "{name}: p = {} < {alpha}", r.p_value);
     }
 }
@@ -943,7 +1104,16 @@ fn limits_and_light_side_sampling() {
                 c.mn = (m, 0);
                 cases.push(c);
             }
-            let mut c = base(2, gr, 550.0, if tr { [0.3, 0.2, -(1.0f64 - 0.13).sqrt()] } else { dir(35.0, 20.0) });
+            let mut c = base(
+                2,
+                gr,
+                550.0,
+                if tr {
+                    [0.3, 0.2, -(1.0f64 - 0.13).sqrt()]
+                } else {
+                    dir(35.0, 20.0)
+                },
+            );
             c.transmit = tr;
             c.u = 0.99;
             cases.push(c);
@@ -963,13 +1133,22 @@ fn limits_and_light_side_sampling() {
     }
     let ne = cases.len();
     // grazing incidence / grazing ω_o, and a deep grating at the limits (finite, bounded).
-    let gdirs = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.999999, 0.0, 0.0014142], [-0.6, 0.8, 0.0]];
+    let gdirs = [
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.999999, 0.0, 0.0014142],
+        [-0.6, 0.8, 0.0],
+    ];
     for p in [SINUS, RECT, TRIANGLE, SAW_FALL] {
         for &w in &gdirs {
             for h in [0.05, 2.0] {
                 let gr = Grating {
                     a1: axis(0.0, 1.6, h, p, 0.5),
-                    a2: if p == RECT { Some(axis(90.0, 2.1, h, SINUS, 0.5)) } else { None },
+                    a2: if p == RECT {
+                        Some(axis(90.0, 2.1, h, SINUS, 0.5))
+                    } else {
+                        None
+                    },
                 };
                 for op in [1, 2, 5] {
                     let mut c = base(op, gr, 550.0, w);
@@ -1002,17 +1181,31 @@ fn limits_and_light_side_sampling() {
     for (k, c) in cases[..nz].iter().enumerate() {
         let o = out[k];
         if c.op == 1 {
-            e.check("zero depth ê_m", o[0][1] as f64, if c.mn.0 == 0 { 1.0 } else { 0.0 }, 1e-7);
+            e.check(
+                "zero depth ê_m",
+                o[0][1] as f64,
+                if c.mn.0 == 0 { 1.0 } else { 0.0 },
+                1e-7,
+            );
         } else {
             e.check("zero depth S", o[0][1] as f64, 1.0, 1e-7);
             e.check("zero depth weight", o[1][3] as f64, 1.0, 1e-7);
-            assert_eq!((o[1][0], o[1][1], o[4][1]), (0.0, 0.0, 0.0), "zero depth samples m = 0, not dispersive");
+            assert_eq!(
+                (o[1][0], o[1][1], o[4][1]),
+                (0.0, 0.0, 0.0),
+                "zero depth samples m = 0, not dispersive"
+            );
         }
     }
     for k in nz..ne {
         let (c, o) = (&cases[k], out[k]);
         if c.op == 1 {
-            e.check("evanescent-only ê", o[0][1] as f64, if c.mn.0 == 0 { 1.0 } else { 0.0 }, 1e-6);
+            e.check(
+                "evanescent-only ê",
+                o[0][1] as f64,
+                if c.mn.0 == 0 { 1.0 } else { 0.0 },
+                1e-6,
+            );
         } else {
             e.check("evanescent-only S", o[0][1] as f64, 1.0, 1e-6);
             assert_eq!(o[1][0], 0.0);
@@ -1025,14 +1218,25 @@ fn limits_and_light_side_sampling() {
             continue; // KNOWN ISSUE, see grazing_crossed_sampling
         }
         match c.op {
-            1 => assert!(o[0][1] >= 0.0 && o[0][1] <= 1.0 + 1e-5 && o[0][2] >= 0.0 && o[0][2] <= 1.0 + 1e-4, "grazing ê {o:?}"),
+            1 => assert!(
+                o[0][1] >= 0.0 && o[0][1] <= 1.0 + 1e-5 && o[0][2] >= 0.0 && o[0][2] <= 1.0 + 1e-4,
+                "grazing ê {o:?}"
+            ),
             2 => {
                 // S is bounded by the number of propagating orders; the m = 0 mirror order exists.
                 // The sampler's ok flag is checked in grazing_backward_uniform_dispatch: in this
                 // mixed-op dispatch one crossed grazing lane returns "no order" (see there).
-                assert!(o[4][2] == 1.0 && o[0][1] > 0.0 && o[0][1] < 50.0, "grazing backward {o:?} {:?} {:?}", c.w, c.gr);
+                assert!(
+                    o[4][2] == 1.0 && o[0][1] > 0.0 && o[0][1] < 50.0,
+                    "grazing backward {o:?} {:?} {:?}",
+                    c.w,
+                    c.gr
+                );
             }
-            _ => assert!(o[0][3] == 1.0 && o[0][2] > 0.0 && o[0][2] <= 1.0 + 1e-5, "grazing light-side {o:?}"),
+            _ => assert!(
+                o[0][3] == 1.0 && o[0][2] > 0.0 && o[0][2] <= 1.0 + 1e-5,
+                "grazing light-side {o:?}"
+            ),
         }
     }
     let ehat: Vec<f64> = (0..13).map(|j| out[nl + j][0][1] as f64).collect();
@@ -1046,7 +1250,10 @@ fn limits_and_light_side_sampling() {
     }
     let exp: Vec<f64> = ehat.iter().map(|p| p * 2000.0).collect();
     let r = chi_square::pearson(&counts, &exp, 5.0).unwrap();
-    println!("chi-square light-side sampler: χ² = {:.2}, dof = {}, p = {:.4}", r.statistic, r.dof, r.p_value);
+    println!(
+        "chi-square light-side sampler: χ² = {:.2}, dof = {}, p = {:.4}",
+        r.statistic, r.dof, r.p_value
+    );
     assert!(r.p_value > 0.001);
     el.report();
 }
@@ -1054,7 +1261,12 @@ fn limits_and_light_side_sampling() {
 /// §5: partially-coherent lobe width σ_dc = √Ω/(2π) at normal incidence; (s, p) at 60°.
 #[test]
 fn oracle_pc_width() {
-    const S5: [(f64, f64); 4] = [(6.8e-5, 1.312425e-03), (1e-4, 1.591549e-03), (1e-3, 5.032921e-03), (2.5e-2, 2.516461e-02)];
+    const S5: [(f64, f64); 4] = [
+        (6.8e-5, 1.312425e-03),
+        (1e-4, 1.591549e-03),
+        (1e-3, 5.032921e-03),
+        (2.5e-2, 2.516461e-02),
+    ];
     let mut cases = Vec::new();
     for &(om, _) in &S5 {
         let mut c = base(6, grating1(axis(0.0, 1.6, 0.0, SINUS, 0.5)), 550.0, [0.0, 0.0, 1.0]);
@@ -1097,14 +1309,23 @@ fn grazing_crossed_sampling() {
 }
 
 fn grazing_backward(crossed: bool) {
-    let gdirs = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.999999, 0.0, 0.0014142], [-0.6, 0.8, 0.0]];
+    let gdirs = [
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.999999, 0.0, 0.0014142],
+        [-0.6, 0.8, 0.0],
+    ];
     let mut cases = Vec::new();
     for p in [SINUS, RECT, TRIANGLE, SAW_FALL] {
         for &w in &gdirs {
             for h in [0.05, 2.0] {
                 let gr = Grating {
                     a1: axis(0.0, 1.6, h, p, 0.5),
-                    a2: if crossed { Some(axis(90.0, 2.1, h, SINUS, 0.5)) } else { None },
+                    a2: if crossed {
+                        Some(axis(90.0, 2.1, h, SINUS, 0.5))
+                    } else {
+                        None
+                    },
                 };
                 for u in [0.0f32, 0.3, 0.7, 0.999] {
                     let mut c = base(2, gr, 550.0, w);
@@ -1117,7 +1338,12 @@ fn grazing_backward(crossed: bool) {
     let out = run(&cases);
     for (c, o) in cases.iter().zip(&out) {
         assert!(o.iter().flatten().all(|x| x.is_finite()));
-        assert!(o[4][2] == 1.0 && o[0][1] > 0.0 && o[0][1] < 50.0, "grazing backward {o:?} {:?} {:?}", c.w, c.gr);
+        assert!(
+            o[4][2] == 1.0 && o[0][1] > 0.0 && o[0][1] < 50.0,
+            "grazing backward {o:?} {:?} {:?}",
+            c.w,
+            c.gr
+        );
         assert!(o[1][2] > 0.0 && (o[1][3] * o[1][2] - o[2][3]).abs() < 1e-5);
     }
 }

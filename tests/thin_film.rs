@@ -811,3 +811,65 @@ fn thin_film_against_oracle() {
     }
     e_gr.report();
 }
+
+/// The ray-optics counterpart (incoherent stack, film_incoherent_powers): R + T = 1 for lossless
+/// stacks from both sides at every angle; a single film equals the incoherent slab
+/// R₀₁ + T₀₁T₁₀R₁₂/(1 − R₁₀R₁₂) of §6.5; an absorbing stack keeps R + T < 1.
+#[test]
+fn incoherent_stack_conserves_energy_and_matches_the_slab() {
+    let mut sp = Spectra::new(&[1.0, 1.33, 2.3, 1.4, 1.7, 1.52, 2.0, 0.05]);
+    let single = sp.stack(&[re(1.0), re(1.33), re(1.0)], &[0.0, 300.0, 0.0]);
+    let three = sp.stack(
+        &[re(1.0), re(2.3), re(1.4), re(1.7), re(1.0)],
+        &[0.0, 120.0, 200.0, 80.0, 0.0],
+    );
+    let on_glass = sp.stack(&[re(1.0), re(2.3), re(1.52)], &[0.0, 90.0, 0.0]);
+    let lossy = sp.stack(&[re(1.0), C64::new(2.0, 0.05), re(1.52)], &[0.0, 400.0, 0.0]);
+    let mut cases = Vec::new();
+    let cosines = [1.0, 0.8, 0.5, 0.2, 0.05, 1e-3];
+    for &off in &[single, three, on_glass, lossy] {
+        for &c in &cosines {
+            for back in [false, true] {
+                let mut k = amp_case(off, 550.0, c, 1.0, back);
+                k[0][0] = 3.0;
+                cases.push(k);
+            }
+        }
+    }
+    let out = run(&sp.data, &cases);
+    let mut i = 0;
+    for (si, _) in [single, three, on_glass, lossy].iter().enumerate() {
+        for &c in &cosines {
+            for back in [false, true] {
+                let p = out[i][0];
+                i += 1;
+                assert!(p.iter().all(|x| x.is_finite() && *x >= 0.0 && *x <= 1.0), "{p:?}");
+                let (es, ep) = (p[0] + p[2], p[1] + p[3]);
+                if si < 3 {
+                    // Lossless; from the glass side beyond its critical angle T = 0, R = 1.
+                    assert!(
+                        (es - 1.0).abs() < 2e-5 && (ep - 1.0).abs() < 2e-5,
+                        "stack {si} cos {c} back {back}: {p:?}"
+                    );
+                } else {
+                    assert!(es < 1.0 && ep < 1.0, "lossy stack: {p:?}");
+                }
+                if si == 0 && !back {
+                    // Incoherent slab, s and p, from the f64 bare interfaces.
+                    for (pol, got) in [(Pol::S, p[0]), (Pol::P, p[1])] {
+                        let sin1 = (1.0 - c * c).sqrt() / 1.33;
+                        let c1 = (1.0 - sin1 * sin1).sqrt();
+                        let r01 = reference(pol, &[re(1.0), re(1.33)], &[0.0, 0.0], c, 550.0).big_r;
+                        let r10 = reference(pol, &[re(1.33), re(1.0)], &[0.0, 0.0], c1, 550.0).big_r;
+                        let want = r01 + (1.0 - r01) * (1.0 - r10) * r10 / (1.0 - r10 * r10);
+                        assert!(
+                            (got as f64 - want).abs() < 2e-6,
+                            "slab {pol:?} cos {c}: {got} vs {want}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    common::assert_no_validation_errors();
+}

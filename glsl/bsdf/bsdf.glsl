@@ -18,6 +18,7 @@
 #include "bsdf/smooth_conductor.glsl"
 #include "bsdf/harvey_shack.glsl"
 #include "bsdf/microfacet.glsl"
+#include "bsdf/thin_film_bsdf.glsl"
 #endif
 
 // Recorded lobe ids (vertex flags, bits 0..7) and the delta flag (bit 8).
@@ -30,8 +31,9 @@ bool material_is_two_sided(uint material) {
 #ifdef GLINT_LAMBERTIAN_ONLY
     return true;
 #endif
-    uint kind = materials[material].kind;
-    return kind != MATERIAL_SMOOTH_DIELECTRIC && kind != MATERIAL_ROUGH_DIELECTRIC;
+    GpuMaterial m = materials[material];
+    if (m.kind == MATERIAL_THIN_FILM) return (m.flags & MATERIAL_FILM_OPAQUE) != 0u;
+    return m.kind != MATERIAL_SMOOTH_DIELECTRIC && m.kind != MATERIAL_ROUGH_DIELECTRIC;
 }
 
 // Only delta lobes: NEE cannot connect through it.
@@ -40,7 +42,7 @@ bool material_is_delta_only(uint material) {
     return false;
 #endif
     uint kind = materials[material].kind;
-    return kind == MATERIAL_SMOOTH_DIELECTRIC || kind == MATERIAL_SMOOTH_CONDUCTOR;
+    return kind == MATERIAL_SMOOTH_DIELECTRIC || kind == MATERIAL_SMOOTH_CONDUCTOR || kind == MATERIAL_THIN_FILM;
 }
 
 // Complex IOR of the interior relative to the exterior at λ.
@@ -191,6 +193,13 @@ bool bsdf_sample(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec4 u,
         s.lobe = LOBE_REFLECTION | LOBE_DELTA_BIT;
         s.pdf = 1.0;
         s.weight = M[0][0];
+    } else if (m.kind == MATERIAL_THIN_FILM) {
+        uint lobe;
+        float pmf;
+        if (!film_sample(m, lambda, wo_l, u.x, mode_ray_optics(), wi_l, pmf, lobe)) return false;
+        s.lobe = lobe | LOBE_DELTA_BIT;
+        s.pdf = pmf;
+        s.weight = film_mueller(m, lambda, wo_l, wi_l, lobe, mode_ray_optics())[0][0] / pmf;
     } else if (mode_ray_optics()) {
         uint lobe;
         float pdf;
@@ -262,6 +271,22 @@ FresnelLobe bsdf_lobe(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, ve
 #endif
 }
 
+// Mueller matrix of the recorded lobe (bsdf_lobe, or a thin film's stack, which is not one
+// Fresnel matrix) in the §1.4 frames; d_in, e1 as for bsdf_lobe.
+mat4 bsdf_mueller(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits, vec3 d_in,
+                  vec3 e1) {
+#ifndef GLINT_LAMBERTIAN_ONLY
+    GpuMaterial m = materials[material];
+    if (m.kind == MATERIAL_THIN_FILM) {
+        uint lobe = lobe_bits & 255u;
+        if (!geometric_side_ok(ng, wo, wi, lobe)) return mat4(0.0);
+        LocalFrame f = local_frame(ns);
+        return film_mueller(m, lambda, to_local(f, wo), to_local(f, wi), lobe, mode_ray_optics());
+    }
+#endif
+    return fresnel_lobe_mueller(bsdf_lobe(material, lambda, ns, ng, wo, wi, lobe_bits, d_in, e1));
+}
+
 // The sample stage's density of the recorded lobe at λ: the solid-angle pdf of a non-delta
 // lobe (bsdf_pdf), or the pmf of a delta lobe (hero-wavelength MIS, PHYSICS.md §2.2).
 float bsdf_lobe_density(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits) {
@@ -276,6 +301,10 @@ float bsdf_lobe_density(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, 
     vec2 eta = material_eta(m, lambda);
     if (m.kind == MATERIAL_SMOOTH_DIELECTRIC) return smooth_dielectric_pmf(wo_l, eta.x, lobe);
     if (m.kind == MATERIAL_SMOOTH_CONDUCTOR) return 1.0;
+    if (m.kind == MATERIAL_THIN_FILM) {
+        float pr = film_reflection_pmf(m, lambda, wo_l, mode_ray_optics());
+        return lobe == 0u ? pr : 1.0 - pr;
+    }
     if (material_is_rough(m)) return hs_specular_pmf(m, lambda, eta, wo_l, lobe);
     return 0.0;
 #endif
@@ -288,6 +317,7 @@ float bsdf_medium_ratio(uint material, float lambda, vec3 ng, vec3 wo, vec3 wi) 
 #else
     if (dot(ng, wo) * dot(ng, wi) > 0.0) return 1.0;
     GpuMaterial m = materials[material];
+    if (m.kind == MATERIAL_THIN_FILM && (m.flags & MATERIAL_FILM_FREE_STANDING) != 0u) return 1.0;
     float n = spectrum_eval(m.ior_n_spectrum, lambda);
     // Dielectrics keep their front normal: ω on the front side lies in the exterior (η = 1).
     return dot(ng, wi) > 0.0 ? 1.0 / n : n;

@@ -250,4 +250,66 @@ mat4 film_pc_reflection_mueller(uint off, float lambda_nm, float cos_i, float et
                 vec4(0.0, 0.0, xsp.x, -xsp.y),
                 vec4(0.0, 0.0, xsp.y, xsp.x));
 }
+
+// The classical (incoherent) counterpart for ray-optics mode: intensities instead of amplitudes,
+// the same stack, incidence and interfaces. Each layer adds its reflections in power, with the
+// round-trip absorption A² = e^{−4 Im δ}: from the substrate upward, per polarization,
+//   R ← R_ab + T_ab T_ba A² R / (1 − R_ba A² R),   T ← T_ab A T / (1 − R_ba A² R).
+// Returns (R_s, R_p, T_s, T_p); R + T = 1 for lossless stacks, and a single film gives the
+// incoherent slab of §6.5.
+vec4 film_incoherent_powers(uint off, float lambda_nm, float cos_i, float eta_ambient, bool from_substrate) {
+    float ci = clamp(cos_i, 0.0, 1.0);
+    uint N = film_layer_count(off);
+    float d_unused;
+    float eta0 = film_medium(off, N, 0u, from_substrate, eta_ambient, lambda_nm, d_unused).x;
+    float q0 = eta0 * ci;
+    float kv = FILM_TWO_PI / lambda_nm;
+    float d_b;
+    vec2 eta_b = film_medium(off, N, N + 1u, from_substrate, eta_ambient, lambda_nm, d_b);
+    vec2 q_b = film_q(eta_b, eta0, q0);
+    vec4 P = vec4(0.0);  // (R_s, R_p, T_s, T_p) of the stack below the current interface
+    float a_b = 1.0;     // one-pass power transmission of the layer below
+    bool have = false;
+    for (uint k = 0u; k <= N; k++) {
+        uint m = N - k;
+        float d_a;
+        vec2 eta_a = m == 0u ? vec2(eta0, 0.0)
+                             : film_medium(off, N, m, from_substrate, eta_ambient, lambda_nm, d_a);
+        if (m == 0u) d_a = 0.0;
+        if (m > 0u && !(d_a > 0.0)) continue;
+        vec2 q_a = m == 0u ? vec2(q0, 0.0) : film_q(eta_a, eta0, q0);
+        vec2 rs, ts, rp, tp, rs2, ts2, rp2, tp2;
+        film_interface(eta_a, q_a, eta_b, q_b, rs, ts, rp, tp);
+        film_interface(eta_b, q_b, eta_a, q_a, rs2, ts2, rp2, tp2);
+        // Power transmittances across the interface, both ways (s: Re q; p: Re(η q*/η*)).
+        vec2 fa = c_div(c_mul(eta_a, c_conj(q_a)), c_conj(eta_a));
+        vec2 fb = c_div(c_mul(eta_b, c_conj(q_b)), c_conj(eta_b));
+        float Tab_s = q_a.x > 0.0 ? max(q_b.x, 0.0) / q_a.x * c_abs2(ts) : 0.0;
+        float Tba_s = q_b.x > 0.0 ? max(q_a.x, 0.0) / q_b.x * c_abs2(ts2) : 0.0;
+        float Tab_p = fa.x > 0.0 ? max(fb.x, 0.0) / fa.x * c_abs2(tp) : 0.0;
+        float Tba_p = fb.x > 0.0 ? max(fa.x, 0.0) / fb.x * c_abs2(tp2) : 0.0;
+        vec2 Rab = vec2(c_abs2(rs), c_abs2(rp)), Rba = vec2(c_abs2(rs2), c_abs2(rp2));
+        vec2 Tab = vec2(Tab_s, Tab_p), Tba = vec2(Tba_s, Tba_p);
+        if (!have) {
+            P = vec4(Rab, Tab);
+            have = true;
+        } else {
+            float a2 = a_b * a_b;
+            vec2 den = max(vec2(1.0) - Rba * a2 * P.xy, vec2(1e-12));
+            vec2 R = Rab + Tab * Tba * a2 * P.xy / den;
+            vec2 T = Tab * a_b * P.zw / den;
+            P = vec4(R, T);
+        }
+        a_b = exp(-2.0 * kv * d_a * q_a.y);
+        eta_b = eta_a;
+        q_b = q_a;
+    }
+    return clamp(P, 0.0, 1.0);
+}
+
+// A non-retarding Mueller matrix with power reflectances (or transmittances) x_s, x_p.
+mat4 film_power_mueller(float xs, float xp) {
+    float a = 0.5 * (xs + xp), b = 0.5 * (xs - xp), c = sqrt(max(xs * xp, 0.0));
+    return mat4(vec4(a, b, 0.0, 0.0), vec4(b, a, 0.0, 0.0), vec4(0.0, 0.0, c, 0.0), vec4(0.0, 0.0, 0.0, c));
+}
 #endif

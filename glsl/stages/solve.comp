@@ -77,8 +77,8 @@ PathModels path_models(uint slot, uint n, uint kind, vec3 wl) {
         GpuMaterial m = materials[mi];
         uint lobe = vertex_lobe(slot, v, n, kind, wl);
         if (material_is_rough(m) && !classical) lambda_lobe = true;
-        if (m.kind == MATERIAL_SMOOTH_DIELECTRIC && (m.flags & MATERIAL_DISPERSIVE) != 0u &&
-            (lobe & 255u) == LOBE_TRANSMISSION) pm.hero_only = true;
+        if ((m.kind == MATERIAL_SMOOTH_DIELECTRIC || m.kind == MATERIAL_THIN_FILM) &&
+            (m.flags & MATERIAL_DISPERSIVE) != 0u && (lobe & 255u) == LOBE_TRANSMISSION) pm.hero_only = true;
         bool sensitive = bsdf_coherence_sensitive(mi, lobe);
         pm.coherence = pm.coherence || sensitive;
         if (v + 1u == n) pm.last_sensitive = sensitive;
@@ -235,7 +235,7 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
             if (last) p_last = p; else log_prefix += log(max(p, 1e-30));
         }
         // 3. The recorded lobe at λ (partially coherent through d_in), × |cos θ_i| if non-delta.
-        mat4 M = fresnel_lobe_mueller(bsdf_lobe(mi, lambda, ns_lobe.xyz, ng, wo, wi, lobe, d_in, s_axis));
+        mat4 M = bsdf_mueller(mi, lambda, ns_lobe.xyz, ng, wo, wi, lobe, d_in, s_axis);
         S = M * stokes_to_frame(S, x, s_axis, -wi);
         if ((lobe & LOBE_DELTA_BIT) == 0u) S *= abs(dot(ns_lobe.xyz, wi));
         // 4. Transform D into the outgoing frame (§5.5): P for every lobe but the Lambertian reset.

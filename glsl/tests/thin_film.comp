@@ -6,6 +6,7 @@
 //   op 0  film_amplitudes: o0 = (rs, rp), o1 = (ts, tp), o2 = (Ts, Tp, η_in, 0),
 //         o4..7 = film_reflection_mueller, o8..11 = film_transmission_mueller.
 //   op 1  o4..7 = film_pc_reflection_mueller(μ₁, nord), o0.x = film_pc_shift_um.
+//   op 3  film_incoherent_powers (ray-optics counterpart): o0 = (R_s, R_p, T_s, T_p).
 //   op 2  bare interface (fresnel.glsl): fresnel_amplitudes(cos_i, η = in2.xy / η_ambient):
 //         o0 = (rs, rp), o1 = (ts, tp).
 #include "common/kernel.glsl"
@@ -35,6 +36,8 @@ void main() {
     } else if (op == 1) {
         o[0] = vec4(film_pc_shift_um(off, in0.z, in0.w, in1.x), 0.0, 0.0, 0.0);
         put(4u, film_pc_reflection_mueller(off, in0.z, in0.w, in1.x, in1.z, uint(in1.w)));
+    } else if (op == 3) {
+        o[0] = film_incoherent_powers(off, in0.z, in0.w, in1.x, in1.y > 0.5);
     } else if (op == 2) {
         FresnelAmplitudes f = fresnel_amplitudes(in0.w, in2.xy / in1.x);
         o[0] = vec4(f.rs, f.rp);

@@ -6,8 +6,8 @@
 
 pub mod classical;
 pub mod harvey_shack;
-pub mod thin_film;
 #[doc(hidden)]
 pub mod oracle_values;
+pub mod thin_film;
 
 pub use harvey_shack::{harvey_shack_table_len, harvey_shack_tables};

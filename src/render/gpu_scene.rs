@@ -191,6 +191,23 @@ pub struct GpuScene {
 pub fn materials_with_tables(scene: &Scene, base: usize, tables: &mut Vec<f32>) -> Vec<GpuMaterial> {
     let mut out = materials(scene);
     for (g, m) in out.iter_mut().zip(&scene.materials) {
+        if let MaterialKind::ThinFilm { layers, substrate, .. } = &m.kind {
+            use crate::bsdf_tables::thin_film::{pack_stack, FilmLayer, FilmStack};
+            g.table_offset = (base + tables.len()) as u32;
+            tables.extend(pack_stack(&FilmStack {
+                layers: layers
+                    .iter()
+                    .map(|l| FilmLayer {
+                        thickness_nm: l.thickness_nm,
+                        n: l.ior.n,
+                        k: l.ior.k,
+                    })
+                    .collect(),
+                substrate_n: substrate.n,
+                substrate_k: substrate.k,
+            }));
+            continue;
+        }
         let (ior, surface, dielectric) = match &m.kind {
             MaterialKind::RoughConductor { ior, surface } => (ior, surface, false),
             MaterialKind::RoughDielectric { ior, surface } => (ior, surface, true),
@@ -229,6 +246,18 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
                 }
                 MaterialKind::RoughDielectric { ior, surface } => {
                     (layout::MATERIAL_ROUGH_DIELECTRIC, Some(ior), Some(surface))
+                }
+                MaterialKind::ThinFilm {
+                    substrate,
+                    free_standing,
+                    ..
+                } => {
+                    if *free_standing {
+                        g.flags |= layout::MATERIAL_FILM_FREE_STANDING;
+                    } else if scene.spectra[substrate.k as usize].0.iter().any(|&k| k > 1e-4) {
+                        g.flags |= layout::MATERIAL_FILM_OPAQUE;
+                    }
+                    (layout::MATERIAL_THIN_FILM, Some(substrate), None)
                 }
             };
             g.kind = kind;

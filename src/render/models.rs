@@ -68,6 +68,22 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
         MaterialKind::SmoothConductor { .. } => "smooth conductor (Fresnel Mueller)".into(),
         MaterialKind::RoughConductor { .. } => rough("conductor"),
         MaterialKind::RoughDielectric { .. } => rough("dielectric"),
+        MaterialKind::ThinFilm {
+            layers, free_standing, ..
+        } => {
+            let what = if *free_standing {
+                "free-standing film"
+            } else {
+                "film stack on a substrate"
+            };
+            match mode {
+                RenderMode::RayOptics => format!("{what} of {} layers, incoherent (intensities add)", layers.len()),
+                _ => format!(
+                    "{what} of {} layers, coherent transfer matrix (Airy recursion, Mueller)",
+                    layers.len()
+                ),
+            }
+        }
     }
 }
 
@@ -116,7 +132,11 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
     let dispersive: Vec<&str> = scene
         .materials
         .iter()
-        .filter(|m| matches!(&m.kind, MaterialKind::SmoothDielectric { ior } if ior.dispersive))
+        .filter(|m| match &m.kind {
+            MaterialKind::SmoothDielectric { ior } => ior.dispersive,
+            MaterialKind::ThinFilm { substrate, .. } => substrate.dispersive,
+            _ => false,
+        })
         .map(|m| m.name.as_str())
         .collect();
     let lambda_lobes: Vec<&str> = scene

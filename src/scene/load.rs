@@ -66,6 +66,15 @@
 //! psd = { type = "abc", b = 5.0, c = 3.0 }    # B in µm (> 0), C > 1 (optional, default 3)
 //! # psd = { type = "gaussian", correlation_length = 2.0 }    # ℓ in µm, > 0
 //!
+//! [[material]]
+//! name = "soap"
+//! type = "thin_film"          # thin film / multilayer stack (§6.5): delta reflection, and
+//!                             # delta transmission unless the substrate absorbs
+//! layers = [{ thickness = 300.0, ior = 1.33 }]   # 1..64 layers, nm (>= 0), the first faces
+//!                             # the outside; each ior as above
+//! substrate = "bk7"           # optional IOR; omitted: a free-standing film (soap bubble) with
+//!                             # the outside on both sides
+//!
 //! [[shape]]
 //! type = "obj"                # obj | quad | disk | box | sphere | cylinder
 //! file = "meshes/bunny.obj"   # obj only, relative to the scene file's folder
@@ -166,7 +175,7 @@ pub fn load_str(text: &str, source: &Path) -> Result<Scene, SceneError> {
 
 const SHAPE_TYPES: &str = "obj, quad, disk, box, sphere, cylinder";
 const LIGHT_TYPES: &str = "distant, environment";
-const MATERIAL_TYPES: &str = "lambertian, dielectric, conductor, rough_conductor, rough_dielectric";
+const MATERIAL_TYPES: &str = "lambertian, dielectric, conductor, rough_conductor, rough_dielectric, thin_film";
 const PSD_TYPES: &str = "abc, gaussian";
 /// Largest environment map accepted (texels): 2^27, e.g. 16384 × 8192.
 const MAX_ENV_TEXELS: usize = 1 << 27;
@@ -596,6 +605,7 @@ impl Builder<'_> {
                 "lambertian" => &["albedo"],
                 "dielectric" | "conductor" => &["ior"],
                 "rough_conductor" | "rough_dielectric" => &["ior", "sigma_h", "psd"],
+                "thin_film" => &["layers", "substrate"],
                 other => {
                     return self.err(
                         m.kind.span(),
@@ -604,11 +614,13 @@ impl Builder<'_> {
                     )
                 }
             };
-            let present: [(&str, Option<Range<usize>>); 4] = [
+            let present: [(&str, Option<Range<usize>>); 6] = [
                 ("albedo", m.albedo.as_ref().map(|v| v.span())),
                 ("ior", m.ior.as_ref().map(|v| v.span())),
                 ("sigma_h", m.sigma_h.as_ref().map(|v| v.span())),
                 ("psd", m.psd.as_ref().map(|v| v.span())),
+                ("layers", m.layers.as_ref().map(|v| v.span())),
+                ("substrate", m.substrate.as_ref().map(|v| v.span())),
             ];
             let mut takes: Vec<&str> = vec!["name", "type"];
             takes.extend(allowed);
@@ -625,7 +637,45 @@ impl Builder<'_> {
                     )
                 }
             };
-            let material_kind = if kind == "lambertian" {
+            let material_kind = if kind == "thin_film" {
+                need(
+                    self,
+                    m.layers.is_some(),
+                    "layers",
+                    "[{ thickness = <nm>, ior = .. }, ...]",
+                )?;
+                let raw_layers = m.layers.as_ref().unwrap();
+                if raw_layers.get_ref().is_empty() || raw_layers.get_ref().len() > 64 {
+                    return self.err(raw_layers.span(), &f("layers"), "a film needs 1 to 64 layers");
+                }
+                let mut layers = Vec::new();
+                for (j, l) in raw_layers.get_ref().iter().enumerate() {
+                    let l = l.get_ref();
+                    let thickness_nm = self.non_negative(&l.thickness, &f(&format!("layers[{j}].thickness")))?;
+                    let ior = self.ior(&l.ior, &f(&format!("layers[{j}].ior")))?;
+                    layers.push(FilmLayer { thickness_nm, ior });
+                }
+                let (substrate, free_standing) = match &m.substrate {
+                    Some(v) => (self.ior(v, &f("substrate"))?, false),
+                    None => {
+                        let one = self.add_spectrum(spectral::constant(1.0));
+                        let zero = self.add_spectrum(spectral::constant(0.0));
+                        (
+                            Ior {
+                                n: one,
+                                k: zero,
+                                dispersive: false,
+                            },
+                            true,
+                        )
+                    }
+                };
+                MaterialKind::ThinFilm {
+                    layers,
+                    substrate,
+                    free_standing,
+                }
+            } else if kind == "lambertian" {
                 need(self, m.albedo.is_some(), "albedo", "a reflectance spectrum in [0, 1]")?;
                 let albedo = self.spectrum(m.albedo.as_ref().unwrap(), &f("albedo"), SpectrumUse::Reflectance)?;
                 MaterialKind::Lambertian { albedo }

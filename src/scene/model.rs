@@ -48,6 +48,13 @@ pub struct Ior {
     pub dispersive: bool,
 }
 
+/// One layer of a thin-film stack: thickness (nm) and IOR.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FilmLayer {
+    pub thickness_nm: f32,
+    pub ior: Ior,
+}
+
 /// Surface power spectral density family of a Harvey–Shack surface (PHYSICS.md §6.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Psd {
@@ -76,6 +83,14 @@ pub enum MaterialKind {
     RoughConductor { ior: Ior, surface: RoughSurface },
     /// Harvey–Shack rough dielectric (§6.4, reflection and transmission).
     RoughDielectric { ior: Ior, surface: RoughSurface },
+    /// Thin film or multilayer stack (§6.5) over a substrate: delta reflection, and delta
+    /// transmission when the substrate is transparent or absent (a free-standing film).
+    /// A free-standing film (no substrate) has the outside (η = 1) as its substrate.
+    ThinFilm {
+        layers: Vec<FilmLayer>,
+        substrate: Ior,
+        free_standing: bool,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]

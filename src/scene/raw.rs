@@ -70,6 +70,18 @@ pub(crate) struct RawMaterial {
     /// `rough_*` only.
     pub psd: Option<S<RawPsd>>,
     pub emission: Option<S<RawEmission>>,
+    /// `thin_film` only: the layers, the first facing the outside.
+    pub layers: Option<S<Vec<S<RawLayer>>>>,
+    /// `thin_film` only: the substrate's IOR (omitted: a free-standing film).
+    pub substrate: Option<S<RawIor>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawLayer {
+    /// nm
+    pub thickness: S<f64>,
+    pub ior: S<RawIor>,
 }
 
 /// `psd = { type = "abc", b = .., c = .. }` or `{ type = "gaussian", correlation_length = .. }`:

@@ -1,0 +1,77 @@
+// The thin-film material (PHYSICS.md §6.5): a stack over a substrate (glsl/bsdf/thin_film.glsl)
+// as a BSDF with a delta reflection and, unless the substrate absorbs (MATERIAL_FILM_OPAQUE), a
+// delta transmission. Local frame: z = the film side's normal; ω_o and ω_i point away from the
+// surface. A film on a transparent substrate or a free-standing film keeps its front (layer 1
+// faces +z): light from −z arrives through the substrate, or from behind a free-standing film,
+// and crosses the layers in reverse. A film on an opaque substrate is two-sided (§6.8 [A]).
+#ifndef GLINT_THIN_FILM_BSDF_GLSL
+#define GLINT_THIN_FILM_BSDF_GLSL
+#include "bsdf/thin_film.glsl"
+
+bool film_opaque(GpuMaterial m) { return (m.flags & MATERIAL_FILM_OPAQUE) != 0u; }
+
+// Real index of the medium on the side of a direction with this z (the substrate below, unless
+// the film is free-standing).
+float film_side_index(GpuMaterial m, float lambda_nm, float z) {
+    if (z > 0.0 || (m.flags & MATERIAL_FILM_FREE_STANDING) != 0u) return 1.0;
+    return spectrum_eval(m.ior_n_spectrum, lambda_nm);
+}
+
+// (R, T) unpolarized for light arriving along −w (w on the incidence side).
+vec2 film_unpolarized(GpuMaterial m, float lambda_nm, vec3 w, bool classical) {
+    bool back = w.z < 0.0;
+    if (classical) {
+        vec4 P = film_incoherent_powers(m.table_offset, lambda_nm, abs(w.z), 1.0, back);
+        return vec2(0.5 * (P.x + P.y), film_opaque(m) ? 0.0 : 0.5 * (P.z + P.w));
+    }
+    FilmAmplitudes a = film_amplitudes(m.table_offset, lambda_nm, abs(w.z), 1.0, back);
+    return vec2(0.5 * (c_abs2(a.rs) + c_abs2(a.rp)), film_opaque(m) ? 0.0 : 0.5 * (a.Ts + a.Tp));
+}
+
+// pmf of the reflection lobe at known ω_o: clamp(R/(R + T), 0.05, 0.95), robust in λ₀
+// (§2.2: R has exact zeros in λ); 1 without transmission.
+float film_reflection_pmf(GpuMaterial m, float lambda_nm, vec3 wo, bool classical) {
+    if (film_opaque(m)) return 1.0;
+    vec2 rt = film_unpolarized(m, lambda_nm, wo, classical);
+    if (!(rt.y > 0.0)) return 1.0;
+    return clamp(rt.x / max(rt.x + rt.y, 1e-30), 0.05, 0.95);
+}
+
+// The delta partner of ω_o: the mirror direction (lobe 0), or the transmitted one (lobe 1):
+// η_o ω_o,xy = −η_i ω_i,xy on the other side; false under total internal reflection.
+bool film_direction(GpuMaterial m, float lambda_nm, vec3 wo, uint lobe, out vec3 wi) {
+    wi = vec3(-wo.xy, wo.z);
+    if (lobe == 0u) return true;
+    float eo = film_side_index(m, lambda_nm, wo.z), ei = film_side_index(m, lambda_nm, -wo.z);
+    vec2 xy = -(eo / ei) * wo.xy;
+    float r2 = dot(xy, xy);
+    if (!(r2 < 1.0)) return false;
+    wi = vec3(xy, (wo.z > 0.0 ? -1.0 : 1.0) * sqrt(1.0 - r2));
+    return true;
+}
+
+// Backward sampling for known ω_o: reflection with film_reflection_pmf, else transmission.
+bool film_sample(GpuMaterial m, float lambda_nm, vec3 wo, float u, bool classical,
+                 out vec3 wi, out float pmf, out uint lobe) {
+    float pr = film_reflection_pmf(m, lambda_nm, wo, classical);
+    lobe = u < pr ? 0u : 1u;
+    pmf = lobe == 0u ? pr : 1.0 - pr;
+    return wo.z != 0.0 && pmf > 0.0 && film_direction(m, lambda_nm, wo, lobe, wi);
+}
+
+// Mueller matrix of the recorded lobe for light arriving along −ω_i and leaving along ω_o, in
+// the §1.4 frames (d_in = −ω_i, d_out = ω_o): coherent amplitudes, or intensities (classical).
+mat4 film_mueller(GpuMaterial m, float lambda_nm, vec3 wo, vec3 wi, uint lobe, bool classical) {
+    bool back = wi.z < 0.0;
+    bool reflect_lobe = lobe == 0u;
+    if (wo.z * wi.z > 0.0 != reflect_lobe || (!reflect_lobe && film_opaque(m))) return mat4(0.0);
+    if (classical) {
+        vec4 P = film_incoherent_powers(m.table_offset, lambda_nm, abs(wi.z), 1.0, back);
+        if (reflect_lobe) return film_power_mueller(P.x, P.y);
+        float ratio = film_side_index(m, lambda_nm, wo.z) / film_side_index(m, lambda_nm, wi.z);
+        return (ratio * ratio) * film_power_mueller(P.z, P.w);
+    }
+    FilmAmplitudes a = film_amplitudes(m.table_offset, lambda_nm, abs(wi.z), 1.0, back);
+    return reflect_lobe ? film_reflection_mueller(a) : film_transmission_mueller(a);
+}
+#endif
