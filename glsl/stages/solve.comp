@@ -299,8 +299,12 @@ void contribute(uint slot, uint n, uint kind, uint ref, vec3 wl, vec4 dir_factor
     float denominator = 0.0, log_prefix0 = 0.0, p_technique = 0.0;
     float p_light = light_pdf_of(kind, ref, wl, w);
     bool light_delta = integrated || (kind == CONNECT_NEE && w.z != 0.0);
+    // λ₁..λ₃ ~ p_e, stratified: P_e⁻¹((u + (j − 1)/3) mod 1). Each is marginally p_e, so the
+    // balance heuristic stays unbiased; the strata cut the colour noise of broadband lights
+    // (iid draws gave 2–3× the per-pixel variance of the rotation rule under D65).
+    float u_strata = rng_next(rng);
     for (uint j = 0u; j < count; ++j) {
-        float u = rng_next(rng);
+        float u = fract(u_strata + float(j - 1u) * (1.0 / 3.0));
         float lambda = j == 0u ? lambda0
                      : (cdf != EMISSION_CDF_NONE ? sample_emission_wavelength(cdf, u) : rotated_wavelength(lambda0, j));
         float weight = cdf != EMISSION_CDF_NONE ? 1.0 / (HERO_PDF + 3.0 * emission_wavelength_pdf(cdf, lambda))

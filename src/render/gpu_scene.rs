@@ -389,6 +389,9 @@ impl GpuScene {
         // Emission-sampling tables for the solve's extra wavelengths (PHYSICS.md §2.2).
         let mut packed_distant = distant_lights(scene);
         let cdf_of = |spectra: &mut Vec<f32>, index: u32| -> u32 {
+            if !crate::spectral::emission_cdf::worth_sampling(&scene.spectra[index as usize].0) {
+                return u32::MAX;
+            }
             match crate::spectral::emission_cdf::emission_cdf(&scene.spectra[index as usize].0) {
                 Some(cdf) => {
                     let off = spectra.len() as u32;

@@ -134,7 +134,15 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
         .iter()
         .filter(|m| match &m.kind {
             MaterialKind::SmoothDielectric { ior } => ior.dispersive,
-            MaterialKind::ThinFilm { substrate, .. } => substrate.dispersive,
+            MaterialKind::ThinFilm {
+                substrate,
+                free_standing,
+                ..
+            } => {
+                substrate.dispersive
+                    && !free_standing
+                    && !scene.spectra[substrate.k as usize].0.iter().any(|&k| k > 1e-4)
+            }
             _ => false,
         })
         .map(|m| m.name.as_str())
@@ -162,7 +170,7 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
             return "1 (λ₀: one generalized ray has one wavelength in this mode)".into();
         }
         let mut r = if emission_sampled {
-            "4 (λ₀ + 3 drawn from the emission spectrum, balance heuristic)".to_string()
+            "4 (λ₀ + 3 drawn from the line emission spectrum, stratified, balance heuristic)".to_string()
         } else {
             "4 (λ₀ + 3 by the rotation rule)".to_string()
         };
@@ -186,11 +194,15 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
         .iter()
         .filter(|m| m.emission.as_ref().is_some_and(|e| e.scale > 0.0))
         .count();
-    if emissive > 0 {
-        wavelengths.push((format!("emissive triangles ({emissive} materials)"), rule(true)));
+    let peaked = |spectrum: u32| crate::spectral::emission_cdf::worth_sampling(&scene.spectra[spectrum as usize].0);
+    for m in &scene.materials {
+        if let Some(e) = m.emission.as_ref().filter(|e| e.scale > 0.0) {
+            wavelengths.push((format!("emissive material {}", m.name), rule(peaked(e.spectrum))));
+        }
     }
-    for (i, _) in scene.distant_lights.iter().enumerate() {
-        wavelengths.push((format!("distant light {i}"), rule(true)));
+    let _ = emissive;
+    for (i, l) in scene.distant_lights.iter().enumerate() {
+        wavelengths.push((format!("distant light {i}"), rule(peaked(l.spectrum))));
     }
     if scene.environment.is_some() {
         wavelengths.push(("environment".into(), rule(false)));

@@ -869,7 +869,74 @@ fn ior_of(kind: &MaterialKind) -> Ior {
         | MaterialKind::SmoothConductor { ior }
         | MaterialKind::RoughConductor { ior, .. }
         | MaterialKind::RoughDielectric { ior, .. } => ior.clone(),
+        MaterialKind::ThinFilm { substrate, .. } => substrate.clone(),
         MaterialKind::Lambertian { .. } => panic!("lambertian has no IOR"),
+    }
+}
+
+#[test]
+fn thin_film_layers_and_substrate() {
+    let (s, k) = material_of(
+        "type = \"thin_film\"\nlayers = [{ thickness = 120.0, ior = 2.3 }, { thickness = 0.0, ior = \"mgf2\" }]\nsubstrate = \"au\"",
+    );
+    let MaterialKind::ThinFilm {
+        layers,
+        substrate,
+        free_standing,
+    } = k
+    else {
+        panic!("{k:?}")
+    };
+    assert_eq!(layers.len(), 2);
+    assert_eq!(layers[0].thickness_nm, 120.0);
+    assert_eq!(layers[1].thickness_nm, 0.0);
+    assert!(!free_standing);
+    assert!(
+        s.spectra[substrate.k as usize].0.iter().all(|&k| k > 1.0),
+        "gold absorbs"
+    );
+    // Free-standing: the substrate is the outside (n = 1, k = 0).
+    let (s, k) = material_of("type = \"thin_film\"\nlayers = [{ thickness = 300.0, ior = 1.33 }]");
+    let MaterialKind::ThinFilm {
+        substrate,
+        free_standing,
+        ..
+    } = k
+    else {
+        panic!("{k:?}")
+    };
+    assert!(free_standing);
+    assert!(s.spectra[substrate.n as usize].0.iter().all(|&n| n == 1.0));
+}
+
+#[test]
+fn thin_film_errors_name_the_field() {
+    for (body, field) in [
+        ("type = \"thin_film\"", "material[0].layers"),
+        ("type = \"thin_film\"\nlayers = []", "material[0].layers"),
+        (
+            "type = \"thin_film\"\nlayers = [{ thickness = -1.0, ior = 1.3 }]",
+            "material[0].layers[0].thickness",
+        ),
+        (
+            "type = \"thin_film\"\nlayers = [{ thickness = 10.0, ior = -1.3 }]",
+            "material[0].layers[0].ior",
+        ),
+        ("type = \"thin_film\"\nlayers = [{ thickness = 10.0 }]", "material[0]"),
+        (
+            "type = \"thin_film\"\nlayers = [{ thickness = 10.0, ior = 1.3 }]\nalbedo = 0.5",
+            "material[0].albedo",
+        ),
+        (
+            "type = \"dielectric\"\nior = 1.5\nlayers = [{ thickness = 10.0, ior = 1.3 }]",
+            "material[0].layers",
+        ),
+    ] {
+        let e = crate::scene::load_str(&with_material(body), std::path::Path::new("x.toml"))
+            .err()
+            .unwrap_or_else(|| panic!("accepted {body}"));
+        let msg = e.to_string();
+        assert!(msg.contains(field), "{body}: {msg}");
     }
 }
 
