@@ -46,6 +46,9 @@ pub const MATERIAL_ROUGH_CONDUCTOR: u32 = 3;
 pub const MATERIAL_ROUGH_DIELECTRIC: u32 = 4;
 /// Thin film / multilayer stack (§6.5); `table_offset` points at its packed stack.
 pub const MATERIAL_THIN_FILM: u32 = 5;
+/// Reflective diffraction grating (§6.6); `table_offset` points at its packed parameters
+/// (glsl/bsdf/grating_bsdf.glsl).
+pub const MATERIAL_GRATING: u32 = 6;
 /// Material flags (`GpuMaterial::flags`).
 pub const MATERIAL_EMISSIVE: u32 = 1;
 pub const MATERIAL_TWO_SIDED_EMISSION: u32 = 2;
@@ -425,6 +428,7 @@ pub fn glsl_header() -> String {
         ("MATERIAL_ROUGH_CONDUCTOR", MATERIAL_ROUGH_CONDUCTOR),
         ("MATERIAL_ROUGH_DIELECTRIC", MATERIAL_ROUGH_DIELECTRIC),
         ("MATERIAL_THIN_FILM", MATERIAL_THIN_FILM),
+        ("MATERIAL_GRATING", MATERIAL_GRATING),
         ("MATERIAL_FILM_FREE_STANDING", MATERIAL_FILM_FREE_STANDING),
         ("MATERIAL_FILM_OPAQUE", MATERIAL_FILM_OPAQUE),
         ("MATERIAL_EMISSIVE", MATERIAL_EMISSIVE),

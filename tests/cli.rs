@@ -210,7 +210,7 @@ fn info_prints_the_models_and_why() {
         "mode: sample-solve",
         "polarization: on",
         "coherence solve: on",
-        "kernels: stages_sample_bsdf, stages_solve",
+        "kernels: stages_sample_bsdf_nograting, stages_solve_nograting",
         "hero-wavelength MIS",
         "why:",
     ] {

@@ -126,7 +126,7 @@ fn coherence_bookkeeping_changes_no_pixel_without_diffractive_materials() {
     let s = common::scene(MIXED_SCENE);
     let m = glint::render::models::choose(&s, glint::scene::RenderMode::SampleSolve);
     assert!(!m.coherence_solve && m.polarization);
-    assert_eq!(m.kernel_suffix(false), ("", "_nocoherence"));
+    assert_eq!(m.kernel_suffix(false), ("_nograting", "_nocoherence_nograting"));
     let (a, b) = coherence_tracking_pair(&s);
     assert_eq!(a, b, "D bookkeeping changed pixels");
     common::assert_no_validation_errors();

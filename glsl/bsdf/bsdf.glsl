@@ -6,6 +6,9 @@
 // stage needs the Mueller matrix of the recorded lobe at each wavelength (§5.4).
 #ifndef GLINT_BSDF_GLSL
 #define GLINT_BSDF_GLSL
+// GLINT_NO_GRATING (a variant chosen when the scene has no grating) compiles the grating code
+// out; it is the largest BSDF (order loops, Bessel recurrences): about 40 % of the general
+// kernels' cold compile time on lavapipe.
 // GLINT_LAMBERTIAN_ONLY (a kernel variant, chosen by the host when every material of the
 // scene is Lambertian) compiles only the Lambertian branches: "model no more than a scene
 // needs". The general kernels give the same pixels (tests/specialization.rs).
@@ -19,6 +22,9 @@
 #include "bsdf/harvey_shack.glsl"
 #include "bsdf/microfacet.glsl"
 #include "bsdf/thin_film_bsdf.glsl"
+#ifndef GLINT_NO_GRATING
+#include "bsdf/grating_bsdf.glsl"
+#endif
 #endif
 
 // Recorded lobe ids (vertex flags, bits 0..7) and the delta flag (bit 8).
@@ -42,7 +48,8 @@ bool material_is_delta_only(uint material) {
     return false;
 #endif
     uint kind = materials[material].kind;
-    return kind == MATERIAL_SMOOTH_DIELECTRIC || kind == MATERIAL_SMOOTH_CONDUCTOR || kind == MATERIAL_THIN_FILM;
+    return kind == MATERIAL_SMOOTH_DIELECTRIC || kind == MATERIAL_SMOOTH_CONDUCTOR || kind == MATERIAL_THIN_FILM ||
+           kind == MATERIAL_GRATING;
 }
 
 // Complex IOR of the interior relative to the exterior at λ.
@@ -157,7 +164,7 @@ struct BsdfSample {
 // Backward sampling of ω_i for known ω_o at λ (the sample stage, §4), from the mode's form of
 // the BSDF: coherent (sample-solve, coherent), partially coherent under the global bound
 // (pc-sampling), classical microfacet (ray-optics).
-bool bsdf_sample(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec4 u, out BsdfSample s) {
+bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec4 u, out BsdfSample s) {
     GpuMaterial m = materials[material];
     s.wi = vec3(0.0, 0.0, 1.0);
     s.pdf = 0.0;
@@ -193,6 +200,16 @@ bool bsdf_sample(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec4 u,
         s.lobe = LOBE_REFLECTION | LOBE_DELTA_BIT;
         s.pdf = 1.0;
         s.weight = M[0][0];
+#ifndef GLINT_NO_GRATING
+    } else if (m.kind == MATERIAL_GRATING) {
+        float pmf, ew;
+        uint bits;
+        Grating gr = grating_at(m, p, f.t, f.b);
+        if (!grating_bsdf_sample(gr, lambda, wo_l, u.x, mode_ray_optics(), wi_l, pmf, bits, ew)) return false;
+        s.lobe = LOBE_REFLECTION | LOBE_DELTA_BIT | bits;
+        s.pdf = pmf;
+        s.weight = fresnel_lobe_mueller(grating_bsdf_lobe(gr, lambda, eta, wo_l, wi_l, bits, mode_ray_optics()))[0][0] / pmf;
+#endif
     } else if (m.kind == MATERIAL_THIN_FILM) {
         uint lobe;
         float pmf;
@@ -273,10 +290,19 @@ FresnelLobe bsdf_lobe(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, ve
 
 // Mueller matrix of the recorded lobe (bsdf_lobe, or a thin film's stack, which is not one
 // Fresnel matrix) in the §1.4 frames; d_in, e1 as for bsdf_lobe.
-mat4 bsdf_mueller(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits, vec3 d_in,
-                  vec3 e1) {
+mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits,
+                  vec3 d_in, vec3 e1) {
 #ifndef GLINT_LAMBERTIAN_ONLY
     GpuMaterial m = materials[material];
+#ifndef GLINT_NO_GRATING
+    if (m.kind == MATERIAL_GRATING) {
+        if (!geometric_side_ok(ng, wo, wi, lobe_bits & 255u)) return mat4(0.0);
+        LocalFrame f = local_frame(ns);
+        Grating gr = grating_at(m, p, f.t, f.b);
+        return fresnel_lobe_mueller(grating_bsdf_lobe(gr, lambda, material_eta(m, lambda), to_local(f, wo),
+                                                      to_local(f, wi), lobe_bits, mode_ray_optics()));
+    }
+#endif
     if (m.kind == MATERIAL_THIN_FILM) {
         uint lobe = lobe_bits & 255u;
         if (!geometric_side_ok(ng, wo, wi, lobe)) return mat4(0.0);
@@ -289,7 +315,7 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 w
 
 // The sample stage's density of the recorded lobe at λ: the solid-angle pdf of a non-delta
 // lobe (bsdf_pdf), or the pmf of a delta lobe (hero-wavelength MIS, PHYSICS.md §2.2).
-float bsdf_lobe_density(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits) {
+float bsdf_lobe_density(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits) {
     if ((lobe_bits & LOBE_DELTA_BIT) == 0u) return bsdf_pdf(material, lambda, ns, ng, wo, wi);
 #ifdef GLINT_LAMBERTIAN_ONLY
     return 0.0;
@@ -301,6 +327,11 @@ float bsdf_lobe_density(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, 
     vec2 eta = material_eta(m, lambda);
     if (m.kind == MATERIAL_SMOOTH_DIELECTRIC) return smooth_dielectric_pmf(wo_l, eta.x, lobe);
     if (m.kind == MATERIAL_SMOOTH_CONDUCTOR) return 1.0;
+#ifndef GLINT_NO_GRATING
+    if (m.kind == MATERIAL_GRATING) {
+        return grating_bsdf_pmf(grating_at(m, p, f.t, f.b), lambda, wo_l, lobe_bits, mode_ray_optics());
+    }
+#endif
     if (m.kind == MATERIAL_THIN_FILM) {
         float pr = film_reflection_pmf(m, lambda, wo_l, mode_ray_optics());
         return lobe == 0u ? pr : 1.0 - pr;

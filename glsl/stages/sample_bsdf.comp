@@ -1,5 +1,6 @@
 #version 460
 // @variant lambertian GLINT_LAMBERTIAN_ONLY
+// @variant nograting GLINT_NO_GRATING
 // Stage 3, sample BSDF (the sample stage, PHYSICS.md §4): at the hero wavelength with a
 // scalar throughput. For each hit: pushes an emitter-hit connection, records the path
 // vertex (with its lobe and delta flag), pushes an NEE shadow ray at non-delta materials,
@@ -65,7 +66,7 @@ void main() {
 
     // Continue the path: sample the coherent BSDF at λ₀.
     BsdfSample bs;
-    bool ok = bsdf_sample(s.material, lambda, ns, ng, wo, u_bsdf, bs);
+    bool ok = bsdf_sample(s.material, lambda, s.position, ns, ng, wo, u_bsdf, bs);
     path_vertices[vertex_index(VERTEX_POSITION, b, slot)] = vec4(s.position, uintBitsToFloat(s.material));
     path_vertices[vertex_index(VERTEX_SHADING_NORMAL, b, slot)] = vec4(ns, uintBitsToFloat(bs.lobe));
     path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)] = vec4(ng, 0.0);

@@ -1,6 +1,8 @@
 #version 460
 // @variant lambertian GLINT_LAMBERTIAN_ONLY
 // @variant nocoherence GLINT_NO_COHERENCE
+// @variant nograting GLINT_NO_GRATING
+// @variant nocoherence_nograting GLINT_NO_COHERENCE GLINT_NO_GRATING
 // Stage 5, the PLT solve (PHYSICS.md §5). For each light connection: source a ray bundle at the
 // light (unpolarized Stokes vector, diffusivity D_eff, §5.3), then walk the recorded vertices
 // forward, light → camera (§5.4): propagate (area bundles), rotate S and D into the interaction
@@ -79,6 +81,8 @@ PathModels path_models(uint slot, uint n, uint kind, vec3 wl) {
         if (material_is_rough(m) && !classical) lambda_lobe = true;
         if ((m.kind == MATERIAL_SMOOTH_DIELECTRIC || m.kind == MATERIAL_THIN_FILM) &&
             (m.flags & MATERIAL_DISPERSIVE) != 0u && (lobe & 255u) == LOBE_TRANSMISSION) pm.hero_only = true;
+        // Diffraction orders m ≠ 0 leave in a λ-dependent direction (§2.2), except in ray-optics.
+        if (m.kind == MATERIAL_GRATING && !classical && (lobe >> 16) != ((128u << 8) | 128u)) pm.hero_only = true;
         bool sensitive = bsdf_coherence_sensitive(mi, lobe);
         pm.coherence = pm.coherence || sensitive;
         if (v + 1u == n) pm.last_sensitive = sensitive;
@@ -231,11 +235,11 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
             d_in = vec3(pc_bound_diffusivity(), 0.0, pc_bound_diffusivity());
         }
         if (densities) {
-            float p = bsdf_lobe_density(mi, lambda, ns_lobe.xyz, ng, wo, wi, lobe);
+            float p = bsdf_lobe_density(mi, lambda, pos.xyz, ns_lobe.xyz, ng, wo, wi, lobe);
             if (last) p_last = p; else log_prefix += log(max(p, 1e-30));
         }
         // 3. The recorded lobe at λ (partially coherent through d_in), × |cos θ_i| if non-delta.
-        mat4 M = bsdf_mueller(mi, lambda, ns_lobe.xyz, ng, wo, wi, lobe, d_in, s_axis);
+        mat4 M = bsdf_mueller(mi, lambda, pos.xyz, ns_lobe.xyz, ng, wo, wi, lobe, d_in, s_axis);
         S = M * stokes_to_frame(S, x, s_axis, -wi);
         if ((lobe & LOBE_DELTA_BIT) == 0u) S *= abs(dot(ns_lobe.xyz, wi));
         // 4. Transform D into the outgoing frame (§5.5): P for every lobe but the Lambertian reset.

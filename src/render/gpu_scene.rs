@@ -191,6 +191,32 @@ pub struct GpuScene {
 pub fn materials_with_tables(scene: &Scene, base: usize, tables: &mut Vec<f32>) -> Vec<GpuMaterial> {
     let mut out = materials(scene);
     for (g, m) in out.iter_mut().zip(&scene.materials) {
+        if let MaterialKind::Grating { grating, .. } = &m.kind {
+            use crate::scene::{GratingDirection, GratingProfile};
+            let profile = match grating.profile {
+                GratingProfile::Sinusoidal => 0u32,
+                GratingProfile::Rectangular => 1,
+                GratingProfile::Triangle => 2,
+                GratingProfile::SawtoothRising => 3,
+                GratingProfile::SawtoothFalling => 4,
+            };
+            let (mode, v) = match grating.direction {
+                GratingDirection::Along(d) => (0u32, d),
+                GratingDirection::Radial(c) => (1u32, c),
+            };
+            g.table_offset = (base + tables.len()) as u32;
+            tables.extend([
+                f32::from_bits(profile),
+                grating.period_um,
+                grating.height_um,
+                grating.duty,
+                f32::from_bits(mode),
+                v.x,
+                v.y,
+                v.z,
+            ]);
+            continue;
+        }
         if let MaterialKind::ThinFilm { layers, substrate, .. } = &m.kind {
             use crate::bsdf_tables::thin_film::{pack_stack, FilmLayer, FilmStack};
             g.table_offset = (base + tables.len()) as u32;
@@ -247,6 +273,7 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
                 MaterialKind::RoughDielectric { ior, surface } => {
                     (layout::MATERIAL_ROUGH_DIELECTRIC, Some(ior), Some(surface))
                 }
+                MaterialKind::Grating { ior, .. } => (layout::MATERIAL_GRATING, Some(ior), None),
                 MaterialKind::ThinFilm {
                     substrate,
                     free_standing,

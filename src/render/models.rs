@@ -15,6 +15,8 @@ pub struct Models {
     pub coherence_solve: bool,
     /// Some vertex can polarize light, so Stokes vectors and frames are carried.
     pub polarization: bool,
+    /// Some material is a diffraction grating (otherwise the `*_nograting` kernels run).
+    pub gratings: bool,
     /// Per material: (name, model used in this mode).
     pub bsdfs: Vec<(String, String)>,
     /// Per light: (description, wavelengths per path and the rule).
@@ -26,12 +28,15 @@ pub struct Models {
 impl Models {
     /// The sample and solve kernel names for this choice (`general`: force the general kernels).
     pub fn kernel_suffix(&self, general: bool) -> (&'static str, &'static str) {
-        if self.lambertian_only && !general {
-            ("_lambertian", "_lambertian")
-        } else if !self.coherence_solve && !general {
-            ("", "_nocoherence")
-        } else {
-            ("", "")
+        if general {
+            return ("", "");
+        }
+        match (self.lambertian_only, self.coherence_solve, self.gratings) {
+            (true, _, _) => ("_lambertian", "_lambertian"),
+            (false, false, false) => ("_nograting", "_nocoherence_nograting"),
+            (false, false, true) => ("", "_nocoherence"),
+            (false, true, false) => ("_nograting", "_nograting"),
+            (false, true, true) => ("", ""),
         }
     }
 }
@@ -68,6 +73,14 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
         MaterialKind::SmoothConductor { .. } => "smooth conductor (Fresnel Mueller)".into(),
         MaterialKind::RoughConductor { .. } => rough("conductor"),
         MaterialKind::RoughDielectric { .. } => rough("dielectric"),
+        MaterialKind::Grating { grating, .. } => match mode {
+            RenderMode::RayOptics => "flat mirror of the grating's base (classical: no diffraction orders)".into(),
+            _ => format!(
+                "reflective {:?} grating, period {} µm: delta diffraction orders (scalar thin phase screen), \
+                 orders m ≠ 0 dispersive",
+                grating.profile, grating.period_um
+            ),
+        },
         MaterialKind::ThinFilm {
             layers, free_standing, ..
         } => {
@@ -134,6 +147,7 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
         .iter()
         .filter(|m| match &m.kind {
             MaterialKind::SmoothDielectric { ior } => ior.dispersive,
+            MaterialKind::Grating { .. } => mode != RenderMode::RayOptics,
             MaterialKind::ThinFilm {
                 substrate,
                 free_standing,
@@ -182,7 +196,7 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
         }
         if !dispersive.is_empty() {
             r.push_str(&format!(
-                "; λ₀ only through the dispersive refraction of {}",
+                "; λ₀ only through the dispersive deltas (refraction, diffraction orders m ≠ 0) of {}",
                 dispersive.join(", ")
             ));
         }
@@ -207,9 +221,17 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
     if scene.environment.is_some() {
         wavelengths.push(("environment".into(), rule(false)));
     }
+    let gratings = scene
+        .materials
+        .iter()
+        .any(|m| matches!(m.kind, MaterialKind::Grating { .. }));
+    if !gratings && !lambertian_only {
+        reasons.push("no grating: the *_nograting kernels leave the diffraction-order code out".into());
+    }
     Models {
         mode,
         lambertian_only,
+        gratings,
         coherence_solve,
         polarization,
         bsdfs,

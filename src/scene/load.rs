@@ -67,6 +67,17 @@
 //! # psd = { type = "gaussian", correlation_length = 2.0 }    # ℓ in µm, > 0
 //!
 //! [[material]]
+//! name = "cd"
+//! type = "grating"            # reflective 1D diffraction grating (§6.6) on the base `ior`
+//! ior = "al"
+//! profile = "sinusoidal"      # sinusoidal | rectangular | triangle | sawtooth | sawtooth_falling
+//! period = 1.6                # µm, > 0
+//! height = 0.1                # µm, >= 0: amplitude (sinusoidal), step, or peak-to-valley
+//! duty = 0.5                  # rectangular only, in [0, 1] (default 0.5)
+//! direction = [1, 0, 0]       # grating vector: a world direction projected on the surface
+//! # radial_center = [0, 0, 0] # or radial about a world point (concentric grooves, CD tracks)
+//!
+//! [[material]]
 //! name = "soap"
 //! type = "thin_film"          # thin film / multilayer stack (§6.5): delta reflection, and
 //!                             # delta transmission unless the substrate absorbs
@@ -175,7 +186,7 @@ pub fn load_str(text: &str, source: &Path) -> Result<Scene, SceneError> {
 
 const SHAPE_TYPES: &str = "obj, quad, disk, box, sphere, cylinder";
 const LIGHT_TYPES: &str = "distant, environment";
-const MATERIAL_TYPES: &str = "lambertian, dielectric, conductor, rough_conductor, rough_dielectric, thin_film";
+const MATERIAL_TYPES: &str = "lambertian, dielectric, conductor, rough_conductor, rough_dielectric, thin_film, grating";
 const PSD_TYPES: &str = "abc, gaussian";
 /// Largest environment map accepted (texels): 2^27, e.g. 16384 × 8192.
 const MAX_ENV_TEXELS: usize = 1 << 27;
@@ -606,6 +617,15 @@ impl Builder<'_> {
                 "dielectric" | "conductor" => &["ior"],
                 "rough_conductor" | "rough_dielectric" => &["ior", "sigma_h", "psd"],
                 "thin_film" => &["layers", "substrate"],
+                "grating" => &[
+                    "ior",
+                    "profile",
+                    "period",
+                    "height",
+                    "duty",
+                    "direction",
+                    "radial_center",
+                ],
                 other => {
                     return self.err(
                         m.kind.span(),
@@ -614,7 +634,13 @@ impl Builder<'_> {
                     )
                 }
             };
-            let present: [(&str, Option<Range<usize>>); 6] = [
+            let present: [(&str, Option<Range<usize>>); 12] = [
+                ("profile", m.profile.as_ref().map(|v| v.span())),
+                ("period", m.period.as_ref().map(|v| v.span())),
+                ("height", m.height.as_ref().map(|v| v.span())),
+                ("duty", m.duty.as_ref().map(|v| v.span())),
+                ("direction", m.direction.as_ref().map(|v| v.span())),
+                ("radial_center", m.radial_center.as_ref().map(|v| v.span())),
                 ("albedo", m.albedo.as_ref().map(|v| v.span())),
                 ("ior", m.ior.as_ref().map(|v| v.span())),
                 ("sigma_h", m.sigma_h.as_ref().map(|v| v.span())),
@@ -683,6 +709,61 @@ impl Builder<'_> {
                 need(self, m.ior.is_some(), "ior", "a refractive index")?;
                 let ior = self.ior(m.ior.as_ref().unwrap(), &f("ior"))?;
                 match kind {
+                    "grating" => {
+                        need(self, m.period.is_some(), "period", "the grating period in µm")?;
+                        need(self, m.height.is_some(), "height", "the groove height in µm")?;
+                        let profile = match m.profile.as_ref().map(|p| (p.get_ref().as_str(), p.span())) {
+                            None | Some(("sinusoidal", _)) => GratingProfile::Sinusoidal,
+                            Some(("rectangular", _)) => GratingProfile::Rectangular,
+                            Some(("triangle", _)) => GratingProfile::Triangle,
+                            Some(("sawtooth", _)) => GratingProfile::SawtoothRising,
+                            Some(("sawtooth_falling", _)) => GratingProfile::SawtoothFalling,
+                            Some((other, span)) => {
+                                return self.err(
+                                    span,
+                                    &f("profile"),
+                                    format!(
+                                        "unknown profile `{other}`; expected one of: sinusoidal, rectangular, \
+                                         triangle, sawtooth, sawtooth_falling"
+                                    ),
+                                )
+                            }
+                        };
+                        let period_um = self.positive(m.period.as_ref().unwrap(), &f("period"))?;
+                        let height_um = self.non_negative(m.height.as_ref().unwrap(), &f("height"))?;
+                        let duty = match &m.duty {
+                            Some(d) => {
+                                let x = self.num(d, &f("duty"))?;
+                                if !(0.0..=1.0).contains(&x) {
+                                    return self.err(d.span(), &f("duty"), format!("must be in [0, 1], got {x}"));
+                                }
+                                x
+                            }
+                            None => 0.5,
+                        };
+                        let direction = match (&m.direction, &m.radial_center) {
+                            (Some(_), Some(c)) => {
+                                return self.err(
+                                    c.span(),
+                                    &f("radial_center"),
+                                    "give `direction` or `radial_center`, not both",
+                                )
+                            }
+                            (Some(d), None) => GratingDirection::Along(self.direction(d, &f("direction"))?),
+                            (None, Some(c)) => GratingDirection::Radial(self.vec3(c, &f("radial_center"))?),
+                            (None, None) => GratingDirection::Along(Vec3::X),
+                        };
+                        MaterialKind::Grating {
+                            ior,
+                            grating: GratingSpec {
+                                profile,
+                                period_um,
+                                height_um,
+                                duty,
+                                direction,
+                            },
+                        }
+                    }
                     "dielectric" => MaterialKind::SmoothDielectric { ior },
                     "conductor" => MaterialKind::SmoothConductor { ior },
                     _ => {

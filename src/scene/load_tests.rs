@@ -868,7 +868,8 @@ fn ior_of(kind: &MaterialKind) -> Ior {
         MaterialKind::SmoothDielectric { ior }
         | MaterialKind::SmoothConductor { ior }
         | MaterialKind::RoughConductor { ior, .. }
-        | MaterialKind::RoughDielectric { ior, .. } => ior.clone(),
+        | MaterialKind::RoughDielectric { ior, .. }
+        | MaterialKind::Grating { ior, .. } => ior.clone(),
         MaterialKind::ThinFilm { substrate, .. } => substrate.clone(),
         MaterialKind::Lambertian { .. } => panic!("lambertian has no IOR"),
     }

@@ -48,6 +48,34 @@ pub struct Ior {
     pub dispersive: bool,
 }
 
+/// Groove profile of a grating (§6.6 table).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GratingProfile {
+    Sinusoidal,
+    Rectangular,
+    Triangle,
+    SawtoothRising,
+    SawtoothFalling,
+}
+
+/// Where the grating vector ĝ points: a world direction projected onto the surface, or radially
+/// away from a world point (concentric grooves, CD tracks).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GratingDirection {
+    Along(glam::Vec3),
+    Radial(glam::Vec3),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GratingSpec {
+    pub profile: GratingProfile,
+    pub period_um: f32,
+    /// Amplitude (sinusoidal), step (rectangular) or peak-to-valley height, µm.
+    pub height_um: f32,
+    pub duty: f32,
+    pub direction: GratingDirection,
+}
+
 /// One layer of a thin-film stack: thickness (nm) and IOR.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FilmLayer {
@@ -85,6 +113,8 @@ pub enum MaterialKind {
     RoughDielectric { ior: Ior, surface: RoughSurface },
     /// Thin film or multilayer stack (§6.5) over a substrate: delta reflection, and delta
     /// transmission when the substrate is transparent or absent (a free-standing film).
+    /// Reflective 1D diffraction grating (§6.6) on a conductor or dielectric base.
+    Grating { ior: Ior, grating: GratingSpec },
     /// A free-standing film (no substrate) has the outside (η = 1) as its substrate.
     ThinFilm {
         layers: Vec<FilmLayer>,

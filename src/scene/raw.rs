@@ -70,6 +70,13 @@ pub(crate) struct RawMaterial {
     /// `rough_*` only.
     pub psd: Option<S<RawPsd>>,
     pub emission: Option<S<RawEmission>>,
+    /// `grating` only.
+    pub profile: Option<S<String>>,
+    pub period: Option<S<f64>>,
+    pub height: Option<S<f64>>,
+    pub duty: Option<S<f64>>,
+    pub direction: Option<S<[f64; 3]>>,
+    pub radial_center: Option<S<[f64; 3]>>,
     /// `thin_film` only: the layers, the first facing the outside.
     pub layers: Option<S<Vec<S<RawLayer>>>>,
     /// `thin_film` only: the substrate's IOR (omitted: a free-standing film).

@@ -1,0 +1,77 @@
+// The grating material (PHYSICS.md §6.6): a reflective 1D grating on a conductor or dielectric
+// base, as delta diffraction orders (glsl/bsdf/grating.glsl). Local frame: z = the shading
+// normal (two-sided: flipped to ω_o's side). The grating vector ĝ is a world direction projected
+// onto the tangent plane, or radial about a world point (CD tracks). The recorded lobe carries
+// its order in bits 16..31 (grating_lobe_bits). The sample stage picks an order by the backward
+// pmf with the λ₀-robust P(m = 0) of §2.2; the solve evaluates ê_m(λ, ω_i) × M_R at the order's
+// half vector. Orders m ≠ 0 are dispersive deltas (the path is solved at λ₀ only, §2.2); their
+// partially-coherent widening is the D transform of the solve (§5.5). ray-optics: the flat base.
+//
+// Packed parameters at m.table_offset (src/render/gpu_scene.rs): profile (u32), period (µm),
+// height (µm), duty, direction mode (u32: 0 along a direction, 1 radial), vector (xyz).
+#ifndef GLINT_GRATING_BSDF_GLSL
+#define GLINT_GRATING_BSDF_GLSL
+#include "bsdf/grating.glsl"
+
+Grating grating_at(GpuMaterial m, vec3 p, vec3 t, vec3 b) {
+    uint o = m.table_offset;
+    vec3 v = vec3(spectra[o + 5u], spectra[o + 6u], spectra[o + 7u]);
+    vec3 gw = floatBitsToUint(spectra[o + 4u]) == 1u ? p - v : v;
+    vec2 g = vec2(dot(gw, t), dot(gw, b));
+    float l = length(g);
+    g = l > 1e-12 ? g / l : vec2(1.0, 0.0);
+    Grating gr;
+    gr.a1 = GratingAxis(g, spectra[o + 1u], spectra[o + 2u], floatBitsToUint(spectra[o]), spectra[o + 3u]);
+    gr.a2 = GratingAxis(vec2(0.0, 1.0), 0.0, 0.0, 0u, 0.5);
+    return gr;
+}
+
+// Order (m, n) in the lobe bits 16..23 and 24..31 (offset 128).
+uint grating_lobe_bits(ivec2 mn) { return (uint(mn.x + 128) << 16) | (uint(mn.y + 128) << 24); }
+ivec2 grating_lobe_order(uint lobe_bits) {
+    return ivec2(int((lobe_bits >> 16) & 255u) - 128, int(lobe_bits >> 24) - 128);
+}
+
+// P(m = 0) of the backward pmf at λ for ω_o.
+float grating_bsdf_p0(Grating gr, float lambda_nm, vec3 wo) {
+    float b0;
+    float S = grating_backward_sum(gr, lambda_nm, 1.0, 1.0, false, wo, b0);
+    return grating_robust_p0(b0, S);
+}
+
+// Backward sample of an order for ω_o (z > 0): ω_i, its pmf, the order bits and the efficiency
+// weight b_m/pmf.
+bool grating_bsdf_sample(Grating gr, float lambda_nm, vec3 wo, float u, bool classical, out vec3 wi,
+                         out float pmf, out uint order_bits, out float eff_weight) {
+    wi = vec3(-wo.xy, wo.z);
+    pmf = 1.0;
+    order_bits = grating_lobe_bits(ivec2(0));
+    eff_weight = 1.0;
+    if (!(wo.z > 0.0)) return false;
+    if (classical) return true;
+    float p0 = grating_bsdf_p0(gr, lambda_nm, wo);
+    ivec2 mn;
+    float b;
+    if (!grating_sample_order(gr, lambda_nm, 1.0, 1.0, false, wo, u, p0, mn, wi, pmf, b, eff_weight)) return false;
+    if (abs(mn.x) > 127 || abs(mn.y) > 127) return false;
+    order_bits = grating_lobe_bits(mn);
+    return pmf > 0.0 && wi.z > 0.0;
+}
+
+// The sample stage's pmf of the recorded order at λ (hero-wavelength MIS).
+float grating_bsdf_pmf(Grating gr, float lambda_nm, vec3 wo, uint lobe_bits, bool classical) {
+    if (classical) return 1.0;
+    return grating_order_pmf(gr, lambda_nm, 1.0, 1.0, false, wo, grating_bsdf_p0(gr, lambda_nm, wo),
+                             grating_lobe_order(lobe_bits));
+}
+
+// The recorded order for light arriving along −ω_i: ê_m(λ, ω_i) × M_R at the half vector of
+// (ω_i, ω_o), as a FresnelLobe in the §1.4 frames.
+FresnelLobe grating_bsdf_lobe(Grating gr, float lambda_nm, vec2 eta, vec3 wo, vec3 wi, uint lobe_bits,
+                              bool classical) {
+    if (!(wo.z > 0.0) || !(wi.z > 0.0)) return fresnel_lobe_zero();
+    if (classical) return fresnel_lobe(FRESNEL_LOBE_REFLECT, 1.0, wi.z, 0.0, eta);
+    float e = grating_efficiency(gr, lambda_nm, 1.0, 1.0, false, wi, grating_lobe_order(lobe_bits));
+    return grating_order_lobe(wi, wo, e, eta, false, 1.0, 1.0);
+}
+#endif

@@ -1,0 +1,122 @@
+//! The grating material end to end (PHYSICS.md §6.6): under a small distant light at normal
+//! incidence, a camera at the first-order angle of 550 nm (sin θ = λ/Λ) sees the grating in that
+//! colour, one at an angle with no visible order sees it dark, and the second order of 550 nm
+//! lies at sin θ = 2λ/Λ; a grating of zero depth renders its base mirror.
+mod common;
+use glint::render::{render, Hooks, RenderOptions, RenderResult};
+use glint::scene::RenderMode;
+
+fn grating_scene(cam_deg: f64, height: f64, light: &str) -> String {
+    let (s, c) = (cam_deg.to_radians().sin(), cam_deg.to_radians().cos());
+    format!(
+        r#"
+        [camera]
+        position = [{x}, 0.0, {z}]
+        look_at = [0.0, 0.0, 0.0]
+        fov = 0.5
+        resolution = [8, 8]
+        [[material]]
+        name = "grating"
+        type = "grating"
+        ior = "al"
+        profile = "sinusoidal"
+        period = 1.6
+        height = {height}
+        direction = [1.0, 0.0, 0.0]
+        [[shape]]
+        type = "quad"
+        size = [2.0, 2.0]
+        material = "grating"
+        {light}
+        "#,
+        x = 10.0 * s,
+        z = 10.0 * c
+    )
+}
+
+const SUN: &str = r#"
+        [[light]]
+        type = "distant"
+        direction = [0.0, 0.0, -1.0]
+        angular_diameter = 0.5
+        irradiance = 1.0
+        spectrum = "E"
+"#;
+
+fn run(text: &str, spp: u32, mode: RenderMode) -> RenderResult {
+    let ctx = common::context();
+    let s = common::scene(text);
+    let mut o = RenderOptions::from_scene(&s);
+    o.spp = spp;
+    o.max_depth = 2;
+    o.seed = 9;
+    o.mode = mode;
+    let r = render(&ctx, &s, &o, Hooks::default()).unwrap();
+    assert_eq!(r.dropped_samples, 0);
+    r
+}
+
+fn mean_xyz(r: &RenderResult) -> [f64; 3] {
+    let mut m = [0.0; 3];
+    for p in &r.xyz {
+        for k in 0..3 {
+            m[k] += p[k] as f64 / r.xyz.len() as f64;
+        }
+    }
+    m
+}
+
+#[test]
+fn diffraction_orders_appear_at_the_grating_equation_angles() {
+    // CIE 1931 chromaticity of 550 nm: (0.3016, 0.6923).
+    for (order, what) in [(1.0, "first"), (2.0, "second")] {
+        let theta = (order * 0.55f64 / 1.6).asin().to_degrees();
+        let xyz = mean_xyz(&run(&grating_scene(theta, 0.1, SUN), 1024, RenderMode::SampleSolve));
+        let sum = xyz[0] + xyz[1] + xyz[2];
+        let (x, y) = (xyz[0] / sum, xyz[1] / sum);
+        println!("{what} order at {theta:.2}°: Y = {:.4}, xy = ({x:.4}, {y:.4})", xyz[1]);
+        assert!(xyz[1] > 0.05, "{what} order: the grating is dark at {theta:.2}°");
+        assert!(
+            (x - 0.3016).abs() < 0.04 && (y - 0.6923).abs() < 0.04,
+            "{what} order colour xy = ({x}, {y})"
+        );
+    }
+    // At 5° no visible wavelength has an order toward the camera (m = 1 needs λ = 139 nm).
+    let dark = mean_xyz(&run(&grating_scene(5.0, 0.1, SUN), 256, RenderMode::SampleSolve));
+    assert!(dark[1] < 1e-4, "Y = {} at 5°", dark[1]);
+    // ray-optics: a flat mirror, no orders off the specular direction.
+    let flat = mean_xyz(&run(
+        &grating_scene((0.55f64 / 1.6).asin().to_degrees(), 0.1, SUN),
+        256,
+        RenderMode::RayOptics,
+    ));
+    assert!(flat[1] < 1e-4, "ray-optics shows diffraction: Y = {}", flat[1]);
+    common::assert_no_validation_errors();
+}
+
+#[test]
+fn zero_depth_grating_is_its_base_mirror() {
+    let env = r#"
+        [[light]]
+        type = "environment"
+        radiance = 1.0
+        spectrum = "D65"
+    "#;
+    let grating = run(&grating_scene(30.0, 0.0, env), 64, RenderMode::SampleSolve);
+    let mirror_text = grating_scene(30.0, 0.0, env).replace(
+        "type = \"grating\"\n        ior = \"al\"\n        profile = \"sinusoidal\"\n        period = 1.6\n        height = 0\n        direction = [1.0, 0.0, 0.0]",
+        "type = \"conductor\"\n        ior = \"al\"",
+    );
+    assert!(mirror_text.contains("conductor"), "{mirror_text}");
+    let mirror = run(&mirror_text, 64, RenderMode::SampleSolve);
+    let (a, b) = (mean_xyz(&grating), mean_xyz(&mirror));
+    for k in 0..3 {
+        assert!(
+            (a[k] / b[k] - 1.0).abs() < 2e-3,
+            "channel {k}: grating {} vs mirror {}",
+            a[k],
+            b[k]
+        );
+    }
+    common::assert_no_validation_errors();
+}
