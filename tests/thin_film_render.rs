@@ -80,8 +80,9 @@ fn oxide_on_gold_renders_the_transfer_matrix_colour() {
 /// Open: a bubble of a high-index film (n = 2.3) or of a three-layer stack shows 3–9 % too much
 /// light at the sphere's silhouette in ray-optics mode (and less in the coherent modes), although
 /// flat plates of the same films pass at every angle (below) and the incoherent stack conserves
-/// energy to 2e-5 (tests/thin_film.rs); suspected: shading normals of the icosphere at grazing
-/// incidence. Not yet resolved.
+/// energy to 2e-5 (tests/thin_film.rs); a flat-faced box of the three-layer film stays within
+/// 0.8 % above and 1.8 % below 1 (the deficit is the depth cut), so the smooth shading normals of
+/// the icosphere at grazing incidence are the likely cause. Not yet resolved.
 #[test]
 fn soap_bubble_passes_the_white_furnace() {
     let text = common::furnace_sphere_toml(32, 40.0, 6, "E").replace(
