@@ -3,8 +3,7 @@
 //! (expected output `shared/oracles/expected/coherence.txt`, PHYSICS.md §5.2–§5.5).
 //! Sections of the oracle are named at each table. The oracle's float32 tolerance is 1e-4 relative.
 mod common;
-use glint::gpu::{Buffer, KernelSet};
-use glint::layout::{StagePush, B};
+use glint::gpu::KernelSet;
 
 type V4 = [f32; 4];
 type Case = [V4; 4];
@@ -14,18 +13,7 @@ fn run(cases: &[Case]) -> Vec<[V4; 4]> {
     let ctx = common::context();
     let mut ks = KernelSet::new(&ctx).unwrap();
     let n = cases.len();
-    let input = Buffer::with_data(&ctx, "coh in", bytemuck::cast_slice(cases)).unwrap();
-    let output = Buffer::storage(&ctx, "coh out", (n * 4 * 16) as u64).unwrap();
-    let set = ks.bind(&[(B::TestInput, &input), (B::TestOutput, &output)]).unwrap();
-    let k = ks.get("tests_coherence").unwrap();
-    let push = StagePush {
-        wave_count: n as u32,
-        ..Default::default()
-    };
-    ctx.run(|cb| ks.cmd_dispatch(cb, k, set, &push, n as u32)).unwrap();
-    let flat: Vec<V4> = output.read_as(&ctx, n * 4).unwrap();
-    ks.unbind(set);
-    drop(ks);
+    let flat = common::kernel::run_kernel(&ctx, &mut ks, "tests_coherence", &[], cases, n, n * 4);
     flat.chunks(4).map(|c| c.try_into().unwrap()).collect()
 }
 

@@ -10,8 +10,8 @@
 //! grazing configurations (finite, energy-bounded).
 mod common;
 use common::chi_square;
-use glint::gpu::{Buffer, KernelSet};
-use glint::layout::{StagePush, B};
+use glint::gpu::KernelSet;
+
 use std::f64::consts::PI;
 
 type V4 = [f32; 4];
@@ -163,17 +163,7 @@ fn run(cases: &[In]) -> Vec<Out> {
     let mut ks = KernelSet::new(&ctx).unwrap();
     let packed: Vec<Case> = cases.iter().map(pack).collect();
     let n = packed.len();
-    let input = Buffer::with_data(&ctx, "grating in", bytemuck::cast_slice(&packed)).unwrap();
-    let output = Buffer::storage(&ctx, "grating out", (n * 8 * 16) as u64).unwrap();
-    let set = ks.bind(&[(B::TestInput, &input), (B::TestOutput, &output)]).unwrap();
-    let k = ks.get("tests_grating").unwrap();
-    let push = StagePush {
-        wave_count: n as u32,
-        ..Default::default()
-    };
-    ctx.run(|cb| ks.cmd_dispatch(cb, k, set, &push, n as u32)).unwrap();
-    let flat: Vec<V4> = output.read_as(&ctx, n * 8).unwrap();
-    ks.unbind(set);
+    let flat = common::kernel::run_kernel(&ctx, &mut ks, "tests_grating", &[], &packed, n, n * 8);
     drop(ks);
     common::assert_no_validation_errors();
     flat.chunks(8).map(|c| c.try_into().unwrap()).collect()

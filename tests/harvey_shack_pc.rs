@@ -12,7 +12,7 @@ mod common;
 use common::chi_square::{self, SphereGrid};
 use glint::bsdf_tables::harvey_shack::{self as hs, HsSurface, PsdModel};
 use glint::gpu::{Buffer, Context, KernelSet};
-use glint::layout::{self, GpuMaterial, StagePush, B};
+use glint::layout::{self, GpuMaterial, B};
 use glint::scene::{Psd, RoughSurface};
 use std::f64::consts::PI;
 
@@ -228,31 +228,10 @@ impl Gpu {
         }
     }
 
-    /// Runs the kernel on `threads` threads with `input`, returns `outputs` vec4s.
+    /// Runs `KERNEL` on `threads` threads with `input`, returns `outputs` vec4s.
     fn run(&mut self, input: &[[f32; 4]], threads: usize, outputs: usize) -> Vec<[f32; 4]> {
-        let input = Buffer::with_data(&self.ctx, "hs pc input", bytemuck::cast_slice(input)).unwrap();
-        let output = Buffer::storage(&self.ctx, "hs pc output", outputs as u64 * 16).unwrap();
-        let set = self
-            .ks
-            .bind(&[
-                (B::Materials, &self.materials),
-                (B::Spectra, &self.spectra),
-                (B::TestInput, &input),
-                (B::TestOutput, &output),
-            ])
-            .unwrap();
-        let k = self.ks.get(KERNEL).unwrap();
-        let push = StagePush {
-            wave_count: threads as u32,
-            ..Default::default()
-        };
-        let ks = &self.ks;
-        self.ctx
-            .run(|cb| ks.cmd_dispatch(cb, k, set, &push, threads as u32))
-            .unwrap();
-        let out = output.read_as(&self.ctx, outputs).unwrap();
-        self.ks.unbind(set);
-        out
+        let extra = [(B::Materials, &self.materials), (B::Spectra, &self.spectra)];
+        common::kernel::run_kernel(&self.ctx, &mut self.ks, KERNEL, &extra, input, threads, outputs)
     }
 }
 

@@ -11,7 +11,7 @@ mod common;
 use common::chi_square::{self, SphereGrid};
 use glint::bsdf_tables::harvey_shack as hs;
 use glint::gpu::{Buffer, Context, KernelSet};
-use glint::layout::{self, GpuMaterial, StagePush, B};
+use glint::layout::{self, GpuMaterial, B};
 use std::f64::consts::PI;
 
 /// Gold at 550 nm (PHYSICS.md §3.2).
@@ -250,29 +250,8 @@ impl Gpu {
 
     /// Runs `kernel` on `threads` threads with `input`, returns `outputs` vec4s.
     fn run(&mut self, kernel: &str, input: &[[f32; 4]], threads: usize, outputs: usize) -> Vec<[f32; 4]> {
-        let input = Buffer::with_data(&self.ctx, "mf input", bytemuck::cast_slice(input)).unwrap();
-        let output = Buffer::storage(&self.ctx, "mf output", outputs as u64 * 16).unwrap();
-        let set = self
-            .ks
-            .bind(&[
-                (B::Materials, &self.materials),
-                (B::Spectra, &self.spectra),
-                (B::TestInput, &input),
-                (B::TestOutput, &output),
-            ])
-            .unwrap();
-        let k = self.ks.get(kernel).unwrap();
-        let push = StagePush {
-            wave_count: threads as u32,
-            ..Default::default()
-        };
-        let ks = &self.ks;
-        self.ctx
-            .run(|cb| ks.cmd_dispatch(cb, k, set, &push, threads as u32))
-            .unwrap();
-        let out = output.read_as(&self.ctx, outputs).unwrap();
-        self.ks.unbind(set);
-        out
+        let extra = [(B::Materials, &self.materials), (B::Spectra, &self.spectra)];
+        common::kernel::run_kernel(&self.ctx, &mut self.ks, kernel, &extra, input, threads, outputs)
     }
 
     /// Mode 0: `n` samples for known ω_o; per sample (ω_i, code) and (pdf, weight, mf_pdf, finite).

@@ -16,7 +16,7 @@ use glint::bsdf_tables::thin_film::{
     pack_stack, pc_cross, pc_film_orders, stack_rt_cos, FilmLayer, FilmStack, Pol, StackRt, C64, NO_SPECTRUM,
 };
 use glint::gpu::{Buffer, KernelSet};
-use glint::layout::{StagePush, B, SPECTRUM_SAMPLES};
+use glint::layout::{B, SPECTRUM_SAMPLES};
 
 type V4 = [f32; 4];
 type Case = [V4; 4];
@@ -85,20 +85,15 @@ fn run(spectra: &[f32], cases: &[Case]) -> Vec<Out> {
     let mut ks = KernelSet::new(&ctx).unwrap();
     let n = cases.len();
     let spec = Buffer::with_data(&ctx, "film spectra", bytemuck::cast_slice(spectra)).unwrap();
-    let input = Buffer::with_data(&ctx, "film in", bytemuck::cast_slice(cases)).unwrap();
-    let output = Buffer::storage(&ctx, "film out", (n * 12 * 16) as u64).unwrap();
-    let set = ks
-        .bind(&[(B::Spectra, &spec), (B::TestInput, &input), (B::TestOutput, &output)])
-        .unwrap();
-    let k = ks.get("tests_thin_film").unwrap();
-    let push = StagePush {
-        wave_count: n as u32,
-        ..Default::default()
-    };
-    ctx.run(|cb| ks.cmd_dispatch(cb, k, set, &push, n as u32)).unwrap();
-    let flat: Vec<V4> = output.read_as(&ctx, n * 12).unwrap();
-    ks.unbind(set);
-    drop(ks);
+    let flat = common::kernel::run_kernel(
+        &ctx,
+        &mut ks,
+        "tests_thin_film",
+        &[(B::Spectra, &spec)],
+        cases,
+        n,
+        n * 12,
+    );
     flat.chunks(12).map(|c| c.try_into().unwrap()).collect()
 }
 

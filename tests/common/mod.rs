@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod chi_square;
+pub mod kernel;
 
 use glint::gpu::{Context, DeviceSelector};
 
