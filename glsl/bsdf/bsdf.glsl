@@ -84,6 +84,7 @@ bool mode_pc_sampling() { return GLOBALS.mode == MODE_PC_SAMPLING; }
 
 // pc-sampling's global coherence bound as an isotropic diffusivity (Θ_g = λ²/(C_src Ω_g)).
 float pc_bound_diffusivity() { return GLOBALS.c_src * GLOBALS.pc_solid_angle; }
+vec3 pc_bound_d() { return vec3(pc_bound_diffusivity(), 0.0, pc_bound_diffusivity()); }
 
 // pc-sampling's isotropic sampling covariance of ζ (µm⁻², per axis) at a vertex whose known
 // direction lies in the medium of index eta_k: Θ_g⁻¹ = C_src Ω_g / λ_med² bounds Σ_surf from above.
@@ -103,6 +104,15 @@ bool bsdf_coherence_sensitive(uint material, uint lobe_bits) {
 #endif
 }
 
+#ifndef GLINT_LAMBERTIAN_ONLY
+// Σ_surf = W Θ⁻¹ Wᵀ (µm⁻², local tangent frame f) of a bundle with diffusivity d_in in the
+// incident frame (e1, −ω_i × e1), Θ⁻¹ = D_eff / λ_med² on ω_i's side (local z = wi_z) (§5.5).
+vec3 rough_surface_sigma(vec2 eta, float lambda, vec3 wi, float wi_z, vec3 d_in, vec3 e1, LocalFrame f) {
+    float lm = lambda * 1e-3 / hs_medium(eta, wi_z);
+    return coherence_sigma_surf(coherence_theta_inv(d_in, lm), e1, cross(-wi, e1), f.t, f.b);
+}
+#endif
+
 // Scalar f₀₀ of the non-delta part at λ (sr⁻¹, no cosine), in the mode's form (pc-sampling:
 // under the global coherence bound, isotropic in the incident frame).
 float bsdf_eval(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
@@ -120,10 +130,7 @@ float bsdf_eval(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi)
         vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
         if (mode_ray_optics()) return mf_eval(m, m.classical.x, eta, wo_l, wi_l);
         if (mode_pc_sampling()) {
-            vec3 s_axis = interaction_s_axis(-wi, wo, f.t);
-            float lm = lambda * 1e-3 / hs_medium(eta, wi_l.z);
-            vec3 ti = coherence_theta_inv(vec3(pc_bound_diffusivity(), 0.0, pc_bound_diffusivity()), lm);
-            vec3 sig = coherence_sigma_surf(ti, s_axis, cross(-wi, s_axis), f.t, f.b);
+            vec3 sig = rough_surface_sigma(eta, lambda, wi, wi_l.z, pc_bound_d(), interaction_s_axis(-wi, wo, f.t), f);
             return hs_scatter_eval_pc(m, lambda, eta, wo_l, wi_l, sig);
         }
         return hs_scatter_eval(m, lambda, eta, wo_l, wi_l);
@@ -281,10 +288,7 @@ FresnelLobe bsdf_lobe(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, ve
     if (mode_ray_optics()) return mf_lobe(m, m.classical.x, eta, wo_l, wi_l);
     if (delta) return hs_specular_lobe(m, lambda, eta, wo_l, wi_l, lobe);
     if (d_in == vec3(0.0)) return hs_scatter_lobe(m, lambda, eta, wo_l, wi_l);
-    // Σ_surf = W Θ⁻¹ Wᵀ in the local tangent frame, Θ⁻¹ = D_eff / λ_med² on ω_i's side (§5.5).
-    float lm = lambda * 1e-3 / hs_medium(eta, wi_l.z);
-    vec3 sig = coherence_sigma_surf(coherence_theta_inv(d_in, lm), e1, cross(-wi, e1), f.t, f.b);
-    return hs_scatter_lobe_pc(m, lambda, eta, wo_l, wi_l, sig);
+    return hs_scatter_lobe_pc(m, lambda, eta, wo_l, wi_l, rough_surface_sigma(eta, lambda, wi, wi_l.z, d_in, e1, f));
 #endif
 }
 

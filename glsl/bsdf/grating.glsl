@@ -394,11 +394,10 @@ float grating_order_pmf(Grating gr, float lambda_nm, float eta_i, float eta_t, b
 
 // Samples an order given ω_o and u ∈ [0, 1). Outputs the order, ω_i,m, its pmf, b_m, and the
 // efficiency weight b_m/pmf (S for the default pmf). False if nothing propagates (S = 0).
-bool grating_sample_order(Grating gr, float lambda_nm, float eta_i, float eta_t, bool transmit, vec3 wo,
-                          float u, float p0, out ivec2 mn, out vec3 wi, out float pmf, out float b,
-                          out float weight) {
-    float b0;
-    float S = grating_backward_sum(gr, lambda_nm, eta_i, eta_t, transmit, wo, b0);
+// The same with S(ω_o) and b₀₀ already computed by grating_backward_sum.
+bool grating_sample_order_given(Grating gr, float lambda_nm, float eta_i, float eta_t, bool transmit, vec3 wo,
+                                float u, float p0, float S, float b0, out ivec2 mn, out vec3 wi, out float pmf,
+                                out float b, out float weight) {
     mn = ivec2(0);
     wi = vec3(0.0, 0.0, 1.0);
     pmf = 0.0;
@@ -440,6 +439,15 @@ bool grating_sample_order(Grating gr, float lambda_nm, float eta_i, float eta_t,
     wi = last_wi;
     weight = b / pmf;
     return true;
+}
+
+bool grating_sample_order(Grating gr, float lambda_nm, float eta_i, float eta_t, bool transmit, vec3 wo,
+                          float u, float p0, out ivec2 mn, out vec3 wi, out float pmf, out float b,
+                          out float weight) {
+    float b0;
+    float S = grating_backward_sum(gr, lambda_nm, eta_i, eta_t, transmit, wo, b0);
+    return grating_sample_order_given(gr, lambda_nm, eta_i, eta_t, transmit, wo, u, p0, S, b0, mn, wi, pmf, b,
+                                      weight);
 }
 
 // Light-side (forward) sampling: pick (m, n) with pmf ê_m(λ, ω_i) over the orders propagating

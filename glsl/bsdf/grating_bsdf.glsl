@@ -32,15 +32,8 @@ ivec2 grating_lobe_order(uint lobe_bits) {
     return ivec2(int((lobe_bits >> 16) & 255u) - 128, int(lobe_bits >> 24) - 128);
 }
 
-// P(m = 0) of the backward pmf at λ for ω_o.
-float grating_bsdf_p0(Grating gr, float lambda_nm, vec3 wo) {
-    float b0;
-    float S = grating_backward_sum(gr, lambda_nm, 1.0, 1.0, false, wo, b0);
-    return grating_robust_p0(b0, S);
-}
-
 // Backward sample of an order for ω_o (z > 0): ω_i, its pmf, the order bits and the efficiency
-// weight b_m/pmf.
+// weight b_m/pmf. S(ω_o) is summed once and serves both P(m = 0) and the draw.
 bool grating_bsdf_sample(Grating gr, float lambda_nm, vec3 wo, float u, bool classical, out vec3 wi,
                          out float pmf, out uint order_bits, out float eff_weight) {
     wi = vec3(-wo.xy, wo.z);
@@ -49,10 +42,13 @@ bool grating_bsdf_sample(Grating gr, float lambda_nm, vec3 wo, float u, bool cla
     eff_weight = 1.0;
     if (!(wo.z > 0.0)) return false;
     if (classical) return true;
-    float p0 = grating_bsdf_p0(gr, lambda_nm, wo);
+    float b0;
+    float S = grating_backward_sum(gr, lambda_nm, 1.0, 1.0, false, wo, b0);
     ivec2 mn;
     float b;
-    if (!grating_sample_order(gr, lambda_nm, 1.0, 1.0, false, wo, u, p0, mn, wi, pmf, b, eff_weight)) return false;
+    if (!grating_sample_order_given(gr, lambda_nm, 1.0, 1.0, false, wo, u, grating_robust_p0(b0, S), S, b0, mn, wi,
+                                    pmf, b, eff_weight))
+        return false;
     if (abs(mn.x) > 127 || abs(mn.y) > 127) return false;
     order_bits = grating_lobe_bits(mn);
     return pmf > 0.0 && wi.z > 0.0;
@@ -61,8 +57,12 @@ bool grating_bsdf_sample(Grating gr, float lambda_nm, vec3 wo, float u, bool cla
 // The sample stage's pmf of the recorded order at λ (hero-wavelength MIS).
 float grating_bsdf_pmf(Grating gr, float lambda_nm, vec3 wo, uint lobe_bits, bool classical) {
     if (classical) return 1.0;
-    return grating_order_pmf(gr, lambda_nm, 1.0, 1.0, false, wo, grating_bsdf_p0(gr, lambda_nm, wo),
-                             grating_lobe_order(lobe_bits));
+    float b0;
+    float S = grating_backward_sum(gr, lambda_nm, 1.0, 1.0, false, wo, b0);
+    ivec2 mn = grating_lobe_order(lobe_bits);
+    vec3 wi;
+    float b = grating_backward_b(gr, lambda_nm, 1.0, 1.0, false, wo, mn, wi);
+    return grating_order_pmf_from(b, b0, S, grating_robust_p0(b0, S), mn);
 }
 
 // The recorded order for light arriving along −ω_i: ê_m(λ, ω_i) × M_R at the half vector of

@@ -525,11 +525,13 @@ bool hs_sample_branch(GpuMaterial m, float kv, vec2 eta, vec3 wo, inout float ux
     return true;
 }
 
-// Backward sample for known ω_o: u.x picks the lobe (R/T) and then specular vs scatter, u.yz
-// the scatter direction. is_specular: the delta branch was taken (ω_i = its specular direction,
-// pdf = the discrete pmf). Otherwise pdf = hs_scatter_pdf(ω_o, ω_i). lobe: 0 R, 1 T.
-bool hs_sample(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 u,
-               out vec3 wi, out float pdf, out bool is_specular, out uint lobe) {
+// Both backward samplers for known ω_o: u.x picks the lobe (R/T) and then specular vs scatter.
+// is_specular: the delta branch was taken (ω_i = its specular direction, pdf = the discrete
+// pmf). lobe: 0 R, 1 T. The scatter branch (sigma_iso < 0: coherent) draws ω_i on the disk of
+// ω_o from u.yz with pdf hs_scatter_pdf; with sigma_iso ≥ 0 (pc-sampling, see hs_sample_pc) it
+// draws the untruncated convolution with pdf hs_scatter_pdf_pc.
+bool hs_sample_branches(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec4 u, float sigma_iso,
+                        out vec3 wi, out float pdf, out bool is_specular, out uint lobe) {
     wi = vec3(0.0, 0.0, 1.0);
     pdf = 0.0;
     is_specular = false;
@@ -543,9 +545,26 @@ bool hs_sample(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 u,
         pdf = pl * (1.0 - xi);
         return pdf > 0.0;
     }
-    if (!hs_sample_lobe(m, lambda_nm, eta, wo, lobe, u.yz, wi)) return false;
-    pdf = pl * xi * hs_lobe_pdf(m, lambda_nm, eta, wo, wi);
+    if (sigma_iso < 0.0) {
+        if (!hs_sample_lobe(m, lambda_nm, eta, wo, lobe, u.yz, wi)) return false;
+        pdf = pl * xi * hs_lobe_pdf(m, lambda_nm, eta, wo, wi);
+        return pdf > 0.0;
+    }
+    float side = (lobe == HS_LOBE_R) == (wo.z > 0.0) ? 1.0 : -1.0;  // z sign of ω_i
+    float rho = hs_psd_radius_at(m, hs_log1p(-min(u.y, 0.99999994)));
+    float rg = sqrt(-2.0 * sigma_iso * hs_log1p(-u.z));
+    float ph = TWO_PI * ux, pg = TWO_PI * u.w;
+    vec2 zeta = rho * vec2(cos(ph), sin(ph)) + rg * vec2(cos(pg), sin(pg));
+    if (!hs_direction_from_zeta(zeta, kv, hs_medium(eta, wo.z), hs_medium(eta, side), side, wo, wi)) return false;
+    pdf = pl * xi * hs_lobe_pdf_pc(m, lambda_nm, eta, wo, wi, sigma_iso);
     return pdf > 0.0;
+}
+
+// Coherent backward sample (u.yz: the scatter direction on the disk of ω_o); otherwise
+// pdf = hs_scatter_pdf(ω_o, ω_i).
+bool hs_sample(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 u,
+               out vec3 wi, out float pdf, out bool is_specular, out uint lobe) {
+    return hs_sample_branches(m, lambda_nm, eta, wo, vec4(u, 0.0), -1.0, wi, pdf, is_specular, lobe);
 }
 
 // pc-sampling mode (importance sampling under a global isotropic coherence bound σ_iso µm⁻² per
@@ -556,26 +575,6 @@ bool hs_sample(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec3 u,
 // pdf = hs_scatter_pdf_pc(ω_o, ω_i) = p_lobe ξ (p ⋆ N(0, σ_iso I))(ζ) k_v² η_i² |cos θ_i|.
 bool hs_sample_pc(GpuMaterial m, float lambda_nm, vec2 eta, vec3 wo, vec4 u, float sigma_iso,
                   out vec3 wi, out float pdf, out bool is_specular, out uint lobe) {
-    wi = vec3(0.0, 0.0, 1.0);
-    pdf = 0.0;
-    is_specular = false;
-    lobe = HS_LOBE_R;
-    if (wo.z == 0.0 || (!hs_is_dielectric(m) && wo.z < 0.0)) return false;
-    float kv = hs_kv(lambda_nm);
-    float ux = u.x, pl, xi;
-    if (!hs_sample_branch(m, kv, eta, wo, ux, lobe, pl, xi)) {
-        is_specular = true;
-        if (!hs_specular_direction(eta, wo, lobe, wi)) return false;
-        pdf = pl * (1.0 - xi);
-        return pdf > 0.0;
-    }
-    float side = (lobe == HS_LOBE_R) == (wo.z > 0.0) ? 1.0 : -1.0;  // z sign of ω_i
-    float rho = hs_psd_radius_at(m, hs_log1p(-min(u.y, 0.99999994)));
-    float rg = sqrt(-2.0 * max(sigma_iso, 0.0) * hs_log1p(-u.z));
-    float ph = TWO_PI * ux, pg = TWO_PI * u.w;
-    vec2 zeta = rho * vec2(cos(ph), sin(ph)) + rg * vec2(cos(pg), sin(pg));
-    if (!hs_direction_from_zeta(zeta, kv, hs_medium(eta, wo.z), hs_medium(eta, side), side, wo, wi)) return false;
-    pdf = pl * xi * hs_lobe_pdf_pc(m, lambda_nm, eta, wo, wi, sigma_iso);
-    return pdf > 0.0;
+    return hs_sample_branches(m, lambda_nm, eta, wo, u, max(sigma_iso, 0.0), wi, pdf, is_specular, lobe);
 }
 #endif

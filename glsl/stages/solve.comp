@@ -120,27 +120,21 @@ bool distant_integrated(uint ref, PathModels pm) {
     return l.to_light.w < 1.0 && l.solid_angle <= GLOBALS.omega_max;
 }
 
-// Emitted radiance at λ toward the last vertex for the connection, times its MIS weight
-// (pdf_bsdf = w.x: 0 after a delta lobe or at the camera, no MIS).
-float source_value(uint kind, uint ref, vec3 wl, vec4 w, float lambda, bool integrated) {
-    if (integrated) return kind == CONNECT_NEE ? light_emission(ref, wl, lambda) : 0.0;
-    if (kind == CONNECT_NEE) {
-        float mis = w.z != 0.0 ? 1.0 : power_heuristic(w.y, w.x);
-        return mis * light_emission(ref, wl, lambda);
-    }
-    if (kind == CONNECT_EMITTER_HIT) {
-        float mis = w.x > 0.0 ? power_heuristic(w.x, w.y) : 1.0;
-        return mis * light_emission(ref, wl, lambda);
-    }
-    // Escape: ref names one source (the environment or one distant light) hit along wl.
-    float light_pdf;
-    if (light_kind(ref) == LIGHT_KIND_ENVIRONMENT) {
-        light_pdf = environment_light_pdf(wl);
-    } else {
-        light_pdf = GLOBALS.select_distant / distant_lights[light_index(ref)].solid_angle;
-    }
-    float mis = w.x > 0.0 ? power_heuristic(w.x, light_pdf) : 1.0;
-    return mis * light_emission(ref, wl, lambda);
+// The NEE technique's solid-angle density of reaching the light along wl: stored with NEE and
+// emitter-hit connections, looked up for an escape (ref names the environment or one distant light).
+float light_pdf_of(uint kind, uint ref, vec3 wl, vec4 w) {
+    if (kind != CONNECT_ESCAPE) return w.y;
+    if (light_kind(ref) == LIGHT_KIND_ENVIRONMENT) return environment_light_pdf(wl);
+    return GLOBALS.select_distant / distant_lights[light_index(ref)].solid_angle;
+}
+
+// The connection's MIS weight (power heuristic, §4), the same at every wavelength: 1 for an
+// analytically integrated or delta light (NEE only), and after a delta lobe or at the camera
+// (pdf_bsdf = w.x = 0).
+float source_mis(uint kind, float p_light, vec4 w, bool integrated) {
+    if (integrated) return 1.0;
+    if (kind == CONNECT_NEE) return w.z != 0.0 ? 1.0 : power_heuristic(p_light, w.x);
+    return w.x > 0.0 ? power_heuristic(w.x, p_light) : 1.0;
 }
 
 // The bundle of §5.3 for a connection to light `ref` reached along wl (distance w.w, m).
@@ -232,7 +226,7 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
             d_in = D;
         } else if (GLOBALS.mode == MODE_PC_SAMPLING) {
             // pc-sampling: every vertex sees the global coherence bound, isotropic.
-            d_in = vec3(pc_bound_diffusivity(), 0.0, pc_bound_diffusivity());
+            d_in = pc_bound_d();
         }
         if (densities) {
             float p = bsdf_lobe_density(mi, lambda, pos.xyz, ns_lobe.xyz, ng, wo, wi, lobe);
@@ -276,13 +270,6 @@ uint source_emission_cdf(uint ref) {
     return EMISSION_CDF_NONE;
 }
 
-// The NEE technique's solid-angle density of reaching the light along wl (hero-wavelength MIS).
-float light_pdf_of(uint kind, uint ref, vec3 wl, vec4 w) {
-    if (kind != CONNECT_ESCAPE) return w.y;
-    if (light_kind(ref) == LIGHT_KIND_ENVIRONMENT) return environment_light_pdf(wl);
-    return GLOBALS.select_distant / distant_lights[light_index(ref)].solid_angle;
-}
-
 vec3 xyz_sum;
 vec4 stokes_sum;
 
@@ -303,6 +290,8 @@ void contribute(uint slot, uint n, uint kind, uint ref, vec3 wl, vec4 dir_factor
     float denominator = 0.0, log_prefix0 = 0.0, p_technique = 0.0;
     float p_light = light_pdf_of(kind, ref, wl, w);
     bool light_delta = integrated || (kind == CONNECT_NEE && w.z != 0.0);
+    // Hero-wavelength MIS replaces the per-technique weight by its own (below).
+    float mis = pm.hero_mis ? 1.0 : source_mis(kind, p_light, w, integrated);
     // λ₁..λ₃ ~ p_e, stratified: P_e⁻¹((u + (j − 1)/3) mod 1). Each is marginally p_e, so the
     // balance heuristic stays unbiased; the strata cut the colour noise of broadband lights
     // (iid draws gave 2–3× the per-pixel variance of the rotation rule under D65).
@@ -313,13 +302,11 @@ void contribute(uint slot, uint n, uint kind, uint ref, vec3 wl, vec4 dir_factor
                      : (cdf != EMISSION_CDF_NONE ? sample_emission_wavelength(cdf, u) : rotated_wavelength(lambda0, j));
         float weight = cdf != EMISSION_CDF_NONE ? 1.0 / (HERO_PDF + 3.0 * emission_wavelength_pdf(cdf, lambda))
                                                 : 1.0 / (float(count) * HERO_PDF);
-        float value;
+        float value = mis * light_emission(ref, wl, lambda) * dir_factor.w;
         if (pm.hero_mis) {
-            value = (integrated ? (kind == CONNECT_NEE ? 1.0 : 0.0) : 1.0) * light_emission(ref, wl, lambda) * dir_factor.w;
             weight = 1.0 / HERO_PDF;  // the MIS weight replaces the ¼ (§2.2)
-        } else {
-            value = source_value(kind, ref, wl, w, lambda, integrated) * dir_factor.w;
-            if (!(value != 0.0)) continue;
+        } else if (!(value != 0.0)) {
+            continue;
         }
         float lp, pl;
         vec4 S = transport(slot, n, kind, wl, bun, value, lambda, pm.coherence, pm.hero_mis, lp, pl) * weight;
@@ -338,10 +325,10 @@ void contribute(uint slot, uint n, uint kind, uint ref, vec3 wl, vec4 dir_factor
         xyz += S.x * cmf_l;
         stokes += S * cmf_l.y;
     }
-    float mis = 1.0;
-    if (pm.hero_mis) mis = denominator > 0.0 && p_technique > 0.0 ? p_technique / denominator : 0.0;
-    xyz_sum += xyz * mis;
-    stokes_sum += stokes * mis;
+    float w_hero = 1.0;
+    if (pm.hero_mis) w_hero = denominator > 0.0 && p_technique > 0.0 ? p_technique / denominator : 0.0;
+    xyz_sum += xyz * w_hero;
+    stokes_sum += stokes * w_hero;
 }
 
 void main() {

@@ -281,7 +281,7 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
                 } => {
                     if *free_standing {
                         g.flags |= layout::MATERIAL_FILM_FREE_STANDING;
-                    } else if scene.spectra[substrate.k as usize].0.iter().any(|&k| k > 1e-4) {
+                    } else if scene.absorbs(substrate) {
                         g.flags |= layout::MATERIAL_FILM_OPAQUE;
                     }
                     (layout::MATERIAL_THIN_FILM, Some(substrate), None)

@@ -152,11 +152,7 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
                 substrate,
                 free_standing,
                 ..
-            } => {
-                substrate.dispersive
-                    && !free_standing
-                    && !scene.spectra[substrate.k as usize].0.iter().any(|&k| k > 1e-4)
-            }
+            } => substrate.dispersive && !free_standing && !scene.absorbs(substrate),
             _ => false,
         })
         .map(|m| m.name.as_str())
@@ -203,18 +199,12 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
         r
     };
     let mut wavelengths = Vec::new();
-    let emissive = scene
-        .materials
-        .iter()
-        .filter(|m| m.emission.as_ref().is_some_and(|e| e.scale > 0.0))
-        .count();
     let peaked = |spectrum: u32| crate::spectral::emission_cdf::worth_sampling(&scene.spectra[spectrum as usize].0);
     for m in &scene.materials {
         if let Some(e) = m.emission.as_ref().filter(|e| e.scale > 0.0) {
             wavelengths.push((format!("emissive material {}", m.name), rule(peaked(e.spectrum))));
         }
     }
-    let _ = emissive;
     for (i, l) in scene.distant_lights.iter().enumerate() {
         wavelengths.push((format!("distant light {i}"), rule(peaked(l.spectrum))));
     }

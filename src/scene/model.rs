@@ -276,3 +276,11 @@ pub struct Scene {
     pub distant_lights: Vec<DistantLight>,
     pub environment: Option<Environment>,
 }
+
+impl Scene {
+    /// Whether a medium of this IOR absorbs (κ > 1e-4 somewhere on the grid): a film on it
+    /// only reflects (MATERIAL_FILM_OPAQUE).
+    pub fn absorbs(&self, ior: &Ior) -> bool {
+        self.spectra[ior.k as usize].0.iter().any(|&k| k > 1e-4)
+    }
+}
