@@ -23,14 +23,16 @@ fn lambertian_specialisation_changes_no_pixel() {
         render(&ctx, &s, &o, Hooks::default()).unwrap()
     };
     let (a, b) = (run(false), run(true));
-    let bits = |r: &glint::render::RenderResult| {
-        let mut v: Vec<u32> = r.xyz.iter().flat_map(|p| p.map(f32::to_bits)).collect();
-        v.extend(r.stokes.as_ref().unwrap().iter().flat_map(|p| p.map(f32::to_bits)));
-        v
-    };
     assert!(a.xyz.iter().any(|p| p[1] > 0.0));
-    assert_eq!(bits(&a), bits(&b), "specialised and general kernels differ");
+    assert_eq!(image_bits(&a), image_bits(&b), "specialised and general kernels differ");
     common::assert_no_validation_errors();
+}
+
+/// The image's bits: XYZ, then the Stokes layers.
+fn image_bits(r: &glint::render::RenderResult) -> Vec<u32> {
+    let mut v: Vec<u32> = r.xyz.iter().flat_map(|p| p.map(f32::to_bits)).collect();
+    v.extend(r.stokes.as_ref().unwrap().iter().flat_map(|p| p.map(f32::to_bits)));
+    v
 }
 
 /// Renders `s` with the default kernels and with the general solve tracking the bundle
@@ -45,10 +47,8 @@ fn coherence_tracking_pair(s: &glint::scene::Scene) -> (Vec<u32>, Vec<u32>) {
         o.polarizer = Some(0.7);
         o.track_all_coherence = track;
         let r = render(&ctx, s, &o, Hooks::default()).unwrap();
-        let mut v: Vec<u32> = r.xyz.iter().flat_map(|p| p.map(f32::to_bits)).collect();
-        v.extend(r.stokes.as_ref().unwrap().iter().flat_map(|p| p.map(f32::to_bits)));
         assert!(r.xyz.iter().any(|p| p[1] > 0.0));
-        v
+        image_bits(&r)
     };
     (run(false), run(true))
 }
