@@ -91,7 +91,8 @@
 //! file = "meshes/bunny.obj"   # obj only, relative to the scene file's folder
 //! material = "white"          # required: the name of a [[material]]
 //! # quad:     size = [w, h], centred at the origin in the local XY plane, normal +Z
-//! # disk:     radius, segments (default 64, >= 3); local XY plane, normal +Z
+//! # disk:     radius, segments (default 64, >= 3); local XY plane, normal +Z;
+//! #           inner_radius (>= 0, < radius, default 0) cuts a central hole (a ring)
 //! # box:      size = [x, y, z] centred at the origin, normals outward;
 //! #           flip_normals = true makes them point inward (for rooms)
 //! # sphere:   radius, subdivisions (icosphere level 0..=9, default 4 = 5120 triangles),
@@ -120,6 +121,17 @@
 //!                                 #   with W = spectral::emission_white() (D65, Y(rgb 1,1,1)
 //!                                 #   = 1), which `Environment::spectrum` points to. Mapping:
 //!                                 #   see model::EnvironmentMap. At most 2^27 texels.
+//!
+//! [[light]]
+//! type = "sky"                    # Preetham clear sky + sun (scene/sky.rs); counts as the
+//!                                 #   one environment light
+//! direction = [0.3, -0.8, -0.4]   # direction sunlight TRAVELS; the sun must be above the horizon
+//! turbidity = 3.0                 # optional, in [2, 10], default 3
+//! scale = 0.05                    # optional: sky kcd/m² and sun klux times scale (default
+//!                                 #   0.05: a white floor under a 45° sun has Y ≈ 1)
+//! ground_albedo = 0.2             # optional, [0, 1]: uniform ground below the horizon
+//! resolution = [256, 128]         # optional: size of the baked equirectangular map
+//! sun = true                      # optional: also add the sun as a 0.53° distant light
 //! ```
 //!
 //! **Spectrum values** are a number (constant), a name of a CIE illuminant (`"D65"`, `"A"`,
@@ -148,6 +160,7 @@ use super::model::*;
 use super::obj::load_obj;
 use super::raw::*;
 use super::shapes::{self, tri_cross, Geometry};
+use super::sky;
 use super::transform::Transform;
 use crate::film::read_exr_rgb;
 use crate::spectral;
@@ -185,7 +198,7 @@ pub fn load_str(text: &str, source: &Path) -> Result<Scene, SceneError> {
 }
 
 const SHAPE_TYPES: &str = "obj, quad, disk, box, sphere, cylinder";
-const LIGHT_TYPES: &str = "distant, environment";
+const LIGHT_TYPES: &str = "distant, environment, sky";
 const MATERIAL_TYPES: &str = "lambertian, dielectric, conductor, rough_conductor, rough_dielectric, thin_film, grating";
 const PSD_TYPES: &str = "abc, gaussian";
 /// Largest environment map accepted (texels): 2^27, e.g. 16384 × 8192.
@@ -980,7 +993,7 @@ impl Builder<'_> {
         let allowed: &[&str] = match kind {
             "obj" => &["file"],
             "quad" => &["size"],
-            "disk" => &["radius", "segments"],
+            "disk" => &["radius", "inner_radius", "segments"],
             "box" => &["size", "flip_normals"],
             "sphere" => &["radius", "subdivisions"],
             "cylinder" => &["radius", "height", "segments", "capped"],
@@ -992,8 +1005,9 @@ impl Builder<'_> {
                 )
             }
         };
-        let present: [(&str, Option<Range<usize>>); 8] = [
+        let present: [(&str, Option<Range<usize>>); 9] = [
             ("file", s.file.as_ref().map(|v| v.span())),
+            ("inner_radius", s.inner_radius.as_ref().map(|v| v.span())),
             ("size", s.size.as_ref().map(|v| v.span())),
             ("radius", s.radius.as_ref().map(|v| v.span())),
             ("height", s.height.as_ref().map(|v| v.span())),
@@ -1071,7 +1085,24 @@ impl Builder<'_> {
                 let v = size(2)?;
                 shapes::quad(v[0], v[1])
             }
-            "disk" => shapes::disk(need(s.radius.as_ref(), "radius")?, count(s.segments.as_ref(), "segments", 64, 3, MAX_SEGMENTS)?),
+            "disk" => {
+                let outer = need(s.radius.as_ref(), "radius")?;
+                let inner = match &s.inner_radius {
+                    Some(v) => {
+                        let r = self.non_negative(v, &f("inner_radius"))?;
+                        if r >= outer {
+                            return self.err(
+                                v.span(),
+                                &f("inner_radius"),
+                                format!("must be below radius ({}), got {}", fmt_num(outer as f64), fmt_num(r as f64)),
+                            );
+                        }
+                        r
+                    }
+                    None => 0.0,
+                };
+                shapes::annulus(inner, outer, count(s.segments.as_ref(), "segments", 64, 3, MAX_SEGMENTS)?)
+            }
             "box" => {
                 let v = size(3)?;
                 let mut g = shapes::cuboid(Vec3::new(v[0], v[1], v[2]));
@@ -1164,6 +1195,101 @@ impl Builder<'_> {
         })
     }
 
+    /// A Preetham sky (`type = "sky"`, scene/sky.rs): the baked environment and, unless
+    /// `sun = false`, the sun as a distant light.
+    fn sky(&mut self, l: &RawLight, i: usize) -> R<(Option<DistantLight>, Environment)> {
+        let f = |name: &str| format!("light[{i}].{name}");
+        let Some(d) = &l.direction else {
+            return self.err(
+                l.kind.span(),
+                &f("direction"),
+                "a `sky` light needs `direction`, the direction sunlight travels",
+            );
+        };
+        let sun_travel = self.direction(d, &f("direction"))?;
+        if sun_travel.y >= -1e-3 {
+            return self.err(
+                d.span(),
+                &f("direction"),
+                "the sun must be above the horizon: sunlight must travel downward (y < 0)",
+            );
+        }
+        let turbidity = match &l.turbidity {
+            Some(t) => {
+                let x = self.num(t, &f("turbidity"))? as f64;
+                let (lo, hi) = sky::TURBIDITY_RANGE;
+                if !(lo..=hi).contains(&x) {
+                    return self.err(
+                        t.span(),
+                        &f("turbidity"),
+                        format!(
+                            "must be in [{lo}, {hi}] (the range of Preetham's fits), got {}",
+                            fmt_num(x)
+                        ),
+                    );
+                }
+                x
+            }
+            None => 3.0,
+        };
+        let scale = match &l.scale {
+            Some(s) => self.non_negative(s, &f("scale"))? as f64,
+            None => sky::DEFAULT_SCALE,
+        };
+        let ground_albedo = match &l.ground_albedo {
+            Some(a) => {
+                let x = self.non_negative(a, &f("ground_albedo"))? as f64;
+                if x > 1.0 {
+                    return self.err(
+                        a.span(),
+                        &f("ground_albedo"),
+                        format!("must be in [0, 1], got {}", fmt_num(x)),
+                    );
+                }
+                x
+            }
+            None => sky::DEFAULT_GROUND_ALBEDO,
+        };
+        let resolution = match &l.resolution {
+            Some(r) => {
+                let [w, h] = *r.get_ref();
+                if !(4..=8192).contains(&w) || !(2..=4096).contains(&h) {
+                    return self.err(
+                        r.span(),
+                        &f("resolution"),
+                        format!("width must be in 4..=8192 and height in 2..=4096, got [{w}, {h}]"),
+                    );
+                }
+                [w as u32, h as u32]
+            }
+            None => sky::DEFAULT_RESOLUTION,
+        };
+        let params = sky::SkyParams {
+            sun_travel,
+            turbidity,
+            scale,
+            ground_albedo,
+            resolution,
+        };
+        let (mut sun, sun_spectrum, map) = sky::daylight(&params);
+        let with_sun = l.sun.as_ref().is_none_or(|b| *b.get_ref());
+        let sun = if with_sun {
+            sun.spectrum = self.add_spectrum(sun_spectrum);
+            Some(sun)
+        } else {
+            None
+        };
+        let spectrum = self.add_spectrum(spectral::emission_white());
+        Ok((
+            sun,
+            Environment {
+                spectrum,
+                scale: 1.0,
+                map: Some(map),
+            },
+        ))
+    }
+
     /// A light's required non-negative amount (`irradiance` / `radiance`).
     fn light_amount(&self, l: &RawLight, i: usize, name: &str, v: Option<&S<f64>>) -> R<f32> {
         let field = format!("light[{i}].{name}");
@@ -1194,6 +1320,7 @@ impl Builder<'_> {
             let allowed: &[&str] = match kind {
                 "distant" => &["direction", "angular_diameter", "irradiance", "spectrum"],
                 "environment" => &["radiance", "spectrum", "file", "scale"],
+                "sky" => &["direction", "turbidity", "scale", "ground_albedo", "resolution", "sun"],
                 other => {
                     return self.err(
                         l.kind.span(),
@@ -1202,8 +1329,12 @@ impl Builder<'_> {
                     )
                 }
             };
-            let present: [(&str, Option<Range<usize>>); 7] = [
+            let present: [(&str, Option<Range<usize>>); 11] = [
                 ("direction", l.direction.as_ref().map(|v| v.span())),
+                ("turbidity", l.turbidity.as_ref().map(|v| v.span())),
+                ("ground_albedo", l.ground_albedo.as_ref().map(|v| v.span())),
+                ("resolution", l.resolution.as_ref().map(|v| v.span())),
+                ("sun", l.sun.as_ref().map(|v| v.span())),
                 ("angular_diameter", l.angular_diameter.as_ref().map(|v| v.span())),
                 ("irradiance", l.irradiance.as_ref().map(|v| v.span())),
                 ("radiance", l.radiance.as_ref().map(|v| v.span())),
@@ -1212,6 +1343,19 @@ impl Builder<'_> {
                 ("scale", l.scale.as_ref().map(|v| v.span())),
             ];
             self.only_allowed(&present, allowed, allowed, &f, kind, "light")?;
+            if kind == "sky" {
+                if let Some((j, _)) = env {
+                    return self.err(
+                        l.kind.span(),
+                        &f("type"),
+                        format!("at most one environment light is allowed (the first is light[{j}])"),
+                    );
+                }
+                let (sun, environment) = self.sky(l, i)?;
+                distant.extend(sun);
+                env = Some((i, environment));
+                continue;
+            }
             if kind == "environment" {
                 // Exactly one of the two forms: `file` (+ `scale`) or `radiance` (+ `spectrum`).
                 let map_field = match (&l.file, &l.scale) {

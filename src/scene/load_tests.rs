@@ -1392,3 +1392,66 @@ fn environment_map_errors() {
     assert!(e.message.starts_with("at most one environment light is allowed"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+fn sky_scene(light: &str) -> String {
+    scene_text(
+        CAMERA,
+        &REST.replace(
+            "type = \"environment\"\nradiance = 1.0\n",
+            &format!("type = \"sky\"\n{light}\n"),
+        ),
+    )
+}
+
+#[test]
+fn sky_light_loads_as_environment_map_plus_sun() {
+    let s = ok(&sky_scene(
+        "direction = [0.5, -1.0, 0.2]\nturbidity = 4\nresolution = [64, 32]",
+    ));
+    let env = s.environment.as_ref().expect("a sky is an environment");
+    let map = env.map.as_ref().expect("baked map");
+    assert_eq!((map.width, map.height), (64, 32));
+    assert_eq!(s.distant_lights.len(), 1);
+    let sun = &s.distant_lights[0];
+    assert!((sun.angular_diameter - 0.53f32.to_radians()).abs() < 1e-7);
+    assert!(sun.irradiance > 0.0 && sun.direction.y < 0.0);
+    assert!((crate::spectral::luminance(&s.spectra[sun.spectrum as usize]) - 1.0).abs() < 1e-3);
+    let no_sun = ok(&sky_scene("direction = [0.5, -1.0, 0.2]\nsun = false"));
+    assert!(no_sun.distant_lights.is_empty());
+}
+
+#[test]
+fn sky_light_errors() {
+    assert_err(
+        &sky_scene("turbidity = 3"),
+        "t.toml:",
+        "light[0].direction: a `sky` light needs `direction`",
+    );
+    assert_err(
+        &sky_scene("direction = [0.0, 1.0, 0.0]"),
+        "t.toml:",
+        "light[0].direction: the sun must be above the horizon",
+    );
+    assert_err(
+        &sky_scene("direction = [0.0, -1.0, 0.0]\nturbidity = 12"),
+        "t.toml:",
+        "light[0].turbidity: must be in [2, 10]",
+    );
+    assert_err(
+        &sky_scene("direction = [0.0, -1.0, 0.0]\nground_albedo = 2"),
+        "t.toml:",
+        "light[0].ground_albedo: must be in [0, 1]",
+    );
+    assert_err(
+        &sky_scene("direction = [0.0, -1.0, 0.0]\nresolution = [1, 1]"),
+        "t.toml:",
+        "light[0].resolution: width must be in 4..=8192",
+    );
+    assert_err(
+        &sky_scene("direction = [0.0, -1.0, 0.0]\nradiance = 1.0"),
+        "t.toml:",
+        "`radiance` is not a field of a `sky` light",
+    );
+    let two = sky_scene("direction = [0.0, -1.0, 0.0]") + "\n[[light]]\ntype = \"environment\"\nradiance = 1.0\n";
+    assert_err(&two, "t.toml:", "at most one environment light is allowed");
+}

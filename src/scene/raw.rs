@@ -198,6 +198,8 @@ pub(crate) struct RawShape {
     pub file: Option<S<String>>,
     pub size: Option<S<Vec<f64>>>,
     pub radius: Option<S<f64>>,
+    /// Disk only: radius of the central hole (an annulus).
+    pub inner_radius: Option<S<f64>>,
     pub height: Option<S<f64>>,
     pub segments: Option<S<i64>>,
     pub subdivisions: Option<S<i64>>,
@@ -226,8 +228,16 @@ pub(crate) struct RawLight {
     pub spectrum: Option<S<RawSpectrum>>,
     /// Environment map (EXR), relative to the scene file.
     pub file: Option<S<String>>,
-    /// Environment map radiance scale.
+    /// Environment map (or sky) radiance scale.
     pub scale: Option<S<f64>>,
+    /// Preetham sky: atmospheric turbidity.
+    pub turbidity: Option<S<f64>>,
+    /// Preetham sky: albedo of the uniform ground below the horizon.
+    pub ground_albedo: Option<S<f64>>,
+    /// Preetham sky: baked map size [width, height].
+    pub resolution: Option<S<[i64; 2]>>,
+    /// Preetham sky: add the sun as a distant light (default true).
+    pub sun: Option<S<bool>>,
 }
 
 /// A spectrum value: a number, a name, `{ blackbody = K }`, `{ nm = [..], values = [..] }` or

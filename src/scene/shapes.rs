@@ -70,14 +70,36 @@ pub fn quad(w: f32, h: f32) -> Geometry {
 
 /// A disk of `radius` in the XY plane, normal +Z, as a fan of `segments` triangles.
 pub fn disk(radius: f32, segments: u32) -> Geometry {
+    annulus(0.0, radius, segments)
+}
+
+/// A ring between `inner` and `outer` radius in the local XY plane, normal +Z (`inner` = 0
+/// gives a disk fanned from its centre).
+pub fn annulus(inner: f32, outer: f32, segments: u32) -> Geometry {
     let mut g = Geometry::default();
-    let c = g.push_vertex(Vec3::ZERO, Vec3::Z);
-    for i in 0..segments {
+    let at = |r: f32, i: u32| {
         let a = 2.0 * PI * i as f32 / segments as f32;
-        g.push_vertex(Vec3::new(radius * a.cos(), radius * a.sin(), 0.0), Vec3::Z);
+        Vec3::new(r * a.cos(), r * a.sin(), 0.0)
+    };
+    if inner <= 0.0 {
+        let c = g.push_vertex(Vec3::ZERO, Vec3::Z);
+        for i in 0..segments {
+            g.push_vertex(at(outer, i), Vec3::Z);
+        }
+        for i in 0..segments {
+            g.indices.push([c, 1 + i, 1 + (i + 1) % segments]);
+        }
+        return g;
     }
     for i in 0..segments {
-        g.indices.push([c, 1 + i, 1 + (i + 1) % segments]);
+        g.push_vertex(at(inner, i), Vec3::Z);
+        g.push_vertex(at(outer, i), Vec3::Z);
+    }
+    for i in 0..segments {
+        let j = (i + 1) % segments;
+        let (a, b, c, d) = (2 * i, 2 * i + 1, 2 * j + 1, 2 * j);
+        g.indices.push([a, b, c]);
+        g.indices.push([a, c, d]);
     }
     g
 }
@@ -221,6 +243,17 @@ mod tests {
             .normalize()
             .abs_diff_eq(Vec3::Z, 1e-6));
         assert_consistent(&g, false);
+    }
+
+    #[test]
+    fn annulus_area_and_hole() {
+        let n = 96;
+        let g = annulus(0.5, 2.0, n);
+        assert_eq!(g.indices.len(), 2 * n as usize);
+        let polygon = |r: f64| 0.5 * n as f64 * r * r * (2.0 * std::f64::consts::PI / n as f64).sin();
+        assert!((g.area() - (polygon(2.0) - polygon(0.5))).abs() < 1e-4);
+        assert_consistent(&g, false);
+        assert!(g.positions.iter().all(|p| p.length() > 0.49));
     }
 
     #[test]
