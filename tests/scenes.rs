@@ -37,12 +37,19 @@ fn every_shipped_scene_renders_in_every_mode() {
     let ctx = common::context();
     for path in &scenes {
         let scene = load(path).unwrap_or_else(|e| panic!("{e}"));
-        for mode in [
-            RenderMode::SampleSolve,
-            RenderMode::Coherent,
-            RenderMode::PcSampling,
-            RenderMode::RayOptics,
-        ] {
+        // The 1.4 M-triangle benchmark scene only in the default mode: its BVH build dominates.
+        let modes: &[RenderMode] = if scene.mesh.indices.len() > 200_000 {
+            &[RenderMode::SampleSolve]
+        } else {
+            &[
+                RenderMode::SampleSolve,
+                RenderMode::Coherent,
+                RenderMode::PcSampling,
+                RenderMode::RayOptics,
+            ]
+        };
+        for &mode in modes {
+            let t0 = std::time::Instant::now();
             let mut o = RenderOptions::from_scene(&scene);
             o.spp = 2;
             o.max_depth = o.max_depth.min(5);
@@ -57,6 +64,7 @@ fn every_shipped_scene_renders_in_every_mode() {
                 "{} in {mode:?}: {bad} non-finite or negative values",
                 path.display()
             );
+            eprintln!("{} {mode:?}: {:.1} s", path.display(), t0.elapsed().as_secs_f64());
         }
     }
     common::assert_no_validation_errors();

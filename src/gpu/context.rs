@@ -96,6 +96,10 @@ pub struct Context {
     pub command_pool: vk::CommandPool,
     pub info: DeviceInfo,
     pub validation: bool,
+    /// Layouts and compute pipelines shared by every `KernelSet` of this context, so that a
+    /// kernel is compiled once per process, not once per render (lavapipe's disk cache still
+    /// leaves seconds of LLVM code generation per pipeline).
+    pub(crate) kernels: Arc<Mutex<super::pipeline::KernelStore>>,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
 }
 
@@ -311,6 +315,7 @@ impl Context {
             .queue_family_index(queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
         let command_pool = unsafe { device.create_command_pool(&pool_info, None) }.ctx("create command pool")?;
+        let kernels = Arc::new(Mutex::new(super::pipeline::KernelStore::new(&device)?));
         Ok(Context {
             entry,
             instance,
@@ -322,6 +327,7 @@ impl Context {
             command_pool,
             info,
             validation,
+            kernels,
             debug,
         })
     }
@@ -406,6 +412,9 @@ impl Drop for Context {
     fn drop(&mut self) {
         unsafe {
             let _ = self.device.device_wait_idle();
+            if let Ok(mut k) = self.kernels.lock() {
+                k.destroy(&self.device);
+            }
             if let Ok(mut a) = self.allocator.lock() {
                 a.take();
             }

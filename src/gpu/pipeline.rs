@@ -7,6 +7,7 @@ use crate::layout::{StagePush, BINDINGS, GRID_ROW};
 use ash::vk;
 use std::collections::HashMap;
 use std::io::Cursor;
+use std::sync::{Arc, Mutex};
 
 /// One compute pipeline.
 #[derive(Clone, Copy, Debug)]
@@ -14,19 +15,16 @@ pub struct Kernel {
     pub pipeline: vk::Pipeline,
 }
 
-/// The shared layouts plus every pipeline created so far, by kernel name.
-pub struct KernelSet {
-    pub set_layout: vk::DescriptorSetLayout,
-    pub pipeline_layout: vk::PipelineLayout,
-    pool: vk::DescriptorPool,
+/// The descriptor-set and pipeline layouts and every pipeline created so far, by kernel name:
+/// one per `Context`, shared by its `KernelSet`s and destroyed with the context.
+pub struct KernelStore {
+    set_layout: vk::DescriptorSetLayout,
+    pipeline_layout: vk::PipelineLayout,
     pipelines: HashMap<String, Kernel>,
-    device: ash::Device,
-    /// Bound to bindings a caller leaves empty, so every descriptor is valid.
-    dummy: Buffer,
 }
 
-impl KernelSet {
-    pub fn new(ctx: &Context) -> Result<Self, GpuError> {
+impl KernelStore {
+    pub(crate) fn new(device: &ash::Device) -> Result<Self, GpuError> {
         let bindings: Vec<vk::DescriptorSetLayoutBinding> = (0..BINDINGS.len() as u32)
             .map(|i| {
                 vk::DescriptorSetLayoutBinding::default()
@@ -37,8 +35,7 @@ impl KernelSet {
             })
             .collect();
         let set_layout = unsafe {
-            ctx.device
-                .create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings), None)
+            device.create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings), None)
         }
         .ctx("create descriptor set layout")?;
         let ranges = [vk::PushConstantRange::default()
@@ -47,7 +44,7 @@ impl KernelSet {
             .size(std::mem::size_of::<StagePush>() as u32)];
         let layouts = [set_layout];
         let pipeline_layout = unsafe {
-            ctx.device.create_pipeline_layout(
+            device.create_pipeline_layout(
                 &vk::PipelineLayoutCreateInfo::default()
                     .set_layouts(&layouts)
                     .push_constant_ranges(&ranges),
@@ -55,6 +52,75 @@ impl KernelSet {
             )
         }
         .ctx("create pipeline layout")?;
+        Ok(KernelStore {
+            set_layout,
+            pipeline_layout,
+            pipelines: HashMap::new(),
+        })
+    }
+
+    /// The pipeline of kernel `name` (see `kernels::KERNELS`), created on first use.
+    fn get(&mut self, device: &ash::Device, name: &str) -> Result<Kernel, GpuError> {
+        if let Some(k) = self.pipelines.get(name) {
+            return Ok(*k);
+        }
+        let bytes = crate::kernels::spirv(name).ok_or_else(|| GpuError(format!("no kernel named {name}")))?;
+        let code =
+            ash::util::read_spv(&mut Cursor::new(bytes)).map_err(|e| GpuError(format!("{name}: bad SPIR-V: {e}")))?;
+        let module = unsafe { device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }
+            .ctx(&format!("create shader module {name}"))?;
+        let entry = c"main";
+        let stage = vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::COMPUTE)
+            .module(module)
+            .name(entry);
+        let info = [vk::ComputePipelineCreateInfo::default()
+            .stage(stage)
+            .layout(self.pipeline_layout)];
+        let result = unsafe { device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) };
+        unsafe { device.destroy_shader_module(module, None) };
+        let pipeline = result.map_err(|(_, e)| GpuError(format!("create pipeline {name}: {e}")))?[0];
+        let k = Kernel { pipeline };
+        self.pipelines.insert(name.to_string(), k);
+        Ok(k)
+    }
+
+    /// Destroys every pipeline and the layouts (the owning context is being dropped).
+    pub(crate) fn destroy(&mut self, device: &ash::Device) {
+        unsafe {
+            for k in self.pipelines.values() {
+                device.destroy_pipeline(k.pipeline, None);
+            }
+            self.pipelines.clear();
+            device.destroy_pipeline_layout(self.pipeline_layout, None);
+            device.destroy_descriptor_set_layout(self.set_layout, None);
+        }
+        self.pipeline_layout = vk::PipelineLayout::null();
+        self.set_layout = vk::DescriptorSetLayout::null();
+    }
+}
+
+/// One user's view of the context's kernels: the shared layouts and pipelines, plus its own
+/// descriptor pool.
+pub struct KernelSet {
+    pub set_layout: vk::DescriptorSetLayout,
+    pub pipeline_layout: vk::PipelineLayout,
+    pool: vk::DescriptorPool,
+    store: Arc<Mutex<KernelStore>>,
+    device: ash::Device,
+    /// Bound to bindings a caller leaves empty, so every descriptor is valid.
+    dummy: Buffer,
+}
+
+impl KernelSet {
+    pub fn new(ctx: &Context) -> Result<Self, GpuError> {
+        let (set_layout, pipeline_layout) = {
+            let s = ctx
+                .kernels
+                .lock()
+                .map_err(|_| GpuError("kernel store lock poisoned".into()))?;
+            (s.set_layout, s.pipeline_layout)
+        };
         let sizes = [vk::DescriptorPoolSize::default()
             .ty(vk::DescriptorType::STORAGE_BUFFER)
             .descriptor_count(BINDINGS.len() as u32 * 16)];
@@ -74,42 +140,20 @@ impl KernelSet {
             set_layout,
             pipeline_layout,
             pool,
-            pipelines: HashMap::new(),
+            store: ctx.kernels.clone(),
             device: ctx.device.clone(),
             dummy,
         })
     }
 
-    /// The pipeline of kernel `name` (see `kernels::KERNELS`), created on first use.
+    /// The pipeline of kernel `name` (see `kernels::KERNELS`), created on first use in this
+    /// context and reused by every later `KernelSet` of it.
     pub fn get(&mut self, name: &str) -> Result<Kernel, GpuError> {
-        if let Some(k) = self.pipelines.get(name) {
-            return Ok(*k);
-        }
-        let bytes = crate::kernels::spirv(name).ok_or_else(|| GpuError(format!("no kernel named {name}")))?;
-        let code =
-            ash::util::read_spv(&mut Cursor::new(bytes)).map_err(|e| GpuError(format!("{name}: bad SPIR-V: {e}")))?;
-        let module = unsafe {
-            self.device
-                .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None)
-        }
-        .ctx(&format!("create shader module {name}"))?;
-        let entry = c"main";
-        let stage = vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::COMPUTE)
-            .module(module)
-            .name(entry);
-        let info = [vk::ComputePipelineCreateInfo::default()
-            .stage(stage)
-            .layout(self.pipeline_layout)];
-        let result = unsafe {
-            self.device
-                .create_compute_pipelines(vk::PipelineCache::null(), &info, None)
-        };
-        unsafe { self.device.destroy_shader_module(module, None) };
-        let pipeline = result.map_err(|(_, e)| GpuError(format!("create pipeline {name}: {e}")))?[0];
-        let k = Kernel { pipeline };
-        self.pipelines.insert(name.to_string(), k);
-        Ok(k)
+        let mut s = self
+            .store
+            .lock()
+            .map_err(|_| GpuError("kernel store lock poisoned".into()))?;
+        s.get(&self.device, name)
     }
 
     /// Allocates a descriptor set with `buffers` at their bindings (the rest get a dummy).
@@ -216,13 +260,7 @@ impl KernelSet {
 
 impl Drop for KernelSet {
     fn drop(&mut self) {
-        unsafe {
-            for k in self.pipelines.values() {
-                self.device.destroy_pipeline(k.pipeline, None);
-            }
-            self.device.destroy_descriptor_pool(self.pool, None);
-            self.device.destroy_pipeline_layout(self.pipeline_layout, None);
-            self.device.destroy_descriptor_set_layout(self.set_layout, None);
-        }
+        // The pipelines and layouts belong to the context's KernelStore.
+        unsafe { self.device.destroy_descriptor_pool(self.pool, None) };
     }
 }
