@@ -3,6 +3,7 @@
 //! Module map (imports flow downward only): `render` uses `wavefront`, `scene`, `film`;
 //! `wavefront` uses `gpu`, `layout`, `kernels`; everything may use `spectral` and `layout`.
 
+pub mod analysis;
 pub mod bsdf_tables;
 pub mod film;
 pub mod gpu;

@@ -1,4 +1,4 @@
-//! The `glint` command line: render, profile, info.
+//! The `glint` command line: render, profile, converge, experiment, info.
 
 use clap::{Parser, Subcommand};
 use glint::gpu::{Context, DeviceSelector};
@@ -83,6 +83,40 @@ enum Command {
         #[arg(long)]
         json: Option<PathBuf>,
     },
+    /// Error against a reference image as each render mode progresses (CSV and charts).
+    Converge {
+        /// Scene file (TOML); its [[region]] tables name the regions of interest.
+        scene: PathBuf,
+        /// Comma-separated render modes, e.g. sample-solve,coherent,pc-sampling.
+        #[arg(long, default_value = "sample-solve,coherent,pc-sampling")]
+        modes: String,
+        /// Reference EXR (e.g. `glint render SCENE --spp 4096 -o ref.exr`).
+        #[arg(long)]
+        reference: PathBuf,
+        /// Render time per mode, seconds (kernel compilation and a 1-spp warm-up not counted).
+        #[arg(long)]
+        budget: f64,
+        /// Stop a mode earlier, after this many samples per pixel.
+        #[arg(long)]
+        max_spp: Option<u32>,
+        /// Image size WxH (must equal the reference's).
+        #[arg(long, value_parser = parse_resolution)]
+        resolution: Option<(u32, u32)>,
+        /// RNG seed (each mode uses the same).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Maximum number of scattering vertices per path.
+        #[arg(long)]
+        max_depth: Option<u32>,
+        /// Output folder for converge.csv and the charts.
+        #[arg(long, default_value = "converge")]
+        out: PathBuf,
+    },
+    /// Numerical experiments that validate the theory (PHYSICS.md §7).
+    Experiment {
+        #[command(subcommand)]
+        which: Experiment,
+    },
     /// Device list, or what a scene contains.
     Info {
         /// List Vulkan devices.
@@ -93,6 +127,17 @@ enum Command {
         /// The render mode whose models to describe (default: the scene's, else sample-solve).
         #[arg(long, value_parser = ["sample-solve", "coherent", "pc-sampling", "ray-optics"])]
         mode: Option<String>,
+    },
+}
+
+#[derive(Subcommand)]
+enum Experiment {
+    /// Young's double slit with generalized rays (PHYSICS.md §7, paper Fig. 6): exact
+    /// Rayleigh–Sommerfeld plane wave + pixel window vs an incoherent sum of Gaussian beams.
+    DoubleSlit {
+        /// Output folder for the CSVs and charts.
+        #[arg(long, default_value = "double_slit")]
+        out: PathBuf,
     },
 }
 
@@ -282,6 +327,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 } else {
                     None
                 },
+                snapshots: None,
             };
             let r = render::render(&ctx, &scene, &opts, hooks).map_err(|e| e.to_string())?;
             eprintln!();
@@ -293,6 +339,31 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             Ok(())
         }
+        Command::Converge {
+            scene,
+            modes,
+            reference,
+            budget,
+            max_spp,
+            resolution,
+            seed,
+            max_depth,
+            out,
+        } => converge(
+            &cli.device,
+            &scene,
+            &modes,
+            &reference,
+            budget,
+            max_spp,
+            resolution,
+            seed,
+            max_depth,
+            &out,
+        ),
+        Command::Experiment {
+            which: Experiment::DoubleSlit { out },
+        } => double_slit(&out),
         Command::Profile { args, json } => {
             let scene = glint::scene::load(&args.scene).map_err(|e| e.to_string())?;
             let mut opts = options(&scene, &args)?;
@@ -322,4 +393,152 @@ fn default_output(scene: &Path) -> PathBuf {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "render".into());
     PathBuf::from(format!("{stem}.exr"))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn converge(
+    device: &Option<String>,
+    scene_path: &Path,
+    modes: &str,
+    reference: &Path,
+    budget: f64,
+    max_spp: Option<u32>,
+    resolution: Option<(u32, u32)>,
+    seed: Option<u64>,
+    max_depth: Option<u32>,
+    out: &Path,
+) -> Result<(), String> {
+    use glint::analysis::converge;
+    use glint::scene::RenderMode;
+    let modes: Vec<RenderMode> = modes
+        .split(',')
+        .map(|m| RenderMode::parse(m.trim()).ok_or_else(|| format!("--modes: unknown mode {m:?}")))
+        .collect::<Result<_, _>>()?;
+    if modes.is_empty() {
+        return Err("--modes: give at least one mode".into());
+    }
+    if !(budget > 0.0 && budget.is_finite()) {
+        return Err("--budget must be a positive number of seconds".into());
+    }
+    let scene = glint::scene::load(scene_path).map_err(|e| e.to_string())?;
+    let reference = converge::Reference::read(reference)?;
+    let mut opts = RenderOptions::from_scene(&scene);
+    opts.spp = max_spp.unwrap_or(u32::MAX).max(1);
+    opts.resolution = Some(resolution.unwrap_or((reference.width, reference.height)));
+    if let Some(s) = seed {
+        opts.seed = s;
+    }
+    if let Some(d) = max_depth {
+        if d == 0 || d > 64 {
+            return Err("--max-depth must be in 1..=64".into());
+        }
+        opts.max_depth = d;
+    }
+    let ctx = Context::new(&selector(device)).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut samples = Vec::new();
+    for &mode in &modes {
+        eprintln!("glint: converge: {} for {budget} s on {}", mode.name(), ctx.info.name);
+        let mut o = opts.clone();
+        o.mode = mode;
+        let s = converge::run_mode(&ctx, &scene, &o, Duration::from_secs_f64(budget), &reference)?;
+        if let Some(last) = s.iter().rev().find(|e| e.region == converge::WHOLE_IMAGE) {
+            println!(
+                "{}: {:.1} spp in {:.2} s, relMSE {:.4e}",
+                mode.name(),
+                last.spp,
+                last.seconds,
+                last.rel_mse
+            );
+        }
+        samples.extend(s);
+    }
+    let csv = out.join("converge.csv");
+    std::fs::write(&csv, converge::csv(&samples)).map_err(|e| format!("{}: {e}", csv.display()))?;
+    let name = scene_path
+        .file_stem()
+        .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+    let charts = converge::write_charts(&samples, out, &name)?;
+    if modes.contains(&RenderMode::SampleSolve) {
+        for line in converge::equal_error_report(&samples, RenderMode::SampleSolve) {
+            println!("{line}");
+        }
+    }
+    println!(
+        "wrote {} and {} charts in {}",
+        csv.display(),
+        charts.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+fn double_slit(out: &Path) -> Result<(), String> {
+    use glint::analysis::chart::{write_chart, Chart, Series};
+    use glint::analysis::double_slit::{pattern, Setup, Summary, PAPER_SEPARATIONS};
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let setup = Setup::paper();
+    println!(
+        "lambda = {}, z = {}, b = {}, sigma_g = {} -> sigma_c = {}, sigma_p = {:.4}",
+        setup.wavelength,
+        setup.distance,
+        setup.slit_width,
+        setup.sigma_g,
+        setup.sigma_c(),
+        setup.sigma_p()
+    );
+    println!(
+        "{:>5} {:>10} {:>10} {:>7} {:>7} {:>7} {:>14} {:>15} {:>9} {:>9}",
+        "d", "mu pred", "mu meas", "V_coh", "V_A", "V_B", "max|A-B|/maxA", "rms(A-B)/rms(A)", "I_A(0)", "I_B(0)"
+    );
+    let mut summary = format!("{}\n", Summary::CSV_HEADER);
+    for d in PAPER_SEPARATIONS {
+        let p = pattern(&setup, d);
+        let s = p.summary(&setup);
+        println!(
+            "{:5.0} {:10.6} {:10.6} {:7.4} {:7.4} {:7.4} {:14.3e} {:15.3e} {:9.6} {:9.6}",
+            d,
+            s.mu_predicted,
+            s.mu_measured,
+            s.visibility_coherent,
+            s.visibility_a,
+            s.visibility_b,
+            s.rel_max_diff,
+            s.rel_rms_diff,
+            s.i_a0,
+            s.i_b0
+        );
+        summary += &s.csv_row();
+        summary.push('\n');
+        let path = out.join(format!("double_slit_d{d}.csv"));
+        std::fs::write(&path, p.csv()).map_err(|e| format!("{}: {e}", path.display()))?;
+        let peak = p.i_a.iter().cloned().fold(0.0, f64::max);
+        let norm = |v: &[f64]| p.x.iter().zip(v).map(|(x, i)| (*x, i / peak)).collect();
+        write_chart(
+            &Chart {
+                title: format!(
+                    "double slit d = {d}λ: max |A − B| = {:.2} % of peak",
+                    100.0 * s.rel_max_diff
+                ),
+                x_label: "screen position x (λ)".into(),
+                y_label: "intensity / max I_A".into(),
+                log_log: false,
+                series: vec![
+                    Series {
+                        label: "A: plane wave + pixel window".into(),
+                        points: norm(&p.i_a),
+                    },
+                    Series {
+                        label: "B: incoherent generalized rays".into(),
+                        points: norm(&p.i_b),
+                    },
+                ],
+            },
+            &out.join(format!("double_slit_d{d}")),
+        )?;
+    }
+    let path = out.join("summary.csv");
+    std::fs::write(&path, summary).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", out.display());
+    Ok(())
 }

@@ -125,6 +125,16 @@ pub struct Hooks<'a> {
     pub progress: Option<&'a mut dyn FnMut(Progress)>,
     /// Called with the image so far every `checkpoint_every` (for crash-safe long renders).
     pub checkpoint: Option<(&'a mut dyn FnMut(&RenderResult), Duration)>,
+    /// Progressive snapshots (convergence runs): the image after selected complete passes.
+    pub snapshots: Option<PassSnapshots<'a>>,
+}
+
+/// Reads the image back after every complete pass count for which `after` holds and hands it to
+/// `take`. The readback and `take` are not counted in the render's `elapsed` nor against its
+/// time limit, so the snapshots' times are those of an uninterrupted render.
+pub struct PassSnapshots<'a> {
+    pub after: &'a dyn Fn(u32) -> bool,
+    pub take: &'a mut dyn FnMut(&RenderResult),
 }
 
 impl Default for Hooks<'_> {
@@ -133,6 +143,7 @@ impl Default for Hooks<'_> {
             stop: None,
             progress: None,
             checkpoint: None,
+            snapshots: None,
         }
     }
 }
@@ -210,6 +221,8 @@ pub fn render(
     let mut waves_done = 0u64;
     let mut passes = 0u32;
     let mut interrupted = false;
+    // Time spent in progressive snapshots, left out of `elapsed`.
+    let mut snapshot_time = Duration::ZERO;
     let snapshot = Snapshot {
         ctx,
         film: &film,
@@ -257,7 +270,7 @@ pub fn render(
             }
             offset += count;
             waves_done += 1;
-            let elapsed = start.elapsed();
+            let elapsed = start.elapsed().saturating_sub(snapshot_time);
             if let Some(p) = hooks.progress.as_mut() {
                 p(Progress {
                     waves_done,
@@ -277,16 +290,25 @@ pub fn render(
             }
             if let Some((f, every)) = hooks.checkpoint.as_mut() {
                 if last_checkpoint.elapsed() >= *every {
-                    let partial = snapshot.read(passes, start.elapsed(), &stage_ms, true)?;
+                    let partial = snapshot.read(passes, elapsed, &stage_ms, true)?;
                     f(&partial);
                     last_checkpoint = Instant::now();
                 }
             }
         }
         passes += 1;
+        if let Some(snap) = hooks.snapshots.as_mut() {
+            if (snap.after)(passes) {
+                let t0 = Instant::now();
+                let elapsed = start.elapsed().saturating_sub(snapshot_time);
+                (snap.take)(&snapshot.read(passes, elapsed, &stage_ms, false)?);
+                snapshot_time += t0.elapsed();
+            }
+        }
     }
     unsafe { ctx.device.free_command_buffers(ctx.command_pool, &[cb]) };
-    let result = snapshot.read(passes, start.elapsed(), &stage_ms, interrupted)?;
+    let elapsed = start.elapsed().saturating_sub(snapshot_time);
+    let result = snapshot.read(passes, elapsed, &stage_ms, interrupted)?;
     ks.unbind(set);
     Ok(result)
 }

@@ -120,6 +120,12 @@
 //!                                 #   with W = spectral::emission_white() (D65, Y(rgb 1,1,1)
 //!                                 #   = 1), which `Environment::spectrum` points to. Mapping:
 //!                                 #   see model::EnvironmentMap. At most 2^27 texels.
+//!
+//! [[region]]                      # optional, any number: named regions of interest for
+//! name = "highlight"              #   `glint converge` (unique, not "image", no comma)
+//! rect = [0.25, 0.25, 0.75, 0.5]  # [x0, y0, x1, y1], normalised image coordinates (x right,
+//!                                 #   y down, 0..1), x0 < x1, y0 < y1; a pixel is inside when
+//!                                 #   its centre is
 //! ```
 //!
 //! **Spectrum values** are a number (constant), a name of a CIE illuminant (`"D65"`, `"A"`,
@@ -416,6 +422,7 @@ impl Builder<'_> {
             self.shape(s, i, &by_name, &mut mesh)?;
         }
         let (distant_lights, environment) = self.lights(&raw.light)?;
+        let regions = self.regions(&raw.region)?;
         let emissive = mesh
             .material
             .iter()
@@ -436,7 +443,52 @@ impl Builder<'_> {
             mesh,
             distant_lights,
             environment,
+            regions,
         })
+    }
+
+    fn regions(&self, raw: &[S<RawRegion>]) -> R<Vec<Region>> {
+        let mut out: Vec<Region> = Vec::new();
+        for (i, r) in raw.iter().enumerate() {
+            let f = |k: &str| format!("region[{i}].{k}");
+            let name = r.get_ref().name.get_ref().trim().to_string();
+            if name.is_empty() || name.contains(',') {
+                return self.err(
+                    r.get_ref().name.span(),
+                    &f("name"),
+                    "region name must be non-empty and contain no comma (it is a CSV field)",
+                );
+            }
+            if name == "image" || out.iter().any(|o| o.name == name) {
+                return self.err(
+                    r.get_ref().name.span(),
+                    &f("name"),
+                    format!("region name {name:?} is taken (\"image\" is the whole image)"),
+                );
+            }
+            let v = &r.get_ref().rect;
+            let a = v.get_ref();
+            let ok = a.iter().all(|x| x.is_finite() && (0.0..=1.0).contains(x)) && a[0] < a[2] && a[1] < a[3];
+            if !ok {
+                return self.err(
+                    v.span(),
+                    &f("rect"),
+                    format!(
+                        "must be [x0, y0, x1, y1] in normalised image coordinates (0..1, y down) \
+                         with x0 < x1 and y0 < y1, got [{}, {}, {}, {}]",
+                        fmt_num(a[0]),
+                        fmt_num(a[1]),
+                        fmt_num(a[2]),
+                        fmt_num(a[3])
+                    ),
+                );
+            }
+            out.push(Region {
+                name,
+                rect: a.map(|x| x as f32),
+            });
+        }
+        Ok(out)
     }
 
     fn camera(&self, c: &S<RawCamera>) -> R<Camera> {

@@ -275,6 +275,36 @@ pub struct Scene {
     pub mesh: TriangleMesh,
     pub distant_lights: Vec<DistantLight>,
     pub environment: Option<Environment>,
+    /// Named regions of interest for convergence measurements (`glint converge`).
+    pub regions: Vec<Region>,
+}
+
+/// A named rectangle of the image in normalised coordinates: x to the right, y down, the
+/// whole image is [0, 0, 1, 1]. A pixel belongs to it when its centre lies inside.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Region {
+    pub name: String,
+    /// [x0, y0, x1, y1] with 0 <= x0 < x1 <= 1 and 0 <= y0 < y1 <= 1.
+    pub rect: [f32; 4],
+}
+
+impl Region {
+    /// Row-major indices of the pixels of a `width` × `height` image whose centres lie inside.
+    pub fn pixels(&self, width: u32, height: u32) -> Vec<usize> {
+        let [x0, y0, x1, y1] = self.rect;
+        let inside = |i: u32, n: u32, lo: f32, hi: f32| {
+            let c = (i as f32 + 0.5) / n as f32;
+            c >= lo && c < hi
+        };
+        (0..height)
+            .filter(|&y| inside(y, height, y0, y1))
+            .flat_map(|y| {
+                (0..width)
+                    .filter(move |&x| inside(x, width, x0, x1))
+                    .map(move |x| (y * width + x) as usize)
+            })
+            .collect()
+    }
 }
 
 impl Scene {

@@ -22,6 +22,16 @@ pub(crate) struct RawScene {
     pub shape: Vec<S<RawShape>>,
     #[serde(default)]
     pub light: Vec<S<RawLight>>,
+    #[serde(default)]
+    pub region: Vec<S<RawRegion>>,
+}
+
+/// A named region of interest of the image (`glint converge`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRegion {
+    pub name: S<String>,
+    pub rect: S<[f64; 4]>,
 }
 
 #[derive(Debug, Deserialize)]
