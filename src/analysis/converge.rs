@@ -4,7 +4,7 @@
 //! snapshot gives one relative MSE for the whole image and for each `[[region]]` of the scene.
 
 use super::chart::{write_chart, Chart, Series};
-use super::equal_error::{equal_error, EqualError};
+use super::equal_error::{equal_error, CrossingKind, EqualError};
 use crate::gpu::Context;
 use crate::render::{render, Hooks, PassSnapshots, RenderOptions, RenderResult};
 use crate::scene::{RenderMode, Scene};
@@ -323,16 +323,22 @@ pub fn equal_error_report(samples: &[ErrorSample], mode: RenderMode) -> Vec<Stri
         .map(|(region, other, axis, r)| {
             let unit = if axis == Axis::Seconds { "s" } else { "spp" };
             match r {
-                Some(r) => format!(
-                    "{region}: {} reaches {}'s final relMSE {:.3e} ({:.4} {unit}) at {:.4} {unit}{}: ratio {:.2}",
-                    mode.name(),
-                    other.name(),
-                    r.target_error,
-                    r.other_x,
-                    r.mode_x.x,
-                    if r.mode_x.extrapolated { " (extrapolated)" } else { "" },
-                    r.ratio
-                ),
+                Some(r) => {
+                    let (at, ratio) = match r.mode_x.kind {
+                        CrossingKind::Interpolated => ("at", ""),
+                        CrossingKind::Extrapolated => ("(extrapolated) at", ""),
+                        CrossingKind::AtFirstPoint => ("already at its first snapshot,", "at least "),
+                    };
+                    format!(
+                        "{region}: {} reaches {}'s final relMSE {:.3e} ({:.4} {unit}) {at} {:.4} {unit}: ratio {ratio}{:.2}",
+                        mode.name(),
+                        other.name(),
+                        r.target_error,
+                        r.other_x,
+                        r.mode_x.x,
+                        r.ratio
+                    )
+                }
                 None => format!(
                     "{region}: {} does not reach {}'s final relMSE by {unit} (its curve flattens above it)",
                     mode.name(),
@@ -389,11 +395,16 @@ mod tests {
             text.contains("\nsample-solve,1.0000,0.100000,spot,2.000000e-1\n"),
             "{text}"
         );
-        // Sample-solve reaches coherent's final 0.5 before its first point: extrapolated, 0.2 spp.
+        // Sample-solve is below coherent's final 0.5 at its first point: ratio at least 2 / 1.
         let t = equal_error_table(&s, RenderMode::SampleSolve);
         let (_, other, axis, r) = &t[1];
         assert_eq!((*other, *axis), (RenderMode::Coherent, Axis::Spp));
         let r = r.unwrap();
-        assert!(r.mode_x.extrapolated && (r.mode_x.x - 0.2).abs() < 1e-9 && (r.ratio - 10.0).abs() < 1e-9);
+        assert_eq!(
+            (r.mode_x.kind, r.mode_x.x, r.ratio),
+            (CrossingKind::AtFirstPoint, 1.0, 2.0)
+        );
+        let lines = equal_error_report(&s, RenderMode::SampleSolve);
+        assert!(lines[1].contains("ratio at least 2.00"), "{lines:?}");
     }
 }

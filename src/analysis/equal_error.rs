@@ -3,13 +3,22 @@
 //!
 //! A curve is a list of (x, error) points with x increasing (x = seconds or spp).
 
+/// How a crossing was found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CrossingKind {
+    /// Between two measured points (log-log interpolation).
+    Interpolated,
+    /// Past the last point, on the log-log line fitted to the last half of the points.
+    Extrapolated,
+    /// The first point is already at or below the level: x is the first point's, an upper bound.
+    AtFirstPoint,
+}
+
 /// Where a curve reaches an error level.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Crossing {
     pub x: f64,
-    /// The level lies outside the measured errors: x comes from the log-log line through the
-    /// nearest two points (before the first point) or a fit of the last half (after the last).
-    pub extrapolated: bool,
+    pub kind: CrossingKind,
 }
 
 /// log-log linear interpolation of x at error `e` between (x0, e0) and (x1, e1).
@@ -66,12 +75,9 @@ pub fn x_at_error(curve: &[(f64, f64)], target: f64) -> Option<Crossing> {
         return None;
     }
     if p[0].1 <= target {
-        if p.len() < 2 || p[1].1 >= p[0].1 {
-            return None;
-        }
         return Some(Crossing {
-            x: interpolate(p[0].0, p[0].1, p[1].0, p[1].1, target),
-            extrapolated: true,
+            x: p[0].0,
+            kind: CrossingKind::AtFirstPoint,
         });
     }
     for w in p.windows(2) {
@@ -79,7 +85,7 @@ pub fn x_at_error(curve: &[(f64, f64)], target: f64) -> Option<Crossing> {
         if e1 <= target {
             return Some(Crossing {
                 x: interpolate(x0, e0, x1, e1, target),
-                extrapolated: false,
+                kind: CrossingKind::Interpolated,
             });
         }
     }
@@ -89,7 +95,7 @@ pub fn x_at_error(curve: &[(f64, f64)], target: f64) -> Option<Crossing> {
     }
     Some(Crossing {
         x: ((target.ln() - intercept) / slope).exp(),
-        extrapolated: true,
+        kind: CrossingKind::Extrapolated,
     })
 }
 
@@ -103,7 +109,8 @@ pub struct EqualError {
     pub other_x: f64,
     /// Where `mode` reaches `target_error`.
     pub mode_x: Crossing,
-    /// other_x / mode_x: how many times less time (or fewer spp) `mode` needs for that error.
+    /// other_x / mode_x: how many times less time (or fewer spp) `mode` needs for that error
+    /// (a lower bound when `mode_x` is [`CrossingKind::AtFirstPoint`]).
     pub ratio: f64,
 }
 
@@ -136,7 +143,7 @@ mod tests {
     fn interpolation_is_exact_on_power_laws() {
         let c = power_curve(0.5, -1.0, 8);
         let hit = x_at_error(&c, 0.5 / 10.0).unwrap();
-        assert!(!hit.extrapolated);
+        assert_eq!(hit.kind, CrossingKind::Interpolated);
         assert!((hit.x - 10.0).abs() < 1e-9, "{hit:?}");
         assert!((tail_slope(&c, 0.5).unwrap() + 1.0).abs() < 1e-12);
     }
@@ -150,7 +157,10 @@ mod tests {
         let r = equal_error(&ss, &other).unwrap();
         assert!((r.target_error - 1.0 / 64.0).abs() < 1e-15);
         assert_eq!(r.other_x, 64.0);
-        assert!((r.mode_x.x - 6.4).abs() < 1e-9 && !r.mode_x.extrapolated, "{r:?}");
+        assert!(
+            (r.mode_x.x - 6.4).abs() < 1e-9 && r.mode_x.kind == CrossingKind::Interpolated,
+            "{r:?}"
+        );
         assert!((r.ratio - 10.0).abs() < 1e-9);
     }
 
@@ -158,7 +168,13 @@ mod tests {
     fn extrapolates_past_the_last_point_and_refuses_a_plateau() {
         let ss = power_curve(1.0, -1.0, 4); // ends at e = 1/8
         let hit = x_at_error(&ss, 1.0 / 32.0).unwrap();
-        assert!(hit.extrapolated && (hit.x - 32.0).abs() < 1e-9, "{hit:?}");
+        assert!(
+            hit.kind == CrossingKind::Extrapolated && (hit.x - 32.0).abs() < 1e-9,
+            "{hit:?}"
+        );
+        // Already below the level at the first point: the first x, as a bound.
+        let hit = x_at_error(&ss, 2.0).unwrap();
+        assert_eq!((hit.x, hit.kind), (1.0, CrossingKind::AtFirstPoint));
         let plateau: Vec<(f64, f64)> = (0..6).map(|i| (2f64.powi(i), 0.2)).collect();
         assert_eq!(x_at_error(&plateau, 0.1), None);
         assert_eq!(tail_slope(&plateau, 0.5), Some(0.0));
