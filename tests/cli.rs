@@ -256,3 +256,98 @@ fn bad_mode_and_coherence_settings_name_the_field() {
         assert!(!err.contains("panicked"), "{err}");
     }
 }
+
+/// `glint converge`: a reference from `glint render`, a time budget per mode, the CSV with the
+/// whole image and a `[[region]]`, the charts and the equal-error lines; a reference of another
+/// size and an unknown mode are errors.
+#[test]
+fn converge_writes_csv_charts_and_equal_error() {
+    let d = temp_dir("converge");
+    let scene = d.join("scene.toml");
+    std::fs::write(
+        &scene,
+        format!("{GOOD}\n[[region]]\nname = \"sphere\"\nrect = [0.3, 0.2, 0.7, 0.8]\n"),
+    )
+    .unwrap();
+    let reference = d.join("ref.exr");
+    let out = glint()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&reference)
+        .args(["--spp", "64", "--seed", "5"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let dir = d.join("out");
+    let out = glint()
+        .arg("converge")
+        .arg(&scene)
+        .args(["--modes", "sample-solve,ray-optics", "--budget", "0.5", "--reference"])
+        .arg(&reference)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        stdout.contains("image: sample-solve reaches ray-optics's final relMSE"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("sphere: sample-solve reaches ray-optics's final relMSE"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(dir.join("converge.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    for mode in ["sample-solve", "ray-optics"] {
+        for region in ["image", "sphere"] {
+            let pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r[0] == mode && r[3] == region)
+                .map(|r| (r[1].parse().unwrap(), r[2].parse().unwrap()))
+                .collect();
+            assert!(pts.len() >= 3, "{mode} {region}: {csv}");
+            assert!(pts.windows(2).all(|w| w[1].0 > w[0].0 && w[1].1 > w[0].1), "{csv}");
+            // The budget is render time: the last snapshot comes after it, within a pass or two.
+            let t = pts.last().unwrap().1;
+            assert!((0.5..5.0).contains(&t), "{mode}: last snapshot at {t} s");
+        }
+    }
+    for chart in [
+        "error_vs_time_image",
+        "error_vs_spp_image",
+        "error_vs_time_sphere",
+        "error_vs_spp_sphere",
+    ] {
+        for ext in ["svg", "png"] {
+            let p = dir.join(format!("{chart}.{ext}"));
+            assert!(std::fs::metadata(&p).is_ok_and(|m| m.len() > 1000), "{}", p.display());
+        }
+    }
+    let out = glint()
+        .arg("converge")
+        .arg(&scene)
+        .args(["--budget", "0.5", "--resolution", "8x8", "--reference"])
+        .arg(&reference)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("--resolution 16x12"),
+        "{stderr}"
+    );
+    let out = glint()
+        .arg("converge")
+        .arg(&scene)
+        .args(["--budget", "0.5", "--modes", "sample-solve,fast", "--reference"])
+        .arg(&reference)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("--modes: unknown mode \"fast\""),
+        "{stderr}"
+    );
+}

@@ -325,3 +325,110 @@ fn every_mode_is_finite_on_the_stress_scene() {
     assert!(r.xyz.iter().all(|p| p.iter().all(|x| x.is_finite())));
     common::assert_no_validation_errors();
 }
+
+/// A uniform environment of radiance 1 (luminance 1) and nothing else, seen at grazing angles: a
+/// floor of a grating whose period (0.2 µm < λ/2) leaves only the zeroth order propagating, a
+/// free-standing film of zero thickness (a sphere against the sky), and a rough conductor and a
+/// rough dielectric at grazing incidence. Nothing emits, so no pixel may be brighter than the
+/// sky; a zero-thickness film reflects nothing, so where the camera sees the sky through it the
+/// image is the sky itself.
+const GRAZING_FURNACE_SCENE: &str = r#"
+    [camera]
+    position = [0.0, 0.05, 4.0]
+    look_at = [0.0, 0.3, 0.0]
+    fov = 30.0
+    resolution = [24, 16]
+    [[material]]
+    name = "grating"
+    type = "grating"
+    ior = "al"
+    profile = "sinusoidal"
+    period = 0.2
+    height = 0.05
+    direction = [1, 0, 0]
+    [[material]]
+    name = "bare_film"
+    type = "thin_film"
+    layers = [{ thickness = 0.0, ior = 1.33 }]
+    [[material]]
+    name = "rough_gold"
+    type = "rough_conductor"
+    ior = "au"
+    sigma_h = 0.05
+    psd = { type = "gaussian", correlation_length = 2.0 }
+    [[material]]
+    name = "frosted"
+    type = "rough_dielectric"
+    ior = 1.5
+    sigma_h = 0.2
+    psd = { type = "abc", b = 20.0, c = 2.0 }
+    [[shape]]
+    type = "quad"
+    size = [20.0, 20.0]
+    material = "grating"
+    transform = { rotate = [-90, 0, 0] }
+    [[shape]]
+    type = "sphere"
+    radius = 0.35
+    subdivisions = 3
+    material = "bare_film"
+    transform = { translate = [0.0, 0.75, 0.0] }
+    [[shape]]
+    type = "sphere"
+    radius = 0.25
+    subdivisions = 3
+    material = "rough_gold"
+    transform = { translate = [-0.8, 0.25, 0.5] }
+    [[shape]]
+    type = "box"
+    size = [0.4, 0.4, 0.4]
+    material = "frosted"
+    transform = { translate = [0.8, 0.2, 0.3] }
+    [[light]]
+    type = "environment"
+    radiance = 1.0
+    spectrum = "E"
+"#;
+
+#[test]
+fn every_mode_is_energy_bounded_in_a_grazing_furnace() {
+    let s = common::scene(GRAZING_FURNACE_SCENE);
+    let (w, h) = (s.camera.width as usize, s.camera.height as usize);
+    for mode in RenderMode::ALL {
+        let r = run(&s, mode, 4, 5);
+        assert!(
+            r.xyz.iter().all(|p| p.iter().all(|x| x.is_finite() && *x >= -1e-4)),
+            "{mode:?}: non-finite or negative pixel"
+        );
+        // Energy bound: every 4 × 4-block mean of Y at most the sky's 1, allowing 4.5 standard
+        // errors (from the pixel spread within the block) and 1 % for the spectral estimator.
+        let blocks = common::region_stats(&r, 1, 4);
+        let worst = blocks
+            .iter()
+            .map(|(m, sem)| (m - 1.0) / (sem + 1e-6))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let brightest = blocks.iter().map(|b| b.0).fold(0.0, f64::max);
+        println!("{mode:?}: brightest block Y = {brightest:.4}, worst excess = {worst:.2} sem");
+        for (i, (m, sem)) in blocks.iter().enumerate() {
+            assert!(*m <= 1.01 + 4.5 * sem, "{mode:?} block {i}: Y = {m:.4} ± {sem:.4} > 1");
+        }
+        // Through the zero-thickness film onto the sky (rows above the sphere's centre, the
+        // central columns): exactly the sky in the wave-optical modes (R = 0, T = 1); in
+        // ray-optics the incoherent stack reflects, but a lossless film in a uniform sky is still
+        // the sky.
+        let (mut dev, mut n) = (0.0f64, 0);
+        for y in h / 4..h / 2 - 1 {
+            for x in w / 2 - 2..w / 2 + 2 {
+                dev = dev.max((r.xyz[y * w + x][1] as f64 - 1.0).abs());
+                n += 1;
+            }
+        }
+        println!("{mode:?}: max |Y − 1| through the bare film over {n} pixels = {dev:.2e}");
+        let tol = if mode == RenderMode::RayOptics { 0.05 } else { 2e-3 };
+        assert!(
+            dev < tol,
+            "{mode:?}: the zero-thickness film shows: max |Y − 1| = {dev:.3e}"
+        );
+    }
+    common::assert_no_validation_errors();
+}
