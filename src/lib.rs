@@ -1,7 +1,8 @@
 //! glint: a wave-optical, spectral, polarimetric path tracer on Vulkan compute.
 //!
 //! Module map (imports flow downward only): `render` uses `wavefront`, `scene`, `film`;
-//! `wavefront` uses `gpu`, `layout`, `kernels`; everything may use `spectral` and `layout`.
+//! `wavefront` uses `gpu`, `layout`, `kernels`; `analysis` (convergence runs, the double slit,
+//! charts) uses `render`; everything may use `spectral` and `layout`.
 
 pub mod analysis;
 pub mod bsdf_tables;

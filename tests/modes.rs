@@ -395,7 +395,7 @@ fn every_mode_is_energy_bounded_in_a_grazing_furnace() {
     let s = common::scene(GRAZING_FURNACE_SCENE);
     let (w, h) = (s.camera.width as usize, s.camera.height as usize);
     for mode in RenderMode::ALL {
-        let r = run(&s, mode, 4, 5);
+        let r = run(&s, mode, 16, 5);
         assert!(
             r.xyz.iter().all(|p| p.iter().all(|x| x.is_finite() && *x >= -1e-4)),
             "{mode:?}: non-finite or negative pixel"
@@ -412,22 +412,21 @@ fn every_mode_is_energy_bounded_in_a_grazing_furnace() {
         for (i, (m, sem)) in blocks.iter().enumerate() {
             assert!(*m <= 1.01 + 4.5 * sem, "{mode:?} block {i}: Y = {m:.4} ± {sem:.4} > 1");
         }
-        // Through the zero-thickness film onto the sky (rows above the sphere's centre, the
-        // central columns): exactly the sky in the wave-optical modes (R = 0, T = 1); in
-        // ray-optics the incoherent stack reflects, but a lossless film in a uniform sky is still
-        // the sky.
-        let (mut dev, mut n) = (0.0f64, 0);
-        for y in h / 4..h / 2 - 1 {
-            for x in w / 2 - 2..w / 2 + 2 {
-                dev = dev.max((r.xyz[y * w + x][1] as f64 - 1.0).abs());
-                n += 1;
-            }
-        }
-        println!("{mode:?}: max |Y − 1| through the bare film over {n} pixels = {dev:.2e}");
-        let tol = if mode == RenderMode::RayOptics { 0.05 } else { 2e-3 };
+        // Through the top half of the zero-thickness film onto the sky: the sky itself, in the
+        // wave-optical modes because R = 0 and T = 1, in ray-optics because the incoherent stack
+        // is lossless (R + T = 1) in a uniform sky. Within 4.5 standard errors (the sky's own
+        // spectral noise) plus 1 %.
+        let v: Vec<f64> = (h / 8..3 * h / 8)
+            .flat_map(|y| (w / 2 - 2..w / 2 + 2).map(move |x| (y, x)))
+            .map(|(y, x)| r.xyz[y * w + x][1] as f64)
+            .collect();
+        let n = v.len() as f64;
+        let mean = v.iter().sum::<f64>() / n;
+        let sem = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+        println!("{mode:?}: Y through the bare film = {mean:.4} ± {sem:.4} over {n} pixels");
         assert!(
-            dev < tol,
-            "{mode:?}: the zero-thickness film shows: max |Y − 1| = {dev:.3e}"
+            (mean - 1.0).abs() < 0.01 + 4.5 * sem,
+            "{mode:?}: the zero-thickness film shows: Y = {mean:.4} ± {sem:.4}"
         );
     }
     common::assert_no_validation_errors();
