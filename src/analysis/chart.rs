@@ -114,7 +114,8 @@ where
             .copied()
             .filter(|(a, b)| a.is_finite() && b.is_finite() && (!log || (*a > 0.0 && *b > 0.0)))
             .collect();
-        let style = ShapeStyle::from(&colour).stroke_width(2);
+        // The first curve wider, so a second one that coincides with it leaves it visible.
+        let style = ShapeStyle::from(&colour).stroke_width(if i == 0 { 4 } else { 2 });
         c.draw_series(LineSeries::new(pts.iter().copied(), style))
             .map_err(e)?
             .label(s.label.as_str())
