@@ -49,6 +49,9 @@ pub const MATERIAL_THIN_FILM: u32 = 5;
 /// Reflective diffraction grating (§6.6); `table_offset` points at its packed parameters
 /// (glsl/bsdf/grating_bsdf.glsl).
 pub const MATERIAL_GRATING: u32 = 6;
+/// Birefringent dielectric slab (§6.7); `table_offset` points at its BIREF_PARAM_* parameters
+/// (glsl/bsdf/birefringent.glsl).
+pub const MATERIAL_BIREFRINGENT: u32 = 7;
 /// Material flags (`GpuMaterial::flags`).
 pub const MATERIAL_EMISSIVE: u32 = 1;
 pub const MATERIAL_TWO_SIDED_EMISSION: u32 = 2;
@@ -58,6 +61,23 @@ pub const MATERIAL_DISPERSIVE: u32 = 4;
 pub const MATERIAL_FILM_FREE_STANDING: u32 = 8;
 /// Thin film on an absorbing substrate: reflection only.
 pub const MATERIAL_FILM_OPAQUE: u32 = 16;
+/// Birefringent slab: the optic axis is radial about the packed point (else a direction).
+pub const MATERIAL_BIREF_RADIAL_AXIS: u32 = 1024;
+/// Birefringent slab: the optic axis is a 3D crystal axis (else projected onto the surface).
+pub const MATERIAL_BIREF_CRYSTAL_AXIS: u32 = 2048;
+/// Offsets of a birefringent slab's parameters in the float table (from `table_offset`):
+/// thickness (µm), Δn (constant, or the texture's scale), the axis vector (3), the Δn texture's
+/// width and height (0: none), its origin (3), u′ = u/|u|² (3), v′ = v/|v|² (3), then the
+/// width × height texels (row-major, top row first).
+pub const BIREF_PARAM_THICKNESS: u32 = 0;
+pub const BIREF_PARAM_DELTA_N: u32 = 1;
+pub const BIREF_PARAM_AXIS: u32 = 2;
+pub const BIREF_PARAM_TEX_WIDTH: u32 = 5;
+pub const BIREF_PARAM_TEX_HEIGHT: u32 = 6;
+pub const BIREF_PARAM_TEX_ORIGIN: u32 = 7;
+pub const BIREF_PARAM_TEX_U: u32 = 10;
+pub const BIREF_PARAM_TEX_V: u32 = 13;
+pub const BIREF_PARAM_TEXELS: u32 = 16;
 /// PSD families (`GpuMaterial::surface.y`).
 pub const PSD_ABC: u32 = 0;
 pub const PSD_GAUSSIAN: u32 = 1;
@@ -429,6 +449,18 @@ pub fn glsl_header() -> String {
         ("MATERIAL_ROUGH_DIELECTRIC", MATERIAL_ROUGH_DIELECTRIC),
         ("MATERIAL_THIN_FILM", MATERIAL_THIN_FILM),
         ("MATERIAL_GRATING", MATERIAL_GRATING),
+        ("MATERIAL_BIREFRINGENT", MATERIAL_BIREFRINGENT),
+        ("MATERIAL_BIREF_RADIAL_AXIS", MATERIAL_BIREF_RADIAL_AXIS),
+        ("MATERIAL_BIREF_CRYSTAL_AXIS", MATERIAL_BIREF_CRYSTAL_AXIS),
+        ("BIREF_PARAM_THICKNESS", BIREF_PARAM_THICKNESS),
+        ("BIREF_PARAM_DELTA_N", BIREF_PARAM_DELTA_N),
+        ("BIREF_PARAM_AXIS", BIREF_PARAM_AXIS),
+        ("BIREF_PARAM_TEX_WIDTH", BIREF_PARAM_TEX_WIDTH),
+        ("BIREF_PARAM_TEX_HEIGHT", BIREF_PARAM_TEX_HEIGHT),
+        ("BIREF_PARAM_TEX_ORIGIN", BIREF_PARAM_TEX_ORIGIN),
+        ("BIREF_PARAM_TEX_U", BIREF_PARAM_TEX_U),
+        ("BIREF_PARAM_TEX_V", BIREF_PARAM_TEX_V),
+        ("BIREF_PARAM_TEXELS", BIREF_PARAM_TEXELS),
         ("MATERIAL_FILM_FREE_STANDING", MATERIAL_FILM_FREE_STANDING),
         ("MATERIAL_FILM_OPAQUE", MATERIAL_FILM_OPAQUE),
         ("MATERIAL_EMISSIVE", MATERIAL_EMISSIVE),

@@ -22,6 +22,7 @@
 #include "bsdf/harvey_shack.glsl"
 #include "bsdf/microfacet.glsl"
 #include "bsdf/thin_film_bsdf.glsl"
+#include "bsdf/birefringent.glsl"
 #ifndef GLINT_NO_GRATING
 #include "bsdf/grating_bsdf.glsl"
 #endif
@@ -49,7 +50,7 @@ bool material_is_delta_only(uint material) {
 #endif
     uint kind = materials[material].kind;
     return kind == MATERIAL_SMOOTH_DIELECTRIC || kind == MATERIAL_SMOOTH_CONDUCTOR || kind == MATERIAL_THIN_FILM ||
-           kind == MATERIAL_GRATING;
+           kind == MATERIAL_GRATING || kind == MATERIAL_BIREFRINGENT;
 }
 
 // Complex IOR of the interior relative to the exterior at λ.
@@ -66,6 +67,16 @@ LocalFrame local_frame(vec3 ns) {
 }
 vec3 to_local(LocalFrame f, vec3 v) { return vec3(dot(v, f.t), dot(v, f.b), dot(v, f.n)); }
 vec3 from_local(LocalFrame f, vec3 v) { return v.x * f.t + v.y * f.b + v.z * f.n; }
+
+#ifndef GLINT_LAMBERTIAN_ONLY
+// The birefringent slab's lobe at p (glsl/bsdf/birefringent.glsl), local directions, e1_l the
+// caller's incident s-axis (local; 0: any).
+mat4 biref_mueller(GpuMaterial m, float lambda, vec3 p, LocalFrame f, vec3 wo_l, vec3 wi_l, vec3 e1_l, uint lobe) {
+    vec3 a = biref_axis(m, p, f.t, f.b, f.n);
+    return biref_lobe_mueller(wo_l, wi_l, e1_l, a, material_eta(m, lambda).x, biref_delta_n(m, p),
+                              biref_thickness_um(m), lambda, lobe);
+}
+#endif
 
 // A reflection lobe needs ω_i, ω_o on the same side of the geometric normal, transmission on
 // opposite sides (§6.8).
@@ -217,6 +228,13 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
         s.pdf = pmf;
         s.weight = fresnel_lobe_mueller(grating_bsdf_lobe(gr, lambda, eta, wo_l, wi_l, bits, mode_ray_optics()))[0][0] / pmf;
 #endif
+    } else if (m.kind == MATERIAL_BIREFRINGENT) {
+        uint lobe;
+        float pmf;
+        if (!biref_sample(wo_l, eta.x, u.x, wi_l, pmf, lobe)) return false;
+        s.lobe = lobe | LOBE_DELTA_BIT;
+        s.pdf = pmf;
+        s.weight = biref_mueller(m, lambda, p, f, wo_l, wi_l, vec3(0.0), lobe)[0][0] / pmf;
     } else if (m.kind == MATERIAL_THIN_FILM) {
         uint lobe;
         float pmf;
@@ -307,6 +325,11 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
                                                       to_local(f, wi), lobe_bits, mode_ray_optics()));
     }
 #endif
+    if (m.kind == MATERIAL_BIREFRINGENT) {
+        if (!geometric_side_ok(ng, wo, wi, lobe_bits & 255u)) return mat4(0.0);
+        LocalFrame f = local_frame(ns);
+        return biref_mueller(m, lambda, p, f, to_local(f, wo), to_local(f, wi), to_local(f, e1), lobe_bits & 255u);
+    }
     if (m.kind == MATERIAL_THIN_FILM) {
         uint lobe = lobe_bits & 255u;
         if (!geometric_side_ok(ng, wo, wi, lobe)) return mat4(0.0);
@@ -336,6 +359,10 @@ float bsdf_lobe_density(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, v
         return grating_bsdf_pmf(grating_at(m, p, f.t, f.b), lambda, wo_l, lobe_bits, mode_ray_optics());
     }
 #endif
+    if (m.kind == MATERIAL_BIREFRINGENT) {
+        float pr = biref_reflection_pmf(abs(wo_l.z), eta.x);
+        return lobe == BIREF_LOBE_REFLECTION ? pr : 1.0 - pr;
+    }
     if (m.kind == MATERIAL_THIN_FILM) {
         float pr = film_reflection_pmf(m, lambda, wo_l, mode_ray_optics());
         return lobe == 0u ? pr : 1.0 - pr;
@@ -353,6 +380,7 @@ float bsdf_medium_ratio(uint material, float lambda, vec3 ng, vec3 wo, vec3 wi) 
     if (dot(ng, wo) * dot(ng, wi) > 0.0) return 1.0;
     GpuMaterial m = materials[material];
     if (m.kind == MATERIAL_THIN_FILM && (m.flags & MATERIAL_FILM_FREE_STANDING) != 0u) return 1.0;
+    if (m.kind == MATERIAL_BIREFRINGENT) return 1.0;  // air on both sides of the plate
     float n = spectrum_eval(m.ior_n_spectrum, lambda);
     // Dielectrics keep their front normal: ω on the front side lies in the exterior (η = 1).
     return dot(ng, wi) > 0.0 ? 1.0 / n : n;

@@ -212,6 +212,7 @@ pub fn describe_scene(s: &Scene, mode: crate::scene::RenderMode) -> String {
             MaterialKind::RoughDielectric { .. } => "rough dielectric (Harvey–Shack)",
             MaterialKind::ThinFilm { .. } => "thin film",
             MaterialKind::Grating { .. } => "diffraction grating",
+            MaterialKind::Birefringent { .. } => "birefringent slab",
         };
         let emission = if m.emission.is_some() { " + emission" } else { "" };
         let _ = writeln!(o, "    {}: {kind}{emission}", m.name);

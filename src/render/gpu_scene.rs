@@ -5,7 +5,7 @@ use crate::gpu::{Buffer, Context, GpuError};
 use crate::layout::{self, Globals, GpuDistantLight, GpuMaterial, B};
 use crate::scene::bvh::{self, BvhLayout, GpuBvh};
 use crate::scene::environment_map::EnvMapSampler;
-use crate::scene::{MaterialKind, Projection, Psd, Scene};
+use crate::scene::{BirefringentSlab, DeltaN, MaterialKind, OpticAxis, Projection, Psd, Scene};
 use std::time::Duration;
 
 /// Light-selection probabilities of NEE: each non-empty category (the emissive triangles
@@ -217,6 +217,11 @@ pub fn materials_with_tables(scene: &Scene, base: usize, tables: &mut Vec<f32>) 
             ]);
             continue;
         }
+        if let MaterialKind::Birefringent { slab, .. } = &m.kind {
+            g.table_offset = (base + tables.len()) as u32;
+            tables.extend(birefringent_table(slab));
+            continue;
+        }
         if let MaterialKind::ThinFilm { layers, substrate, .. } = &m.kind {
             use crate::bsdf_tables::thin_film::{pack_stack, FilmLayer, FilmStack};
             g.table_offset = (base + tables.len()) as u32;
@@ -250,6 +255,34 @@ pub fn materials_with_tables(scene: &Scene, base: usize, tables: &mut Vec<f32>) 
     out
 }
 
+/// A birefringent slab's parameters at its `table_offset` (layout.rs BIREF_PARAM_*).
+pub fn birefringent_table(slab: &BirefringentSlab) -> Vec<f32> {
+    let axis = match slab.axis {
+        OpticAxis::InPlane(v) | OpticAxis::Radial(v) | OpticAxis::Crystal(v) => v,
+    };
+    let mut t = vec![0.0f32; layout::BIREF_PARAM_TEXELS as usize];
+    t[layout::BIREF_PARAM_THICKNESS as usize] = slab.thickness_um;
+    let a = layout::BIREF_PARAM_AXIS as usize;
+    t[a..a + 3].copy_from_slice(&axis.to_array());
+    match &slab.delta_n {
+        DeltaN::Constant(dn) => t[layout::BIREF_PARAM_DELTA_N as usize] = *dn,
+        DeltaN::Texture(tex) => {
+            t[layout::BIREF_PARAM_DELTA_N as usize] = tex.scale;
+            t[layout::BIREF_PARAM_TEX_WIDTH as usize] = tex.width as f32;
+            t[layout::BIREF_PARAM_TEX_HEIGHT as usize] = tex.height as f32;
+            for (off, v) in [
+                (layout::BIREF_PARAM_TEX_ORIGIN, tex.origin),
+                (layout::BIREF_PARAM_TEX_U, tex.u / tex.u.length_squared()),
+                (layout::BIREF_PARAM_TEX_V, tex.v / tex.v.length_squared()),
+            ] {
+                t[off as usize..off as usize + 3].copy_from_slice(&v.to_array());
+            }
+            t.extend_from_slice(&tex.texels);
+        }
+    }
+    t
+}
+
 /// Packs a scene's materials (without table offsets: see `materials_with_tables`).
 pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
     scene
@@ -274,6 +307,14 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
                     (layout::MATERIAL_ROUGH_DIELECTRIC, Some(ior), Some(surface))
                 }
                 MaterialKind::Grating { ior, .. } => (layout::MATERIAL_GRATING, Some(ior), None),
+                MaterialKind::Birefringent { ior, slab } => {
+                    g.flags |= match slab.axis {
+                        OpticAxis::InPlane(_) => 0,
+                        OpticAxis::Radial(_) => layout::MATERIAL_BIREF_RADIAL_AXIS,
+                        OpticAxis::Crystal(_) => layout::MATERIAL_BIREF_CRYSTAL_AXIS,
+                    };
+                    (layout::MATERIAL_BIREFRINGENT, Some(ior), None)
+                }
                 MaterialKind::ThinFilm {
                     substrate,
                     free_standing,

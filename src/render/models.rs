@@ -81,6 +81,11 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
                 grating.profile, grating.period_um
             ),
         },
+        MaterialKind::Birefringent { slab, .. } => format!(
+            "birefringent slab, {} µm: Fresnel interfaces around a linear retarder (δ ∝ 1/λ, all internal \
+             reflections summed incoherently), delta lobes; the same in every mode",
+            slab.thickness_um
+        ),
         MaterialKind::ThinFilm {
             layers, free_standing, ..
         } => {

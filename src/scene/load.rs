@@ -86,6 +86,14 @@
 //! substrate = "bk7"           # optional IOR; omitted: a free-standing film (soap bubble) with
 //!                             # the outside on both sides
 //!
+//! [[material]]
+//! name = "stressed"
+//! type = "birefringent"       # birefringent slab (§6.7): see load/birefringent.rs
+//! ior = 1.49                  # mean index
+//! thickness = 2000.0          # µm
+//! delta_n = 5e-4              # or dn_texture = { path, origin, u, v, scale }
+//! direction = [1, 0, 0]       # optic axis (or radial_center, or optic_axis = a crystal axis)
+//!
 //! [[shape]]
 //! type = "obj"                # obj | quad | disk | box | sphere | cylinder
 //! file = "meshes/bunny.obj"   # obj only, relative to the scene file's folder
@@ -158,6 +166,8 @@ use std::path::Path;
 
 pub use super::error::SceneError;
 
+mod birefringent;
+
 /// Read and load the scene file at `path`.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
     let text = std::fs::read_to_string(path).map_err(|e| SceneError {
@@ -186,7 +196,8 @@ pub fn load_str(text: &str, source: &Path) -> Result<Scene, SceneError> {
 
 const SHAPE_TYPES: &str = "obj, quad, disk, box, sphere, cylinder";
 const LIGHT_TYPES: &str = "distant, environment";
-const MATERIAL_TYPES: &str = "lambertian, dielectric, conductor, rough_conductor, rough_dielectric, thin_film, grating";
+const MATERIAL_TYPES: &str =
+    "lambertian, dielectric, conductor, rough_conductor, rough_dielectric, thin_film, grating, birefringent";
 const PSD_TYPES: &str = "abc, gaussian";
 /// Largest environment map accepted (texels): 2^27, e.g. 16384 × 8192.
 const MAX_ENV_TEXELS: usize = 1 << 27;
@@ -617,6 +628,15 @@ impl Builder<'_> {
                 "dielectric" | "conductor" => &["ior"],
                 "rough_conductor" | "rough_dielectric" => &["ior", "sigma_h", "psd"],
                 "thin_film" => &["layers", "substrate"],
+                "birefringent" => &[
+                    "ior",
+                    "thickness",
+                    "delta_n",
+                    "dn_texture",
+                    "direction",
+                    "radial_center",
+                    "optic_axis",
+                ],
                 "grating" => &[
                     "ior",
                     "profile",
@@ -634,7 +654,11 @@ impl Builder<'_> {
                     )
                 }
             };
-            let present: [(&str, Option<Range<usize>>); 12] = [
+            let present: [(&str, Option<Range<usize>>); 16] = [
+                ("thickness", m.thickness.as_ref().map(|v| v.span())),
+                ("delta_n", m.delta_n.as_ref().map(|v| v.span())),
+                ("dn_texture", m.dn_texture.as_ref().map(|v| v.span())),
+                ("optic_axis", m.optic_axis.as_ref().map(|v| v.span())),
                 ("profile", m.profile.as_ref().map(|v| v.span())),
                 ("period", m.period.as_ref().map(|v| v.span())),
                 ("height", m.height.as_ref().map(|v| v.span())),
@@ -709,6 +733,7 @@ impl Builder<'_> {
                 need(self, m.ior.is_some(), "ior", "a refractive index")?;
                 let ior = self.ior(m.ior.as_ref().unwrap(), &f("ior"))?;
                 match kind {
+                    "birefringent" => self.birefringent(m, &f, ior, m.ior.as_ref().unwrap().span())?,
                     "grating" => {
                         need(self, m.period.is_some(), "period", "the grating period in µm")?;
                         need(self, m.height.is_some(), "height", "the groove height in µm")?;

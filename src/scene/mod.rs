@@ -3,7 +3,8 @@
 //! Files: `model.rs` (the contract), `load.rs` (format + validation), `raw.rs` (serde view
 //! of the file), `error.rs` ([`SceneError`] and span → line/column/field), `shapes.rs`
 //! (procedural geometry), `transform.rs`, `obj.rs` (OBJ meshes), `bvh.rs`,
-//! `environment_map.rs` (luminance sampling tables of an environment map).
+//! `environment_map.rs` (luminance sampling tables of an environment map), `texture.rs`
+//! (grayscale material textures).
 
 pub mod bvh;
 pub mod environment_map;
@@ -13,6 +14,7 @@ pub mod model;
 pub mod obj;
 mod raw;
 pub mod shapes;
+pub mod texture;
 pub mod transform;
 
 pub use load::{load, load_str, SceneError};

@@ -76,6 +76,49 @@ pub struct GratingSpec {
     pub direction: GratingDirection,
 }
 
+/// Where a birefringent slab's optic axis points (PHYSICS.md §6.7).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OpticAxis {
+    /// A world direction projected onto the surface: an in-plane axis (plane stress).
+    InPlane(Vec3),
+    /// In the surface, radially away from a world point (hoop or radial stress about a hole).
+    Radial(Vec3),
+    /// A fixed 3D crystal axis (unit, world space), not projected.
+    Crystal(Vec3),
+}
+
+/// A grayscale Δn map on a planar projection: the image spans `origin + s·u + t·v`,
+/// s, t ∈ [0, 1] (s along the image's width, t down its height from the top row), sampled
+/// bilinearly between texel centres and clamped at the edges; Δn = scale × value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeltaNTexture {
+    pub path: PathBuf,
+    pub width: u32,
+    pub height: u32,
+    /// Row-major, top row first, the image's values as stored (PNG: integer / max; EXR: as is).
+    pub texels: Vec<f32>,
+    pub origin: Vec3,
+    pub u: Vec3,
+    pub v: Vec3,
+    pub scale: f32,
+}
+
+/// The birefringence Δn = n_e − n_o of a slab: constant or from a texture (stress patterns).
+#[derive(Clone, Debug, PartialEq)]
+pub enum DeltaN {
+    Constant(f32),
+    Texture(DeltaNTexture),
+}
+
+/// A birefringent dielectric slab (§6.7): thickness, Δn and the optic axis; the material's
+/// `ior` is the mean index (n_o = n − Δn/2, n_e = n + Δn/2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BirefringentSlab {
+    pub thickness_um: f32,
+    pub delta_n: DeltaN,
+    pub axis: OpticAxis,
+}
+
 /// One layer of a thin-film stack: thickness (nm) and IOR.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FilmLayer {
@@ -115,6 +158,9 @@ pub enum MaterialKind {
     /// transmission when the substrate is transparent or absent (a free-standing film).
     /// Reflective 1D diffraction grating (§6.6) on a conductor or dielectric base.
     Grating { ior: Ior, grating: GratingSpec },
+    /// Birefringent dielectric slab (§6.7): a thin two-sided plate, delta reflection and
+    /// (undeviated) transmission through a linear retarder between two Fresnel interfaces.
+    Birefringent { ior: Ior, slab: BirefringentSlab },
     /// A free-standing film (no substrate) has the outside (η = 1) as its substrate.
     ThinFilm {
         layers: Vec<FilmLayer>,

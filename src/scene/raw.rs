@@ -77,10 +77,27 @@ pub(crate) struct RawMaterial {
     pub duty: Option<S<f64>>,
     pub direction: Option<S<[f64; 3]>>,
     pub radial_center: Option<S<[f64; 3]>>,
+    /// `birefringent` only: slab thickness (µm), constant Δn or a Δn texture, a 3D crystal
+    /// axis (else `direction` / `radial_center` give an in-plane axis).
+    pub thickness: Option<S<f64>>,
+    pub delta_n: Option<S<f64>>,
+    pub dn_texture: Option<S<RawDnTexture>>,
+    pub optic_axis: Option<S<[f64; 3]>>,
     /// `thin_film` only: the layers, the first facing the outside.
     pub layers: Option<S<Vec<S<RawLayer>>>>,
     /// `thin_film` only: the substrate's IOR (omitted: a free-standing film).
     pub substrate: Option<S<RawIor>>,
+}
+
+/// `dn_texture = { path = "...", origin = [..], u = [..], v = [..], scale = .. }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawDnTexture {
+    pub path: S<String>,
+    pub origin: S<[f64; 3]>,
+    pub u: S<[f64; 3]>,
+    pub v: S<[f64; 3]>,
+    pub scale: S<f64>,
 }
 
 #[derive(Debug, Deserialize)]
