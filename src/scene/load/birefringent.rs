@@ -137,3 +137,119 @@ impl Builder<'_> {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::scene::{load_str, DeltaN, MaterialKind, OpticAxis, Scene};
+    use std::path::Path;
+
+    fn scene(material: &str) -> String {
+        format!(
+            "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [8, 8]\n\
+             [[material]]\nname = \"plate\"\ntype = \"birefringent\"\n{material}\n\
+             [[shape]]\ntype = \"quad\"\nsize = [1, 1]\nmaterial = \"plate\"\n\
+             [[light]]\ntype = \"environment\"\nradiance = 1.0\n"
+        )
+    }
+
+    fn load(material: &str, file: &Path) -> Result<Scene, String> {
+        load_str(&scene(material), file).map_err(|e| e.to_string())
+    }
+
+    fn slab(s: &Scene) -> &crate::scene::BirefringentSlab {
+        match &s.materials[0].kind {
+            MaterialKind::Birefringent { slab, .. } => slab,
+            k => panic!("{k:?}"),
+        }
+    }
+
+    #[test]
+    fn accepts_every_form() {
+        let f = Path::new("t.toml");
+        let s = load("ior = 1.49\nthickness = 2000.0\ndelta_n = -5e-4", f).unwrap();
+        assert_eq!(slab(&s).thickness_um, 2000.0);
+        assert_eq!(slab(&s).delta_n, DeltaN::Constant(-5e-4));
+        assert_eq!(slab(&s).axis, OpticAxis::InPlane(glam::Vec3::X));
+        let s = load(
+            "ior = { cauchy = [1.48, 0.004] }\nthickness = 16.19\ndelta_n = 0.0091\noptic_axis = [0, 0, 2]",
+            f,
+        )
+        .unwrap();
+        assert_eq!(slab(&s).axis, OpticAxis::Crystal(glam::Vec3::Z));
+        let s = load(
+            "ior = 1.5\nthickness = 1.0\ndelta_n = 0.0\nradial_center = [1, 2, 3]",
+            f,
+        )
+        .unwrap();
+        assert_eq!(slab(&s).axis, OpticAxis::Radial(glam::Vec3::new(1.0, 2.0, 3.0)));
+
+        // A 3 × 2 8-bit grayscale PNG next to the scene file.
+        let dir = std::env::temp_dir().join(format!("glint-biref-load-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = std::fs::File::create(dir.join("dn.png")).unwrap();
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(file), 3, 2);
+        enc.set_color(png::ColorType::Grayscale);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.write_header()
+            .unwrap()
+            .write_image_data(&[0, 51, 255, 102, 204, 0])
+            .unwrap();
+        let tex = "ior = 1.5\nthickness = 100.0\n\
+                   dn_texture = { path = \"dn.png\", origin = [0, 0, 0], u = [2, 0, 0], v = [0, -1, 0], scale = 1e-3 }";
+        let s = load(tex, &dir.join("s.toml")).unwrap();
+        let DeltaN::Texture(t) = &slab(&s).delta_n else {
+            panic!()
+        };
+        assert_eq!((t.width, t.height, t.scale), (3, 2, 1e-3));
+        assert_eq!(t.texels, [0.0, 0.2, 1.0, 0.4, 0.8, 0.0]);
+        let packed = crate::render::gpu_scene::birefringent_table(slab(&s));
+        use crate::layout::*;
+        assert_eq!(packed[BIREF_PARAM_TEX_WIDTH as usize], 3.0);
+        assert_eq!(packed[BIREF_PARAM_TEX_U as usize], 0.5); // u / |u|²
+        assert_eq!(packed[BIREF_PARAM_TEX_V as usize + 1], -1.0);
+        assert_eq!(packed.len(), BIREF_PARAM_TEXELS as usize + 6);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn errors_name_file_position_and_field() {
+        let f = Path::new("t.toml");
+        for (body, field, what) in [
+            ("ior = 1.5\ndelta_n = 1e-3", "material[0].thickness", "needs `thickness`"),
+            ("ior = 1.5\nthickness = -1.0\ndelta_n = 1e-3", "material[0].thickness", "positive"),
+            ("ior = 1.5\nthickness = 1.0", "material[0].delta_n", "needs `delta_n`"),
+            ("ior = 1.5\nthickness = 1.0\ndelta_n = 1.5", "material[0].delta_n", "below 1"),
+            ("thickness = 1.0\ndelta_n = 1e-3", "material[0].ior", "needs `ior`"),
+            ("ior = \"au\"\nthickness = 1.0\ndelta_n = 1e-3", "material[0].ior", "transparent"),
+            ("ior = 1.5\nthickness = 1.0\ndelta_n = 1e-3\nsigma_h = 0.1", "material[0].sigma_h", "not a field"),
+            (
+                "ior = 1.5\nthickness = 1.0\ndelta_n = 1e-3\ndirection = [1, 0, 0]\noptic_axis = [0, 0, 1]",
+                "material[0].optic_axis",
+                "one of",
+            ),
+            ("ior = 1.5\nthickness = 1.0\ndelta_n = 1e-3\ndirection = [0, 0, 0]", "material[0].direction", "zero"),
+            (
+                "ior = 1.5\nthickness = 1.0\ndelta_n = 1e-3\n\
+                 dn_texture = { path = \"a.png\", origin = [0, 0, 0], u = [1, 0, 0], v = [0, 1, 0], scale = 1 }",
+                "material[0].dn_texture",
+                "not both",
+            ),
+            (
+                "ior = 1.5\nthickness = 1.0\n\
+                 dn_texture = { path = \"missing.png\", origin = [0, 0, 0], u = [1, 0, 0], v = [0, 1, 0], scale = 1e-3 }",
+                "material[0].dn_texture.path",
+                "missing.png",
+            ),
+            (
+                "ior = 1.5\nthickness = 1.0\n\
+                 dn_texture = { path = \"a.tga\", origin = [0, 0, 0], u = [1, 0, 0], v = [0, 1, 0], scale = 1e-3 }",
+                "material[0].dn_texture.path",
+                ".png or .exr",
+            ),
+        ] {
+            let e = load(body, f).err().unwrap_or_else(|| panic!("accepted {body}"));
+            let prefix_ok = e.starts_with("t.toml:") && e.split(':').nth(1).is_some_and(|l| l.parse::<u32>().is_ok());
+            assert!(prefix_ok && e.contains(field) && e.contains(what), "{body}: {e}");
+        }
+    }
+}
