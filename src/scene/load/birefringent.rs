@@ -252,4 +252,20 @@ mod tests {
             assert!(prefix_ok && e.contains(field) && e.contains(what), "{body}: {e}");
         }
     }
+
+    #[test]
+    fn bike_parts_scene_loads() {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/bike-parts.toml");
+        let s = crate::scene::load(&p).unwrap_or_else(|e| panic!("{e}"));
+        let textured = s
+            .materials
+            .iter()
+            .filter(|m| matches!(&m.kind, MaterialKind::Birefringent { slab, .. } if matches!(slab.delta_n, DeltaN::Texture(_))))
+            .count();
+        assert_eq!(textured, 2);
+        assert!(s
+            .materials
+            .iter()
+            .any(|m| matches!(m.kind, MaterialKind::Grating { .. })));
+    }
 }
