@@ -121,6 +121,19 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
     } else {
         reasons.push("polarization on: Fresnel interfaces polarize light (Stokes vectors, Mueller matrices)".into());
     }
+    let retarders: Vec<&str> = scene
+        .materials
+        .iter()
+        .filter(|m| matches!(m.kind, MaterialKind::Birefringent { .. }))
+        .map(|m| m.name.as_str())
+        .collect();
+    if !retarders.is_empty() {
+        reasons.push(format!(
+            "{} retard (birefringent slabs): polarization is carried in every mode, ray-optics included \
+             (classical polarization optics), with four wavelengths (δ ∝ 1/λ; the plate does not deviate rays)",
+            retarders.join(", ")
+        ));
+    }
     let sensitive: Vec<&str> = scene
         .materials
         .iter()

@@ -267,5 +267,15 @@ mod tests {
             .materials
             .iter()
             .any(|m| matches!(m.kind, MaterialKind::Grating { .. })));
+        // Model selection: the retarders need polarization in every mode, ray-optics included.
+        for mode in crate::scene::RenderMode::ALL {
+            let models = crate::render::models::choose(&s, mode);
+            assert!(models.polarization && !models.lambertian_only && !models.coherence_solve);
+            assert!(
+                models.reasons.iter().any(|r| r.starts_with("reflector, lever retard")),
+                "{:?}",
+                models.reasons
+            );
+        }
     }
 }
