@@ -204,3 +204,60 @@ fn stressed_plate_between_crossed_polarizers() {
     let _ = std::fs::remove_dir_all(&dir);
     common::assert_no_validation_errors();
 }
+
+/// White furnace through the renderer: a closed box of birefringent sheets in a uniform
+/// environment of radiance 1 must vanish (R + T = 1 at every sheet, all four modes): every pixel
+/// sees radiance 1 whatever the retardance, the polarization and the number of crossings. (A
+/// box: flat faces, so no shading-normal rejections, which end paths on smooth spheres with
+/// any delta material.)
+#[test]
+fn birefringent_box_vanishes_in_a_white_furnace() {
+    let scene = common::scene(
+        r#"
+        [camera]
+        position = [0, 0, 3]
+        look_at = [0, 0, 0]
+        fov = 45
+        resolution = [16, 16]
+        [[material]]
+        name = "sheet"
+        type = "birefringent"
+        ior = { cauchy = [1.5, 0.005] }
+        thickness = 500.0
+        delta_n = 2e-3
+        radial_center = [0.3, 0.2, 0.0]
+        [[shape]]
+        type = "box"
+        size = [1.2, 1.2, 1.2]
+        material = "sheet"
+        transform = { rotate = [30, 40, 0] }
+        [[light]]
+        type = "environment"
+        radiance = 1.0
+        spectrum = "E"
+        "#,
+    );
+    let ctx = common::context();
+    for mode in RenderMode::ALL {
+        let mut o = RenderOptions::from_scene(&scene);
+        o.spp = 16;
+        o.max_depth = 32;
+        o.seed = 3;
+        o.mode = mode;
+        let r = render(&ctx, &scene, &o, Hooks::default()).unwrap();
+        assert_eq!(r.dropped_samples, 0);
+        // Each pixel is an independent estimate of 1 (the coherent and pc-sampling modes carry
+        // λ₀ only, so their pixels are noisier): the image mean against 1 with its standard error.
+        let y: Vec<f64> = r.xyz.iter().map(|p| p[1] as f64).collect();
+        let n = y.len() as f64;
+        let mean = y.iter().sum::<f64>() / n;
+        let sem = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+        println!("{}: furnace mean Y = {mean:.5} ± {sem:.5}", mode.name());
+        assert!(
+            (mean - 1.0).abs() < 4.5 * sem + 1e-3,
+            "{}: mean {mean} ± {sem}",
+            mode.name()
+        );
+    }
+    common::assert_no_validation_errors();
+}
