@@ -4,7 +4,8 @@
 //! of the file), `error.rs` ([`SceneError`] and span → line/column/field), `shapes.rs`
 //! (procedural geometry), `transform.rs`, `obj.rs` (OBJ meshes), `bvh.rs`,
 //! `environment_map.rs` (luminance sampling tables of an environment map), `sky.rs` (the
-//! Preetham daylight model baked into an environment map plus a sun).
+//! Preetham daylight model baked into an environment map plus a sun), `texture.rs`
+//! (grayscale material textures).
 
 pub mod bvh;
 pub mod environment_map;
@@ -15,6 +16,7 @@ pub mod obj;
 mod raw;
 pub mod shapes;
 pub mod sky;
+pub mod texture;
 pub mod transform;
 
 pub use load::{load, load_str, SceneError};
