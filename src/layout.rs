@@ -49,6 +49,10 @@ pub const MATERIAL_THIN_FILM: u32 = 5;
 /// Reflective diffraction grating (§6.6); `table_offset` points at its packed parameters
 /// (glsl/bsdf/grating_bsdf.glsl).
 pub const MATERIAL_GRATING: u32 = 6;
+/// Thin film over a Harvey–Shack rough conductor (§6.5 coated rough base, §6.4);
+/// `table_offset` points at its Harvey–Shack tables, followed by its packed film
+/// (glsl/bsdf/coated_rough.glsl).
+pub const MATERIAL_COATED_ROUGH: u32 = 8;
 /// Material flags (`GpuMaterial::flags`).
 pub const MATERIAL_EMISSIVE: u32 = 1;
 pub const MATERIAL_TWO_SIDED_EMISSION: u32 = 2;
@@ -58,6 +62,9 @@ pub const MATERIAL_DISPERSIVE: u32 = 4;
 pub const MATERIAL_FILM_FREE_STANDING: u32 = 8;
 /// Thin film on an absorbing substrate: reflection only.
 pub const MATERIAL_FILM_OPAQUE: u32 = 16;
+/// Film thicknesses modulated by procedural noise (thin films and coated rough bases): the
+/// noise parameters follow the packed stack (glsl/bsdf/thickness_noise.glsl).
+pub const MATERIAL_FILM_THICKNESS_NOISE: u32 = 256;
 /// PSD families (`GpuMaterial::surface.y`).
 pub const PSD_ABC: u32 = 0;
 pub const PSD_GAUSSIAN: u32 = 1;
@@ -429,6 +436,8 @@ pub fn glsl_header() -> String {
         ("MATERIAL_ROUGH_DIELECTRIC", MATERIAL_ROUGH_DIELECTRIC),
         ("MATERIAL_THIN_FILM", MATERIAL_THIN_FILM),
         ("MATERIAL_GRATING", MATERIAL_GRATING),
+        ("MATERIAL_COATED_ROUGH", MATERIAL_COATED_ROUGH),
+        ("MATERIAL_FILM_THICKNESS_NOISE", MATERIAL_FILM_THICKNESS_NOISE),
         ("MATERIAL_FILM_FREE_STANDING", MATERIAL_FILM_FREE_STANDING),
         ("MATERIAL_FILM_OPAQUE", MATERIAL_FILM_OPAQUE),
         ("MATERIAL_EMISSIVE", MATERIAL_EMISSIVE),

@@ -22,6 +22,7 @@
 #include "bsdf/harvey_shack.glsl"
 #include "bsdf/microfacet.glsl"
 #include "bsdf/thin_film_bsdf.glsl"
+#include "bsdf/coated_rough.glsl"
 #ifndef GLINT_NO_GRATING
 #include "bsdf/grating_bsdf.glsl"
 #endif
@@ -100,9 +101,20 @@ bool bsdf_coherence_sensitive(uint material, uint lobe_bits) {
 #ifdef GLINT_LAMBERTIAN_ONLY
     return false;
 #else
-    return material_is_rough(materials[material]) && (lobe_bits & LOBE_DELTA_BIT) == 0u && !mode_ray_optics();
+    GpuMaterial m = materials[material];
+    return (material_is_rough(m) || m.kind == MATERIAL_COATED_ROUGH) && (lobe_bits & LOBE_DELTA_BIT) == 0u &&
+           !mode_ray_optics();
 #endif
 }
+
+#ifndef GLINT_LAMBERTIAN_ONLY
+// A coated rough material without a film is its rough conductor base, bit for bit
+// (coated_rough.glsl); callers then take the rough conductor's branches.
+GpuMaterial coated_or_bare(GpuMaterial m) {
+    if (m.kind == MATERIAL_COATED_ROUGH && coated_bare(m)) m.kind = MATERIAL_ROUGH_CONDUCTOR;
+    return m;
+}
+#endif
 
 #ifndef GLINT_LAMBERTIAN_ONLY
 // Σ_surf = W Θ⁻¹ Wᵀ (µm⁻², local tangent frame f) of a bundle with diffusivity d_in in the
@@ -121,6 +133,20 @@ float bsdf_eval(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi)
         return lambertian_eval(spectrum_eval(m.albedo_spectrum, lambda), ns, ng, wo, wi);
     }
 #ifndef GLINT_LAMBERTIAN_ONLY
+    m = coated_or_bare(m);
+    if (m.kind == MATERIAL_COATED_ROUGH) {
+        // Film at its packed thickness: this value only gates NEE (sample_bsdf.comp); the solve
+        // evaluates the lobe at the hit (bsdf_mueller).
+        if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION)) return 0.0;
+        LocalFrame f = local_frame(ns);
+        vec2 eta = material_eta(m, lambda);
+        vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
+        Coated c = coated_at(m, lambda, 1.0);
+        if (mode_ray_optics()) return coated_classical_eval(c, lambda, eta, wo_l, wi_l);
+        vec3 sig = vec3(0.0);
+        if (mode_pc_sampling()) sig = rough_surface_sigma(eta, lambda, wi, wi_l.z, pc_bound_d(), interaction_s_axis(-wi, wo, f.t), f);
+        return coated_scatter_eval(c, lambda, eta, wo_l, wi_l, sig);
+    }
     if (material_is_rough(m)) {
         uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
         if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return 0.0;
@@ -145,6 +171,16 @@ float bsdf_pdf(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi) 
     GpuMaterial m = materials[material];
     if (m.kind == MATERIAL_LAMBERTIAN) return lambertian_pdf(ns, ng, wi);
 #ifndef GLINT_LAMBERTIAN_ONLY
+    m = coated_or_bare(m);
+    if (m.kind == MATERIAL_COATED_ROUGH) {
+        LocalFrame f = local_frame(ns);
+        vec2 eta = material_eta(m, lambda);
+        vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
+        Coated c = coated_at(m, lambda, 1.0);  // the pdf does not depend on the thickness
+        if (mode_ray_optics()) return coated_classical_pdf(c, lambda, eta, wo_l, wi_l);
+        float sig = mode_pc_sampling() ? pc_sampling_sigma(lambda, 1.0) : -1.0;
+        return coated_scatter_pdf(c, lambda, eta, wo_l, wi_l, sig);
+    }
     if (material_is_rough(m)) {
         uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
         if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return 0.0;
@@ -173,6 +209,9 @@ struct BsdfSample {
 // (pc-sampling), classical microfacet (ray-optics).
 bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec4 u, out BsdfSample s) {
     GpuMaterial m = materials[material];
+#ifndef GLINT_LAMBERTIAN_ONLY
+    m = coated_or_bare(m);
+#endif
     s.wi = vec3(0.0, 0.0, 1.0);
     s.pdf = 0.0;
     s.lobe = LOBE_REFLECTION;
@@ -223,7 +262,37 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
         if (!film_sample(m, lambda, wo_l, u.x, mode_ray_optics(), wi_l, pmf, lobe)) return false;
         s.lobe = lobe | LOBE_DELTA_BIT;
         s.pdf = pmf;
-        s.weight = film_mueller(m, lambda, wo_l, wi_l, lobe, mode_ray_optics())[0][0] / pmf;
+        s.weight = film_mueller(m, lambda, wo_l, wi_l, lobe, mode_ray_optics(), film_thickness_scale(m, m.table_offset, p))[0][0] / pmf;
+    } else if (m.kind == MATERIAL_COATED_ROUGH) {
+        Coated c = coated_at(m, lambda, coated_scale_at(m, p));
+        bool spec;
+        float pdf;
+        if (mode_ray_optics()) {
+            if (!coated_classical_sample(c, lambda, eta, wo_l, u.xyz, wi_l, pdf, spec)) return false;
+        } else {
+            float sig = mode_pc_sampling() ? pc_sampling_sigma(lambda, 1.0) : -1.0;
+            if (!coated_sample(c, lambda, eta, wo_l, u, sig, wi_l, pdf, spec)) return false;
+        }
+        s.pdf = pdf;
+        s.lobe = LOBE_REFLECTION | (spec ? LOBE_DELTA_BIT : 0u);
+        if (spec) {
+            mat4 Ms = mode_ray_optics() ? coated_classical_delta_mueller(c, lambda, wo_l)
+                                        : coated_specular_mueller(c, lambda, wo_l);
+            s.weight = Ms[0][0] / pdf;
+        } else {
+            float fv;
+            if (mode_ray_optics()) {
+                fv = coated_classical_eval(c, lambda, eta, wo_l, wi_l);
+            } else {
+                vec3 sig3 = vec3(0.0);
+                vec3 wi_w = from_local(f, wi_l);
+                if (mode_pc_sampling()) {
+                    sig3 = rough_surface_sigma(eta, lambda, wi_w, wi_l.z, pc_bound_d(), interaction_s_axis(-wi_w, wo, f.t), f);
+                }
+                fv = coated_scatter_eval(c, lambda, eta, wo_l, wi_l, sig3);
+            }
+            s.weight = fv * abs(wi_l.z) / pdf;
+        }
     } else if (mode_ray_optics()) {
         uint lobe;
         float pdf;
@@ -279,6 +348,7 @@ FresnelLobe bsdf_lobe(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, ve
 #ifdef GLINT_LAMBERTIAN_ONLY
     return fresnel_lobe_zero();
 #else
+    m = coated_or_bare(m);
     LocalFrame f = local_frame(ns);
     vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
     vec2 eta = material_eta(m, lambda);
@@ -311,7 +381,23 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
         uint lobe = lobe_bits & 255u;
         if (!geometric_side_ok(ng, wo, wi, lobe)) return mat4(0.0);
         LocalFrame f = local_frame(ns);
-        return film_mueller(m, lambda, to_local(f, wo), to_local(f, wi), lobe, mode_ray_optics());
+        return film_mueller(m, lambda, to_local(f, wo), to_local(f, wi), lobe, mode_ray_optics(),
+                            film_thickness_scale(m, m.table_offset, p));
+    }
+    if (m.kind == MATERIAL_COATED_ROUGH && !coated_bare(m)) {
+        if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION) || (lobe_bits & 255u) != LOBE_REFLECTION) return mat4(0.0);
+        LocalFrame f = local_frame(ns);
+        vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
+        vec2 eta = material_eta(m, lambda);
+        Coated c = coated_at(m, lambda, coated_scale_at(m, p));
+        bool delta = (lobe_bits & LOBE_DELTA_BIT) != 0u;
+        if (mode_ray_optics()) {
+            return delta ? coated_classical_delta_mueller(c, lambda, wo_l)
+                         : fresnel_lobe_mueller(coated_classical_lobe(c, lambda, eta, wo_l, wi_l));
+        }
+        if (delta) return coated_specular_mueller(c, lambda, wo_l);
+        vec3 sig = d_in == vec3(0.0) ? vec3(0.0) : rough_surface_sigma(eta, lambda, wi, wi_l.z, d_in, e1, f);
+        return fresnel_lobe_mueller(coated_scatter_lobe(c, lambda, eta, wo_l, wi_l, sig));
     }
 #endif
     return fresnel_lobe_mueller(bsdf_lobe(material, lambda, ns, ng, wo, wi, lobe_bits, d_in, e1));
@@ -324,11 +410,15 @@ float bsdf_lobe_density(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, v
 #ifdef GLINT_LAMBERTIAN_ONLY
     return 0.0;
 #else
-    GpuMaterial m = materials[material];
+    GpuMaterial m = coated_or_bare(materials[material]);
     uint lobe = lobe_bits & 255u;
     LocalFrame f = local_frame(ns);
     vec3 wo_l = to_local(f, wo);
     vec2 eta = material_eta(m, lambda);
+    if (m.kind == MATERIAL_COATED_ROUGH) {
+        Coated c = coated_at(m, lambda, 1.0);
+        return mode_ray_optics() ? coated_classical_delta_pmf(c, lambda, wo_l) : 1.0 - coated_xi(c, lambda, wo_l);
+    }
     if (m.kind == MATERIAL_SMOOTH_DIELECTRIC) return smooth_dielectric_pmf(wo_l, eta.x, lobe);
     if (m.kind == MATERIAL_SMOOTH_CONDUCTOR) return 1.0;
 #ifndef GLINT_NO_GRATING

@@ -110,9 +110,16 @@ void film_airy_step(vec2 ri, vec2 ti, vec2 e, inout vec2 r, inout vec2 t) {
 }
 
 // r_s, r_p, t_s, t_p and the power transmittances of the stack at `off` (§6.5), light incident
-// at cosine cos_i ∈ [0, 1] from the incidence medium (see DIRECTION OF LIGHT).
-FilmAmplitudes film_amplitudes(uint off, float lambda_nm, float cos_i, float eta_ambient,
-                               bool from_substrate) {
+// at cosine cos_i ∈ [0, 1] from the incidence medium (see DIRECTION OF LIGHT), every layer
+// thickness scaled by d_scale (thickness noise; 1 = as packed, bit-exact).
+// rough_base (coated rough base, glsl/bsdf/coated_rough.glsl; forward only): the substrate is a
+// rough conductor of rms height base_sigma_um. Its interface amplitudes r carry the Debye–Waller
+// factor √α = exp(−½(2 k_v σ_h Re q_a)²) of the medium a just above it (the coherent reflection
+// of a rough interface, §6.4 α in amplitude form), and t := 1 with the exit medium := a, so that
+// t_s, t_p, T_s, T_p are the downward wave and its power flux arriving at the base (the field
+// that the base scatters), including every reflection between the base and the layers.
+FilmAmplitudes film_amplitudes_ext(uint off, float lambda_nm, float cos_i, float eta_ambient,
+                                   bool from_substrate, float d_scale, bool rough_base, float base_sigma_um) {
     float ci = clamp(cos_i, 0.0, 1.0);
     uint N = film_layer_count(off);
     float d_unused;
@@ -135,12 +142,24 @@ FilmAmplitudes film_amplitudes(uint off, float lambda_nm, float cos_i, float eta
         float d_a;
         vec2 eta_a = m == 0u ? vec2(eta0, 0.0)
                              : film_medium(off, N, m, from_substrate, eta_ambient, lambda_nm, d_a);
+        d_a *= d_scale;
         if (m == 0u) d_a = 0.0;
         if (m > 0u && !(d_a > 0.0)) continue;
         vec2 q_a = m == 0u ? vec2(q0, 0.0) : film_q(eta_a, eta0, q0);
         vec2 ris, tis, rip, tip;
         film_interface(eta_a, q_a, eta_b, q_b, ris, tis, rip, tip);
         if (!have) {
+            if (rough_base) {
+                float x = 2.0 * (FILM_TWO_PI / (lambda_nm * 1e-3)) * base_sigma_um * q_a.x;
+                float sa = exp(-0.5 * min(x * x, 80.0));
+                ris *= sa;
+                rip *= sa;
+                tis = vec2(1.0, 0.0);
+                tip = vec2(1.0, 0.0);
+                q_exit = q_a;
+                eta_exit = eta_a;
+                f.eta_out = eta_a;
+            }
             f.rs = ris; f.ts = tis; f.rp = rip; f.tp = tip;
             have = true;
         } else {
@@ -164,6 +183,11 @@ FilmAmplitudes film_amplitudes(uint off, float lambda_nm, float cos_i, float eta
         f.Tp = 0.0;
     }
     return f;
+}
+
+FilmAmplitudes film_amplitudes(uint off, float lambda_nm, float cos_i, float eta_ambient,
+                               bool from_substrate) {
+    return film_amplitudes_ext(off, lambda_nm, cos_i, eta_ambient, from_substrate, 1.0, false, 0.0);
 }
 
 // Delta reflection Mueller matrix M_R = M(r_s, r_p) (§3.2) in the §1.4 frames of d_in and the
@@ -256,8 +280,12 @@ mat4 film_pc_reflection_mueller(uint off, float lambda_nm, float cos_i, float et
 // round-trip absorption A² = e^{−4 Im δ}: from the substrate upward, per polarization,
 //   R ← R_ab + T_ab T_ba A² R / (1 − R_ba A² R),   T ← T_ab A T / (1 − R_ba A² R).
 // Returns (R_s, R_p, T_s, T_p); R + T = 1 for lossless stacks, and a single film gives the
-// incoherent slab of §6.5.
-vec4 film_incoherent_powers(uint off, float lambda_nm, float cos_i, float eta_ambient, bool from_substrate) {
+// incoherent slab of §6.5. Layer thicknesses are scaled by d_scale (as film_amplitudes_ext).
+// to_base (coated rough base, ray-optics): the substrate interface is replaced by a perfect
+// absorber (R = 0, T = 1 into the medium just above the base): R is the layers' own reflection
+// and T the power reaching the base, where the classical microfacet lobe takes it over.
+vec4 film_incoherent_powers_ext(uint off, float lambda_nm, float cos_i, float eta_ambient, bool from_substrate,
+                                float d_scale, bool to_base) {
     float ci = clamp(cos_i, 0.0, 1.0);
     uint N = film_layer_count(off);
     float d_unused;
@@ -275,9 +303,18 @@ vec4 film_incoherent_powers(uint off, float lambda_nm, float cos_i, float eta_am
         float d_a;
         vec2 eta_a = m == 0u ? vec2(eta0, 0.0)
                              : film_medium(off, N, m, from_substrate, eta_ambient, lambda_nm, d_a);
+        d_a *= d_scale;
         if (m == 0u) d_a = 0.0;
         if (m > 0u && !(d_a > 0.0)) continue;
         vec2 q_a = m == 0u ? vec2(q0, 0.0) : film_q(eta_a, eta0, q0);
+        if (!have && to_base) {
+            P = vec4(0.0, 0.0, 1.0, 1.0);
+            have = true;
+            a_b = exp(-2.0 * kv * d_a * q_a.y);
+            eta_b = eta_a;
+            q_b = q_a;
+            continue;
+        }
         vec2 rs, ts, rp, tp, rs2, ts2, rp2, tp2;
         film_interface(eta_a, q_a, eta_b, q_b, rs, ts, rp, tp);
         film_interface(eta_b, q_b, eta_a, q_a, rs2, ts2, rp2, tp2);
@@ -305,6 +342,10 @@ vec4 film_incoherent_powers(uint off, float lambda_nm, float cos_i, float eta_am
         q_b = q_a;
     }
     return clamp(P, 0.0, 1.0);
+}
+
+vec4 film_incoherent_powers(uint off, float lambda_nm, float cos_i, float eta_ambient, bool from_substrate) {
+    return film_incoherent_powers_ext(off, lambda_nm, cos_i, eta_ambient, from_substrate, 1.0, false);
 }
 
 // A non-retarding Mueller matrix with power reflectances (or transmittances) x_s, x_p.

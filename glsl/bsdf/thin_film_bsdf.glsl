@@ -7,6 +7,7 @@
 #ifndef GLINT_THIN_FILM_BSDF_GLSL
 #define GLINT_THIN_FILM_BSDF_GLSL
 #include "bsdf/thin_film.glsl"
+#include "bsdf/thickness_noise.glsl"
 
 bool film_opaque(GpuMaterial m) { return (m.flags & MATERIAL_FILM_OPAQUE) != 0u; }
 
@@ -59,19 +60,28 @@ bool film_sample(GpuMaterial m, float lambda_nm, vec3 wo, float u, bool classica
     return wo.z != 0.0 && pmf > 0.0 && film_direction(m, lambda_nm, wo, lobe, wi);
 }
 
+// Thickness scale of the film packed at `stack` at the world point p: the material's thickness
+// noise (MATERIAL_FILM_THICKNESS_NOISE, parameters after the stack), else exactly 1.
+float film_thickness_scale(GpuMaterial m, uint stack, vec3 p) {
+    if ((m.flags & MATERIAL_FILM_THICKNESS_NOISE) == 0u) return 1.0;
+    return thickness_noise_scale(stack + 3u * film_layer_count(stack) + 3u, p);
+}
+
 // Mueller matrix of the recorded lobe for light arriving along −ω_i and leaving along ω_o, in
-// the §1.4 frames (d_in = −ω_i, d_out = ω_o): coherent amplitudes, or intensities (classical).
-mat4 film_mueller(GpuMaterial m, float lambda_nm, vec3 wo, vec3 wi, uint lobe, bool classical) {
+// the §1.4 frames (d_in = −ω_i, d_out = ω_o): coherent amplitudes, or intensities (classical);
+// layer thicknesses × d_scale (film_thickness_scale at the hit). The sampling pmfs above use the
+// packed thicknesses: any pmf > 0 is unbiased, and it keeps bsdf_pdf independent of the position.
+mat4 film_mueller(GpuMaterial m, float lambda_nm, vec3 wo, vec3 wi, uint lobe, bool classical, float d_scale) {
     bool back = wi.z < 0.0;
     bool reflect_lobe = lobe == 0u;
     if (wo.z * wi.z > 0.0 != reflect_lobe || (!reflect_lobe && film_opaque(m))) return mat4(0.0);
     if (classical) {
-        vec4 P = film_incoherent_powers(m.table_offset, lambda_nm, abs(wi.z), 1.0, back);
+        vec4 P = film_incoherent_powers_ext(m.table_offset, lambda_nm, abs(wi.z), 1.0, back, d_scale, false);
         if (reflect_lobe) return film_power_mueller(P.x, P.y);
         float ratio = film_side_index(m, lambda_nm, wo.z) / film_side_index(m, lambda_nm, wi.z);
         return (ratio * ratio) * film_power_mueller(P.z, P.w);
     }
-    FilmAmplitudes a = film_amplitudes(m.table_offset, lambda_nm, abs(wi.z), 1.0, back);
+    FilmAmplitudes a = film_amplitudes_ext(m.table_offset, lambda_nm, abs(wi.z), 1.0, back, d_scale, false, 0.0);
     return reflect_lobe ? film_reflection_mueller(a) : film_transmission_mueller(a);
 }
 #endif

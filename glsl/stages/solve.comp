@@ -78,7 +78,7 @@ PathModels path_models(uint slot, uint n, uint kind, vec3 wl) {
         uint mi = vertex_material(slot, v);
         GpuMaterial m = materials[mi];
         uint lobe = vertex_lobe(slot, v, n, kind, wl);
-        if (material_is_rough(m) && !classical) lambda_lobe = true;
+        if ((material_is_rough(m) || m.kind == MATERIAL_COATED_ROUGH) && !classical) lambda_lobe = true;
         if ((m.kind == MATERIAL_SMOOTH_DIELECTRIC || m.kind == MATERIAL_THIN_FILM) &&
             (m.flags & MATERIAL_DISPERSIVE) != 0u && (lobe & 255u) == LOBE_TRANSMISSION) pm.hero_only = true;
         // Diffraction orders m ≠ 0 leave in a λ-dependent direction (§2.2), except in ray-optics.

@@ -8,6 +8,7 @@ pub mod classical;
 pub mod harvey_shack;
 #[doc(hidden)]
 pub mod oracle_values;
+pub mod thickness_noise;
 pub mod thin_film;
 
 pub use harvey_shack::{harvey_shack_table_len, harvey_shack_tables};

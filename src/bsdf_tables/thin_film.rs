@@ -38,6 +38,12 @@ pub struct FilmStack {
     pub substrate_k: u32,
 }
 
+/// The layer just above the base of a coated rough material (glsl/bsdf/coated_rough.glsl): the
+/// last layer of non-zero thickness, or None when every layer is absent (the bare base).
+pub fn medium_above_base(layers: &[crate::scene::FilmLayer]) -> Option<&crate::scene::FilmLayer> {
+    layers.iter().rev().find(|l| l.thickness_nm > 0.0)
+}
+
 /// Floats taken by a packed stack of `layers` layers.
 pub fn stack_len(layers: usize) -> usize {
     3 * layers + 3

@@ -211,6 +211,7 @@ pub fn describe_scene(s: &Scene, mode: crate::scene::RenderMode) -> String {
             MaterialKind::RoughConductor { .. } => "rough conductor (Harvey–Shack)",
             MaterialKind::RoughDielectric { .. } => "rough dielectric (Harvey–Shack)",
             MaterialKind::ThinFilm { .. } => "thin film",
+            MaterialKind::CoatedRough { .. } => "film over a rough conductor (coated rough)",
             MaterialKind::Grating { .. } => "diffraction grating",
         };
         let emission = if m.emission.is_some() { " + emission" } else { "" };

@@ -217,21 +217,40 @@ pub fn materials_with_tables(scene: &Scene, base: usize, tables: &mut Vec<f32>) 
             ]);
             continue;
         }
-        if let MaterialKind::ThinFilm { layers, substrate, .. } = &m.kind {
-            use crate::bsdf_tables::thin_film::{pack_stack, FilmLayer, FilmStack};
+        if let MaterialKind::ThinFilm {
+            layers,
+            substrate,
+            thickness_noise,
+            ..
+        } = &m.kind
+        {
             g.table_offset = (base + tables.len()) as u32;
-            tables.extend(pack_stack(&FilmStack {
-                layers: layers
-                    .iter()
-                    .map(|l| FilmLayer {
-                        thickness_nm: l.thickness_nm,
-                        n: l.ior.n,
-                        k: l.ior.k,
-                    })
-                    .collect(),
-                substrate_n: substrate.n,
-                substrate_k: substrate.k,
-            }));
+            tables.extend(pack_film(layers, substrate, thickness_noise.as_ref()));
+            continue;
+        }
+        if let MaterialKind::CoatedRough {
+            layers,
+            ior,
+            surface,
+            thickness_noise,
+        } = &m.kind
+        {
+            // Harvey–Shack tables with the "interior" index of the medium just above the base
+            // (block 1: τ at k = n_f k_v, glsl/bsdf/coated_rough.glsl), then the film.
+            let above = crate::bsdf_tables::thin_film::medium_above_base(layers);
+            let n_f = above.map(|l| scene.spectra[l.ior.n as usize].clone());
+            g.table_offset = (base + tables.len()) as u32;
+            tables.extend(crate::bsdf_tables::harvey_shack::harvey_shack_tables(
+                surface,
+                |nm| n_f.as_ref().map_or(1.0, |n| crate::spectral::eval(n, nm)),
+                true,
+            ));
+            let none = f32::from_bits(crate::bsdf_tables::thin_film::NO_SPECTRUM);
+            match above {
+                Some(l) => tables.extend([f32::from_bits(l.ior.n), f32::from_bits(l.ior.k)]),
+                None => tables.extend([none, none]),
+            }
+            tables.extend(pack_film(layers, ior, thickness_noise.as_ref()));
             continue;
         }
         let (ior, surface, dielectric) = match &m.kind {
@@ -248,6 +267,31 @@ pub fn materials_with_tables(scene: &Scene, base: usize, tables: &mut Vec<f32>) 
         ));
     }
     out
+}
+
+/// A film's packed stack (bsdf_tables::thin_film), followed by its thickness noise if any.
+fn pack_film(
+    layers: &[crate::scene::FilmLayer],
+    substrate: &crate::scene::Ior,
+    noise: Option<&crate::scene::ThicknessNoise>,
+) -> Vec<f32> {
+    use crate::bsdf_tables::thin_film::{pack_stack, FilmLayer, FilmStack};
+    let mut v = pack_stack(&FilmStack {
+        layers: layers
+            .iter()
+            .map(|l| FilmLayer {
+                thickness_nm: l.thickness_nm,
+                n: l.ior.n,
+                k: l.ior.k,
+            })
+            .collect(),
+        substrate_n: substrate.n,
+        substrate_k: substrate.k,
+    });
+    if let Some(n) = noise {
+        v.extend(crate::bsdf_tables::thickness_noise::pack_noise(n));
+    }
+    v
 }
 
 /// Packs a scene's materials (without table offsets: see `materials_with_tables`).
@@ -274,11 +318,26 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
                     (layout::MATERIAL_ROUGH_DIELECTRIC, Some(ior), Some(surface))
                 }
                 MaterialKind::Grating { ior, .. } => (layout::MATERIAL_GRATING, Some(ior), None),
+                MaterialKind::CoatedRough {
+                    ior,
+                    surface,
+                    thickness_noise,
+                    ..
+                } => {
+                    if thickness_noise.is_some() {
+                        g.flags |= layout::MATERIAL_FILM_THICKNESS_NOISE;
+                    }
+                    (layout::MATERIAL_COATED_ROUGH, Some(ior), Some(surface))
+                }
                 MaterialKind::ThinFilm {
                     substrate,
                     free_standing,
+                    thickness_noise,
                     ..
                 } => {
+                    if thickness_noise.is_some() {
+                        g.flags |= layout::MATERIAL_FILM_THICKNESS_NOISE;
+                    }
                     if *free_standing {
                         g.flags |= layout::MATERIAL_FILM_FREE_STANDING;
                     } else if scene.absorbs(substrate) {

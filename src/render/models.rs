@@ -42,13 +42,17 @@ impl Models {
 }
 
 /// Whether a material's lobe value depends on the bundle's coherence in `mode` (the
-/// Harvey–Shack scatter lobe, glsl/bsdf/bsdf.glsl `bsdf_coherence_sensitive`).
+/// Harvey–Shack scatter lobe, also under a film, glsl/bsdf/bsdf.glsl `bsdf_coherence_sensitive`).
 pub fn coherence_sensitive(kind: &MaterialKind, mode: RenderMode) -> bool {
-    mode != RenderMode::RayOptics
-        && matches!(
-            kind,
-            MaterialKind::RoughConductor { .. } | MaterialKind::RoughDielectric { .. }
-        )
+    mode != RenderMode::RayOptics && has_harvey_shack_lobe(kind)
+}
+
+/// A Harvey–Shack scatter lobe (λ-dependent shape, coherence-sensitive), bare or under a film.
+fn has_harvey_shack_lobe(kind: &MaterialKind) -> bool {
+    matches!(
+        kind,
+        MaterialKind::RoughConductor { .. } | MaterialKind::RoughDielectric { .. } | MaterialKind::CoatedRough { .. }
+    )
 }
 
 fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
@@ -73,6 +77,30 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
         MaterialKind::SmoothConductor { .. } => "smooth conductor (Fresnel Mueller)".into(),
         MaterialKind::RoughConductor { .. } => rough("conductor"),
         MaterialKind::RoughDielectric { .. } => rough("dielectric"),
+        MaterialKind::CoatedRough {
+            layers,
+            thickness_noise,
+            ..
+        } => {
+            let noise = if thickness_noise.is_some() {
+                ", thickness varied by procedural noise"
+            } else {
+                ""
+            };
+            match mode {
+                RenderMode::RayOptics => format!(
+                    "film of {} layers (incoherent, delta top reflection) over a Beckmann microfacet conductor seen \
+                     through the film{noise}",
+                    layers.len()
+                ),
+                _ => format!(
+                    "film of {} layers over a rough conductor: transfer-matrix specular (Debye–Waller base amplitude), \
+                     {} seen through the film{noise}",
+                    layers.len(),
+                    rough("conductor")
+                ),
+            }
+        }
         MaterialKind::Grating { grating, .. } => match mode {
             RenderMode::RayOptics => "flat mirror of the grating's base (classical: no diffraction orders)".into(),
             _ => format!(
@@ -82,17 +110,27 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
             ),
         },
         MaterialKind::ThinFilm {
-            layers, free_standing, ..
+            layers,
+            free_standing,
+            thickness_noise,
+            ..
         } => {
+            let noise = if thickness_noise.is_some() {
+                ", thickness varied by procedural noise"
+            } else {
+                ""
+            };
             let what = if *free_standing {
                 "free-standing film"
             } else {
                 "film stack on a substrate"
             };
             match mode {
-                RenderMode::RayOptics => format!("{what} of {} layers, incoherent (intensities add)", layers.len()),
+                RenderMode::RayOptics => {
+                    format!("{what} of {} layers, incoherent (intensities add){noise}", layers.len())
+                }
                 _ => format!(
-                    "{what} of {} layers, coherent transfer matrix (Airy recursion, Mueller)",
+                    "{what} of {} layers, coherent transfer matrix (Airy recursion, Mueller){noise}",
                     layers.len()
                 ),
             }
@@ -160,13 +198,7 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
     let lambda_lobes: Vec<&str> = scene
         .materials
         .iter()
-        .filter(|m| {
-            mode != RenderMode::RayOptics
-                && matches!(
-                    m.kind,
-                    MaterialKind::RoughConductor { .. } | MaterialKind::RoughDielectric { .. }
-                )
-        })
+        .filter(|m| mode != RenderMode::RayOptics && has_harvey_shack_lobe(&m.kind))
         .map(|m| m.name.as_str())
         .collect();
     let bsdfs = scene

@@ -85,6 +85,18 @@
 //!                             # the outside; each ior as above
 //! substrate = "bk7"           # optional IOR; omitted: a free-standing film (soap bubble) with
 //!                             # the outside on both sides
+//! thickness_noise = { amplitude = 0.3, scale_mm = 5.0, octaves = 4 }
+//!                             # optional (thin_film, coated_rough): every layer thickness ×
+//!                             # max(0, 1 + amplitude · fbm(p / scale)) at the world-space hit
+//!                             # point p; amplitude >= 0, scale_mm > 0, octaves 1..=8 (default 4)
+//!
+//! [[material]]
+//! name = "tarnished"
+//! type = "coated_rough"       # a film (layers as above) over a Harvey–Shack rough conductor
+//! ior = "cu"                  # the base's IOR; sigma_h and psd as for rough_conductor
+//! layers = [{ thickness = 80.0, ior = "cu2o" }]
+//! sigma_h = 0.03
+//! psd = { type = "abc", b = 5.0, c = 3.0 }
 //!
 //! [[shape]]
 //! type = "obj"                # obj | quad | disk | box | sphere | cylinder
@@ -186,7 +198,8 @@ pub fn load_str(text: &str, source: &Path) -> Result<Scene, SceneError> {
 
 const SHAPE_TYPES: &str = "obj, quad, disk, box, sphere, cylinder";
 const LIGHT_TYPES: &str = "distant, environment";
-const MATERIAL_TYPES: &str = "lambertian, dielectric, conductor, rough_conductor, rough_dielectric, thin_film, grating";
+const MATERIAL_TYPES: &str =
+    "lambertian, dielectric, conductor, rough_conductor, rough_dielectric, thin_film, coated_rough, grating";
 const PSD_TYPES: &str = "abc, gaussian";
 /// Largest environment map accepted (texels): 2^27, e.g. 16384 × 8192.
 const MAX_ENV_TEXELS: usize = 1 << 27;
@@ -616,7 +629,8 @@ impl Builder<'_> {
                 "lambertian" => &["albedo"],
                 "dielectric" | "conductor" => &["ior"],
                 "rough_conductor" | "rough_dielectric" => &["ior", "sigma_h", "psd"],
-                "thin_film" => &["layers", "substrate"],
+                "thin_film" => &["layers", "substrate", "thickness_noise"],
+                "coated_rough" => &["layers", "ior", "sigma_h", "psd", "thickness_noise"],
                 "grating" => &[
                     "ior",
                     "profile",
@@ -634,7 +648,7 @@ impl Builder<'_> {
                     )
                 }
             };
-            let present: [(&str, Option<Range<usize>>); 12] = [
+            let present: [(&str, Option<Range<usize>>); 13] = [
                 ("profile", m.profile.as_ref().map(|v| v.span())),
                 ("period", m.period.as_ref().map(|v| v.span())),
                 ("height", m.height.as_ref().map(|v| v.span())),
@@ -647,6 +661,7 @@ impl Builder<'_> {
                 ("psd", m.psd.as_ref().map(|v| v.span())),
                 ("layers", m.layers.as_ref().map(|v| v.span())),
                 ("substrate", m.substrate.as_ref().map(|v| v.span())),
+                ("thickness_noise", m.thickness_noise.as_ref().map(|v| v.span())),
             ];
             let mut takes: Vec<&str> = vec!["name", "type"];
             takes.extend(allowed);
@@ -663,24 +678,51 @@ impl Builder<'_> {
                     )
                 }
             };
-            let material_kind = if kind == "thin_film" {
+            let film_layers = |this: &mut Self| -> R<Vec<FilmLayer>> {
                 need(
-                    self,
+                    this,
                     m.layers.is_some(),
                     "layers",
                     "[{ thickness = <nm>, ior = .. }, ...]",
                 )?;
                 let raw_layers = m.layers.as_ref().unwrap();
                 if raw_layers.get_ref().is_empty() || raw_layers.get_ref().len() > 64 {
-                    return self.err(raw_layers.span(), &f("layers"), "a film needs 1 to 64 layers");
+                    return this.err(raw_layers.span(), &f("layers"), "a film needs 1 to 64 layers");
                 }
                 let mut layers = Vec::new();
                 for (j, l) in raw_layers.get_ref().iter().enumerate() {
                     let l = l.get_ref();
-                    let thickness_nm = self.non_negative(&l.thickness, &f(&format!("layers[{j}].thickness")))?;
-                    let ior = self.ior(&l.ior, &f(&format!("layers[{j}].ior")))?;
+                    let thickness_nm = this.non_negative(&l.thickness, &f(&format!("layers[{j}].thickness")))?;
+                    let ior = this.ior(&l.ior, &f(&format!("layers[{j}].ior")))?;
                     layers.push(FilmLayer { thickness_nm, ior });
                 }
+                Ok(layers)
+            };
+            let thickness_noise = match &m.thickness_noise {
+                None => None,
+                Some(v) => Some(self.thickness_noise(v, &f("thickness_noise"))?),
+            };
+            let material_kind = if kind == "coated_rough" {
+                let layers = film_layers(self)?;
+                need(self, m.ior.is_some(), "ior", "the rough base's refractive index")?;
+                need(self, m.sigma_h.is_some(), "sigma_h", "the rms surface height in µm")?;
+                need(
+                    self,
+                    m.psd.is_some(),
+                    "psd",
+                    "{ type = \"abc\", b, c } or { type = \"gaussian\", correlation_length }",
+                )?;
+                let ior = self.ior(m.ior.as_ref().unwrap(), &f("ior"))?;
+                let sigma_h_um = self.positive(m.sigma_h.as_ref().unwrap(), &f("sigma_h"))?;
+                let psd = self.psd(m.psd.as_ref().unwrap(), &f("psd"))?;
+                MaterialKind::CoatedRough {
+                    layers,
+                    ior,
+                    surface: RoughSurface { sigma_h_um, psd },
+                    thickness_noise,
+                }
+            } else if kind == "thin_film" {
+                let layers = film_layers(self)?;
                 let (substrate, free_standing) = match &m.substrate {
                     Some(v) => (self.ior(v, &f("substrate"))?, false),
                     None => {
@@ -700,6 +742,7 @@ impl Builder<'_> {
                     layers,
                     substrate,
                     free_standing,
+                    thickness_noise,
                 }
             } else if kind == "lambertian" {
                 need(self, m.albedo.is_some(), "albedo", "a reflectance spectrum in [0, 1]")?;
@@ -915,6 +958,23 @@ impl Builder<'_> {
                 "an IOR component must be a number or a table { nm = [...], values = [...] }",
             ),
         }
+    }
+
+    /// `thickness_noise = { amplitude, scale_mm, octaves }`: amplitude >= 0 (relative),
+    /// scale_mm > 0, octaves 1..=8 (default 4).
+    fn thickness_noise(&self, v: &S<RawThicknessNoise>, field: &str) -> R<ThicknessNoise> {
+        let n = v.get_ref();
+        let amplitude = self.non_negative(&n.amplitude, &format!("{field}.amplitude"))?;
+        let scale_mm = self.positive(&n.scale_mm, &format!("{field}.scale_mm"))?;
+        let octaves = match &n.octaves {
+            Some(o) => self.int(o, &format!("{field}.octaves"), 1, 8)? as u32,
+            None => 4,
+        };
+        Ok(ThicknessNoise {
+            amplitude,
+            scale_mm,
+            octaves,
+        })
     }
 
     fn psd(&self, v: &S<RawPsd>, field: &str) -> R<Psd> {

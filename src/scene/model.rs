@@ -83,6 +83,15 @@ pub struct FilmLayer {
     pub ior: Ior,
 }
 
+/// Procedural modulation of a film's thickness (every layer scaled by
+/// max(0, 1 + amplitude · fbm(p / scale)), bsdf_tables::thickness_noise).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThicknessNoise {
+    pub amplitude: f32,
+    pub scale_mm: f32,
+    pub octaves: u32,
+}
+
 /// Surface power spectral density family of a Harvey–Shack surface (PHYSICS.md §6.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Psd {
@@ -120,6 +129,16 @@ pub enum MaterialKind {
         layers: Vec<FilmLayer>,
         substrate: Ior,
         free_standing: bool,
+        thickness_noise: Option<ThicknessNoise>,
+    },
+    /// Thin film or stack over a Harvey–Shack rough conductor `ior` (§6.5 coated rough base,
+    /// §6.4): the film's transfer matrix on the specular part, the base's scatter lobe seen
+    /// through the film (glsl/bsdf/coated_rough.glsl).
+    CoatedRough {
+        layers: Vec<FilmLayer>,
+        ior: Ior,
+        surface: RoughSurface,
+        thickness_noise: Option<ThicknessNoise>,
     },
 }
 

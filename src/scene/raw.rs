@@ -81,6 +81,17 @@ pub(crate) struct RawMaterial {
     pub layers: Option<S<Vec<S<RawLayer>>>>,
     /// `thin_film` only: the substrate's IOR (omitted: a free-standing film).
     pub substrate: Option<S<RawIor>>,
+    /// `thin_film` and `coated_rough`: procedural thickness modulation.
+    pub thickness_noise: Option<S<RawThicknessNoise>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawThicknessNoise {
+    pub amplitude: S<f64>,
+    /// mm
+    pub scale_mm: S<f64>,
+    pub octaves: Option<S<i64>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -1,0 +1,186 @@
+//! The coated rough base and the thickness noise end to end: a coated rough base without film
+//! renders bit-identically to its rough conductor, every render mode gives finite images of it
+//! bounded by the furnace, and thickness noise of amplitude 0 is bit-identical to the constant
+//! film while a non-zero amplitude varies the film's colour across the surface.
+mod common;
+use glint::render::{render, Hooks, RenderOptions, RenderResult};
+use glint::scene::RenderMode;
+
+fn run(text: &str, mode: RenderMode, spp: u32, depth: u32) -> RenderResult {
+    let ctx = common::context();
+    let s = common::scene(text);
+    let mut o = RenderOptions::from_scene(&s);
+    o.spp = spp;
+    o.max_depth = depth;
+    o.seed = 5;
+    o.mode = mode;
+    let r = render(&ctx, &s, &o, Hooks::default()).unwrap();
+    assert_eq!(r.dropped_samples, 0);
+    r
+}
+
+fn bits(r: &RenderResult) -> Vec<u32> {
+    r.xyz.iter().flat_map(|p| p.iter().map(|v| v.to_bits())).collect()
+}
+
+/// A sphere of `material` under a sun and a sky (constant environment of radiance `env`).
+fn sphere_scene(material: &str, env: f32, sun: bool) -> String {
+    let sun = if sun {
+        "[[light]]\ntype = \"distant\"\ndirection = [-0.4, -1.0, -0.6]\nangular_diameter = 0.53\nirradiance = 3.0\n"
+    } else {
+        ""
+    };
+    format!(
+        r#"
+        [camera]
+        position = [0, 0, 3]
+        look_at = [0, 0, 0]
+        fov = 40
+        resolution = [16, 16]
+        {material}
+        [[shape]]
+        type = "sphere"
+        radius = 1.0
+        subdivisions = 3
+        material = "m"
+        [[light]]
+        type = "environment"
+        radiance = {env}
+        spectrum = "E"
+        {sun}
+        "#
+    )
+}
+
+const ROUGH_GOLD: &str = r#"
+    [[material]]
+    name = "m"
+    type = "rough_conductor"
+    ior = "au"
+    sigma_h = 0.05
+    psd = { type = "abc", b = 5.0, c = 3.0 }
+"#;
+
+const BARE_COATED_GOLD: &str = r#"
+    [[material]]
+    name = "m"
+    type = "coated_rough"
+    ior = "au"
+    layers = [{ thickness = 0.0, ior = "cu2o" }]
+    sigma_h = 0.05
+    psd = { type = "abc", b = 5.0, c = 3.0 }
+"#;
+
+const TARNISHED_COPPER: &str = r#"
+    [[material]]
+    name = "m"
+    type = "coated_rough"
+    ior = "cu"
+    layers = [{ thickness = 120.0, ior = "cu2o" }]
+    sigma_h = 0.04
+    psd = { type = "abc", b = 5.0, c = 3.0 }
+    thickness_noise = { amplitude = 0.4, scale_mm = 300.0, octaves = 3 }
+"#;
+
+#[test]
+fn zero_thickness_film_is_the_rough_conductor_bit_for_bit() {
+    for mode in [RenderMode::SampleSolve, RenderMode::RayOptics] {
+        let a = run(&sphere_scene(ROUGH_GOLD, 0.5, true), mode, 4, 3);
+        let b = run(&sphere_scene(BARE_COATED_GOLD, 0.5, true), mode, 4, 3);
+        assert!(a.xyz.iter().any(|p| p[1] > 0.0));
+        assert_eq!(
+            bits(&a),
+            bits(&b),
+            "{mode:?}: coated rough base without film differs from rough_conductor"
+        );
+    }
+    common::assert_no_validation_errors();
+}
+
+#[test]
+fn every_mode_renders_the_tarnished_base_within_the_furnace() {
+    // White furnace: radiance 1 everywhere, so no pixel may exceed 1 beyond noise; the film and
+    // the copper absorb, so the sphere is darker than the environment but not black.
+    for mode in [
+        RenderMode::SampleSolve,
+        RenderMode::Coherent,
+        RenderMode::PcSampling,
+        RenderMode::RayOptics,
+    ] {
+        let r = run(&sphere_scene(TARNISHED_COPPER, 1.0, false), mode, 32, 4);
+        let centre: Vec<f32> = (6..10)
+            .flat_map(|y| (6..10).map(move |x| (y, x)))
+            .map(|(y, x)| r.xyz[y * 16 + x][1])
+            .collect();
+        let mean = centre.iter().sum::<f32>() / centre.len() as f32;
+        eprintln!(
+            "  {mode:?}: centre Y = {mean:.4}, max pixel Y {:.4}",
+            r.xyz.iter().map(|p| p[1]).fold(0.0, f32::max)
+        );
+        assert!(r.xyz.iter().all(|p| p.iter().all(|v| v.is_finite())));
+        assert!(mean > 0.05 && mean < 1.02, "{mode:?}: centre Y = {mean}");
+    }
+    common::assert_no_validation_errors();
+}
+
+fn film_plate(noise: &str) -> String {
+    format!(
+        r#"
+        [camera]
+        position = [0, 0, 2]
+        look_at = [0, 0, 0]
+        fov = 40
+        resolution = [24, 24]
+        [[material]]
+        name = "oil"
+        type = "thin_film"
+        layers = [{{ thickness = 400.0, ior = 1.45 }}]
+        substrate = {{ n = 0.05, k = 3.0 }}
+        {noise}
+        [[shape]]
+        type = "quad"
+        size = [2.0, 2.0]
+        material = "oil"
+        [[light]]
+        type = "environment"
+        radiance = 1.0
+        spectrum = "E"
+        "#
+    )
+}
+
+/// Spread of the chromaticity x = X/(X+Y+Z) over the image.
+fn chroma_spread(r: &RenderResult) -> f64 {
+    let xs: Vec<f64> = r
+        .xyz
+        .iter()
+        .map(|p| p[0] as f64 / (p[0] + p[1] + p[2]).max(1e-9) as f64)
+        .collect();
+    let m = xs.iter().sum::<f64>() / xs.len() as f64;
+    (xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / xs.len() as f64).sqrt()
+}
+
+#[test]
+fn thickness_noise_varies_the_film_colour_and_vanishes_at_zero_amplitude() {
+    let plain = run(&film_plate(""), RenderMode::SampleSolve, 4, 2);
+    let zero = run(
+        &film_plate("thickness_noise = { amplitude = 0.0, scale_mm = 200.0 }"),
+        RenderMode::SampleSolve,
+        4,
+        2,
+    );
+    assert_eq!(bits(&plain), bits(&zero), "amplitude 0 must be the constant film");
+    let varied = run(
+        &film_plate("thickness_noise = { amplitude = 0.5, scale_mm = 200.0, octaves = 3 }"),
+        RenderMode::SampleSolve,
+        4,
+        2,
+    );
+    let (s0, s1) = (chroma_spread(&plain), chroma_spread(&varied));
+    eprintln!("  chromaticity x spread: constant film {s0:.4}, noisy film {s1:.4}");
+    assert!(
+        s1 > 0.01 && s1 > 4.0 * s0,
+        "noise does not vary the colour: {s0} vs {s1}"
+    );
+    common::assert_no_validation_errors();
+}
