@@ -25,8 +25,9 @@
 //   film's critical angle, and light scattered a second time, are dropped [A] (energy lost).
 //   τ_f is the §6.4 table at k = n_f k_v (table block 1). Polarization: the film factors are
 //   scalar (s/p averaged) [A]; the Mueller matrix is the base's at the half vector.
-// * Sampling (backward, ω_o known): specular with pmf 1 − ξ_f, ξ_f = §6.4 ξ in medium f
-//   (hs_xi at k = n_f k_v and cos θ_o,f: independent of the thickness and the position), else
+// * Sampling (backward, ω_o known): specular with pmf clamp(max(1 − ξ_f, R̄_spec), 0.05, 0.95),
+//   ξ_f = §6.4 ξ in medium f (hs_xi at k = n_f k_v and cos θ_o,f), R̄_spec at the packed
+//   thickness (coated_xi: independent of the position), else
 //   the base's scatter sampler on the exterior disk of ω_o (its ζ is the same), pdf ξ_f × the
 //   base's lobe pdf; pc-sampling widens that draw by the global bound (hs_sample_pc's form).
 // * Ray-optics (classical): the incoherent stack (film_incoherent_powers_ext, to_base) gives a
@@ -89,9 +90,16 @@ vec3 coated_inner_dir(vec3 w, float nf) {
     return vec3(xy, -sqrt(max(0.0, 1.0 - dot(xy, xy))));
 }
 
-// ξ_f (scatter probability) at the known direction, and the specular pmf 1 − ξ_f.
+// The scatter probability ξ at the known direction; the specular pmf is 1 − ξ =
+// clamp(max(1 − ξ_f, R̄_spec), 0.05, 0.95): ξ_f is the §6.4 ξ in medium f, and R̄_spec the
+// specular reflectance at the packed thickness, which the film's top keeps large even where the
+// rough base has no specular fraction left (1 − ξ_f alone gave weights R̄_spec/(1 − ξ_f) of
+// several hundred). Independent of the position, so bsdf_pdf needs no hit point.
 float coated_xi(Coated c, float lambda_nm, vec3 wo) {
-    return hs_xi(c.inner, hs_kv(lambda_nm), vec2(c.nf, 0.0), coated_inner_dir(wo, c.nf), HS_LOBE_R);
+    float xi_f = hs_xi(c.inner, hs_kv(lambda_nm), vec2(c.nf, 0.0), coated_inner_dir(wo, c.nf), HS_LOBE_R);
+    FilmAmplitudes a = film_amplitudes_ext(c.stack, lambda_nm, wo.z, 1.0, false, 1.0, true, c.base.surface.x);
+    float r = 0.5 * (c_abs2(a.rs) + c_abs2(a.rp));
+    return 1.0 - clamp(max(1.0 - xi_f, r), 0.05, 0.95);
 }
 
 // The film over the rough base at incidence cosine cos_i: specular amplitudes and the flux

@@ -108,6 +108,8 @@
 //! #           flip_normals = true makes them point inward (for rooms)
 //! # sphere:   radius, subdivisions (icosphere level 0..=9, default 4 = 5120 triangles),
 //! #           smooth normals
+//! # rock:     radius, subdivisions (as sphere), displacement (relative, [0, 0.5), default
+//! #           0.25): an icosphere displaced radially by fractal noise (a lumpy stone)
 //! # cylinder: radius, height (along local Y, centred), segments (default 64, >= 3),
 //! #           capped (default true)
 //! transform = { translate = [0, 0, 0], rotate = [0, 0, 0], scale = 1.0 }
@@ -196,7 +198,7 @@ pub fn load_str(text: &str, source: &Path) -> Result<Scene, SceneError> {
     .build(raw)
 }
 
-const SHAPE_TYPES: &str = "obj, quad, disk, box, sphere, cylinder";
+const SHAPE_TYPES: &str = "obj, quad, disk, box, sphere, cylinder, rock";
 const LIGHT_TYPES: &str = "distant, environment";
 const MATERIAL_TYPES: &str =
     "lambertian, dielectric, conductor, rough_conductor, rough_dielectric, thin_film, coated_rough, grating";
@@ -1043,6 +1045,7 @@ impl Builder<'_> {
             "disk" => &["radius", "segments"],
             "box" => &["size", "flip_normals"],
             "sphere" => &["radius", "subdivisions"],
+            "rock" => &["radius", "subdivisions", "displacement"],
             "cylinder" => &["radius", "height", "segments", "capped"],
             other => {
                 return self.err(
@@ -1052,8 +1055,9 @@ impl Builder<'_> {
                 )
             }
         };
-        let present: [(&str, Option<Range<usize>>); 8] = [
+        let present: [(&str, Option<Range<usize>>); 9] = [
             ("file", s.file.as_ref().map(|v| v.span())),
+            ("displacement", s.displacement.as_ref().map(|v| v.span())),
             ("size", s.size.as_ref().map(|v| v.span())),
             ("radius", s.radius.as_ref().map(|v| v.span())),
             ("height", s.height.as_ref().map(|v| v.span())),
@@ -1144,6 +1148,23 @@ impl Builder<'_> {
                 need(s.radius.as_ref(), "radius")?,
                 count(s.subdivisions.as_ref(), "subdivisions", 4, 0, MAX_SUBDIVISIONS)?,
             ),
+            "rock" => {
+                let displacement = match &s.displacement {
+                    Some(d) => {
+                        let x = self.num(d, &f("displacement"))?;
+                        if !(0.0..0.5).contains(&x) {
+                            return self.err(d.span(), &f("displacement"), format!("must be in [0, 0.5), got {x}"));
+                        }
+                        x
+                    }
+                    None => 0.25,
+                };
+                shapes::rock(
+                    need(s.radius.as_ref(), "radius")?,
+                    count(s.subdivisions.as_ref(), "subdivisions", 4, 0, MAX_SUBDIVISIONS)?,
+                    displacement,
+                )
+            }
             _ /* cylinder */ => shapes::cylinder(
                 need(s.radius.as_ref(), "radius")?,
                 need(s.height.as_ref(), "height")?,

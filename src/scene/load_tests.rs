@@ -884,10 +884,12 @@ fn thin_film_layers_and_substrate() {
         layers,
         substrate,
         free_standing,
+        thickness_noise,
     } = k
     else {
         panic!("{k:?}")
     };
+    assert_eq!(thickness_noise, None);
     assert_eq!(layers.len(), 2);
     assert_eq!(layers[0].thickness_nm, 120.0);
     assert_eq!(layers[1].thickness_nm, 0.0);
@@ -938,6 +940,63 @@ fn thin_film_errors_name_the_field() {
             .unwrap_or_else(|| panic!("accepted {body}"));
         let msg = e.to_string();
         assert!(msg.contains(field), "{body}: {msg}");
+    }
+}
+
+#[test]
+fn coated_rough_and_thickness_noise() {
+    let (_, k) = material_of(
+        "type = \"coated_rough\"\nior = \"cu\"\nlayers = [{ thickness = 110.0, ior = \"cu2o\" }]\nsigma_h = 0.03\n\
+         psd = { type = \"abc\", b = 4.0 }\nthickness_noise = { amplitude = 0.5, scale_mm = 120.0 }",
+    );
+    let MaterialKind::CoatedRough {
+        layers,
+        surface,
+        thickness_noise,
+        ..
+    } = k
+    else {
+        panic!("{k:?}")
+    };
+    assert_eq!(layers[0].thickness_nm, 110.0);
+    assert_eq!(surface.sigma_h_um, 0.03);
+    assert_eq!(
+        thickness_noise,
+        Some(ThicknessNoise {
+            amplitude: 0.5,
+            scale_mm: 120.0,
+            octaves: 4
+        })
+    );
+    let film = "type = \"thin_film\"\nlayers = [{ thickness = 10.0, ior = 1.3 }]\n";
+    let coated = "type = \"coated_rough\"\nior = \"au\"\nlayers = [{ thickness = 10.0, ior = 1.3 }]\n";
+    for (body, field) in [
+        (format!("{coated}psd = {{ type = \"abc\", b = 4.0 }}"), "material[0].sigma_h"),
+        (format!("{coated}sigma_h = 0.03"), "material[0].psd"),
+        (
+            format!("{film}thickness_noise = {{ amplitude = -0.1, scale_mm = 1.0 }}"),
+            "material[0].thickness_noise.amplitude",
+        ),
+        (
+            format!("{film}thickness_noise = {{ amplitude = 0.1, scale_mm = 0.0 }}"),
+            "material[0].thickness_noise.scale_mm",
+        ),
+        (
+            format!("{film}thickness_noise = {{ amplitude = 0.1, scale_mm = 1.0, octaves = 9 }}"),
+            "material[0].thickness_noise.octaves",
+        ),
+        (
+            "type = \"rough_conductor\"\nior = \"au\"\nsigma_h = 0.1\npsd = { type = \"abc\", b = 4.0 }\n\
+             thickness_noise = { amplitude = 0.1, scale_mm = 1.0 }"
+                .to_string(),
+            "material[0].thickness_noise",
+        ),
+    ] {
+        let e = crate::scene::load_str(&with_material(&body), std::path::Path::new("x.toml"))
+            .err()
+            .unwrap_or_else(|| panic!("accepted {body}"));
+        let msg = e.to_string();
+        assert!(msg.contains(field) && msg.starts_with("x.toml:"), "{body}: {msg}");
     }
 }
 

@@ -213,6 +213,8 @@ pub(crate) struct RawShape {
     pub segments: Option<S<i64>>,
     pub subdivisions: Option<S<i64>>,
     pub capped: Option<S<bool>>,
+    /// `rock` only: relative radial displacement.
+    pub displacement: Option<S<f64>>,
     pub flip_normals: Option<S<bool>>,
     pub transform: Option<S<RawTransform>>,
 }

@@ -148,6 +148,29 @@ pub fn icosphere(radius: f32, level: u32) -> Geometry {
     }
 }
 
+/// A lumpy rock: an icosphere of `radius` and subdivision `level` whose vertices are displaced
+/// radially by radius × displacement × fbm(2.5 d̂) (the value noise of
+/// bsdf_tables::thickness_noise, 4 octaves, a fixed pattern), with smooth normals from the
+/// area-weighted face normals. |displacement| < 0.5 keeps the surface star-shaped about the
+/// centre, so every triangle stays counter-clockwise seen from outside.
+pub fn rock(radius: f32, level: u32, displacement: f32) -> Geometry {
+    let mut g = icosphere(1.0, level);
+    for p in &mut g.positions {
+        let d = *p;
+        let x = [2.5 * d.x + 11.3, 2.5 * d.y - 3.7, 2.5 * d.z + 5.9];
+        *p = d * radius * (1.0 + displacement * crate::bsdf_tables::thickness_noise::fbm(x, 4));
+    }
+    let mut normals = vec![Vec3::ZERO; g.positions.len()];
+    for t in &g.indices {
+        let c = tri_cross(&g.positions, t);
+        for &i in t {
+            normals[i as usize] += c;
+        }
+    }
+    g.normals = normals.into_iter().map(|n| n.normalize_or_zero()).collect();
+    g
+}
+
 /// A cylinder of `radius` and `height` along Y, centred at the origin, `segments` around,
 /// smooth side normals, optional flat caps.
 pub fn cylinder(radius: f32, height: f32, segments: u32, capped: bool) -> Geometry {
