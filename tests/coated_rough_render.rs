@@ -134,8 +134,8 @@ fn film_plate(noise: &str) -> String {
         [[material]]
         name = "oil"
         type = "thin_film"
-        layers = [{{ thickness = 400.0, ior = 1.45 }}]
-        substrate = {{ n = 0.05, k = 3.0 }}
+        layers = [{{ thickness = 250.0, ior = 2.0 }}]
+        substrate = {{ n = 0.2, k = 3.0 }}
         {noise}
         [[shape]]
         type = "quad"
@@ -149,15 +149,15 @@ fn film_plate(noise: &str) -> String {
     )
 }
 
-/// Spread of the chromaticity x = X/(X+Y+Z) over the image.
-fn chroma_spread(r: &RenderResult) -> f64 {
-    let xs: Vec<f64> = r
-        .xyz
+/// Chromaticity (x, y) per pixel.
+fn chroma(r: &RenderResult) -> Vec<(f64, f64)> {
+    r.xyz
         .iter()
-        .map(|p| p[0] as f64 / (p[0] + p[1] + p[2]).max(1e-9) as f64)
-        .collect();
-    let m = xs.iter().sum::<f64>() / xs.len() as f64;
-    (xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / xs.len() as f64).sqrt()
+        .map(|p| {
+            let s = (p[0] + p[1] + p[2]).max(1e-9) as f64;
+            (p[0] as f64 / s, p[1] as f64 / s)
+        })
+        .collect()
 }
 
 #[test]
@@ -176,11 +176,17 @@ fn thickness_noise_varies_the_film_colour_and_vanishes_at_zero_amplitude() {
         4,
         2,
     );
-    let (s0, s1) = (chroma_spread(&plain), chroma_spread(&varied));
-    eprintln!("  chromaticity x spread: constant film {s0:.4}, noisy film {s1:.4}");
+    // The plate reflects a constant environment through delta lobes: the images are noise-free,
+    // so any change of colour comes from the thickness.
+    let (a, b) = (chroma(&plain), chroma(&varied));
+    let d: Vec<f64> = a.iter().zip(&b).map(|(p, q)| (p.0 - q.0).hypot(p.1 - q.1)).collect();
+    let mean_change = d.iter().sum::<f64>() / d.len() as f64;
+    let largest = d.iter().cloned().fold(0.0, f64::max);
+    eprintln!("  chromaticity (x, y) change from the noise: mean {mean_change:.4}, largest {largest:.4}");
+    // A just-noticeable chromaticity difference is about 0.005 (MacAdam ellipses).
     assert!(
-        s1 > 0.01 && s1 > 4.0 * s0,
-        "noise does not vary the colour: {s0} vs {s1}"
+        mean_change > 0.005 && largest > 0.02,
+        "noise does not vary the colour: mean |Δxy| = {mean_change}, largest {largest}"
     );
     common::assert_no_validation_errors();
 }

@@ -971,7 +971,10 @@ fn coated_rough_and_thickness_noise() {
     let film = "type = \"thin_film\"\nlayers = [{ thickness = 10.0, ior = 1.3 }]\n";
     let coated = "type = \"coated_rough\"\nior = \"au\"\nlayers = [{ thickness = 10.0, ior = 1.3 }]\n";
     for (body, field) in [
-        (format!("{coated}psd = {{ type = \"abc\", b = 4.0 }}"), "material[0].sigma_h"),
+        (
+            format!("{coated}psd = {{ type = \"abc\", b = 4.0 }}"),
+            "material[0].sigma_h",
+        ),
         (format!("{coated}sigma_h = 0.03"), "material[0].psd"),
         (
             format!("{film}thickness_noise = {{ amplitude = -0.1, scale_mm = 1.0 }}"),
