@@ -869,7 +869,8 @@ fn ior_of(kind: &MaterialKind) -> Ior {
         | MaterialKind::SmoothConductor { ior }
         | MaterialKind::RoughConductor { ior, .. }
         | MaterialKind::RoughDielectric { ior, .. }
-        | MaterialKind::Grating { ior, .. } => ior.clone(),
+        | MaterialKind::Grating { ior, .. }
+        | MaterialKind::CoatedRough { ior, .. } => ior.clone(),
         MaterialKind::ThinFilm { substrate, .. } => substrate.clone(),
         MaterialKind::Lambertian { .. } => panic!("lambertian has no IOR"),
     }

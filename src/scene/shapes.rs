@@ -293,6 +293,23 @@ mod tests {
     }
 
     #[test]
+    fn rock_is_lumpy_and_consistently_wound() {
+        let g = rock(1.0, 4, 0.3);
+        assert_consistent(&g, true);
+        let radii: Vec<f32> = g.positions.iter().map(|p| p.length()).collect();
+        let (lo, hi) = radii.iter().fold((f32::MAX, 0.0f32), |(a, b), &r| (a.min(r), b.max(r)));
+        assert!(lo > 0.7 && hi < 1.3 && hi - lo > 0.1, "radii in [{lo}, {hi}]");
+        for (p, n) in g.positions.iter().zip(&g.normals) {
+            assert!((n.length() - 1.0).abs() < 1e-4 && n.dot(*p) > 0.0);
+        }
+        assert_eq!(rock(1.0, 3, 0.0), {
+            let mut s = icosphere(1.0, 3);
+            s.normals = rock(1.0, 3, 0.0).normals;
+            s
+        });
+    }
+
+    #[test]
     fn cylinder_area_and_normals() {
         let (r, h, n) = (0.5f32, 2.0f32, 64u32);
         let g = cylinder(r, h, n, true);
