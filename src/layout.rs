@@ -52,6 +52,10 @@ pub const MATERIAL_GRATING: u32 = 6;
 /// Birefringent dielectric slab (§6.7); `table_offset` points at its BIREF_PARAM_* parameters
 /// (glsl/bsdf/birefringent.glsl).
 pub const MATERIAL_BIREFRINGENT: u32 = 7;
+/// Thin film over a Harvey–Shack rough conductor (§6.5 coated rough base, §6.4);
+/// `table_offset` points at its Harvey–Shack tables, followed by its packed film
+/// (glsl/bsdf/coated_rough.glsl).
+pub const MATERIAL_COATED_ROUGH: u32 = 8;
 /// Material flags (`GpuMaterial::flags`).
 pub const MATERIAL_EMISSIVE: u32 = 1;
 pub const MATERIAL_TWO_SIDED_EMISSION: u32 = 2;
@@ -78,6 +82,9 @@ pub const BIREF_PARAM_TEX_ORIGIN: u32 = 7;
 pub const BIREF_PARAM_TEX_U: u32 = 10;
 pub const BIREF_PARAM_TEX_V: u32 = 13;
 pub const BIREF_PARAM_TEXELS: u32 = 16;
+/// Film thicknesses modulated by procedural noise (thin films and coated rough bases): the
+/// noise parameters follow the packed stack (glsl/bsdf/thickness_noise.glsl).
+pub const MATERIAL_FILM_THICKNESS_NOISE: u32 = 256;
 /// PSD families (`GpuMaterial::surface.y`).
 pub const PSD_ABC: u32 = 0;
 pub const PSD_GAUSSIAN: u32 = 1;
@@ -461,6 +468,8 @@ pub fn glsl_header() -> String {
         ("BIREF_PARAM_TEX_U", BIREF_PARAM_TEX_U),
         ("BIREF_PARAM_TEX_V", BIREF_PARAM_TEX_V),
         ("BIREF_PARAM_TEXELS", BIREF_PARAM_TEXELS),
+        ("MATERIAL_COATED_ROUGH", MATERIAL_COATED_ROUGH),
+        ("MATERIAL_FILM_THICKNESS_NOISE", MATERIAL_FILM_THICKNESS_NOISE),
         ("MATERIAL_FILM_FREE_STANDING", MATERIAL_FILM_FREE_STANDING),
         ("MATERIAL_FILM_OPAQUE", MATERIAL_FILM_OPAQUE),
         ("MATERIAL_EMISSIVE", MATERIAL_EMISSIVE),

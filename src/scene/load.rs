@@ -85,6 +85,18 @@
 //!                             # the outside; each ior as above
 //! substrate = "bk7"           # optional IOR; omitted: a free-standing film (soap bubble) with
 //!                             # the outside on both sides
+//! thickness_noise = { amplitude = 0.3, scale_mm = 5.0, octaves = 4 }
+//!                             # optional (thin_film, coated_rough): every layer thickness ×
+//!                             # max(0, 1 + amplitude · fbm(p / scale)) at the world-space hit
+//!                             # point p; amplitude >= 0, scale_mm > 0, octaves 1..=8 (default 4)
+//!
+//! [[material]]
+//! name = "tarnished"
+//! type = "coated_rough"       # a film (layers as above) over a Harvey–Shack rough conductor
+//! ior = "cu"                  # the base's IOR; sigma_h and psd as for rough_conductor
+//! layers = [{ thickness = 80.0, ior = "cu2o" }]
+//! sigma_h = 0.03
+//! psd = { type = "abc", b = 5.0, c = 3.0 }
 //!
 //! [[material]]
 //! name = "stressed"
@@ -105,6 +117,8 @@
 //! #           flip_normals = true makes them point inward (for rooms)
 //! # sphere:   radius, subdivisions (icosphere level 0..=9, default 4 = 5120 triangles),
 //! #           smooth normals
+//! # rock:     radius, subdivisions (as sphere), displacement (relative, [0, 0.5), default
+//! #           0.25): an icosphere displaced radially by fractal noise (a lumpy stone)
 //! # cylinder: radius, height (along local Y, centred), segments (default 64, >= 3),
 //! #           capped (default true)
 //! transform = { translate = [0, 0, 0], rotate = [0, 0, 0], scale = 1.0 }
@@ -213,10 +227,10 @@ pub fn load_str(text: &str, source: &Path) -> Result<Scene, SceneError> {
     .build(raw)
 }
 
-const SHAPE_TYPES: &str = "obj, quad, disk, box, sphere, cylinder";
+const SHAPE_TYPES: &str = "obj, quad, disk, box, sphere, cylinder, rock";
 const LIGHT_TYPES: &str = "distant, environment, sky";
 const MATERIAL_TYPES: &str =
-    "lambertian, dielectric, conductor, rough_conductor, rough_dielectric, thin_film, grating, birefringent";
+    "lambertian, dielectric, conductor, rough_conductor, rough_dielectric, thin_film, coated_rough, grating, birefringent";
 const PSD_TYPES: &str = "abc, gaussian";
 /// Largest environment map accepted (texels): 2^27, e.g. 16384 × 8192.
 const MAX_ENV_TEXELS: usize = 1 << 27;
@@ -692,7 +706,8 @@ impl Builder<'_> {
                 "lambertian" => &["albedo"],
                 "dielectric" | "conductor" => &["ior"],
                 "rough_conductor" | "rough_dielectric" => &["ior", "sigma_h", "psd"],
-                "thin_film" => &["layers", "substrate"],
+                "thin_film" => &["layers", "substrate", "thickness_noise"],
+                "coated_rough" => &["layers", "ior", "sigma_h", "psd", "thickness_noise"],
                 "birefringent" => &[
                     "ior",
                     "thickness",
@@ -719,7 +734,7 @@ impl Builder<'_> {
                     )
                 }
             };
-            let present: [(&str, Option<Range<usize>>); 16] = [
+            let present: [(&str, Option<Range<usize>>); 17] = [
                 ("thickness", m.thickness.as_ref().map(|v| v.span())),
                 ("delta_n", m.delta_n.as_ref().map(|v| v.span())),
                 ("dn_texture", m.dn_texture.as_ref().map(|v| v.span())),
@@ -736,6 +751,7 @@ impl Builder<'_> {
                 ("psd", m.psd.as_ref().map(|v| v.span())),
                 ("layers", m.layers.as_ref().map(|v| v.span())),
                 ("substrate", m.substrate.as_ref().map(|v| v.span())),
+                ("thickness_noise", m.thickness_noise.as_ref().map(|v| v.span())),
             ];
             let mut takes: Vec<&str> = vec!["name", "type"];
             takes.extend(allowed);
@@ -752,24 +768,51 @@ impl Builder<'_> {
                     )
                 }
             };
-            let material_kind = if kind == "thin_film" {
+            let film_layers = |this: &mut Self| -> R<Vec<FilmLayer>> {
                 need(
-                    self,
+                    this,
                     m.layers.is_some(),
                     "layers",
                     "[{ thickness = <nm>, ior = .. }, ...]",
                 )?;
                 let raw_layers = m.layers.as_ref().unwrap();
                 if raw_layers.get_ref().is_empty() || raw_layers.get_ref().len() > 64 {
-                    return self.err(raw_layers.span(), &f("layers"), "a film needs 1 to 64 layers");
+                    return this.err(raw_layers.span(), &f("layers"), "a film needs 1 to 64 layers");
                 }
                 let mut layers = Vec::new();
                 for (j, l) in raw_layers.get_ref().iter().enumerate() {
                     let l = l.get_ref();
-                    let thickness_nm = self.non_negative(&l.thickness, &f(&format!("layers[{j}].thickness")))?;
-                    let ior = self.ior(&l.ior, &f(&format!("layers[{j}].ior")))?;
+                    let thickness_nm = this.non_negative(&l.thickness, &f(&format!("layers[{j}].thickness")))?;
+                    let ior = this.ior(&l.ior, &f(&format!("layers[{j}].ior")))?;
                     layers.push(FilmLayer { thickness_nm, ior });
                 }
+                Ok(layers)
+            };
+            let thickness_noise = match &m.thickness_noise {
+                None => None,
+                Some(v) => Some(self.thickness_noise(v, &f("thickness_noise"))?),
+            };
+            let material_kind = if kind == "coated_rough" {
+                let layers = film_layers(self)?;
+                need(self, m.ior.is_some(), "ior", "the rough base's refractive index")?;
+                need(self, m.sigma_h.is_some(), "sigma_h", "the rms surface height in µm")?;
+                need(
+                    self,
+                    m.psd.is_some(),
+                    "psd",
+                    "{ type = \"abc\", b, c } or { type = \"gaussian\", correlation_length }",
+                )?;
+                let ior = self.ior(m.ior.as_ref().unwrap(), &f("ior"))?;
+                let sigma_h_um = self.positive(m.sigma_h.as_ref().unwrap(), &f("sigma_h"))?;
+                let psd = self.psd(m.psd.as_ref().unwrap(), &f("psd"))?;
+                MaterialKind::CoatedRough {
+                    layers,
+                    ior,
+                    surface: RoughSurface { sigma_h_um, psd },
+                    thickness_noise,
+                }
+            } else if kind == "thin_film" {
+                let layers = film_layers(self)?;
                 let (substrate, free_standing) = match &m.substrate {
                     Some(v) => (self.ior(v, &f("substrate"))?, false),
                     None => {
@@ -789,6 +832,7 @@ impl Builder<'_> {
                     layers,
                     substrate,
                     free_standing,
+                    thickness_noise,
                 }
             } else if kind == "lambertian" {
                 need(self, m.albedo.is_some(), "albedo", "a reflectance spectrum in [0, 1]")?;
@@ -1007,6 +1051,23 @@ impl Builder<'_> {
         }
     }
 
+    /// `thickness_noise = { amplitude, scale_mm, octaves }`: amplitude >= 0 (relative),
+    /// scale_mm > 0, octaves 1..=8 (default 4).
+    fn thickness_noise(&self, v: &S<RawThicknessNoise>, field: &str) -> R<ThicknessNoise> {
+        let n = v.get_ref();
+        let amplitude = self.non_negative(&n.amplitude, &format!("{field}.amplitude"))?;
+        let scale_mm = self.positive(&n.scale_mm, &format!("{field}.scale_mm"))?;
+        let octaves = match &n.octaves {
+            Some(o) => self.int(o, &format!("{field}.octaves"), 1, 8)? as u32,
+            None => 4,
+        };
+        Ok(ThicknessNoise {
+            amplitude,
+            scale_mm,
+            octaves,
+        })
+    }
+
     fn psd(&self, v: &S<RawPsd>, field: &str) -> R<Psd> {
         let p = v.get_ref();
         let f = |name: &str| format!("{field}.{name}");
@@ -1073,6 +1134,7 @@ impl Builder<'_> {
             "disk" => &["radius", "inner_radius", "segments"],
             "box" => &["size", "flip_normals"],
             "sphere" => &["radius", "subdivisions"],
+            "rock" => &["radius", "subdivisions", "displacement"],
             "cylinder" => &["radius", "height", "segments", "capped"],
             other => {
                 return self.err(
@@ -1082,9 +1144,10 @@ impl Builder<'_> {
                 )
             }
         };
-        let present: [(&str, Option<Range<usize>>); 9] = [
+        let present: [(&str, Option<Range<usize>>); 10] = [
             ("file", s.file.as_ref().map(|v| v.span())),
             ("inner_radius", s.inner_radius.as_ref().map(|v| v.span())),
+            ("displacement", s.displacement.as_ref().map(|v| v.span())),
             ("size", s.size.as_ref().map(|v| v.span())),
             ("radius", s.radius.as_ref().map(|v| v.span())),
             ("height", s.height.as_ref().map(|v| v.span())),
@@ -1192,6 +1255,23 @@ impl Builder<'_> {
                 need(s.radius.as_ref(), "radius")?,
                 count(s.subdivisions.as_ref(), "subdivisions", 4, 0, MAX_SUBDIVISIONS)?,
             ),
+            "rock" => {
+                let displacement = match &s.displacement {
+                    Some(d) => {
+                        let x = self.num(d, &f("displacement"))?;
+                        if !(0.0..0.5).contains(&x) {
+                            return self.err(d.span(), &f("displacement"), format!("must be in [0, 0.5), got {x}"));
+                        }
+                        x
+                    }
+                    None => 0.25,
+                };
+                shapes::rock(
+                    need(s.radius.as_ref(), "radius")?,
+                    count(s.subdivisions.as_ref(), "subdivisions", 4, 0, MAX_SUBDIVISIONS)?,
+                    displacement,
+                )
+            }
             _ /* cylinder */ => shapes::cylinder(
                 need(s.radius.as_ref(), "radius")?,
                 need(s.height.as_ref(), "height")?,

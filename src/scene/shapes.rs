@@ -170,6 +170,29 @@ pub fn icosphere(radius: f32, level: u32) -> Geometry {
     }
 }
 
+/// A lumpy rock: an icosphere of `radius` and subdivision `level` whose vertices are displaced
+/// radially by radius × displacement × fbm(2.5 d̂) (the value noise of
+/// bsdf_tables::thickness_noise, 4 octaves, a fixed pattern), with smooth normals from the
+/// area-weighted face normals. |displacement| < 0.5 keeps the surface star-shaped about the
+/// centre, so every triangle stays counter-clockwise seen from outside.
+pub fn rock(radius: f32, level: u32, displacement: f32) -> Geometry {
+    let mut g = icosphere(1.0, level);
+    for p in &mut g.positions {
+        let d = *p;
+        let x = [2.5 * d.x + 11.3, 2.5 * d.y - 3.7, 2.5 * d.z + 5.9];
+        *p = d * radius * (1.0 + displacement * crate::bsdf_tables::thickness_noise::fbm(x, 4));
+    }
+    let mut normals = vec![Vec3::ZERO; g.positions.len()];
+    for t in &g.indices {
+        let c = tri_cross(&g.positions, t);
+        for &i in t {
+            normals[i as usize] += c;
+        }
+    }
+    g.normals = normals.into_iter().map(|n| n.normalize_or_zero()).collect();
+    g
+}
+
 /// A cylinder of `radius` and `height` along Y, centred at the origin, `segments` around,
 /// smooth side normals, optional flat caps.
 pub fn cylinder(radius: f32, height: f32, segments: u32, capped: bool) -> Geometry {
@@ -300,6 +323,23 @@ mod tests {
         }
         assert_eq!(icosphere(1.0, 0).indices.len(), 20);
         assert_consistent(&icosphere(1.0, 0), true);
+    }
+
+    #[test]
+    fn rock_is_lumpy_and_consistently_wound() {
+        let g = rock(1.0, 4, 0.3);
+        assert_consistent(&g, true);
+        let radii: Vec<f32> = g.positions.iter().map(|p| p.length()).collect();
+        let (lo, hi) = radii.iter().fold((f32::MAX, 0.0f32), |(a, b), &r| (a.min(r), b.max(r)));
+        assert!(lo > 0.7 && hi < 1.3 && hi - lo > 0.1, "radii in [{lo}, {hi}]");
+        for (p, n) in g.positions.iter().zip(&g.normals) {
+            assert!((n.length() - 1.0).abs() < 1e-4 && n.dot(*p) > 0.0);
+        }
+        assert_eq!(rock(1.0, 3, 0.0), {
+            let mut s = icosphere(1.0, 3);
+            s.normals = rock(1.0, 3, 0.0).normals;
+            s
+        });
     }
 
     #[test]
