@@ -58,6 +58,9 @@ pub const MATERIAL_DISPERSIVE: u32 = 4;
 pub const MATERIAL_FILM_FREE_STANDING: u32 = 8;
 /// Thin film on an absorbing substrate: reflection only.
 pub const MATERIAL_FILM_OPAQUE: u32 = 16;
+/// Grating under a smooth dielectric coat (glsl/bsdf/coated_grating.glsl); the coat's IOR
+/// spectrum is the 9th word of its packed parameters.
+pub const MATERIAL_GRATING_COATED: u32 = 32;
 /// PSD families (`GpuMaterial::surface.y`).
 pub const PSD_ABC: u32 = 0;
 pub const PSD_GAUSSIAN: u32 = 1;
@@ -431,6 +434,7 @@ pub fn glsl_header() -> String {
         ("MATERIAL_GRATING", MATERIAL_GRATING),
         ("MATERIAL_FILM_FREE_STANDING", MATERIAL_FILM_FREE_STANDING),
         ("MATERIAL_FILM_OPAQUE", MATERIAL_FILM_OPAQUE),
+        ("MATERIAL_GRATING_COATED", MATERIAL_GRATING_COATED),
         ("MATERIAL_EMISSIVE", MATERIAL_EMISSIVE),
         ("MATERIAL_TWO_SIDED_EMISSION", MATERIAL_TWO_SIDED_EMISSION),
         ("MATERIAL_DISPERSIVE", MATERIAL_DISPERSIVE),

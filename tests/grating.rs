@@ -1337,3 +1337,371 @@ fn grazing_backward(crossed: bool) {
         assert!(o[1][2] > 0.0 && (o[1][3] * o[1][2] - o[2][3]).abs() < 1e-5);
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// The grating under a smooth dielectric coat (glsl/bsdf/coated_grating.glsl, ops 7 and 8).
+
+/// The s and p power reflectances at cosine c for a real relative index eta
+/// (1, 1 under TIR).
+fn fresnel_rs_rp(c: f64, eta: f64) -> (f64, f64) {
+    let ct2 = 1.0 - (1.0 - c * c) / (eta * eta);
+    if ct2 <= 0.0 {
+        return (1.0, 1.0);
+    }
+    let ct = ct2.sqrt();
+    let rs = (c - eta * ct) / (c + eta * ct);
+    let rp = (eta * c - ct) / (eta * c + ct);
+    (rs * rs, rp * rp)
+}
+
+fn coated(op: u32, gr: Grating, lam: f64, nc: f64, wo: [f64; 3]) -> In {
+    let mut c = base(op, gr, lam, wo);
+    c.eta_i = nc;
+    c
+}
+
+/// The S1 oracle's ω_i, λ, m and order direction (None: evanescent).
+fn s1_entries() -> Vec<([f64; 3], f64, i32, Option<[f64; 3]>)> {
+    let mut out = Vec::new();
+    let mut w = [0.0; 3];
+    for line in S1.lines() {
+        let line = line.trim();
+        if let Some(r) = line.strip_prefix("-- wi: theta=") {
+            let th: f64 = r.split(" deg").next().unwrap().parse().unwrap();
+            let ph: f64 = r
+                .split("phi=")
+                .nth(1)
+                .unwrap()
+                .split(" deg")
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            w = dir(th, ph);
+        } else if let Some(r) = line.strip_prefix("lam=") {
+            let lam: f64 = r.split("nm").next().unwrap().parse().unwrap();
+            let toks: Vec<&str> = r.split_whitespace().skip(1).collect();
+            let mut i = 0;
+            while i < toks.len() {
+                let t = toks[i];
+                let m: i32 = t[2..t.find(':').unwrap()].parse().unwrap();
+                let rest = &t[t.find(':').unwrap() + 1..];
+                let d = if rest.is_empty() {
+                    i += 1;
+                    None
+                } else {
+                    let v: Vec<f64> = rest
+                        .trim_matches(|c| c == '(' || c == ')')
+                        .split(',')
+                        .map(|x| x.parse().unwrap())
+                        .collect();
+                    Some([v[0], v[1], v[2]])
+                };
+                out.push((w, lam, m, d));
+                i += 1;
+            }
+        }
+    }
+    out
+}
+
+/// Under a coat (n_c = 1.58) the orders leave in the air grating equation's directions (§1 of
+/// grating.txt read backward: ω_i,m from ω_o), and the orders that are evanescent in the air
+/// but propagate in the coat (TIR-trapped) are never sampled (b = 0).
+#[test]
+fn coated_directions_are_the_air_grating_equation() {
+    let nc = 1.58;
+    let gr = grating1(axis(0.0, 1.6, 0.1, SINUS, 0.5));
+    let entries = s1_entries();
+    assert_eq!(entries.len(), 84);
+    let cases: Vec<In> = entries
+        .iter()
+        .map(|&(w, lam, m, _)| {
+            let mut c = coated(7, gr, lam, nc, w);
+            c.mn = (m, 0);
+            c
+        })
+        .collect();
+    let out = run(&cases);
+    let mut e = Err::new("coated directions vs §1 (5 decimals)");
+    let mut trapped = 0;
+    for (k, ((w, lam, m, want), o)) in entries.iter().zip(&out).enumerate() {
+        match want {
+            Some(d) => {
+                assert_eq!(o[3][3], 1.0, "case {k}: order should be reachable");
+                // ω_i in the air = n_c × the coat direction's tangential part.
+                for j in 0..2 {
+                    e.check(&format!("case {k} dir[{j}]"), nc * o[3][j] as f64, d[j], 6e-6);
+                }
+                let z_air = (1.0 - (nc * o[3][0] as f64).powi(2) - (nc * o[3][1] as f64).powi(2)).sqrt();
+                e.check(&format!("case {k} z"), z_air, d[2], 2e-5);
+            }
+            None => {
+                assert_eq!(o[3][3], 0.0, "case {k}: evanescent in the air, must not be sampled");
+                let x = -w[0] + *m as f64 * lam * 1e-3 / 1.6;
+                if (x * x + w[1] * w[1]).sqrt() <= nc {
+                    trapped += 1;
+                }
+            }
+        }
+    }
+    e.report();
+    println!("TIR-trapped orders checked: {trapped}");
+    assert!(
+        trapped >= 8,
+        "the table should contain orders trapped in the coat ({trapped})"
+    );
+}
+
+/// n_c = 1: the coated grating is the uncoated one (same b_m, S, b₀₀; M₀₀ = ê_m F(ĥ_m), no top
+/// reflection).
+#[test]
+fn coated_unit_index_is_the_uncoated_grating() {
+    let configs = [
+        (grating1(axis(0.0, 1.6, 0.08, SINUS, 0.5)), dir(30.0, 0.0)),
+        (grating1(axis(30.0, 2.2, 0.2, RECT, 0.3)), dir(40.0, 100.0)),
+        (grating1(axis(0.0, 1.2, 0.3, SAW_RISE, 0.5)), dir(5.0, 0.0)),
+    ];
+    let mut cases = Vec::new();
+    for &(gr, wo) in &configs {
+        for m in -4..=4 {
+            let mut c = coated(7, gr, 550.0, 1.0, wo);
+            c.mn = (m, 0);
+            cases.push(c);
+            let mut c = base(2, gr, 550.0, wo);
+            c.mn = (m, 0);
+            cases.push(c);
+        }
+    }
+    let out = run(&cases);
+    // Second pass: M of each reachable order at its ω_i, and ê there (op 1).
+    let mut cases2 = Vec::new();
+    for (k, pair) in out.chunks(2).enumerate() {
+        let (gr, wo) = configs[k / 9];
+        let m = (k % 9) as i32 - 4;
+        let (co, un) = (&pair[0], &pair[1]);
+        let mut e = Err::new("coated n_c = 1 vs uncoated");
+        for j in 0..3 {
+            e.check(
+                &format!("k {k} (b, S, b0)[{j}]"),
+                co[0][j] as f64,
+                un[0][j] as f64,
+                2e-6,
+            );
+        }
+        if un[0][0] > 0.0 {
+            let wi = [un[5][0] as f64, un[5][1] as f64, un[5][2] as f64];
+            let mut c = coated(8, gr, 550.0, 1.0, wo);
+            c.mn = (m, 0);
+            c.x7 = wi;
+            c.fresnel = [1.5, 0.0];
+            cases2.push(c);
+            let mut c = base(1, gr, 550.0, wi);
+            c.mn = (m, 0);
+            cases2.push(c);
+        }
+    }
+    assert!(cases2.len() >= 20);
+    let out2 = run(&cases2);
+    let mut e = Err::new("coated n_c = 1: M₀₀ = ê F(ĥ)");
+    for (pair, cs) in out2.chunks(2).zip(cases2.chunks(2)) {
+        let (wo, wi) = (cs[0].w, cs[0].x7);
+        let h = [wo[0] + wi[0], wo[1] + wi[1], wo[2] + wi[2]];
+        let l = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+        let c = (wi[0] * h[0] + wi[1] * h[1] + wi[2] * h[2]) / l;
+        let want = pair[1][0][1] as f64 * fresnel_r(c, 1.5);
+        e.check("M00", pair[0][0][0] as f64, want, 2e-6);
+    }
+    e.report();
+}
+
+/// In-plane orders (ĝ = x, φ = 0; no frame rotations, s and p do not mix) against an
+/// independent f64 model: M₀₀ = δ_m0 R_top + ê_m ½ Σ_{s,p} (1 − R_in) R_base (1 − R_out), with ê_m
+/// the coat's J_m(Φ′)² renormalised over the orders propagating in the coat, Φ′ = 2 k_v n_c cos θ′_i h,
+/// R_base at the coat-side half vector and η_base/n_c; and M₀₁ = ½ Σ ±(…) (the diattenuation).
+#[test]
+fn coated_in_plane_against_f64_model() {
+    let (nc, eb, lam, period, h) = (1.58, 2.4, 550.0, 1.6, 0.06);
+    let gr = grating1(axis(0.0, period, h, SINUS, 0.5));
+    let kv = 2.0 * PI / (lam * 1e-3);
+    let shift = lam * 1e-3 / period;
+    let mut cases = Vec::new();
+    let mut want = Vec::new();
+    for th_i in [0.0f64, 25.0, 50.0, 75.0] {
+        let wi = dir(th_i, 0.0);
+        for m in -5..=5 {
+            // Air direction of order m (the uncoated grating equation); skip evanescent ones.
+            let x_o = -wi[0] + m as f64 * shift;
+            if x_o.abs() > 1.0 {
+                continue;
+            }
+            let wo = [x_o, 0.0, (1.0 - x_o * x_o).sqrt()];
+            // Coat directions.
+            let (xi_c, xo_c) = (wi[0] / nc, x_o / nc);
+            let (zi_c, zo_c) = ((1.0 - xi_c * xi_c).sqrt(), (1.0 - xo_c * xo_c).sqrt());
+            let phi = 2.0 * kv * nc * zi_c * h;
+            let norm: f64 = (-40..=40)
+                .filter(|&q| (-xi_c + q as f64 * shift / nc).abs() <= 1.0)
+                .map(|q| bessel_j(q, phi).powi(2))
+                .sum();
+            let e = bessel_j(m, phi).powi(2) / norm;
+            let hv = [xi_c + xo_c, zi_c + zo_c];
+            let ch = (xi_c * hv[0] + zi_c * hv[1]) / (hv[0] * hv[0] + hv[1] * hv[1]).sqrt();
+            let (rs_in, rp_in) = fresnel_rs_rp(wi[2], nc);
+            let (rs_b, rp_b) = fresnel_rs_rp(ch, eb / nc);
+            let (rs_o, rp_o) = fresnel_rs_rp(wo[2], nc);
+            let s = (1.0 - rs_in) * rs_b * (1.0 - rs_o);
+            let p = (1.0 - rp_in) * rp_b * (1.0 - rp_o);
+            let (rs_t, rp_t) = if m == 0 { fresnel_rs_rp(wi[2], nc) } else { (0.0, 0.0) };
+            let m00 = 0.5 * (s + p) * e + 0.5 * (rs_t + rp_t);
+            let m01 = 0.5 * (s - p) * e + 0.5 * (rs_t - rp_t);
+            let mut c = coated(8, gr, lam, nc, wo);
+            c.mn = (m, 0);
+            c.x7 = wi;
+            c.fresnel = [eb, 0.0];
+            cases.push(c);
+            want.push((m00, m01));
+        }
+    }
+    assert!(cases.len() >= 20);
+    let out = run(&cases);
+    let mut e = Err::new("coated in-plane M vs f64 model");
+    for (k, (o, &(m00, m01))) in out.iter().zip(&want).enumerate() {
+        e.check(
+            &format!("case {k} M00"),
+            o[0][0] as f64,
+            m00,
+            2e-5 * m00.max(1e-3).max(1.0),
+        );
+        // M(0, 1) is column 1, row 0; its sign follows the §1.4 s-axis choice.
+        e.check(&format!("case {k} |M01|"), (o[1][0] as f64).abs(), m01.abs(), 2e-5);
+    }
+    e.report();
+}
+
+/// Energy bound of the coated grating (single-pass model): R_top ≤ Σ_lobes M₀₀ ≤ 1 from every
+/// ω_i, finite also when only the (0, 0) order propagates (Λ < λ/n_c) and at grazing incidence.
+#[test]
+fn coated_energy_bound() {
+    let mut cases = Vec::new();
+    let mut tops = Vec::new();
+    let grs = [
+        grating1(axis(0.0, 1.6, 0.1, SINUS, 0.5)),
+        grating1(axis(20.0, 1.6, 0.4, RECT, 0.4)),
+        grating1(axis(0.0, 3.0, 0.3, SAW_RISE, 0.5)),
+        grating1(axis(0.0, 0.2, 0.1, SINUS, 0.5)),
+    ];
+    for &gr in &grs {
+        for nc in [1.0, 1.58, 2.2] {
+            for base_eta in [[1.2, 7.0], [0.01, 30.0], [1.5, 0.0]] {
+                for lam in [400.0, 550.0, 700.0] {
+                    for (th, ph) in [
+                        (0.0, 0.0),
+                        (20.0, 37.0),
+                        (45.0, 90.0),
+                        (70.0, 0.0),
+                        (85.0, 120.0),
+                        (89.9, 10.0),
+                    ] {
+                        let wi = dir(th, ph);
+                        let mut c = coated(8, gr, lam, nc, [0.0, 0.0, 1.0]);
+                        c.x7 = wi;
+                        c.fresnel = base_eta;
+                        cases.push(c);
+                        let (rs, rp) = fresnel_rs_rp(wi[2], nc);
+                        tops.push(0.5 * (rs + rp));
+                    }
+                }
+            }
+        }
+    }
+    let out = run(&cases);
+    let (mut lo, mut hi) = (f64::MAX, 0.0f64);
+    for (k, (o, &top)) in out.iter().zip(&tops).enumerate() {
+        let a = o[4][0] as f64;
+        assert!(a.is_finite(), "case {k}: albedo {a}");
+        assert!(a <= 1.0 + 1e-5, "case {k}: albedo {a} > 1");
+        assert!(a >= top - 1e-6, "case {k}: albedo {a} < R_top {top}");
+        lo = lo.min(a);
+        hi = hi.max(a);
+    }
+    println!("coated albedo over {} cases: [{lo:.5}, {hi:.5}]", cases.len());
+}
+
+/// Chi-square of the coated backward sampler against its pmf (and every sample lands on the air
+/// grating equation with a finite, positive lobe value).
+#[test]
+fn coated_order_sampler_chi_square() {
+    let configs: Vec<(&str, Grating, f64, [f64; 3])> = vec![
+        (
+            "coated sinus θ_o=30°",
+            grating1(axis(0.0, 1.6, 0.1, SINUS, 0.5)),
+            1.58,
+            dir(30.0, 0.0),
+        ),
+        (
+            "coated rect conical",
+            grating1(axis(30.0, 2.2, 0.2, RECT, 0.3)),
+            1.58,
+            dir(40.0, 100.0),
+        ),
+        (
+            "coated saw normal",
+            grating1(axis(0.0, 1.2, 0.3, SAW_RISE, 0.5)),
+            2.0,
+            dir(0.0, 0.0),
+        ),
+    ];
+    const N: usize = 20000;
+    const M: i32 = 10;
+    let mut seed = 0x2545f4914f6cdd1du64;
+    let mut cases = Vec::new();
+    for &(_, gr, nc, wo) in &configs {
+        for _ in 0..N {
+            let mut c = coated(7, gr, 550.0, nc, wo);
+            c.u = xorshift(&mut seed);
+            cases.push(c);
+        }
+        for m in -M..=M {
+            let mut c = coated(7, gr, 550.0, nc, wo);
+            c.mn = (m, 0);
+            cases.push(c);
+        }
+    }
+    let out = run(&cases);
+    let alpha = chi_square::sidak(0.01, configs.len());
+    let per = N + (2 * M + 1) as usize;
+    let mut e = Err::new("coated sampled directions");
+    for (ci, &(name, gr, _, wo)) in configs.iter().enumerate() {
+        let o = &out[ci * per..(ci + 1) * per];
+        let pmf: Vec<f64> = o[N..].iter().map(|x| x[0][3] as f64).collect();
+        let total: f64 = pmf.iter().sum();
+        assert!((total - 1.0).abs() < 1e-5, "{name}: Σ pmf = {total}");
+        let mut obs = vec![0.0; pmf.len()];
+        for s in &o[..N] {
+            assert_eq!(s[1][3], 1.0, "{name}: sampling failed");
+            let m = s[1][0] as i32;
+            let j = (m + M) as usize;
+            obs[j] += 1.0;
+            assert!(
+                (s[1][2] as f64 - pmf[j]).abs() < 1e-5,
+                "{name}: sampler pmf {} vs {}",
+                s[1][2],
+                pmf[j]
+            );
+            assert!(s[2][3] > 0.0 && s[2][3].is_finite(), "{name}: lobe M00 {}", s[2][3]);
+            for k in 0..2 {
+                let want = -wo[k] + m as f64 * 0.55 / gr.a1.period * gr.a1.g[k];
+                e.check(&format!("{name} m {m} ω_i[{k}]"), s[2][k] as f64, want, 2e-5);
+            }
+        }
+        let exp: Vec<f64> = pmf.iter().map(|p| p * N as f64).collect();
+        let r = chi_square::pearson(&obs, &exp, 5.0).unwrap_or_else(|e| panic!("{name}: {e}"));
+        println!(
+            "chi-square {name}: χ² = {:.2}, dof = {}, p = {:.4}",
+            r.statistic, r.dof, r.p_value
+        );
+        assert!(r.p_value > alpha, "{name}: p = {} < {alpha}", r.p_value);
+    }
+    e.report();
+}

@@ -209,13 +209,15 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
         s.weight = M[0][0];
 #ifndef GLINT_NO_GRATING
     } else if (m.kind == MATERIAL_GRATING) {
-        float pmf, ew;
+        float pmf;
         uint bits;
         Grating gr = grating_at(m, p, f.t, f.b);
-        if (!grating_bsdf_sample(gr, lambda, wo_l, u.x, mode_ray_optics(), wi_l, pmf, bits, ew)) return false;
+        if (!grating_bsdf_sample(m, gr, lambda, wo_l, u.x, mode_ray_optics(), wi_l, pmf, bits)) return false;
         s.lobe = LOBE_REFLECTION | LOBE_DELTA_BIT | bits;
         s.pdf = pmf;
-        s.weight = fresnel_lobe_mueller(grating_bsdf_lobe(gr, lambda, eta, wo_l, wi_l, bits, mode_ray_optics()))[0][0] / pmf;
+        // M₀₀ does not depend on the frames' s axis.
+        s.weight = grating_bsdf_mueller(m, gr, lambda, eta, wo_l, wi_l, bits, interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)),
+                                        mode_ray_optics())[0][0] / pmf;
 #endif
     } else if (m.kind == MATERIAL_THIN_FILM) {
         uint lobe;
@@ -303,8 +305,8 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
         if (!geometric_side_ok(ng, wo, wi, lobe_bits & 255u)) return mat4(0.0);
         LocalFrame f = local_frame(ns);
         Grating gr = grating_at(m, p, f.t, f.b);
-        return fresnel_lobe_mueller(grating_bsdf_lobe(gr, lambda, material_eta(m, lambda), to_local(f, wo),
-                                                      to_local(f, wi), lobe_bits, mode_ray_optics()));
+        return grating_bsdf_mueller(m, gr, lambda, material_eta(m, lambda), to_local(f, wo), to_local(f, wi), lobe_bits,
+                                    to_local(f, e1), mode_ray_optics());
     }
 #endif
     if (m.kind == MATERIAL_THIN_FILM) {
@@ -333,7 +335,7 @@ float bsdf_lobe_density(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, v
     if (m.kind == MATERIAL_SMOOTH_CONDUCTOR) return 1.0;
 #ifndef GLINT_NO_GRATING
     if (m.kind == MATERIAL_GRATING) {
-        return grating_bsdf_pmf(grating_at(m, p, f.t, f.b), lambda, wo_l, lobe_bits, mode_ray_optics());
+        return grating_bsdf_pmf(m, grating_at(m, p, f.t, f.b), lambda, wo_l, lobe_bits, mode_ray_optics());
     }
 #endif
     if (m.kind == MATERIAL_THIN_FILM) {

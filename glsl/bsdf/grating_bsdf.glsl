@@ -6,12 +6,21 @@
 // pmf with the λ₀-robust P(m = 0) of §2.2; the solve evaluates ê_m(λ, ω_i) × M_R at the order's
 // half vector. Orders m ≠ 0 are dispersive deltas (the path is solved at λ₀ only, §2.2); their
 // partially-coherent widening is the D transform of the solve (§5.5). ray-optics: the flat base.
+// MATERIAL_GRATING_COATED: the grating under a smooth dielectric coat (bsdf/coated_grating.glsl).
 //
 // Packed parameters at m.table_offset (src/render/gpu_scene.rs): profile (u32), period (µm),
-// height (µm), duty, direction mode (u32: 0 along a direction, 1 radial), vector (xyz).
+// height (µm), duty, direction mode (u32: 0 along a direction, 1 radial), vector (xyz), coat
+// IOR spectrum (u32; read only when coated).
 #ifndef GLINT_GRATING_BSDF_GLSL
 #define GLINT_GRATING_BSDF_GLSL
 #include "bsdf/grating.glsl"
+#include "bsdf/coated_grating.glsl"
+
+bool grating_coated(GpuMaterial m) { return (m.flags & MATERIAL_GRATING_COATED) != 0u; }
+// The coat's (real) index at λ.
+float grating_coat_index(GpuMaterial m, float lambda_nm) {
+    return spectrum_eval(floatBitsToUint(spectra[m.table_offset + 8u]), lambda_nm);
+}
 
 Grating grating_at(GpuMaterial m, vec3 p, vec3 t, vec3 b) {
     uint o = m.table_offset;
@@ -32,31 +41,37 @@ ivec2 grating_lobe_order(uint lobe_bits) {
     return ivec2(int((lobe_bits >> 16) & 255u) - 128, int(lobe_bits >> 24) - 128);
 }
 
-// Backward sample of an order for ω_o (z > 0): ω_i, its pmf, the order bits and the efficiency
-// weight b_m/pmf. S(ω_o) is summed once and serves both P(m = 0) and the draw.
-bool grating_bsdf_sample(Grating gr, float lambda_nm, vec3 wo, float u, bool classical, out vec3 wi,
-                         out float pmf, out uint order_bits, out float eff_weight) {
+// Backward sample of an order for ω_o (z > 0): ω_i, its pmf and the order bits. Uncoated: S(ω_o)
+// is summed once and serves both P(m = 0) and the draw.
+bool grating_bsdf_sample(GpuMaterial mat, Grating gr, float lambda_nm, vec3 wo, float u, bool classical, out vec3 wi,
+                         out float pmf, out uint order_bits) {
     wi = vec3(-wo.xy, wo.z);
     pmf = 1.0;
     order_bits = grating_lobe_bits(ivec2(0));
-    eff_weight = 1.0;
     if (!(wo.z > 0.0)) return false;
     if (classical) return true;
-    float b0;
-    float S = grating_backward_sum(gr, lambda_nm, 1.0, 1.0, false, wo, b0);
     ivec2 mn;
-    float b;
-    if (!grating_sample_order_given(gr, lambda_nm, 1.0, 1.0, false, wo, u, grating_robust_p0(b0, S), S, b0, mn, wi,
-                                    pmf, b, eff_weight))
-        return false;
+    if (grating_coated(mat)) {
+        if (!coated_grating_sample(gr, lambda_nm, grating_coat_index(mat, lambda_nm), wo, u, mn, wi, pmf)) return false;
+    } else {
+        float b0;
+        float S = grating_backward_sum(gr, lambda_nm, 1.0, 1.0, false, wo, b0);
+        float b, eff_weight;
+        if (!grating_sample_order_given(gr, lambda_nm, 1.0, 1.0, false, wo, u, grating_robust_p0(b0, S), S, b0, mn, wi,
+                                        pmf, b, eff_weight))
+            return false;
+    }
     if (abs(mn.x) > 127 || abs(mn.y) > 127) return false;
     order_bits = grating_lobe_bits(mn);
     return pmf > 0.0 && wi.z > 0.0;
 }
 
 // The sample stage's pmf of the recorded order at λ (hero-wavelength MIS).
-float grating_bsdf_pmf(Grating gr, float lambda_nm, vec3 wo, uint lobe_bits, bool classical) {
+float grating_bsdf_pmf(GpuMaterial mat, Grating gr, float lambda_nm, vec3 wo, uint lobe_bits, bool classical) {
     if (classical) return 1.0;
+    if (grating_coated(mat)) {
+        return coated_grating_pmf(gr, lambda_nm, grating_coat_index(mat, lambda_nm), wo, grating_lobe_order(lobe_bits));
+    }
     float b0;
     float S = grating_backward_sum(gr, lambda_nm, 1.0, 1.0, false, wo, b0);
     ivec2 mn = grating_lobe_order(lobe_bits);
@@ -66,12 +81,18 @@ float grating_bsdf_pmf(Grating gr, float lambda_nm, vec3 wo, uint lobe_bits, boo
 }
 
 // The recorded order for light arriving along −ω_i: ê_m(λ, ω_i) × M_R at the half vector of
-// (ω_i, ω_o), as a FresnelLobe in the §1.4 frames.
-FresnelLobe grating_bsdf_lobe(Grating gr, float lambda_nm, vec2 eta, vec3 wo, vec3 wi, uint lobe_bits,
-                              bool classical) {
-    if (!(wo.z > 0.0) || !(wi.z > 0.0)) return fresnel_lobe_zero();
-    if (classical) return fresnel_lobe(FRESNEL_LOBE_REFLECT, 1.0, wi.z, 0.0, eta);
-    float e = grating_efficiency(gr, lambda_nm, 1.0, 1.0, false, wi, grating_lobe_order(lobe_bits));
-    return grating_order_lobe(wi, wo, e, eta, false, 1.0, 1.0);
+// (ω_i, ω_o) (coated: the composite of bsdf/coated_grating.glsl), as a Mueller matrix in the
+// interaction frames of §1.4 with the s axis s_axis (local).
+mat4 grating_bsdf_mueller(GpuMaterial mat, Grating gr, float lambda_nm, vec2 eta, vec3 wo, vec3 wi, uint lobe_bits,
+                          vec3 s_axis, bool classical) {
+    if (!(wo.z > 0.0) || !(wi.z > 0.0)) return mat4(0.0);
+    ivec2 mn = grating_lobe_order(lobe_bits);
+    if (grating_coated(mat)) {
+        return coated_grating_mueller(gr, lambda_nm, grating_coat_index(mat, lambda_nm), eta, wo, wi, mn, s_axis,
+                                      classical);
+    }
+    if (classical) return fresnel_reflection_mueller(wi.z, eta);
+    float e = grating_efficiency(gr, lambda_nm, 1.0, 1.0, false, wi, mn);
+    return fresnel_lobe_mueller(grating_order_lobe(wi, wo, e, eta, false, 1.0, 1.0));
 }
 #endif

@@ -43,6 +43,15 @@ vec4 stokes_to_frame(vec4 S, vec3 x_from, vec3 x_to, vec3 d) {
     return vec4(S.x, c2 * S.y + s2 * S.z, -s2 * S.y + c2 * S.z, S.w);
 }
 
+// The matrix form of stokes_to_frame: R(ψ) with S′ = R(ψ) S (identity when x_to is degenerate).
+mat4 stokes_frame_rotator(vec3 x_from, vec3 x_to, vec3 d) {
+    vec3 y_from = cross(d, x_from);
+    float a = dot(x_to, x_from), b = dot(x_to, y_from);
+    float r2 = a * a + b * b;
+    if (r2 < 1e-30) return mat4(1.0);
+    return stokes_rotator_cs((a * a - b * b) / r2, 2.0 * a * b / r2);
+}
+
 // Any unit x̂ ⟂ d (d need not be unit; d = 0 gives +x).
 vec3 perpendicular_axis(vec3 d) {
     float l = length(d);

@@ -13,8 +13,13 @@
 //   op 4 axis efficiency (axis 1) at signed phase a = in7.x: o0 = (e_m, Σ_{lo..hi} e, 0, 0)
 //   op 5 light-side sample from ω_i = w: o0 = (m, n, pmf, ok), o1 = (ω_o, 0)
 //   op 6 PC width: o0 = (grating_pc_sigma_dc(Ω, cos), 0, 0)
+//   op 7 coated backward (coat index n_c = η_i, base η = in6.xy, ω_o = w): o0 = (b_mn, S, b₀₀,
+//        pmf(mn)), o1 = (sampled m, n, pmf, ok), o2 = (sampled ω_i, M₀₀ of its lobe),
+//        o3 = (ω′_i,mn in the coat, b_mn > 0)
+//   op 8 coated Mueller (ω_o = w, ω_i = in7.xyz, order mn; s axis = interaction_s_axis(−ω_i, ω_o, x̂)):
+//        o0..o3 = the columns of M, o4 = (light-side albedo from ω_i, 0, 0, 0)
 #include "common/kernel.glsl"
-#include "bsdf/grating.glsl"
+#include "bsdf/coated_grating.glsl"
 
 void main() {
     uint i = thread_index();
@@ -90,6 +95,29 @@ void main() {
         o[1] = vec4(wo, 0.0);
     } else if (op == 6) {
         o[0] = vec4(grating_pc_sigma_dc(inp[6].z, inp[6].w), 0.0, 0.0);
+    } else if (op == 7) {
+        float nc = eta_i;
+        float b0;
+        float S = coated_grating_backward_sum(gr, lam, nc, w, b0);
+        vec3 wic;
+        float b = coated_grating_backward_b(gr, lam, nc, w, mn, wic);
+        o[0] = vec4(b, S, b0, coated_grating_pmf(gr, lam, nc, w, mn));
+        ivec2 smn;
+        vec3 wi;
+        float pmf;
+        bool ok = coated_grating_sample(gr, lam, nc, w, u, smn, wi, pmf);
+        o[1] = vec4(vec2(smn), pmf, ok ? 1.0 : 0.0);
+        mat4 M = coated_grating_mueller(gr, lam, nc, inp[6].xy, w, wi, smn,
+                                        interaction_s_axis(-wi, w, vec3(1.0, 0.0, 0.0)), false);
+        o[2] = vec4(wi, ok ? M[0][0] : 0.0);
+        o[3] = vec4(wic, b > 0.0 ? 1.0 : 0.0);
+    } else if (op == 8) {
+        float nc = eta_i;
+        vec3 wi = inp[7].xyz;
+        mat4 M = coated_grating_mueller(gr, lam, nc, inp[6].xy, w, wi, mn,
+                                        interaction_s_axis(-wi, w, vec3(1.0, 0.0, 0.0)), false);
+        for (int k = 0; k < 4; k++) o[k] = M[k];
+        o[4] = vec4(coated_grating_albedo(gr, lam, nc, inp[6].xy, wi), 0.0, 0.0, 0.0);
     }
     for (uint k = 0u; k < 8u; k++) test_output[8u * i + k] = o[k];
 }

@@ -214,6 +214,7 @@ pub fn materials_with_tables(scene: &Scene, base: usize, tables: &mut Vec<f32>) 
                 v.x,
                 v.y,
                 v.z,
+                f32::from_bits(grating.coating.as_ref().map_or(0, |c| c.n)),
             ]);
             continue;
         }
@@ -273,7 +274,12 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
                 MaterialKind::RoughDielectric { ior, surface } => {
                     (layout::MATERIAL_ROUGH_DIELECTRIC, Some(ior), Some(surface))
                 }
-                MaterialKind::Grating { ior, .. } => (layout::MATERIAL_GRATING, Some(ior), None),
+                MaterialKind::Grating { ior, grating } => {
+                    if grating.coating.is_some() {
+                        g.flags |= layout::MATERIAL_GRATING_COATED;
+                    }
+                    (layout::MATERIAL_GRATING, Some(ior), None)
+                }
                 MaterialKind::ThinFilm {
                     substrate,
                     free_standing,

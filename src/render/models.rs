@@ -74,11 +74,20 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
         MaterialKind::RoughConductor { .. } => rough("conductor"),
         MaterialKind::RoughDielectric { .. } => rough("dielectric"),
         MaterialKind::Grating { grating, .. } => match mode {
+            RenderMode::RayOptics if grating.coating.is_some() => {
+                "flat mirror of the grating's base under its coat (classical: no diffraction orders)".into()
+            }
             RenderMode::RayOptics => "flat mirror of the grating's base (classical: no diffraction orders)".into(),
             _ => format!(
-                "reflective {:?} grating, period {} µm: delta diffraction orders (scalar thin phase screen), \
+                "reflective {:?} grating, period {} µm{}: delta diffraction orders (scalar thin phase screen), \
                  orders m ≠ 0 dispersive",
-                grating.profile, grating.period_um
+                grating.profile,
+                grating.period_um,
+                if grating.coating.is_some() {
+                    " under a smooth dielectric coat (Fresnel in and out, orders in the medium, TIR-trapped orders dropped)"
+                } else {
+                    ""
+                }
             ),
         },
         MaterialKind::ThinFilm {

@@ -76,6 +76,8 @@
 //! duty = 0.5                  # rectangular only, in [0, 1] (default 0.5)
 //! direction = [1, 0, 0]       # grating vector: a world direction projected on the surface
 //! # radial_center = [0, 0, 0] # or radial about a world point (concentric grooves, CD tracks)
+//! coating_ior = 1.58          # optional smooth dielectric overcoat (n >= 1, k = 0; any IOR form):
+//!                             # the grating under it, e.g. a CD's polycarbonate (§6.6 in a medium)
 //!
 //! [[material]]
 //! name = "soap"
@@ -625,6 +627,7 @@ impl Builder<'_> {
                     "duty",
                     "direction",
                     "radial_center",
+                    "coating_ior",
                 ],
                 other => {
                     return self.err(
@@ -634,7 +637,8 @@ impl Builder<'_> {
                     )
                 }
             };
-            let present: [(&str, Option<Range<usize>>); 12] = [
+            let present: [(&str, Option<Range<usize>>); 13] = [
+                ("coating_ior", m.coating_ior.as_ref().map(|v| v.span())),
                 ("profile", m.profile.as_ref().map(|v| v.span())),
                 ("period", m.period.as_ref().map(|v| v.span())),
                 ("height", m.height.as_ref().map(|v| v.span())),
@@ -753,6 +757,22 @@ impl Builder<'_> {
                             (None, Some(c)) => GratingDirection::Radial(self.vec3(c, &f("radial_center"))?),
                             (None, None) => GratingDirection::Along(Vec3::X),
                         };
+                        let coating = match &m.coating_ior {
+                            Some(v) => {
+                                let c = self.ior(v, &f("coating_ior"))?;
+                                let n = &self.spectra[c.n as usize].0;
+                                let k = &self.spectra[c.k as usize].0;
+                                if k.iter().any(|&k| k > 1e-4) || n.iter().any(|&n| !(n >= 1.0)) {
+                                    return self.err(
+                                        v.span(),
+                                        &f("coating_ior"),
+                                        "the coat must be a transparent dielectric: n >= 1 and k = 0 over 380-780 nm",
+                                    );
+                                }
+                                Some(c)
+                            }
+                            None => None,
+                        };
                         MaterialKind::Grating {
                             ior,
                             grating: GratingSpec {
@@ -761,6 +781,7 @@ impl Builder<'_> {
                                 height_um,
                                 duty,
                                 direction,
+                                coating,
                             },
                         }
                     }

@@ -66,7 +66,7 @@ pub enum GratingDirection {
     Radial(glam::Vec3),
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct GratingSpec {
     pub profile: GratingProfile,
     pub period_um: f32,
@@ -74,6 +74,8 @@ pub struct GratingSpec {
     pub height_um: f32,
     pub duty: f32,
     pub direction: GratingDirection,
+    /// Smooth dielectric overcoat (real IOR ≥ 1 at every λ), e.g. a CD's polycarbonate.
+    pub coating: Option<Ior>,
 }
 
 /// One layer of a thin-film stack: thickness (nm) and IOR.

@@ -77,6 +77,7 @@ pub(crate) struct RawMaterial {
     pub duty: Option<S<f64>>,
     pub direction: Option<S<[f64; 3]>>,
     pub radial_center: Option<S<[f64; 3]>>,
+    pub coating_ior: Option<S<RawIor>>,
     /// `thin_film` only: the layers, the first facing the outside.
     pub layers: Option<S<Vec<S<RawLayer>>>>,
     /// `thin_film` only: the substrate's IOR (omitted: a free-standing film).
