@@ -120,3 +120,92 @@ fn zero_depth_grating_is_its_base_mirror() {
     }
     common::assert_no_validation_errors();
 }
+
+/// The CD's structure: the grating under a polycarbonate coat (coating_ior = 1.58). The orders
+/// leave at the air grating-equation angles in every mode that diffracts (sample-solve,
+/// coherent, pc-sampling), no visible order reaches 5°, and ray-optics renders a flat coated
+/// mirror (dark off the specular direction).
+#[test]
+fn coated_grating_orders_at_the_air_angles_in_every_mode() {
+    let coat = |s: String| s.replace("ior = \"al\"\n", "ior = \"al\"\n        coating_ior = 1.58\n");
+    let theta = (0.55f64 / 1.6).asin().to_degrees();
+    let text = coat(grating_scene(theta, 0.1, SUN));
+    assert!(text.contains("coating_ior"), "{text}");
+    for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::PcSampling] {
+        let xyz = mean_xyz(&run(&text, 512, mode));
+        let sum = xyz[0] + xyz[1] + xyz[2];
+        let (x, y) = (xyz[0] / sum, xyz[1] / sum);
+        println!(
+            "coated, {mode:?}, first order at {theta:.2}°: Y = {:.4}, xy = ({x:.4}, {y:.4})",
+            xyz[1]
+        );
+        assert!(xyz[1] > 0.02, "{mode:?}: the coated grating is dark at {theta:.2}°");
+        assert!(
+            (x - 0.3016).abs() < 0.04 && (y - 0.6923).abs() < 0.04,
+            "{mode:?}: first-order colour xy = ({x}, {y})"
+        );
+    }
+    let dark = mean_xyz(&run(&coat(grating_scene(5.0, 0.1, SUN)), 128, RenderMode::SampleSolve));
+    assert!(dark[1] < 1e-4, "coated: Y = {} at 5°", dark[1]);
+    let flat = mean_xyz(&run(&text, 128, RenderMode::RayOptics));
+    assert!(flat[1] < 1e-4, "coated ray-optics shows diffraction: Y = {}", flat[1]);
+    common::assert_no_validation_errors();
+}
+
+/// A coat that absorbs, or has n < 1, is an error naming the field.
+#[test]
+fn coating_ior_must_be_a_transparent_dielectric() {
+    for bad in ["{ n = 1.5, k = 0.2 }", "0.8"] {
+        let text = grating_scene(30.0, 0.1, SUN).replace(
+            "ior = \"al\"\n",
+            &format!("ior = \"al\"\n        coating_ior = {bad}\n"),
+        );
+        let e = glint::scene::load_str(&text, std::path::Path::new("coat.toml"))
+            .err()
+            .unwrap_or_else(|| panic!("coating_ior = {bad} accepted"))
+            .to_string();
+        println!("{e}");
+        assert!(e.contains("coat.toml:") && e.contains("material[0].coating_ior"), "{e}");
+    }
+}
+
+/// Camera-side furnace (PHYSICS.md §6.6, §11.8): a grating on a near-perfect reflector
+/// (n = 0.01, k = 30: F ≥ 0.9999) in a uniform narrow-band (548–552 nm) environment, divided by
+/// the same reflector as a flat mirror, is S(ω_o) = Σ_m ê_m(λ, ω_i,m), not 1: the renormalisation
+/// per incident direction makes the grating non-reciprocal. grating.py §7 (Λ = 1.6 µm,
+/// h_amp = 60 nm, 550 nm): S = 0.932, 0.929, 1.166, 1.234 at θ_o = 0, 30, 60, 80°; measured
+/// (coherent, 256 spp) 0.9319, 0.9292, 1.1659, 1.2343.
+#[test]
+fn camera_side_furnace_is_s_of_omega_o() {
+    let env = r#"
+        [[light]]
+        type = "environment"
+        radiance = 1.0
+        spectrum = { nm = [547.0, 548.0, 552.0, 553.0], values = [0.0, 1.0, 1.0, 0.0] }
+    "#;
+    let perfect = "ior = { n = 0.01, k = 30.0 }\n";
+    for (theta, s_oracle) in [(0.0, 0.932), (30.0, 0.929), (60.0, 1.166), (80.0, 1.234)] {
+        let g = grating_scene(theta, 0.06, env).replace("ior = \"al\"\n", perfect);
+        let mirror = g.replace(
+            "type = \"grating\"\n        ior = { n = 0.01, k = 30.0 }\n        profile = \"sinusoidal\"\n        period = 1.6\n        height = 0.06\n        direction = [1.0, 0.0, 0.0]",
+            "type = \"conductor\"\n        ior = { n = 0.01, k = 30.0 }",
+        );
+        assert!(mirror.contains("conductor"), "{mirror}");
+        // Coherent mode: λ₀ only, so the narrow band does not starve the hero-only orders
+        // (sample-solve agrees within its noise: 0.961, 0.949, 1.188, 1.252 at 1024 spp). The
+        // same seed and spp for both renders: the λ₀ draws are shared and their noise cancels.
+        let (a, b) = (
+            mean_xyz(&run(&g, 256, RenderMode::Coherent)),
+            mean_xyz(&run(&mirror, 256, RenderMode::Coherent)),
+        );
+        let s = a[1] / b[1];
+        println!("camera-side furnace θ_o = {theta}°: S = {s:.4} (grating.py §7 at 550 nm: {s_oracle})");
+        assert!(
+            (s - s_oracle).abs() < 0.005,
+            "θ_o = {theta}°: S = {s}, oracle {s_oracle}"
+        );
+        // The bound of §6.6: S stays within the oracle's range 0.93–1.23 (± noise).
+        assert!((0.9..1.27).contains(&s), "S = {s} outside the documented 0.93–1.23");
+    }
+    common::assert_no_validation_errors();
+}
