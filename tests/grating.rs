@@ -1204,9 +1204,6 @@ fn limits_and_light_side_sampling() {
     e.report();
     for k in ne..ng {
         let (c, o) = (&cases[k], out[k]);
-        if c.gr.a2.is_some() && std::env::var("GLINT_GRATING_STRICT").is_err() {
-            continue; // KNOWN ISSUE, see grazing_crossed_sampling
-        }
         match c.op {
             1 => assert!(
                 o[0][1] >= 0.0 && o[0][1] <= 1.0 + 1e-5 && o[0][2] >= 0.0 && o[0][2] <= 1.0 + 1e-4,
@@ -1214,8 +1211,6 @@ fn limits_and_light_side_sampling() {
             ),
             2 => {
                 // S is bounded by the number of propagating orders; the m = 0 mirror order exists.
-                // The sampler's ok flag is checked in grazing_backward_uniform_dispatch: in this
-                // mixed-op dispatch one crossed grazing lane returns "no order" (see there).
                 assert!(
                     o[4][2] == 1.0 && o[0][1] > 0.0 && o[0][1] < 50.0,
                     "grazing backward {o:?} {:?} {:?}",
@@ -1286,14 +1281,12 @@ fn grazing_backward_1d() {
     grazing_backward(false);
 }
 
-/// KNOWN ISSUE (unresolved): the same for a crossed rect × sinus grating at grazing ω_o (and
-/// light-side sampling at grazing ω_i) sometimes returns "no order" although S > 0 (S = 1.127,
-/// 1.157); which lane fails depends on the other lanes of the dispatch (the failing lane alone
-/// samples correctly), so an uninitialised value / poison in the crossed loops or a lavapipe
-/// divergent-loop problem is suspected. Run with --ignored (and GLINT_GRATING_STRICT=1 for the
-/// crossed grazing checks of limits_and_light_side_sampling).
+/// The same for a crossed rect × sinus grating at grazing ω_o. This used to return "no order"
+/// although S > 0 (S = 1.127, 1.157) for whole SIMD batches: lavapipe caps the loop iterations of
+/// an invocation batch at 65535 for all loops together, and the per-order Miller passes of the
+/// crossed renormaliser (deep grooves, h = 2 µm) ran past it (see GRATING_CROSSED_MAX_ORDER in
+/// glsl/bsdf/grating.glsl).
 #[test]
-#[ignore]
 fn grazing_crossed_sampling() {
     grazing_backward(true);
 }

@@ -46,6 +46,16 @@
 // ~128 in air). Orders beyond are treated as absent.
 #define GRATING_MAX_ORDER 256
 #define GRATING_PROP_EPS 1e-6
+// Crossed gratings keep each axis' efficiencies for one ω_i in a local array (one Miller pass per
+// axis instead of one per order); |order| ≤ GRATING_CROSSED_MAX_ORDER per axis (Λ/λ up to ~16 in
+// air), orders beyond are treated as absent. Why: lavapipe (Mesa 22.3 gallivm) caps the loop
+// iterations of one shader invocation batch at 65535 in total, for all loops together
+// (LP_MAX_TGSI_LOOP_ITERATIONS); past it every loop exits after one pass. The per-order Miller
+// passes of the crossed renormaliser (orders² × Bessel length) ran past it at grazing incidence
+// and deep grooves, and the sampler then found "no order" (tests/grating.rs
+// grazing_crossed_sampling).
+#define GRATING_CROSSED_MAX_ORDER 32
+#define GRATING_CROSSED_SLOTS 65
 
 struct GratingAxis {
     vec2 g;           // unit grating vector in the tangent plane
@@ -131,14 +141,16 @@ ivec2 grating_m_range(Grating gr, float lambda_nm, float eta_near, float eta_far
     if (!grating_crossed(gr)) return grating_line_range(c, s1);
     // Distance of the line to the origin along ĝ₂⊥ (unit normal of ĝ₂).
     vec2 nrm = vec2(-gr.a2.g.y, gr.a2.g.x);
-    return grating_line_range(vec2(dot(c, nrm), 0.0), vec2(dot(s1, nrm), 0.0));
+    ivec2 r = grating_line_range(vec2(dot(c, nrm), 0.0), vec2(dot(s1, nrm), 0.0));
+    return ivec2(max(r.x, -GRATING_CROSSED_MAX_ORDER), min(r.y, GRATING_CROSSED_MAX_ORDER));
 }
 
 ivec2 grating_n_range(Grating gr, float lambda_nm, float eta_near, float eta_far, vec3 w, int m) {
     if (!grating_crossed(gr)) return ivec2(0, 0);
     vec2 c = grating_order_xy(gr, lambda_nm, eta_near, eta_far, w, ivec2(m, 0));
     vec2 s2 = (lambda_nm * 1e-3 / (gr.a2.period_um * eta_far)) * gr.a2.g;
-    return grating_line_range(c, s2);
+    ivec2 r = grating_line_range(c, s2);
+    return ivec2(max(r.x, -GRATING_CROSSED_MAX_ORDER), min(r.y, GRATING_CROSSED_MAX_ORDER));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -290,27 +302,101 @@ float grating_efficiency_raw(Grating gr, float lambda_nm, float eta_i, float eta
                              ivec2 mn) {
     float pf = grating_phase_factor(lambda_nm, eta_i, eta_t, transmit, wi);
     float e = grating_axis_efficiency(gr.a1, pf * gr.a1.height_um, mn.x);
-    if (grating_crossed(gr)) e *= grating_axis_efficiency(gr.a2, pf * gr.a2.height_um, mn.y);
-    else if (mn.y != 0) e = 0.0;
+    if (grating_crossed(gr)) {
+        e *= grating_axis_efficiency(gr.a2, pf * gr.a2.height_um, mn.y);
+        if (max(abs(mn.x), abs(mn.y)) > GRATING_CROSSED_MAX_ORDER) e = 0.0;
+    } else if (mn.y != 0) {
+        e = 0.0;
+    }
     return e;
 }
 
-// Σ of the raw efficiencies over the orders propagating from wi (the renormaliser of §6.6).
-// Crossed: Σ_m e_m⁽¹⁾ Σ_{n ∈ N(m)} e_n⁽²⁾.
-float grating_propagating_sum(Grating gr, float lambda_nm, float eta_i, float eta_t, bool transmit, vec3 wi) {
+// e[k + GRATING_CROSSED_MAX_ORDER] = e_k of one axis at the signed phase a, for k ∈ [lo, hi] (within
+// ±GRATING_CROSSED_MAX_ORDER). The sinusoid takes ONE Miller pass for the whole range (the same
+// recurrence and normalisation as grating_bessel_pass; entries stored before a rescale are
+// rescaled with the recurrence); the other profiles are closed forms.
+void grating_axis_fill(GratingAxis ax, float a, int lo, int hi, inout float e[GRATING_CROSSED_SLOTS]) {
+    float x = abs(a);
+    if (ax.profile != GRATING_SINUSOIDAL || x < 1e-4) {
+        for (int k = lo; k <= hi; k++) e[k + GRATING_CROSSED_MAX_ORDER] = grating_axis_efficiency(ax, a, k);
+        return;
+    }
+    int kmax = max(abs(lo), abs(hi));
+    int n = grating_miller_start(x, kmax);
+    float jp = 0.0, j = 1e-20, norm = 0.0;  // J_{k+1}, J_k (unnormalised)
+    float inv_x = 1.0 / x;
+    for (int k = n; k > 0; k--) {
+        if (k <= kmax) {
+            if (k >= lo && k <= hi) e[k + GRATING_CROSSED_MAX_ORDER] = j;
+            if (-k >= lo && -k <= hi) e[-k + GRATING_CROSSED_MAX_ORDER] = j;  // J_{−k}² = J_k²
+        }
+        if ((k & 1) == 0) norm += 2.0 * j;
+        float jn = 2.0 * float(k) * inv_x * j - jp;  // J_{k−1}
+        jp = j;
+        j = jn;
+        if (abs(j) > 1e10) {
+            j *= 1e-10;
+            jp *= 1e-10;
+            norm *= 1e-10;
+            if (k <= kmax) {
+                for (int q = lo; q <= hi; q++) {
+                    if (abs(q) >= k) e[q + GRATING_CROSSED_MAX_ORDER] *= 1e-10;
+                }
+            }
+        }
+    }
+    if (lo <= 0 && hi >= 0) e[GRATING_CROSSED_MAX_ORDER] = j;
+    norm += j;
+    for (int q = lo; q <= hi; q++) {
+        float v = e[q + GRATING_CROSSED_MAX_ORDER] / norm;
+        e[q + GRATING_CROSSED_MAX_ORDER] = v * v;
+    }
+}
+
+// Σ of the raw efficiencies over the orders propagating from wi (the renormaliser of §6.6), and
+// through raw the raw efficiency of order mn. Crossed: Σ_m e_m⁽¹⁾ Σ_{n ∈ N(m)} e_n⁽²⁾ from the two
+// filled axes (grating_axis_fill).
+float grating_propagating_sum_raw(Grating gr, float lambda_nm, float eta_i, float eta_t, bool transmit, vec3 wi,
+                                  ivec2 mn, out float raw) {
     float eo = transmit ? eta_t : eta_i;
     float pf = grating_phase_factor(lambda_nm, eta_i, eta_t, transmit, wi);
     float a1 = pf * gr.a1.height_um;
     ivec2 mr = grating_m_range(gr, lambda_nm, eta_i, eo, wi);
-    if (!grating_crossed(gr)) return grating_axis_efficiency_sum(gr.a1, a1, mr.x, mr.y);
+    raw = 0.0;
+    if (!grating_crossed(gr)) {
+        raw = grating_efficiency_raw(gr, lambda_nm, eta_i, eta_t, transmit, wi, mn);
+        return grating_axis_efficiency_sum(gr.a1, a1, mr.x, mr.y);
+    }
     float a2 = pf * gr.a2.height_um;
+    // The union of the n ranges, then each axis once.
+    int nlo = GRATING_CROSSED_MAX_ORDER + 1, nhi = -GRATING_CROSSED_MAX_ORDER - 1;
+    for (int m = mr.x; m <= mr.y; m++) {
+        ivec2 nr = grating_n_range(gr, lambda_nm, eta_i, eo, wi, m);
+        if (nr.x <= nr.y) {
+            nlo = min(nlo, nr.x);
+            nhi = max(nhi, nr.y);
+        }
+    }
+    if (nlo > nhi) return 0.0;
+    float e1[GRATING_CROSSED_SLOTS], e2[GRATING_CROSSED_SLOTS];
+    grating_axis_fill(gr.a1, a1, mr.x, mr.y, e1);
+    grating_axis_fill(gr.a2, a2, nlo, nhi, e2);
     float s = 0.0;
     for (int m = mr.x; m <= mr.y; m++) {
         ivec2 nr = grating_n_range(gr, lambda_nm, eta_i, eo, wi, m);
-        if (nr.x > nr.y) continue;
-        s += grating_axis_efficiency(gr.a1, a1, m) * grating_axis_efficiency_sum(gr.a2, a2, nr.x, nr.y);
+        float row = 0.0;
+        for (int n = nr.x; n <= nr.y; n++) row += e2[n + GRATING_CROSSED_MAX_ORDER];
+        s += e1[m + GRATING_CROSSED_MAX_ORDER] * row;
+    }
+    if (mn.x >= mr.x && mn.x <= mr.y && mn.y >= nlo && mn.y <= nhi) {
+        raw = e1[mn.x + GRATING_CROSSED_MAX_ORDER] * e2[mn.y + GRATING_CROSSED_MAX_ORDER];
     }
     return s;
+}
+
+float grating_propagating_sum(Grating gr, float lambda_nm, float eta_i, float eta_t, bool transmit, vec3 wi) {
+    float raw;
+    return grating_propagating_sum_raw(gr, lambda_nm, eta_i, eta_t, transmit, wi, ivec2(0), raw);
 }
 
 // Renormalised efficiency ê_m(λ, ω_i) = e_m / Σ_{prop from ω_i} e (0 if the order is evanescent
@@ -319,9 +405,10 @@ float grating_efficiency(Grating gr, float lambda_nm, float eta_i, float eta_t, 
                          ivec2 mn) {
     float eo = transmit ? eta_t : eta_i;
     if (!grating_propagates(grating_order_xy(gr, lambda_nm, eta_i, eo, wi, mn))) return 0.0;
-    float tot = grating_propagating_sum(gr, lambda_nm, eta_i, eta_t, transmit, wi);
+    float raw;
+    float tot = grating_propagating_sum_raw(gr, lambda_nm, eta_i, eta_t, transmit, wi, mn, raw);
     if (!(tot > 0.0)) return 0.0;
-    return grating_efficiency_raw(gr, lambda_nm, eta_i, eta_t, transmit, wi, mn) / tot;
+    return raw / tot;
 }
 
 // ---------------------------------------------------------------------------------------------
