@@ -65,6 +65,9 @@ pub const MATERIAL_DISPERSIVE: u32 = 4;
 pub const MATERIAL_FILM_FREE_STANDING: u32 = 8;
 /// Thin film on an absorbing substrate: reflection only.
 pub const MATERIAL_FILM_OPAQUE: u32 = 16;
+/// Grating under a smooth dielectric coat (glsl/bsdf/coated_grating.glsl); the coat's IOR
+/// spectrum is the 9th word of its packed parameters.
+pub const MATERIAL_GRATING_COATED: u32 = 32;
 /// Birefringent slab: the optic axis is radial about the packed point (else a direction).
 pub const MATERIAL_BIREF_RADIAL_AXIS: u32 = 1024;
 /// Birefringent slab: the optic axis is a 3D crystal axis (else projected onto the surface).
@@ -472,6 +475,7 @@ pub fn glsl_header() -> String {
         ("MATERIAL_FILM_THICKNESS_NOISE", MATERIAL_FILM_THICKNESS_NOISE),
         ("MATERIAL_FILM_FREE_STANDING", MATERIAL_FILM_FREE_STANDING),
         ("MATERIAL_FILM_OPAQUE", MATERIAL_FILM_OPAQUE),
+        ("MATERIAL_GRATING_COATED", MATERIAL_GRATING_COATED),
         ("MATERIAL_EMISSIVE", MATERIAL_EMISSIVE),
         ("MATERIAL_TWO_SIDED_EMISSION", MATERIAL_TWO_SIDED_EMISSION),
         ("MATERIAL_DISPERSIVE", MATERIAL_DISPERSIVE),

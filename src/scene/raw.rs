@@ -93,6 +93,7 @@ pub(crate) struct RawMaterial {
     pub delta_n: Option<S<f64>>,
     pub dn_texture: Option<S<RawDnTexture>>,
     pub optic_axis: Option<S<[f64; 3]>>,
+    pub coating_ior: Option<S<RawIor>>,
     /// `thin_film` only: the layers, the first facing the outside.
     pub layers: Option<S<Vec<S<RawLayer>>>>,
     /// `thin_film` only: the substrate's IOR (omitted: a free-standing film).
