@@ -70,7 +70,14 @@ struct Grating {
     GratingAxis a2;   // crossed grating when a2.period_um > 0
 };
 
+// Crossed (2D) orders are compiled only where GLINT_GRATING_CROSSED is defined (the GLSL test
+// kernel glsl/tests/grating.comp): no scene material is crossed yet, and the crossed order loops
+// and local arrays more than double the render kernels' cold lavapipe compile time.
+#ifdef GLINT_GRATING_CROSSED
 bool grating_crossed(Grating gr) { return gr.a2.period_um > 0.0; }
+#else
+bool grating_crossed(Grating gr) { return false; }
+#endif
 
 // The dispersive flag of §2.2: every order other than (0, 0) has a λ-dependent direction.
 bool grating_order_dispersive(ivec2 mn) { return mn.x != 0 || mn.y != 0; }

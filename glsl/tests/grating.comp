@@ -19,6 +19,7 @@
 //   op 8 coated Mueller (ω_o = w, ω_i = in7.xyz, order mn; s axis = interaction_s_axis(−ω_i, ω_o, x̂)):
 //        o0..o3 = the columns of M, o4 = (light-side albedo from ω_i, 0, 0, 0)
 #include "common/kernel.glsl"
+#define GLINT_GRATING_CROSSED
 #include "bsdf/coated_grating.glsl"
 
 void main() {

@@ -77,7 +77,11 @@ impl KernelStore {
         let info = [vk::ComputePipelineCreateInfo::default()
             .stage(stage)
             .layout(self.pipeline_layout)];
+        let t0 = std::time::Instant::now();
         let result = unsafe { device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) };
+        if std::env::var_os("GLINT_KERNEL_TIMES").is_some() {
+            eprintln!("glint: pipeline {name}: {:.2} s", t0.elapsed().as_secs_f64());
+        }
         unsafe { device.destroy_shader_module(module, None) };
         let pipeline = result.map_err(|(_, e)| GpuError(format!("create pipeline {name}: {e}")))?[0];
         let k = Kernel { pipeline };

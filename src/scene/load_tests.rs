@@ -871,7 +871,7 @@ fn ior_of(kind: &MaterialKind) -> Ior {
         | MaterialKind::RoughDielectric { ior, .. }
         | MaterialKind::Grating { ior, .. }
         | MaterialKind::Birefringent { ior, .. } => ior.clone(),
-        | MaterialKind::CoatedRough { ior, .. } => ior.clone(),
+        MaterialKind::CoatedRough { ior, .. } => ior.clone(),
         MaterialKind::ThinFilm { substrate, .. } => substrate.clone(),
         MaterialKind::Lambertian { .. } => panic!("lambertian has no IOR"),
     }
