@@ -2,6 +2,7 @@
 # Renders every scene in scenes/ with its own settings (resolution, spp) into docs/gallery/
 # (PNG previews, EXRs in $GALLERY_EXR or /tmp) and prints the README gallery table: resolution,
 # spp, time and samples/s on this machine's device. Usage: tools/gallery.sh [SCENE ...]
+# GALLERY_ARGS adds render options to every scene, e.g. GALLERY_ARGS="--spp 16 --resolution 160x120".
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export LP_NUM_THREADS=${LP_NUM_THREADS:-4}
@@ -17,7 +18,7 @@ echo "|---|---|---|---|---|---|"
 for s in "${scenes[@]}"; do
   n=$(basename "$s" .toml)
   [ "$n" = dense ] && continue   # the BVH benchmark scene, not a picture
-  line=$($G render "$s" -o "$exr/$n.exr" 2>&1 | grep '^rendered') || { echo "| $n | failed | | | | |"; continue; }
+  line=$($G render "$s" -o "$exr/$n.exr" ${GALLERY_ARGS:-} 2>&1 | grep '^rendered') || { echo "| $n | failed | | | | |"; continue; }
   cp "$exr/$n.png" "docs/gallery/$n.png"
   # "rendered WxH, N spp in T s: M Msamples/s, ..."
   res=$(sed -E 's/^rendered ([0-9]+x[0-9]+).*/\1/' <<< "$line")
