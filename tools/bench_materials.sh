@@ -42,10 +42,12 @@ period = 1.6
 height = 0.1
 direction = [1, 0, 0]'
 extra=${GLINT_BENCH_EXTRA:-}   # more "name|toml" entries, ';;'-separated
-if [ -n "$extra" ]; then
-  IFS=';;' read -ra parts <<< "$extra"
-  for p in "${parts[@]}"; do [ -n "$p" ] && M[${p%%|*}]="${p#*|}"; done
-fi
+rest="$extra"
+while [ -n "$rest" ]; do
+  p="${rest%%;;*}"
+  if [[ "$rest" == *";;"* ]]; then rest="${rest#*;;}"; else rest=""; fi
+  [ -n "$p" ] && M[${p%%|*}]="${p#*|}"
+done
 names=(lambertian dielectric conductor rough_conductor rough_dielectric thin_film multilayer grating)
 for k in "${!M[@]}"; do [[ " ${names[*]} " == *" $k "* ]] || names+=("$k"); done
 for name in "${names[@]}"; do
