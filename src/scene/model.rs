@@ -165,14 +165,14 @@ pub enum MaterialKind {
     RoughConductor { ior: Ior, surface: RoughSurface },
     /// Harvey–Shack rough dielectric (§6.4, reflection and transmission).
     RoughDielectric { ior: Ior, surface: RoughSurface },
-    /// Thin film or multilayer stack (§6.5) over a substrate: delta reflection, and delta
-    /// transmission when the substrate is transparent or absent (a free-standing film).
     /// Reflective 1D diffraction grating (§6.6) on a conductor or dielectric base.
     Grating { ior: Ior, grating: GratingSpec },
     /// Birefringent dielectric slab (§6.7): a thin two-sided plate, delta reflection and
     /// (undeviated) transmission through a linear retarder between two Fresnel interfaces.
     Birefringent { ior: Ior, slab: BirefringentSlab },
-    /// A free-standing film (no substrate) has the outside (η = 1) as its substrate.
+    /// Thin film or multilayer stack (§6.5) over a substrate: delta reflection, and delta
+    /// transmission when the substrate is transparent or absent (a free-standing film). A
+    /// free-standing film (no substrate) has the outside (η = 1) as its substrate.
     ThinFilm {
         layers: Vec<FilmLayer>,
         substrate: Ior,

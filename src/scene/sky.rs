@@ -154,16 +154,20 @@ impl PreethamSky {
 
     /// Linear sRGB (glint's env-map convention: rgb (1,1,1) has Y = 1) of the sky toward `dir`.
     pub fn rgb(&self, dir: [f64; 3]) -> Option<[f32; 3]> {
-        let (x, y, lum) = self.xy_luminance(dir)?;
-        let y = y.max(1e-6);
-        let xyz = [x * lum / y, lum, (1.0 - x - y) * lum / y].map(|v| v as f32);
-        Some(xyz_to_linear_srgb(xyz).map(|c| c.max(0.0)))
+        self.xy_luminance(dir).map(xyy_to_rgb)
     }
 
     /// Zenith angle of the sun, radians.
     pub fn sun_zenith(&self) -> f64 {
         self.theta_s
     }
+}
+
+/// Linear sRGB (clamped at 0) of CIE xyY.
+fn xyy_to_rgb((x, y, lum): (f64, f64, f64)) -> [f32; 3] {
+    let y = y.max(1e-6);
+    let xyz = [x * lum / y, lum, (1.0 - x - y) * lum / y].map(|v| v as f32);
+    xyz_to_linear_srgb(xyz).map(|c| c.max(0.0))
 }
 
 /// Kasten–Young (1989) relative optical air mass at zenith angle `theta` (radians).
@@ -221,10 +225,9 @@ pub fn bake(params: &SkyParams, sun_irradiance: f32) -> EnvironmentMap {
         let d_omega = (2.0 * PI / w as f64) * (PI / h as f64) * theta.sin();
         for i in 0..w {
             let dir = texel_direction(i, j, w, h);
-            if let Some(c) = sky.rgb(dir) {
-                let c = c.map(|v| v * scale);
-                e_sky += sky.xy_luminance(dir).map_or(0.0, |s| s.2) * params.scale * dir[1] * d_omega;
-                rgb[(j * w + i) as usize] = c;
+            if let Some(xyy) = sky.xy_luminance(dir) {
+                e_sky += xyy.2 * params.scale * dir[1] * d_omega;
+                rgb[(j * w + i) as usize] = xyy_to_rgb(xyy).map(|v| v * scale);
             }
         }
     }
