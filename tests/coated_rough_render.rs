@@ -3,20 +3,11 @@
 //! bounded by the furnace, and thickness noise of amplitude 0 is bit-identical to the constant
 //! film while a non-zero amplitude varies the film's colour across the surface.
 mod common;
-use glint::render::{render, Hooks, RenderOptions, RenderResult};
+use glint::render::RenderResult;
 use glint::scene::RenderMode;
 
 fn run(text: &str, mode: RenderMode, spp: u32, depth: u32) -> RenderResult {
-    let ctx = common::context();
-    let s = common::scene(text);
-    let mut o = RenderOptions::from_scene(&s);
-    o.spp = spp;
-    o.max_depth = depth;
-    o.seed = 5;
-    o.mode = mode;
-    let r = render(&ctx, &s, &o, Hooks::default()).unwrap();
-    assert_eq!(r.dropped_samples, 0);
-    r
+    common::render_text(text, mode, spp, depth, 5)
 }
 
 fn bits(r: &RenderResult) -> Vec<u32> {

@@ -3,7 +3,7 @@
 //! colour, one at an angle with no visible order sees it dark, and the second order of 550 nm
 //! lies at sin θ = 2λ/Λ; a grating of zero depth renders its base mirror.
 mod common;
-use glint::render::{render, Hooks, RenderOptions, RenderResult};
+use glint::render::RenderResult;
 use glint::scene::RenderMode;
 
 fn grating_scene(cam_deg: f64, height: f64, light: &str) -> String {
@@ -44,16 +44,7 @@ const SUN: &str = r#"
 "#;
 
 fn run(text: &str, spp: u32, mode: RenderMode) -> RenderResult {
-    let ctx = common::context();
-    let s = common::scene(text);
-    let mut o = RenderOptions::from_scene(&s);
-    o.spp = spp;
-    o.max_depth = 2;
-    o.seed = 9;
-    o.mode = mode;
-    let r = render(&ctx, &s, &o, Hooks::default()).unwrap();
-    assert_eq!(r.dropped_samples, 0);
-    r
+    common::render_text(text, mode, spp, 2, 9)
 }
 
 fn mean_xyz(r: &RenderResult) -> [f64; 3] {

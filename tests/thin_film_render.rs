@@ -4,20 +4,11 @@
 //! films (a soap bubble, a three-layer stack) pass the white furnace in every mode.
 mod common;
 use glint::bsdf_tables::thin_film::{stack_rt_cos, Pol, C64};
-use glint::render::{render, Hooks, RenderOptions, RenderResult};
+use glint::render::RenderResult;
 use glint::scene::RenderMode;
 
 fn run(text: &str, mode: RenderMode, spp: u32, depth: u32) -> RenderResult {
-    let ctx = common::context();
-    let s = common::scene(text);
-    let mut o = RenderOptions::from_scene(&s);
-    o.spp = spp;
-    o.max_depth = depth;
-    o.seed = 3;
-    o.mode = mode;
-    let r = render(&ctx, &s, &o, Hooks::default()).unwrap();
-    assert_eq!(r.dropped_samples, 0);
-    r
+    common::render_text(text, mode, spp, depth, 3)
 }
 
 /// Absorbing oxide (2.0 + 0.05i, 120 nm) on gold (0.2917 + 2.3914i), the oracle's section C,

@@ -43,6 +43,21 @@ pub fn render_scene(ctx: &glint::gpu::Context, s: &Scene, spp: u32, max_depth: u
     render(ctx, s, &o, Hooks::default()).expect("render")
 }
 
+/// Renders the scene `text` in `mode` with the given spp, max depth and seed, and checks that
+/// no sample was dropped.
+pub fn render_text(text: &str, mode: glint::scene::RenderMode, spp: u32, max_depth: u32, seed: u64) -> RenderResult {
+    let ctx = context();
+    let s = scene(text);
+    let mut o = RenderOptions::from_scene(&s);
+    o.spp = spp;
+    o.max_depth = max_depth;
+    o.seed = seed;
+    o.mode = mode;
+    let r = render(&ctx, &s, &o, Hooks::default()).expect("render");
+    assert_eq!(r.dropped_samples, 0);
+    r
+}
+
 /// Mean and standard error of the mean of block means: the image is cut into `blocks`×`blocks`
 /// regions; returns (mean, sem) per region, with the sem from the pixel spread in the region.
 pub fn region_stats(r: &RenderResult, channel: usize, blocks: u32) -> Vec<(f64, f64)> {
