@@ -34,6 +34,20 @@
 #define LOBE_TRANSMISSION 1u
 #define LOBE_DELTA_BIT 256u
 
+// Render mode (layout.rs MODE_*): which form of each BSDF the kernels use.
+bool mode_ray_optics() { return GLOBALS.mode == MODE_RAY_OPTICS; }
+bool mode_pc_sampling() { return GLOBALS.mode == MODE_PC_SAMPLING; }
+
+// Whether the grating's orders are the widened lobes of bsdf/grating_pc.glsl (pc-sampling) rather
+// than deltas.
+bool grating_pc_widened(GpuMaterial m) {
+#ifdef GLINT_NO_GRATING
+    return false;
+#else
+    return m.kind == MATERIAL_GRATING && mode_pc_sampling();
+#endif
+}
+
 // Dielectrics distinguish the two faces; every other material is two-sided (PHYSICS.md §6.8 [A]).
 bool material_is_two_sided(uint material) {
 #ifdef GLINT_LAMBERTIAN_ONLY
@@ -50,8 +64,10 @@ bool material_is_delta_only(uint material) {
     return false;
 #endif
     uint kind = materials[material].kind;
+    // pc-sampling widens a grating's orders into lobes NEE can reach (bsdf/grating_pc.glsl).
+    if (kind == MATERIAL_GRATING) return !grating_pc_widened(materials[material]);
     return kind == MATERIAL_SMOOTH_DIELECTRIC || kind == MATERIAL_SMOOTH_CONDUCTOR || kind == MATERIAL_THIN_FILM ||
-           kind == MATERIAL_GRATING || kind == MATERIAL_BIREFRINGENT;
+           kind == MATERIAL_BIREFRINGENT;
 }
 
 // Complex IOR of the interior relative to the exterior at λ.
@@ -90,13 +106,13 @@ bool material_is_rough(GpuMaterial m) {
     return m.kind == MATERIAL_ROUGH_CONDUCTOR || m.kind == MATERIAL_ROUGH_DIELECTRIC;
 }
 
-// Render mode (layout.rs MODE_*): which form of each BSDF the kernels use.
-bool mode_ray_optics() { return GLOBALS.mode == MODE_RAY_OPTICS; }
-bool mode_pc_sampling() { return GLOBALS.mode == MODE_PC_SAMPLING; }
-
 // pc-sampling's global coherence bound as an isotropic diffusivity (Θ_g = λ²/(C_src Ω_g)).
 float pc_bound_diffusivity() { return GLOBALS.c_src * GLOBALS.pc_solid_angle; }
 vec3 pc_bound_d() { return vec3(pc_bound_diffusivity(), 0.0, pc_bound_diffusivity()); }
+#if !defined(GLINT_LAMBERTIAN_ONLY) && !defined(GLINT_NO_GRATING)
+// The widened grating orders' direction-cosine variance under the bound (bsdf/grating_pc.glsl).
+float grating_pc_bound_variance() { return grating_pc_variance(pc_bound_diffusivity()); }
+#endif
 
 // pc-sampling's isotropic sampling covariance of ζ (µm⁻², per axis) at a vertex whose known
 // direction lies in the medium of index eta_k: Θ_g⁻¹ = C_src Ω_g / λ_med² bounds Σ_surf from above.
@@ -138,13 +154,23 @@ vec3 rough_surface_sigma(vec2 eta, float lambda, vec3 wi, float wi_z, vec3 d_in,
 
 // Scalar f₀₀ of the non-delta part at λ (sr⁻¹, no cosine), in the mode's form (pc-sampling:
 // under the global coherence bound, isotropic in the incident frame).
-float bsdf_eval(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
+float bsdf_eval(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
     GpuMaterial m = materials[material];
     if (m.kind == MATERIAL_LAMBERTIAN) {
         return lambertian_eval(spectrum_eval(m.albedo_spectrum, lambda), ns, ng, wo, wi);
     }
 #ifndef GLINT_LAMBERTIAN_ONLY
     m = coated_or_bare(m);
+#ifndef GLINT_NO_GRATING
+    if (grating_pc_widened(m)) {
+        if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION)) return 0.0;
+        LocalFrame f = local_frame(ns);
+        vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
+        return grating_pc_mueller(grating_at(m, p, f.t, f.b), lambda, grating_pc_coat(m, lambda), material_eta(m, lambda),
+                                  wo_l, wi_l, interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)),
+                                  grating_pc_bound_variance())[0][0];
+    }
+#endif
     if (m.kind == MATERIAL_COATED_ROUGH) {
         // Film at its packed thickness: this value only gates NEE (sample_bsdf.comp); the solve
         // evaluates the lobe at the hit (bsdf_mueller).
@@ -178,11 +204,19 @@ float bsdf_eval(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi)
 
 // Solid-angle pdf of sampling ω_i (non-delta part, including lobe-selection probabilities),
 // for the mode's sampler.
-float bsdf_pdf(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
+float bsdf_pdf(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
     GpuMaterial m = materials[material];
     if (m.kind == MATERIAL_LAMBERTIAN) return lambertian_pdf(ns, ng, wi);
 #ifndef GLINT_LAMBERTIAN_ONLY
     m = coated_or_bare(m);
+#ifndef GLINT_NO_GRATING
+    if (grating_pc_widened(m)) {
+        if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION)) return 0.0;
+        LocalFrame f = local_frame(ns);
+        return grating_pc_pdf(grating_at(m, p, f.t, f.b), lambda, grating_pc_coat(m, lambda), to_local(f, wo),
+                              to_local(f, wi), grating_pc_bound_variance());
+    }
+#endif
     if (m.kind == MATERIAL_COATED_ROUGH) {
         LocalFrame f = local_frame(ns);
         vec2 eta = material_eta(m, lambda);
@@ -263,11 +297,24 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
         uint bits;
         Grating gr = grating_at(m, p, f.t, f.b);
         if (!grating_bsdf_sample(m, gr, lambda, wo_l, u.x, mode_ray_optics(), wi_l, pmf, bits)) return false;
-        s.lobe = LOBE_REFLECTION | LOBE_DELTA_BIT | bits;
-        s.pdf = pmf;
-        // M₀₀ does not depend on the frames' s axis.
-        s.weight = grating_bsdf_mueller(m, gr, lambda, eta, wo_l, wi_l, bits, interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)),
-                                        mode_ray_optics())[0][0] / pmf;
+        if (grating_pc_widened(m)) {
+            // pc-sampling: the order's lobe around ω_i,mn (bsdf/grating_pc.glsl).
+            float var = grating_pc_bound_variance();
+            vec3 wi_m = wi_l;
+            if (!grating_pc_perturb(wi_m, u.yz, var, wi_l)) return false;
+            float nc = grating_pc_coat(m, lambda);
+            s.lobe = LOBE_REFLECTION;
+            s.pdf = grating_pc_pdf(gr, lambda, nc, wo_l, wi_l, var);
+            s.weight = grating_pc_mueller(gr, lambda, nc, eta, wo_l, wi_l, interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)),
+                                          var)[0][0] * wi_l.z / s.pdf;
+        } else {
+            s.lobe = LOBE_REFLECTION | LOBE_DELTA_BIT | bits;
+            s.pdf = pmf;
+            // M₀₀ does not depend on the frames' s axis.
+            s.weight = grating_bsdf_mueller(m, gr, lambda, eta, wo_l, wi_l, bits,
+                                            interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)), mode_ray_optics())[0][0] /
+                       pmf;
+        }
 #endif
     } else if (m.kind == MATERIAL_BIREFRINGENT) {
         uint lobe;
@@ -338,7 +385,7 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
             s.weight = hs_specular_mueller(m, lambda, eta, wo_l, wi_l, lobe)[0][0] / pdf;
         } else {
             s.lobe = lobe;
-            float fv = mode_pc_sampling() ? bsdf_eval(material, lambda, ns, ng, wo, from_local(f, wi_l))
+            float fv = mode_pc_sampling() ? bsdf_eval(material, lambda, p, ns, ng, wo, from_local(f, wi_l))
                                           : hs_scatter_eval(m, lambda, eta, wo_l, wi_l);
             s.weight = fv * abs(wi_l.z) / pdf;
         }
@@ -393,6 +440,11 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
         if (!geometric_side_ok(ng, wo, wi, lobe_bits & 255u)) return mat4(0.0);
         LocalFrame f = local_frame(ns);
         Grating gr = grating_at(m, p, f.t, f.b);
+        if ((lobe_bits & LOBE_DELTA_BIT) == 0u) {
+            // pc-sampling's widened orders (bsdf/grating_pc.glsl).
+            return grating_pc_mueller(gr, lambda, grating_pc_coat(m, lambda), material_eta(m, lambda), to_local(f, wo),
+                                      to_local(f, wi), to_local(f, e1), grating_pc_bound_variance());
+        }
         return grating_bsdf_mueller(m, gr, lambda, material_eta(m, lambda), to_local(f, wo), to_local(f, wi), lobe_bits,
                                     to_local(f, e1), mode_ray_optics());
     }
@@ -431,7 +483,7 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
 // The sample stage's density of the recorded lobe at λ: the solid-angle pdf of a non-delta
 // lobe (bsdf_pdf), or the pmf of a delta lobe (hero-wavelength MIS, PHYSICS.md §2.2).
 float bsdf_lobe_density(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits) {
-    if ((lobe_bits & LOBE_DELTA_BIT) == 0u) return bsdf_pdf(material, lambda, ns, ng, wo, wi);
+    if ((lobe_bits & LOBE_DELTA_BIT) == 0u) return bsdf_pdf(material, lambda, p, ns, ng, wo, wi);
 #ifdef GLINT_LAMBERTIAN_ONLY
     return 0.0;
 #else

@@ -6,6 +6,7 @@
 // pmf with the λ₀-robust P(m = 0) of §2.2; the solve evaluates ê_m(λ, ω_i) × M_R at the order's
 // half vector. Orders m ≠ 0 are dispersive deltas (the path is solved at λ₀ only, §2.2); their
 // partially-coherent widening is the D transform of the solve (§5.5). ray-optics: the flat base.
+// pc-sampling: every order is a widened lobe under the global bound (bsdf/grating_pc.glsl).
 // MATERIAL_GRATING_COATED: the grating under a smooth dielectric coat (bsdf/coated_grating.glsl).
 //
 // Packed parameters at m.table_offset (src/render/gpu_scene.rs): profile (u32), period (µm),
@@ -15,12 +16,16 @@
 #define GLINT_GRATING_BSDF_GLSL
 #include "bsdf/grating.glsl"
 #include "bsdf/coated_grating.glsl"
+#include "bsdf/grating_pc.glsl"
 
 bool grating_coated(GpuMaterial m) { return (m.flags & MATERIAL_GRATING_COATED) != 0u; }
 // The coat's (real) index at λ.
 float grating_coat_index(GpuMaterial m, float lambda_nm) {
     return spectrum_eval(floatBitsToUint(spectra[m.table_offset + 8u]), lambda_nm);
 }
+
+// The coat's index for the widened lobes of bsdf/grating_pc.glsl (0: bare).
+float grating_pc_coat(GpuMaterial m, float lambda_nm) { return grating_coated(m) ? grating_coat_index(m, lambda_nm) : 0.0; }
 
 Grating grating_at(GpuMaterial m, vec3 p, vec3 t, vec3 b) {
     uint o = m.table_offset;

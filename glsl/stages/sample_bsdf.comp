@@ -53,9 +53,9 @@ void main() {
     // NEE at non-delta materials: a shadow ray carrying the connection it becomes if unoccluded.
     LightSample ls;
     if (!material_is_delta_only(s.material) && sample_light(s.position, u_light, ls)) {
-        float f = bsdf_eval(s.material, lambda, ns, ng, wo, ls.wi);
+        float f = bsdf_eval(s.material, lambda, s.position, ns, ng, wo, ls.wi);
         if (f > 0.0) {
-            float pdf_b = ls.delta ? 0.0 : bsdf_pdf(s.material, lambda, ns, ng, wo, ls.wi);
+            float pdf_b = ls.delta ? 0.0 : bsdf_pdf(s.material, lambda, s.position, ns, ng, wo, ls.wi);
             vec3 o = offset_origin(s.position, ng, ls.wi, eps);
             float tmax = ls.distance < 1e29 ? ls.distance * (1.0 - 1e-4) : 1e30;
             uint q = atomicAdd(queue_counters[QUEUE_SHADOW], 1u);
