@@ -11,7 +11,9 @@
 //
 // Packed parameters at m.table_offset (src/render/gpu_scene.rs): profile (u32), period (µm),
 // height (µm), duty, direction mode (u32: 0 along a direction, 1 radial), vector (xyz), coat
-// IOR spectrum (u32; read only when coated).
+// IOR spectrum (u32; read only when coated), then for a crossed grating the second axis: period,
+// height, profile, duty, cos and sin of its angle to the first (MATERIAL_GRATING_CROSSED; the
+// crossed orders are compiled only into the `*_crossed` kernels, GLINT_GRATING_CROSSED).
 #ifndef GLINT_GRATING_BSDF_GLSL
 #define GLINT_GRATING_BSDF_GLSL
 #include "bsdf/grating.glsl"
@@ -37,6 +39,12 @@ Grating grating_at(GpuMaterial m, vec3 p, vec3 t, vec3 b) {
     Grating gr;
     gr.a1 = GratingAxis(g, spectra[o + 1u], spectra[o + 2u], floatBitsToUint(spectra[o]), spectra[o + 3u]);
     gr.a2 = GratingAxis(vec2(0.0, 1.0), 0.0, 0.0, 0u, 0.5);
+    if ((m.flags & MATERIAL_GRATING_CROSSED) != 0u) {
+        // ĝ₂ = ĝ₁ turned by the packed angle (layout.rs MATERIAL_GRATING_CROSSED).
+        vec2 cs = vec2(spectra[o + 13u], spectra[o + 14u]);
+        vec2 g2 = vec2(cs.x * g.x - cs.y * g.y, cs.y * g.x + cs.x * g.y);
+        gr.a2 = GratingAxis(g2, spectra[o + 9u], spectra[o + 10u], floatBitsToUint(spectra[o + 11u]), spectra[o + 12u]);
+    }
     return gr;
 }
 

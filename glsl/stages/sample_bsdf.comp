@@ -1,5 +1,6 @@
 #version 460
 // @variant lambertian GLINT_LAMBERTIAN_ONLY
+// @variant crossed GLINT_GRATING_CROSSED
 // @variant nograting GLINT_NO_GRATING
 // Stage 3, sample BSDF (the sample stage, PHYSICS.md §4): at the hero wavelength with a
 // scalar throughput. For each hit: pushes an emitter-hit connection, records the path

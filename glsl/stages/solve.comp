@@ -1,6 +1,8 @@
 #version 460
 // @variant lambertian GLINT_LAMBERTIAN_ONLY
 // @variant nocoherence GLINT_NO_COHERENCE
+// @variant crossed GLINT_GRATING_CROSSED
+// @variant nocoherence_crossed GLINT_NO_COHERENCE GLINT_GRATING_CROSSED
 // @variant nograting GLINT_NO_GRATING
 // @variant nocoherence_nograting GLINT_NO_COHERENCE GLINT_NO_GRATING
 // Stage 5, the PLT solve (PHYSICS.md §5). For each light connection: source a ray bundle at the

@@ -193,13 +193,14 @@ pub fn materials_with_tables(scene: &Scene, base: usize, tables: &mut Vec<f32>) 
     for (g, m) in out.iter_mut().zip(&scene.materials) {
         if let MaterialKind::Grating { grating, .. } = &m.kind {
             use crate::scene::{GratingDirection, GratingProfile};
-            let profile = match grating.profile {
+            let profile_id = |p: GratingProfile| match p {
                 GratingProfile::Sinusoidal => 0u32,
                 GratingProfile::Rectangular => 1,
                 GratingProfile::Triangle => 2,
                 GratingProfile::SawtoothRising => 3,
                 GratingProfile::SawtoothFalling => 4,
             };
+            let profile = profile_id(grating.profile);
             let (mode, v) = match grating.direction {
                 GratingDirection::Along(d) => (0u32, d),
                 GratingDirection::Radial(c) => (1u32, c),
@@ -216,6 +217,17 @@ pub fn materials_with_tables(scene: &Scene, base: usize, tables: &mut Vec<f32>) 
                 v.z,
                 f32::from_bits(grating.coating.as_ref().map_or(0, |c| c.n)),
             ]);
+            if let Some(c) = &grating.crossed {
+                let a = c.angle_deg.to_radians();
+                tables.extend([
+                    c.period_um,
+                    c.height_um,
+                    f32::from_bits(profile_id(c.profile)),
+                    c.duty,
+                    a.cos(),
+                    a.sin(),
+                ]);
+            }
             continue;
         }
         if let MaterialKind::Birefringent { slab, .. } = &m.kind {
@@ -354,6 +366,9 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
                 MaterialKind::Grating { ior, grating } => {
                     if grating.coating.is_some() {
                         g.flags |= layout::MATERIAL_GRATING_COATED;
+                    }
+                    if grating.crossed.is_some() {
+                        g.flags |= layout::MATERIAL_GRATING_CROSSED;
                     }
                     (layout::MATERIAL_GRATING, Some(ior), None)
                 }

@@ -17,6 +17,9 @@ pub struct Models {
     pub polarization: bool,
     /// Some material is a diffraction grating (otherwise the `*_nograting` kernels run).
     pub gratings: bool,
+    /// Some grating is crossed: the `*_crossed` kernels (GLINT_GRATING_CROSSED) run, the only
+    /// ones with the 2D order loops.
+    pub crossed_gratings: bool,
     /// Per material: (name, model used in this mode).
     pub bsdfs: Vec<(String, String)>,
     /// Per light: (description, wavelengths per path and the rule).
@@ -28,6 +31,10 @@ pub struct Models {
 impl Models {
     /// The sample and solve kernel names for this choice (`general`: force the general kernels).
     pub fn kernel_suffix(&self, general: bool) -> (&'static str, &'static str) {
+        if self.crossed_gratings {
+            // Required, even when the general kernels are asked for: they lack the 2D orders.
+            return ("_crossed", if self.coherence_solve { "_crossed" } else { "_nocoherence_crossed" });
+        }
         if general {
             return ("", "");
         }
@@ -277,10 +284,18 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
     if !gratings && !lambertian_only {
         reasons.push("no grating: the *_nograting kernels leave the diffraction-order code out".into());
     }
+    let crossed_gratings = scene
+        .materials
+        .iter()
+        .any(|m| matches!(&m.kind, MaterialKind::Grating { grating, .. } if grating.crossed.is_some()));
+    if crossed_gratings {
+        reasons.push("crossed grating: the *_crossed kernels carry the 2D order loops".into());
+    }
     Models {
         mode,
         lambertian_only,
         gratings,
+        crossed_gratings,
         coherence_solve,
         polarization,
         bsdfs,

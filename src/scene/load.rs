@@ -78,6 +78,9 @@
 //! # radial_center = [0, 0, 0] # or radial about a world point (concentric grooves, CD tracks)
 //! coating_ior = 1.58          # optional smooth dielectric overcoat (n >= 1, k = 0; any IOR form):
 //!                             # the grating under it, e.g. a CD's polycarbonate (§6.6 in a medium)
+//! crossed = { period = 1.2, height = 0.08, profile = "sinusoidal", duty = 0.5, angle = 90 }
+//!                             # optional second axis (a crossed 2D grating, e_mn = e_m e_n): ĝ₂ is
+//!                             # ĝ₁ turned by `angle` degrees in the tangent plane
 //!
 //! [[material]]
 //! name = "soap"
@@ -301,6 +304,41 @@ impl Builder<'_> {
             return self.err(v.span(), field, format!("must be positive, got {}", fmt_num(x as f64)));
         }
         Ok(x)
+    }
+
+    /// A grating profile name (default sinusoidal).
+    fn grating_profile(&self, p: Option<&S<String>>, field: &str) -> R<GratingProfile> {
+        Ok(match p.map(|p| (p.get_ref().as_str(), p.span())) {
+            None | Some(("sinusoidal", _)) => GratingProfile::Sinusoidal,
+            Some(("rectangular", _)) => GratingProfile::Rectangular,
+            Some(("triangle", _)) => GratingProfile::Triangle,
+            Some(("sawtooth", _)) => GratingProfile::SawtoothRising,
+            Some(("sawtooth_falling", _)) => GratingProfile::SawtoothFalling,
+            Some((other, span)) => {
+                return self.err(
+                    span,
+                    field,
+                    format!(
+                        "unknown profile `{other}`; expected one of: sinusoidal, rectangular, triangle, sawtooth, \
+                         sawtooth_falling"
+                    ),
+                )
+            }
+        })
+    }
+
+    /// A rectangular profile's duty cycle in [0, 1] (default 0.5).
+    fn grating_duty(&self, d: Option<&S<f64>>, field: &str) -> R<f32> {
+        match d {
+            Some(d) => {
+                let x = self.num(d, field)?;
+                if !(0.0..=1.0).contains(&x) {
+                    return self.err(d.span(), field, format!("must be in [0, 1], got {x}"));
+                }
+                Ok(x)
+            }
+            None => Ok(0.5),
+        }
     }
 
     fn non_negative(&self, v: &S<f64>, field: &str) -> R<f32> {
@@ -728,6 +766,7 @@ impl Builder<'_> {
                     "direction",
                     "radial_center",
                     "coating_ior",
+                    "crossed",
                 ],
                 other => {
                     return self.err(
@@ -737,12 +776,13 @@ impl Builder<'_> {
                     )
                 }
             };
-            let present: [(&str, Option<Range<usize>>); 18] = [
+            let present: [(&str, Option<Range<usize>>); 19] = [
                 ("thickness", m.thickness.as_ref().map(|v| v.span())),
                 ("delta_n", m.delta_n.as_ref().map(|v| v.span())),
                 ("dn_texture", m.dn_texture.as_ref().map(|v| v.span())),
                 ("optic_axis", m.optic_axis.as_ref().map(|v| v.span())),
                 ("coating_ior", m.coating_ior.as_ref().map(|v| v.span())),
+                ("crossed", m.crossed.as_ref().map(|v| v.span())),
                 ("profile", m.profile.as_ref().map(|v| v.span())),
                 ("period", m.period.as_ref().map(|v| v.span())),
                 ("height", m.height.as_ref().map(|v| v.span())),
@@ -850,34 +890,36 @@ impl Builder<'_> {
                     "grating" => {
                         need(self, m.period.is_some(), "period", "the grating period in µm")?;
                         need(self, m.height.is_some(), "height", "the groove height in µm")?;
-                        let profile = match m.profile.as_ref().map(|p| (p.get_ref().as_str(), p.span())) {
-                            None | Some(("sinusoidal", _)) => GratingProfile::Sinusoidal,
-                            Some(("rectangular", _)) => GratingProfile::Rectangular,
-                            Some(("triangle", _)) => GratingProfile::Triangle,
-                            Some(("sawtooth", _)) => GratingProfile::SawtoothRising,
-                            Some(("sawtooth_falling", _)) => GratingProfile::SawtoothFalling,
-                            Some((other, span)) => {
-                                return self.err(
-                                    span,
-                                    &f("profile"),
-                                    format!(
-                                        "unknown profile `{other}`; expected one of: sinusoidal, rectangular, \
-                                         triangle, sawtooth, sawtooth_falling"
-                                    ),
-                                )
-                            }
-                        };
+                        let profile = self.grating_profile(m.profile.as_ref(), &f("profile"))?;
                         let period_um = self.positive(m.period.as_ref().unwrap(), &f("period"))?;
                         let height_um = self.non_negative(m.height.as_ref().unwrap(), &f("height"))?;
-                        let duty = match &m.duty {
-                            Some(d) => {
-                                let x = self.num(d, &f("duty"))?;
-                                if !(0.0..=1.0).contains(&x) {
-                                    return self.err(d.span(), &f("duty"), format!("must be in [0, 1], got {x}"));
-                                }
-                                x
+                        let duty = self.grating_duty(m.duty.as_ref(), &f("duty"))?;
+                        let crossed = match &m.crossed {
+                            Some(c) => {
+                                let c = c.get_ref();
+                                let angle_deg = match &c.angle {
+                                    Some(a) => {
+                                        let x = self.num(a, &f("crossed.angle"))?;
+                                        if !(x.abs() >= 1.0 && x.abs() <= 179.0) {
+                                            return self.err(
+                                                a.span(),
+                                                &f("crossed.angle"),
+                                                format!("the axes must not be parallel: |angle| in [1, 179] degrees, got {x}"),
+                                            );
+                                        }
+                                        x
+                                    }
+                                    None => 90.0,
+                                };
+                                Some(CrossedAxis {
+                                    profile: self.grating_profile(c.profile.as_ref(), &f("crossed.profile"))?,
+                                    period_um: self.positive(&c.period, &f("crossed.period"))?,
+                                    height_um: self.non_negative(&c.height, &f("crossed.height"))?,
+                                    duty: self.grating_duty(c.duty.as_ref(), &f("crossed.duty"))?,
+                                    angle_deg,
+                                })
                             }
-                            None => 0.5,
+                            None => None,
                         };
                         let direction = match (&m.direction, &m.radial_center) {
                             (Some(_), Some(c)) => {
@@ -916,6 +958,7 @@ impl Builder<'_> {
                                 duty,
                                 direction,
                                 coating,
+                                crossed,
                             },
                         }
                     }

@@ -76,6 +76,19 @@ pub struct GratingSpec {
     pub direction: GratingDirection,
     /// Smooth dielectric overcoat (real IOR ≥ 1 at every λ), e.g. a CD's polycarbonate.
     pub coating: Option<Ior>,
+    /// A second groove axis: a crossed (separable 2D) grating, e_mn = e_m e_n (§6.6).
+    pub crossed: Option<CrossedAxis>,
+}
+
+/// The second axis of a crossed grating; its grating vector is the first one's turned by
+/// `angle_deg` in the tangent plane.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CrossedAxis {
+    pub profile: GratingProfile,
+    pub period_um: f32,
+    pub height_um: f32,
+    pub duty: f32,
+    pub angle_deg: f32,
 }
 
 /// Where a birefringent slab's optic axis points (PHYSICS.md §6.7).

@@ -94,12 +94,26 @@ pub(crate) struct RawMaterial {
     pub dn_texture: Option<S<RawDnTexture>>,
     pub optic_axis: Option<S<[f64; 3]>>,
     pub coating_ior: Option<S<RawIor>>,
+    /// `grating` only: a second groove axis (a crossed 2D grating).
+    pub crossed: Option<S<RawCrossedAxis>>,
     /// `thin_film` only: the layers, the first facing the outside.
     pub layers: Option<S<Vec<S<RawLayer>>>>,
     /// `thin_film` only: the substrate's IOR (omitted: a free-standing film).
     pub substrate: Option<S<RawIor>>,
     /// `thin_film` and `coated_rough`: procedural thickness modulation.
     pub thickness_noise: Option<S<RawThicknessNoise>>,
+}
+
+/// The second axis of a crossed grating: ĝ₂ is ĝ₁ turned by `angle` (degrees, default 90) in
+/// the tangent plane.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawCrossedAxis {
+    pub period: S<f64>,
+    pub height: S<f64>,
+    pub profile: Option<S<String>>,
+    pub duty: Option<S<f64>>,
+    pub angle: Option<S<f64>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -175,7 +175,8 @@ pub struct StageKernels {
 impl StageKernels {
     /// The stage pipelines: the traversal kernels in the variant of the BVH layout, and the
     /// sample and solve kernels in the variants model selection chose (render::models:
-    /// `""`, `"_lambertian"`, `"_nocoherence"`, `"_nograting"`, `"_nocoherence_nograting"`).
+    /// `""`, `"_lambertian"`, `"_nocoherence"`, `"_nograting"`, `"_nocoherence_nograting"`,
+    /// `"_crossed"`, `"_nocoherence_crossed"`).
     pub fn new(
         ks: &mut KernelSet,
         bvh: crate::scene::bvh::BvhLayout,
