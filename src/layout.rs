@@ -88,6 +88,20 @@ pub const BIREF_PARAM_TEXELS: u32 = 16;
 /// Film thicknesses modulated by procedural noise (thin films and coated rough bases): the
 /// noise parameters follow the packed stack (glsl/bsdf/thickness_noise.glsl).
 pub const MATERIAL_FILM_THICKNESS_NOISE: u32 = 256;
+/// Film thicknesses scaled by a texture (thin films and coated rough bases, §6.5 [A]): after
+/// the stack (and the noise, if any) come min, max, then a planar texture block (PLANAR_TEX_*);
+/// the factor min + (max − min) × value multiplies the noise's (glsl/bsdf/thin_film_bsdf.glsl).
+pub const MATERIAL_FILM_THICKNESS_TEXTURE: u32 = 512;
+/// A grayscale texture on a planar projection (glsl/bsdf/planar_texture.glsl), offsets from its
+/// block's start: width and height (0: none), origin (3), u′ = u/|u|² (3), v′ = v/|v|² (3),
+/// then the width × height texels (row-major, top row first). A birefringent slab's Δn texture
+/// is such a block at BIREF_PARAM_TEX_WIDTH.
+pub const PLANAR_TEX_WIDTH: u32 = 0;
+pub const PLANAR_TEX_HEIGHT: u32 = 1;
+pub const PLANAR_TEX_ORIGIN: u32 = 2;
+pub const PLANAR_TEX_U: u32 = 5;
+pub const PLANAR_TEX_V: u32 = 8;
+pub const PLANAR_TEX_TEXELS: u32 = 11;
 /// PSD families (`GpuMaterial::surface.y`).
 pub const PSD_ABC: u32 = 0;
 pub const PSD_GAUSSIAN: u32 = 1;
@@ -473,6 +487,13 @@ pub fn glsl_header() -> String {
         ("BIREF_PARAM_TEXELS", BIREF_PARAM_TEXELS),
         ("MATERIAL_COATED_ROUGH", MATERIAL_COATED_ROUGH),
         ("MATERIAL_FILM_THICKNESS_NOISE", MATERIAL_FILM_THICKNESS_NOISE),
+        ("MATERIAL_FILM_THICKNESS_TEXTURE", MATERIAL_FILM_THICKNESS_TEXTURE),
+        ("PLANAR_TEX_WIDTH", PLANAR_TEX_WIDTH),
+        ("PLANAR_TEX_HEIGHT", PLANAR_TEX_HEIGHT),
+        ("PLANAR_TEX_ORIGIN", PLANAR_TEX_ORIGIN),
+        ("PLANAR_TEX_U", PLANAR_TEX_U),
+        ("PLANAR_TEX_V", PLANAR_TEX_V),
+        ("PLANAR_TEX_TEXELS", PLANAR_TEX_TEXELS),
         ("MATERIAL_FILM_FREE_STANDING", MATERIAL_FILM_FREE_STANDING),
         ("MATERIAL_FILM_OPAQUE", MATERIAL_FILM_OPAQUE),
         ("MATERIAL_GRATING_COATED", MATERIAL_GRATING_COATED),
@@ -529,6 +550,16 @@ mod tests {
     #[test]
     fn structs_match_std430() {
         super::check_std430().unwrap();
+    }
+    #[test]
+    fn biref_texture_is_a_planar_texture_block() {
+        use super::*;
+        let b = BIREF_PARAM_TEX_WIDTH;
+        assert_eq!(BIREF_PARAM_TEX_HEIGHT, b + PLANAR_TEX_HEIGHT);
+        assert_eq!(BIREF_PARAM_TEX_ORIGIN, b + PLANAR_TEX_ORIGIN);
+        assert_eq!(BIREF_PARAM_TEX_U, b + PLANAR_TEX_U);
+        assert_eq!(BIREF_PARAM_TEX_V, b + PLANAR_TEX_V);
+        assert_eq!(BIREF_PARAM_TEXELS, b + PLANAR_TEX_TEXELS);
     }
     #[test]
     fn header_declares_every_binding() {

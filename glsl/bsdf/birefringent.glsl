@@ -25,6 +25,7 @@
 #include "polar/fresnel.glsl"
 #include "polar/retarder.glsl"
 #include "polar/stokes.glsl"
+#include "bsdf/planar_texture.glsl"
 
 #define BIREF_LOBE_REFLECTION 0u
 #define BIREF_LOBE_TRANSMISSION 1u
@@ -119,28 +120,13 @@ mat4 biref_lobe_mueller(vec3 wo, vec3 wi, vec3 e1, vec3 a, float n, float dn, fl
 
 // Per-material parameters in the float table at table_offset (layout.rs BIREF_PARAM_*, packed
 // by src/render/gpu_scene.rs): thickness (µm), Δn (or the texture's scale), the axis vector,
-// and an optional grayscale Δn texture on a planar projection (texels row-major, top row
-// first; s = (p − origin)·u′ W, t = (p − origin)·v′ H with u′ = u/|u|², bilinear, clamped).
+// and an optional grayscale Δn texture: a planar texture block (bsdf/planar_texture.glsl) at
+// BIREF_PARAM_TEX_WIDTH, width 0 for none.
 float biref_delta_n(GpuMaterial m, vec3 p) {
     uint o = m.table_offset;
     float dn = spectra[o + BIREF_PARAM_DELTA_N];
-    uint w = uint(spectra[o + BIREF_PARAM_TEX_WIDTH]), h = uint(spectra[o + BIREF_PARAM_TEX_HEIGHT]);
-    if (w == 0u || h == 0u) return dn;
-    uint b = o + BIREF_PARAM_TEX_ORIGIN;
-    vec3 q = p - vec3(spectra[b], spectra[b + 1u], spectra[b + 2u]);
-    b = o + BIREF_PARAM_TEX_U;
-    float x = dot(q, vec3(spectra[b], spectra[b + 1u], spectra[b + 2u])) * float(w) - 0.5;
-    b = o + BIREF_PARAM_TEX_V;
-    float y = dot(q, vec3(spectra[b], spectra[b + 1u], spectra[b + 2u])) * float(h) - 0.5;
-    x = clamp(x, 0.0, float(w - 1u));
-    y = clamp(y, 0.0, float(h - 1u));
-    uint x0 = min(uint(x), w - 1u), y0 = min(uint(y), h - 1u);
-    uint x1 = min(x0 + 1u, w - 1u), y1 = min(y0 + 1u, h - 1u);
-    float fx = x - float(x0), fy = y - float(y0);
-    uint t = o + BIREF_PARAM_TEXELS;
-    float v0 = mix(spectra[t + y0 * w + x0], spectra[t + y0 * w + x1], fx);
-    float v1 = mix(spectra[t + y1 * w + x0], spectra[t + y1 * w + x1], fx);
-    return dn * mix(v0, v1, fy);
+    if (spectra[o + BIREF_PARAM_TEX_WIDTH] == 0.0) return dn;
+    return dn * planar_texture_value(o + BIREF_PARAM_TEX_WIDTH, p);
 }
 
 // Unit optic axis in the local frame (t, b, n) at p: the packed vector, or p − it

@@ -8,6 +8,7 @@
 #define GLINT_THIN_FILM_BSDF_GLSL
 #include "bsdf/thin_film.glsl"
 #include "bsdf/thickness_noise.glsl"
+#include "bsdf/planar_texture.glsl"
 
 bool film_opaque(GpuMaterial m) { return (m.flags & MATERIAL_FILM_OPAQUE) != 0u; }
 
@@ -60,11 +61,23 @@ bool film_sample(GpuMaterial m, float lambda_nm, vec3 wo, float u, bool classica
     return wo.z != 0.0 && pmf > 0.0 && film_direction(m, lambda_nm, wo, lobe, wi);
 }
 
-// Thickness scale of the film packed at `stack` at the world point p: the material's thickness
-// noise (MATERIAL_FILM_THICKNESS_NOISE, parameters after the stack), else exactly 1.
+// Thickness scale of the film packed at `stack` at the world point p: the product of the
+// material's thickness noise (MATERIAL_FILM_THICKNESS_NOISE, 3 floats after the stack) and its
+// thickness texture (MATERIAL_FILM_THICKNESS_TEXTURE: min, max, a planar texture block after
+// those; min + (max − min) × value), exactly 1 without either (§6.5 [A]). Both the sample and
+// the solve stage call this at the hit's position, so they see the same film.
 float film_thickness_scale(GpuMaterial m, uint stack, vec3 p) {
-    if ((m.flags & MATERIAL_FILM_THICKNESS_NOISE) == 0u) return 1.0;
-    return thickness_noise_scale(stack + 3u * film_layer_count(stack) + 3u, p);
+    uint o = stack + 3u * film_layer_count(stack) + 3u;
+    float s = 1.0;
+    if ((m.flags & MATERIAL_FILM_THICKNESS_NOISE) != 0u) {
+        s = thickness_noise_scale(o, p);
+        o += 3u;
+    }
+    if ((m.flags & MATERIAL_FILM_THICKNESS_TEXTURE) != 0u) {
+        float lo = spectra[o], hi = spectra[o + 1u];
+        s *= lo + (hi - lo) * planar_texture_value(o + 2u, p);
+    }
+    return s;
 }
 
 // Mueller matrix of the recorded lobe for light arriving along −ω_i and leaving along ω_o, in

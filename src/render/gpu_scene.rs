@@ -227,11 +227,17 @@ pub fn materials_with_tables(scene: &Scene, base: usize, tables: &mut Vec<f32>) 
             layers,
             substrate,
             thickness_noise,
+            thickness_texture,
             ..
         } = &m.kind
         {
             g.table_offset = (base + tables.len()) as u32;
-            tables.extend(pack_film(layers, substrate, thickness_noise.as_ref()));
+            tables.extend(pack_film(
+                layers,
+                substrate,
+                thickness_noise.as_ref(),
+                thickness_texture.as_ref(),
+            ));
             continue;
         }
         if let MaterialKind::CoatedRough {
@@ -239,6 +245,7 @@ pub fn materials_with_tables(scene: &Scene, base: usize, tables: &mut Vec<f32>) 
             ior,
             surface,
             thickness_noise,
+            thickness_texture,
         } = &m.kind
         {
             // Harvey–Shack tables with the "interior" index of the medium just above the base
@@ -256,7 +263,12 @@ pub fn materials_with_tables(scene: &Scene, base: usize, tables: &mut Vec<f32>) 
                 Some(l) => tables.extend([f32::from_bits(l.ior.n), f32::from_bits(l.ior.k)]),
                 None => tables.extend([none, none]),
             }
-            tables.extend(pack_film(layers, ior, thickness_noise.as_ref()));
+            tables.extend(pack_film(
+                layers,
+                ior,
+                thickness_noise.as_ref(),
+                thickness_texture.as_ref(),
+            ));
             continue;
         }
         let (ior, surface, dielectric) = match &m.kind {
@@ -288,26 +300,37 @@ pub fn birefringent_table(slab: &BirefringentSlab) -> Vec<f32> {
         DeltaN::Constant(dn) => t[layout::BIREF_PARAM_DELTA_N as usize] = *dn,
         DeltaN::Texture(tex) => {
             t[layout::BIREF_PARAM_DELTA_N as usize] = tex.scale;
-            t[layout::BIREF_PARAM_TEX_WIDTH as usize] = tex.width as f32;
-            t[layout::BIREF_PARAM_TEX_HEIGHT as usize] = tex.height as f32;
-            for (off, v) in [
-                (layout::BIREF_PARAM_TEX_ORIGIN, tex.origin),
-                (layout::BIREF_PARAM_TEX_U, tex.u / tex.u.length_squared()),
-                (layout::BIREF_PARAM_TEX_V, tex.v / tex.v.length_squared()),
-            ] {
-                t[off as usize..off as usize + 3].copy_from_slice(&v.to_array());
-            }
-            t.extend_from_slice(&tex.texels);
+            t.truncate(layout::BIREF_PARAM_TEX_WIDTH as usize);
+            t.extend(planar_texture_block(&tex.map));
         }
     }
     t
 }
 
-/// A film's packed stack (bsdf_tables::thin_film), followed by its thickness noise if any.
+/// A planar texture block (layout.rs PLANAR_TEX_*, glsl/bsdf/planar_texture.glsl).
+pub fn planar_texture_block(tex: &crate::scene::PlanarTexture) -> Vec<f32> {
+    let mut t = vec![0.0f32; layout::PLANAR_TEX_TEXELS as usize];
+    t[layout::PLANAR_TEX_WIDTH as usize] = tex.width as f32;
+    t[layout::PLANAR_TEX_HEIGHT as usize] = tex.height as f32;
+    for (off, v) in [
+        (layout::PLANAR_TEX_ORIGIN, tex.origin),
+        (layout::PLANAR_TEX_U, tex.u / tex.u.length_squared()),
+        (layout::PLANAR_TEX_V, tex.v / tex.v.length_squared()),
+    ] {
+        t[off as usize..off as usize + 3].copy_from_slice(&v.to_array());
+    }
+    t.extend_from_slice(&tex.texels);
+    t
+}
+
+/// A film's packed stack (bsdf_tables::thin_film), followed by its thickness noise if any,
+/// then its thickness texture if any (min, max, a planar texture block; layout.rs
+/// MATERIAL_FILM_THICKNESS_TEXTURE).
 fn pack_film(
     layers: &[crate::scene::FilmLayer],
     substrate: &crate::scene::Ior,
     noise: Option<&crate::scene::ThicknessNoise>,
+    texture: Option<&crate::scene::ThicknessTexture>,
 ) -> Vec<f32> {
     use crate::bsdf_tables::thin_film::{pack_stack, FilmLayer, FilmStack};
     let mut v = pack_stack(&FilmStack {
@@ -324,6 +347,10 @@ fn pack_film(
     });
     if let Some(n) = noise {
         v.extend(crate::bsdf_tables::thickness_noise::pack_noise(n));
+    }
+    if let Some(t) = texture {
+        v.extend([t.min, t.max]);
+        v.extend(planar_texture_block(&t.map));
     }
     v
 }
@@ -369,10 +396,14 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
                     ior,
                     surface,
                     thickness_noise,
+                    thickness_texture,
                     ..
                 } => {
                     if thickness_noise.is_some() {
                         g.flags |= layout::MATERIAL_FILM_THICKNESS_NOISE;
+                    }
+                    if thickness_texture.is_some() {
+                        g.flags |= layout::MATERIAL_FILM_THICKNESS_TEXTURE;
                     }
                     (layout::MATERIAL_COATED_ROUGH, Some(ior), Some(surface))
                 }
@@ -380,10 +411,14 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
                     substrate,
                     free_standing,
                     thickness_noise,
+                    thickness_texture,
                     ..
                 } => {
                     if thickness_noise.is_some() {
                         g.flags |= layout::MATERIAL_FILM_THICKNESS_NOISE;
+                    }
+                    if thickness_texture.is_some() {
+                        g.flags |= layout::MATERIAL_FILM_THICKNESS_TEXTURE;
                     }
                     if *free_standing {
                         g.flags |= layout::MATERIAL_FILM_FREE_STANDING;

@@ -80,12 +80,14 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
         MaterialKind::CoatedRough {
             layers,
             thickness_noise,
+            thickness_texture,
             ..
         } => {
-            let noise = if thickness_noise.is_some() {
-                ", thickness varied by procedural noise"
-            } else {
-                ""
+            let noise = match (thickness_noise.is_some(), thickness_texture.is_some()) {
+                (false, false) => "",
+                (true, false) => ", thickness varied by procedural noise",
+                (false, true) => ", thickness varied by a texture",
+                (true, true) => ", thickness varied by procedural noise and a texture",
             };
             match mode {
                 RenderMode::RayOptics => format!(
@@ -127,12 +129,14 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
             layers,
             free_standing,
             thickness_noise,
+            thickness_texture,
             ..
         } => {
-            let noise = if thickness_noise.is_some() {
-                ", thickness varied by procedural noise"
-            } else {
-                ""
+            let noise = match (thickness_noise.is_some(), thickness_texture.is_some()) {
+                (false, false) => "",
+                (true, false) => ", thickness varied by procedural noise",
+                (false, true) => ", thickness varied by a texture",
+                (true, true) => ", thickness varied by procedural noise and a texture",
             };
             let what = if *free_standing {
                 "free-standing film"

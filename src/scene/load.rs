@@ -91,6 +91,10 @@
 //!                             # optional (thin_film, coated_rough): every layer thickness ×
 //!                             # max(0, 1 + amplitude · fbm(p / scale)) at the world-space hit
 //!                             # point p; amplitude >= 0, scale_mm > 0, octaves 1..=8 (default 4)
+//! thickness_texture = { path = "textures/soap_film.png", origin = [x, y, z], u = [..], v = [..], min = 0.3, max = 1.7 }
+//!                             # optional (thin_film, coated_rough): every layer thickness ×
+//!                             # (min + (max − min) × texel value) on a planar projection, see
+//!                             # load/texture.rs; times the noise's factor when both are given
 //!
 //! [[material]]
 //! name = "tarnished"
@@ -202,6 +206,7 @@ use std::path::Path;
 pub use super::error::SceneError;
 
 mod birefringent;
+mod texture;
 
 /// Read and load the scene file at `path`.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
@@ -708,8 +713,15 @@ impl Builder<'_> {
                 "lambertian" => &["albedo"],
                 "dielectric" | "conductor" => &["ior"],
                 "rough_conductor" | "rough_dielectric" => &["ior", "sigma_h", "psd"],
-                "thin_film" => &["layers", "substrate", "thickness_noise"],
-                "coated_rough" => &["layers", "ior", "sigma_h", "psd", "thickness_noise"],
+                "thin_film" => &["layers", "substrate", "thickness_noise", "thickness_texture"],
+                "coated_rough" => &[
+                    "layers",
+                    "ior",
+                    "sigma_h",
+                    "psd",
+                    "thickness_noise",
+                    "thickness_texture",
+                ],
                 "birefringent" => &[
                     "ior",
                     "thickness",
@@ -737,7 +749,7 @@ impl Builder<'_> {
                     )
                 }
             };
-            let present: [(&str, Option<Range<usize>>); 18] = [
+            let present: [(&str, Option<Range<usize>>); 19] = [
                 ("thickness", m.thickness.as_ref().map(|v| v.span())),
                 ("delta_n", m.delta_n.as_ref().map(|v| v.span())),
                 ("dn_texture", m.dn_texture.as_ref().map(|v| v.span())),
@@ -756,6 +768,7 @@ impl Builder<'_> {
                 ("layers", m.layers.as_ref().map(|v| v.span())),
                 ("substrate", m.substrate.as_ref().map(|v| v.span())),
                 ("thickness_noise", m.thickness_noise.as_ref().map(|v| v.span())),
+                ("thickness_texture", m.thickness_texture.as_ref().map(|v| v.span())),
             ];
             let mut takes: Vec<&str> = vec!["name", "type"];
             takes.extend(allowed);
@@ -796,6 +809,10 @@ impl Builder<'_> {
                 None => None,
                 Some(v) => Some(self.thickness_noise(v, &f("thickness_noise"))?),
             };
+            let thickness_texture = match &m.thickness_texture {
+                None => None,
+                Some(v) => Some(self.thickness_texture(v, &f("thickness_texture"))?),
+            };
             let material_kind = if kind == "coated_rough" {
                 let layers = film_layers(self)?;
                 need(self, m.ior.is_some(), "ior", "the rough base's refractive index")?;
@@ -814,6 +831,7 @@ impl Builder<'_> {
                     ior,
                     surface: RoughSurface { sigma_h_um, psd },
                     thickness_noise,
+                    thickness_texture,
                 }
             } else if kind == "thin_film" {
                 let layers = film_layers(self)?;
@@ -837,6 +855,7 @@ impl Builder<'_> {
                     substrate,
                     free_standing,
                     thickness_noise,
+                    thickness_texture,
                 }
             } else if kind == "lambertian" {
                 need(self, m.albedo.is_some(), "albedo", "a reflectance spectrum in [0, 1]")?;

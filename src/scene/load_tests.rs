@@ -887,11 +887,13 @@ fn thin_film_layers_and_substrate() {
         substrate,
         free_standing,
         thickness_noise,
+        thickness_texture,
     } = k
     else {
         panic!("{k:?}")
     };
     assert_eq!(thickness_noise, None);
+    assert_eq!(thickness_texture, None);
     assert_eq!(layers.len(), 2);
     assert_eq!(layers[0].thickness_nm, 120.0);
     assert_eq!(layers[1].thickness_nm, 0.0);

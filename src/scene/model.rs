@@ -89,11 +89,12 @@ pub enum OpticAxis {
     Crystal(Vec3),
 }
 
-/// A grayscale Δn map on a planar projection: the image spans `origin + s·u + t·v`,
-/// s, t ∈ [0, 1] (s along the image's width, t down its height from the top row), sampled
-/// bilinearly between texel centres and clamped at the edges; Δn = scale × value.
+/// A grayscale image on a planar projection (Δn maps §6.7, film thickness maps §6.5): it spans
+/// `origin + s·u + t·v`, s, t ∈ [0, 1] (s along the image's width, t down its height from the
+/// top row), sampled bilinearly between texel centres and clamped at the edges
+/// (glsl/bsdf/planar_texture.glsl, [`PlanarTexture::value`]).
 #[derive(Clone, Debug, PartialEq)]
-pub struct DeltaNTexture {
+pub struct PlanarTexture {
     pub path: PathBuf,
     pub width: u32,
     pub height: u32,
@@ -102,6 +103,29 @@ pub struct DeltaNTexture {
     pub origin: Vec3,
     pub u: Vec3,
     pub v: Vec3,
+}
+
+impl PlanarTexture {
+    /// The texture's value at the world point p: the CPU reference of the kernels'
+    /// `planar_texture_value` (the same steps in f32; equal to rounding).
+    pub fn value(&self, p: Vec3) -> f32 {
+        let (w, h) = (self.width as usize, self.height as usize);
+        let q = p - self.origin;
+        let x = (q.dot(self.u / self.u.length_squared()) * w as f32 - 0.5).clamp(0.0, (w - 1) as f32);
+        let y = (q.dot(self.v / self.v.length_squared()) * h as f32 - 0.5).clamp(0.0, (h - 1) as f32);
+        let (x0, y0) = ((x as usize).min(w - 1), (y as usize).min(h - 1));
+        let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
+        let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+        let t = |x: usize, y: usize| self.texels[y * w + x];
+        let mix = |a: f32, b: f32, f: f32| a * (1.0 - f) + b * f;
+        mix(mix(t(x0, y0), t(x1, y0), fx), mix(t(x0, y1), t(x1, y1), fx), fy)
+    }
+}
+
+/// A Δn map: Δn = scale × the texture's value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeltaNTexture {
+    pub map: PlanarTexture,
     pub scale: f32,
 }
 
@@ -135,6 +159,23 @@ pub struct ThicknessNoise {
     pub amplitude: f32,
     pub scale_mm: f32,
     pub octaves: u32,
+}
+
+/// A film thickness map (§6.5 [A]): every layer thickness is scaled by
+/// min + (max − min) × the texture's value at the hit point (after any thickness noise: the
+/// two factors multiply).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThicknessTexture {
+    pub map: PlanarTexture,
+    pub min: f32,
+    pub max: f32,
+}
+
+impl ThicknessTexture {
+    /// The thickness factor at the world point p (GLSL `film_texture_scale`).
+    pub fn scale_at(&self, p: Vec3) -> f32 {
+        self.min + (self.max - self.min) * self.map.value(p)
+    }
 }
 
 /// Surface power spectral density family of a Harvey–Shack surface (PHYSICS.md §6.4).
@@ -178,6 +219,7 @@ pub enum MaterialKind {
         substrate: Ior,
         free_standing: bool,
         thickness_noise: Option<ThicknessNoise>,
+        thickness_texture: Option<ThicknessTexture>,
     },
     /// Thin film or stack over a Harvey–Shack rough conductor `ior` (§6.5 coated rough base,
     /// §6.4): the film's transfer matrix on the specular part, the base's scatter lobe seen
@@ -187,6 +229,7 @@ pub enum MaterialKind {
         ior: Ior,
         surface: RoughSurface,
         thickness_noise: Option<ThicknessNoise>,
+        thickness_texture: Option<ThicknessTexture>,
     },
 }
 

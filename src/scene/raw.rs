@@ -100,6 +100,8 @@ pub(crate) struct RawMaterial {
     pub substrate: Option<S<RawIor>>,
     /// `thin_film` and `coated_rough`: procedural thickness modulation.
     pub thickness_noise: Option<S<RawThicknessNoise>>,
+    /// `thin_film` and `coated_rough`: a thickness map.
+    pub thickness_texture: Option<S<RawThicknessTexture>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -120,6 +122,18 @@ pub(crate) struct RawDnTexture {
     pub u: S<[f64; 3]>,
     pub v: S<[f64; 3]>,
     pub scale: S<f64>,
+}
+
+/// `thickness_texture = { path = "...", origin = [..], u = [..], v = [..], min = .., max = .. }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawThicknessTexture {
+    pub path: S<String>,
+    pub origin: S<[f64; 3]>,
+    pub u: S<[f64; 3]>,
+    pub v: S<[f64; 3]>,
+    pub min: S<f64>,
+    pub max: S<f64>,
 }
 
 #[derive(Debug, Deserialize)]

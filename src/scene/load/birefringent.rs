@@ -55,7 +55,7 @@ impl Builder<'_> {
         };
         let max_dn = match &delta_n {
             DeltaN::Constant(x) => x.abs(),
-            DeltaN::Texture(t) => t.texels.iter().fold(0.0f32, |a, v| a.max((v * t.scale).abs())),
+            DeltaN::Texture(t) => t.map.texels.iter().fold(0.0f32, |a, v| a.max((v * t.scale).abs())),
         };
         if self.spectra[ior.k as usize].0.iter().any(|&k| k != 0.0) {
             return self.err(
@@ -106,35 +106,16 @@ impl Builder<'_> {
 
     fn dn_texture(&self, t: &S<RawDnTexture>, field: &str) -> R<DeltaNTexture> {
         let r = t.get_ref();
-        let sub = |n: &str| format!("{field}.{n}");
-        let rel = r.path.get_ref();
-        let path = self.source.parent().unwrap_or(Path::new(".")).join(rel);
-        let (width, height, texels) =
-            crate::scene::texture::read_gray_texture(&path).map_err(|e| self.cx.at(r.path.span(), sub("path"), e))?;
-        let origin = self.vec3(&r.origin, &sub("origin"))?;
-        let u = self.vec3(&r.u, &sub("u"))?;
-        let v = self.vec3(&r.v, &sub("v"))?;
-        if !(u.cross(v).length() > 1e-12 * u.length_squared().max(v.length_squared())) || u.length() == 0.0 {
-            return self.err(r.v.span(), &sub("v"), "`u` and `v` must be non-zero and not parallel");
-        }
-        let scale = self.num(&r.scale, &sub("scale"))?;
-        if let Some(x) = texels.iter().find(|x| (**x * scale).abs() >= 1.0) {
+        let map = self.planar_texture(&r.path, &r.origin, &r.u, &r.v, field)?;
+        let scale = self.num(&r.scale, &format!("{field}.scale"))?;
+        if let Some(x) = map.texels.iter().find(|x| (**x * scale).abs() >= 1.0) {
             return self.err(
                 r.scale.span(),
-                &sub("scale"),
+                &format!("{field}.scale"),
                 format!("|Δn| = |scale × texel| must be below 1, got {}", x * scale),
             );
         }
-        Ok(DeltaNTexture {
-            path,
-            width,
-            height,
-            texels,
-            origin,
-            u,
-            v,
-            scale,
-        })
+        Ok(DeltaNTexture { map, scale })
     }
 }
 
@@ -200,8 +181,8 @@ mod tests {
         let DeltaN::Texture(t) = &slab(&s).delta_n else {
             panic!()
         };
-        assert_eq!((t.width, t.height, t.scale), (3, 2, 1e-3));
-        assert_eq!(t.texels, [0.0, 0.2, 1.0, 0.4, 0.8, 0.0]);
+        assert_eq!((t.map.width, t.map.height, t.scale), (3, 2, 1e-3));
+        assert_eq!(t.map.texels, [0.0, 0.2, 1.0, 0.4, 0.8, 0.0]);
         let packed = crate::render::gpu_scene::birefringent_table(slab(&s));
         use crate::layout::*;
         assert_eq!(packed[BIREF_PARAM_TEX_WIDTH as usize], 3.0);

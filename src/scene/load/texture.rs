@@ -1,0 +1,260 @@
+//! Textures on a planar projection (src/scene/texture.rs reads the image): the shared part of
+//! `dn_texture` (birefringent, PHYSICS.md §6.7) and `thickness_texture` (thin_film and
+//! coated_rough, §6.5 [A]).
+//!
+//! ```toml
+//! thickness_texture = { path = "textures/soap.png", origin = [x, y, z], u = [..], v = [..], min = 0.5, max = 1.5 }
+//! #   grayscale PNG (8/16 bit) or EXR, relative to the scene file; the image spans
+//! #   origin + s u + t v (s along its width, t down from its top row; u, v in m, non-zero and
+//! #   not parallel), bilinear between texel centres, clamped at the edges (no wrap); every layer
+//! #   thickness × (min + (max − min) × value), 0 <= min <= max, max > 0; with thickness_noise
+//! #   the two factors multiply
+//! ```
+use super::*;
+use crate::scene::texture::read_gray_texture;
+
+impl Builder<'_> {
+    /// Reads the image at `path` (relative to the scene file) and checks its projection.
+    pub(super) fn planar_texture(
+        &self,
+        path: &S<String>,
+        origin: &S<[f64; 3]>,
+        u: &S<[f64; 3]>,
+        v: &S<[f64; 3]>,
+        field: &str,
+    ) -> R<PlanarTexture> {
+        let sub = |n: &str| format!("{field}.{n}");
+        let file = self.source.parent().unwrap_or(Path::new(".")).join(path.get_ref());
+        let (width, height, texels) = read_gray_texture(&file).map_err(|e| self.cx.at(path.span(), sub("path"), e))?;
+        let origin_w = self.vec3(origin, &sub("origin"))?;
+        let (uw, vw) = (self.vec3(u, &sub("u"))?, self.vec3(v, &sub("v"))?);
+        if !(uw.cross(vw).length() > 1e-12 * uw.length_squared().max(vw.length_squared())) || uw.length() == 0.0 {
+            return self.err(v.span(), &sub("v"), "`u` and `v` must be non-zero and not parallel");
+        }
+        Ok(PlanarTexture {
+            path: file,
+            width,
+            height,
+            texels,
+            origin: origin_w,
+            u: uw,
+            v: vw,
+        })
+    }
+
+    /// `thickness_texture = { path, origin, u, v, min, max }` (module docs).
+    pub(super) fn thickness_texture(&self, t: &S<RawThicknessTexture>, field: &str) -> R<ThicknessTexture> {
+        let r = t.get_ref();
+        let sub = |n: &str| format!("{field}.{n}");
+        let min = self.non_negative(&r.min, &sub("min"))?;
+        let max = self.positive(&r.max, &sub("max"))?;
+        if max < min {
+            return self.err(
+                r.max.span(),
+                &sub("max"),
+                format!(
+                    "must not be below `min` = {}, got {}",
+                    fmt_num(min as f64),
+                    fmt_num(max as f64)
+                ),
+            );
+        }
+        let map = self.planar_texture(&r.path, &r.origin, &r.u, &r.v, field)?;
+        if let Some(x) = map.texels.iter().find(|x| !(0.0..=1.0).contains(*x)) {
+            return self.err(
+                r.path.span(),
+                &sub("path"),
+                format!(
+                    "{}: thickness texture values must lie in [0, 1] (min at 0, max at 1), found {x}",
+                    map.path.display()
+                ),
+            );
+        }
+        Ok(ThicknessTexture { map, min, max })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::layout::*;
+    use crate::scene::{load_str, MaterialKind, Scene, ThicknessNoise, ThicknessTexture};
+    use glam::Vec3;
+    use std::path::{Path, PathBuf};
+
+    /// A folder with an 8-bit grayscale `w` × `h` PNG `name` holding `texels`.
+    fn texture_dir(tag: &str, name: &str, w: u32, h: u32, texels: &[u8]) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("glint-thickness-tex-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = std::fs::File::create(dir.join(name)).unwrap();
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
+        enc.set_color(png::ColorType::Grayscale);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.write_header().unwrap().write_image_data(texels).unwrap();
+        dir
+    }
+
+    fn scene(material: &str) -> String {
+        format!(
+            "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [8, 8]\n\
+             [[material]]\nname = \"film\"\n{material}\n\
+             [[shape]]\ntype = \"quad\"\nsize = [1, 1]\nmaterial = \"film\"\n\
+             [[light]]\ntype = \"environment\"\nradiance = 1.0\n"
+        )
+    }
+
+    fn load(material: &str, file: &Path) -> Result<Scene, String> {
+        load_str(&scene(material), file).map_err(|e| e.to_string())
+    }
+
+    const THIN: &str = "type = \"thin_film\"\nlayers = [{ thickness = 250.0, ior = 2.0 }]\nsubstrate = \"au\"";
+    const COATED: &str = "type = \"coated_rough\"\nior = \"cu\"\nlayers = [{ thickness = 110.0, ior = \"cu2o\" }]\n\
+                          sigma_h = 0.03\npsd = { type = \"abc\", b = 4.0 }";
+    const TEX: &str = "thickness_texture = { path = \"d.png\", origin = [-1, 1, 0], u = [4, 0, 0], v = [0, -2, 0], \
+                       min = 0.5, max = 1.5 }";
+
+    fn texture_of(s: &Scene) -> (&ThicknessTexture, Option<ThicknessNoise>) {
+        match &s.materials[0].kind {
+            MaterialKind::ThinFilm {
+                thickness_texture: Some(t),
+                thickness_noise,
+                ..
+            }
+            | MaterialKind::CoatedRough {
+                thickness_texture: Some(t),
+                thickness_noise,
+                ..
+            } => (t, *thickness_noise),
+            k => panic!("{k:?}"),
+        }
+    }
+
+    #[test]
+    fn accepts_thin_film_and_coated_rough_alone_and_with_noise() {
+        // 4 × 2: values 0, 0.2, 0.4, 0.6 / 0.8, 1, 1, 1.
+        let dir = texture_dir("ok", "d.png", 4, 2, &[0, 51, 102, 153, 204, 255, 255, 255]);
+        let file = dir.join("s.toml");
+        for base in [THIN, COATED] {
+            for noise in ["", "\nthickness_noise = { amplitude = 0.2, scale_mm = 10.0 }"] {
+                let s = load(&format!("{base}\n{TEX}{noise}"), &file).unwrap_or_else(|e| panic!("{e}"));
+                let (t, n) = texture_of(&s);
+                assert_eq!(n.is_some(), !noise.is_empty());
+                assert_eq!((t.min, t.max, t.map.width, t.map.height), (0.5, 1.5, 4, 2));
+                assert_eq!(t.map.texels, [0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.0, 1.0]);
+                assert_eq!(t.map.path, dir.join("d.png"));
+                assert_eq!(
+                    (t.map.origin, t.map.u),
+                    (Vec3::new(-1.0, 1.0, 0.0), Vec3::new(4.0, 0.0, 0.0))
+                );
+                // Texel (0, 0)'s centre is 1/8 of u and 1/4 of v from the origin; beyond the
+                // image's edges the edge texels hold (clamped, no wrap).
+                let centre = |i: f32, j: f32| Vec3::new(-1.0 + 4.0 * (i + 0.5) / 4.0, 1.0 - 2.0 * (j + 0.5) / 2.0, 0.0);
+                assert_eq!(t.scale_at(centre(0.0, 0.0)), 0.5);
+                assert!((t.scale_at(centre(1.0, 0.0)) - 0.7).abs() < 1e-6);
+                assert!((t.scale_at(centre(0.5, 0.0)) - 0.6).abs() < 1e-6, "bilinear");
+                assert_eq!(t.scale_at(Vec3::new(-5.0, 5.0, 0.0)), 0.5, "clamped, not wrapped");
+                assert_eq!(t.scale_at(Vec3::new(9.0, -9.0, 0.0)), 1.5);
+                assert!((t.scale_at(Vec3::new(9.0, 5.0, 3.0)) - 1.1).abs() < 1e-6);
+
+                // Packing: the flag, and min, max and a planar texture block after the stack
+                // (and after the noise's 3 floats).
+                let mut tables = Vec::new();
+                let g = crate::render::gpu_scene::materials_with_tables(&s, 0, &mut tables);
+                let m = &g[0];
+                assert_ne!(m.flags & MATERIAL_FILM_THICKNESS_TEXTURE, 0);
+                assert_eq!(m.flags & MATERIAL_FILM_THICKNESS_NOISE != 0, !noise.is_empty());
+                let o = tables.len() - 8 - PLANAR_TEX_TEXELS as usize - 2;
+                assert_eq!(&tables[o..o + 2], &[0.5, 1.5]);
+                if !noise.is_empty() {
+                    assert_eq!(tables[o - 3], 0.2, "the noise's amplitude precedes the texture");
+                }
+                let b = o + 2;
+                assert_eq!(tables[b + PLANAR_TEX_WIDTH as usize], 4.0);
+                assert_eq!(tables[b + PLANAR_TEX_U as usize], 0.25); // u / |u|²
+                assert_eq!(tables[b + PLANAR_TEX_V as usize + 1], -0.5);
+                assert_eq!(tables[b + PLANAR_TEX_TEXELS as usize + 5], 1.0);
+            }
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn errors_name_file_line_and_field() {
+        let dir = texture_dir("err", "d.png", 2, 1, &[0, 255]);
+        let file = dir.join("s.toml");
+        let tex = |fields: &str| format!("{THIN}\nthickness_texture = {{ {fields} }}");
+        let ok_proj = "origin = [0, 0, 0], u = [1, 0, 0], v = [0, 1, 0]";
+        for (body, field, what) in [
+            (
+                tex(&format!("path = \"missing.png\", {ok_proj}, min = 0.5, max = 1.5")),
+                "material[0].thickness_texture.path",
+                "missing.png",
+            ),
+            (
+                tex(&format!("path = \"d.tga\", {ok_proj}, min = 0.5, max = 1.5")),
+                "material[0].thickness_texture.path",
+                ".png or .exr",
+            ),
+            (
+                tex(&format!("path = \"d.png\", {ok_proj}, min = -0.5, max = 1.5")),
+                "material[0].thickness_texture.min",
+                "negative",
+            ),
+            (
+                tex(&format!("path = \"d.png\", {ok_proj}, min = 0.0, max = 0.0")),
+                "material[0].thickness_texture.max",
+                "positive",
+            ),
+            (
+                tex(&format!("path = \"d.png\", {ok_proj}, min = 1.5, max = 0.5")),
+                "material[0].thickness_texture.max",
+                "below `min`",
+            ),
+            (
+                tex("path = \"d.png\", origin = [0, 0, 0], u = [1, 0, 0], v = [2, 0, 0], min = 0.5, max = 1.5"),
+                "material[0].thickness_texture.v",
+                "not parallel",
+            ),
+            (
+                tex(&format!("path = \"d.png\", {ok_proj}, min = \"thin\", max = 1.5")),
+                "material[0].thickness_texture.min",
+                "",
+            ),
+            (
+                tex("path = \"d.png\", origin = [0, 0], u = [1, 0, 0], v = [0, 1, 0], min = 0.5, max = 1.5"),
+                "material[0].thickness_texture.origin",
+                "",
+            ),
+            (
+                tex(&format!("path = \"d.png\", {ok_proj}, max = 1.5")),
+                "material[0].thickness_texture",
+                "min",
+            ),
+            (
+                tex(&format!("path = \"d.png\", {ok_proj}, min = 0.5, max = 1.5, scale = 1.0")),
+                "material[0].thickness_texture",
+                "scale",
+            ),
+            (
+                format!("{THIN}\nthickness_texture = \"d.png\""),
+                "material[0].thickness_texture",
+                "",
+            ),
+            (
+                format!(
+                    "type = \"dielectric\"\nior = 1.5\nthickness_texture = {{ path = \"d.png\", {ok_proj}, min = 0.5, max = 1.5 }}"
+                ),
+                "material[0].thickness_texture",
+                "",
+            ),
+        ] {
+            let e = load(&body, &file).err().unwrap_or_else(|| panic!("accepted {body}"));
+            let prefix = format!("{}:", file.display());
+            let line_ok = e
+                .strip_prefix(&prefix)
+                .and_then(|r| r.split(':').next())
+                .is_some_and(|l| l.parse::<u32>().is_ok_and(|l| l > 1));
+            assert!(line_ok && e.contains(field) && e.contains(what), "{body}: {e}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
