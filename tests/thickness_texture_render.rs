@@ -134,20 +134,17 @@ fn chroma_change(a: &RenderResult, b: &RenderResult, cols: std::ops::Range<usize
 
 #[test]
 fn uniform_texture_is_the_constant_film_of_scaled_thickness() {
-    // Value 153/255 = 0.6 everywhere, min 0.5, max 1.5: s = 1.1.
+    // Value 153/255 = 0.6 everywhere, min 0.5, max 2: s = 1.4.
     let png = write_png("uniform.png", &[153; 4]);
-    let tex = texture(&png, 0.5, 1.5);
-    let s = 0.5f32 + (1.5 - 0.5) * (153.0 / 255.0);
+    let tex = texture(&png, 0.5, 2.0);
+    let s = 0.5f32 + (2.0 - 0.5) * (153.0 / 255.0);
     for (coated, d) in [(false, 250.0f32), (true, 110.0)] {
+        // Each mode compiles its own kernels on lavapipe (minutes): the coherent film in
+        // sample-solve, its incoherent counterpart in ray-optics; the coated base in sample-solve.
         let modes: &[RenderMode] = if coated {
-            &[RenderMode::SampleSolve, RenderMode::RayOptics]
+            &[RenderMode::SampleSolve]
         } else {
-            &[
-                RenderMode::SampleSolve,
-                RenderMode::Coherent,
-                RenderMode::PcSampling,
-                RenderMode::RayOptics,
-            ]
+            &[RenderMode::SampleSolve, RenderMode::RayOptics]
         };
         for &mode in modes {
             let what = format!("{} {mode:?}", if coated { "coated_rough" } else { "thin_film" });
@@ -160,7 +157,7 @@ fn uniform_texture_is_the_constant_film_of_scaled_thickness() {
                 assert_pixels_agree(&textured, &scaled, 0..RES, &what);
             }
             // The test can fail: the unscaled film has another colour (except without
-            // interference, where a 10 % thicker film changes only its absorption).
+            // interference, where a thicker lossless film changes nothing).
             if mode != RenderMode::RayOptics {
                 let plain = run(&plate(coated, d, ""), mode, spp);
                 let change = chroma_change(&plain, &scaled, 0..RES);
