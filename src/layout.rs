@@ -68,6 +68,9 @@ pub const MATERIAL_FILM_OPAQUE: u32 = 16;
 /// Grating under a smooth dielectric coat (glsl/bsdf/coated_grating.glsl); the coat's IOR
 /// spectrum is the 9th word of its packed parameters.
 pub const MATERIAL_GRATING_COATED: u32 = 32;
+/// Grating on a smooth dielectric interface that reflects and transmits orders
+/// (glsl/bsdf/transmission_grating.glsl): a dielectric with two distinct faces (§6.8).
+pub const MATERIAL_GRATING_TRANSMISSIVE: u32 = 64;
 /// Birefringent slab: the optic axis is radial about the packed point (else a direction).
 pub const MATERIAL_BIREF_RADIAL_AXIS: u32 = 1024;
 /// Birefringent slab: the optic axis is a 3D crystal axis (else projected onto the surface).
@@ -476,6 +479,7 @@ pub fn glsl_header() -> String {
         ("MATERIAL_FILM_FREE_STANDING", MATERIAL_FILM_FREE_STANDING),
         ("MATERIAL_FILM_OPAQUE", MATERIAL_FILM_OPAQUE),
         ("MATERIAL_GRATING_COATED", MATERIAL_GRATING_COATED),
+        ("MATERIAL_GRATING_TRANSMISSIVE", MATERIAL_GRATING_TRANSMISSIVE),
         ("MATERIAL_EMISSIVE", MATERIAL_EMISSIVE),
         ("MATERIAL_TWO_SIDED_EMISSION", MATERIAL_TWO_SIDED_EMISSION),
         ("MATERIAL_DISPERSIVE", MATERIAL_DISPERSIVE),

@@ -26,6 +26,7 @@
 #include "bsdf/coated_rough.glsl"
 #ifndef GLINT_NO_GRATING
 #include "bsdf/grating_bsdf.glsl"
+#include "bsdf/transmission_grating.glsl"
 #endif
 #endif
 
@@ -41,6 +42,8 @@ bool material_is_two_sided(uint material) {
 #endif
     GpuMaterial m = materials[material];
     if (m.kind == MATERIAL_THIN_FILM) return (m.flags & MATERIAL_FILM_OPAQUE) != 0u;
+    // A transmissive grating is a dielectric interface (bsdf/transmission_grating.glsl).
+    if (m.kind == MATERIAL_GRATING) return (m.flags & MATERIAL_GRATING_TRANSMISSIVE) == 0u;
     return m.kind != MATERIAL_SMOOTH_DIELECTRIC && m.kind != MATERIAL_ROUGH_DIELECTRIC;
 }
 
@@ -258,6 +261,15 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
         s.pdf = 1.0;
         s.weight = M[0][0];
 #ifndef GLINT_NO_GRATING
+    } else if (m.kind == MATERIAL_GRATING && tgrating_transmissive(m)) {
+        // Delta orders in sample-solve, coherent and pc-sampling alike; ray-optics: the smooth dielectric.
+        float pmf;
+        uint bits;
+        Grating gr = grating_at(m, p, f.t, f.b);
+        if (!tgrating_bsdf_sample(gr, lambda, eta.x, wo_l, u.xy, mode_ray_optics(), wi_l, pmf, bits)) return false;
+        s.lobe = bits | LOBE_DELTA_BIT;
+        s.pdf = pmf;
+        s.weight = tgrating_bsdf_mueller(gr, lambda, eta.x, wo_l, wi_l, bits, mode_ray_optics())[0][0] / pmf;
     } else if (m.kind == MATERIAL_GRATING) {
         float pmf;
         uint bits;
@@ -389,6 +401,12 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
 #ifndef GLINT_LAMBERTIAN_ONLY
     GpuMaterial m = materials[material];
 #ifndef GLINT_NO_GRATING
+    if (m.kind == MATERIAL_GRATING && tgrating_transmissive(m)) {
+        if (!geometric_side_ok(ng, wo, wi, lobe_bits & 255u)) return mat4(0.0);
+        LocalFrame f = local_frame(ns);
+        return tgrating_bsdf_mueller(grating_at(m, p, f.t, f.b), lambda, material_eta(m, lambda).x, to_local(f, wo),
+                                     to_local(f, wi), lobe_bits & ~LOBE_DELTA_BIT, mode_ray_optics());
+    }
     if (m.kind == MATERIAL_GRATING) {
         if (!geometric_side_ok(ng, wo, wi, lobe_bits & 255u)) return mat4(0.0);
         LocalFrame f = local_frame(ns);
@@ -447,6 +465,9 @@ float bsdf_lobe_density(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, v
     if (m.kind == MATERIAL_SMOOTH_DIELECTRIC) return smooth_dielectric_pmf(wo_l, eta.x, lobe);
     if (m.kind == MATERIAL_SMOOTH_CONDUCTOR) return 1.0;
 #ifndef GLINT_NO_GRATING
+    if (m.kind == MATERIAL_GRATING && tgrating_transmissive(m)) {
+        return tgrating_bsdf_pmf(grating_at(m, p, f.t, f.b), lambda, eta.x, wo_l, lobe_bits, mode_ray_optics());
+    }
     if (m.kind == MATERIAL_GRATING) {
         return grating_bsdf_pmf(m, grating_at(m, p, f.t, f.b), lambda, wo_l, lobe_bits, mode_ray_optics());
     }

@@ -79,7 +79,8 @@ PathModels path_models(uint slot, uint n, uint kind, vec3 wl) {
         GpuMaterial m = materials[mi];
         uint lobe = vertex_lobe(slot, v, n, kind, wl);
         if ((material_is_rough(m) || m.kind == MATERIAL_COATED_ROUGH) && !classical) lambda_lobe = true;
-        if ((m.kind == MATERIAL_SMOOTH_DIELECTRIC || m.kind == MATERIAL_THIN_FILM) &&
+        // A transmissive grating's m = 0 transmission refracts like the smooth dielectric.
+        if ((m.kind == MATERIAL_SMOOTH_DIELECTRIC || m.kind == MATERIAL_THIN_FILM || m.kind == MATERIAL_GRATING) &&
             (m.flags & MATERIAL_DISPERSIVE) != 0u && (lobe & 255u) == LOBE_TRANSMISSION) pm.hero_only = true;
         // Diffraction orders m ≠ 0 leave in a λ-dependent direction (§2.2), except in ray-optics.
         if (m.kind == MATERIAL_GRATING && !classical && (lobe >> 16) != ((128u << 8) | 128u)) pm.hero_only = true;

@@ -355,6 +355,9 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
                     if grating.coating.is_some() {
                         g.flags |= layout::MATERIAL_GRATING_COATED;
                     }
+                    if grating.transmissive {
+                        g.flags |= layout::MATERIAL_GRATING_TRANSMISSIVE;
+                    }
                     (layout::MATERIAL_GRATING, Some(ior), None)
                 }
                 MaterialKind::Birefringent { ior, slab } => {

@@ -68,7 +68,8 @@
 //!
 //! [[material]]
 //! name = "cd"
-//! type = "grating"            # reflective 1D diffraction grating (§6.6) on the base `ior`
+//! type = "grating"            # 1D diffraction grating (§6.6): reflective on the base `ior`, or
+//!                             # a transmission grating with `transmissive = true` (below)
 //! ior = "al"
 //! profile = "sinusoidal"      # sinusoidal | rectangular | triangle | sawtooth | sawtooth_falling
 //! period = 1.6                # µm, > 0
@@ -78,6 +79,10 @@
 //! # radial_center = [0, 0, 0] # or radial about a world point (concentric grooves, CD tracks)
 //! coating_ior = 1.58          # optional smooth dielectric overcoat (n >= 1, k = 0; any IOR form):
 //!                             # the grating under it, e.g. a CD's polycarbonate (§6.6 in a medium)
+//! transmissive = false        # optional; true: the grating lies on a smooth dielectric interface
+//!                             # (`ior` with k = 0, e.g. 1.5 or { cauchy = .. }; no coating_ior) and
+//!                             # reflects AND transmits orders; two faces like "dielectric" (front:
+//!                             # the exterior, η = 1); ray-optics renders the smooth dielectric
 //!
 //! [[material]]
 //! name = "soap"
@@ -728,6 +733,7 @@ impl Builder<'_> {
                     "direction",
                     "radial_center",
                     "coating_ior",
+                    "transmissive",
                 ],
                 other => {
                     return self.err(
@@ -737,7 +743,8 @@ impl Builder<'_> {
                     )
                 }
             };
-            let present: [(&str, Option<Range<usize>>); 18] = [
+            let present: [(&str, Option<Range<usize>>); 19] = [
+                ("transmissive", m.transmissive.as_ref().map(|v| v.span())),
                 ("thickness", m.thickness.as_ref().map(|v| v.span())),
                 ("delta_n", m.delta_n.as_ref().map(|v| v.span())),
                 ("dn_texture", m.dn_texture.as_ref().map(|v| v.span())),
@@ -907,6 +914,26 @@ impl Builder<'_> {
                             }
                             None => None,
                         };
+                        let transmissive = m.transmissive.as_ref().is_some_and(|b| *b.get_ref());
+                        if transmissive {
+                            // The interface must be a transparent dielectric: the transmitted
+                            // orders travel through it (§6.1, §6.6).
+                            let ior_span = m.ior.as_ref().unwrap().span();
+                            if self.spectra[ior.k as usize].0.iter().any(|&k| k > 1e-4) {
+                                return self.err(
+                                    ior_span,
+                                    &f("ior"),
+                                    "a transmissive grating needs a transparent dielectric: k = 0 (<= 1e-4) over 380-780 nm",
+                                );
+                            }
+                            if let Some(c) = &m.coating_ior {
+                                return self.err(
+                                    c.span(),
+                                    &f("coating_ior"),
+                                    "a transmissive grating cannot be coated (give `coating_ior` or `transmissive = true`, not both)",
+                                );
+                            }
+                        }
                         MaterialKind::Grating {
                             ior,
                             grating: GratingSpec {
@@ -916,6 +943,7 @@ impl Builder<'_> {
                                 duty,
                                 direction,
                                 coating,
+                                transmissive,
                             },
                         }
                     }

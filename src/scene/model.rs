@@ -76,6 +76,9 @@ pub struct GratingSpec {
     pub direction: GratingDirection,
     /// Smooth dielectric overcoat (real IOR ≥ 1 at every λ), e.g. a CD's polycarbonate.
     pub coating: Option<Ior>,
+    /// The grating lies on a smooth dielectric interface (real `ior`) and also transmits orders
+    /// (glsl/bsdf/transmission_grating.glsl); else it is reflective only.
+    pub transmissive: bool,
 }
 
 /// Where a birefringent slab's optic axis points (PHYSICS.md §6.7).
@@ -165,7 +168,8 @@ pub enum MaterialKind {
     RoughConductor { ior: Ior, surface: RoughSurface },
     /// Harvey–Shack rough dielectric (§6.4, reflection and transmission).
     RoughDielectric { ior: Ior, surface: RoughSurface },
-    /// Reflective 1D diffraction grating (§6.6) on a conductor or dielectric base.
+    /// 1D diffraction grating (§6.6): reflective on a conductor or dielectric base, or (with
+    /// `GratingSpec::transmissive`) on a dielectric interface, reflecting and transmitting orders.
     Grating { ior: Ior, grating: GratingSpec },
     /// Birefringent dielectric slab (§6.7): a thin two-sided plate, delta reflection and
     /// (undeviated) transmission through a linear retarder between two Fresnel interfaces.

@@ -94,6 +94,8 @@ pub(crate) struct RawMaterial {
     pub dn_texture: Option<S<RawDnTexture>>,
     pub optic_axis: Option<S<[f64; 3]>>,
     pub coating_ior: Option<S<RawIor>>,
+    /// `grating` only: a transmission grating on a dielectric interface.
+    pub transmissive: Option<S<bool>>,
     /// `thin_film` only: the layers, the first facing the outside.
     pub layers: Option<S<Vec<S<RawLayer>>>>,
     /// `thin_film` only: the substrate's IOR (omitted: a free-standing film).

@@ -1,0 +1,674 @@
+//! The transmissive grating (glsl/bsdf/transmission_grating.glsl through
+//! glsl/tests/transmission_grating.comp; PHYSICS.md §6.6 on a §6.1 interface) against an
+//! independent f64 model written here: order directions from the vector grating equation
+//! η_o ω_o,xy = −η_i ω_i,xy + m (λ/Λ) ĝ through air → glass and glass → air, efficiencies from the
+//! thin-phase-screen closed forms (sinusoid: J_m² by the trapezoid rule of the Bessel integral;
+//! sawtooth: sinc²) with the reflection / transmission phases and the inside height sign, and the
+//! interface's Fresnel split at ω_i. Also: zero depth = the smooth dielectric (values, sampling,
+//! pmfs), the light-side albedo (= 1: lossless), total internal reflection from inside, grazing
+//! directions, chi-square of the backward sampler against its pmf, and the loader's errors.
+mod common;
+use common::chi_square;
+use glint::gpu::KernelSet;
+use std::f64::consts::PI;
+
+type V4 = [f32; 4];
+type Out = [V4; 8];
+
+const SINUS: u32 = 0;
+const RECT: u32 = 1;
+const SAW_RISE: u32 = 3;
+const N_GLASS: f64 = 1.5;
+
+#[derive(Clone, Copy, Debug)]
+struct Gr {
+    g_deg: f64,
+    period: f64,
+    height: f64,
+    profile: u32,
+}
+
+#[derive(Clone, Copy)]
+struct In {
+    op: u32,
+    lam: f64,
+    n: f64,
+    u: [f32; 2],
+    transmit: bool,
+    m: i32,
+    w: [f64; 3],
+    w2: [f64; 3],
+    gr: Gr,
+}
+
+fn case(op: u32, gr: Gr, lam: f64, w: [f64; 3]) -> In {
+    In {
+        op,
+        lam,
+        n: N_GLASS,
+        u: [0.5, 0.5],
+        transmit: false,
+        m: 0,
+        w,
+        w2: [0.0, 0.0, 1.0],
+        gr,
+    }
+}
+
+fn pack(c: &In) -> [V4; 8] {
+    let f = |x: f64| x as f32;
+    let t = c.gr.g_deg.to_radians();
+    [
+        [c.op as f32, f(c.lam), f(c.n), c.u[0]],
+        [if c.transmit { 1.0 } else { 0.0 }, c.m as f32, 0.0, c.u[1]],
+        [f(c.w[0]), f(c.w[1]), f(c.w[2]), 0.0],
+        [f(t.cos()), f(t.sin()), f(c.gr.period), f(c.gr.height)],
+        [c.gr.profile as f32, 0.5, 0.0, 0.0],
+        [f(c.w2[0]), f(c.w2[1]), f(c.w2[2]), 0.0],
+        [0.0; 4],
+        [0.0; 4],
+    ]
+}
+
+fn run(cases: &[In]) -> Vec<Out> {
+    let ctx = common::context();
+    let mut ks = KernelSet::new(&ctx).unwrap();
+    let packed: Vec<[V4; 8]> = cases.iter().map(pack).collect();
+    let n = packed.len();
+    let flat = common::kernel::run_kernel(&ctx, &mut ks, "tests_transmission_grating", &[], &packed, n, n * 8);
+    drop(ks);
+    common::assert_no_validation_errors();
+    flat.chunks(8).map(|c| c.try_into().unwrap()).collect()
+}
+
+/// Unit direction at polar angle θ from +z (θ > 90°: inside), azimuth φ.
+fn dir(theta_deg: f64, phi_deg: f64) -> [f64; 3] {
+    let (t, p) = (theta_deg.to_radians(), phi_deg.to_radians());
+    [t.sin() * p.cos(), t.sin() * p.sin(), t.cos()]
+}
+
+fn finite(o: &Out) -> bool {
+    o.iter().flatten().all(|v| v.is_finite())
+}
+
+// ---------------------------------------------------------------------------------------------
+// Independent f64 model.
+
+/// (η of w's side, η of the other side): the exterior (z ≥ 0) is air.
+fn sides(w: [f64; 3], n: f64) -> (f64, f64) {
+    if w[2] >= 0.0 {
+        (1.0, n)
+    } else {
+        (n, 1.0)
+    }
+}
+
+/// Unpolarized Fresnel reflectance at cos θ_i, η = η_t/η_i; 1 under TIR.
+fn fresnel_r(ci: f64, eta: f64) -> f64 {
+    let st2 = (1.0 - ci * ci) / (eta * eta);
+    if st2 >= 1.0 {
+        return 1.0;
+    }
+    let ct = (1.0 - st2).sqrt();
+    let rs = (ci - eta * ct) / (ci + eta * ct);
+    let rp = (eta * ci - ct) / (eta * ci + ct);
+    0.5 * (rs * rs + rp * rp)
+}
+
+fn bessel_j(m: i32, x: f64) -> f64 {
+    let n = 512;
+    (0..n)
+        .map(|j| {
+            let t = 2.0 * PI * j as f64 / n as f64;
+            (m as f64 * t - x * t.sin()).cos()
+        })
+        .sum::<f64>()
+        / n as f64
+}
+
+/// Raw e_m at the signed phase amplitude a (φ = a p(u)).
+fn raw_eff(profile: u32, a: f64, m: i32) -> f64 {
+    match profile {
+        SINUS => bessel_j(m, a.abs()).powi(2),
+        SAW_RISE => {
+            let x = 0.5 * a - PI * m as f64;
+            if x.abs() < 1e-9 {
+                1.0
+            } else {
+                (x.sin() / x).powi(2)
+            }
+        }
+        _ => panic!("profile {profile} not in the f64 model"),
+    }
+}
+
+/// Tangential part of order m on the far side (η_far) from w (η_near), and whether it propagates.
+fn order_xy(gr: Gr, lam: f64, eta_near: f64, eta_far: f64, w: [f64; 3], m: i32) -> [f64; 2] {
+    let t = gr.g_deg.to_radians();
+    let s = m as f64 * lam * 1e-3 / gr.period;
+    [
+        (s * t.cos() - eta_near * w[0]) / eta_far,
+        (s * t.sin() - eta_near * w[1]) / eta_far,
+    ]
+}
+
+/// The model's order m of a branch from ω_i: (ω_o, ê, M₀₀), None if evanescent.
+fn model_order(gr: Gr, lam: f64, n: f64, wi: [f64; 3], transmit: bool, m: i32) -> Option<([f64; 3], f64, f64)> {
+    let (ei, ex) = sides(wi, n);
+    let eo = if transmit { ex } else { ei };
+    let xy = order_xy(gr, lam, ei, eo, wi, m);
+    let r2 = xy[0] * xy[0] + xy[1] * xy[1];
+    if r2 > 1.0 {
+        return None;
+    }
+    let up = wi[2] >= 0.0;
+    let z = (1.0 - r2).sqrt() * if up != transmit { 1.0 } else { -1.0 };
+    let wo = [xy[0], xy[1], z];
+    let ci = wi[2].abs();
+    let f = fresnel_r(ci, ex / ei);
+    if transmit && f >= 1.0 {
+        return Some((wo, 0.0, 0.0)); // TIR: no transmitted orders
+    }
+    // h along +z: seen from inside, −h.
+    let h = if up { gr.height } else { -gr.height };
+    let kv = 2.0 * PI / (lam * 1e-3);
+    let a = if transmit {
+        let ct = (ex * ex - ei * ei * (1.0 - ci * ci)).sqrt() / ex;
+        kv * (ex * ct - ei * ci) * h
+    } else {
+        -2.0 * kv * ei * ci * h
+    };
+    let tot: f64 = (-60..=60)
+        .filter(|&k| {
+            let q = order_xy(gr, lam, ei, eo, wi, k);
+            q[0] * q[0] + q[1] * q[1] <= 1.0
+        })
+        .map(|k| raw_eff(gr.profile, a, k))
+        .sum();
+    let e = raw_eff(gr.profile, a, m) / tot;
+    let m00 = if transmit {
+        e * (1.0 - f) * (ex / ei).powi(2)
+    } else {
+        e * f
+    };
+    Some((wo, e, m00))
+}
+
+struct MaxErr(&'static str, f64);
+impl MaxErr {
+    fn check(&mut self, what: &str, got: f64, want: f64, tol: f64) {
+        let d = (got - want).abs();
+        assert!(
+            got.is_finite() && d <= tol,
+            "{}: {what}: got {got:.8}, want {want:.8} (|diff| {d:.2e} > {tol:.1e})",
+            self.0
+        );
+        self.1 = self.1.max(d);
+    }
+    fn report(&self) {
+        println!("{}: max |error| = {:.2e}", self.0, self.1);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// Directions, efficiencies and M₀₀ of every order of both branches, air → glass and
+/// glass → air, in and out of the plane of incidence, against the f64 model; the backward map
+/// (ω_o → ω_i,m) inverts the forward one.
+#[test]
+fn orders_follow_the_vector_grating_equation_through_both_faces() {
+    let gratings = [
+        Gr {
+            g_deg: 0.0,
+            period: 1.6,
+            height: 0.15,
+            profile: SINUS,
+        },
+        Gr {
+            g_deg: 25.0,
+            period: 1.0,
+            height: 0.3,
+            profile: SAW_RISE,
+        },
+    ];
+    let mut cases = Vec::new();
+    for gr in gratings {
+        for lam in [450.0, 550.0, 650.0] {
+            for theta in [0.0, 20.0, 40.0, 75.0, 180.0, 160.0, 140.0, 125.0] {
+                for phi in [0.0, 30.0] {
+                    for transmit in [false, true] {
+                        for m in -4..=4 {
+                            let mut c = case(1, gr, lam, dir(theta, phi));
+                            c.transmit = transmit;
+                            c.m = m;
+                            cases.push(c);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let nf = cases.len();
+    // Backward: from each propagating forward ω_o back to ω_i (same branch and order).
+    let mut back = Vec::new();
+    for c in &cases[..nf] {
+        if let Some((wo, ..)) = model_order(c.gr, c.lam, c.n, c.w, c.transmit, c.m) {
+            let mut b = *c;
+            b.op = 0;
+            b.w = wo;
+            back.push((b, c.w));
+        }
+    }
+    cases.extend(back.iter().map(|(b, _)| *b));
+    let out = run(&cases);
+    let (mut ed, mut ee, mut eb, mut ea) = (
+        MaxErr("directions", 0.0),
+        MaxErr("efficiency and M00", 0.0),
+        MaxErr("backward map", 0.0),
+        MaxErr("albedo", 0.0),
+    );
+    let mut propagating = 0;
+    for (c, o) in cases[..nf].iter().zip(&out) {
+        assert!(finite(o), "non-finite output");
+        let what = format!("{:?} λ={} w={:?} T={} m={}", c.gr, c.lam, c.w, c.transmit, c.m);
+        ea.check(&format!("{what} albedo"), o[0][0] as f64, 1.0, 2e-5);
+        match model_order(c.gr, c.lam, c.n, c.w, c.transmit, c.m) {
+            None => assert_eq!(o[1][3], 0.0, "{what}: propagates in glint only"),
+            Some((wo, e, m00)) => {
+                let r = (wo[0] * wo[0] + wo[1] * wo[1]).sqrt();
+                if (r - 1.0).abs() < 1e-5 {
+                    continue; // grazing order: f32 may decide either way
+                }
+                propagating += 1;
+                assert_eq!(o[1][3], 1.0, "{what}: evanescent in glint only");
+                for k in 0..3 {
+                    ed.check(&format!("{what} ω_o[{k}]"), o[1][k] as f64, wo[k], 2e-6);
+                }
+                ee.check(&format!("{what} ê"), o[2][0] as f64, e, 2e-5);
+                ee.check(&format!("{what} M00"), o[2][1] as f64, m00, 2e-5);
+            }
+        }
+    }
+    for ((b, wi), o) in back.iter().zip(&out[nf..]) {
+        assert!(finite(o), "non-finite backward output");
+        if o[6][3] > 0.0 || b.w[2].abs() > 1e-3 {
+            for k in 0..3 {
+                eb.check(
+                    &format!("ω_o={:?} T={} m={} ω_i[{k}]", b.w, b.transmit, b.m),
+                    o[6][k] as f64,
+                    wi[k],
+                    1e-5,
+                );
+            }
+        }
+    }
+    println!("{propagating} propagating orders checked");
+    for e in [&ed, &ee, &eb, &ea] {
+        e.report();
+    }
+    assert!(propagating > 500, "only {propagating} propagating orders");
+}
+
+/// A grating of zero depth is exactly the smooth dielectric: the same sampled branch, ω_i and
+/// pmf for the same random number, the same Mueller matrices, P(R) = F, albedo 1; from inside
+/// beyond the critical angle only the reflection.
+#[test]
+fn zero_depth_is_the_smooth_dielectric() {
+    let mut cases = Vec::new();
+    for profile in [SINUS, RECT, SAW_RISE] {
+        let gr = Gr {
+            g_deg: 10.0,
+            period: 1.6,
+            height: 0.0,
+            profile,
+        };
+        for theta in [
+            0.0, 10.0, 30.0, 60.0, 85.0, 89.5, 180.0, 170.0, 150.0, 139.0, 137.0, 120.0, 95.0,
+        ] {
+            for phi in [0.0, 50.0] {
+                for u in [0.01f32, 0.3, 0.7, 0.985] {
+                    let mut c = case(0, gr, 550.0, dir(theta, phi));
+                    c.u = [u, 0.4];
+                    cases.push(c);
+                }
+            }
+        }
+    }
+    let ns = cases.len();
+    let out = run(&cases);
+    // Mueller matrices at the smooth dielectric's sampled pairs, and the albedo from ω_i.
+    let mut mcases = Vec::new();
+    for (c, o) in cases.iter().zip(&out) {
+        let mut d = *c;
+        d.op = 2;
+        d.w2 = [o[5][0] as f64, o[5][1] as f64, o[5][2] as f64];
+        d.transmit = o[5][3] == 1.0;
+        mcases.push(d);
+        let mut a = *c;
+        a.op = 1;
+        mcases.push(a);
+    }
+    let mout = run(&mcases);
+    let (mut ep, mut ew, mut em) = (MaxErr("pmf", 0.0), MaxErr("ω_i", 0.0), MaxErr("Mueller", 0.0));
+    let mut tir = 0;
+    for (k, (c, o)) in cases.iter().zip(&out).enumerate() {
+        assert!(finite(o), "non-finite output");
+        let what = format!("profile {} w={:?} u={}", c.gr.profile, c.w, c.u[0]);
+        // smooth: ok, pmf, lobe; glint: ok, transmit, m, pmf
+        assert_eq!(o[0][0], o[4][2], "{what}: ok");
+        let f = o[3][2] as f64; // P(R)
+        let (ei, ex) = sides(c.w, c.n);
+        let fr = fresnel_r(c.w[2].abs(), ex / ei);
+        ep.check(&format!("{what} P(R) vs the f64 F"), f, fr, 2e-5);
+        if (c.u[0] as f64 - fr).abs() < 1e-4 {
+            continue;
+        }
+        assert_eq!(o[0][1], o[5][3], "{what}: branch");
+        assert_eq!(o[0][2], 0.0, "{what}: order");
+        if fr >= 1.0 {
+            tir += 1;
+            assert_eq!(o[0][1], 0.0, "{what}: transmission under TIR");
+            assert_eq!(o[2][2], 0.0, "{what}: S_T under TIR");
+        }
+        ep.check(&format!("{what} pmf"), o[0][3] as f64, o[4][3] as f64, 2e-6);
+        ep.check(&format!("{what} pmf fn"), o[1][3] as f64, o[4][1] as f64, 2e-6);
+        for j in 0..3 {
+            ew.check(&format!("{what} ω_i[{j}]"), o[1][j] as f64, o[5][j] as f64, 2e-6);
+        }
+        let mo = &mout[2 * k];
+        let scale = (0..4).map(|j| mo[4 + j][j].abs() as f64).fold(1.0, f64::max);
+        for col in 0..4 {
+            for row in 0..4 {
+                em.check(
+                    &format!("{what} M[{col}][{row}]"),
+                    mo[col][row] as f64,
+                    mo[4 + col][row] as f64,
+                    2e-6 * scale,
+                );
+            }
+        }
+        let al = &mout[2 * k + 1];
+        ep.check(&format!("{what} albedo"), al[0][0] as f64, 1.0, 2e-6);
+        assert_eq!(al[0][1], if fr >= 1.0 { 1.0 } else { 2.0 }, "{what}: orders");
+    }
+    assert!(tir >= 24, "only {tir} TIR cases");
+    for e in [&ep, &ew, &em] {
+        e.report();
+    }
+    let _ = ns;
+}
+
+/// Light-side energy: the reflected plus transmitted power over all propagating orders is 1
+/// (lossless dielectric), for every profile, depth, period, wavelength and incidence, from both
+/// faces, grazing included; from inside beyond the critical angle only reflected orders carry
+/// power; no NaN anywhere, also for grazing ω_o in the backward sampler.
+#[test]
+fn light_side_energy_is_conserved_and_tir_reflects_only() {
+    let mut cases = Vec::new();
+    for profile in [SINUS, RECT, 2, SAW_RISE] {
+        for height in [0.05, 0.2, 0.5] {
+            for period in [0.8, 1.6, 3.0] {
+                for lam in [400.0, 550.0, 700.0] {
+                    let gr = Gr {
+                        g_deg: 15.0,
+                        period,
+                        height,
+                        profile,
+                    };
+                    for theta in [
+                        0.0, 30.0, 60.0, 80.0, 87.0, 89.99, 180.0, 150.0, 135.0, 120.0, 100.0, 90.01,
+                    ] {
+                        let mut c = case(1, gr, lam, dir(theta, 40.0));
+                        c.transmit = true;
+                        cases.push(c);
+                    }
+                }
+            }
+        }
+    }
+    let nf = cases.len();
+    // Backward at grazing ω_o, both faces.
+    for theta in [89.99, 90.01] {
+        for u in [0.1f32, 0.6, 0.95] {
+            let mut c = case(
+                0,
+                Gr {
+                    g_deg: 0.0,
+                    period: 1.0,
+                    height: 0.3,
+                    profile: SINUS,
+                },
+                500.0,
+                dir(theta, 20.0),
+            );
+            c.u = [u, 0.5];
+            cases.push(c);
+        }
+    }
+    let out = run(&cases);
+    let mut ea = MaxErr("albedo", 0.0);
+    let mut tir = 0;
+    for (c, o) in cases[..nf].iter().zip(&out) {
+        assert!(finite(o), "non-finite output for {:?} w={:?}", c.gr, c.w);
+        let what = format!("{:?} λ={} w={:?}", c.gr, c.lam, c.w);
+        ea.check(&format!("{what} albedo"), o[0][0] as f64, 1.0, 2e-5);
+        assert!(o[0][1] >= 1.0, "{what}: no order");
+        let (ei, ex) = sides(c.w, c.n);
+        if fresnel_r(c.w[2].abs(), ex / ei) >= 1.0 {
+            tir += 1;
+            // ê of every transmitted order is 0 (m = 0 here; the albedo sum covers the others).
+            assert_eq!(o[2][0], 0.0, "{what}: transmitted ê under TIR");
+            assert_eq!(o[2][2], 0.0, "{what}: transmitted split under TIR");
+        }
+    }
+    for o in &out[nf..] {
+        assert!(finite(o), "grazing backward: non-finite");
+        assert!(o[0][3] >= 0.0 && o[0][3] <= 1.0 && o[3][2] >= 0.0 && o[3][2] <= 1.0);
+    }
+    println!("{tir} TIR incidences");
+    ea.report();
+    assert!(tir > 100, "only {tir} TIR cases");
+}
+
+/// Tiny xorshift generator for the sampler's random numbers.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f32 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        ((self.0 >> 40) as f32) / (1u64 << 24) as f32
+    }
+}
+
+/// Chi-square of the backward sampler's (branch, order) frequencies against its pmf, which sums
+/// to 1 over both branches; the sampler's pmf equals the pmf function (bsdf_lobe_density's).
+#[test]
+fn backward_sampler_matches_its_pmf() {
+    const N: usize = 20000;
+    const M: i32 = 12;
+    let configs: [(&str, Gr, f64, [f64; 3]); 4] = [
+        (
+            "sinusoid, air side 20°",
+            Gr {
+                g_deg: 0.0,
+                period: 1.6,
+                height: 0.15,
+                profile: SINUS,
+            },
+            550.0,
+            dir(20.0, 30.0),
+        ),
+        (
+            "sinusoid, glass side 25°",
+            Gr {
+                g_deg: 0.0,
+                period: 1.6,
+                height: 0.15,
+                profile: SINUS,
+            },
+            550.0,
+            dir(155.0, 10.0),
+        ),
+        (
+            "sinusoid, glass side beyond the critical angle",
+            Gr {
+                g_deg: 0.0,
+                period: 1.2,
+                height: 0.2,
+                profile: SINUS,
+            },
+            600.0,
+            dir(130.0, 0.0),
+        ),
+        (
+            "sawtooth, air side 0°",
+            Gr {
+                g_deg: 30.0,
+                period: 1.0,
+                height: 0.5,
+                profile: SAW_RISE,
+            },
+            450.0,
+            dir(0.0, 0.0),
+        ),
+    ];
+    let mut cases = Vec::new();
+    let mut rng = Rng(0x9E3779B97F4A7C15);
+    for &(_, gr, lam, w) in &configs {
+        for _ in 0..N {
+            let mut c = case(0, gr, lam, w);
+            c.u = [rng.next(), rng.next()];
+            cases.push(c);
+        }
+    }
+    let ns = cases.len();
+    for &(_, gr, lam, w) in &configs {
+        for transmit in [false, true] {
+            for m in -M..=M {
+                let mut c = case(0, gr, lam, w);
+                c.transmit = transmit;
+                c.m = m;
+                cases.push(c);
+            }
+        }
+    }
+    let out = run(&cases);
+    let alpha = chi_square::sidak(0.01, configs.len());
+    let cells = 2 * (2 * M + 1) as usize;
+    for (ci, &(name, ..)) in configs.iter().enumerate() {
+        let pmf: Vec<f64> = (0..cells).map(|j| out[ns + ci * cells + j][3][3] as f64).collect();
+        let total: f64 = pmf.iter().sum();
+        assert!((total - 1.0).abs() < 1e-5, "{name}: Σ pmf = {total}");
+        let pt: f64 = pmf[cells / 2..].iter().sum();
+        let mut obs = vec![0.0; cells];
+        for o in &out[ci * N..(ci + 1) * N] {
+            assert!(finite(o), "{name}: non-finite");
+            assert_eq!(o[0][0], 1.0, "{name}: sampling failed");
+            let m = o[0][2] as i32;
+            assert!(m.abs() <= M, "{name}: order {m} out of range");
+            let j = (o[0][1] as usize) * (2 * M + 1) as usize + (m + M) as usize;
+            obs[j] += 1.0;
+            let (p, q) = (o[0][3] as f64, o[1][3] as f64);
+            assert!(
+                (p - pmf[j]).abs() < 1e-5 && (p - q).abs() < 1e-5,
+                "{name}: sampler pmf {p} vs {} / {q}",
+                pmf[j]
+            );
+            // The sampled ω_i lies on the branch's side.
+            let w = configs[ci].3;
+            assert_eq!(
+                (o[1][2] as f64 * w[2] < 0.0) as u32 as f32,
+                o[0][1],
+                "{name}: ω_i on the wrong side"
+            );
+        }
+        let exp: Vec<f64> = pmf.iter().map(|p| p * N as f64).collect();
+        let r = chi_square::pearson(&obs, &exp, 5.0).unwrap_or_else(|e| panic!("{name}: {e}"));
+        println!(
+            "chi-square {name}: P(T) = {pt:.4}, χ² = {:.2}, dof = {}, p = {:.4}",
+            r.statistic, r.dof, r.p_value
+        );
+        assert!(r.p_value > alpha, "{name}: p = {} < {alpha}", r.p_value);
+        assert!(pt > 0.0 && pt < 1.0, "{name}: P(T) = {pt}");
+    }
+}
+
+fn scene_with(material: &str) -> String {
+    format!(
+        r#"[camera]
+position = [0.0, 0.0, 3.0]
+look_at = [0.0, 0.0, 0.0]
+fov = 30.0
+resolution = [8, 8]
+
+[[material]]
+name = "g"
+type = "grating"
+{material}
+
+[[shape]]
+type = "quad"
+size = [1.0, 1.0]
+material = "g"
+
+[[light]]
+type = "environment"
+radiance = 1.0
+"#
+    )
+}
+
+/// The loader: `transmissive = true` gives the flag and keeps a dispersive IOR dispersive;
+/// an absorbing IOR or a coat is an error naming the file, line and field.
+#[test]
+fn loader_accepts_transmissive_gratings_and_names_bad_fields() {
+    use glint::scene::{load_str, MaterialKind};
+    let p = std::path::Path::new("tg.toml");
+    let s = load_str(
+        &scene_with("ior = { cauchy = [1.5, 0.0042] }\nperiod = 1.5\nheight = 0.12\ntransmissive = true"),
+        p,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    match &s.materials[0].kind {
+        MaterialKind::Grating { ior, grating } => {
+            assert!(grating.transmissive && ior.dispersive);
+        }
+        k => panic!("{k:?}"),
+    }
+    let g = glint::render::gpu_scene::materials(&s);
+    assert_ne!(g[0].flags & glint::layout::MATERIAL_GRATING_TRANSMISSIVE, 0);
+    assert_ne!(g[0].flags & glint::layout::MATERIAL_DISPERSIVE, 0);
+    let r = load_str(&scene_with("ior = 1.5\nperiod = 1.5\nheight = 0.1"), p).unwrap();
+    assert_eq!(
+        glint::render::gpu_scene::materials(&r)[0].flags & glint::layout::MATERIAL_GRATING_TRANSMISSIVE,
+        0
+    );
+    for (mat, line, field, msg) in [
+        (
+            "ior = \"al\"\nperiod = 1.5\nheight = 0.1\ntransmissive = true",
+            10,
+            "material[0].ior",
+            "transparent dielectric",
+        ),
+        (
+            "ior = 1.5\nperiod = 1.5\nheight = 0.1\ncoating_ior = 1.6\ntransmissive = true",
+            13,
+            "material[0].coating_ior",
+            "cannot be coated",
+        ),
+        (
+            "ior = 1.5\nperiod = 1.5\nheight = 0.1\ntransmissive = 1",
+            13,
+            "material[0].transmissive",
+            "",
+        ),
+    ] {
+        let e = load_str(&scene_with(mat), p)
+            .err()
+            .unwrap_or_else(|| panic!("no error for {mat}"))
+            .to_string();
+        assert!(e.starts_with(&format!("tg.toml:{line}:")), "{e}");
+        assert!(e.contains(field) && e.contains(msg), "{e}");
+    }
+}

@@ -1,0 +1,135 @@
+//! The transmissive grating end to end (PHYSICS.md §6.6 on a §6.1 interface): a thin glass slab
+//! (top face the transmission grating, bottom face a smooth dielectric) under a small distant
+//! light at normal incidence. Below the slab the transmitted orders leave at the AIR grating
+//! equation angles sin θ_m = sin θ_i + m λ/Λ (the flat exit face undoes the glass's index): a
+//! camera at the first- and second-order angles of 550 nm sees the slab in that colour, one at 5°
+//! (no visible order) sees it dark, and ray-optics renders a plain slab (dark off the axis). A
+//! slab whose grating has zero depth renders exactly as the smooth-dielectric slab.
+mod common;
+use glint::render::RenderResult;
+use glint::scene::RenderMode;
+
+/// Camera below the slab at `cam_deg` from −z, looking up at it.
+fn slab_scene(cam_deg: f64, height: f64, light: &str, top: &str) -> String {
+    let (s, c) = (cam_deg.to_radians().sin(), cam_deg.to_radians().cos());
+    format!(
+        r#"
+        [camera]
+        position = [{x}, 0.0, {z}]
+        look_at = [0.0, 0.0, -0.005]
+        fov = 0.5
+        resolution = [8, 8]
+        [[material]]
+        name = "grating"
+        type = "grating"
+        ior = 1.5
+        profile = "sinusoidal"
+        period = 1.6
+        height = {height}
+        direction = [1.0, 0.0, 0.0]
+        transmissive = true
+        [[material]]
+        name = "glass"
+        type = "dielectric"
+        ior = 1.5
+        [[shape]]
+        type = "quad"
+        size = [2.0, 2.0]
+        material = "{top}"
+        [[shape]]
+        type = "quad"
+        size = [2.0, 2.0]
+        material = "glass"
+        transform = {{ rotate = [180, 0, 0], translate = [0.0, 0.0, -0.01] }}
+        {light}
+        "#,
+        x = 10.0 * s,
+        z = -10.0 * c
+    )
+}
+
+const SUN: &str = r#"
+        [[light]]
+        type = "distant"
+        direction = [0.0, 0.0, -1.0]
+        angular_diameter = 0.5
+        irradiance = 1.0
+        spectrum = "E"
+"#;
+
+fn run(text: &str, spp: u32, mode: RenderMode) -> RenderResult {
+    common::render_text(text, mode, spp, 4, 9)
+}
+
+fn mean_xyz(r: &RenderResult) -> [f64; 3] {
+    let mut m = [0.0; 3];
+    for p in &r.xyz {
+        for k in 0..3 {
+            m[k] += p[k] as f64 / r.xyz.len() as f64;
+        }
+    }
+    m
+}
+
+#[test]
+fn transmitted_orders_leave_the_slab_at_the_air_grating_angles() {
+    // CIE 1931 chromaticity of 550 nm: (0.3016, 0.6923).
+    for (order, what, mode) in [
+        (1.0, "first", RenderMode::SampleSolve),
+        (2.0, "second", RenderMode::SampleSolve),
+        (1.0, "first (coherent)", RenderMode::Coherent),
+        (1.0, "first (pc-sampling)", RenderMode::PcSampling),
+    ] {
+        let theta = (order * 0.55f64 / 1.6).asin().to_degrees();
+        let xyz = mean_xyz(&run(&slab_scene(theta, 0.2, SUN, "grating"), 1024, mode));
+        let sum = xyz[0] + xyz[1] + xyz[2];
+        let (x, y) = (xyz[0] / sum, xyz[1] / sum);
+        println!("{what} order at {theta:.2}°: Y = {:.4}, xy = ({x:.4}, {y:.4})", xyz[1]);
+        assert!(xyz[1] > 0.05, "{what} order: the slab is dark at {theta:.2}°");
+        assert!(
+            (x - 0.3016).abs() < 0.04 && (y - 0.6923).abs() < 0.04,
+            "{what} order colour xy = ({x}, {y})"
+        );
+    }
+    // At 5° no visible wavelength has an order toward the camera (m = 1 needs λ = 139 nm).
+    let dark = mean_xyz(&run(
+        &slab_scene(5.0, 0.2, SUN, "grating"),
+        256,
+        RenderMode::SampleSolve,
+    ));
+    println!("5°: Y = {:.2e}", dark[1]);
+    assert!(dark[1] < 1e-4, "Y = {} at 5°", dark[1]);
+    // ray-optics: a plain slab, nothing off the axis.
+    let flat = mean_xyz(&run(
+        &slab_scene((0.55f64 / 1.6).asin().to_degrees(), 0.2, SUN, "grating"),
+        256,
+        RenderMode::RayOptics,
+    ));
+    println!("ray-optics at the first-order angle: Y = {:.2e}", flat[1]);
+    assert!(flat[1] < 1e-4, "ray-optics shows diffraction: Y = {}", flat[1]);
+    common::assert_no_validation_errors();
+}
+
+#[test]
+fn zero_depth_slab_is_the_smooth_dielectric_slab() {
+    let env = r#"
+        [[light]]
+        type = "environment"
+        radiance = 1.0
+        spectrum = "D65"
+    "#;
+    for cam in [0.0, 35.0, 70.0] {
+        let g = mean_xyz(&run(&slab_scene(cam, 0.0, env, "grating"), 64, RenderMode::SampleSolve));
+        let d = mean_xyz(&run(&slab_scene(cam, 0.0, env, "glass"), 64, RenderMode::SampleSolve));
+        println!("camera {cam}°: grating Y = {:.6}, dielectric Y = {:.6}", g[1], d[1]);
+        for k in 0..3 {
+            assert!(
+                (g[k] / d[k] - 1.0).abs() < 2e-3,
+                "camera {cam}°, channel {k}: grating {} vs dielectric {}",
+                g[k],
+                d[k]
+            );
+        }
+    }
+    common::assert_no_validation_errors();
+}
