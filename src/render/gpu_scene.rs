@@ -397,6 +397,9 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
                     if grating.crossed.is_some() {
                         g.flags |= layout::MATERIAL_GRATING_CROSSED;
                     }
+                    if grating.transmissive {
+                        g.flags |= layout::MATERIAL_GRATING_TRANSMISSIVE;
+                    }
                     (layout::MATERIAL_GRATING, Some(ior), None)
                 }
                 MaterialKind::Birefringent { ior, slab } => {

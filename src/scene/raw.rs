@@ -96,6 +96,8 @@ pub(crate) struct RawMaterial {
     pub coating_ior: Option<S<RawIor>>,
     /// `grating` only: a second groove axis (a crossed 2D grating).
     pub crossed: Option<S<RawCrossedAxis>>,
+    /// `grating` only: a transmission grating on a dielectric interface.
+    pub transmissive: Option<S<bool>>,
     /// `thin_film` only: the layers, the first facing the outside.
     pub layers: Option<S<Vec<S<RawLayer>>>>,
     /// `thin_film` only: the substrate's IOR (omitted: a free-standing film).
