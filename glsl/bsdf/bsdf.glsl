@@ -22,6 +22,7 @@
 #include "bsdf/harvey_shack.glsl"
 #include "bsdf/microfacet.glsl"
 #include "bsdf/thin_film_bsdf.glsl"
+#include "bsdf/thin_film_pc.glsl"
 #include "bsdf/birefringent.glsl"
 #include "bsdf/coated_rough.glsl"
 #ifndef GLINT_NO_GRATING
@@ -115,6 +116,18 @@ bool bsdf_coherence_sensitive(uint material, uint lobe_bits) {
     GpuMaterial m = materials[material];
     return (material_is_rough(m) || m.kind == MATERIAL_COATED_ROUGH) && (lobe_bits & LOBE_DELTA_BIT) == 0u &&
            !mode_ray_optics();
+#endif
+}
+
+// Whether the recorded lobe needs the incident bundle's D without being coherence-sensitive in
+// the sense above: a single film's delta lobes (partially-coherent film, §6.5 [D]). The solve
+// then tracks D on the path, but the vertex does not change the distant-light handling
+// (solve.comp distant_integrated): a sun seen in a film stays a disk-sampled light, D = 0 (§5.3).
+bool bsdf_needs_d(uint material) {
+#ifdef GLINT_LAMBERTIAN_ONLY
+    return false;
+#else
+    return film_pc_single(materials[material]) && !mode_ray_optics();
 #endif
 }
 
@@ -406,6 +419,12 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
         uint lobe = lobe_bits & 255u;
         if (!geometric_side_ok(ng, wo, wi, lobe)) return mat4(0.0);
         LocalFrame f = local_frame(ns);
+        // A single film under a bundle of known D (sample-solve; pc-sampling's global bound)
+        // takes the partially-coherent form (thin_film_pc.glsl).
+        if (d_in != vec3(0.0) && !mode_ray_optics() && film_pc_single(m)) {
+            return film_pc_mueller(m, lambda, to_local(f, wo), to_local(f, wi), lobe,
+                                   film_thickness_scale(m, m.table_offset, p), d_in, to_local(f, e1));
+        }
         return film_mueller(m, lambda, to_local(f, wo), to_local(f, wi), lobe, mode_ray_optics(),
                             film_thickness_scale(m, m.table_offset, p));
     }

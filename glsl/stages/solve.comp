@@ -84,7 +84,9 @@ PathModels path_models(uint slot, uint n, uint kind, vec3 wl) {
         // Diffraction orders m ≠ 0 leave in a λ-dependent direction (§2.2), except in ray-optics.
         if (m.kind == MATERIAL_GRATING && !classical && (lobe >> 16) != ((128u << 8) | 128u)) pm.hero_only = true;
         bool sensitive = bsdf_coherence_sensitive(mi, lobe);
-        pm.coherence = pm.coherence || sensitive;
+        // A single film needs D too (bsdf_needs_d) but is not "sensitive": last_sensitive, and
+        // with it the analytic sun integration, stays off.
+        pm.coherence = pm.coherence || sensitive || bsdf_needs_d(mi);
         if (v + 1u == n) pm.last_sensitive = sensitive;
     }
     // A Harvey–Shack vertex (lobe shape and specular/scatter choice depend on λ) keeps four

@@ -47,6 +47,13 @@ pub fn coherence_sensitive(kind: &MaterialKind, mode: RenderMode) -> bool {
     mode != RenderMode::RayOptics && has_harvey_shack_lobe(kind)
 }
 
+/// Whether a material's lobes need the incident bundle's D in `mode` without being
+/// coherence-sensitive (glsl/bsdf/bsdf.glsl `bsdf_needs_d`): a single film's delta lobes take
+/// the partially-coherent form (PHYSICS.md §6.5 [D]); multilayer stacks stay coherent.
+pub fn needs_bundle_d(kind: &MaterialKind, mode: RenderMode) -> bool {
+    mode != RenderMode::RayOptics && matches!(kind, MaterialKind::ThinFilm { layers, .. } if layers.len() == 1)
+}
+
 /// A Harvey–Shack scatter lobe (λ-dependent shape, coherence-sensitive), bare or under a film.
 fn has_harvey_shack_lobe(kind: &MaterialKind) -> bool {
     matches!(
@@ -143,6 +150,14 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
                 RenderMode::RayOptics => {
                     format!("{what} of {} layers, incoherent (intensities add){noise}", layers.len())
                 }
+                RenderMode::SampleSolve if layers.len() == 1 => format!(
+                    "{what} of 1 layer, coherent transfer matrix in the sample stage, partially-coherent single film \
+                     in the solve (internal orders, μ₁ from the bundle's D){noise}"
+                ),
+                RenderMode::PcSampling if layers.len() == 1 => format!(
+                    "{what} of 1 layer, partially-coherent single film under the global coherence bound in the \
+                     solve{noise}"
+                ),
                 _ => format!(
                     "{what} of {} layers, coherent transfer matrix (Airy recursion, Mueller){noise}",
                     layers.len()
@@ -187,13 +202,23 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
         .filter(|m| coherence_sensitive(&m.kind, mode))
         .map(|m| m.name.as_str())
         .collect();
-    let coherence_solve = mode == RenderMode::SampleSolve && !sensitive.is_empty();
+    let films: Vec<&str> = scene
+        .materials
+        .iter()
+        .filter(|m| needs_bundle_d(&m.kind, mode))
+        .map(|m| m.name.as_str())
+        .collect();
+    let coherence_solve = mode == RenderMode::SampleSolve && !(sensitive.is_empty() && films.is_empty());
     match mode {
-        RenderMode::SampleSolve if coherence_solve => reasons.push(format!(
-            "coherence solve on: the lobes of {} depend on the bundle's coherence; D is tracked only on paths \
-             through them",
-            sensitive.join(", ")
-        )),
+        RenderMode::SampleSolve if coherence_solve => {
+            let mut all = sensitive.clone();
+            all.extend(films.iter().filter(|f| !sensitive.contains(f)));
+            reasons.push(format!(
+                "coherence solve on: the lobes of {} depend on the bundle's coherence; D is tracked only on paths \
+                 through them",
+                all.join(", ")
+            ))
+        }
         RenderMode::SampleSolve => reasons.push(
             "coherence solve off: no material's lobe depends on coherence (Lambertian, smooth and specular lobes \
              do not), so the solve skips the D bookkeeping"
