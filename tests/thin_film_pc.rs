@@ -688,15 +688,20 @@ fn thick_film_under_an_area_light_renders_between_airy_and_incoherent() {
         );
         got.push((m, sem));
     }
-    // Strictly between the limits, each by more than 4.5 standard errors.
+    // Sample-solve strictly between the two limits (the exact predictions), each by more than
+    // 4.5 of its standard errors, and between the coherent and ray-optics renders.
     let (ss, coh, ray) = (got[0], got[1], got[2]);
     assert!(
-        ss.0 + 4.5 * (ss.1 + coh.1) < coh.0,
-        "sample-solve {ss:?} not below coherent {coh:?}"
+        ss.0 + 4.5 * ss.1 < y_airy,
+        "sample-solve {ss:?} not below Airy {y_airy}"
     );
     assert!(
-        ss.0 - 4.5 * (ss.1 + ray.1) > ray.0,
-        "sample-solve {ss:?} not above ray-optics {ray:?}"
+        ss.0 - 4.5 * ss.1 > y_slab,
+        "sample-solve {ss:?} not above the incoherent slab {y_slab}"
+    );
+    assert!(
+        ray.0 < ss.0 && ss.0 < coh.0,
+        "renders not ordered: {ray:?} {ss:?} {coh:?}"
     );
     common::assert_no_validation_errors();
 }
