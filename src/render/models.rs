@@ -33,7 +33,14 @@ impl Models {
     pub fn kernel_suffix(&self, general: bool) -> (&'static str, &'static str) {
         if self.crossed_gratings {
             // Required, even when the general kernels are asked for: they lack the 2D orders.
-            return ("_crossed", if self.coherence_solve { "_crossed" } else { "_nocoherence_crossed" });
+            return (
+                "_crossed",
+                if self.coherence_solve {
+                    "_crossed"
+                } else {
+                    "_nocoherence_crossed"
+                },
+            );
         }
         if general {
             return ("", "");

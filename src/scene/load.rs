@@ -794,7 +794,7 @@ impl Builder<'_> {
                     )
                 }
             };
-            let present: [(&str, Option<Range<usize>>); 20] = [
+            let present: [(&str, Option<Range<usize>>); 21] = [
                 ("transmissive", m.transmissive.as_ref().map(|v| v.span())),
                 ("thickness", m.thickness.as_ref().map(|v| v.span())),
                 ("delta_n", m.delta_n.as_ref().map(|v| v.span())),
