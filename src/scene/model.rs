@@ -188,7 +188,7 @@ pub struct ThicknessTexture {
 }
 
 impl ThicknessTexture {
-    /// The thickness factor at the world point p (GLSL `film_texture_scale`).
+    /// The thickness factor at the world point p (GLSL `film_thickness_scale`).
     pub fn scale_at(&self, p: Vec3) -> f32 {
         self.min + (self.max - self.min) * self.map.value(p)
     }
