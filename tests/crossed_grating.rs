@@ -4,17 +4,8 @@
 //! (1, 1) at 550 nm sees that order's green, in every diffracting mode; the same grating without
 //! its second axis is dark there; bad input names the field.
 mod common;
-use glint::render::RenderResult;
+use common::{mean_xyz, SUN_E as SUN};
 use glint::scene::RenderMode;
-
-const SUN: &str = r#"
-        [[light]]
-        type = "distant"
-        direction = [0.0, 0.0, -1.0]
-        angular_diameter = 0.5
-        irradiance = 1.0
-        spectrum = "E"
-"#;
 
 /// A 2 × 2 grating quad (normal +z) seen from the unit direction `cam` at 10 m.
 fn scene(cam: [f64; 3], crossed: &str) -> String {
@@ -47,16 +38,6 @@ fn scene(cam: [f64; 3], crossed: &str) -> String {
 }
 
 const SECOND_AXIS: &str = r#"crossed = { period = 1.2, height = 0.1, profile = "sinusoidal" }"#;
-
-fn mean_xyz(r: &RenderResult) -> [f64; 3] {
-    let mut m = [0.0; 3];
-    for p in &r.xyz {
-        for k in 0..3 {
-            m[k] += p[k] as f64 / r.xyz.len() as f64;
-        }
-    }
-    m
-}
 
 /// The unit direction of order (m, n) at 550 nm for normal incidence: (m λ/Λ₁, n λ/Λ₂, z).
 fn order_dir(m: f64, n: f64) -> [f64; 3] {

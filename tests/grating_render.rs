@@ -3,6 +3,7 @@
 //! colour, one at an angle with no visible order sees it dark, and the second order of 550 nm
 //! lies at sin θ = 2λ/Λ; a grating of zero depth renders its base mirror.
 mod common;
+use common::{mean_xyz, SUN_E as SUN};
 use glint::render::RenderResult;
 use glint::scene::RenderMode;
 
@@ -34,27 +35,8 @@ fn grating_scene(cam_deg: f64, height: f64, light: &str) -> String {
     )
 }
 
-const SUN: &str = r#"
-        [[light]]
-        type = "distant"
-        direction = [0.0, 0.0, -1.0]
-        angular_diameter = 0.5
-        irradiance = 1.0
-        spectrum = "E"
-"#;
-
 fn run(text: &str, spp: u32, mode: RenderMode) -> RenderResult {
     common::render_text(text, mode, spp, 2, 9)
-}
-
-fn mean_xyz(r: &RenderResult) -> [f64; 3] {
-    let mut m = [0.0; 3];
-    for p in &r.xyz {
-        for k in 0..3 {
-            m[k] += p[k] as f64 / r.xyz.len() as f64;
-        }
-    }
-    m
 }
 
 #[test]

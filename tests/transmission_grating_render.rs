@@ -6,6 +6,7 @@
 //! (no visible order) sees it dark, and ray-optics renders a plain slab (dark off the axis). A
 //! slab whose grating has zero depth renders exactly as the smooth-dielectric slab.
 mod common;
+use common::{mean_xyz, SUN_E as SUN};
 use glint::render::RenderResult;
 use glint::scene::RenderMode;
 
@@ -48,27 +49,8 @@ fn slab_scene(cam_deg: f64, height: f64, light: &str, top: &str) -> String {
     )
 }
 
-const SUN: &str = r#"
-        [[light]]
-        type = "distant"
-        direction = [0.0, 0.0, -1.0]
-        angular_diameter = 0.5
-        irradiance = 1.0
-        spectrum = "E"
-"#;
-
 fn run(text: &str, spp: u32, mode: RenderMode) -> RenderResult {
     common::render_text(text, mode, spp, 4, 9)
-}
-
-fn mean_xyz(r: &RenderResult) -> [f64; 3] {
-    let mut m = [0.0; 3];
-    for p in &r.xyz {
-        for k in 0..3 {
-            m[k] += p[k] as f64 / r.xyz.len() as f64;
-        }
-    }
-    m
 }
 
 #[test]

@@ -261,14 +261,21 @@ float bsdf_pdf(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, v
 
 struct BsdfSample {
     vec3 wi;
-    float pdf;     // solid-angle pdf, or the discrete pmf of a delta lobe
+    float pdf;     // solid-angle pdf (BSDF_PDF_BY_CALLER: bsdf_pdf's), or the pmf of a delta lobe
     uint lobe;     // LOBE_* | LOBE_DELTA_BIT
-    float weight;  // f₀₀ |cos θ_i| / pdf (or M₀₀ / pmf): the scalar throughput for RR
+    float weight;  // delta lobes: M₀₀ / pmf, the scalar throughput for RR; else left to the caller
 };
+
+// A non-delta draw whose density is bsdf_pdf's (the pc-sampling grating's order mixture).
+#define BSDF_PDF_BY_CALLER -1.0
 
 // Backward sampling of ω_i for known ω_o at λ (the sample stage, §4), from the mode's form of
 // the BSDF: coherent (sample-solve, coherent), partially coherent under the global bound
-// (pc-sampling), classical microfacet (ray-optics).
+// (pc-sampling), classical microfacet (ray-optics). A non-delta draw returns its direction,
+// lobe and pdf only: its weight f₀₀ |cos θ_i| / pdf is the caller's, from bsdf_eval (and from
+// bsdf_pdf when pdf = BSDF_PDF_BY_CALLER), so that the stage kernel evaluates every material's
+// lobe at one call site, shared with NEE (sample_bsdf.comp): each call site inlines the whole
+// material switch, and the kernel's cold lavapipe compile grows faster than its size.
 bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec4 u, out BsdfSample s) {
     GpuMaterial m = materials[material];
 #ifndef GLINT_LAMBERTIAN_ONLY
@@ -283,10 +290,7 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
     if (m.kind == MATERIAL_LAMBERTIAN) {
         s.wi = lambertian_sample(ns, u.xy);
         s.pdf = lambertian_pdf(ns, ng, s.wi);
-        float fv = lambertian_eval(spectrum_eval(m.albedo_spectrum, lambda), ns, ng, wo, s.wi);
-        if (s.pdf <= 0.0 || fv <= 0.0) return false;
-        s.weight = fv * abs(dot(ns, s.wi)) / s.pdf;
-        return true;
+        return s.pdf > 0.0;
     }
 #ifdef GLINT_LAMBERTIAN_ONLY
     return false;
@@ -328,11 +332,8 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
             float var = grating_pc_bound_variance();
             vec3 wi_m = wi_l;
             if (!grating_pc_perturb(wi_m, u.yz, var, wi_l)) return false;
-            float nc = grating_pc_coat(m, lambda);
             s.lobe = LOBE_REFLECTION;
-            s.pdf = grating_pc_pdf(gr, lambda, nc, wo_l, wi_l, var);
-            s.weight = grating_pc_mueller(gr, lambda, nc, eta, wo_l, wi_l, interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)),
-                                          var)[0][0] * wi_l.z / s.pdf;
+            s.pdf = BSDF_PDF_BY_CALLER;  // the order mixture's density: bsdf_pdf
         } else {
             s.lobe = LOBE_REFLECTION | LOBE_DELTA_BIT | bits;
             s.pdf = pmf;
@@ -372,28 +373,13 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
             mat4 Ms = mode_ray_optics() ? coated_classical_delta_mueller(c, lambda, wo_l)
                                         : coated_specular_mueller(c, lambda, wo_l);
             s.weight = Ms[0][0] / pdf;
-        } else {
-            float fv;
-            if (mode_ray_optics()) {
-                fv = coated_classical_eval(c, lambda, eta, wo_l, wi_l);
-            } else {
-                vec3 sig3 = vec3(0.0);
-                vec3 wi_w = from_local(f, wi_l);
-                if (mode_pc_sampling()) {
-                    sig3 = rough_surface_sigma(eta, lambda, wi_w, wi_l.z, pc_bound_d(), interaction_s_axis(-wi_w, wo, f.t), f);
-                }
-                fv = coated_scatter_eval(c, lambda, eta, wo_l, wi_l, sig3);
-            }
-            s.weight = fv * abs(wi_l.z) / pdf;
         }
     } else if (mode_ray_optics()) {
         uint lobe;
         float pdf;
         if (!mf_sample(m, m.classical.x, eta, wo_l, u.xyz, wi_l, pdf, lobe)) return false;
-        s.wi = from_local(f, wi_l);
         s.lobe = lobe;
         s.pdf = pdf;
-        s.weight = mf_eval(m, m.classical.x, eta, wo_l, wi_l) * abs(wi_l.z) / pdf;
     } else {
         bool specular;
         uint lobe;
@@ -411,13 +397,11 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
             s.weight = hs_specular_mueller(m, lambda, eta, wo_l, wi_l, lobe)[0][0] / pdf;
         } else {
             s.lobe = lobe;
-            float fv = mode_pc_sampling() ? bsdf_eval(material, lambda, p, ns, ng, wo, from_local(f, wi_l))
-                                          : hs_scatter_eval(m, lambda, eta, wo_l, wi_l);
-            s.weight = fv * abs(wi_l.z) / pdf;
         }
     }
     s.wi = from_local(f, wi_l);
-    if (!(s.pdf > 0.0) || !geometric_side_ok(ng, wo, s.wi, s.lobe & 255u)) return false;
+    if (!(s.pdf > 0.0 || s.pdf == BSDF_PDF_BY_CALLER) || !geometric_side_ok(ng, wo, s.wi, s.lobe & 255u)) return false;
+    if ((s.lobe & LOBE_DELTA_BIT) == 0u) return true;  // the weight is the caller's
     return s.weight > 0.0 && !isinf(s.weight) && !isnan(s.weight);
 #endif
 }

@@ -7,6 +7,7 @@
 // vertex (with its lobe and delta flag), pushes an NEE shadow ray at non-delta materials,
 // samples the next direction from the coherent BSDF, applies Russian roulette.
 // BSDF values are not baked into the path factor; the solve stage evaluates them.
+#extension GL_EXT_control_flow_attributes : require
 #include "common/kernel.glsl"
 #include "common/math.glsl"
 #include "common/rng.glsl"
@@ -51,23 +52,37 @@ void main() {
     float u_rr = rng_next(rng);
     float eps = GLOBALS.ray_epsilon;
 
+    // Continue the path: sample the coherent BSDF at λ₀ (a non-delta draw's weight comes below).
+    BsdfSample bs;
+    bool ok = bsdf_sample(s.material, lambda, s.position, ns, ng, wo, u_bsdf, bs);
+    bool delta = (bs.lobe & LOBE_DELTA_BIT) != 0u;
     // NEE at non-delta materials: a shadow ray carrying the connection it becomes if unoccluded.
     LightSample ls;
-    if (!material_is_delta_only(s.material) && sample_light(s.position, u_light, ls)) {
-        float f = bsdf_eval(s.material, lambda, s.position, ns, ng, wo, ls.wi);
-        if (f > 0.0) {
-            float pdf_b = ls.delta ? 0.0 : bsdf_pdf(s.material, lambda, s.position, ns, ng, wo, ls.wi);
-            vec3 o = offset_origin(s.position, ng, ls.wi, eps);
-            float tmax = ls.distance < 1e29 ? ls.distance * (1.0 - 1e-4) : 1e30;
-            uint q = atomicAdd(queue_counters[QUEUE_SHADOW], 1u);
-            shadow_write(q, o, tmax, uvec4(slot, b + 1u, ls.light_ref, CONNECT_NEE),
-                         vec4(ls.wi, sc.y / ls.pdf), vec4(pdf_b, ls.pdf, ls.delta ? 1.0 : 0.0, min(ls.distance, 1e30)));
+    bool nee = !material_is_delta_only(s.material) && sample_light(s.position, u_light, ls);
+    // One call site of bsdf_eval and bsdf_pdf for both directions (pass 0: the light's, pass 1:
+    // the drawn one): each call site inlines every material's lobe (bsdf_sample's comment), and
+    // an unrolled loop would be two call sites again.
+    [[dont_unroll]] for (uint pass = 0u; pass < 2u; ++pass) {
+        bool drawn = pass == 1u;
+        if (drawn ? ok && !delta : nee) {
+            vec3 wi = drawn ? bs.wi : ls.wi;
+            float f = bsdf_eval(s.material, lambda, s.position, ns, ng, wo, wi);
+            bool pdf_needed = drawn ? bs.pdf == BSDF_PDF_BY_CALLER : f > 0.0 && !ls.delta;
+            float pdf_b = pdf_needed ? bsdf_pdf(s.material, lambda, s.position, ns, ng, wo, wi) : (drawn ? bs.pdf : 0.0);
+            if (drawn) {
+                bs.pdf = pdf_b;
+                bs.weight = f * abs(dot(ns, wi)) / pdf_b;
+                ok = pdf_b > 0.0 && bs.weight > 0.0 && !isinf(bs.weight) && !isnan(bs.weight);
+            } else if (f > 0.0) {
+                vec3 o = offset_origin(s.position, ng, ls.wi, eps);
+                float tmax = ls.distance < 1e29 ? ls.distance * (1.0 - 1e-4) : 1e30;
+                uint q = atomicAdd(queue_counters[QUEUE_SHADOW], 1u);
+                shadow_write(q, o, tmax, uvec4(slot, b + 1u, ls.light_ref, CONNECT_NEE),
+                             vec4(ls.wi, sc.y / ls.pdf), vec4(pdf_b, ls.pdf, ls.delta ? 1.0 : 0.0, min(ls.distance, 1e30)));
+            }
         }
     }
 
-    // Continue the path: sample the coherent BSDF at λ₀.
-    BsdfSample bs;
-    bool ok = bsdf_sample(s.material, lambda, s.position, ns, ng, wo, u_bsdf, bs);
     path_vertices[vertex_index(VERTEX_POSITION, b, slot)] = vec4(s.position, uintBitsToFloat(s.material));
     path_vertices[vertex_index(VERTEX_SHADING_NORMAL, b, slot)] = vec4(ns, uintBitsToFloat(bs.lobe));
     path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)] = vec4(ng, 0.0);
@@ -83,7 +98,6 @@ void main() {
         factor /= q;
         beta /= q;
     }
-    bool delta = (bs.lobe & LOBE_DELTA_BIT) != 0u;
     path_scalars[slot] = vec4(lambda, factor, delta ? 0.0 : bs.pdf, beta);
     uint r = atomicAdd(queue_counters[push.parity == 0u ? QUEUE_RAY1 : QUEUE_RAY0], 1u);
     ray_write(1u - push.parity, r, offset_origin(s.position, ng, bs.wi, eps), 0.0, bs.wi, 1e30, slot);

@@ -352,15 +352,24 @@ void main() {
 
     xyz_sum = vec3(0.0);
     stokes_sum = vec4(0.0);
-    if (kind == CONNECT_ESCAPE) {
-        if (has_environment()) contribute(slot, n, kind, light_ref(LIGHT_KIND_ENVIRONMENT, 0u), wl, dir_factor, w, pm, lambda0, rng);
-        for (uint i = 0u; i < GLOBALS.distant_count; ++i) {
-            vec4 tl = distant_lights[i].to_light;
-            if (tl.w >= 1.0 || dot(wl, tl.xyz) < tl.w) continue;
-            contribute(slot, n, kind, light_ref(LIGHT_KIND_DISTANT, i), wl, dir_factor, w, pm, lambda0, rng);
+    // The sources of this connection: an escaped ray sees the environment (first) and every
+    // distant light whose disk contains it; the other kinds have their one light. One call site
+    // of contribute: every call site inlines the whole path walk, and three of them tripled the
+    // kernel and its cold lavapipe compile.
+    bool escape = kind == CONNECT_ESCAPE;
+    uint env = escape && has_environment() ? 1u : 0u;
+    uint sources = escape ? env + GLOBALS.distant_count : 1u;
+    for (uint s = 0u; s < sources; ++s) {
+        uint src = ref;
+        bool seen = true;
+        if (escape && s < env) {
+            src = light_ref(LIGHT_KIND_ENVIRONMENT, 0u);
+        } else if (escape) {
+            vec4 tl = distant_lights[s - env].to_light;
+            src = light_ref(LIGHT_KIND_DISTANT, s - env);
+            seen = tl.w < 1.0 && dot(wl, tl.xyz) >= tl.w;
         }
-    } else {
-        contribute(slot, n, kind, ref, wl, dir_factor, w, pm, lambda0, rng);
+        if (seen) contribute(slot, n, kind, src, wl, dir_factor, w, pm, lambda0, rng);
     }
     bool nee = kind == CONNECT_NEE;
     path_contribution[(nee ? CONTRIBUTION_NEE : CONTRIBUTION_HIT) * WAVE + slot] += vec4(xyz_sum, 0.0);

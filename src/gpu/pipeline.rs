@@ -61,32 +61,50 @@ impl KernelStore {
 
     /// The pipeline of kernel `name` (see `kernels::KERNELS`), created on first use.
     fn get(&mut self, device: &ash::Device, name: &str) -> Result<Kernel, GpuError> {
-        if let Some(k) = self.pipelines.get(name) {
-            return Ok(*k);
+        Ok(self.get_all(device, &[name])?[0])
+    }
+
+    /// The pipelines of `names`, creating the missing ones concurrently, one thread each: a
+    /// software driver (lavapipe) compiles a pipeline on the calling thread, so a cold start
+    /// with a large sample and solve kernel takes the longest one's time instead of the sum.
+    fn get_all(&mut self, device: &ash::Device, names: &[&str]) -> Result<Vec<Kernel>, GpuError> {
+        let mut missing: Vec<&str> = names
+            .iter()
+            .copied()
+            .filter(|n| !self.pipelines.contains_key(*n))
+            .collect();
+        missing.sort_unstable();
+        missing.dedup();
+        let layout = self.pipeline_layout;
+        let created: Vec<(&str, Result<Kernel, GpuError>)> = std::thread::scope(|scope| {
+            let jobs: Vec<_> = missing
+                .iter()
+                .map(|&name| (name, scope.spawn(move || create_pipeline(device, layout, name))))
+                .collect();
+            jobs.into_iter()
+                .map(|(name, job)| {
+                    let r = job.join().unwrap_or_else(|_| {
+                        Err(GpuError(format!("create pipeline {name}: the compile thread panicked")))
+                    });
+                    (name, r)
+                })
+                .collect()
+        });
+        let mut first_error = None;
+        for (name, r) in created {
+            match r {
+                Ok(k) => {
+                    self.pipelines.insert(name.to_string(), k);
+                }
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                }
+            }
         }
-        let bytes = crate::kernels::spirv(name).ok_or_else(|| GpuError(format!("no kernel named {name}")))?;
-        let code =
-            ash::util::read_spv(&mut Cursor::new(bytes)).map_err(|e| GpuError(format!("{name}: bad SPIR-V: {e}")))?;
-        let module = unsafe { device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }
-            .ctx(&format!("create shader module {name}"))?;
-        let entry = c"main";
-        let stage = vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::COMPUTE)
-            .module(module)
-            .name(entry);
-        let info = [vk::ComputePipelineCreateInfo::default()
-            .stage(stage)
-            .layout(self.pipeline_layout)];
-        let t0 = std::time::Instant::now();
-        let result = unsafe { device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) };
-        if std::env::var_os("GLINT_KERNEL_TIMES").is_some() {
-            eprintln!("glint: pipeline {name}: {:.2} s", t0.elapsed().as_secs_f64());
+        if let Some(e) = first_error {
+            return Err(e);
         }
-        unsafe { device.destroy_shader_module(module, None) };
-        let pipeline = result.map_err(|(_, e)| GpuError(format!("create pipeline {name}: {e}")))?[0];
-        let k = Kernel { pipeline };
-        self.pipelines.insert(name.to_string(), k);
-        Ok(k)
+        Ok(names.iter().map(|n| self.pipelines[*n]).collect())
     }
 
     /// Destroys every pipeline and the layouts (the owning context is being dropped).
@@ -102,6 +120,30 @@ impl KernelStore {
         self.pipeline_layout = vk::PipelineLayout::null();
         self.set_layout = vk::DescriptorSetLayout::null();
     }
+}
+
+/// Creates the compute pipeline of kernel `name` with `layout` (`GLINT_KERNEL_TIMES` prints the
+/// compile time of each).
+fn create_pipeline(device: &ash::Device, layout: vk::PipelineLayout, name: &str) -> Result<Kernel, GpuError> {
+    let bytes = crate::kernels::spirv(name).ok_or_else(|| GpuError(format!("no kernel named {name}")))?;
+    let code =
+        ash::util::read_spv(&mut Cursor::new(bytes)).map_err(|e| GpuError(format!("{name}: bad SPIR-V: {e}")))?;
+    let module = unsafe { device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }
+        .ctx(&format!("create shader module {name}"))?;
+    let entry = c"main";
+    let stage = vk::PipelineShaderStageCreateInfo::default()
+        .stage(vk::ShaderStageFlags::COMPUTE)
+        .module(module)
+        .name(entry);
+    let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout)];
+    let t0 = std::time::Instant::now();
+    let result = unsafe { device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) };
+    if std::env::var_os("GLINT_KERNEL_TIMES").is_some() {
+        eprintln!("glint: pipeline {name}: {:.2} s", t0.elapsed().as_secs_f64());
+    }
+    unsafe { device.destroy_shader_module(module, None) };
+    let pipeline = result.map_err(|(_, e)| GpuError(format!("create pipeline {name}: {e}")))?[0];
+    Ok(Kernel { pipeline })
 }
 
 /// One user's view of the context's kernels: the shared layouts and pipelines, plus its own
@@ -158,6 +200,15 @@ impl KernelSet {
             .lock()
             .map_err(|_| GpuError("kernel store lock poisoned".into()))?;
         s.get(&self.device, name)
+    }
+
+    /// The pipelines of `names`, in order; the missing ones are compiled concurrently.
+    pub fn get_all(&mut self, names: &[&str]) -> Result<Vec<Kernel>, GpuError> {
+        let mut s = self
+            .store
+            .lock()
+            .map_err(|_| GpuError("kernel store lock poisoned".into()))?;
+        s.get_all(&self.device, names)
     }
 
     /// Allocates a descriptor set with `buffers` at their bindings (the rest get a dummy).

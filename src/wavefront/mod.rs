@@ -187,14 +187,25 @@ impl StageKernels {
             crate::scene::bvh::BvhLayout::Cwbvh => name.to_string(),
             crate::scene::bvh::BvhLayout::Bvh2 => format!("{name}_bvh2"),
         };
+        let names = [
+            STAGES[0].to_string(),
+            variant(STAGES[1]),
+            format!("{}{sample_suffix}", STAGES[2]),
+            variant(STAGES[3]),
+            format!("{}{solve_suffix}", STAGES[4]),
+            STAGES[5].to_string(),
+            STAGES[6].to_string(),
+        ];
+        let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+        let k = ks.get_all(&refs)?;
         Ok(StageKernels {
-            generate: ks.get(STAGES[0])?,
-            intersect: ks.get(&variant(STAGES[1]))?,
-            sample_bsdf: ks.get(&format!("{}{sample_suffix}", STAGES[2]))?,
-            nee: ks.get(&variant(STAGES[3]))?,
-            solve: ks.get(&format!("{}{solve_suffix}", STAGES[4]))?,
-            accumulate: ks.get(STAGES[5])?,
-            queue_args: ks.get(STAGES[6])?,
+            generate: k[0],
+            intersect: k[1],
+            sample_bsdf: k[2],
+            nee: k[3],
+            solve: k[4],
+            accumulate: k[5],
+            queue_args: k[6],
         })
     }
 }

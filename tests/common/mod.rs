@@ -107,3 +107,25 @@ pub fn furnace_sphere_toml(resolution: u32, fov: f32, subdivisions: u32, spectru
         "#
     )
 }
+
+/// A normally incident 0.5° sun of unit irradiance and an equal-energy spectrum (light from
+/// +z toward −z), as a `[[light]]` block.
+pub const SUN_E: &str = r#"
+        [[light]]
+        type = "distant"
+        direction = [0.0, 0.0, -1.0]
+        angular_diameter = 0.5
+        irradiance = 1.0
+        spectrum = "E"
+"#;
+
+/// The image's mean CIE XYZ, in f64.
+pub fn mean_xyz(r: &RenderResult) -> [f64; 3] {
+    let mut m = [0.0; 3];
+    for p in &r.xyz {
+        for k in 0..3 {
+            m[k] += p[k] as f64 / r.xyz.len() as f64;
+        }
+    }
+    m
+}
