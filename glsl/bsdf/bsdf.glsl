@@ -183,7 +183,7 @@ float bsdf_eval(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, 
         if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION)) return 0.0;
         LocalFrame f = local_frame(ns);
         vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
-        return grating_pc_mueller(grating_at(m, p, f.t, f.b), lambda, grating_pc_coat(m, lambda), material_eta(m, lambda),
+        return grating_pc_mueller(grating_at(m, p, f.t, f.b), lambda, grating_coat_or_air(m, lambda), material_eta(m, lambda),
                                   wo_l, wi_l, interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)),
                                   grating_pc_bound_variance())[0][0];
     }
@@ -230,7 +230,7 @@ float bsdf_pdf(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, v
     if (grating_pc_widened(m)) {
         if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION)) return 0.0;
         LocalFrame f = local_frame(ns);
-        return grating_pc_pdf(grating_at(m, p, f.t, f.b), lambda, grating_pc_coat(m, lambda), to_local(f, wo),
+        return grating_pc_pdf(grating_at(m, p, f.t, f.b), lambda, grating_coat_or_air(m, lambda), to_local(f, wo),
                               to_local(f, wi), grating_pc_bound_variance());
     }
 #endif
@@ -458,7 +458,7 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
         Grating gr = grating_at(m, p, f.t, f.b);
         if ((lobe_bits & LOBE_DELTA_BIT) == 0u) {
             // pc-sampling's widened orders (bsdf/grating_pc.glsl).
-            return grating_pc_mueller(gr, lambda, grating_pc_coat(m, lambda), material_eta(m, lambda), to_local(f, wo),
+            return grating_pc_mueller(gr, lambda, grating_coat_or_air(m, lambda), material_eta(m, lambda), to_local(f, wo),
                                       to_local(f, wi), to_local(f, e1), grating_pc_bound_variance());
         }
         return grating_bsdf_mueller(m, gr, lambda, material_eta(m, lambda), to_local(f, wo), to_local(f, wi), lobe_bits,

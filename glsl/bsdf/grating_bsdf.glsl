@@ -26,8 +26,11 @@ float grating_coat_index(GpuMaterial m, float lambda_nm) {
     return spectrum_eval(floatBitsToUint(spectra[m.table_offset + 8u]), lambda_nm);
 }
 
-// The coat's index for the widened lobes of bsdf/grating_pc.glsl (0: bare).
-float grating_pc_coat(GpuMaterial m, float lambda_nm) { return grating_coated(m) ? grating_coat_index(m, lambda_nm) : 0.0; }
+// The index the order code runs with: the coat's, or 1 for a bare grating. The coated grating
+// with n_c = 1 is exactly the uncoated one (tests/grating.rs
+// coated_unit_index_is_the_uncoated_grating), so bare and coated gratings share one inlined copy
+// of the order loops in the stage kernels instead of two (their cold lavapipe compile).
+float grating_coat_or_air(GpuMaterial m, float lambda_nm) { return grating_coated(m) ? grating_coat_index(m, lambda_nm) : 1.0; }
 
 Grating grating_at(GpuMaterial m, vec3 p, vec3 t, vec3 b) {
     uint o = m.table_offset;
@@ -54,8 +57,8 @@ ivec2 grating_lobe_order(uint lobe_bits) {
     return ivec2(int((lobe_bits >> 16) & 255u) - 128, int(lobe_bits >> 24) - 128);
 }
 
-// Backward sample of an order for ω_o (z > 0): ω_i, its pmf and the order bits. Uncoated: S(ω_o)
-// is summed once and serves both P(m = 0) and the draw.
+// Backward sample of an order for ω_o (z > 0): ω_i, its pmf and the order bits (the coat's
+// sampler, bare gratings at n_c = 1).
 bool grating_bsdf_sample(GpuMaterial mat, Grating gr, float lambda_nm, vec3 wo, float u, bool classical, out vec3 wi,
                          out float pmf, out uint order_bits) {
     wi = vec3(-wo.xy, wo.z);
@@ -64,16 +67,7 @@ bool grating_bsdf_sample(GpuMaterial mat, Grating gr, float lambda_nm, vec3 wo, 
     if (!(wo.z > 0.0)) return false;
     if (classical) return true;
     ivec2 mn;
-    if (grating_coated(mat)) {
-        if (!coated_grating_sample(gr, lambda_nm, grating_coat_index(mat, lambda_nm), wo, u, mn, wi, pmf)) return false;
-    } else {
-        float b0;
-        float S = grating_backward_sum(gr, lambda_nm, 1.0, 1.0, false, wo, b0);
-        float b, eff_weight;
-        if (!grating_sample_order_given(gr, lambda_nm, 1.0, 1.0, false, wo, u, grating_robust_p0(b0, S), S, b0, mn, wi,
-                                        pmf, b, eff_weight))
-            return false;
-    }
+    if (!coated_grating_sample(gr, lambda_nm, grating_coat_or_air(mat, lambda_nm), wo, u, mn, wi, pmf)) return false;
     if (abs(mn.x) > 127 || abs(mn.y) > 127) return false;
     order_bits = grating_lobe_bits(mn);
     return pmf > 0.0 && wi.z > 0.0;
@@ -82,15 +76,7 @@ bool grating_bsdf_sample(GpuMaterial mat, Grating gr, float lambda_nm, vec3 wo, 
 // The sample stage's pmf of the recorded order at λ (hero-wavelength MIS).
 float grating_bsdf_pmf(GpuMaterial mat, Grating gr, float lambda_nm, vec3 wo, uint lobe_bits, bool classical) {
     if (classical) return 1.0;
-    if (grating_coated(mat)) {
-        return coated_grating_pmf(gr, lambda_nm, grating_coat_index(mat, lambda_nm), wo, grating_lobe_order(lobe_bits));
-    }
-    float b0;
-    float S = grating_backward_sum(gr, lambda_nm, 1.0, 1.0, false, wo, b0);
-    ivec2 mn = grating_lobe_order(lobe_bits);
-    vec3 wi;
-    float b = grating_backward_b(gr, lambda_nm, 1.0, 1.0, false, wo, mn, wi);
-    return grating_order_pmf_from(b, b0, S, grating_robust_p0(b0, S), mn);
+    return coated_grating_pmf(gr, lambda_nm, grating_coat_or_air(mat, lambda_nm), wo, grating_lobe_order(lobe_bits));
 }
 
 // The recorded order for light arriving along −ω_i: ê_m(λ, ω_i) × M_R at the half vector of
@@ -99,13 +85,7 @@ float grating_bsdf_pmf(GpuMaterial mat, Grating gr, float lambda_nm, vec3 wo, ui
 mat4 grating_bsdf_mueller(GpuMaterial mat, Grating gr, float lambda_nm, vec2 eta, vec3 wo, vec3 wi, uint lobe_bits,
                           vec3 s_axis, bool classical) {
     if (!(wo.z > 0.0) || !(wi.z > 0.0)) return mat4(0.0);
-    ivec2 mn = grating_lobe_order(lobe_bits);
-    if (grating_coated(mat)) {
-        return coated_grating_mueller(gr, lambda_nm, grating_coat_index(mat, lambda_nm), eta, wo, wi, mn, s_axis,
-                                      classical);
-    }
-    if (classical) return fresnel_reflection_mueller(wi.z, eta);
-    float e = grating_efficiency(gr, lambda_nm, 1.0, 1.0, false, wi, mn);
-    return fresnel_lobe_mueller(grating_order_lobe(wi, wo, e, eta, false, 1.0, 1.0));
+    return coated_grating_mueller(gr, lambda_nm, grating_coat_or_air(mat, lambda_nm), eta, wo, wi,
+                                  grating_lobe_order(lobe_bits), s_axis, classical);
 }
 #endif

@@ -13,6 +13,8 @@
 // f_pc = G M_R with G = Σ ê_mn(λ, ω_i) N₂. The coated lobes are the composite Mueller matrix of
 // coated_grating_mueller at the actual (ω_i, ω_o) per order; the coat's top reflection rides on
 // the widened (0, 0) lobe [A: it is a flat-surface reflection, widened with the order it shares].
+// A bare grating runs the coated code at n_c = 1, which is f_pc = G M_R (one inlined copy of the
+// order loops per kernel; grating_pc_gain stays as the test kernels' reference for G).
 //
 // Sampling (backward): the order from the coherent sampler (grating_bsdf_sample, pmf p_mn with
 // the λ₀-robust P(0, 0)), then ω_i,xy = ω_i,mn,xy + σ z, z ~ N(0, I); the solid-angle pdf is
@@ -85,10 +87,10 @@ float grating_pc_gain(Grating gr, float lambda_nm, vec3 wo, vec3 wi, float var) 
 }
 
 // The widened lobes' Mueller matrix (sr⁻¹, no cosine) in the interaction frames with the s axis
-// s_axis (local), bare or coated (nc: the coat's index; ≤ 0 for none).
+// s_axis (local), bare or coated (nc: the coat's index; ≤ 0 or 1 for none).
 mat4 grating_pc_mueller(Grating gr, float lambda_nm, float nc, vec2 eta, vec3 wo, vec3 wi, vec3 s_axis, float var) {
     if (!(wo.z > 0.0) || !(wi.z > 0.0)) return mat4(0.0);
-    if (!(nc > 0.0)) return fresnel_lobe_mueller(grating_order_lobe(wi, wo, grating_pc_gain(gr, lambda_nm, wo, wi, var), eta, false, 1.0, 1.0));
+    if (!(nc > 0.0)) nc = 1.0;  // bare: the coat's code at n_c = 1 (grating_coat_or_air)
     vec2 c = wi.xy + wo.xy;
     ivec2 lo, hi;
     grating_pc_window(gr, lambda_nm, c, var, lo, hi);
@@ -104,15 +106,13 @@ mat4 grating_pc_mueller(Grating gr, float lambda_nm, float nc, vec2 eta, vec3 wo
 }
 
 // Solid-angle pdf of the widened backward sampler (header). pmf_mn: the coherent sampler's pmf of
-// each order for ω_o, from its S(ω_o), b₀₀ and P(0, 0) (bare: grating.glsl; coated:
-// coated_grating.glsl).
+// each order for ω_o, from its S(ω_o), b₀₀ and P(0, 0) (coated_grating.glsl; bare: n_c = 1).
 float grating_pc_pdf(Grating gr, float lambda_nm, float nc, vec3 wo, vec3 wi, float var) {
     if (!(wo.z > 0.0) || !(wi.z > 0.0)) return 0.0;
-    bool coated = nc > 0.0;
+    if (!(nc > 0.0)) nc = 1.0;  // bare: the coat's code at n_c = 1 (grating_coat_or_air)
     float b0;
-    float S = coated ? coated_grating_backward_sum(gr, lambda_nm, nc, wo, b0)
-                     : grating_backward_sum(gr, lambda_nm, 1.0, 1.0, false, wo, b0);
-    float p0 = coated ? coated_grating_p0(b0, S, coated_grating_top_reflectance(wo.z, nc)) : grating_robust_p0(b0, S);
+    float S = coated_grating_backward_sum(gr, lambda_nm, nc, wo, b0);
+    float p0 = coated_grating_p0(b0, S, coated_grating_top_reflectance(wo.z, nc));
     vec2 c = wi.xy + wo.xy;
     ivec2 lo, hi;
     grating_pc_window(gr, lambda_nm, c, var, lo, hi);
@@ -123,13 +123,7 @@ float grating_pc_pdf(Grating gr, float lambda_nm, float nc, vec3 wo, vec3 wi, fl
             float w = grating_pc_gauss(c - grating_order_shift(gr, lambda_nm, mn), var);
             if (w > 0.0) {
                 vec3 wi_m;
-                float pm;
-                if (coated) {
-                    pm = coated_grating_pmf_from(coated_grating_backward_b(gr, lambda_nm, nc, wo, mn, wi_m), b0, S, p0, mn);
-                } else {
-                    pm = grating_order_pmf_from(grating_backward_b(gr, lambda_nm, 1.0, 1.0, false, wo, mn, wi_m), b0, S, p0, mn);
-                }
-                p += pm * w;
+                p += w * coated_grating_pmf_from(coated_grating_backward_b(gr, lambda_nm, nc, wo, mn, wi_m), b0, S, p0, mn);
             }
         }
     }
