@@ -53,22 +53,33 @@ float coated_grating_backward_b(Grating gr, float lambda_nm, float nc, vec3 wo, 
     return coated_grating_escapes(wi_coat, nc) ? b : 0.0;
 }
 
-// S = Σ_m b_m over the reachable orders, and b₀₀.
-float coated_grating_backward_sum(Grating gr, float lambda_nm, float nc, vec3 wo, out float b0) {
+// S = Σ_m b_m over the reachable orders, b₀₀, and b of the order `target` (0 if unreachable), in
+// one pass: a pmf needs all three, and a second loop would be a second inlined copy of the
+// order code.
+float coated_grating_backward_sums(Grating gr, float lambda_nm, float nc, vec3 wo, ivec2 target, out float b0,
+                                   out float b_target) {
     vec3 woc = coated_grating_into_coat(wo, nc);
     ivec2 mr = grating_m_range(gr, lambda_nm, nc, nc, woc);
     float s = 0.0;
     b0 = 0.0;
+    b_target = 0.0;
     vec3 wi;
     for (int m = mr.x; m <= mr.y; m++) {
         ivec2 nr = grating_n_range(gr, lambda_nm, nc, nc, woc, m);
         for (int n = nr.x; n <= nr.y; n++) {
             float b = coated_grating_backward_b(gr, lambda_nm, nc, wo, ivec2(m, n), wi);
             if (m == 0 && n == 0) b0 = b;
+            if (ivec2(m, n) == target) b_target = b;
             s += b;
         }
     }
     return s;
+}
+
+// S = Σ_m b_m over the reachable orders, and b₀₀.
+float coated_grating_backward_sum(Grating gr, float lambda_nm, float nc, vec3 wo, out float b0) {
+    float unused;
+    return coated_grating_backward_sums(gr, lambda_nm, nc, wo, ivec2(0), b0, unused);
 }
 
 // P(specular lobe): the top reflection plus the coat's (0, 0) share, clamped (§2.2 robustness);
@@ -87,10 +98,8 @@ float coated_grating_pmf_from(float b, float b0, float S, float p0, ivec2 mn) {
 
 // The sampler's pmf of a recorded order for ω_o.
 float coated_grating_pmf(Grating gr, float lambda_nm, float nc, vec3 wo, ivec2 mn) {
-    float b0;
-    float S = coated_grating_backward_sum(gr, lambda_nm, nc, wo, b0);
-    vec3 wi;
-    float b = coated_grating_backward_b(gr, lambda_nm, nc, wo, mn, wi);
+    float b0, b;
+    float S = coated_grating_backward_sums(gr, lambda_nm, nc, wo, mn, b0, b);
     return coated_grating_pmf_from(b, b0, S, coated_grating_p0(b0, S, coated_grating_top_reflectance(wo.z, nc)), mn);
 }
 

@@ -152,6 +152,16 @@ ivec2 grating_m_range(Grating gr, float lambda_nm, float eta_near, float eta_far
     return ivec2(max(r.x, -GRATING_CROSSED_MAX_ORDER), min(r.y, GRATING_CROSSED_MAX_ORDER));
 }
 
+// The n of every order (m, n) that propagates, whatever m: the n whose line {xy_n + t ĝ₁ q₁}
+// meets the unit disk (a superset of the union of the grating_n_range over m; crossed only).
+ivec2 grating_n_range_any_m(Grating gr, float lambda_nm, float eta_near, float eta_far, vec3 w) {
+    vec2 c = -eta_near * w.xy / eta_far;
+    vec2 s2 = (lambda_nm * 1e-3 / (gr.a2.period_um * eta_far)) * gr.a2.g;
+    vec2 nrm = vec2(-gr.a1.g.y, gr.a1.g.x);
+    ivec2 r = grating_line_range(vec2(dot(c, nrm), 0.0), vec2(dot(s2, nrm), 0.0));
+    return ivec2(max(r.x, -GRATING_CROSSED_MAX_ORDER), min(r.y, GRATING_CROSSED_MAX_ORDER));
+}
+
 ivec2 grating_n_range(Grating gr, float lambda_nm, float eta_near, float eta_far, vec3 w, int m) {
     if (!grating_crossed(gr)) return ivec2(0, 0);
     vec2 c = grating_order_xy(gr, lambda_nm, eta_near, eta_far, w, ivec2(m, 0));
@@ -332,10 +342,21 @@ void grating_axis_fill(GratingAxis ax, float a, int lo, int hi, inout float e[GR
     int n = grating_miller_start(x, kmax);
     float jp = 0.0, j = 1e-20, norm = 0.0;  // J_{k+1}, J_k (unnormalised)
     float inv_x = 1.0 / x;
+    // Rescales of the recurrence so far, and when each entry was stored: an entry stored before
+    // r rescales is scaled by 1e-10^r at the end (one loop instead of a rescaling loop nested in
+    // the recurrence).
+    int rescales = 0;
+    int stored_at[GRATING_CROSSED_SLOTS];
     for (int k = n; k > 0; k--) {
         if (k <= kmax) {
-            if (k >= lo && k <= hi) e[k + GRATING_CROSSED_MAX_ORDER] = j;
-            if (-k >= lo && -k <= hi) e[-k + GRATING_CROSSED_MAX_ORDER] = j;  // J_{−k}² = J_k²
+            if (k >= lo && k <= hi) {
+                e[k + GRATING_CROSSED_MAX_ORDER] = j;
+                stored_at[k + GRATING_CROSSED_MAX_ORDER] = rescales;
+            }
+            if (-k >= lo && -k <= hi) {  // J_{−k}² = J_k²
+                e[-k + GRATING_CROSSED_MAX_ORDER] = j;
+                stored_at[-k + GRATING_CROSSED_MAX_ORDER] = rescales;
+            }
         }
         if ((k & 1) == 0) norm += 2.0 * j;
         float jn = 2.0 * float(k) * inv_x * j - jp;  // J_{k−1}
@@ -345,17 +366,19 @@ void grating_axis_fill(GratingAxis ax, float a, int lo, int hi, inout float e[GR
             j *= 1e-10;
             jp *= 1e-10;
             norm *= 1e-10;
-            if (k <= kmax) {
-                for (int q = lo; q <= hi; q++) {
-                    if (abs(q) >= k) e[q + GRATING_CROSSED_MAX_ORDER] *= 1e-10;
-                }
-            }
+            rescales++;
         }
     }
-    if (lo <= 0 && hi >= 0) e[GRATING_CROSSED_MAX_ORDER] = j;
+    if (lo <= 0 && hi >= 0) {
+        e[GRATING_CROSSED_MAX_ORDER] = j;
+        stored_at[GRATING_CROSSED_MAX_ORDER] = rescales;
+    }
     norm += j;
     for (int q = lo; q <= hi; q++) {
-        float v = e[q + GRATING_CROSSED_MAX_ORDER] / norm;
+        // 1e-10^r; r ≥ 4 leaves the entry below 1e-30 of the largest, i.e. 0 in f32 after squaring.
+        int r = rescales - stored_at[q + GRATING_CROSSED_MAX_ORDER];
+        float scale = r == 0 ? 1.0 : (r == 1 ? 1e-10 : (r == 2 ? 1e-20 : (r == 3 ? 1e-30 : 0.0)));
+        float v = e[q + GRATING_CROSSED_MAX_ORDER] * scale / norm;
         e[q + GRATING_CROSSED_MAX_ORDER] = v * v;
     }
 }
@@ -375,16 +398,11 @@ float grating_propagating_sum_raw(Grating gr, float lambda_nm, float eta_i, floa
         return grating_axis_efficiency_sum(gr.a1, a1, mr.x, mr.y);
     }
     float a2 = pf * gr.a2.height_um;
-    // The union of the n ranges, then each axis once.
-    int nlo = GRATING_CROSSED_MAX_ORDER + 1, nhi = -GRATING_CROSSED_MAX_ORDER - 1;
-    for (int m = mr.x; m <= mr.y; m++) {
-        ivec2 nr = grating_n_range(gr, lambda_nm, eta_i, eo, wi, m);
-        if (nr.x <= nr.y) {
-            nlo = min(nlo, nr.x);
-            nhi = max(nhi, nr.y);
-        }
-    }
-    if (nlo > nhi) return 0.0;
+    // Each axis once, over every n that any propagating order uses (no loop over m for it: every
+    // loop in these order loops is inlined many times and lengthens llvmpipe's compile).
+    ivec2 nrange = grating_n_range_any_m(gr, lambda_nm, eta_i, eo, wi);
+    int nlo = nrange.x, nhi = nrange.y;
+    if (nlo > nhi || mr.x > mr.y) return 0.0;
     float e1[GRATING_CROSSED_SLOTS], e2[GRATING_CROSSED_SLOTS];
     grating_axis_fill(gr.a1, a1, mr.x, mr.y, e1);
     grating_axis_fill(gr.a2, a2, nlo, nhi, e2);

@@ -110,23 +110,31 @@ mat4 grating_pc_mueller(Grating gr, float lambda_nm, float nc, vec2 eta, vec3 wo
 float grating_pc_pdf(Grating gr, float lambda_nm, float nc, vec3 wo, vec3 wi, float var) {
     if (!(wo.z > 0.0) || !(wi.z > 0.0)) return 0.0;
     if (!(nc > 0.0)) nc = 1.0;  // bare: the coat's code at n_c = 1 (grating_coat_or_air)
-    float b0;
-    float S = coated_grating_backward_sum(gr, lambda_nm, nc, wo, b0);
-    float p0 = coated_grating_p0(b0, S, coated_grating_top_reflectance(wo.z, nc));
+    // One pass over the orders reaching ω_o (one inlined copy of the order code): S, b₀₀ and
+    // A = Σ_{mn ≠ 00} N₂(c − s_mn) b_mn, then Σ p_mn N₂ = N₂(c) p₀ + (1 − p₀) A/(S − b₀₀)
+    // (coated_grating_pmf_from). Every reachable order is summed; the Gaussian vanishes beyond
+    // the window of grating_pc_window.
     vec2 c = wi.xy + wo.xy;
-    ivec2 lo, hi;
-    grating_pc_window(gr, lambda_nm, c, var, lo, hi);
-    float p = 0.0;
-    for (int m = lo.x; m <= hi.x; m++) {
-        for (int n = lo.y; n <= hi.y; n++) {
+    vec3 woc = coated_grating_into_coat(wo, nc);
+    ivec2 mr = grating_m_range(gr, lambda_nm, nc, nc, woc);
+    float S = 0.0, b0 = 0.0, A = 0.0;
+    for (int m = mr.x; m <= mr.y; m++) {
+        ivec2 nr = grating_n_range(gr, lambda_nm, nc, nc, woc, m);
+        for (int n = nr.x; n <= nr.y; n++) {
             ivec2 mn = ivec2(m, n);
-            float w = grating_pc_gauss(c - grating_order_shift(gr, lambda_nm, mn), var);
-            if (w > 0.0) {
-                vec3 wi_m;
-                p += w * coated_grating_pmf_from(coated_grating_backward_b(gr, lambda_nm, nc, wo, mn, wi_m), b0, S, p0, mn);
+            vec3 wi_m;
+            float b = coated_grating_backward_b(gr, lambda_nm, nc, wo, mn, wi_m);
+            S += b;
+            if (grating_order_dispersive(mn)) {
+                A += grating_pc_gauss(c - grating_order_shift(gr, lambda_nm, mn), var) * b;
+            } else {
+                b0 = b;
             }
         }
     }
+    float p0 = coated_grating_p0(b0, S, coated_grating_top_reflectance(wo.z, nc));
+    float rest = S - b0;
+    float p = grating_pc_gauss(c, var) * p0 + (rest > 0.0 ? (1.0 - p0) * A / rest : 0.0);
     return p * wi.z;
 }
 

@@ -116,20 +116,23 @@ float tgrating_backward_b(Grating gr, float lambda_nm, float n, vec3 wo, bool tr
     return tgrating_efficiency(gr, lambda_nm, n, wi_m, transmit, mn);
 }
 
-// One branch's sums over the orders reaching ω_o: returns S = Σ b_m; b₀₀ and W = Σ b_m × split.
-float tgrating_backward_sums(Grating gr, float lambda_nm, float n, vec3 wo, bool transmit, out float b0,
-                             out float W) {
+// One branch's sums over the orders reaching ω_o: returns S = Σ b_m; b₀₀, W = Σ b_m × split, and
+// b of the order `target` (0 if unreachable; the pmf's, in the same pass).
+float tgrating_backward_sums_at(Grating gr, float lambda_nm, float n, vec3 wo, bool transmit, ivec2 target,
+                                out float b0, out float W, out float b_target) {
     vec2 e = tgrating_backward_indices(wo, n, transmit);
     ivec2 mr = grating_m_range(gr, lambda_nm, e.x, e.y, wo);
     float s = 0.0;
     b0 = 0.0;
     W = 0.0;
+    b_target = 0.0;
     for (int m = mr.x; m <= mr.y; m++) {
         ivec2 nr = grating_n_range(gr, lambda_nm, e.x, e.y, wo, m);
         for (int k = nr.x; k <= nr.y; k++) {
             vec3 wi;
             float b = tgrating_backward_b(gr, lambda_nm, n, wo, transmit, ivec2(m, k), wi);
             if (m == 0 && k == 0) b0 = b;
+            if (ivec2(m, k) == target) b_target = b;
             s += b;
             // The m = 0 refraction's split is taken at ω_o, 1 − F(ω_o) (= 1 − F(ω_i) by reciprocity, §6.1
             // smooth_dielectric_fresnel): F(ω_i) inside near the critical angle recomputes the grazing
@@ -142,6 +145,37 @@ float tgrating_backward_sums(Grating gr, float lambda_nm, float n, vec3 wo, bool
     return s;
 }
 
+float tgrating_backward_sums(Grating gr, float lambda_nm, float n, vec3 wo, bool transmit, out float b0,
+                             out float W) {
+    float unused;
+    return tgrating_backward_sums_at(gr, lambda_nm, n, wo, transmit, ivec2(0), b0, W, unused);
+}
+
+// Both branches' sums (S, b₀₀, W per branch: .x reflection, .y transmission) and b of `target` in
+// the branch `transmit`, in one loop over the branch: one inlined copy of the order code.
+void tgrating_both_sums(Grating gr, float lambda_nm, float n, vec3 wo, bool transmit, ivec2 target, out vec2 S,
+                        out vec2 b0, out vec2 W, out float b_target) {
+    S = vec2(0.0);
+    b0 = vec2(0.0);
+    W = vec2(0.0);
+    b_target = 0.0;
+    [[dont_unroll]] for (int t = 0; t < 2; t++) {
+        bool tr = t == 1;
+        float sb0, sw, sbt;
+        float ss = tgrating_backward_sums_at(gr, lambda_nm, n, wo, tr, target, sb0, sw, sbt);
+        if (tr) {
+            S.y = ss;
+            b0.y = sb0;
+            W.y = sw;
+        } else {
+            S.x = ss;
+            b0.x = sb0;
+            W.x = sw;
+        }
+        if (tr == transmit) b_target = sbt;
+    }
+}
+
 // P(reflection branch) = W_R/(W_R + W_T); 0 if nothing reaches ω_o (then the caller fails).
 float tgrating_reflect_pmf(float wr, float wt) {
     float w = wr + wt;
@@ -151,14 +185,12 @@ float tgrating_reflect_pmf(float wr, float wt) {
 // The backward pmf of order mn in the branch `transmit`: P(branch) × pmf(mn | branch).
 float tgrating_pmf(Grating gr, float lambda_nm, float n, vec3 wo, bool transmit, ivec2 mn) {
     if (wo.z == 0.0) return 0.0;
-    float b0r, wr, b0t, wt;
-    float sr = tgrating_backward_sums(gr, lambda_nm, n, wo, false, b0r, wr);
-    float st = tgrating_backward_sums(gr, lambda_nm, n, wo, true, b0t, wt);
-    float pr = tgrating_reflect_pmf(wr, wt);
-    if (!(wr + wt > 0.0)) return 0.0;
-    float S = transmit ? st : sr, b0 = transmit ? b0t : b0r;
-    vec3 wi;
-    float b = tgrating_backward_b(gr, lambda_nm, n, wo, transmit, mn, wi);
+    vec2 Ss, b0s, Ws;
+    float b;
+    tgrating_both_sums(gr, lambda_nm, n, wo, transmit, mn, Ss, b0s, Ws, b);
+    float pr = tgrating_reflect_pmf(Ws.x, Ws.y);
+    if (!(Ws.x + Ws.y > 0.0)) return 0.0;
+    float S = transmit ? Ss.y : Ss.x, b0 = transmit ? b0s.y : b0s.x;
     return (transmit ? 1.0 - pr : pr) * grating_order_pmf_from(b, b0, S, grating_robust_p0(b0, S), mn);
 }
 
@@ -171,14 +203,14 @@ bool tgrating_sample(Grating gr, float lambda_nm, float n, vec3 wo, vec2 u, out 
     transmit = false;
     mn = ivec2(0);
     if (wo.z == 0.0) return false;
-    float b0r, wr, b0t, wt;
-    float sr = tgrating_backward_sums(gr, lambda_nm, n, wo, false, b0r, wr);
-    float st = tgrating_backward_sums(gr, lambda_nm, n, wo, true, b0t, wt);
-    if (!(wr + wt > 0.0)) return false;
-    float pr = tgrating_reflect_pmf(wr, wt);
+    vec2 Ss, b0s, Ws;
+    float unused;
+    tgrating_both_sums(gr, lambda_nm, n, wo, false, ivec2(0), Ss, b0s, Ws, unused);
+    if (!(Ws.x + Ws.y > 0.0)) return false;
+    float pr = tgrating_reflect_pmf(Ws.x, Ws.y);
     transmit = u.x >= pr;
     float pb = transmit ? 1.0 - pr : pr;
-    float S = transmit ? st : sr, b0 = transmit ? b0t : b0r;
+    float S = transmit ? Ss.y : Ss.x, b0 = transmit ? b0s.y : b0s.x;
     if (!(pb > 0.0) || !(S > 0.0)) return false;
     float p0 = grating_robust_p0(b0, S);
     vec2 e = tgrating_backward_indices(wo, n, transmit);

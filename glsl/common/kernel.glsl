@@ -2,6 +2,8 @@
 #ifndef GLINT_KERNEL_GLSL
 #define GLINT_KERNEL_GLSL
 #extension GL_GOOGLE_include_directive : require
+// [[dont_unroll]] on loops that exist to keep one call site of a large function.
+#extension GL_EXT_control_flow_attributes : require
 #include "layout.glsl"
 
 layout(local_size_x = WORKGROUP_SIZE, local_size_y = 1, local_size_z = 1) in;

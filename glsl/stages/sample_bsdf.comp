@@ -7,7 +7,6 @@
 // vertex (with its lobe and delta flag), pushes an NEE shadow ray at non-delta materials,
 // samples the next direction from the coherent BSDF, applies Russian roulette.
 // BSDF values are not baked into the path factor; the solve stage evaluates them.
-#extension GL_EXT_control_flow_attributes : require
 #include "common/kernel.glsl"
 #include "common/math.glsl"
 #include "common/rng.glsl"
