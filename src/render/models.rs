@@ -104,12 +104,7 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
             thickness_texture,
             ..
         } => {
-            let noise = match (thickness_noise.is_some(), thickness_texture.is_some()) {
-                (false, false) => "",
-                (true, false) => ", thickness varied by procedural noise",
-                (false, true) => ", thickness varied by a texture",
-                (true, true) => ", thickness varied by procedural noise and a texture",
-            };
+            let noise = thickness_variation(thickness_noise.is_some(), thickness_texture.is_some());
             match mode {
                 RenderMode::RayOptics => format!(
                     "film of {} layers (incoherent, delta top reflection) over a Beckmann microfacet conductor seen \
@@ -124,23 +119,41 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
                 ),
             }
         }
-        MaterialKind::Grating { grating, .. } => match mode {
-            RenderMode::RayOptics if grating.coating.is_some() => {
-                "flat mirror of the grating's base under its coat (classical: no diffraction orders)".into()
+        MaterialKind::Grating { grating, .. } => {
+            let base = if grating.transmissive {
+                "smooth dielectric interface"
+            } else if grating.coating.is_some() {
+                "mirror of the grating's base under its coat"
+            } else {
+                "mirror of the grating's base"
+            };
+            match mode {
+                RenderMode::RayOptics => format!("flat {base} (classical: no diffraction orders)"),
+                _ => format!(
+                    "{} {}{:?} grating, period {} µm{}{}: {} diffraction orders (scalar thin phase screen), orders \
+                     other than (0, 0) dispersive",
+                    if grating.transmissive { "transmission" } else { "reflective" },
+                    if grating.crossed.is_some() { "crossed (2D) " } else { "" },
+                    grating.profile,
+                    grating.period_um,
+                    match &grating.crossed {
+                        Some(c) => format!(" × {} µm", c.period_um),
+                        None => String::new(),
+                    },
+                    if grating.coating.is_some() {
+                        " under a smooth dielectric coat (Fresnel in and out, orders in the medium, TIR-trapped \
+                         orders dropped)"
+                    } else {
+                        ""
+                    },
+                    if mode == RenderMode::PcSampling && !grating.transmissive {
+                        "Gaussian-widened (the global coherence bound)"
+                    } else {
+                        "delta"
+                    }
+                ),
             }
-            RenderMode::RayOptics => "flat mirror of the grating's base (classical: no diffraction orders)".into(),
-            _ => format!(
-                "reflective {:?} grating, period {} µm{}: delta diffraction orders (scalar thin phase screen), \
-                 orders m ≠ 0 dispersive",
-                grating.profile,
-                grating.period_um,
-                if grating.coating.is_some() {
-                    " under a smooth dielectric coat (Fresnel in and out, orders in the medium, TIR-trapped orders dropped)"
-                } else {
-                    ""
-                }
-            ),
-        },
+        }
         MaterialKind::Birefringent { slab, .. } => format!(
             "birefringent slab, {} µm: Fresnel interfaces around a linear retarder (δ ∝ 1/λ, all internal \
              reflections summed incoherently), delta lobes; the same in every mode",
@@ -153,12 +166,7 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
             thickness_texture,
             ..
         } => {
-            let noise = match (thickness_noise.is_some(), thickness_texture.is_some()) {
-                (false, false) => "",
-                (true, false) => ", thickness varied by procedural noise",
-                (false, true) => ", thickness varied by a texture",
-                (true, true) => ", thickness varied by procedural noise and a texture",
-            };
+            let noise = thickness_variation(thickness_noise.is_some(), thickness_texture.is_some());
             let what = if *free_standing {
                 "free-standing film"
             } else {
@@ -364,4 +372,14 @@ pub fn describe(models: &Models) -> String {
         s.push_str(&format!("  - {r}\n"));
     }
     s
+}
+
+/// The description's note on a film's spatially varying thickness.
+fn thickness_variation(noise: bool, texture: bool) -> &'static str {
+    match (noise, texture) {
+        (false, false) => "",
+        (true, false) => ", thickness varied by procedural noise",
+        (false, true) => ", thickness varied by a texture",
+        (true, true) => ", thickness varied by procedural noise and a texture",
+    }
 }
