@@ -7,7 +7,10 @@ mod common;
 use common::{mean_xyz, SUN_E as SUN};
 use glint::scene::RenderMode;
 
-/// A 2 × 2 grating quad (normal +z) seen from the unit direction `cam` at 10 m.
+/// A 2 × 2 grating quad (normal +z) seen from the unit direction `cam` at 10 m. The first axis is
+/// 0.05 µm deep: at 0.1 µm its e₀ = J₀(a)² is near its zero at 522 nm and rises 3.4× across the
+/// ±10 nm the view and the sun's disc admit, which makes order (0, 1)'s colour yellower than
+/// 550 nm's by design (an f64 model of the window gives x = 0.312 there, 0.304 at 0.05 µm).
 fn scene(cam: [f64; 3], crossed: &str) -> String {
     format!(
         r#"
@@ -22,7 +25,7 @@ fn scene(cam: [f64; 3], crossed: &str) -> String {
         ior = "al"
         profile = "sinusoidal"
         period = 1.6
-        height = 0.1
+        height = 0.05
         direction = [1.0, 0.0, 0.0]
         {crossed}
         [[shape]]
@@ -45,12 +48,11 @@ fn order_dir(m: f64, n: f64) -> [f64; 3] {
     [x, y, (1.0 - x * x - y * y).sqrt()]
 }
 
-/// NOT RUN BY DEFAULT: the `*_crossed` kernels' first (cold) lavapipe compile did not finish
-/// within 20 min on this machine's two loaded cores, so this render test is outside CI's budget
-/// until that compile is cut down. Run it with `cargo test --release --test crossed_grating --
-/// --ignored`.
+/// The render test of the crossed kernels. Their cold lavapipe compile takes minutes (about 7
+/// on two busy cores, the kernels' one-call-site structure, README "lavapipe's compile time").
+/// pc-sampling is checked for light only: its orders are widened by the 1.44° bound
+/// (bsdf/grating_pc.glsl), so the view takes in ~100 nm of spectrum (as in grating_render.rs).
 #[test]
-#[ignore = "the *_crossed kernels' cold lavapipe compile exceeds CI's budget (see the comment)"]
 fn crossed_orders_at_the_2d_grating_equation() {
     for (m, n) in [(0.0, 1.0), (1.0, 1.0)] {
         let cam = order_dir(m, n);
@@ -61,6 +63,9 @@ fn crossed_orders_at_the_2d_grating_equation() {
             let (x, y) = (xyz[0] / sum, xyz[1] / sum);
             println!("order ({m}, {n}), {mode:?}: Y = {:.4}, xy = ({x:.4}, {y:.4})", xyz[1]);
             assert!(xyz[1] > 0.01, "order ({m}, {n}) {mode:?}: dark, Y = {}", xyz[1]);
+            if mode == RenderMode::PcSampling {
+                continue;
+            }
             assert!(
                 (x - 0.3016).abs() < 0.05 && (y - 0.6923).abs() < 0.05,
                 "order ({m}, {n}) {mode:?}: colour xy = ({x}, {y}), expected 550 nm's (0.3016, 0.6923)"

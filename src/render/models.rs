@@ -129,7 +129,8 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
             };
             match mode {
                 RenderMode::RayOptics => format!("flat {base} (classical: no diffraction orders)"),
-                _ => format!(
+                _ => {
+                    format!(
                     "{} {}{:?} grating, period {} µm{}{}: {} diffraction orders (scalar thin phase screen), orders \
                      other than (0, 0) dispersive",
                     if grating.transmissive { "transmission" } else { "reflective" },
@@ -151,7 +152,8 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
                     } else {
                         "delta"
                     }
-                ),
+                )
+                }
             }
         }
         MaterialKind::Birefringent { slab, .. } => format!(
