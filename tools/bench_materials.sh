@@ -41,6 +41,36 @@ profile = "sinusoidal"
 period = 1.6
 height = 0.1
 direction = [1, 0, 0]'
+M[coated_grating]='type = "grating"
+ior = "al"
+coating_ior = 1.58
+profile = "sinusoidal"
+period = 1.6
+height = 0.07
+direction = [1, 0, 0]'
+M[transmission_grating]='type = "grating"
+ior = 1.5
+transmissive = true
+profile = "sinusoidal"
+period = 1.6
+height = 0.25
+direction = [1, 0, 0]'
+M[crossed_grating]='type = "grating"
+ior = "al"
+profile = "sinusoidal"
+period = 1.6
+height = 0.1
+direction = [1, 0, 0]
+crossed = { period = 1.2, height = 0.1, profile = "sinusoidal" }'
+M[coated_rough]='type = "coated_rough"
+ior = "cu"
+layers = [{ thickness = 110.0, ior = "cu2o" }]
+sigma_h = 0.03
+psd = { type = "abc", b = 4.0, c = 3.0 }'
+M[birefringent]='type = "birefringent"
+ior = "polycarbonate"
+thickness = 2000.0
+delta_n = 5e-4'
 extra=${GLINT_BENCH_EXTRA:-}   # more "name|toml" entries, ';;'-separated
 rest="$extra"
 while [ -n "$rest" ]; do
@@ -48,7 +78,8 @@ while [ -n "$rest" ]; do
   if [[ "$rest" == *";;"* ]]; then rest="${rest#*;;}"; else rest=""; fi
   [ -n "$p" ] && M[${p%%|*}]="${p#*|}"
 done
-names=(lambertian dielectric conductor rough_conductor rough_dielectric thin_film multilayer grating)
+names=(lambertian dielectric conductor rough_conductor rough_dielectric thin_film multilayer coated_rough birefringent
+       grating coated_grating transmission_grating crossed_grating)
 for k in "${!M[@]}"; do [[ " ${names[*]} " == *" $k "* ]] || names+=("$k"); done
 for name in "${names[@]}"; do
   cat > "$out/$name.toml" <<TOML
