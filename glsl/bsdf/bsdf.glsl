@@ -189,8 +189,9 @@ float bsdf_eval(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, 
     }
 #endif
     if (m.kind == MATERIAL_COATED_ROUGH) {
-        // Film at its packed thickness: this value only gates NEE (sample_bsdf.comp); the solve
-        // evaluates the lobe at the hit (bsdf_mueller).
+        // Film at its packed thickness: this value only gates NEE and sets the drawn direction's
+        // Russian-roulette weight (sample_bsdf.comp); the solve evaluates the lobe at the hit,
+        // with the position's thickness (bsdf_mueller).
         if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION)) return 0.0;
         LocalFrame f = local_frame(ns);
         vec2 eta = material_eta(m, lambda);

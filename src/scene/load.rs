@@ -338,6 +338,33 @@ impl Builder<'_> {
     }
 
     /// A rectangular profile's duty cycle in [0, 1] (default 0.5).
+    /// A crossed grating's second axis (`crossed = { period, height, profile, duty, angle }`);
+    /// `field` names the table (`material[i].crossed`).
+    fn crossed_axis(&self, c: &RawCrossedAxis, field: &str) -> R<CrossedAxis> {
+        let sub = |name: &str| format!("{field}.{name}");
+        let angle_deg = match &c.angle {
+            Some(a) => {
+                let x = self.num(a, &sub("angle"))?;
+                if !(x.abs() >= 1.0 && x.abs() <= 179.0) {
+                    return self.err(
+                        a.span(),
+                        &sub("angle"),
+                        format!("the axes must not be parallel: |angle| in [1, 179] degrees, got {x}"),
+                    );
+                }
+                x
+            }
+            None => 90.0,
+        };
+        Ok(CrossedAxis {
+            profile: self.grating_profile(c.profile.as_ref(), &sub("profile"))?,
+            period_um: self.positive(&c.period, &sub("period"))?,
+            height_um: self.non_negative(&c.height, &sub("height"))?,
+            duty: self.grating_duty(c.duty.as_ref(), &sub("duty"))?,
+            angle_deg,
+        })
+    }
+
     fn grating_duty(&self, d: Option<&S<f64>>, field: &str) -> R<f32> {
         match d {
             Some(d) => {
@@ -921,30 +948,7 @@ impl Builder<'_> {
                         let height_um = self.non_negative(m.height.as_ref().unwrap(), &f("height"))?;
                         let duty = self.grating_duty(m.duty.as_ref(), &f("duty"))?;
                         let crossed = match &m.crossed {
-                            Some(c) => {
-                                let c = c.get_ref();
-                                let angle_deg = match &c.angle {
-                                    Some(a) => {
-                                        let x = self.num(a, &f("crossed.angle"))?;
-                                        if !(x.abs() >= 1.0 && x.abs() <= 179.0) {
-                                            return self.err(
-                                                a.span(),
-                                                &f("crossed.angle"),
-                                                format!("the axes must not be parallel: |angle| in [1, 179] degrees, got {x}"),
-                                            );
-                                        }
-                                        x
-                                    }
-                                    None => 90.0,
-                                };
-                                Some(CrossedAxis {
-                                    profile: self.grating_profile(c.profile.as_ref(), &f("crossed.profile"))?,
-                                    period_um: self.positive(&c.period, &f("crossed.period"))?,
-                                    height_um: self.non_negative(&c.height, &f("crossed.height"))?,
-                                    duty: self.grating_duty(c.duty.as_ref(), &f("crossed.duty"))?,
-                                    angle_deg,
-                                })
-                            }
+                            Some(c) => Some(self.crossed_axis(c.get_ref(), &f("crossed"))?),
                             None => None,
                         };
                         let direction = match (&m.direction, &m.radial_center) {
