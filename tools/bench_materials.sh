@@ -55,12 +55,8 @@ profile = "sinusoidal"
 period = 1.6
 height = 0.25
 direction = [1, 0, 0]'
-M[crossed_grating]='type = "grating"
-ior = "al"
-profile = "sinusoidal"
-period = 1.6
-height = 0.1
-direction = [1, 0, 0]
+# The bare grating with a second axis.
+M[crossed_grating]="${M[grating]}"'
 crossed = { period = 1.2, height = 0.1, profile = "sinusoidal" }'
 M[coated_rough]='type = "coated_rough"
 ior = "cu"
