@@ -194,17 +194,19 @@ fn include_closure(glsl: &Path, src: &Path) -> Vec<(String, String)> {
             if name == "layout.glsl" {
                 continue;
             }
-            for dir in [&here, &glsl.to_path_buf()] {
-                let q = dir.join(name);
-                if q.is_file() {
-                    todo.push(q);
-                    break;
-                }
+            if let Some(q) = include_path(glsl, &here, name) {
+                todo.push(q);
             }
         }
         seen.insert(key, text);
     }
     seen.into_iter().collect()
+}
+
+/// The file an `#include "name"` names: the including file's folder first, then glsl/ (the one
+/// search order of the compiler's includer and of the rebuild tracking).
+fn include_path(glsl_root: &Path, here: &Path, name: &str) -> Option<std::path::PathBuf> {
+    [here, glsl_root].iter().map(|d| d.join(name)).find(|p| p.is_file())
 }
 
 fn resolve_include(
@@ -220,8 +222,7 @@ fn resolve_include(
         });
     }
     let here = Path::new(requester).parent().map(Path::to_path_buf).unwrap_or_default();
-    for dir in [here, glsl_root.to_path_buf()] {
-        let p = dir.join(requested);
+    if let Some(p) = include_path(glsl_root, &here, requested) {
         if let Ok(content) = std::fs::read_to_string(&p) {
             return Ok(shaderc::ResolvedInclude {
                 resolved_name: p.to_string_lossy().into(),

@@ -7,6 +7,12 @@
 //! interface's Fresnel split at ω_i. Also: zero depth = the smooth dielectric (values, sampling,
 //! pmfs), the light-side albedo (= 1: lossless), total internal reflection from inside, grazing
 //! directions, chi-square of the backward sampler against its pmf, and the loader's errors.
+//! pc-sampling's widened orders (glsl/bsdf/transmission_grating_pc.glsl): chi-square of the widened
+//! sampler against its pdf on both sides, unbiased weights, the narrow-bound limit = the delta
+//! orders, and finite values at extreme bounds, grazing and beyond the critical angle. The coated
+//! grating (glsl/bsdf/coated_transmission_grating.glsl): every lobe against an f64 composite of the
+//! coat's Fresnel factors and the coat-frame model, the light-side albedo, and chi-square of its
+//! sampler.
 mod common;
 use common::chi_square;
 use glint::gpu::KernelSet;
@@ -39,6 +45,10 @@ struct In {
     w: [f64; 3],
     w2: [f64; 3],
     gr: Gr,
+    /// pc-sampling's bound σ² (ops 3, 4).
+    var: f64,
+    /// The coat's index (0: none; ops 3 to 6).
+    nc: f64,
 }
 
 fn case(op: u32, gr: Gr, lam: f64, w: [f64; 3]) -> In {
@@ -52,6 +62,8 @@ fn case(op: u32, gr: Gr, lam: f64, w: [f64; 3]) -> In {
         w,
         w2: [0.0, 0.0, 1.0],
         gr,
+        var: 0.0,
+        nc: 0.0,
     }
 }
 
@@ -63,7 +75,7 @@ fn pack(c: &In) -> [V4; 8] {
         [if c.transmit { 1.0 } else { 0.0 }, c.m as f32, 0.0, c.u[1]],
         [f(c.w[0]), f(c.w[1]), f(c.w[2]), 0.0],
         [f(t.cos()), f(t.sin()), f(c.gr.period), f(c.gr.height)],
-        [c.gr.profile as f32, 0.5, 0.0, 0.0],
+        [c.gr.profile as f32, 0.5, f(c.var), f(c.nc)],
         [f(c.w2[0]), f(c.w2[1]), f(c.w2[2]), 0.0],
         [0.0; 4],
         [0.0; 4],
@@ -619,8 +631,8 @@ radiance = 1.0
     )
 }
 
-/// The loader: `transmissive = true` gives the flag and keeps a dispersive IOR dispersive;
-/// an absorbing IOR or a coat is an error naming the file, line and field.
+/// The loader: `transmissive = true` gives the flag and keeps a dispersive IOR dispersive, a coat
+/// adds the coated flag; an absorbing IOR or coat is an error naming the file, line and field.
 #[test]
 fn loader_accepts_transmissive_gratings_and_names_bad_fields() {
     use glint::scene::{load_str, MaterialKind};
@@ -639,6 +651,15 @@ fn loader_accepts_transmissive_gratings_and_names_bad_fields() {
     let g = glint::render::gpu_scene::materials(&s);
     assert_ne!(g[0].flags & glint::layout::MATERIAL_GRATING_TRANSMISSIVE, 0);
     assert_ne!(g[0].flags & glint::layout::MATERIAL_DISPERSIVE, 0);
+    // A coat on a transmission grating (coated_transmission_grating.glsl): both flags.
+    let c = load_str(
+        &scene_with("ior = 1.5\nperiod = 1.5\nheight = 0.1\ncoating_ior = 1.6\ntransmissive = true"),
+        p,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let cf = glint::render::gpu_scene::materials(&c)[0].flags;
+    assert_ne!(cf & glint::layout::MATERIAL_GRATING_TRANSMISSIVE, 0);
+    assert_ne!(cf & glint::layout::MATERIAL_GRATING_COATED, 0);
     let r = load_str(&scene_with("ior = 1.5\nperiod = 1.5\nheight = 0.1"), p).unwrap();
     assert_eq!(
         glint::render::gpu_scene::materials(&r)[0].flags & glint::layout::MATERIAL_GRATING_TRANSMISSIVE,
@@ -652,10 +673,10 @@ fn loader_accepts_transmissive_gratings_and_names_bad_fields() {
             "transparent dielectric",
         ),
         (
-            "ior = 1.5\nperiod = 1.5\nheight = 0.1\ncoating_ior = 1.6\ntransmissive = true",
+            "ior = 1.5\nperiod = 1.5\nheight = 0.1\ncoating_ior = \"al\"\ntransmissive = true",
             13,
             "material[0].coating_ior",
-            "cannot be coated",
+            "transparent dielectric",
         ),
         (
             "ior = 1.5\nperiod = 1.5\nheight = 0.1\ntransmissive = 1",
@@ -670,5 +691,514 @@ fn loader_accepts_transmissive_gratings_and_names_bad_fields() {
             .to_string();
         assert!(e.starts_with(&format!("tg.toml:{line}:")), "{e}");
         assert!(e.contains(field) && e.contains(msg), "{e}");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// pc-sampling's widened orders.
+
+/// pc-sampling's default bound: C_src Ω_g = 0.025 sr → σ² = 0.025/(4π²) (σ = 1.44°).
+const PC_VAR: f64 = 0.025 / (4.0 * PI * PI);
+
+/// (name, grating, λ, ω_o, σ², n_c) of the widened-sampler tests: both faces, both branches,
+/// bare (n_c = 0) and under a coat.
+fn pc_configs() -> Vec<(&'static str, Gr, f64, [f64; 3], f64, f64)> {
+    let sinus = Gr {
+        g_deg: 0.0,
+        period: 1.6,
+        height: 0.15,
+        profile: SINUS,
+    };
+    vec![
+        ("sinusoid, ω_o in the air at 20°, default bound", sinus, 550.0, dir(20.0, 30.0), PC_VAR, 0.0),
+        ("sinusoid, ω_o in the glass at 25°, default bound", sinus, 550.0, dir(155.0, 10.0), PC_VAR, 0.0),
+        (
+            "sinusoid under n_c = 1.6, ω_o in the air at 20°, default bound",
+            sinus,
+            550.0,
+            dir(20.0, 30.0),
+            PC_VAR,
+            1.6,
+        ),
+        (
+            "sinusoid under n_c = 1.6, ω_o in the glass at 25°, default bound",
+            sinus,
+            550.0,
+            dir(155.0, 10.0),
+            PC_VAR,
+            1.6,
+        ),
+        (
+            "rectangular, ω_o in the air at 50°, 4° bound",
+            Gr {
+                g_deg: 35.0,
+                period: 2.2,
+                height: 0.25,
+                profile: RECT,
+            },
+            480.0,
+            dir(50.0, 200.0),
+            4f64.to_radians().powi(2),
+            0.0,
+        ),
+    ]
+}
+
+/// Draws of op 3 (the widened sampler) for one configuration.
+fn pc_draws(gr: Gr, lam: f64, w: [f64; 3], var: f64, nc: f64, n: usize, rng: &mut Rng) -> Vec<In> {
+    (0..n)
+        .map(|_| {
+            let mut c = case(3, gr, lam, w);
+            c.var = var;
+            c.nc = nc;
+            c.u = [rng.next(), rng.next()];
+            c.w2 = [rng.next() as f64, rng.next() as f64, 0.0];
+            c
+        })
+        .collect()
+}
+
+/// Chi-square of the widened sampler against tgrating_pc_pdf: on each side, cells of 0.8σ in
+/// direction cosines over ±4σ about every sampled order's centre ω_i,m, one cell for the rest
+/// (elsewhere, and the sampler's failures); expectations from 3 × 3 midpoint quadrature of
+/// pdf / |cos θ_i|. The mean weight f |cos θ_i| / pdf of the draws in the cells is ∫ f dxy there.
+#[test]
+fn widened_sampler_follows_its_pdf() {
+    const N: usize = 60000;
+    const K: i64 = 10;
+    const Q: usize = 3;
+    let cfgs = pc_configs();
+    let alpha = chi_square::sidak(0.01, cfgs.len());
+    let mut rng = Rng(0x2545F4914F6CDD1D);
+    for &(name, gr, lam, w, var, nc) in &cfgs {
+        let out = run(&pc_draws(gr, lam, w, var, nc, N, &mut rng));
+        // Sampled order centres per side (side 1: the glass, z < 0).
+        let mut centres: Vec<(usize, i32, [f64; 2])> = Vec::new();
+        for o in &out {
+            let (side, m) = ((o[2][2] < 0.0) as usize, o[2][3] as i32);
+            if o[0][3] == 1.0 && !centres.iter().any(|c| c.0 == side && c.1 == m) {
+                centres.push((side, m, [o[2][0] as f64, o[2][1] as f64]));
+            }
+        }
+        let sigma = var.sqrt();
+        let half = 4.0 * sigma;
+        let cell = 2.0 * half / K as f64;
+        let mut cells = std::collections::HashMap::new();
+        let mut list = Vec::new();
+        for &(side, _, ctr) in &centres {
+            let (i0, j0) = (((ctr[0] - half) / cell).floor() as i64, ((ctr[1] - half) / cell).floor() as i64);
+            for i in i0..=i0 + K + 1 {
+                for j in j0..=j0 + K + 1 {
+                    let (cx, cy) = ((i as f64 + 0.5) * cell, (j as f64 + 0.5) * cell);
+                    let near = (cx - ctr[0]).abs() <= half && (cy - ctr[1]).abs() <= half;
+                    let inside = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
+                        .iter()
+                        .all(|(a, b)| ((i as f64 + a) * cell).powi(2) + ((j as f64 + b) * cell).powi(2) < 1.0);
+                    if near && inside && !cells.contains_key(&(side, i, j)) {
+                        cells.insert((side, i, j), list.len());
+                        list.push((side, i, j));
+                    }
+                }
+            }
+        }
+        let nb = list.len();
+        let assign = |o: &Out| -> usize {
+            let side = (o[0][2] < 0.0) as usize;
+            let (x, y) = (o[0][0] as f64, o[0][1] as f64);
+            *cells
+                .get(&(side, (x / cell).floor() as i64, (y / cell).floor() as i64))
+                .unwrap_or(&nb)
+        };
+        let mut probes = Vec::new();
+        for &(side, i, j) in &list {
+            for a in 0..Q {
+                for b in 0..Q {
+                    let (x, y) = (
+                        (i as f64 + (a as f64 + 0.5) / Q as f64) * cell,
+                        (j as f64 + (b as f64 + 0.5) / Q as f64) * cell,
+                    );
+                    let z = (1.0 - x * x - y * y).sqrt();
+                    let mut p = case(4, gr, lam, w);
+                    p.var = var;
+                    p.nc = nc;
+                    p.w2 = [x, y, if side == 1 { -z } else { z }];
+                    probes.push(p);
+                }
+            }
+        }
+        let pr = run(&probes);
+        let da = (cell / Q as f64).powi(2);
+        let mut exp = vec![0.0; nb + 1];
+        let mut fint = 0.0;
+        for (k, (p, o)) in probes.iter().zip(&pr).enumerate() {
+            assert!(finite(o) && o[0][0] >= 0.0 && o[0][1] >= 0.0, "{name}: probe {o:?}");
+            exp[k / (Q * Q)] += o[0][0] as f64 / p.w2[2].abs() * da * N as f64;
+            fint += o[0][1] as f64 * da;
+        }
+        let inner: f64 = exp[..nb].iter().sum();
+        exp[nb] = (N as f64 - inner).max(0.0);
+        let mut obs = vec![0.0; nb + 1];
+        let mut w_in = Vec::with_capacity(N);
+        for o in &out {
+            assert!(finite(o), "{name}: non-finite draw {o:?}");
+            if o[0][3] != 1.0 {
+                obs[nb] += 1.0;
+                w_in.push(0.0);
+                continue;
+            }
+            // f (and the weight) is 0 where a perturbed draw from the glass lands beyond the
+            // critical angle: the model transmits no order under TIR of the Snell direction.
+            assert!(o[1][0] > 0.0 && o[1][2] >= 0.0, "{name}: draw {o:?}");
+            // The drawn branch is the side's: transmission iff ω_i and ω_o are on opposite sides.
+            assert_eq!(o[1][3] == 1.0, (o[0][2] as f64) * w[2] < 0.0, "{name}: branch {o:?}");
+            let c = assign(o);
+            obs[c] += 1.0;
+            w_in.push(if c < nb { o[1][2] as f64 } else { 0.0 });
+        }
+        let wmean = w_in.iter().sum::<f64>() / N as f64;
+        let wsd = (w_in.iter().map(|x| (x - wmean).powi(2)).sum::<f64>() / (N * (N - 1)) as f64).sqrt();
+        let sides: Vec<usize> = centres.iter().map(|c| c.0).collect();
+        println!(
+            "{name}: {} order lobes ({} in the glass), ∫ f dxy over the cells {fint:.5}, mean weight there {wmean:.5} ± {wsd:.5}",
+            centres.len(),
+            sides.iter().filter(|&&s| s == 1).count()
+        );
+        assert!(
+            (wmean - fint).abs() < 4.0 * wsd + 3e-3 * fint,
+            "{name}: mean weight {wmean} vs ∫ f {fint}"
+        );
+        let r = chi_square::pearson(&obs, &exp, 5.0).unwrap_or_else(|e| panic!("{name}: {e}"));
+        println!(
+            "chi-square {name}: χ² = {:.2}, dof = {}, p = {:.4}; pdf mass in the cells {:.5}",
+            r.statistic,
+            r.dof,
+            r.p_value,
+            inner / N as f64
+        );
+        assert!(r.p_value > alpha, "{name}: p = {} < {alpha}", r.p_value);
+        assert!(sides.contains(&0) && sides.contains(&1), "{name}: lobes on one side only");
+        assert!(centres.len() >= 4, "{name}: only {} lobes sampled", centres.len());
+    }
+}
+
+/// In the narrow-bound limit the widened orders are the delta orders: at σ² = 1e-9 a draw's
+/// weight f_pc |cos θ_i| / pdf is its order's delta weight M₀₀ / pmf to 1e-2 (3e-2 within 1 % of
+/// the critical angle; all but 0.1 % of the draws) and the means agree to 1e-3. At the bound's σ²
+/// the mean moves by the variation of M_m across the lobes and by the parts of lobes cut off by the
+/// horizon or, inside the glass, by the critical angle, where the model transmits nothing (< 30 %;
+/// 21 % for the 4° bound at 50°).
+#[test]
+fn narrow_bound_limit_is_the_delta_grating() {
+    const N: usize = 40000;
+    let mut rng = Rng(0xD1B54A32D192ED03);
+    for (name, gr, lam, w, var, nc) in pc_configs() {
+        let mut means = Vec::new();
+        for v in [1e-9, var] {
+            let out = run(&pc_draws(gr, lam, w, v, nc, N, &mut rng));
+            let (mut sum, mut coh, mut off) = (0.0, 0.0, 0usize);
+            for o in &out {
+                assert!(finite(o), "{name}: non-finite {o:?}");
+                let x = if o[0][3] == 1.0 { o[1][2] as f64 } else { 0.0 };
+                assert!(x >= 0.0, "{name}: weight {o:?}");
+                sum += x;
+                coh += o[3][0] as f64;
+                // Per draw to 1 %: a wrong order, lobe normalisation or radiance factor is O(1).
+                // Finer is not an invariant here: f32 rounds a lobe's centre by ~1e-7 (0.3 % of
+                // the weight at σ = 3e-5, more under a coat's conversions), ê and Fresnel at
+                // grazing orders vary by 0.4 % across the lobe, and within 1 % of the critical
+                // angle (an order drawn from inside the glass) the Fresnel slope diverges: 3 %.
+                let wz = o[2][2] as f64;
+                let near_critical = wz < 0.0 && N_GLASS * (1.0 - wz * wz).sqrt() > 0.99;
+                let tol = if near_critical { 3e-2 } else { 1e-2 };
+                if v < 1e-6 && (x - o[3][0] as f64).abs() > tol * (1.0 + o[3][0] as f64) {
+                    if off < 5 {
+                        println!("{name}: draw off its delta weight: {:?}", &o[..4]);
+                    }
+                    off += 1;
+                }
+            }
+            let (mean, cm) = (sum / N as f64, coh / N as f64);
+            println!("{name}: σ² = {v:.2e}: mean weight {mean:.5}, delta {cm:.5}, draws off by > 1 %: {off}");
+            if v < 1e-6 {
+                assert!(off * 1000 < N, "{name}: {off} draws differ from their delta weight");
+                assert!((mean / cm - 1.0).abs() < 1e-3, "{name}: {mean} vs delta {cm}");
+            }
+            means.push(mean);
+        }
+        println!("{name}: widened / delta mean weight {:.4}", means[1] / means[0]);
+        assert!((means[1] / means[0] - 1.0).abs() < 0.3, "{name}: {} vs {}", means[1], means[0]);
+    }
+}
+
+/// Near-singular (σ² = 1e-14) and huge (σ² = 0.05) bounds, grazing ω_o on both faces and ω_o
+/// inside beyond the critical angle, bare and coated: every output finite, every pdf, f and
+/// weight ≥ 0.
+#[test]
+fn widened_extremes_are_finite() {
+    let mut rng = Rng(7);
+    let gr = Gr {
+        g_deg: 20.0,
+        period: 1.2,
+        height: 0.2,
+        profile: SINUS,
+    };
+    let mut cases = Vec::new();
+    for var in [1e-14, 0.05] {
+        for th in [0.0, 75.0, 89.5, 89.99, 130.0, 179.0, 90.5, 90.01] {
+            for nc in [0.0, 1.6] {
+                cases.extend(pc_draws(gr, 600.0, dir(th, 40.0), var, nc, 64, &mut rng));
+            }
+            for k in 0..64 {
+                let mut p = case(4, gr, 600.0, dir(th, 40.0));
+                p.var = var;
+                p.nc = if k % 2 == 0 { 0.0 } else { 1.6 };
+                let (x, y) = (rng.next() as f64 * 1.4 - 0.7, rng.next() as f64 * 1.4 - 0.7);
+                let z = (1.0 - x * x - y * y).max(0.0).sqrt();
+                p.w2 = [x, y, if rng.next() < 0.5 { -z } else { z }];
+                cases.push(p);
+            }
+        }
+    }
+    let out = run(&cases);
+    for (c, o) in cases.iter().zip(&out) {
+        assert!(finite(o), "non-finite {o:?} for σ² {} ω_o {:?}", c.var, c.w);
+        if c.op == 3 && o[0][3] == 1.0 {
+            assert!(o[1][0] >= 0.0 && o[1][1] >= 0.0 && o[1][2] >= 0.0, "negative {o:?}");
+        }
+        if c.op == 4 {
+            assert!(o[0][0] >= 0.0 && o[0][1] >= 0.0, "negative pdf/f {o:?}");
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The coated transmission grating (glsl/bsdf/coated_transmission_grating.glsl).
+
+const N_COAT: f64 = 1.6;
+
+/// s and p power reflectances at cos θ_i, η = η_t/η_i (1 under TIR).
+fn fresnel_sp(ci: f64, eta: f64) -> (f64, f64) {
+    let st2 = (1.0 - ci * ci) / (eta * eta);
+    if st2 >= 1.0 {
+        return (1.0, 1.0);
+    }
+    let ct = (1.0 - st2).sqrt();
+    let rs = (ci - eta * ct) / (ci + eta * ct);
+    let rp = (eta * ci - ct) / (eta * ci + ct);
+    (rs * rs, rp * rp)
+}
+
+/// The f64 composite of an in-plane order (ĝ in the plane of incidence, so s and p never mix):
+/// T_in (air → coat) · the coat-frame order (λ/n_c, n/n_c: the uncoated model) · T_out (coat →
+/// air), each s/p power factor in radiance form, plus the top reflection on the specular lobe.
+/// Returns (ω_o outside, M₀₀); None if evanescent or trapped in the coat.
+fn model_coated(gr: Gr, lam: f64, n: f64, nc: f64, wi: [f64; 3], transmit: bool, m: i32) -> Option<([f64; 3], f64)> {
+    let into = |w: [f64; 3]| {
+        let (x, y) = (w[0] / nc, w[1] / nc);
+        [x, y, (1.0 - x * x - y * y).sqrt()]
+    };
+    let wic = if wi[2] > 0.0 { into(wi) } else { wi };
+    let (woc, e, _) = model_order(gr, lam / nc, n / nc, wic, transmit, m)?;
+    let wo = if woc[2] > 0.0 {
+        let (x, y) = (woc[0] * nc, woc[1] * nc);
+        if x * x + y * y >= 1.0 {
+            return None; // trapped in the coat
+        }
+        [x, y, (1.0 - x * x - y * y).sqrt()]
+    } else {
+        woc
+    };
+    let (ei, ex) = sides(wic, n / nc);
+    let (gs, gp) = {
+        let (rs, rp) = fresnel_sp(wic[2].abs(), ex / ei);
+        if transmit {
+            let k = (ex / ei).powi(2);
+            ((1.0 - rs) * k, (1.0 - rp) * k)
+        } else {
+            (rs, rp)
+        }
+    };
+    let (tis, tip) = if wi[2] > 0.0 {
+        let (rs, rp) = fresnel_sp(wi[2], nc);
+        ((1.0 - rs) * nc * nc, (1.0 - rp) * nc * nc)
+    } else {
+        (1.0, 1.0)
+    };
+    let (tos, top) = if wo[2] > 0.0 {
+        let (rs, rp) = fresnel_sp(woc[2], 1.0 / nc);
+        ((1.0 - rs) / (nc * nc), (1.0 - rp) / (nc * nc))
+    } else {
+        (1.0, 1.0)
+    };
+    let mut m00 = 0.5 * e * (tis * gs * tos + tip * gp * top);
+    if !transmit && m == 0 && wi[2] > 0.0 {
+        let (rs, rp) = fresnel_sp(wi[2], nc);
+        m00 += 0.5 * (rs + rp);
+    }
+    Some((wo, m00))
+}
+
+/// The coated lobes against the f64 composite, in the plane of incidence, from the air and from
+/// the glass, every order of both branches; the light-side albedo is their power sum (plus the
+/// top reflection), ≤ 1, and < 1 by what the single-pass coat drops.
+#[test]
+fn coated_lobes_match_the_f64_composite() {
+    let grs = [
+        Gr {
+            g_deg: 0.0,
+            period: 1.6,
+            height: 0.15,
+            profile: SINUS,
+        },
+        Gr {
+            g_deg: 0.0,
+            period: 1.0,
+            height: 0.4,
+            profile: SAW_RISE,
+        },
+    ];
+    let mut cases = Vec::new();
+    let mut want = Vec::new();
+    let mut albedo_want = Vec::new();
+    for gr in grs {
+        for lam in [450.0, 600.0] {
+            // (150° would send m = −2 of λ = 600 nm exactly along the surface, a measure-zero
+            // direction whose side the lobe cannot tell: 148°.)
+            for th in [0.0, 30.0, 65.0, 148.0, 170.0] {
+                let wi = dir(th, 0.0);
+                let mut total = 0.0;
+                if wi[2] > 0.0 {
+                    let (rs, rp) = fresnel_sp(wi[2], N_COAT);
+                    total += 0.5 * (rs + rp);
+                }
+                for transmit in [false, true] {
+                    for m in -15..=15 {
+                        let Some((wo, m00)) = model_coated(gr, lam, N_GLASS, N_COAT, wi, transmit, m) else {
+                            continue;
+                        };
+                        let (ei, _) = sides(wi, N_GLASS);
+                        let (eo, _) = sides(wo, N_GLASS);
+                        let top = if !transmit && m == 0 && wi[2] > 0.0 {
+                            let (rs, rp) = fresnel_sp(wi[2], N_COAT);
+                            0.5 * (rs + rp)
+                        } else {
+                            0.0
+                        };
+                        total += (m00 - top) * (ei / eo).powi(2);
+                        let mut c = case(6, gr, lam, wo);
+                        c.nc = N_COAT;
+                        c.w2 = wi;
+                        c.transmit = transmit;
+                        c.m = m;
+                        cases.push(c);
+                        want.push((th, lam, transmit, m, m00));
+                    }
+                }
+                let mut c = case(6, gr, lam, wi);
+                c.nc = N_COAT;
+                cases.push(c);
+                want.push((th, lam, false, 99, f64::NAN));
+                albedo_want.push((th, lam, total));
+            }
+        }
+    }
+    let out = run(&cases);
+    let mut worst: f64 = 0.0;
+    let mut albedos = albedo_want.iter();
+    for (o, &(th, lam, transmit, m, m00)) in out.iter().zip(&want) {
+        assert!(finite(o), "non-finite {o:?}");
+        if m == 99 {
+            let &(_, _, a) = albedos.next().unwrap();
+            let got = o[0][0] as f64;
+            println!("θ_i = {th}°, λ = {lam}: albedo {got:.6} (model {a:.6}), {} orders", o[0][1]);
+            assert!((got - a).abs() < 2e-5 + 1e-4 * a, "albedo at θ_i {th}, λ {lam}: {got} vs {a}");
+            assert!(got <= 1.0 + 1e-5, "albedo {got} > 1");
+            continue;
+        }
+        let got = o[1][0] as f64;
+        let err = (got - m00).abs() / (1e-3 + m00);
+        worst = worst.max(err);
+        assert!(
+            (got - m00).abs() < 2e-6 + 2e-4 * m00,
+            "θ_i {th}, λ {lam}, transmit {transmit}, m {m}: M₀₀ {got} vs model {m00}"
+        );
+    }
+    println!("coated lobes vs the f64 composite: worst relative error {worst:.2e} over {} lobes", want.len());
+}
+
+/// Chi-square of the coated backward sampler's (top/branch, order) frequencies against
+/// ctgrating_pmf, with one cell for the draws that fail (orders trapped in the coat); the
+/// sampler's pmf is the pmf function's, and every weight M₀₀/pmf is finite.
+#[test]
+fn coated_sampler_matches_its_pmf() {
+    const N: usize = 20000;
+    const M: i32 = 12;
+    let sinus = Gr {
+        g_deg: 25.0,
+        period: 1.6,
+        height: 0.15,
+        profile: SINUS,
+    };
+    let configs = [
+        ("coated sinusoid, air side 20°", sinus, 550.0, dir(20.0, 30.0)),
+        ("coated sinusoid, air side 75°", sinus, 480.0, dir(75.0, 200.0)),
+        ("coated sinusoid, glass side 25°", sinus, 550.0, dir(155.0, 10.0)),
+    ];
+    let mut cases = Vec::new();
+    let mut rng = Rng(0x853C49E6748FEA9B);
+    for &(_, gr, lam, w) in &configs {
+        for _ in 0..N {
+            let mut c = case(5, gr, lam, w);
+            c.nc = N_COAT;
+            c.u = [rng.next(), rng.next()];
+            cases.push(c);
+        }
+    }
+    let ns = cases.len();
+    for &(_, gr, lam, w) in &configs {
+        for transmit in [false, true] {
+            for m in -M..=M {
+                let mut c = case(5, gr, lam, w);
+                c.nc = N_COAT;
+                c.transmit = transmit;
+                c.m = m;
+                cases.push(c);
+            }
+        }
+    }
+    let out = run(&cases);
+    let alpha = chi_square::sidak(0.01, configs.len());
+    let cells = 2 * (2 * M + 1) as usize;
+    for (ci, &(name, ..)) in configs.iter().enumerate() {
+        let pmf: Vec<f64> = (0..cells).map(|j| out[ns + ci * cells + j][2][0] as f64).collect();
+        let total: f64 = pmf.iter().sum();
+        assert!(total <= 1.0 + 1e-5 && total > 0.5, "{name}: Σ pmf = {total}");
+        let mut obs = vec![0.0; cells + 1];
+        for o in &out[ci * N..(ci + 1) * N] {
+            assert!(finite(o), "{name}: non-finite");
+            if o[0][0] != 1.0 {
+                obs[cells] += 1.0;
+                continue;
+            }
+            let m = o[0][2] as i32;
+            let j = (o[0][1] as usize) * (2 * M + 1) as usize + (m + M) as usize;
+            obs[j] += 1.0;
+            let (p, q) = (o[0][3] as f64, o[1][3] as f64);
+            assert!(
+                (p - pmf[j]).abs() < 1e-5 && (p - q).abs() < 1e-5,
+                "{name}: sampler pmf {p} vs {} / {q}",
+                pmf[j]
+            );
+            let w = o[3][0] as f64 / p;
+            assert!(w.is_finite() && w > 0.0, "{name}: weight {w} ({o:?})");
+        }
+        let mut exp: Vec<f64> = pmf.iter().map(|p| p * N as f64).collect();
+        exp.push((1.0 - total).max(0.0) * N as f64);
+        let r = chi_square::pearson(&obs, &exp, 5.0).unwrap_or_else(|e| panic!("{name}: {e}"));
+        println!(
+            "chi-square {name}: Σ pmf = {total:.5} (failures {}), χ² = {:.2}, dof = {}, p = {:.4}",
+            obs[cells], r.statistic, r.dof, r.p_value
+        );
+        assert!(r.p_value > alpha, "{name}: p = {} < {alpha}", r.p_value);
     }
 }

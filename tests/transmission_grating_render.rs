@@ -3,7 +3,9 @@
 //! light at normal incidence. Below the slab the transmitted orders leave at the AIR grating
 //! equation angles sin θ_m = sin θ_i + m λ/Λ (the flat exit face undoes the glass's index): a
 //! camera at the first- and second-order angles of 550 nm sees the slab in that colour, one at 5°
-//! (no visible order) sees it dark, and ray-optics renders a plain slab (dark off the axis). A
+//! (no visible order) sees it dark, and ray-optics renders a plain slab (dark off the axis);
+//! pc-sampling's widened orders light the slab at the first-order angle in a broad green; under a
+//! coat the orders leave at the same angles. A
 //! slab whose grating has zero depth renders exactly as the smooth-dielectric slab.
 mod common;
 use common::{mean_xyz, SUN_E as SUN};
@@ -24,6 +26,16 @@ fn slab_scene(cam_deg: f64, height: f64, light: &str, top: &str) -> String {
         name = "grating"
         type = "grating"
         ior = 1.5
+        profile = "sinusoidal"
+        period = 1.6
+        height = {height}
+        direction = [1.0, 0.0, 0.0]
+        transmissive = true
+        [[material]]
+        name = "coated"
+        type = "grating"
+        ior = 1.5
+        coating_ior = 1.6
         profile = "sinusoidal"
         period = 1.6
         height = {height}
@@ -60,7 +72,6 @@ fn transmitted_orders_leave_the_slab_at_the_air_grating_angles() {
         (1.0, "first", RenderMode::SampleSolve),
         (2.0, "second", RenderMode::SampleSolve),
         (1.0, "first (coherent)", RenderMode::Coherent),
-        (1.0, "first (pc-sampling)", RenderMode::PcSampling),
     ] {
         let theta = (order * 0.55f64 / 1.6).asin().to_degrees();
         let xyz = mean_xyz(&run(&slab_scene(theta, 0.2, SUN, "grating"), 1024, mode));
@@ -73,6 +84,18 @@ fn transmitted_orders_leave_the_slab_at_the_air_grating_angles() {
             "{what} order colour xy = ({x}, {y})"
         );
     }
+    // Under a coat (n_c = 1.6) the orders leave at the same air angles (the coat cancels in the
+    // tangential relation: coated_transmission_grating.glsl).
+    let theta = (0.55f64 / 1.6).asin().to_degrees();
+    let coated = mean_xyz(&run(&slab_scene(theta, 0.2, SUN, "coated"), 1024, RenderMode::SampleSolve));
+    let sum = coated[0] + coated[1] + coated[2];
+    let (x, y) = (coated[0] / sum, coated[1] / sum);
+    println!("coated first order at {theta:.2}°: Y = {:.4}, xy = ({x:.4}, {y:.4})", coated[1]);
+    assert!(coated[1] > 0.05, "coated: the slab is dark at {theta:.2}°");
+    assert!(
+        (x - 0.3016).abs() < 0.04 && (y - 0.6923).abs() < 0.04,
+        "coated first order colour xy = ({x}, {y})"
+    );
     // At 5° no visible wavelength has an order toward the camera (m = 1 needs λ = 139 nm).
     let dark = mean_xyz(&run(
         &slab_scene(5.0, 0.2, SUN, "grating"),
@@ -81,6 +104,24 @@ fn transmitted_orders_leave_the_slab_at_the_air_grating_angles() {
     ));
     println!("5°: Y = {:.2e}", dark[1]);
     assert!(dark[1] < 1e-4, "Y = {} at 5°", dark[1]);
+    // pc-sampling widens every order by its bound (σ = 1.44° in direction cosines, i.e. ±40 nm of
+    // λ at the first order of Λ = 1.6 µm: transmission_grating_pc.glsl), so the slab is lit at the
+    // first-order angle, in a broad green rather than 550 nm's colour, and still dark at 5°
+    // (λ = 139 nm is 10σ from the visible).
+    let theta = (0.55f64 / 1.6).asin().to_degrees();
+    let lit = mean_xyz(&run(&slab_scene(theta, 0.2, SUN, "grating"), 1024, RenderMode::PcSampling));
+    let sum = lit[0] + lit[1] + lit[2];
+    println!(
+        "pc-sampling first order at {theta:.2}°: Y = {:.4}, xy = ({:.4}, {:.4})",
+        lit[1],
+        lit[0] / sum,
+        lit[1] / sum
+    );
+    assert!(lit[1] > 0.05, "pc-sampling: the slab is dark at {theta:.2}°: Y = {}", lit[1]);
+    assert!(lit[1] / sum > 0.45 && lit[1] > lit[0] && lit[1] > lit[2], "pc-sampling: not green: {lit:?}");
+    let pc_dark = mean_xyz(&run(&slab_scene(5.0, 0.2, SUN, "grating"), 256, RenderMode::PcSampling));
+    println!("pc-sampling 5°: Y = {:.2e}", pc_dark[1]);
+    assert!(pc_dark[1] < 1e-3 * lit[1], "pc-sampling: Y = {} at 5°", pc_dark[1]);
     // ray-optics: a plain slab, nothing off the axis.
     let flat = mean_xyz(&run(
         &slab_scene((0.55f64 / 1.6).asin().to_degrees(), 0.2, SUN, "grating"),

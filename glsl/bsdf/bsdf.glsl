@@ -27,7 +27,7 @@
 #include "bsdf/coated_rough.glsl"
 #ifndef GLINT_NO_GRATING
 #include "bsdf/grating_bsdf.glsl"
-#include "bsdf/transmission_grating.glsl"
+#include "bsdf/transmission_grating_bsdf.glsl"
 #endif
 #endif
 
@@ -46,8 +46,8 @@ bool grating_pc_widened(GpuMaterial m) {
 #ifdef GLINT_NO_GRATING
     return false;
 #else
-    // Transmission gratings keep their delta orders (bsdf/transmission_grating.glsl).
-    return m.kind == MATERIAL_GRATING && (m.flags & MATERIAL_GRATING_TRANSMISSIVE) == 0u && mode_pc_sampling();
+    // Reflective (bsdf/grating_pc.glsl) and transmissive (bsdf/transmission_grating_pc.glsl).
+    return m.kind == MATERIAL_GRATING && mode_pc_sampling();
 #endif
 }
 
@@ -179,6 +179,15 @@ float bsdf_eval(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, 
 #ifndef GLINT_LAMBERTIAN_ONLY
     m = coated_or_bare(m);
 #ifndef GLINT_NO_GRATING
+    if (grating_pc_widened(m) && tgrating_transmissive(m)) {
+        uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+        if (!geometric_side_ok(ng, wo, wi, lobe)) return 0.0;
+        LocalFrame f = local_frame(ns);
+        vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
+        return tgrating_bsdf_mueller(grating_at(m, p, f.t, f.b), lambda, material_eta(m, lambda).x,
+                                     grating_coat_or_air(m, lambda), wo_l, wi_l, lobe, false,
+                                     interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)), grating_pc_bound_variance())[0][0];
+    }
     if (grating_pc_widened(m)) {
         if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION)) return 0.0;
         LocalFrame f = local_frame(ns);
@@ -228,6 +237,13 @@ float bsdf_pdf(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, v
 #ifndef GLINT_LAMBERTIAN_ONLY
     m = coated_or_bare(m);
 #ifndef GLINT_NO_GRATING
+    if (grating_pc_widened(m) && tgrating_transmissive(m)) {
+        uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+        if (!geometric_side_ok(ng, wo, wi, lobe)) return 0.0;
+        LocalFrame f = local_frame(ns);
+        return tgrating_pc_pdf(grating_at(m, p, f.t, f.b), lambda, material_eta(m, lambda).x,
+                               grating_coat_or_air(m, lambda), to_local(f, wo), to_local(f, wi), grating_pc_bound_variance());
+    }
     if (grating_pc_widened(m)) {
         if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION)) return 0.0;
         LocalFrame f = local_frame(ns);
@@ -314,15 +330,29 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
         s.pdf = 1.0;
         s.weight = M[0][0];
 #ifndef GLINT_NO_GRATING
+    } else if (m.kind == MATERIAL_GRATING && tgrating_transmissive(m) && grating_pc_widened(m)) {
+        // pc-sampling: the drawn order's lobe (bsdf/transmission_grating_pc.glsl).
+        bool transmit;
+        vec3 wi_m;
+        ivec2 mn;
+        float pmf;
+        if (!tgrating_pc_sample(grating_at(m, p, f.t, f.b), lambda, eta.x, grating_coat_or_air(m, lambda), wo_l, u.xy,
+                                u.zw, grating_pc_bound_variance(), wi_l, transmit, wi_m, mn, pmf)) return false;
+        s.lobe = transmit ? LOBE_TRANSMISSION : LOBE_REFLECTION;
+        s.pdf = BSDF_PDF_BY_CALLER;  // the order mixture's density: bsdf_pdf
     } else if (m.kind == MATERIAL_GRATING && tgrating_transmissive(m)) {
-        // Delta orders in sample-solve, coherent and pc-sampling alike; ray-optics: the smooth dielectric.
+        // Delta orders in sample-solve and coherent; ray-optics: the smooth dielectric.
         float pmf;
         uint bits;
         Grating gr = grating_at(m, p, f.t, f.b);
-        if (!tgrating_bsdf_sample(gr, lambda, eta.x, wo_l, u.xy, mode_ray_optics(), wi_l, pmf, bits)) return false;
+        float nc = grating_coat_or_air(m, lambda);
+        if (!tgrating_bsdf_sample(gr, lambda, eta.x, nc, wo_l, u.xy, mode_ray_optics(), wi_l, pmf, bits)) return false;
         s.lobe = bits | LOBE_DELTA_BIT;
         s.pdf = pmf;
-        s.weight = tgrating_bsdf_mueller(gr, lambda, eta.x, wo_l, wi_l, bits, mode_ray_optics())[0][0] / pmf;
+        // M₀₀ does not depend on the frames' s axis.
+        s.weight = tgrating_bsdf_mueller(gr, lambda, eta.x, nc, wo_l, wi_l, bits, mode_ray_optics(),
+                                         interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)), 0.0)[0][0] /
+                   pmf;
     } else if (m.kind == MATERIAL_GRATING) {
         float pmf;
         uint bits;
@@ -450,8 +480,11 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
     if (m.kind == MATERIAL_GRATING && tgrating_transmissive(m)) {
         if (!geometric_side_ok(ng, wo, wi, lobe_bits & 255u)) return mat4(0.0);
         LocalFrame f = local_frame(ns);
-        return tgrating_bsdf_mueller(grating_at(m, p, f.t, f.b), lambda, material_eta(m, lambda).x, to_local(f, wo),
-                                     to_local(f, wi), lobe_bits & ~LOBE_DELTA_BIT, mode_ray_optics());
+        // A non-delta lobe is pc-sampling's widened orders (bsdf/transmission_grating_pc.glsl).
+        float var = (lobe_bits & LOBE_DELTA_BIT) == 0u ? grating_pc_bound_variance() : 0.0;
+        return tgrating_bsdf_mueller(grating_at(m, p, f.t, f.b), lambda, material_eta(m, lambda).x,
+                                     grating_coat_or_air(m, lambda), to_local(f, wo), to_local(f, wi),
+                                     lobe_bits & ~LOBE_DELTA_BIT, mode_ray_optics(), to_local(f, e1), var);
     }
     if (m.kind == MATERIAL_GRATING) {
         if (!geometric_side_ok(ng, wo, wi, lobe_bits & 255u)) return mat4(0.0);
@@ -523,7 +556,8 @@ float bsdf_lobe_density(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, v
     if (m.kind == MATERIAL_SMOOTH_CONDUCTOR) return 1.0;
 #ifndef GLINT_NO_GRATING
     if (m.kind == MATERIAL_GRATING && tgrating_transmissive(m)) {
-        return tgrating_bsdf_pmf(grating_at(m, p, f.t, f.b), lambda, eta.x, wo_l, lobe_bits, mode_ray_optics());
+        return tgrating_bsdf_pmf(grating_at(m, p, f.t, f.b), lambda, eta.x, grating_coat_or_air(m, lambda), wo_l,
+                                 lobe_bits, mode_ray_optics());
     }
     if (m.kind == MATERIAL_GRATING) {
         return grating_bsdf_pmf(m, grating_at(m, p, f.t, f.b), lambda, wo_l, lobe_bits, mode_ray_optics());

@@ -140,26 +140,28 @@ ivec2 grating_line_range(vec2 c, vec2 s) {
     return ivec2(max(lo, -GRATING_MAX_ORDER), min(hi, GRATING_MAX_ORDER));
 }
 
+// Crossed lattice: the k of every line {c + k s + t ĝ_other} (t real) that meets the unit disk,
+// from the lines' distance to the origin along ĝ_other⊥ (clamped to GRATING_CROSSED_MAX_ORDER).
+ivec2 grating_lattice_line_range(vec2 c, vec2 s, vec2 g_other) {
+    vec2 nrm = vec2(-g_other.y, g_other.x);
+    ivec2 r = grating_line_range(vec2(dot(c, nrm), 0.0), vec2(dot(s, nrm), 0.0));
+    return ivec2(max(r.x, -GRATING_CROSSED_MAX_ORDER), min(r.y, GRATING_CROSSED_MAX_ORDER));
+}
+
 // Propagating range of the first index m. 1D: the orders with |xy| ≤ 1. Crossed: the m whose
 // line {xy_m + t ĝ₂ q₂} meets the unit disk (the n range per m is grating_n_range).
 ivec2 grating_m_range(Grating gr, float lambda_nm, float eta_near, float eta_far, vec3 w) {
     vec2 c = -eta_near * w.xy / eta_far;
     vec2 s1 = (lambda_nm * 1e-3 / (gr.a1.period_um * eta_far)) * gr.a1.g;
     if (!grating_crossed(gr)) return grating_line_range(c, s1);
-    // Distance of the line to the origin along ĝ₂⊥ (unit normal of ĝ₂).
-    vec2 nrm = vec2(-gr.a2.g.y, gr.a2.g.x);
-    ivec2 r = grating_line_range(vec2(dot(c, nrm), 0.0), vec2(dot(s1, nrm), 0.0));
-    return ivec2(max(r.x, -GRATING_CROSSED_MAX_ORDER), min(r.y, GRATING_CROSSED_MAX_ORDER));
+    return grating_lattice_line_range(c, s1, gr.a2.g);
 }
 
 // The n of every order (m, n) that propagates, whatever m: the n whose line {xy_n + t ĝ₁ q₁}
 // meets the unit disk (a superset of the union of the grating_n_range over m; crossed only).
 ivec2 grating_n_range_any_m(Grating gr, float lambda_nm, float eta_near, float eta_far, vec3 w) {
-    vec2 c = -eta_near * w.xy / eta_far;
     vec2 s2 = (lambda_nm * 1e-3 / (gr.a2.period_um * eta_far)) * gr.a2.g;
-    vec2 nrm = vec2(-gr.a1.g.y, gr.a1.g.x);
-    ivec2 r = grating_line_range(vec2(dot(c, nrm), 0.0), vec2(dot(s2, nrm), 0.0));
-    return ivec2(max(r.x, -GRATING_CROSSED_MAX_ORDER), min(r.y, GRATING_CROSSED_MAX_ORDER));
+    return grating_lattice_line_range(-eta_near * w.xy / eta_far, s2, gr.a1.g);
 }
 
 ivec2 grating_n_range(Grating gr, float lambda_nm, float eta_near, float eta_far, vec3 w, int m) {

@@ -46,9 +46,10 @@
 // The recorded lobe: SMOOTH_LOBE_REFLECTION / _TRANSMISSION (= LOBE_REFLECTION / _TRANSMISSION) |
 // order bits (grating_lobe_bits); the caller adds LOBE_DELTA_BIT. Orders m ≠ 0 are dispersive
 // deltas (§2.2); so is the m = 0 transmission through a dispersive n (solve.comp path_models).
-// Modes: sample-solve, coherent and pc-sampling use these delta orders (pc-sampling keeps them
-// delta, as coherent: its partially-coherent widening is the solve's D transform, §5.5);
-// ray-optics uses the smooth dielectric (order bits (0, 0)).
+// Modes: sample-solve and coherent use these delta orders (sample-solve's partial coherence acts
+// through the solve's D transform, §5.5); pc-sampling widens them into lobes under its global
+// bound (transmission_grating_pc.glsl); ray-optics uses the smooth dielectric (order bits (0, 0)).
+// Entry points: transmission_grating_bsdf.glsl.
 #ifndef GLINT_BSDF_TRANSMISSION_GRATING_GLSL
 #define GLINT_BSDF_TRANSMISSION_GRATING_GLSL
 #include "spectral/spectrum.glsl"
@@ -117,29 +118,45 @@ float tgrating_backward_b(Grating gr, float lambda_nm, float n, vec3 wo, bool tr
 }
 
 // One branch's sums over the orders reaching ω_o: returns S = Σ b_m; b₀₀, W = Σ b_m × split, and
-// b of the order `target` (0 if unreachable; the pmf's, in the same pass).
+// b of the order `target` (0 if unreachable; the pmf's, in the same pass). With var > 0, also the
+// widened sampler's order mixture at the probe ω_i (transmission_grating_pc.glsl) when it lies on
+// this branch's side: A = Σ_{m ≠ 0} b_m N₂(ω_i,xy − ω_i,m,xy; var), N0 = N₂ of order 0, over the
+// orders whose ω_i,m can come from outside a coat of index nc (exterior side: |nc ω_i,m,xy| < 1;
+// nc = 1: every order).
 float tgrating_backward_sums_at(Grating gr, float lambda_nm, float n, vec3 wo, bool transmit, ivec2 target,
-                                out float b0, out float W, out float b_target) {
+                                vec3 wi_probe, float var, float nc, out float b0, out float W, out float b_target,
+                                out float A, out float N0) {
     vec2 e = tgrating_backward_indices(wo, n, transmit);
     ivec2 mr = grating_m_range(gr, lambda_nm, e.x, e.y, wo);
     float s = 0.0;
     b0 = 0.0;
     W = 0.0;
     b_target = 0.0;
+    A = 0.0;
+    N0 = 0.0;
+    bool probe = var > 0.0 && (transmit ? wo.z * wi_probe.z < 0.0 : wo.z * wi_probe.z > 0.0);
     for (int m = mr.x; m <= mr.y; m++) {
         ivec2 nr = grating_n_range(gr, lambda_nm, e.x, e.y, wo, m);
         for (int k = nr.x; k <= nr.y; k++) {
             vec3 wi;
             float b = tgrating_backward_b(gr, lambda_nm, n, wo, transmit, ivec2(m, k), wi);
-            if (m == 0 && k == 0) b0 = b;
+            bool dispersive = grating_order_dispersive(ivec2(m, k));
+            if (!dispersive) b0 = b;
             if (ivec2(m, k) == target) b_target = b;
             s += b;
             // The m = 0 refraction's split is taken at ω_o, 1 − F(ω_o) (= 1 − F(ω_i) by reciprocity, §6.1
             // smooth_dielectric_fresnel): F(ω_i) inside near the critical angle recomputes the grazing
             // cosine in f32 (4.7e-5 off at ω_o 89.5° from the normal).
-            float split = transmit && !grating_order_dispersive(ivec2(m, k)) ? 1.0 - smooth_dielectric_fresnel(wo, n)
-                                                                             : tgrating_split(wi, n, transmit);
+            float split = transmit && !dispersive ? 1.0 - smooth_dielectric_fresnel(wo, n) : tgrating_split(wi, n, transmit);
             W += b * split;
+            if (probe && b > 0.0 && (wi.z < 0.0 || grating_propagates(nc * wi.xy))) {
+                float g = grating_pc_gauss(wi_probe.xy - wi.xy, var);
+                if (dispersive) {
+                    A += g * b;
+                } else {
+                    N0 = g;
+                }
+            }
         }
     }
     return s;
@@ -147,22 +164,27 @@ float tgrating_backward_sums_at(Grating gr, float lambda_nm, float n, vec3 wo, b
 
 float tgrating_backward_sums(Grating gr, float lambda_nm, float n, vec3 wo, bool transmit, out float b0,
                              out float W) {
-    float unused;
-    return tgrating_backward_sums_at(gr, lambda_nm, n, wo, transmit, ivec2(0), b0, W, unused);
+    float unused, a, n0;
+    return tgrating_backward_sums_at(gr, lambda_nm, n, wo, transmit, ivec2(0), vec3(0.0), 0.0, 1.0, b0, W, unused, a,
+                                     n0);
 }
 
-// Both branches' sums (S, b₀₀, W per branch: .x reflection, .y transmission) and b of `target` in
-// the branch `transmit`, in one loop over the branch: one inlined copy of the order code.
-void tgrating_both_sums(Grating gr, float lambda_nm, float n, vec3 wo, bool transmit, ivec2 target, out vec2 S,
-                        out vec2 b0, out vec2 W, out float b_target) {
+// Both branches' sums (S, b₀₀, W per branch: .x reflection, .y transmission), b of `target` in
+// the branch `transmit`, and the probe's A, N0 (var > 0: from the branch of the probe's side, nc
+// as tgrating_backward_sums_at), in one loop over the branch: one inlined copy of the order code.
+void tgrating_both_sums(Grating gr, float lambda_nm, float n, vec3 wo, bool transmit, ivec2 target, vec3 wi_probe,
+                        float var, float nc, out vec2 S, out vec2 b0, out vec2 W, out float b_target, out float A,
+                        out float N0) {
     S = vec2(0.0);
     b0 = vec2(0.0);
     W = vec2(0.0);
     b_target = 0.0;
+    A = 0.0;
+    N0 = 0.0;
     [[dont_unroll]] for (int t = 0; t < 2; t++) {
         bool tr = t == 1;
-        float sb0, sw, sbt;
-        float ss = tgrating_backward_sums_at(gr, lambda_nm, n, wo, tr, target, sb0, sw, sbt);
+        float sb0, sw, sbt, sa, sn0;
+        float ss = tgrating_backward_sums_at(gr, lambda_nm, n, wo, tr, target, wi_probe, var, nc, sb0, sw, sbt, sa, sn0);
         if (tr) {
             S.y = ss;
             b0.y = sb0;
@@ -173,6 +195,8 @@ void tgrating_both_sums(Grating gr, float lambda_nm, float n, vec3 wo, bool tran
             W.x = sw;
         }
         if (tr == transmit) b_target = sbt;
+        A += sa;
+        N0 += sn0;
     }
 }
 
@@ -186,8 +210,8 @@ float tgrating_reflect_pmf(float wr, float wt) {
 float tgrating_pmf(Grating gr, float lambda_nm, float n, vec3 wo, bool transmit, ivec2 mn) {
     if (wo.z == 0.0) return 0.0;
     vec2 Ss, b0s, Ws;
-    float b;
-    tgrating_both_sums(gr, lambda_nm, n, wo, transmit, mn, Ss, b0s, Ws, b);
+    float b, a, n0;
+    tgrating_both_sums(gr, lambda_nm, n, wo, transmit, mn, vec3(0.0), 0.0, 1.0, Ss, b0s, Ws, b, a, n0);
     float pr = tgrating_reflect_pmf(Ws.x, Ws.y);
     if (!(Ws.x + Ws.y > 0.0)) return 0.0;
     float S = transmit ? Ss.y : Ss.x, b0 = transmit ? b0s.y : b0s.x;
@@ -195,19 +219,22 @@ float tgrating_pmf(Grating gr, float lambda_nm, float n, vec3 wo, bool transmit,
 }
 
 // Backward sample for ω_o: u.x picks the branch, u.y the order. Outputs ω_i, its pmf (branch ×
-// order), the branch and the order. False if no order of the chosen branch reaches ω_o.
+// order), the branch and the order, and p_spec, the pmf of the specular lobe (reflection, (0, 0))
+// (coated_transmission_grating.glsl). False if no order of the chosen branch reaches ω_o.
 bool tgrating_sample(Grating gr, float lambda_nm, float n, vec3 wo, vec2 u, out vec3 wi, out float pmf,
-                     out bool transmit, out ivec2 mn) {
+                     out bool transmit, out ivec2 mn, out float p_spec) {
     wi = vec3(-wo.xy, wo.z);
     pmf = 0.0;
+    p_spec = 0.0;
     transmit = false;
     mn = ivec2(0);
     if (wo.z == 0.0) return false;
     vec2 Ss, b0s, Ws;
-    float unused;
-    tgrating_both_sums(gr, lambda_nm, n, wo, false, ivec2(0), Ss, b0s, Ws, unused);
+    float unused, a, n0;
+    tgrating_both_sums(gr, lambda_nm, n, wo, false, ivec2(0), vec3(0.0), 0.0, 1.0, Ss, b0s, Ws, unused, a, n0);
     if (!(Ws.x + Ws.y > 0.0)) return false;
     float pr = tgrating_reflect_pmf(Ws.x, Ws.y);
+    p_spec = pr * grating_order_pmf_from(b0s.x, b0s.x, Ss.x, grating_robust_p0(b0s.x, Ss.x), ivec2(0));
     transmit = u.x >= pr;
     float pb = transmit ? 1.0 - pr : pr;
     float S = transmit ? Ss.y : Ss.x, b0 = transmit ? b0s.y : b0s.x;
@@ -248,16 +275,17 @@ bool tgrating_sample(Grating gr, float lambda_nm, float n, vec3 wo, vec2 u, out 
 
 // The lobe of order mn (branch `transmit`) for light arriving along −ω_i and leaving along ω_o:
 // ê_m(λ, ω_i) × M_R or M_T at cos θ_i (radiance form, as smooth_dielectric_lobe). cos θ_t is
-// |ω_o.z| for m = 0 (its delta partner, exact near the critical angle), else the Snell cosine
-// at cos θ_i. Zero when ω_i is strictly on the wrong side for the branch.
-FresnelLobe tgrating_lobe(Grating gr, float lambda_nm, float n, vec3 wo, vec3 wi, bool transmit, ivec2 mn) {
+// |ω_o.z| for the delta m = 0 (ω_o its partner, exact near the critical angle), else (m ≠ 0, or
+// a widened lobe, whose ω_o is any direction) the Snell cosine at cos θ_i. Zero when ω_i is
+// strictly on the wrong side for the branch.
+FresnelLobe tgrating_lobe(Grating gr, float lambda_nm, float n, vec3 wo, vec3 wi, bool transmit, ivec2 mn, bool delta) {
     if (transmit ? wo.z * wi.z > 0.0 : wo.z * wi.z < 0.0) return fresnel_lobe_zero();
     float eta_i = smooth_dielectric_side_index(wi, n), eta_x = smooth_dielectric_other_index(wi, n);
     vec2 eta = vec2(eta_x / eta_i, 0.0);
     float e = tgrating_efficiency(gr, lambda_nm, n, wi, transmit, mn);
     float ci = abs(wi.z);
     if (!transmit) return fresnel_lobe(FRESNEL_LOBE_REFLECT, e, ci, 0.0, eta);
-    float ct = grating_order_dispersive(mn) ? fresnel_cos_t(ci, eta).x : abs(wo.z);
+    float ct = grating_order_dispersive(mn) || !delta ? fresnel_cos_t(ci, eta).x : abs(wo.z);
     return fresnel_lobe(FRESNEL_LOBE_TRANSMIT_COSINES, e, ci, ct, eta);
 }
 
@@ -277,7 +305,7 @@ float tgrating_albedo(Grating gr, float lambda_nm, float n, vec3 wi, out int ord
             for (int k = nr.x; k <= nr.y; k++) {
                 vec3 wo;
                 if (grating_order_direction(gr, lambda_nm, eta_i, eo, transmit, wi, ivec2(m, k), wo)) {
-                    float M00 = fresnel_lobe_mueller(tgrating_lobe(gr, lambda_nm, n, wo, wi, transmit, ivec2(m, k)))[0][0];
+                    float M00 = fresnel_lobe_mueller(tgrating_lobe(gr, lambda_nm, n, wo, wi, transmit, ivec2(m, k), true))[0][0];
                     if (M00 > 0.0) orders++;
                     a += transmit ? M00 * (eta_i * eta_i) / (eta_x * eta_x) : M00;
                 }
@@ -287,37 +315,4 @@ float tgrating_albedo(Grating gr, float lambda_nm, float n, vec3 wi, out int ord
     return a;
 }
 
-// ---------------------------------------------------------------------------------------------
-// Material entry points (bsdf.glsl, MATERIAL_GRATING with MATERIAL_GRATING_TRANSMISSIVE). lobe_bits:
-// the branch (SMOOTH_LOBE_*) | grating_lobe_bits(order), without LOBE_DELTA_BIT. `classical`
-// (ray-optics): the smooth dielectric, order (0, 0).
-bool tgrating_transmissive(GpuMaterial m) { return (m.flags & MATERIAL_GRATING_TRANSMISSIVE) != 0u; }
-
-bool tgrating_bsdf_sample(Grating gr, float lambda_nm, float n, vec3 wo, vec2 u, bool classical, out vec3 wi,
-                          out float pmf, out uint lobe_bits) {
-    uint lobe;
-    if (classical) {
-        bool ok = smooth_dielectric_sample(wo, n, u.x, wi, pmf, lobe);
-        lobe_bits = lobe | grating_lobe_bits(ivec2(0));
-        return ok;
-    }
-    bool transmit;
-    ivec2 mn;
-    bool ok = tgrating_sample(gr, lambda_nm, n, wo, u, wi, pmf, transmit, mn);
-    lobe_bits = (transmit ? SMOOTH_LOBE_TRANSMISSION : SMOOTH_LOBE_REFLECTION) | grating_lobe_bits(mn);
-    return ok && abs(mn.x) <= 127 && abs(mn.y) <= 127;
-}
-
-float tgrating_bsdf_pmf(Grating gr, float lambda_nm, float n, vec3 wo, uint lobe_bits, bool classical) {
-    uint lobe = lobe_bits & 255u;
-    if (classical) return smooth_dielectric_pmf(wo, n, lobe);
-    return tgrating_pmf(gr, lambda_nm, n, wo, lobe == SMOOTH_LOBE_TRANSMISSION, grating_lobe_order(lobe_bits));
-}
-
-mat4 tgrating_bsdf_mueller(Grating gr, float lambda_nm, float n, vec3 wo, vec3 wi, uint lobe_bits, bool classical) {
-    uint lobe = lobe_bits & 255u;
-    if (classical) return smooth_dielectric_mueller(wo, wi, n, lobe);
-    return fresnel_lobe_mueller(
-        tgrating_lobe(gr, lambda_nm, n, wo, wi, lobe == SMOOTH_LOBE_TRANSMISSION, grating_lobe_order(lobe_bits)));
-}
 #endif

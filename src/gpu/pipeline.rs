@@ -61,7 +61,13 @@ impl KernelStore {
 
     /// The pipeline of kernel `name` (see `kernels::KERNELS`), created on first use.
     fn get(&mut self, device: &ash::Device, name: &str) -> Result<Kernel, GpuError> {
-        Ok(self.get_all(device, &[name])?[0])
+        if let Some(k) = self.pipelines.get(name) {
+            return Ok(*k);
+        }
+        // One kernel: created on this thread (get_all spawns one per kernel).
+        let k = create_pipeline(device, self.pipeline_layout, name)?;
+        self.pipelines.insert(name.to_string(), k);
+        Ok(k)
     }
 
     /// The pipelines of `names`, creating the missing ones concurrently, one thread each: a

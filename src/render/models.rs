@@ -147,7 +147,7 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
                     } else {
                         ""
                     },
-                    if mode == RenderMode::PcSampling && !grating.transmissive {
+                    if mode == RenderMode::PcSampling {
                         "Gaussian-widened (the global coherence bound)"
                     } else {
                         "delta"

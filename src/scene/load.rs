@@ -83,9 +83,10 @@
 //!                             # optional second axis (a crossed 2D grating, e_mn = e_m e_n): ĝ₂ is
 //!                             # ĝ₁ turned by `angle` degrees in the tangent plane
 //! transmissive = false        # optional; true: the grating lies on a smooth dielectric interface
-//!                             # (`ior` with k = 0, e.g. 1.5 or { cauchy = .. }; no coating_ior) and
-//!                             # reflects AND transmits orders; two faces like "dielectric" (front:
-//!                             # the exterior, η = 1); ray-optics renders the smooth dielectric
+//!                             # (`ior` with k = 0, e.g. 1.5 or { cauchy = .. }) and reflects AND
+//!                             # transmits orders; two faces like "dielectric" (front: the exterior,
+//!                             # η = 1; a `coating_ior` coats the front); ray-optics renders the
+//!                             # smooth (coated) interface
 //!
 //! [[material]]
 //! name = "soap"
@@ -968,7 +969,7 @@ impl Builder<'_> {
                                 let c = self.ior(v, &f("coating_ior"))?;
                                 let n = &self.spectra[c.n as usize].0;
                                 let k = &self.spectra[c.k as usize].0;
-                                if k.iter().any(|&k| k > 1e-4) || n.iter().any(|&n| !(n >= 1.0)) {
+                                if absorbs_k(k) || n.iter().any(|&n| !(n >= 1.0)) {
                                     return self.err(
                                         v.span(),
                                         &f("coating_ior"),
@@ -984,18 +985,11 @@ impl Builder<'_> {
                             // The interface must be a transparent dielectric: the transmitted
                             // orders travel through it (§6.1, §6.6).
                             let ior_span = m.ior.as_ref().unwrap().span();
-                            if self.spectra[ior.k as usize].0.iter().any(|&k| k > 1e-4) {
+                            if absorbs_k(&self.spectra[ior.k as usize].0) {
                                 return self.err(
                                     ior_span,
                                     &f("ior"),
                                     "a transmissive grating needs a transparent dielectric: k = 0 (<= 1e-4) over 380-780 nm",
-                                );
-                            }
-                            if let Some(c) = &m.coating_ior {
-                                return self.err(
-                                    c.span(),
-                                    &f("coating_ior"),
-                                    "a transmissive grating cannot be coated (give `coating_ior` or `transmissive = true`, not both)",
                                 );
                             }
                         }

@@ -438,6 +438,12 @@ impl Scene {
     /// Whether a medium of this IOR absorbs (κ > 1e-4 somewhere on the grid): a film on it
     /// only reflects (MATERIAL_FILM_OPAQUE).
     pub fn absorbs(&self, ior: &Ior) -> bool {
-        self.spectra[ior.k as usize].0.iter().any(|&k| k > 1e-4)
+        absorbs_k(&self.spectra[ior.k as usize].0)
     }
+}
+
+/// Whether tabulated κ values absorb: κ > 1e-4 somewhere (the one threshold of the loader's
+/// transparency checks and of `Scene::absorbs`).
+pub fn absorbs_k(k: &[f32]) -> bool {
+    k.iter().any(|&k| k > 1e-4)
 }
