@@ -63,7 +63,8 @@ fn xorshift(s: &mut u64) -> f32 {
     ((*s >> 40) as f32) / (1u64 << 24) as f32
 }
 
-/// pc-sampling's default bound: C_src Ω_g = 0.025 sr → σ² = 0.025/(4π²) (σ = 1.44°).
+/// A bound of C_src Ω_g = 0.025 sr → σ² = 0.025/(4π²) (σ = 1.44°; C_src = 1 with the default
+/// Ω_g, where the default C_src = π gives 2.56°).
 const DEFAULT_VAR: f64 = 0.025 / (4.0 * std::f64::consts::PI * std::f64::consts::PI);
 /// Aluminium at 550 nm (relative to the air).
 const AL: [f64; 2] = [0.958, 6.69];
@@ -99,7 +100,7 @@ fn case(c: &Config, op: u32) -> In {
 fn configs() -> Vec<Config> {
     vec![
         Config {
-            name: "CD sinusoid, bare, θ_o = 20°, default bound",
+            name: "CD sinusoid, bare, θ_o = 20°, 1.44° bound",
             nc: 0.0,
             var: DEFAULT_VAR,
             wo: dir(20.0, 30.0),
@@ -119,7 +120,7 @@ fn configs() -> Vec<Config> {
             profile: 1,
         },
         Config {
-            name: "CD sinusoid under n_c = 1.58, θ_o = 10°, default bound",
+            name: "CD sinusoid under n_c = 1.58, θ_o = 10°, 1.44° bound",
             nc: 1.58,
             var: DEFAULT_VAR,
             wo: dir(10.0, 100.0),

@@ -104,8 +104,8 @@ fn coated_grating_orders_at_the_air_angles_in_every_mode() {
     let theta = (0.55f64 / 1.6).asin().to_degrees();
     let text = coat(grating_scene(theta, 0.1, SUN));
     assert!(text.contains("coating_ior"), "{text}");
-    // pc-sampling is left out: its orders are widened by the 1.44° bound (bsdf/grating_pc.glsl),
-    // which spreads ~40 nm of spectrum over this 0.5° view, so the pixel is no longer the order's
+    // pc-sampling is left out: its orders are widened by the 2.56° bound (bsdf/grating_pc.glsl),
+    // which spreads ~70 nm of spectrum over this 0.5° view, so the pixel is no longer the order's
     // single 550 nm colour (tests/grating_pc.rs checks the widened lobes).
     for mode in [RenderMode::SampleSolve, RenderMode::Coherent] {
         let xyz = mean_xyz(&run(&text, 512, mode));

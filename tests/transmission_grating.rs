@@ -697,7 +697,8 @@ fn loader_accepts_transmissive_gratings_and_names_bad_fields() {
 // ---------------------------------------------------------------------------------------------
 // pc-sampling's widened orders.
 
-/// pc-sampling's default bound: C_src Ω_g = 0.025 sr → σ² = 0.025/(4π²) (σ = 1.44°).
+/// A bound of C_src Ω_g = 0.025 sr → σ² = 0.025/(4π²) (σ = 1.44°; C_src = 1 with the default
+/// Ω_g, where the default C_src = π gives 2.56°).
 const PC_VAR: f64 = 0.025 / (4.0 * PI * PI);
 
 /// (name, grating, λ, ω_o, σ², n_c) of the widened-sampler tests: both faces, both branches,
@@ -710,10 +711,24 @@ fn pc_configs() -> Vec<(&'static str, Gr, f64, [f64; 3], f64, f64)> {
         profile: SINUS,
     };
     vec![
-        ("sinusoid, ω_o in the air at 20°, default bound", sinus, 550.0, dir(20.0, 30.0), PC_VAR, 0.0),
-        ("sinusoid, ω_o in the glass at 25°, default bound", sinus, 550.0, dir(155.0, 10.0), PC_VAR, 0.0),
         (
-            "sinusoid under n_c = 1.6, ω_o in the air at 20°, default bound",
+            "sinusoid, ω_o in the air at 20°, 1.44° bound",
+            sinus,
+            550.0,
+            dir(20.0, 30.0),
+            PC_VAR,
+            0.0,
+        ),
+        (
+            "sinusoid, ω_o in the glass at 25°, 1.44° bound",
+            sinus,
+            550.0,
+            dir(155.0, 10.0),
+            PC_VAR,
+            0.0,
+        ),
+        (
+            "sinusoid under n_c = 1.6, ω_o in the air at 20°, 1.44° bound",
             sinus,
             550.0,
             dir(20.0, 30.0),
@@ -721,7 +736,7 @@ fn pc_configs() -> Vec<(&'static str, Gr, f64, [f64; 3], f64, f64)> {
             1.6,
         ),
         (
-            "sinusoid under n_c = 1.6, ω_o in the glass at 25°, default bound",
+            "sinusoid under n_c = 1.6, ω_o in the glass at 25°, 1.44° bound",
             sinus,
             550.0,
             dir(155.0, 10.0),
@@ -786,7 +801,10 @@ fn widened_sampler_follows_its_pdf() {
         let mut cells = std::collections::HashMap::new();
         let mut list = Vec::new();
         for &(side, _, ctr) in &centres {
-            let (i0, j0) = (((ctr[0] - half) / cell).floor() as i64, ((ctr[1] - half) / cell).floor() as i64);
+            let (i0, j0) = (
+                ((ctr[0] - half) / cell).floor() as i64,
+                ((ctr[1] - half) / cell).floor() as i64,
+            );
             for i in i0..=i0 + K + 1 {
                 for j in j0..=j0 + K + 1 {
                     let (cx, cy) = ((i as f64 + 0.5) * cell, (j as f64 + 0.5) * cell);
@@ -876,7 +894,10 @@ fn widened_sampler_follows_its_pdf() {
             inner / N as f64
         );
         assert!(r.p_value > alpha, "{name}: p = {} < {alpha}", r.p_value);
-        assert!(sides.contains(&0) && sides.contains(&1), "{name}: lobes on one side only");
+        assert!(
+            sides.contains(&0) && sides.contains(&1),
+            "{name}: lobes on one side only"
+        );
         assert!(centres.len() >= 4, "{name}: only {} lobes sampled", centres.len());
     }
 }
@@ -926,7 +947,12 @@ fn narrow_bound_limit_is_the_delta_grating() {
             means.push(mean);
         }
         println!("{name}: widened / delta mean weight {:.4}", means[1] / means[0]);
-        assert!((means[1] / means[0] - 1.0).abs() < 0.3, "{name}: {} vs {}", means[1], means[0]);
+        assert!(
+            (means[1] / means[0] - 1.0).abs() < 0.3,
+            "{name}: {} vs {}",
+            means[1],
+            means[0]
+        );
     }
 }
 
@@ -1110,8 +1136,14 @@ fn coated_lobes_match_the_f64_composite() {
         if m == 99 {
             let &(_, _, a) = albedos.next().unwrap();
             let got = o[0][0] as f64;
-            println!("θ_i = {th}°, λ = {lam}: albedo {got:.6} (model {a:.6}), {} orders", o[0][1]);
-            assert!((got - a).abs() < 2e-5 + 1e-4 * a, "albedo at θ_i {th}, λ {lam}: {got} vs {a}");
+            println!(
+                "θ_i = {th}°, λ = {lam}: albedo {got:.6} (model {a:.6}), {} orders",
+                o[0][1]
+            );
+            assert!(
+                (got - a).abs() < 2e-5 + 1e-4 * a,
+                "albedo at θ_i {th}, λ {lam}: {got} vs {a}"
+            );
             assert!(got <= 1.0 + 1e-5, "albedo {got} > 1");
             continue;
         }
@@ -1123,7 +1155,10 @@ fn coated_lobes_match_the_f64_composite() {
             "θ_i {th}, λ {lam}, transmit {transmit}, m {m}: M₀₀ {got} vs model {m00}"
         );
     }
-    println!("coated lobes vs the f64 composite: worst relative error {worst:.2e} over {} lobes", want.len());
+    println!(
+        "coated lobes vs the f64 composite: worst relative error {worst:.2e} over {} lobes",
+        want.len()
+    );
 }
 
 /// Chi-square of the coated backward sampler's (top/branch, order) frequencies against

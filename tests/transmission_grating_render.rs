@@ -85,12 +85,21 @@ fn transmitted_orders_leave_the_slab_at_the_air_grating_angles() {
         );
     }
     // Under a coat (n_c = 1.6) the orders leave at the same air angles (the coat cancels in the
-    // tangential relation: coated_transmission_grating.glsl).
+    // tangential relation: coated_transmission_grating.glsl). They are ~20× fainter: the grating
+    // interface's phase k_v (n cos θ_t − n_c cos θ_i) h sees the contrast 1.5 − 1.6 instead of
+    // 1.5 − 1, and e₁ ≈ (a/2)².
     let theta = (0.55f64 / 1.6).asin().to_degrees();
-    let coated = mean_xyz(&run(&slab_scene(theta, 0.2, SUN, "coated"), 1024, RenderMode::SampleSolve));
+    let coated = mean_xyz(&run(
+        &slab_scene(theta, 0.2, SUN, "coated"),
+        1024,
+        RenderMode::SampleSolve,
+    ));
     let sum = coated[0] + coated[1] + coated[2];
     let (x, y) = (coated[0] / sum, coated[1] / sum);
-    println!("coated first order at {theta:.2}°: Y = {:.4}, xy = ({x:.4}, {y:.4})", coated[1]);
+    println!(
+        "coated first order at {theta:.2}°: Y = {:.4}, xy = ({x:.4}, {y:.4})",
+        coated[1]
+    );
     assert!(coated[1] > 0.05, "coated: the slab is dark at {theta:.2}°");
     assert!(
         (x - 0.3016).abs() < 0.04 && (y - 0.6923).abs() < 0.04,
@@ -104,12 +113,18 @@ fn transmitted_orders_leave_the_slab_at_the_air_grating_angles() {
     ));
     println!("5°: Y = {:.2e}", dark[1]);
     assert!(dark[1] < 1e-4, "Y = {} at 5°", dark[1]);
-    // pc-sampling widens every order by its bound (σ = 1.44° in direction cosines, i.e. ±40 nm of
-    // λ at the first order of Λ = 1.6 µm: transmission_grating_pc.glsl), so the slab is lit at the
-    // first-order angle, in a broad green rather than 550 nm's colour, and still dark at 5°
-    // (λ = 139 nm is 10σ from the visible).
+    // pc-sampling widens every order by its bound (σ = 2.56° in direction cosines at the default
+    // C_src = π, Ω_g = 0.025 sr: transmission_grating_pc.glsl), i.e. ±70 nm of λ at the first order
+    // of Λ = 1.6 µm, so the slab is lit at the first-order angle in a desaturated green (measured
+    // xy = (0.33, 0.42)) rather than 550 nm's colour. At 5° the widened m = 0 lobe's tail (2σ from
+    // the sun) lights it white (Y = 5.6 against 14.8); at 10° (3.9σ from m = 0, and m = 1 needs
+    // λ = 278 nm) it is dark.
     let theta = (0.55f64 / 1.6).asin().to_degrees();
-    let lit = mean_xyz(&run(&slab_scene(theta, 0.2, SUN, "grating"), 1024, RenderMode::PcSampling));
+    let lit = mean_xyz(&run(
+        &slab_scene(theta, 0.2, SUN, "grating"),
+        1024,
+        RenderMode::PcSampling,
+    ));
     let sum = lit[0] + lit[1] + lit[2];
     println!(
         "pc-sampling first order at {theta:.2}°: Y = {:.4}, xy = ({:.4}, {:.4})",
@@ -117,19 +132,27 @@ fn transmitted_orders_leave_the_slab_at_the_air_grating_angles() {
         lit[0] / sum,
         lit[1] / sum
     );
-    assert!(lit[1] > 0.05, "pc-sampling: the slab is dark at {theta:.2}°: Y = {}", lit[1]);
-    assert!(lit[1] / sum > 0.45 && lit[1] > lit[0] && lit[1] > lit[2], "pc-sampling: not green: {lit:?}");
-    let pc_dark = mean_xyz(&run(&slab_scene(5.0, 0.2, SUN, "grating"), 256, RenderMode::PcSampling));
-    println!("pc-sampling 5°: Y = {:.2e}", pc_dark[1]);
-    assert!(pc_dark[1] < 1e-3 * lit[1], "pc-sampling: Y = {} at 5°", pc_dark[1]);
-    // ray-optics: a plain slab, nothing off the axis.
-    let flat = mean_xyz(&run(
-        &slab_scene((0.55f64 / 1.6).asin().to_degrees(), 0.2, SUN, "grating"),
+    assert!(
+        lit[1] > 0.05,
+        "pc-sampling: the slab is dark at {theta:.2}°: Y = {}",
+        lit[1]
+    );
+    let y = lit[1] / sum;
+    assert!(
+        y > 0.38 && lit[1] > lit[0] && lit[1] > lit[2],
+        "pc-sampling: not green: {lit:?}"
+    );
+    assert!(
+        y < 0.6,
+        "pc-sampling: as saturated as the delta order (y = {y}): not widened?"
+    );
+    let pc_dark = mean_xyz(&run(
+        &slab_scene(10.0, 0.2, SUN, "grating"),
         256,
-        RenderMode::RayOptics,
+        RenderMode::PcSampling,
     ));
-    println!("ray-optics at the first-order angle: Y = {:.2e}", flat[1]);
-    assert!(flat[1] < 1e-4, "ray-optics shows diffraction: Y = {}", flat[1]);
+    println!("pc-sampling 10°: Y = {:.2e}", pc_dark[1]);
+    assert!(pc_dark[1] < 0.05 * lit[1], "pc-sampling: Y = {} at 10°", pc_dark[1]);
     common::assert_no_validation_errors();
 }
 

@@ -7,6 +7,7 @@
 # The Lambertian sphere runs the Lambertian-only kernels (that is what glint picks for it);
 # GLINT_GENERAL_KERNELS=1 is not exposed, so the ratio includes the specialisation.
 # Usage: tools/bench_materials.sh [MODE]   (default sample-solve). Needs python3 for the table.
+# BENCH_ONLY (space-separated names) restricts the run; GLINT_BENCH_EXTRA adds materials.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export LP_NUM_THREADS=${LP_NUM_THREADS:-2}
@@ -55,6 +56,9 @@ profile = "sinusoidal"
 period = 1.6
 height = 0.25
 direction = [1, 0, 0]'
+# The transmission grating under a coat (the grooves between n_c = 1.6 and the glass).
+M[coated_transmission_grating]="${M[transmission_grating]}"'
+coating_ior = 1.6'
 # The bare grating with a second axis.
 M[crossed_grating]="${M[grating]}"'
 crossed = { period = 1.2, height = 0.1, profile = "sinusoidal" }'
@@ -75,8 +79,10 @@ while [ -n "$rest" ]; do
   [ -n "$p" ] && M[${p%%|*}]="${p#*|}"
 done
 names=(lambertian dielectric conductor rough_conductor rough_dielectric thin_film multilayer coated_rough birefringent
-       grating coated_grating transmission_grating crossed_grating)
+       grating coated_grating transmission_grating coated_transmission_grating crossed_grating)
 for k in "${!M[@]}"; do [[ " ${names[*]} " == *" $k "* ]] || names+=("$k"); done
+# BENCH_ONLY="lambertian grating ..." profiles only those (the Lambertian is the baseline).
+if [ -n "${BENCH_ONLY:-}" ]; then read -r -a names <<< "$BENCH_ONLY"; fi
 for name in "${names[@]}"; do
   cat > "$out/$name.toml" <<TOML
 [camera]

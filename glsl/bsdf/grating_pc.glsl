@@ -7,7 +7,7 @@
 // σ² = Σ_surf / k² = C_src Ω_g / (4π²): the global bound's width at normal incidence [A: isotropic in
 // the surface's direction cosines; the incident-frame form diag(1, cos²θ) of grating_pc_sigma_dc
 // would narrow the plane-of-incidence axis at grazing, and its density is unbounded there]. It is
-// λ-independent: 1.44° at the default Ω_g = 0.025 sr, C_src = 1.
+// λ-independent: 2.56° at the defaults Ω_g = 0.025 sr, C_src = π (1.44° at C_src = 1).
 //
 // The uncoated lobes share one Fresnel matrix, M_R at the half vector of (ω_i, ω_o), so
 // f_pc = G M_R with G = Σ ê_mn(λ, ω_i) N₂. The coated lobes are the composite Mueller matrix of
