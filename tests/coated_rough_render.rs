@@ -1,7 +1,8 @@
 //! The coated rough base and the thickness noise end to end: a coated rough base without film
 //! renders bit-identically to its rough conductor, every render mode gives finite images of it
 //! bounded by the furnace, and thickness noise of amplitude 0 is bit-identical to the constant
-//! film while a non-zero amplitude varies the film's colour across the surface.
+//! film while a non-zero amplitude varies the film's colour across the surface; over a transparent
+//! base without film it reflects as the rough dielectric.
 mod common;
 use glint::render::RenderResult;
 use glint::scene::RenderMode;
@@ -75,7 +76,7 @@ const TARNISHED_COPPER: &str = r#"
 
 #[test]
 fn zero_thickness_film_is_the_rough_conductor_bit_for_bit() {
-    for mode in [RenderMode::SampleSolve, RenderMode::RayOptics] {
+    for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::PcSampling] {
         let a = run(&sphere_scene(ROUGH_GOLD, 0.5, true), mode, 4, 3);
         let b = run(&sphere_scene(BARE_COATED_GOLD, 0.5, true), mode, 4, 3);
         assert!(a.xyz.iter().any(|p| p[1] > 0.0));
@@ -179,5 +180,53 @@ fn thickness_noise_varies_the_film_colour_and_vanishes_at_zero_amplitude() {
         mean_change > 0.005 && largest > 0.02,
         "noise does not vary the colour: mean |Δxy| = {mean_change}, largest {largest}"
     );
+    common::assert_no_validation_errors();
+}
+/// A transparent (k = 0) base: `coated_rough` takes it as an opaque dielectric (reflection only; the
+/// light refracted into the base is absorbed there, README "Coated rough base"). Without film its
+/// reflection is the rough dielectric's: a quad under a delta sun (NEE only, so the delta lobe and
+/// the rough dielectric's transmission, which leaves through the quad's back, play no part) renders
+/// the same mean Y in every mode. Measured (64 spp): 0.22749 / 0.22905 / 0.22572 (sample-solve /
+/// coherent / pc-sampling), identical for both.
+#[test]
+fn film_free_dielectric_base_reflects_as_the_rough_dielectric() {
+    let quad = |mat: &str| {
+        format!(
+            r#"
+        [camera]
+        position = [0, -2.0, 2.0]
+        look_at = [0, 0, 0]
+        fov = 30
+        resolution = [16, 16]
+        [[material]]
+        name = "m"
+        {mat}
+        ior = 1.5
+        sigma_h = 0.05
+        psd = {{ type = "abc", b = 5.0, c = 3.0 }}
+        [[shape]]
+        type = "quad"
+        size = [4.0, 4.0]
+        material = "m"
+        [[light]]
+        type = "distant"
+        direction = [0.0, -1.0, -1.0]
+        angular_diameter = 0.0
+        irradiance = 3.0
+    "#
+        )
+    };
+    let mean_y = |r: &RenderResult| r.xyz.iter().map(|p| p[1] as f64).sum::<f64>() / r.xyz.len() as f64;
+    for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::PcSampling] {
+        let d = mean_y(&run(&quad("type = \"rough_dielectric\""), mode, 64, 4));
+        let c = mean_y(&run(
+            &quad("type = \"coated_rough\"\n        layers = [{ thickness = 0.0, ior = 1.38 }]"),
+            mode,
+            64,
+            4,
+        ));
+        println!("{mode:?}: rough dielectric Y = {d:.5}, coated_rough without film Y = {c:.5}");
+        assert!(d > 0.05 && (c / d - 1.0).abs() < 1e-3, "{mode:?}: {c} vs {d}");
+    }
     common::assert_no_validation_errors();
 }

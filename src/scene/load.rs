@@ -108,7 +108,8 @@
 //! [[material]]
 //! name = "tarnished"
 //! type = "coated_rough"       # a film (layers as above) over a Harvey–Shack rough conductor
-//! ior = "cu"                  # the base's IOR; sigma_h and psd as for rough_conductor
+//! ior = "cu"                  # the base's IOR (k = 0: an opaque dielectric, its refracted light
+//!                             # absorbed); sigma_h and psd as for rough_conductor
 //! layers = [{ thickness = 80.0, ior = "cu2o" }]
 //! sigma_h = 0.03
 //! psd = { type = "abc", b = 5.0, c = 3.0 }
