@@ -493,12 +493,65 @@ impl Rng {
     }
 }
 
+/// Orders |m| ≤ LOBE_M of both branches: lobe cell j = branch · (2 LOBE_M + 1) + m + LOBE_M.
+const LOBE_M: i32 = 12;
+const LOBE_CELLS: usize = 2 * (2 * LOBE_M + 1) as usize;
+
+/// The lobe cell of a draw (o0 = (ok, transmit, m, pmf)).
+fn lobe_cell(o: &Out) -> usize {
+    let m = o[0][2] as i32;
+    assert!(m.abs() <= LOBE_M, "order {m} out of range");
+    (o[0][1] as usize) * (2 * LOBE_M + 1) as usize + (m + LOBE_M) as usize
+}
+
+/// Per configuration, n draws of the backward sampler `op` (0: bare, 5: coated at n_c = nc) and
+/// the pmf (`pmf_of` a probe's output) of every lobe cell: (pmfs, draws).
+fn lobe_draws_and_pmfs(
+    op: u32,
+    nc: f64,
+    configs: &[(&str, Gr, f64, [f64; 3])],
+    n: usize,
+    seed: u64,
+    pmf_of: impl Fn(&Out) -> f64,
+) -> Vec<(Vec<f64>, Vec<Out>)> {
+    let mut cases = Vec::new();
+    let mut rng = Rng(seed);
+    for &(_, gr, lam, w) in configs {
+        for _ in 0..n {
+            let mut c = case(op, gr, lam, w);
+            c.nc = nc;
+            c.u = [rng.next(), rng.next()];
+            cases.push(c);
+        }
+    }
+    let ns = cases.len();
+    for &(_, gr, lam, w) in configs {
+        for transmit in [false, true] {
+            for m in -LOBE_M..=LOBE_M {
+                let mut c = case(op, gr, lam, w);
+                c.nc = nc;
+                c.transmit = transmit;
+                c.m = m;
+                cases.push(c);
+            }
+        }
+    }
+    let out = run(&cases);
+    (0..configs.len())
+        .map(|ci| {
+            let pmf = (0..LOBE_CELLS)
+                .map(|j| pmf_of(&out[ns + ci * LOBE_CELLS + j]))
+                .collect();
+            (pmf, out[ci * n..(ci + 1) * n].to_vec())
+        })
+        .collect()
+}
+
 /// Chi-square of the backward sampler's (branch, order) frequencies against its pmf, which sums
 /// to 1 over both branches; the sampler's pmf equals the pmf function (bsdf_lobe_density's).
 #[test]
 fn backward_sampler_matches_its_pmf() {
     const N: usize = 20000;
-    const M: i32 = 12;
     let configs: [(&str, Gr, f64, [f64; 3]); 4] = [
         (
             "sinusoid, air side 20°",
@@ -545,41 +598,17 @@ fn backward_sampler_matches_its_pmf() {
             dir(0.0, 0.0),
         ),
     ];
-    let mut cases = Vec::new();
-    let mut rng = Rng(0x9E3779B97F4A7C15);
-    for &(_, gr, lam, w) in &configs {
-        for _ in 0..N {
-            let mut c = case(0, gr, lam, w);
-            c.u = [rng.next(), rng.next()];
-            cases.push(c);
-        }
-    }
-    let ns = cases.len();
-    for &(_, gr, lam, w) in &configs {
-        for transmit in [false, true] {
-            for m in -M..=M {
-                let mut c = case(0, gr, lam, w);
-                c.transmit = transmit;
-                c.m = m;
-                cases.push(c);
-            }
-        }
-    }
-    let out = run(&cases);
+    let draws = lobe_draws_and_pmfs(0, 0.0, &configs, N, 0x9E3779B97F4A7C15, |o| o[3][3] as f64);
     let alpha = chi_square::sidak(0.01, configs.len());
-    let cells = 2 * (2 * M + 1) as usize;
-    for (ci, &(name, ..)) in configs.iter().enumerate() {
-        let pmf: Vec<f64> = (0..cells).map(|j| out[ns + ci * cells + j][3][3] as f64).collect();
+    for (ci, ((name, ..), (pmf, out))) in configs.iter().zip(&draws).enumerate() {
         let total: f64 = pmf.iter().sum();
         assert!((total - 1.0).abs() < 1e-5, "{name}: Σ pmf = {total}");
-        let pt: f64 = pmf[cells / 2..].iter().sum();
-        let mut obs = vec![0.0; cells];
-        for o in &out[ci * N..(ci + 1) * N] {
+        let pt: f64 = pmf[LOBE_CELLS / 2..].iter().sum();
+        let mut obs = vec![0.0; LOBE_CELLS];
+        for o in out {
             assert!(finite(o), "{name}: non-finite");
             assert_eq!(o[0][0], 1.0, "{name}: sampling failed");
-            let m = o[0][2] as i32;
-            assert!(m.abs() <= M, "{name}: order {m} out of range");
-            let j = (o[0][1] as usize) * (2 * M + 1) as usize + (m + M) as usize;
+            let j = lobe_cell(o);
             obs[j] += 1.0;
             let (p, q) = (o[0][3] as f64, o[1][3] as f64);
             assert!(
@@ -1167,7 +1196,6 @@ fn coated_lobes_match_the_f64_composite() {
 #[test]
 fn coated_sampler_matches_its_pmf() {
     const N: usize = 20000;
-    const M: i32 = 12;
     let sinus = Gr {
         g_deg: 25.0,
         period: 1.6,
@@ -1179,44 +1207,19 @@ fn coated_sampler_matches_its_pmf() {
         ("coated sinusoid, air side 75°", sinus, 480.0, dir(75.0, 200.0)),
         ("coated sinusoid, glass side 25°", sinus, 550.0, dir(155.0, 10.0)),
     ];
-    let mut cases = Vec::new();
-    let mut rng = Rng(0x853C49E6748FEA9B);
-    for &(_, gr, lam, w) in &configs {
-        for _ in 0..N {
-            let mut c = case(5, gr, lam, w);
-            c.nc = N_COAT;
-            c.u = [rng.next(), rng.next()];
-            cases.push(c);
-        }
-    }
-    let ns = cases.len();
-    for &(_, gr, lam, w) in &configs {
-        for transmit in [false, true] {
-            for m in -M..=M {
-                let mut c = case(5, gr, lam, w);
-                c.nc = N_COAT;
-                c.transmit = transmit;
-                c.m = m;
-                cases.push(c);
-            }
-        }
-    }
-    let out = run(&cases);
+    let draws = lobe_draws_and_pmfs(5, N_COAT, &configs, N, 0x853C49E6748FEA9B, |o| o[2][0] as f64);
     let alpha = chi_square::sidak(0.01, configs.len());
-    let cells = 2 * (2 * M + 1) as usize;
-    for (ci, &(name, ..)) in configs.iter().enumerate() {
-        let pmf: Vec<f64> = (0..cells).map(|j| out[ns + ci * cells + j][2][0] as f64).collect();
+    for ((name, ..), (pmf, out)) in configs.iter().zip(&draws) {
         let total: f64 = pmf.iter().sum();
         assert!(total <= 1.0 + 1e-5 && total > 0.5, "{name}: Σ pmf = {total}");
-        let mut obs = vec![0.0; cells + 1];
-        for o in &out[ci * N..(ci + 1) * N] {
+        let mut obs = vec![0.0; LOBE_CELLS + 1];
+        for o in out {
             assert!(finite(o), "{name}: non-finite");
             if o[0][0] != 1.0 {
-                obs[cells] += 1.0;
+                obs[LOBE_CELLS] += 1.0;
                 continue;
             }
-            let m = o[0][2] as i32;
-            let j = (o[0][1] as usize) * (2 * M + 1) as usize + (m + M) as usize;
+            let j = lobe_cell(o);
             obs[j] += 1.0;
             let (p, q) = (o[0][3] as f64, o[1][3] as f64);
             assert!(
@@ -1232,7 +1235,7 @@ fn coated_sampler_matches_its_pmf() {
         let r = chi_square::pearson(&obs, &exp, 5.0).unwrap_or_else(|e| panic!("{name}: {e}"));
         println!(
             "chi-square {name}: Σ pmf = {total:.5} (failures {}), χ² = {:.2}, dof = {}, p = {:.4}",
-            obs[cells], r.statistic, r.dof, r.p_value
+            obs[LOBE_CELLS], r.statistic, r.dof, r.p_value
         );
         assert!(r.p_value > alpha, "{name}: p = {} < {alpha}", r.p_value);
     }

@@ -12,7 +12,27 @@ use common::{mean_xyz, SUN_E as SUN};
 use glint::render::RenderResult;
 use glint::scene::RenderMode;
 
-/// Camera below the slab at `cam_deg` from −z, looking up at it.
+/// The top face's transmission grating (Λ = 1.6 µm sinusoid of amplitude `height` on n = 1.5),
+/// named `name`, with `extra` TOML lines (a coat).
+fn grating_material(name: &str, height: f64, extra: &str) -> String {
+    format!(
+        r#"
+        [[material]]
+        name = "{name}"
+        type = "grating"
+        ior = 1.5
+        profile = "sinusoidal"
+        period = 1.6
+        height = {height}
+        direction = [1.0, 0.0, 0.0]
+        transmissive = true
+        {extra}
+        "#
+    )
+}
+
+/// Camera below the slab at `cam_deg` from −z, looking up at it; the top face is the material
+/// `top`: "grating", "coated" (the grating under a 1.6 coat) or "glass".
 fn slab_scene(cam_deg: f64, height: f64, light: &str, top: &str) -> String {
     let (s, c) = (cam_deg.to_radians().sin(), cam_deg.to_radians().cos());
     format!(
@@ -22,25 +42,8 @@ fn slab_scene(cam_deg: f64, height: f64, light: &str, top: &str) -> String {
         look_at = [0.0, 0.0, -0.005]
         fov = 0.5
         resolution = [8, 8]
-        [[material]]
-        name = "grating"
-        type = "grating"
-        ior = 1.5
-        profile = "sinusoidal"
-        period = 1.6
-        height = {height}
-        direction = [1.0, 0.0, 0.0]
-        transmissive = true
-        [[material]]
-        name = "coated"
-        type = "grating"
-        ior = 1.5
-        coating_ior = 1.6
-        profile = "sinusoidal"
-        period = 1.6
-        height = {height}
-        direction = [1.0, 0.0, 0.0]
-        transmissive = true
+        {bare}
+        {coated}
         [[material]]
         name = "glass"
         type = "dielectric"
@@ -56,6 +59,8 @@ fn slab_scene(cam_deg: f64, height: f64, light: &str, top: &str) -> String {
         transform = {{ rotate = [180, 0, 0], translate = [0.0, 0.0, -0.01] }}
         {light}
         "#,
+        bare = grating_material("grating", height, ""),
+        coated = grating_material("coated", height, "coating_ior = 1.6"),
         x = 10.0 * s,
         z = -10.0 * c
     )
