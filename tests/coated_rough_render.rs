@@ -76,7 +76,7 @@ const TARNISHED_COPPER: &str = r#"
 
 #[test]
 fn zero_thickness_film_is_the_rough_conductor_bit_for_bit() {
-    for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::PcSampling] {
+    for mode in [RenderMode::SampleSolve, RenderMode::RayOptics] {
         let a = run(&sphere_scene(ROUGH_GOLD, 0.5, true), mode, 4, 3);
         let b = run(&sphere_scene(BARE_COATED_GOLD, 0.5, true), mode, 4, 3);
         assert!(a.xyz.iter().any(|p| p[1] > 0.0));

@@ -115,16 +115,22 @@ fn sides(w: [f64; 3], n: f64) -> (f64, f64) {
     }
 }
 
-/// Unpolarized Fresnel reflectance at cos θ_i, η = η_t/η_i; 1 under TIR.
-fn fresnel_r(ci: f64, eta: f64) -> f64 {
+/// s and p power reflectances at cos θ_i, η = η_t/η_i (1 under TIR).
+fn fresnel_sp(ci: f64, eta: f64) -> (f64, f64) {
     let st2 = (1.0 - ci * ci) / (eta * eta);
     if st2 >= 1.0 {
-        return 1.0;
+        return (1.0, 1.0);
     }
     let ct = (1.0 - st2).sqrt();
     let rs = (ci - eta * ct) / (ci + eta * ct);
     let rp = (eta * ci - ct) / (eta * ci + ct);
-    0.5 * (rs * rs + rp * rp)
+    (rs * rs, rp * rp)
+}
+
+/// Unpolarized Fresnel reflectance at cos θ_i, η = η_t/η_i; 1 under TIR.
+fn fresnel_r(ci: f64, eta: f64) -> f64 {
+    let (rs, rp) = fresnel_sp(ci, eta);
+    0.5 * (rs + rp)
 }
 
 fn bessel_j(m: i32, x: f64) -> f64 {
@@ -1030,18 +1036,6 @@ fn widened_extremes_are_finite() {
 // The coated transmission grating (glsl/bsdf/coated_transmission_grating.glsl).
 
 const N_COAT: f64 = 1.6;
-
-/// s and p power reflectances at cos θ_i, η = η_t/η_i (1 under TIR).
-fn fresnel_sp(ci: f64, eta: f64) -> (f64, f64) {
-    let st2 = (1.0 - ci * ci) / (eta * eta);
-    if st2 >= 1.0 {
-        return (1.0, 1.0);
-    }
-    let ct = (1.0 - st2).sqrt();
-    let rs = (ci - eta * ct) / (ci + eta * ct);
-    let rp = (eta * ci - ct) / (eta * ci + ct);
-    (rs * rs, rp * rp)
-}
 
 /// The f64 composite of an in-plane order (ĝ in the plane of incidence, so s and p never mix):
 /// T_in (air → coat) · the coat-frame order (λ/n_c, n/n_c: the uncoated model) · T_out (coat →

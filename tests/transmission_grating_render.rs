@@ -73,13 +73,18 @@ fn run(text: &str, spp: u32, mode: RenderMode) -> RenderResult {
 #[test]
 fn transmitted_orders_leave_the_slab_at_the_air_grating_angles() {
     // CIE 1931 chromaticity of 550 nm: (0.3016, 0.6923).
-    for (order, what, mode) in [
-        (1.0, "first", RenderMode::SampleSolve),
-        (2.0, "second", RenderMode::SampleSolve),
-        (1.0, "first (coherent)", RenderMode::Coherent),
+    for (order, what, mode, top) in [
+        (1.0, "first", RenderMode::SampleSolve, "grating"),
+        (2.0, "second", RenderMode::SampleSolve, "grating"),
+        (1.0, "first (coherent)", RenderMode::Coherent, "grating"),
+        // Under a coat (n_c = 1.6) the orders leave at the same air angles (the coat cancels in the
+        // tangential relation: coated_transmission_grating.glsl). They are ~20× fainter: the
+        // grating interface's phase k_v (n cos θ_t − n_c cos θ_i) h sees the contrast 1.5 − 1.6
+        // instead of 1.5 − 1, and e₁ ≈ (a/2)².
+        (1.0, "coated first", RenderMode::SampleSolve, "coated"),
     ] {
         let theta = (order * 0.55f64 / 1.6).asin().to_degrees();
-        let xyz = mean_xyz(&run(&slab_scene(theta, 0.2, SUN, "grating"), 1024, mode));
+        let xyz = mean_xyz(&run(&slab_scene(theta, 0.2, SUN, top), 1024, mode));
         let sum = xyz[0] + xyz[1] + xyz[2];
         let (x, y) = (xyz[0] / sum, xyz[1] / sum);
         println!("{what} order at {theta:.2}°: Y = {:.4}, xy = ({x:.4}, {y:.4})", xyz[1]);
@@ -89,27 +94,6 @@ fn transmitted_orders_leave_the_slab_at_the_air_grating_angles() {
             "{what} order colour xy = ({x}, {y})"
         );
     }
-    // Under a coat (n_c = 1.6) the orders leave at the same air angles (the coat cancels in the
-    // tangential relation: coated_transmission_grating.glsl). They are ~20× fainter: the grating
-    // interface's phase k_v (n cos θ_t − n_c cos θ_i) h sees the contrast 1.5 − 1.6 instead of
-    // 1.5 − 1, and e₁ ≈ (a/2)².
-    let theta = (0.55f64 / 1.6).asin().to_degrees();
-    let coated = mean_xyz(&run(
-        &slab_scene(theta, 0.2, SUN, "coated"),
-        1024,
-        RenderMode::SampleSolve,
-    ));
-    let sum = coated[0] + coated[1] + coated[2];
-    let (x, y) = (coated[0] / sum, coated[1] / sum);
-    println!(
-        "coated first order at {theta:.2}°: Y = {:.4}, xy = ({x:.4}, {y:.4})",
-        coated[1]
-    );
-    assert!(coated[1] > 0.05, "coated: the slab is dark at {theta:.2}°");
-    assert!(
-        (x - 0.3016).abs() < 0.04 && (y - 0.6923).abs() < 0.04,
-        "coated first order colour xy = ({x}, {y})"
-    );
     // At 5° no visible wavelength has an order toward the camera (m = 1 needs λ = 139 nm).
     let dark = mean_xyz(&run(
         &slab_scene(5.0, 0.2, SUN, "grating"),

@@ -50,6 +50,12 @@ float ctgrating_top_pmf(vec3 wo, float nc) {
     return wo.z > 0.0 && nc != 1.0 ? coated_grating_top_reflectance(wo.z, nc) : 0.0;
 }
 
+// The pmf of a lobe from the top's share pt and the coat-frame pmf pc of the same (branch, order):
+// the specular lobe (reflection, (0, 0)) is drawn by both.
+float ctgrating_lobe_pmf(float pt, float pc, bool transmit, ivec2 mn) {
+    return (1.0 - pt) * pc + (!transmit && !grating_order_dispersive(mn) ? pt : 0.0);
+}
+
 // Backward sample for ω_o (u.x < p_top: the top reflection; else u.x rescaled picks the branch and
 // u.y the order): ω_i, its pmf, the branch and the order (the specular lobe is (reflection, (0, 0))).
 bool ctgrating_sample(Grating gr, float lambda_nm, float n, float nc, vec3 wo, vec2 u, out vec3 wi, out float pmf,
@@ -65,7 +71,7 @@ bool ctgrating_sample(Grating gr, float lambda_nm, float n, float nc, vec3 wo, v
         wi = vec3(-wo.xy, wo.z);
         transmit = false;
         mn = ivec2(0);
-        pmf = pt + (1.0 - pt) * p_spec;
+        pmf = ctgrating_lobe_pmf(pt, p_spec, false, ivec2(0));
         return pmf > 0.0;
     }
     if (!ok || !ctgrating_outer_dir(wic, nc, wi)) {
@@ -73,7 +79,7 @@ bool ctgrating_sample(Grating gr, float lambda_nm, float n, float nc, vec3 wo, v
         pmf = 0.0;
         return false;
     }
-    pmf = (1.0 - pt) * pc + (!transmit && !grating_order_dispersive(mn) ? pt : 0.0);
+    pmf = ctgrating_lobe_pmf(pt, pc, transmit, mn);
     return pmf > 0.0;
 }
 
@@ -85,7 +91,7 @@ float ctgrating_pmf(Grating gr, float lambda_nm, float n, float nc, vec3 wo, boo
     vec3 woc = ctgrating_coat_dir(wo, nc), wic, wi;
     bool leaves = tgrating_backward_direction(gr, cf.x, cf.y, woc, transmit, mn, wic) && ctgrating_outer_dir(wic, nc, wi);
     float pc = leaves ? tgrating_pmf(gr, cf.x, cf.y, woc, transmit, mn) : 0.0;
-    return (1.0 - pt) * pc + (!transmit && !grating_order_dispersive(mn) ? pt : 0.0);
+    return ctgrating_lobe_pmf(pt, pc, transmit, mn);
 }
 
 // Mueller matrix of order mn (branch `transmit`) for light arriving along −ω_i and leaving along

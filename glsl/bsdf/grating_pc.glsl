@@ -105,6 +105,14 @@ mat4 grating_pc_mueller(Grating gr, float lambda_nm, float nc, vec2 eta, vec3 wo
     return M;
 }
 
+// The order mixture Σ p_mn N_mn of a pmf with P(0, 0) = p0 and the others (1 − p0) b_mn/(S − b₀₀):
+// p0 N0 + (1 − p0) A/(S − b₀₀), N0 = N₂ of (0, 0) and A = Σ_{mn ≠ 00} b_mn N_mn (the rule of
+// grating_order_pmf_from and coated_grating_pmf_from; p0 = 0 where b₀₀ = 0).
+float grating_pc_order_mixture(float p0, float N0, float A, float S, float b0) {
+    float rest = S - b0;
+    return p0 * N0 + (rest > 0.0 ? (1.0 - p0) * A / rest : 0.0);
+}
+
 // Solid-angle pdf of the widened backward sampler (header). pmf_mn: the coherent sampler's pmf of
 // each order for ω_o, from its S(ω_o), b₀₀ and P(0, 0) (coated_grating.glsl; bare: n_c = 1).
 float grating_pc_pdf(Grating gr, float lambda_nm, float nc, vec3 wo, vec3 wi, float var) {
@@ -133,9 +141,7 @@ float grating_pc_pdf(Grating gr, float lambda_nm, float nc, vec3 wo, vec3 wi, fl
         }
     }
     float p0 = coated_grating_p0(b0, S, coated_grating_top_reflectance(wo.z, nc));
-    float rest = S - b0;
-    float p = grating_pc_gauss(c, var) * p0 + (rest > 0.0 ? (1.0 - p0) * A / rest : 0.0);
-    return p * wi.z;
+    return grating_pc_order_mixture(p0, grating_pc_gauss(c, var), A, S, b0) * wi.z;
 }
 
 // Perturbs the coherent sampler's ω_i,mn by σ z (u ∈ [0, 1)²: Box–Muller). False if the result

@@ -71,10 +71,7 @@ float tgrating_pc_pdf(Grating gr, float lambda_nm, float n, float nc, vec3 wo, v
         float pr = tgrating_reflect_pmf(Ws.x, Ws.y);
         float pb = transmit ? 1.0 - pr : pr;
         float S = transmit ? Ss.y : Ss.x, b0 = transmit ? b0s.y : b0s.x;
-        // Σ p_m N_m with grating_order_pmf_from's rule: p₀ on order 0, (1 − p₀) b_m/(S − b₀) elsewhere.
-        float p0 = grating_robust_p0(b0, S);
-        float rest = S - b0;
-        if (S > 0.0) mix = pb * sc * ((b0 > 0.0 ? p0 * N0 : 0.0) + (rest > 0.0 ? (b0 > 0.0 ? 1.0 - p0 : 1.0) * A / rest : 0.0));
+        if (S > 0.0) mix = pb * sc * grating_pc_order_mixture(grating_robust_p0(b0, S), N0, A, S, b0);
     }
     float pt = ctgrating_top_pmf(wo, nc);
     mix = (1.0 - pt) * mix;

@@ -120,41 +120,41 @@ fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
             }
         }
         MaterialKind::Grating { grating, .. } => {
-            let base = if grating.transmissive {
-                "smooth dielectric interface"
-            } else if grating.coating.is_some() {
-                "mirror of the grating's base under its coat"
-            } else {
-                "mirror of the grating's base"
+            let base = match (grating.transmissive, grating.coating.is_some()) {
+                (true, false) => "smooth dielectric interface",
+                (true, true) => "smooth dielectric interface under its coat",
+                (false, true) => "mirror of the grating's base under its coat",
+                (false, false) => "mirror of the grating's base",
             };
-            match mode {
-                RenderMode::RayOptics => format!("flat {base} (classical: no diffraction orders)"),
-                _ => {
-                    format!(
-                    "{} {}{:?} grating, period {} µm{}{}: {} diffraction orders (scalar thin phase screen), orders \
-                     other than (0, 0) dispersive",
-                    if grating.transmissive { "transmission" } else { "reflective" },
-                    if grating.crossed.is_some() { "crossed (2D) " } else { "" },
-                    grating.profile,
-                    grating.period_um,
-                    match &grating.crossed {
-                        Some(c) => format!(" × {} µm", c.period_um),
-                        None => String::new(),
-                    },
-                    if grating.coating.is_some() {
-                        " under a smooth dielectric coat (Fresnel in and out, orders in the medium, TIR-trapped \
-                         orders dropped)"
-                    } else {
-                        ""
-                    },
-                    if mode == RenderMode::PcSampling {
-                        "Gaussian-widened (the global coherence bound)"
-                    } else {
-                        "delta"
-                    }
-                )
-                }
+            if mode == RenderMode::RayOptics {
+                return format!("flat {base} (classical: no diffraction orders)");
             }
+            let kind = if grating.transmissive {
+                "transmission"
+            } else {
+                "reflective"
+            };
+            let axes = if grating.crossed.is_some() { "crossed (2D) " } else { "" };
+            let second = match &grating.crossed {
+                Some(c) => format!(" × {} µm", c.period_um),
+                None => String::new(),
+            };
+            let coat = if grating.coating.is_some() {
+                " under a smooth dielectric coat (Fresnel in and out, orders in the medium, TIR-trapped orders \
+                 dropped)"
+            } else {
+                ""
+            };
+            let orders = if mode == RenderMode::PcSampling {
+                "Gaussian-widened (the global coherence bound)"
+            } else {
+                "delta"
+            };
+            format!(
+                "{kind} {axes}{:?} grating, period {} µm{second}{coat}: {orders} diffraction orders (scalar thin \
+                 phase screen), orders other than (0, 0) dispersive",
+                grating.profile, grating.period_um
+            )
         }
         MaterialKind::Birefringent { slab, .. } => format!(
             "birefringent slab, {} µm: Fresnel interfaces around a linear retarder (δ ∝ 1/λ, all internal \

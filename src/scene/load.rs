@@ -339,7 +339,6 @@ impl Builder<'_> {
         })
     }
 
-    /// A rectangular profile's duty cycle in [0, 1] (default 0.5).
     /// A crossed grating's second axis (`crossed = { period, height, profile, duty, angle }`);
     /// `field` names the table (`material[i].crossed`).
     fn crossed_axis(&self, c: &RawCrossedAxis, field: &str) -> R<CrossedAxis> {
@@ -367,6 +366,7 @@ impl Builder<'_> {
         })
     }
 
+    /// A rectangular profile's duty cycle in [0, 1] (default 0.5).
     fn grating_duty(&self, d: Option<&S<f64>>, field: &str) -> R<f32> {
         match d {
             Some(d) => {
