@@ -18,19 +18,27 @@ pub const QUEUE_RAY1: u32 = 1;
 pub const QUEUE_HIT: u32 = 2;
 pub const QUEUE_SHADOW: u32 = 3;
 pub const QUEUE_SOLVE: u32 = 4;
-pub const QUEUE_COUNT: u32 = 5;
+/// Manifold NEE requests (glsl/stages/manifold_nee.comp): anchors in the second and third
+/// sections of `hit_ray`.
+pub const QUEUE_MANIFOLD: u32 = 5;
+pub const QUEUE_COUNT: u32 = 6;
 /// Counter of samples dropped by the accumulate stage for being non-finite.
-pub const COUNTER_DROPPED: u32 = 5;
+pub const COUNTER_DROPPED: u32 = 6;
 /// Entries in `queue_counters`.
 pub const COUNTER_SLOTS: u32 = 8;
 /// Statistics channels per bounce in `queue_stats`: rays in, hits, shadow rays, solve
 /// connections, rays out.
-pub const STATS_PER_BOUNCE: u32 = QUEUE_COUNT;
+pub const STATS_PER_BOUNCE: u32 = 5;
 
 /// Solve-entry kinds (`solve_info.w`).
 pub const CONNECT_NEE: u32 = 0;
 pub const CONNECT_EMITTER_HIT: u32 = 1;
 pub const CONNECT_ESCAPE: u32 = 2;
+/// A manifold NEE connection: the anchor vertex, then MANIFOLD_CHAIN refractions recorded
+/// after it, then a distant light (glsl/lights/specular_chain.glsl).
+pub const CONNECT_MANIFOLD: u32 = 3;
+/// Refractions in a manifold NEE chain: into and out of one smooth dielectric body.
+pub const MANIFOLD_CHAIN: u32 = 2;
 
 /// Light references in NEE solve entries (`solve_info.z`): kind in the top 2 bits.
 pub const LIGHT_KIND_TRIANGLE: u32 = 0;
@@ -258,7 +266,10 @@ gpu_struct! {
         pc_solid_angle: f32,
         /// COHERENCE_* flags.
         coherence_flags: u32,
-        pad0: u32,
+        /// Manifold NEE casters (smooth-dielectric triangles), listed in `emitter_triangles`
+        /// after the emitters, with one CDF per distant light in `emitter_cdf` after the
+        /// emitters' (render::gpu_scene::light_tables); 0: manifold NEE off.
+        caster_count: u32,
         pad1: u32,
     }
 }
@@ -363,8 +374,8 @@ bindings! {
     VertexNormals = "vertex_normals" : "vec4", 16, "per-vertex shading normals (w = 0: none)";
     TriangleVertices = "triangle_vertices" : "uvec4", 16, "vertex indices (xyz), material (w)";
     TriangleLightPdf = "triangle_light_pdf" : "float", 4, "emitter selection pmf / area, 0 if not emissive";
-    EmitterTriangles = "emitter_triangles" : "uint", 4, "triangle id of each emitter";
-    EmitterCdf = "emitter_cdf" : "float", 4, "CDF over emitters by power (emitter_count + 1 entries)";
+    EmitterTriangles = "emitter_triangles" : "uint", 4, "triangle id of each emitter, then of each manifold NEE caster";
+    EmitterCdf = "emitter_cdf" : "float", 4, "CDF over emitters by power (emitter_count + 1 entries), then per distant light a CDF over casters (caster_count + 1 each)";
     Materials = "materials" : "GpuMaterial", core::mem::size_of::<GpuMaterial>(), "materials";
     DistantLights = "distant_lights" : "GpuDistantLight", core::mem::size_of::<GpuDistantLight>(), "distant lights";
     Spectra = "spectra" : "float", 4, "spectra (SPECTRUM_SAMPLES each), then per-material tables";
@@ -376,13 +387,13 @@ bindings! {
     RayData = "ray_data" : "vec4", 16, "ray queue [half 0/1][origin+tmin | direction+tmax][wave]";
     RaySlot = "ray_slot" : "uint", 4, "ray queue [half 0/1][wave]: path slot";
     HitData = "hit_data" : "vec4", 16, "hit queue [wave]: t, bary u, bary v, triangle id bits";
-    HitRay = "hit_ray" : "uint", 4, "hit queue [wave]: index of the ray in the ray queue half read";
+    HitRay = "hit_ray" : "uint", 4, "hit queue [wave]: index of the ray in the ray queue half read; manifold queue [slot | path factor bits][wave]";
     ShadowData = "shadow_data" : "vec4", 16, "shadow queue [origin+tmax | direction+factor | solve weights | solve info bits][wave]";
-    SolveData = "solve_data" : "vec4", 16, "solve queue [ω_i + path factor | weights | info bits: slot, vertex count, light ref, kind][2 wave]";
+    SolveData = "solve_data" : "vec4", 16, "solve queue [ω_i + path factor | weights | info bits: slot, vertex count, light ref, kind][3 wave]";
     // --- path state, per slot ---
-    PathState = "path_state" : "uvec4", 16, "rng state, pixel, depth, flags";
+    PathState = "path_state" : "uvec4", 16, "rng state, pixel, depth, manifold chain state (PATH_CHAIN_*)";
     PathScalars = "path_scalars" : "vec4", 16, "λ₀ (nm), path factor Π 1/(pdf rr), last bsdf pdf, RR throughput";
-    PathContribution = "path_contribution" : "vec4", 16, "XYZ [emitter/escape hits | NEE][wave]";
+    PathContribution = "path_contribution" : "vec4", 16, "[XYZ hits+escapes | XYZ NEE | Stokes hits | Stokes NEE | XYZ manifold NEE | Stokes manifold NEE][wave]";
     // --- path-vertex buffer (PHYSICS.md §4) ---
     PathVertices = "path_vertices" : "vec4", 16, "[field][depth][slot]: position+material, shading normal, geometric normal, ω_o, ω_i+pdf";
     // --- film ---
@@ -463,12 +474,15 @@ pub fn glsl_header() -> String {
         ("QUEUE_HIT", QUEUE_HIT),
         ("QUEUE_SHADOW", QUEUE_SHADOW),
         ("QUEUE_SOLVE", QUEUE_SOLVE),
+        ("QUEUE_MANIFOLD", QUEUE_MANIFOLD),
         ("QUEUE_COUNT", QUEUE_COUNT),
         ("COUNTER_DROPPED", COUNTER_DROPPED),
         ("STATS_PER_BOUNCE", STATS_PER_BOUNCE),
         ("CONNECT_NEE", CONNECT_NEE),
         ("CONNECT_EMITTER_HIT", CONNECT_EMITTER_HIT),
         ("CONNECT_ESCAPE", CONNECT_ESCAPE),
+        ("CONNECT_MANIFOLD", CONNECT_MANIFOLD),
+        ("MANIFOLD_CHAIN", MANIFOLD_CHAIN),
         ("LIGHT_KIND_TRIANGLE", LIGHT_KIND_TRIANGLE),
         ("LIGHT_KIND_DISTANT", LIGHT_KIND_DISTANT),
         ("LIGHT_KIND_ENVIRONMENT", LIGHT_KIND_ENVIRONMENT),

@@ -26,12 +26,31 @@ void shadow_write(uint j, vec3 o, float tmax, uvec4 info, vec4 dir_factor, vec4 
 }
 uvec4 shadow_info_at(uint j) { return floatBitsToUint(shadow_data[3u * WAVE + j]); }
 
+// Manifold NEE queue (glsl/stages/manifold_nee.comp): the anchor's slot and its path factor
+// before the continuation's 1/pdf, in the sections of hit_ray after the hit queue's.
+void manifold_write(uint j, uint slot, float factor) {
+    hit_ray[1u * WAVE + j] = slot;
+    hit_ray[2u * WAVE + j] = floatBitsToUint(factor);
+}
+uint manifold_slot_at(uint j) { return hit_ray[1u * WAVE + j]; }
+float manifold_factor_at(uint j) { return uintBitsToFloat(hit_ray[2u * WAVE + j]); }
+
+// Path chain state (path_state.w), which tells an escape whether manifold NEE already covers the
+// distant lights along it: PATH_CHAIN_ANCHOR after a non-delta draw at a vertex that ran manifold
+// NEE, then one step per smooth-dielectric refraction of the kind the chain solver builds (light
+// leaving the body, then entering it), PATH_CHAIN_COVERED after MANIFOLD_CHAIN of them; anything
+// else resets it to PATH_CHAIN_NONE.
+#define PATH_CHAIN_NONE 0u
+#define PATH_CHAIN_ANCHOR 1u
+#define PATH_CHAIN_COVERED (PATH_CHAIN_ANCHOR + MANIFOLD_CHAIN)
+
 // Solve queue: info = (slot, vertex count, light ref, kind);
 // dir_factor = (ω_i at the last vertex, path factor with the last 1/pdf);
 // weights = (bsdf pdf of ω_i, light pdf of ω_i, 1 if the light is a delta light, distance to
 // the light in m: the area bundle's first propagation, §5.3).
-// Capacity 2 × wave: per bounce a slot makes at most one NEE and one hit-or-escape entry.
-#define SOLVE_CAPACITY (2u * WAVE)
+// Capacity 3 × wave: per bounce a slot makes at most one NEE, one manifold NEE and one
+// hit-or-escape entry.
+#define SOLVE_CAPACITY (3u * WAVE)
 void solve_push(uvec4 info, vec4 dir_factor, vec4 weights) {
     uint j = atomicAdd(queue_counters[QUEUE_SOLVE], 1u);
     solve_data[0u * SOLVE_CAPACITY + j] = dir_factor;
@@ -51,10 +70,14 @@ uint vertex_index(uint field, uint depth, uint slot) {
 }
 
 // Per-slot contribution sections: XYZ of emitter hits and escapes, XYZ of NEE, then the
-// luminance-weighted Stokes vectors of the same two (written only with FILM_STOKES).
+// luminance-weighted Stokes vectors of the same two (written only with FILM_STOKES), then XYZ and
+// Stokes of manifold NEE. Each solve entry kind of one bounce has its own section, so no two
+// threads of a solve dispatch add to the same element.
 #define CONTRIBUTION_HIT 0u
 #define CONTRIBUTION_NEE 1u
 #define CONTRIBUTION_STOKES_HIT 2u
 #define CONTRIBUTION_STOKES_NEE 3u
-#define CONTRIBUTION_SECTIONS 4u
+#define CONTRIBUTION_MANIFOLD 4u
+#define CONTRIBUTION_STOKES_MANIFOLD 5u
+#define CONTRIBUTION_SECTIONS 6u
 #endif

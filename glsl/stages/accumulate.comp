@@ -8,7 +8,8 @@ void main() {
     uint slot = thread_index();
     if (slot >= push.wave_count) return;
     uint pixel = push.wave_offset + slot;
-    vec3 c = path_contribution[CONTRIBUTION_HIT * WAVE + slot].xyz + path_contribution[CONTRIBUTION_NEE * WAVE + slot].xyz;
+    vec3 c = path_contribution[CONTRIBUTION_HIT * WAVE + slot].xyz + path_contribution[CONTRIBUTION_NEE * WAVE + slot].xyz +
+             path_contribution[CONTRIBUTION_MANIFOLD * WAVE + slot].xyz;
     vec4 f = film[pixel];
     if (any(isnan(c)) || any(isinf(c))) {
         atomicAdd(queue_counters[COUNTER_DROPPED], 1u);
@@ -16,7 +17,8 @@ void main() {
     }
     film[pixel] = vec4(f.xyz + c, f.w + 1.0);
     if ((GLOBALS.film_flags & FILM_STOKES) != 0u) {
-        vec4 s = path_contribution[CONTRIBUTION_STOKES_HIT * WAVE + slot] + path_contribution[CONTRIBUTION_STOKES_NEE * WAVE + slot];
+        vec4 s = path_contribution[CONTRIBUTION_STOKES_HIT * WAVE + slot] + path_contribution[CONTRIBUTION_STOKES_NEE * WAVE + slot] +
+                 path_contribution[CONTRIBUTION_STOKES_MANIFOLD * WAVE + slot];
         if (any(isnan(s)) || any(isinf(s))) s = vec4(0.0);
         film_stokes[pixel] += s;
     }

@@ -5,7 +5,8 @@
 // Stage 3, sample BSDF (the sample stage, PHYSICS.md §4): at the hero wavelength with a
 // scalar throughput. For each hit: pushes an emitter-hit connection, records the path
 // vertex (with its lobe and delta flag), pushes an NEE shadow ray at non-delta materials,
-// samples the next direction from the coherent BSDF, applies Russian roulette.
+// queues manifold NEE there, samples the next direction from the coherent BSDF, applies
+// Russian roulette.
 // BSDF values are not baked into the path factor; the solve stage evaluates them.
 #include "common/kernel.glsl"
 #include "common/math.glsl"
@@ -82,12 +83,28 @@ void main() {
         }
     }
 
+    // Manifold NEE from this vertex (manifold_nee.comp) when the chain's two vertices fit in
+    // max_depth, as they would for a BSDF-sampled path; and the chain state its escapes read.
+    bool manifold = GLOBALS.caster_count > 0u && !material_is_delta_only(s.material) &&
+                    b + 1u + MANIFOLD_CHAIN <= GLOBALS.max_depth;
+    if (manifold) manifold_write(atomicAdd(queue_counters[QUEUE_MANIFOLD], 1u), slot, sc.y);
+    uint chain = PATH_CHAIN_NONE;
+    if (manifold && ok && !delta) {
+        chain = PATH_CHAIN_ANCHOR;
+    } else if (ok && delta && materials[s.material].kind == MATERIAL_SMOOTH_DIELECTRIC &&
+               (bs.lobe & 255u) == LOBE_TRANSMISSION) {
+        // The solver's chain seen backward: first the light leaving the body (ω_o outside),
+        // then entering it (ω_o inside).
+        bool outside = dot(s.ng, wo) > 0.0;
+        if ((st.w == PATH_CHAIN_ANCHOR && outside) || (st.w == PATH_CHAIN_ANCHOR + 1u && !outside)) chain = st.w + 1u;
+    }
+
     path_vertices[vertex_index(VERTEX_POSITION, b, slot)] = vec4(s.position, uintBitsToFloat(s.material));
     path_vertices[vertex_index(VERTEX_SHADING_NORMAL, b, slot)] = vec4(ns, uintBitsToFloat(bs.lobe));
     path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)] = vec4(ng, 0.0);
     path_vertices[vertex_index(VERTEX_OUTGOING, b, slot)] = vec4(wo, 0.0);
     path_vertices[vertex_index(VERTEX_INCIDENT, b, slot)] = vec4(bs.wi, ok ? bs.pdf : 0.0);
-    path_state[slot] = uvec4(rng, st.y, b + 1u, st.w);
+    path_state[slot] = uvec4(rng, st.y, b + 1u, chain);
     if (!ok) return;
     float beta = sc.w * bs.weight;
     float factor = sc.y / bs.pdf;

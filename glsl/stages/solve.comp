@@ -40,14 +40,30 @@ float rotated_wavelength(float lambda0, uint j) {
     return LAMBDA_MIN + mod(lambda0 - LAMBDA_MIN + 100.0 * float(j), LAMBDA_MAX - LAMBDA_MIN);
 }
 
-// The recorded lobe of vertex v; an NEE connection uses the last vertex's non-delta lobe on the
-// side of the light (§5.4).
+// The vertex where a light connection leaves the sampled path (its lobe is chosen by the
+// connection, not recorded): the last one for NEE, the one before the chain for manifold NEE;
+// none (n) for hits and escapes.
+uint connection_anchor(uint n, uint kind) {
+    if (kind == CONNECT_NEE) return n - 1u;
+    if (kind == CONNECT_MANIFOLD) return n - 1u - MANIFOLD_CHAIN;
+    return n;
+}
+
+// ω_i at the anchor: toward the light (NEE), toward the chain's first vertex (manifold NEE).
+vec3 anchor_wi(uint slot, uint v, uint kind, vec3 wl) {
+    if (kind != CONNECT_MANIFOLD) return wl;
+    vec3 p = path_vertices[vertex_index(VERTEX_POSITION, v, slot)].xyz;
+    return normalize(path_vertices[vertex_index(VERTEX_POSITION, v + 1u, slot)].xyz - p);
+}
+
+// The recorded lobe of vertex v; at a connection's anchor, the non-delta lobe on the side of
+// the light (§5.4).
 uint vertex_lobe(uint slot, uint v, uint n, uint kind, vec3 wl) {
     uint lobe = floatBitsToUint(path_vertices[vertex_index(VERTEX_SHADING_NORMAL, v, slot)].w);
-    if (v + 1u == n && kind == CONNECT_NEE) {
+    if (v == connection_anchor(n, kind)) {
         vec3 ng = path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, v, slot)].xyz;
         vec3 wo = path_vertices[vertex_index(VERTEX_OUTGOING, v, slot)].xyz;
-        lobe = dot(ng, wo) * dot(ng, wl) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+        lobe = dot(ng, wo) * dot(ng, anchor_wi(slot, v, kind, wl)) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
     }
     return lobe;
 }
@@ -137,7 +153,8 @@ float light_pdf_of(uint kind, uint ref, vec3 wl, vec4 w) {
 // analytically integrated or delta light (NEE only), and after a delta lobe or at the camera
 // (pdf_bsdf = w.x = 0).
 float source_mis(uint kind, float p_light, vec4 w, bool integrated) {
-    if (integrated) return 1.0;
+    // Manifold NEE: its escapes are skipped (main), so it alone generates its paths.
+    if (integrated || kind == CONNECT_MANIFOLD) return 1.0;
     if (kind == CONNECT_NEE) return w.z != 0.0 ? 1.0 : power_heuristic(p_light, w.x);
     return w.x > 0.0 ? power_heuristic(w.x, p_light) : 1.0;
 }
@@ -193,6 +210,10 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
     float r = bun.r;
     vec3 prev = vec3(0.0);
     vec3 travel = -bun.dir;
+    uint anchor = connection_anchor(n, kind);
+    // Hero-wavelength MIS densities: the sampled vertices before the anchor (manifold NEE's
+    // chain is solved, not sampled), else all before the last.
+    uint prefix_end = kind == CONNECT_MANIFOLD ? anchor : n - 1u;
     for (int v = int(n) - 1; v >= 0 && (S.x != 0.0 || densities); --v) {
         uint dv = uint(v);
         vec4 pos = path_vertices[vertex_index(VERTEX_POSITION, dv, slot)];
@@ -200,7 +221,8 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
         vec3 ng = path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, dv, slot)].xyz;
         vec3 wo = path_vertices[vertex_index(VERTEX_OUTGOING, dv, slot)].xyz;
         bool last = dv + 1u == n;
-        vec3 wi = last ? bun.dir : path_vertices[vertex_index(VERTEX_INCIDENT, dv, slot)].xyz;
+        vec3 wi = last ? bun.dir
+                : (dv == anchor ? anchor_wi(slot, dv, kind, wl) : path_vertices[vertex_index(VERTEX_INCIDENT, dv, slot)].xyz);
         uint lobe = vertex_lobe(slot, dv, n, kind, wl);
         uint mi = floatBitsToUint(pos.w);
 #ifdef GLINT_LAMBERTIAN_ONLY
@@ -235,7 +257,7 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
         }
         if (densities) {
             float p = bsdf_lobe_density(mi, lambda, pos.xyz, ns_lobe.xyz, ng, wo, wi, lobe);
-            if (last) p_last = p; else log_prefix += log(max(p, 1e-30));
+            if (last) p_last = p; else if (dv < prefix_end) log_prefix += log(max(p, 1e-30));
         }
         // 3. The recorded lobe at λ (partially coherent through d_in), × |cos θ_i| if non-delta.
         mat4 M = bsdf_mueller(mi, lambda, pos.xyz, ns_lobe.xyz, ng, wo, wi, lobe, d_in, s_axis);
@@ -318,12 +340,15 @@ void contribute(uint slot, uint n, uint kind, uint ref, vec3 wl, vec4 dir_factor
         if (pm.hero_mis) {
             if (j == 0u) {
                 log_prefix0 = lp;
-                p_technique = kind == CONNECT_NEE ? p_light : pl;
+                p_technique = kind == CONNECT_MANIFOLD ? 1.0 : (kind == CONNECT_NEE ? p_light : pl);
             }
             // Techniques of the last segment: NEE (p_light) unless the last lobe is a delta, and
             // BSDF sampling (pl) unless the light is a delta light.
             bool last_delta = kind != CONNECT_NEE && w.x == 0.0;
             float pk = last_delta ? pl : p_light + (light_delta ? 0.0 : pl);
+            // Manifold NEE alone generates its last segments, with a density that does not
+            // depend on λ for the non-dispersive bodies it shares wavelengths through.
+            if (kind == CONNECT_MANIFOLD) pk = 1.0;
             denominator += exp(min(lp - log_prefix0, 80.0)) * pk;
         }
         vec3 cmf_l = cmf_eval(lambda);
@@ -367,13 +392,14 @@ void main() {
         } else if (escape) {
             vec4 tl = distant_lights[s - env].to_light;
             src = light_ref(LIGHT_KIND_DISTANT, s - env);
-            seen = tl.w < 1.0 && dot(wl, tl.xyz) >= tl.w;
+            // w.z = 1: manifold NEE already connects this chain to the distant lights.
+            seen = tl.w < 1.0 && dot(wl, tl.xyz) >= tl.w && w.z == 0.0;
         }
         if (seen) contribute(slot, n, kind, src, wl, dir_factor, w, pm, lambda0, rng);
     }
-    bool nee = kind == CONNECT_NEE;
-    path_contribution[(nee ? CONTRIBUTION_NEE : CONTRIBUTION_HIT) * WAVE + slot] += vec4(xyz_sum, 0.0);
-    if ((GLOBALS.film_flags & FILM_STOKES) != 0u) {
-        path_contribution[(nee ? CONTRIBUTION_STOKES_NEE : CONTRIBUTION_STOKES_HIT) * WAVE + slot] += stokes_sum;
-    }
+    uint section = kind == CONNECT_NEE ? CONTRIBUTION_NEE : (kind == CONNECT_MANIFOLD ? CONTRIBUTION_MANIFOLD : CONTRIBUTION_HIT);
+    uint stokes_section = kind == CONNECT_NEE ? CONTRIBUTION_STOKES_NEE
+                        : (kind == CONNECT_MANIFOLD ? CONTRIBUTION_STOKES_MANIFOLD : CONTRIBUTION_STOKES_HIT);
+    path_contribution[section * WAVE + slot] += vec4(xyz_sum, 0.0);
+    if ((GLOBALS.film_flags & FILM_STOKES) != 0u) path_contribution[stokes_section * WAVE + slot] += stokes_sum;
 }

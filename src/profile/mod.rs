@@ -3,7 +3,7 @@
 
 use crate::render::RenderResult;
 use crate::scene::{MaterialKind, Scene};
-use crate::wavefront::STAGE_LABELS;
+use crate::wavefront::{STAGE_COUNT, STAGE_LABELS};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -18,7 +18,7 @@ pub struct Profile {
     pub rays_per_s: f64,
     pub wave_size: u32,
     /// [bounce][stage] milliseconds (STAGE_LABELS order).
-    pub stage_ms: Vec<[f64; 6]>,
+    pub stage_ms: Vec<[f64; STAGE_COUNT]>,
     /// [bounce][rays in, hits, shadow, solve, rays out], summed over the run.
     pub queues: Vec<[u64; 5]>,
     pub memory: Vec<(String, u64)>,
@@ -28,7 +28,7 @@ pub struct Profile {
 impl Profile {
     pub fn from_result(r: &RenderResult, scene: &Path) -> Self {
         let bounces = r.max_depth as usize + 1;
-        let mut stage_ms = vec![[0.0; 6]; bounces];
+        let mut stage_ms = vec![[0.0; STAGE_COUNT]; bounces];
         for (label, ms) in &r.stage_ms {
             if let Some((stage, b)) = label.split_once('@') {
                 if let (Some(si), Ok(b)) = (STAGE_LABELS.iter().position(|s| *s == stage), b.parse::<usize>()) {
@@ -60,8 +60,8 @@ impl Profile {
     }
 
     /// Total GPU milliseconds per stage over all bounces.
-    pub fn stage_totals(&self) -> [f64; 6] {
-        let mut t = [0.0; 6];
+    pub fn stage_totals(&self) -> [f64; STAGE_COUNT] {
+        let mut t = [0.0; STAGE_COUNT];
         for b in &self.stage_ms {
             for i in 0..6 {
                 t[i] += b[i];

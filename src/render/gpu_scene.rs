@@ -13,8 +13,14 @@ use std::time::Duration;
 /// emissive triangle then by its power (area × scale × mean spectrum) (PHYSICS.md §4 [A]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LightTables {
+    /// The emitters' triangles, then the manifold NEE casters'.
     pub emitter_triangles: Vec<u32>,
+    /// The emitters' CDF (emitter_count + 1 entries), then per distant light the casters' CDF
+    /// (caster_count + 1 entries each).
     pub emitter_cdf: Vec<f32>,
+    pub emitter_count: usize,
+    /// Smooth-dielectric triangles that manifold NEE refracts a distant light through (0: off).
+    pub caster_count: usize,
     /// Per triangle: emitter pmf / area (0 for non-emissive triangles).
     pub triangle_light_pdf: Vec<f32>,
     pub select_emitters: f32,
@@ -28,7 +34,54 @@ fn triangle_area(scene: &Scene, t: usize) -> f32 {
     0.5 * (p(b) - p(a)).cross(p(c) - p(a)).length()
 }
 
-pub fn light_tables(scene: &Scene) -> LightTables {
+/// Whether triangle `t` is a manifold NEE caster: a smooth dielectric (the chain solver's
+/// refraction, glsl/lights/specular_chain.glsl).
+fn is_caster(scene: &Scene, t: usize) -> bool {
+    let m = &scene.materials[scene.mesh.material[t] as usize];
+    matches!(m.kind, MaterialKind::SmoothDielectric { .. })
+}
+
+/// Whether manifold NEE has work in `scene`: some caster and some distant light.
+pub fn manifold_applies(scene: &Scene) -> bool {
+    !scene.distant_lights.is_empty() && (0..scene.mesh.indices.len()).any(|t| is_caster(scene, t))
+}
+
+/// Per distant light, the casters' selection CDF: each caster by its area projected toward the
+/// light, widened by the disc's half angle so that a face the disc grazes keeps a chance
+/// (area × max(0, n_g·ω_l + sin θ_h)) [A]. A light that lights no caster gets an all-zero CDF
+/// (manifold NEE then finds nothing for it).
+fn caster_cdfs(scene: &Scene, casters: &[u32]) -> Vec<f32> {
+    let mut out = Vec::new();
+    for l in &scene.distant_lights {
+        let to_light = -l.direction.normalize();
+        let sin_h = (0.5 * l.angular_diameter).sin();
+        let w: Vec<f64> = casters
+            .iter()
+            .map(|&t| {
+                let [a, b, c] = scene.mesh.indices[t as usize];
+                let p = |i: u32| scene.mesh.positions[i as usize];
+                let cr = (p(b) - p(a)).cross(p(c) - p(a));
+                let area = 0.5 * cr.length();
+                let ng = cr.normalize_or_zero();
+                (area * (ng.dot(to_light) + sin_h).max(0.0)) as f64
+            })
+            .collect();
+        let total: f64 = w.iter().sum();
+        out.push(0.0);
+        let mut acc = 0.0f64;
+        for x in &w {
+            acc += x;
+            out.push(if total > 0.0 { (acc / total) as f32 } else { 0.0 });
+        }
+        if total > 0.0 {
+            *out.last_mut().unwrap() = 1.0;
+        }
+    }
+    out
+}
+
+/// The light tables; with `manifold`, the casters of manifold NEE too (where it applies).
+pub fn light_tables(scene: &Scene, manifold: bool) -> LightTables {
     let ntri = scene.mesh.indices.len();
     let mut emitter_triangles = Vec::new();
     let mut power = Vec::new();
@@ -61,8 +114,20 @@ pub fn light_tables(scene: &Scene) -> LightTables {
     let categories =
         (!emitter_triangles.is_empty()) as usize + scene.distant_lights.len() + scene.environment.is_some() as usize;
     let p = if categories > 0 { 1.0 / categories as f32 } else { 0.0 };
+    let emitter_count = emitter_triangles.len();
+    let casters: Vec<u32> = if manifold && manifold_applies(scene) {
+        (0..ntri).filter(|&t| is_caster(scene, t)).map(|t| t as u32).collect()
+    } else {
+        Vec::new()
+    };
+    if !casters.is_empty() {
+        emitter_cdf.extend(caster_cdfs(scene, &casters));
+        emitter_triangles.extend(&casters);
+    }
     LightTables {
-        select_emitters: if emitter_triangles.is_empty() { 0.0 } else { p },
+        emitter_count,
+        caster_count: casters.len(),
+        select_emitters: if emitter_count == 0 { 0.0 } else { p },
         select_distant: p,
         select_environment: if scene.environment.is_some() { p } else { 0.0 },
         emitter_triangles,
@@ -117,7 +182,8 @@ pub fn globals(
         wave_size,
         mode: layout::MODE_SAMPLE_SOLVE,
         triangle_count: scene.mesh.indices.len() as u32,
-        emitter_count: lights.emitter_triangles.len() as u32,
+        emitter_count: lights.emitter_count as u32,
+        caster_count: lights.caster_count as u32,
         distant_count: scene.distant_lights.len() as u32,
         // With a map, the environment's spectrum is the emission white appended after the
         // scene's spectra by `GpuScene::upload`.

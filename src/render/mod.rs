@@ -41,6 +41,9 @@ pub struct RenderOptions {
     /// Track the bundle diffusivity on every path, also where no vertex needs it (tests: the
     /// skipped bookkeeping must change no pixel). Implies the general kernels.
     pub track_all_coherence: bool,
+    /// Manifold NEE through smooth dielectrics toward distant lights (where the scene has both;
+    /// glsl/stages/manifold_nee.comp). Off: such paths are left to BSDF sampling.
+    pub manifold_nee: bool,
 }
 
 impl RenderOptions {
@@ -60,6 +63,7 @@ impl RenderOptions {
             general_kernels: false,
             mode: scene.render.mode.unwrap_or_default(),
             track_all_coherence: false,
+            manifold_nee: scene.render.manifold_nee.unwrap_or(true),
         }
     }
 }
@@ -172,7 +176,10 @@ pub fn render(
         .ok_or_else(|| GpuError("resolution too large".into()))?;
     let max_depth = opts.max_depth.clamp(1, 64);
     let wave_size = wavefront::choose_wave_size(ctx, pixels, max_depth, opts.wave_size);
-    let lights: LightTables = gpu_scene::light_tables(scene);
+    let lights: LightTables = gpu_scene::light_tables(
+        scene,
+        opts.manifold_nee && max_depth >= 1 + crate::layout::MANIFOLD_CHAIN,
+    );
     let seed32 = (opts.seed ^ (opts.seed >> 32)) as u32;
     let mut globals = gpu_scene::globals(scene, &lights, width, height, max_depth, seed32, wave_size);
     if let Some(angle) = opts.polarizer {
@@ -201,14 +208,14 @@ pub fn render(
     let wb = WaveBuffers::new(ctx, wave_size, max_depth)?;
     let mut ks = KernelSet::new(ctx)?;
     let (sample_suffix, solve_suffix) = models.kernel_suffix(opts.general_kernels || opts.track_all_coherence);
-    let kernels = StageKernels::new(&mut ks, opts.bvh, sample_suffix, solve_suffix)?;
+    let kernels = StageKernels::new(&mut ks, opts.bvh, sample_suffix, solve_suffix, lights.caster_count > 0)?;
     let mut binds = gscene.bindings();
     binds.extend(wb.bindings());
     binds.push((crate::layout::B::Film, &film));
     binds.push((crate::layout::B::FilmStokes, &film_stokes));
     let set = ks.bind(&binds)?;
     let mut ts = if opts.timestamps {
-        Some(TimestampPool::new(ctx, 8 * (max_depth + 2))?)
+        Some(TimestampPool::new(ctx, 10 * (max_depth + 2))?)
     } else {
         None
     };

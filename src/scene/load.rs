@@ -21,6 +21,8 @@
 //! max_depth = 8               # >= 0
 //! seed = 1                    # >= 0
 //! mode = "sample-solve"       # sample-solve | coherent | pc-sampling | ray-optics
+//! manifold_nee = true         # manifold NEE of distant lights through smooth dielectrics
+//!                             # (default true; used where the scene has both)
 //!
 //! [coherence]                 # optional table (PHYSICS.md §5.3); all optional
 //! c_src = 3.14159             # > 0: sourced diffusivity = c_src × solid angle (default π)
@@ -732,6 +734,7 @@ impl Builder<'_> {
                     )
                 })?),
             },
+            manifold_nee: r.manifold_nee.as_ref().map(|v| *v.get_ref()),
         })
     }
 

@@ -150,7 +150,8 @@ spectrum = \"f11\"
             spp: Some(7),
             max_depth: Some(3),
             seed: Some(42),
-            mode: None
+            mode: None,
+            manifold_nee: None
         }
     );
     // a and b share the constant 0.5 albedo; b's emission defaults to D65.
@@ -801,7 +802,8 @@ fn example_cornell() {
             spp: Some(16),
             max_depth: Some(8),
             seed: Some(1),
-            mode: None
+            mode: None,
+            manifold_nee: None
         }
     );
     assert_eq!(s.mesh.indices.len(), 6 * 2 + 2 * 12);

@@ -318,6 +318,8 @@ pub struct RenderSettings {
     pub max_depth: Option<u32>,
     pub seed: Option<u64>,
     pub mode: Option<RenderMode>,
+    /// Manifold NEE through smooth dielectrics toward distant lights (default on).
+    pub manifold_nee: Option<bool>,
 }
 
 /// The render modes (README "Render modes"; layout.rs MODE_*).

@@ -53,6 +53,7 @@ pub(crate) struct RawRender {
     pub max_depth: Option<S<i64>>,
     pub seed: Option<S<i64>>,
     pub mode: Option<S<String>>,
+    pub manifold_nee: Option<S<bool>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -1,5 +1,5 @@
 //! The wavefront: per-stage queue buffers for one wave of path slots, and the recording of
-//! one wave's dispatches (generate → per bounce {intersect, sample BSDF, NEE, solve} →
+//! one wave's dispatches (generate → per bounce {intersect, sample BSDF, NEE, manifold NEE, solve} →
 //! accumulate). Later stages run with indirect dispatch on GPU-written counts, so the host
 //! never reads a queue size inside a frame (pbrt-v4's wavefront design).
 
@@ -7,7 +7,7 @@ use crate::gpu::{vk, Buffer, Context, GpuError, Kernel, KernelSet, TimestampPool
 use crate::layout::{self, StagePush, B};
 
 /// Bytes of queue and path state per slot, excluding the path-vertex buffer.
-const SLOT_BYTES: u64 = 2 * (2 * 16 + 4) + (16 + 4) + (3 * 16 + 16) + (2 * 16 + 16) + 3 * 16 + 2 * 16;
+const SLOT_BYTES: u64 = 2 * (2 * 16 + 4) + (16 + 3 * 4) + (3 * 16 + 16) + (2 * 16 + 16) + 3 * 16 + 3 * 16 + 2 * 16 + 2 * 16;
 /// Bytes of path-vertex record per slot and depth (five vec4 fields).
 const VERTEX_BYTES: u64 = 5 * 16;
 /// Default upper bound on the wave size.
@@ -23,6 +23,8 @@ pub const STAGES: [&str; 7] = [
     "stages_accumulate",
     "stages_queue_args",
 ];
+/// The manifold NEE stage, built only for scenes that use it (render::models).
+pub const MANIFOLD_STAGE: &str = "stages_manifold_nee";
 
 /// Chooses the wave size: at most `pixels`, `requested` (if any) and what a quarter of the
 /// device heap and the largest single storage buffer allow.
@@ -71,12 +73,13 @@ impl WaveBuffers {
             ray_data: b("ray_data", 2 * 2 * w * 16)?,
             ray_slot: b("ray_slot", 2 * w * 4)?,
             hit_data: b("hit_data", w * 16)?,
-            hit_ray: b("hit_ray", w * 4)?,
+            // The hit queue's ray indices, then the manifold queue's slots and path factors.
+            hit_ray: b("hit_ray", 3 * w * 4)?,
             shadow_data: b("shadow_data", 4 * w * 16)?,
-            solve_data: b("solve_data", 3 * 2 * w * 16)?,
+            solve_data: b("solve_data", 3 * 3 * w * 16)?,
             path_state: b("path_state", w * 16)?,
             path_scalars: b("path_scalars", w * 16)?,
-            path_contribution: b("path_contribution", 4 * w * 16)?,
+            path_contribution: b("path_contribution", 6 * w * 16)?,
             path_vertices: b("path_vertices", 5 * d * w * 16)?,
         };
         // gpu-allocator does not zero memory (PLATFORM.md): clear everything once.
@@ -170,6 +173,8 @@ pub struct StageKernels {
     pub solve: Kernel,
     pub accumulate: Kernel,
     pub queue_args: Kernel,
+    /// Manifold NEE (dispatched after NEE), when the scene has casters and distant lights.
+    pub manifold: Option<Kernel>,
 }
 
 impl StageKernels {
@@ -182,6 +187,7 @@ impl StageKernels {
         bvh: crate::scene::bvh::BvhLayout,
         sample_suffix: &str,
         solve_suffix: &str,
+        manifold: bool,
     ) -> Result<Self, GpuError> {
         let variant = |name: &str| match bvh {
             crate::scene::bvh::BvhLayout::Cwbvh => name.to_string(),
@@ -195,9 +201,10 @@ impl StageKernels {
             format!("{}{solve_suffix}", STAGES[4]),
             STAGES[5].to_string(),
             STAGES[6].to_string(),
+            variant(MANIFOLD_STAGE),
         ];
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-        let k = ks.get_all(&refs)?;
+        let k = ks.get_all(&refs[..names.len() - 1 + manifold as usize])?;
         Ok(StageKernels {
             generate: k[0],
             intersect: k[1],
@@ -206,12 +213,22 @@ impl StageKernels {
             solve: k[4],
             accumulate: k[5],
             queue_args: k[6],
+            manifold: k.get(7).copied(),
         })
     }
 }
 
 /// Stage names used as timestamp labels: "stage@bounce".
-pub const STAGE_LABELS: [&str; 6] = ["generate", "intersect", "sample_bsdf", "nee", "solve", "accumulate"];
+pub const STAGE_LABELS: [&str; STAGE_COUNT] = [
+    "generate",
+    "intersect",
+    "sample_bsdf",
+    "nee",
+    "manifold_nee",
+    "solve",
+    "accumulate",
+];
+pub const STAGE_COUNT: usize = 7;
 
 /// Records one wave: `count` slots starting at pixel `offset`, sample pass `sample_index`.
 /// With `timestamps`, every stage dispatch is timed ("stage@bounce").
@@ -260,13 +277,14 @@ pub fn record_wave(
         } else {
             layout::QUEUE_RAY1
         };
-        let stages: [(&str, Kernel, u32); 4] = [
-            ("intersect", k.intersect, ray_in),
-            ("sample_bsdf", k.sample_bsdf, layout::QUEUE_HIT),
-            ("nee", k.nee, layout::QUEUE_SHADOW),
-            ("solve", k.solve, layout::QUEUE_SOLVE),
+        let stages: [Option<(&str, Kernel, u32)>; 5] = [
+            Some(("intersect", k.intersect, ray_in)),
+            Some(("sample_bsdf", k.sample_bsdf, layout::QUEUE_HIT)),
+            Some(("nee", k.nee, layout::QUEUE_SHADOW)),
+            k.manifold.map(|m| ("manifold_nee", m, layout::QUEUE_MANIFOLD)),
+            Some(("solve", k.solve, layout::QUEUE_SOLVE)),
         ];
-        for (name, kernel, queue) in stages {
+        for (name, kernel, queue) in stages.into_iter().flatten() {
             ks.cmd_dispatch(cb, k.queue_args, set, &push, 1);
             ctx.barrier(cb);
             timed(&mut timestamps, format!("{name}@{bounce}"), &mut || {
@@ -278,7 +296,13 @@ pub fn record_wave(
         push.record_stats = 1;
         ks.cmd_dispatch(cb, k.queue_args, set, &push, 1);
         ctx.barrier(cb);
-        for q in [ray_in, layout::QUEUE_HIT, layout::QUEUE_SHADOW, layout::QUEUE_SOLVE] {
+        for q in [
+            ray_in,
+            layout::QUEUE_HIT,
+            layout::QUEUE_SHADOW,
+            layout::QUEUE_SOLVE,
+            layout::QUEUE_MANIFOLD,
+        ] {
             wb.counters.cmd_fill_range(ctx, cb, q as u64 * 4, 4, 0);
         }
         ctx.barrier(cb);

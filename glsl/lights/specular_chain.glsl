@@ -1,0 +1,145 @@
+// Manifold NEE's specular chain (Hanika et al. 2015, Zeltner et al. 2020 in the light-side
+// form): a distant light's ray refracts into a smooth dielectric body at p₁ (on a caster
+// triangle), crosses it to p₂, refracts out and must pass through the anchor x. The unknown is
+// p₁ on the caster's plane (2 coordinates); the constraint is the 2D miss distance of the exit
+// ray at x; Newton steps with a finite-difference Jacobian solve it. For flat faces the map is
+// affine, so one step converges; interpolated normals curve it, and the iteration continues.
+//
+// The solution's weight (derivation in README "Manifold NEE" [D]): a collimated beam of
+// perpendicular irradiance E puts E |n_g₁·ω_l| dA₁ through dA₁ at p₁; the chain carries it onto
+// dA_⊥ = |det J| dA₁ at x, J = ∂c/∂u the constraint's Jacobian in the plane ⊥ the exit ray at x.
+// So the anchor's irradiance from the chain is E T |n_g₁·ω_l| |cos θ_x| / |det J|, with T the
+// chain's Fresnel transmission (the solve's Mueller matrices). With no body in the way the same
+// construction gives |det J| = |n_g₁·ω_l| and the plain NEE estimate.
+#ifndef GLINT_SPECULAR_CHAIN_GLSL
+#define GLINT_SPECULAR_CHAIN_GLSL
+#include "common/math.glsl"
+#include "scene/surface.glsl"
+#include "spectral/spectrum.glsl"
+
+// Newton iterations before giving up, and the miss distance (relative to |x − p₂|) that counts
+// as a solution: 1e-5 rad, far below any disc's size.
+#define CHAIN_MAX_ITERATIONS 8
+#define CHAIN_TOLERANCE 1e-5
+
+struct ChainPoint {
+    bool ok;
+    vec3 p1;   // entry point, on the caster's plane
+    vec3 ns1;  // shading normal at p₁ (front)
+    vec3 d1;   // propagation direction inside the body
+    Surface s2;  // exit surface
+    vec3 d2;   // propagation direction after the exit
+};
+
+// A caster triangle's plane: origin (vertex 0), orthonormal in-plane axes, front normal.
+struct CasterPlane {
+    vec3 o;
+    vec3 e1;
+    vec3 e2;
+    vec3 ng;
+    float scale;  // √area, m
+};
+
+CasterPlane caster_plane(uint tri) {
+    uvec4 tv = triangle_vertices[tri];
+    vec3 p0 = vertex_positions[tv.x].xyz, p1 = vertex_positions[tv.y].xyz, p2 = vertex_positions[tv.z].xyz;
+    CasterPlane c;
+    vec3 cr = cross(p1 - p0, p2 - p0);
+    c.o = p0;
+    c.ng = normalize(cr);
+    c.e1 = normalize(p1 - p0);
+    c.e2 = cross(c.ng, c.e1);
+    c.scale = sqrt(0.5 * length(cr));
+    return c;
+}
+
+// Barycentrics (weights of vertices 1 and 2, surface_at's convention) of a point on the plane.
+vec2 caster_barycentric(uint tri, vec3 p) {
+    uvec4 tv = triangle_vertices[tri];
+    vec3 p0 = vertex_positions[tv.x].xyz;
+    vec3 a = vertex_positions[tv.y].xyz - p0, b = vertex_positions[tv.z].xyz - p0, q = p - p0;
+    float aa = dot(a, a), ab = dot(a, b), bb = dot(b, b), qa = dot(q, a), qb = dot(q, b);
+    float den = aa * bb - ab * ab;
+    return vec2(bb * qa - ab * qb, aa * qb - ab * qa) / den;
+}
+
+float dielectric_index(uint material, float lambda) {
+    return max(spectrum_eval(materials[material].ior_n_spectrum, lambda), 1e-4);
+}
+
+// The chain from plane coordinates u on caster `tri` for light arriving along −to_light at λ:
+// refraction in (air → body), the closest hit inside, refraction out (body → air). Fails
+// unless the light meets the caster's front, the exit is a smooth dielectric hit from inside
+// and does not reflect totally.
+ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec3 to_light, float lambda) {
+    ChainPoint c;
+    c.ok = false;
+    c.p1 = cp.o + u.x * cp.e1 + u.y * cp.e2;
+    Surface s1 = surface_at(tri, caster_barycentric(tri, c.p1));
+    c.ns1 = s1.ns;
+    if (dot(cp.ng, to_light) <= 0.0 || dot(c.ns1, to_light) <= 0.0) return c;
+    c.d1 = refract(-to_light, c.ns1, 1.0 / dielectric_index(s1.material, lambda));
+    if (dot(c.d1, cp.ng) >= 0.0) return c;
+    float t;
+    uint tri2;
+    vec2 bary2;
+    vec3 o = offset_origin(c.p1, cp.ng, c.d1, GLOBALS.ray_epsilon);
+    if (!trace_closest(o, c.d1, 0.0, 1e30, t, tri2, bary2)) return c;
+    c.s2 = surface_at(tri2, bary2);
+    if (materials[c.s2.material].kind != MATERIAL_SMOOTH_DIELECTRIC) return c;
+    if (dot(c.d1, c.s2.ng) <= 0.0 || dot(c.d1, c.s2.ns) <= 0.0) return c;
+    c.d2 = refract(c.d1, -c.s2.ns, dielectric_index(c.s2.material, lambda));
+    if (dot(c.d2, c.d2) == 0.0 || dot(c.d2, c.s2.ng) <= 0.0) return c;
+    c.d2 = normalize(c.d2);
+    c.ok = true;
+    return c;
+}
+
+// Miss distance of the chain's exit ray at x, in the plane through x ⊥ d_ref with axes a1, a2
+// (fixed during one Newton step). False if the ray does not reach that plane ahead of p₂.
+bool chain_miss(ChainPoint c, vec3 x, vec3 d_ref, vec3 a1, vec3 a2, out vec2 miss) {
+    miss = vec2(0.0);
+    float den = dot(c.d2, d_ref);
+    if (den <= 1e-4) return false;
+    float t = dot(x - c.s2.position, d_ref) / den;
+    if (t <= 0.0) return false;
+    vec3 y = c.s2.position + t * c.d2 - x;
+    miss = vec2(dot(y, a1), dot(y, a2));
+    return true;
+}
+
+// Solves the chain to anchor x from the seed u (plane coordinates on caster `tri`). On success
+// returns the chain at the solution (p₁ inside the triangle) and |det J| (m² per m²).
+bool solve_chain(uint tri, vec2 u, vec3 x, vec3 to_light, float lambda, out ChainPoint c, out float det_j) {
+    CasterPlane cp = caster_plane(tri);
+    float h = 1e-3 * cp.scale;
+    det_j = 0.0;
+    for (int it = 0; it <= CHAIN_MAX_ITERATIONS; ++it) {
+        c = trace_chain(tri, cp, u, to_light, lambda);
+        if (!c.ok) return false;
+        vec3 a1, a2;
+        make_frame(c.d2, a1, a2);
+        vec2 m0, mx, my;
+        if (!chain_miss(c, x, c.d2, a1, a2, m0)) return false;
+        // Forward differences along the plane axes, in the same miss plane.
+        ChainPoint cx = trace_chain(tri, cp, u + vec2(h, 0.0), to_light, lambda);
+        ChainPoint cy = trace_chain(tri, cp, u + vec2(0.0, h), to_light, lambda);
+        if (!cx.ok || !cy.ok) return false;
+        if (!chain_miss(cx, x, c.d2, a1, a2, mx) || !chain_miss(cy, x, c.d2, a1, a2, my)) return false;
+        mat2 J = mat2((mx - m0) / h, (my - m0) / h);
+        det_j = abs(determinant(J));
+        float dist = distance(x, c.s2.position);
+        if (length(m0) <= CHAIN_TOLERANCE * dist) {
+            vec2 b = caster_barycentric(tri, c.p1);
+            return b.x >= 0.0 && b.y >= 0.0 && b.x + b.y <= 1.0 && det_j > 0.0;
+        }
+        if (it == CHAIN_MAX_ITERATIONS || !(det_j > 1e-12)) return false;
+        vec2 du = -(inverse(J) * m0);
+        // Damp steps that would leave the triangle's neighbourhood.
+        float l = length(du), lmax = 4.0 * cp.scale;
+        if (l > lmax) du *= lmax / l;
+        u += du;
+    }
+    return false;
+}
+#endif

@@ -1,0 +1,311 @@
+//! Manifold NEE (glsl/stages/manifold_nee.comp, glsl/lights/specular_chain.glsl): a distant
+//! light reaches a diffuse floor through a smooth dielectric body.
+//! - Under a glass slab and a delta sun the floor's radiance is the bare floor's times the
+//!   two interfaces' unpolarized transmission ½(T_s² + T_p²) (the beam is displaced, not
+//!   concentrated), which BSDF sampling can never find; without manifold NEE the floor is dark.
+//! - Under a 60° prism the beam is compressed or widened: the floor's irradiance ratio is
+//!   ½(T_s1 T_s2 + T_p1 T_p2) · (cos θ₁ cos θ₂)/(cos θ₁′ cos θ₂′) · |d_out,y|/|d_in,y| (closed form).
+//! - Under a 20° sun, where BSDF sampling also finds the sun through the slab, both estimators
+//!   agree (the escape rule counts each path once).
+mod common;
+use glint::render::{render, Hooks, RenderOptions, RenderResult};
+use glint::scene::RenderMode;
+
+const N_GLASS: f64 = 1.5;
+
+/// Fresnel reflectances (R_s, R_p) of a dielectric interface, cos of incidence `ci`, relative
+/// index `eta` (transmitted over incident); (1, 1) under TIR.
+fn fresnel_sp(ci: f64, eta: f64) -> (f64, f64) {
+    let st2 = (1.0 - ci * ci) / (eta * eta);
+    if st2 >= 1.0 {
+        return (1.0, 1.0);
+    }
+    let ct = (1.0 - st2).sqrt();
+    let rs = (ci - eta * ct) / (ci + eta * ct);
+    let rp = (eta * ci - ct) / (eta * ci + ct);
+    (rs * rs, rp * rp)
+}
+
+type V2 = [f64; 2];
+fn dot(a: V2, b: V2) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+fn norm(a: V2) -> V2 {
+    let l = dot(a, a).sqrt();
+    [a[0] / l, a[1] / l]
+}
+/// Refraction of propagation direction d at unit normal n (n·d < 0), η = n₁/n₂.
+fn refract(d: V2, n: V2, eta: f64) -> Option<V2> {
+    let ci = -dot(n, d);
+    let k = 1.0 - eta * eta * (1.0 - ci * ci);
+    if k < 0.0 {
+        return None;
+    }
+    let s = eta * ci - k.sqrt();
+    Some([eta * d[0] + s * n[0], eta * d[1] + s * n[1]])
+}
+
+fn render_opts(text: &str, spp: u32, seed: u64, manifold: bool, mode: RenderMode) -> RenderResult {
+    let ctx = common::context();
+    let s = common::scene(text);
+    let mut o = RenderOptions::from_scene(&s);
+    o.spp = spp;
+    o.max_depth = 4;
+    o.seed = seed;
+    o.mode = mode;
+    o.manifold_nee = manifold;
+    let r = render(&ctx, &s, &o, Hooks::default()).expect("render");
+    assert_eq!(r.dropped_samples, 0);
+    r
+}
+
+fn mean_y(r: &RenderResult) -> (f64, f64) {
+    let v: Vec<f64> = r.xyz.iter().map(|p| p[1] as f64).collect();
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+/// A floor (albedo 0.5) seen from a low camera at z = 3 that passes under a 2 cm glass slab
+/// hung at y = 0.5 (`slab`), lit by a sun travelling along (0.5, −1, 0) of disc `diameter`°.
+fn slab_scene(slab: bool, diameter: f64) -> String {
+    let slab = if slab {
+        r#"
+        [[shape]]
+        type = "box"
+        size = [2.0, 0.02, 2.0]
+        material = "glass"
+        transform = { translate = [0.0, 0.51, 0.0] }
+        "#
+    } else {
+        ""
+    };
+    format!(
+        r#"
+        [camera]
+        position = [0.0, 0.25, 3.0]
+        look_at = [0.0, 0.0, 0.3]
+        fov = 2.0
+        resolution = [8, 8]
+        [[material]]
+        name = "floor"
+        type = "lambertian"
+        albedo = 0.5
+        [[material]]
+        name = "glass"
+        type = "dielectric"
+        ior = {N_GLASS}
+        [[shape]]
+        type = "quad"
+        size = [6.0, 6.0]
+        material = "floor"
+        transform = {{ rotate = [-90, 0, 0] }}
+        {slab}
+        [[light]]
+        type = "distant"
+        direction = [0.5, -1.0, 0.0]
+        angular_diameter = {diameter}
+        irradiance = 1.0
+        spectrum = "E"
+        "#
+    )
+}
+
+#[test]
+fn slab_passes_the_delta_sun_with_the_two_interfaces_transmission() {
+    let bare = mean_y(&render_opts(
+        &slab_scene(false, 0.0),
+        4,
+        1,
+        true,
+        RenderMode::SampleSolve,
+    ));
+    // Without manifold NEE no path finds a delta sun through the slab: what remains is the
+    // sunlit floor beyond the slab seen in the slab's underside (≈ R, a few 1e-3 of the bare floor).
+    let (off, _) = mean_y(&render_opts(
+        &slab_scene(true, 0.0),
+        16,
+        2,
+        false,
+        RenderMode::SampleSolve,
+    ));
+    println!(
+        "slab without manifold NEE: floor Y {off:.6} ({:.4} of the bare floor)",
+        off / bare.0
+    );
+    assert!(off < 0.01 * bare.0);
+    let ci = 1.0 / 1.25f64.sqrt();
+    let (rs, rp) = fresnel_sp(ci, N_GLASS);
+    let expected = 0.5 * ((1.0 - rs).powi(2) + (1.0 - rp).powi(2));
+    for mode in [RenderMode::SampleSolve, RenderMode::RayOptics, RenderMode::Coherent] {
+        let (m, sem) = mean_y(&render_opts(&slab_scene(true, 0.0), 64, 2, true, mode));
+        let ratio = (m - off) / bare.0;
+        println!(
+            "slab, {mode:?}: floor Y {m:.5} ± {sem:.5} vs bare {:.5}: beam ratio {ratio:.4} ± {:.4}, closed form {expected:.4}",
+            bare.0,
+            sem / bare.0
+        );
+        assert!(
+            (ratio - expected).abs() < 0.005 + 4.0 * sem / bare.0,
+            "{mode:?}: {ratio} vs {expected}"
+        );
+    }
+    common::assert_no_validation_errors();
+}
+
+#[test]
+fn manifold_nee_agrees_with_bsdf_sampling_under_a_wide_sun() {
+    // A 20° disc: BSDF sampling from the floor escapes through the slab into the sun often
+    // enough to converge; manifold NEE takes those paths over (their escapes skip the sun).
+    let text = slab_scene(true, 20.0);
+    let (on, sem_on) = mean_y(&render_opts(&text, 256, 3, true, RenderMode::SampleSolve));
+    let (off, sem_off) = mean_y(&render_opts(&text, 2048, 4, false, RenderMode::SampleSolve));
+    let sem = (sem_on * sem_on + sem_off * sem_off).sqrt();
+    println!("20° sun through the slab: manifold NEE {on:.5} ± {sem_on:.5}, BSDF sampling {off:.5} ± {sem_off:.5}");
+    assert!((on - off).abs() < 4.0 * sem + 0.01 * off, "{on} vs {off}");
+    assert!(
+        sem_on < 0.5 * sem_off,
+        "manifold NEE should be the low-variance estimator"
+    );
+    common::assert_no_validation_errors();
+}
+
+/// The 60° prism of scenes/meshes/prism.obj (apex up, axis z), base at y = `h`, and the
+/// centre ray of a sun travelling along `d`: where it lands on the floor (x) and the closed-form
+/// irradiance ratio there (floor under the beam / floor under the open sun).
+fn prism_closed_form(h: f64, d: V2) -> (f64, f64) {
+    let s3 = 3f64.sqrt() / 2.0;
+    let apex = [0.0, h + 0.1 * s3];
+    let left_n = norm([-s3, 0.5]);
+    let right_n = norm([s3, 0.5]);
+    let bottom_n = [0.0, -1.0];
+    // Entry at the left face's midpoint.
+    let p1 = [-0.025, h + 0.05 * s3];
+    let d1 = norm(refract(d, left_n, 1.0 / N_GLASS).unwrap());
+    let (ci1, ct1) = (-dot(left_n, d), -dot(left_n, d1));
+    // Exit: the nearer of the right face and the bottom.
+    let hit = |n: V2, q: V2| {
+        let t = dot([q[0] - p1[0], q[1] - p1[1]], n) / dot(d1, n);
+        (t > 1e-9).then_some(t)
+    };
+    let tr = hit(right_n, apex);
+    let tb = hit(bottom_n, [0.0, h]);
+    let (t, n2) = match (tr, tb) {
+        (Some(a), Some(b)) if a < b => (a, right_n),
+        (Some(_), Some(b)) => (b, bottom_n),
+        (Some(a), None) => (a, right_n),
+        (None, Some(b)) => (b, bottom_n),
+        _ => panic!("no exit"),
+    };
+    let p2 = [p1[0] + t * d1[0], p1[1] + t * d1[1]];
+    let d2 = norm(refract(d1, [-n2[0], -n2[1]], N_GLASS).expect("the test's geometry must not reflect totally"));
+    let (ci2, ct2) = (dot(n2, d1), dot(n2, d2));
+    let (rs1, rp1) = fresnel_sp(ci1, N_GLASS);
+    let (rs2, rp2) = fresnel_sp(ci2, 1.0 / N_GLASS);
+    let t_total = 0.5 * ((1.0 - rs1) * (1.0 - rs2) + (1.0 - rp1) * (1.0 - rp2));
+    let widths = (ci1 * ci2) / (ct1 * ct2);
+    let x = p2[0] + d2[0] * (-p2[1] / d2[1]);
+    (x, t_total * widths * d2[1].abs() / d[1].abs())
+}
+
+fn prism_scene(h: f64, d: V2, x: f64, with_prism: bool) -> String {
+    let prism = if with_prism {
+        format!(
+            r#"
+            [[shape]]
+            type = "obj"
+            file = "../scenes/meshes/prism.obj"
+            material = "glass"
+            transform = {{ translate = [0.0, {h}, 0.0] }}
+            "#
+        )
+    } else {
+        String::new()
+    };
+    format!(
+        r#"
+        [camera]
+        position = [{x}, 0.09, 0.25]
+        look_at = [{x}, 0.0, 0.0]
+        fov = 1.0
+        resolution = [6, 6]
+        [[material]]
+        name = "floor"
+        type = "lambertian"
+        albedo = 0.5
+        [[material]]
+        name = "glass"
+        type = "dielectric"
+        ior = {N_GLASS}
+        [[shape]]
+        type = "quad"
+        size = [6.0, 6.0]
+        material = "floor"
+        transform = {{ rotate = [-90, 0, 0] }}
+        {prism}
+        [[light]]
+        type = "distant"
+        direction = [{dx}, {dy}, 0.0]
+        angular_diameter = 0.0
+        irradiance = 1.0
+        spectrum = "E"
+        "#,
+        dx = d[0],
+        dy = d[1]
+    )
+}
+
+/// Whether the line from floor point (x, 0) toward the sun (against `d`) crosses the prism's
+/// section (base at y = h): then the floor there gets the beam only.
+fn in_prism_shadow(h: f64, d: V2, x: f64) -> bool {
+    let s3 = 3f64.sqrt() / 2.0;
+    let tri = [[-0.05, h], [0.05, h], [0.0, h + 0.1 * s3]];
+    let cross = |a: V2, b: V2| a[0] * b[1] - a[1] * b[0];
+    let r = [-d[0], -d[1]];
+    (0..3).any(|i| {
+        let (a, b) = (tri[i], tri[(i + 1) % 3]);
+        let e = [b[0] - a[0], b[1] - a[1]];
+        let q = [a[0] - x, a[1]];
+        let den = cross(r, e);
+        if den.abs() < 1e-12 {
+            return false;
+        }
+        let t = cross(q, e) / den;
+        let u = cross(q, r) / den;
+        t > 0.0 && (0.0..=1.0).contains(&u)
+    })
+}
+
+#[test]
+fn prism_caustic_matches_the_closed_form_beam_compression() {
+    let h = 0.1;
+    for d in [norm([0.2, -1.0]), norm([0.45, -1.0])] {
+        let (x, ratio) = prism_closed_form(h, d);
+        // Where the straight line to the sun misses the prism the floor gets the open sun too.
+        let direct = if in_prism_shadow(h, d, x) { 0.0 } else { 1.0 };
+        let bare = mean_y(&render_opts(
+            &prism_scene(h, d, x, false),
+            4,
+            1,
+            true,
+            RenderMode::SampleSolve,
+        ));
+        let (m, sem) = mean_y(&render_opts(
+            &prism_scene(h, d, x, true),
+            128,
+            2,
+            true,
+            RenderMode::SampleSolve,
+        ));
+        let got = m / bare.0 - direct;
+        println!(
+            "prism, sun along ({:.3}, {:.3}): floor x = {x:.4} (open sun: {direct}), beam ratio {got:.4} ± {:.4}, closed form {ratio:.4}",
+            d[0],
+            d[1],
+            sem / bare.0
+        );
+        assert!((got - ratio).abs() < 0.01 + 4.0 * sem / bare.0, "{got} vs {ratio}");
+    }
+    common::assert_no_validation_errors();
+}
