@@ -7,6 +7,8 @@
 //!   ½(T_s1 T_s2 + T_p1 T_p2) · (cos θ₁ cos θ₂)/(cos θ₁′ cos θ₂′) · |d_out,y|/|d_in,y| (closed form).
 //! - Under a 20° sun, where BSDF sampling also finds the sun through the slab, both estimators
 //!   agree (the escape rule counts each path once).
+//! - Through a dispersive prism the caustic is red at its near edge, white in the middle and
+//!   blue at its far edge, where the closed-form edge rays put those wavelengths.
 mod common;
 use glint::render::{render, Hooks, RenderOptions, RenderResult};
 use glint::scene::RenderMode;
@@ -306,6 +308,71 @@ fn prism_caustic_matches_the_closed_form_beam_compression() {
             sem / bare.0
         );
         assert!((got - ratio).abs() < 0.01 + 4.0 * sem / bare.0, "{got} vs {ratio}");
+    }
+    common::assert_no_validation_errors();
+}
+
+/// Where the edge ray entering the left face at fraction `f` of its height (0: the bottom
+/// corner, 1: the apex) lands on the floor, for index `n` (prism base at y = `h`, bottom exit).
+fn prism_edge_landing(h: f64, d: V2, f: f64, n: f64) -> f64 {
+    let s3 = 3f64.sqrt() / 2.0;
+    let left_n = norm([-s3, 0.5]);
+    let p1 = [-0.05 + f * 0.05, h + f * 0.1 * s3];
+    let d1 = norm(refract(d, left_n, 1.0 / n).unwrap());
+    let t = (h - p1[1]) / d1[1];
+    let p2 = [p1[0] + t * d1[0], h];
+    assert!(
+        p2[0].abs() <= 0.05,
+        "test geometry: the edge ray must leave through the bottom"
+    );
+    let d2 = norm(refract(d1, [0.0, 1.0], n).expect("test geometry: no TIR at the bottom"));
+    p2[0] + d2[0] * (-h / d2[1])
+}
+
+/// The chromaticity of what `with` adds over `without` (summed over the image).
+fn added_chromaticity(with: &RenderResult, without: &RenderResult) -> [f64; 2] {
+    let mut s = [0.0f64; 3];
+    for (p, q) in with.xyz.iter().zip(&without.xyz) {
+        for k in 0..3 {
+            s[k] += p[k] as f64 - q[k] as f64;
+        }
+    }
+    let t = s[0] + s[1] + s[2];
+    [s[0] / t, s[1] / t]
+}
+
+#[test]
+fn dispersive_prism_caustic_is_red_and_blue_at_its_edges() {
+    // A Cauchy glass n = 1.45 + 0.01/λ² (λ in µm): each wavelength's beam leaves the bottom face
+    // displaced, so the caustic's near edge gets only the long wavelengths (λ > 620 nm at the
+    // 620 nm beam's edge) and its far edge only the short ones (λ < 480 nm); the middle, where
+    // every beam overlaps, is white (equal-energy sun: (1/3, 1/3)).
+    let (h, d) = (0.3, norm([0.2, -1.0]));
+    let n = |nm: f64| 1.45 + 0.01 / (nm * 1e-3).powi(2);
+    let red_edge = prism_edge_landing(h, d, 0.005, n(620.0));
+    let blue_edge = prism_edge_landing(h, d, 0.995, n(480.0));
+    let middle = 0.5 * (prism_edge_landing(h, d, 0.995, n(700.0)) + prism_edge_landing(h, d, 0.005, n(400.0)));
+    for (x, what) in [(red_edge, "near edge"), (middle, "middle"), (blue_edge, "far edge")] {
+        let text = prism_scene(h, d, x, true)
+            .replace(&format!("ior = {N_GLASS}"), "ior = { cauchy = [1.45, 0.01] }")
+            .replace("fov = 1.0", "fov = 0.3")
+            .replace("resolution = [6, 6]", "resolution = [4, 4]");
+        // The open sun also lights these floor points (white): the caustic is what manifold NEE adds.
+        let with = render_opts(&text, 256, 5, true, RenderMode::SampleSolve);
+        let without = render_opts(&text, 64, 6, false, RenderMode::SampleSolve);
+        let xy = added_chromaticity(&with, &without);
+        println!(
+            "dispersive prism caustic, {what} (floor x = {x:.4}): xy = ({:.4}, {:.4})",
+            xy[0], xy[1]
+        );
+        match what {
+            "near edge" => assert!(xy[0] > 0.55, "{what}: {xy:?} should be red"),
+            "far edge" => assert!(xy[0] < 0.2, "{what}: {xy:?} should be blue"),
+            _ => assert!(
+                (xy[0] - 1.0 / 3.0).abs() < 0.03 && (xy[1] - 1.0 / 3.0).abs() < 0.03,
+                "{what}: {xy:?}"
+            ),
+        }
     }
     common::assert_no_validation_errors();
 }

@@ -31,10 +31,7 @@
 #endif
 #endif
 
-// Recorded lobe ids (vertex flags, bits 0..7) and the delta flag (bit 8).
-#define LOBE_REFLECTION 0u
-#define LOBE_TRANSMISSION 1u
-#define LOBE_DELTA_BIT 256u
+#include "bsdf/lobe.glsl"
 
 // Render mode (layout.rs MODE_*): which form of each BSDF the kernels use.
 bool mode_ray_optics() { return GLOBALS.mode == MODE_RAY_OPTICS; }

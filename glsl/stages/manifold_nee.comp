@@ -20,8 +20,8 @@
 #endif
 #include "lights/lights.glsl"
 #include "lights/specular_chain.glsl"
+#include "bsdf/lobe.glsl"
 
-#define LOBE_DELTA_TRANSMISSION (1u | 256u)  // LOBE_TRANSMISSION | LOBE_DELTA_BIT (bsdf.glsl)
 
 // Index k of the caster whose CDF interval (light `light`) contains u.
 uint caster_search(uint light, float u, out float pmf) {
@@ -37,7 +37,7 @@ uint caster_search(uint light, float u, out float pmf) {
 
 void write_vertex(uint v, uint slot, Surface s, vec3 wo, vec3 wi) {
     path_vertices[vertex_index(VERTEX_POSITION, v, slot)] = vec4(s.position, uintBitsToFloat(s.material));
-    path_vertices[vertex_index(VERTEX_SHADING_NORMAL, v, slot)] = vec4(s.ns, uintBitsToFloat(LOBE_DELTA_TRANSMISSION));
+    path_vertices[vertex_index(VERTEX_SHADING_NORMAL, v, slot)] = vec4(s.ns, uintBitsToFloat(LOBE_TRANSMISSION | LOBE_DELTA_BIT));
     path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, v, slot)] = vec4(s.ng, 0.0);
     path_vertices[vertex_index(VERTEX_OUTGOING, v, slot)] = vec4(wo, 0.0);
     path_vertices[vertex_index(VERTEX_INCIDENT, v, slot)] = vec4(wi, 0.0);

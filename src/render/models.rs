@@ -260,6 +260,17 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
         ),
         RenderMode::RayOptics => reasons.push("coherence solve off: ray-optics uses classical BSDFs".into()),
     }
+    if crate::render::gpu_scene::manifold_applies(scene) {
+        reasons.push(if scene.render.manifold_nee.unwrap_or(true) {
+            "manifold NEE on: distant lights reach non-delta surfaces through the smooth dielectrics \
+             (the manifold_nee stage runs; README \"Manifold NEE\")"
+                .into()
+        } else {
+            "manifold NEE off ([render] manifold_nee = false): light through the smooth dielectrics is \
+             left to BSDF sampling"
+                .into()
+        });
+    }
     let dispersive: Vec<&str> = scene
         .materials
         .iter()

@@ -7,7 +7,8 @@ use crate::gpu::{vk, Buffer, Context, GpuError, Kernel, KernelSet, TimestampPool
 use crate::layout::{self, StagePush, B};
 
 /// Bytes of queue and path state per slot, excluding the path-vertex buffer.
-const SLOT_BYTES: u64 = 2 * (2 * 16 + 4) + (16 + 3 * 4) + (3 * 16 + 16) + (2 * 16 + 16) + 3 * 16 + 3 * 16 + 2 * 16 + 2 * 16;
+const SLOT_BYTES: u64 =
+    2 * (2 * 16 + 4) + (16 + 3 * 4) + (3 * 16 + 16) + (2 * 16 + 16) + 3 * 16 + 3 * 16 + 2 * 16 + 2 * 16;
 /// Bytes of path-vertex record per slot and depth (five vec4 fields).
 const VERTEX_BYTES: u64 = 5 * 16;
 /// Default upper bound on the wave size.

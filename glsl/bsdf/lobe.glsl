@@ -1,0 +1,8 @@
+// Recorded lobe ids (vertex flags, bits 0..7) and the delta flag (bit 8), shared by the BSDFs
+// and by the stages that record vertices without evaluating a BSDF (manifold NEE).
+#ifndef GLINT_LOBE_GLSL
+#define GLINT_LOBE_GLSL
+#define LOBE_REFLECTION 0u
+#define LOBE_TRANSMISSION 1u
+#define LOBE_DELTA_BIT 256u
+#endif
