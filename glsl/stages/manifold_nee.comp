@@ -22,7 +22,6 @@
 #include "lights/specular_chain.glsl"
 #include "bsdf/lobe.glsl"
 
-
 // Index k of the caster whose CDF interval (light `light`) contains u.
 uint caster_search(uint light, float u, out float pmf) {
     uint base = GLOBALS.emitter_count + 1u + light * (GLOBALS.caster_count + 1u);

@@ -77,7 +77,8 @@ impl Profile {
         if n == 0 {
             return 0.0;
         }
-        self.stage_ms.get(b).map_or(0.0, |r| r[4]) * 1e3 / n as f64
+        let solve = STAGE_LABELS.iter().position(|s| *s == "solve").unwrap_or(0);
+        self.stage_ms.get(b).map_or(0.0, |r| r[solve]) * 1e3 / n as f64
     }
 
     pub fn table(&self) -> String {

@@ -47,14 +47,14 @@ pub fn manifold_applies(scene: &Scene) -> bool {
 }
 
 /// Per distant light, the casters' selection CDF: each caster by its area projected toward the
-/// light, widened by the disc's half angle so that a face the disc grazes keeps a chance
-/// (area × max(0, n_g·ω_l + sin θ_h)) [A]. A light that lights no caster gets an all-zero CDF
-/// (manifold NEE then finds nothing for it).
+/// light's axis, widened so that every face some direction of the disc lights keeps a chance:
+/// area × max(0, n_g·ω_l + 2 sin(θ_h/2)), since |ω − ω_l| ≤ 2 sin(θ_h/2) inside the disc [A].
+/// A light that lights no caster gets an all-zero CDF (manifold NEE then finds nothing for it).
 fn caster_cdfs(scene: &Scene, casters: &[u32]) -> Vec<f32> {
     let mut out = Vec::new();
     for l in &scene.distant_lights {
         let to_light = -l.direction.normalize();
-        let sin_h = (0.5 * l.angular_diameter).sin();
+        let sin_h = 2.0 * (0.25 * l.angular_diameter).sin();
         let w: Vec<f64> = casters
             .iter()
             .map(|&t| {
