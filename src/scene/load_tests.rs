@@ -363,6 +363,19 @@ fn render_semantic_errors() {
     assert_err(&t, "t.toml:22:7: render.spp: must be in 1..=4294967295, got 0", "");
     let t = scene_text(CAMERA, &format!("{REST}\n[render]\nseed = -3\n"));
     assert_err(&t, "t.toml:22:8: render.seed: must be at least 0, got -3", "");
+    // manifold_nee is a boolean; a number is a type error at its line.
+    let t = scene_text(CAMERA, &format!("{REST}\n[render]\nmanifold_nee = 3\n"));
+    assert_err(&t, "t.toml:22:", "manifold_nee");
+}
+
+#[test]
+fn manifold_nee_setting() {
+    let s = ok(&scene_text(
+        CAMERA,
+        &format!("{REST}\n[render]\nmanifold_nee = false\n"),
+    ));
+    assert_eq!(s.render.manifold_nee, Some(false));
+    assert_eq!(ok(&scene_text(CAMERA, REST)).render.manifold_nee, None);
 }
 
 #[test]
