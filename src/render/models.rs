@@ -20,6 +20,9 @@ pub struct Models {
     /// Some grating is crossed: the `*_crossed` kernels (GLINT_GRATING_CROSSED) run, the only
     /// ones with the 2D order loops.
     pub crossed_gratings: bool,
+    /// The manifold NEE stage runs (smooth dielectrics and distant lights, and the scene's
+    /// `[render] manifold_nee` is not false).
+    pub manifold_nee: bool,
     /// Per material: (name, model used in this mode).
     pub bsdfs: Vec<(String, String)>,
     /// Per light: (description, wavelengths per path and the rule).
@@ -260,8 +263,9 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
         ),
         RenderMode::RayOptics => reasons.push("coherence solve off: ray-optics uses classical BSDFs".into()),
     }
+    let manifold_nee = crate::render::gpu_scene::manifold_applies(scene) && scene.render.manifold_nee.unwrap_or(true);
     if crate::render::gpu_scene::manifold_applies(scene) {
-        reasons.push(if scene.render.manifold_nee.unwrap_or(true) {
+        reasons.push(if manifold_nee {
             "manifold NEE on: distant lights reach non-delta surfaces through the smooth dielectrics \
              (the manifold_nee stage runs; README \"Manifold NEE\")"
                 .into()
@@ -353,6 +357,7 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
         lambertian_only,
         gratings,
         crossed_gratings,
+        manifold_nee,
         coherence_solve,
         polarization,
         bsdfs,
@@ -378,8 +383,13 @@ pub fn describe(models: &Models) -> String {
         s.push_str(&format!("  {l}: {w}\n"));
     }
     let (sample, solve) = models.kernel_suffix(false);
+    let manifold = if models.manifold_nee {
+        ", stages_manifold_nee"
+    } else {
+        ""
+    };
     s.push_str(&format!(
-        "kernels: stages_sample_bsdf{sample}, stages_solve{solve}\nwhy:\n"
+        "kernels: stages_sample_bsdf{sample}{manifold}, stages_solve{solve}\nwhy:\n"
     ));
     for r in &models.reasons {
         s.push_str(&format!("  - {r}\n"));
