@@ -63,8 +63,8 @@ impl Profile {
     pub fn stage_totals(&self) -> [f64; STAGE_COUNT] {
         let mut t = [0.0; STAGE_COUNT];
         for b in &self.stage_ms {
-            for i in 0..6 {
-                t[i] += b[i];
+            for (ti, bi) in t.iter_mut().zip(b) {
+                *ti += bi;
             }
         }
         t
