@@ -10,23 +10,11 @@
 //! - Through a dispersive prism the caustic is red at its near edge, white in the middle and
 //!   blue at its far edge, where the closed-form edge rays put those wavelengths.
 mod common;
-use glint::render::{render, Hooks, RenderOptions, RenderResult};
+use common::fresnel_sp;
+use glint::render::RenderResult;
 use glint::scene::RenderMode;
 
 const N_GLASS: f64 = 1.5;
-
-/// Fresnel reflectances (R_s, R_p) of a dielectric interface, cos of incidence `ci`, relative
-/// index `eta` (transmitted over incident); (1, 1) under TIR.
-fn fresnel_sp(ci: f64, eta: f64) -> (f64, f64) {
-    let st2 = (1.0 - ci * ci) / (eta * eta);
-    if st2 >= 1.0 {
-        return (1.0, 1.0);
-    }
-    let ct = (1.0 - st2).sqrt();
-    let rs = (ci - eta * ct) / (ci + eta * ct);
-    let rp = (eta * ci - ct) / (eta * ci + ct);
-    (rs * rs, rp * rp)
-}
 
 type V2 = [f64; 2];
 fn dot(a: V2, b: V2) -> f64 {
@@ -48,25 +36,52 @@ fn refract(d: V2, n: V2, eta: f64) -> Option<V2> {
 }
 
 fn render_opts(text: &str, spp: u32, seed: u64, manifold: bool, mode: RenderMode) -> RenderResult {
-    let ctx = common::context();
-    let s = common::scene(text);
-    let mut o = RenderOptions::from_scene(&s);
-    o.spp = spp;
-    o.max_depth = 4;
-    o.seed = seed;
-    o.mode = mode;
-    o.manifold_nee = manifold;
-    let r = render(&ctx, &s, &o, Hooks::default()).expect("render");
-    assert_eq!(r.dropped_samples, 0);
-    r
+    common::render_text_with(text, mode, spp, 4, seed, |o| o.manifold_nee = manifold)
 }
 
+/// Mean Y over the image and its standard error.
 fn mean_y(r: &RenderResult) -> (f64, f64) {
-    let v: Vec<f64> = r.xyz.iter().map(|p| p[1] as f64).collect();
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    let var = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0);
-    (m, (var / n).sqrt())
+    common::region_stats(r, 1, 1)[0]
+}
+
+/// A Lambertian floor (albedo 0.5, y = 0) seen by `camera`, with `body` shapes of material
+/// "glass" (index `ior`) and one `light`.
+fn floor_scene(camera: &str, ior: &str, body: &str, light: &str) -> String {
+    format!(
+        r#"
+        {camera}
+        [[material]]
+        name = "floor"
+        type = "lambertian"
+        albedo = 0.5
+        [[material]]
+        name = "glass"
+        type = "dielectric"
+        ior = {ior}
+        [[shape]]
+        type = "quad"
+        size = [6.0, 6.0]
+        material = "floor"
+        transform = {{ rotate = [-90, 0, 0] }}
+        {body}
+        {light}
+        "#
+    )
+}
+
+/// A distant light of unit irradiance and an equal-energy spectrum travelling along `d`.
+fn sun(d: [f64; 3], diameter: f64) -> String {
+    format!(
+        r#"
+        [[light]]
+        type = "distant"
+        direction = [{}, {}, {}]
+        angular_diameter = {diameter}
+        irradiance = 1.0
+        spectrum = "E"
+        "#,
+        d[0], d[1], d[2]
+    )
 }
 
 /// A floor (albedo 0.5) seen from a low camera at z = 3 that passes under a 2 cm glass slab
@@ -83,35 +98,14 @@ fn slab_scene(slab: bool, diameter: f64) -> String {
     } else {
         ""
     };
-    format!(
-        r#"
+    let camera = r#"
         [camera]
         position = [0.0, 0.25, 3.0]
         look_at = [0.0, 0.0, 0.3]
         fov = 2.0
         resolution = [8, 8]
-        [[material]]
-        name = "floor"
-        type = "lambertian"
-        albedo = 0.5
-        [[material]]
-        name = "glass"
-        type = "dielectric"
-        ior = {N_GLASS}
-        [[shape]]
-        type = "quad"
-        size = [6.0, 6.0]
-        material = "floor"
-        transform = {{ rotate = [-90, 0, 0] }}
-        {slab}
-        [[light]]
-        type = "distant"
-        direction = [0.5, -1.0, 0.0]
-        angular_diameter = {diameter}
-        irradiance = 1.0
-        spectrum = "E"
-        "#
-    )
+        "#;
+    floor_scene(camera, &N_GLASS.to_string(), slab, &sun([0.5, -1.0, 0.0], diameter))
 }
 
 #[test]
@@ -211,7 +205,10 @@ fn prism_closed_form(h: f64, d: V2) -> (f64, f64) {
     (x, t_total * widths * d2[1].abs() / d[1].abs())
 }
 
-fn prism_scene(h: f64, d: V2, x: f64, with_prism: bool) -> String {
+/// The floor under the prism (base at y = `h`, of index `ior`; none without `with_prism`) seen at
+/// floor point (x, 0, 0) from below the prism, with vertical field `fov`° on `res` × `res`
+/// pixels, under a delta sun travelling along `d`.
+fn prism_scene(h: f64, d: V2, x: f64, with_prism: bool, ior: &str, fov: f64, res: u32) -> String {
     let prism = if with_prism {
         format!(
             r#"
@@ -225,37 +222,16 @@ fn prism_scene(h: f64, d: V2, x: f64, with_prism: bool) -> String {
     } else {
         String::new()
     };
-    format!(
+    let camera = format!(
         r#"
         [camera]
         position = [{x}, 0.09, 0.25]
         look_at = [{x}, 0.0, 0.0]
-        fov = 1.0
-        resolution = [6, 6]
-        [[material]]
-        name = "floor"
-        type = "lambertian"
-        albedo = 0.5
-        [[material]]
-        name = "glass"
-        type = "dielectric"
-        ior = {N_GLASS}
-        [[shape]]
-        type = "quad"
-        size = [6.0, 6.0]
-        material = "floor"
-        transform = {{ rotate = [-90, 0, 0] }}
-        {prism}
-        [[light]]
-        type = "distant"
-        direction = [{dx}, {dy}, 0.0]
-        angular_diameter = 0.0
-        irradiance = 1.0
-        spectrum = "E"
-        "#,
-        dx = d[0],
-        dy = d[1]
-    )
+        fov = {fov}
+        resolution = [{res}, {res}]
+        "#
+    );
+    floor_scene(&camera, ior, &prism, &sun([d[0], d[1], 0.0], 0.0))
 }
 
 /// Whether the line from floor point (x, 0) toward the sun (against `d`) crosses the prism's
@@ -287,14 +263,14 @@ fn prism_caustic_matches_the_closed_form_beam_compression() {
         // Where the straight line to the sun misses the prism the floor gets the open sun too.
         let direct = if in_prism_shadow(h, d, x) { 0.0 } else { 1.0 };
         let bare = mean_y(&render_opts(
-            &prism_scene(h, d, x, false),
+            &prism_scene(h, d, x, false, &N_GLASS.to_string(), 1.0, 6),
             4,
             1,
             true,
             RenderMode::SampleSolve,
         ));
         let (m, sem) = mean_y(&render_opts(
-            &prism_scene(h, d, x, true),
+            &prism_scene(h, d, x, true, &N_GLASS.to_string(), 1.0, 6),
             128,
             2,
             true,
@@ -353,10 +329,7 @@ fn dispersive_prism_caustic_is_red_and_blue_at_its_edges() {
     let blue_edge = prism_edge_landing(h, d, 0.995, n(480.0));
     let middle = 0.5 * (prism_edge_landing(h, d, 0.995, n(700.0)) + prism_edge_landing(h, d, 0.005, n(400.0)));
     for (x, what) in [(red_edge, "near edge"), (middle, "middle"), (blue_edge, "far edge")] {
-        let text = prism_scene(h, d, x, true)
-            .replace(&format!("ior = {N_GLASS}"), "ior = { cauchy = [1.45, 0.01] }")
-            .replace("fov = 1.0", "fov = 0.3")
-            .replace("resolution = [6, 6]", "resolution = [4, 4]");
+        let text = prism_scene(h, d, x, true, "{ cauchy = [1.45, 0.01] }", 0.3, 4);
         // The open sun also lights these floor points (white): the caustic is what manifold NEE adds.
         let with = render_opts(&text, 256, 5, true, RenderMode::SampleSolve);
         let without = render_opts(&text, 64, 6, false, RenderMode::SampleSolve);

@@ -14,7 +14,7 @@
 //! coat's Fresnel factors and the coat-frame model, the light-side albedo, and chi-square of its
 //! sampler.
 mod common;
-use common::chi_square;
+use common::{chi_square, fresnel_sp};
 use glint::gpu::KernelSet;
 use std::f64::consts::PI;
 
@@ -113,18 +113,6 @@ fn sides(w: [f64; 3], n: f64) -> (f64, f64) {
     } else {
         (n, 1.0)
     }
-}
-
-/// s and p power reflectances at cos θ_i, η = η_t/η_i (1 under TIR).
-fn fresnel_sp(ci: f64, eta: f64) -> (f64, f64) {
-    let st2 = (1.0 - ci * ci) / (eta * eta);
-    if st2 >= 1.0 {
-        return (1.0, 1.0);
-    }
-    let ct = (1.0 - st2).sqrt();
-    let rs = (ci - eta * ct) / (ci + eta * ct);
-    let rp = (eta * ci - ct) / (eta * ci + ct);
-    (rs * rs, rp * rp)
 }
 
 /// Unpolarized Fresnel reflectance at cos θ_i, η = η_t/η_i; 1 under TIR.

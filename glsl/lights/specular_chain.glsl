@@ -24,8 +24,7 @@
 
 struct ChainPoint {
     bool ok;
-    vec3 p1;   // entry point, on the caster's plane
-    vec3 ns1;  // shading normal at p₁ (front)
+    Surface s1;  // entry surface, at p₁ on the caster's plane
     vec3 d1;   // propagation direction inside the body
     Surface s2;  // exit surface
     vec3 d2;   // propagation direction after the exit
@@ -74,16 +73,16 @@ float dielectric_index(uint material, float lambda) {
 ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec3 to_light, float lambda) {
     ChainPoint c;
     c.ok = false;
-    c.p1 = cp.o + u.x * cp.e1 + u.y * cp.e2;
-    Surface s1 = surface_at(tri, caster_barycentric(tri, c.p1));
-    c.ns1 = s1.ns;
-    if (dot(cp.ng, to_light) <= 0.0 || dot(c.ns1, to_light) <= 0.0) return c;
-    c.d1 = refract(-to_light, c.ns1, 1.0 / dielectric_index(s1.material, lambda));
+    vec3 p1 = cp.o + u.x * cp.e1 + u.y * cp.e2;
+    c.s1 = surface_at(tri, caster_barycentric(tri, p1));
+    c.s1.position = p1;
+    if (dot(cp.ng, to_light) <= 0.0 || dot(c.s1.ns, to_light) <= 0.0) return c;
+    c.d1 = refract(-to_light, c.s1.ns, 1.0 / dielectric_index(c.s1.material, lambda));
     if (dot(c.d1, cp.ng) >= 0.0) return c;
     float t;
     uint tri2;
     vec2 bary2;
-    vec3 o = offset_origin(c.p1, cp.ng, c.d1, GLOBALS.ray_epsilon);
+    vec3 o = offset_origin(p1, cp.ng, c.d1, GLOBALS.ray_epsilon);
     if (!trace_closest(o, c.d1, 0.0, 1e30, t, tri2, bary2)) return c;
     c.s2 = surface_at(tri2, bary2);
     if (materials[c.s2.material].kind != MATERIAL_SMOOTH_DIELECTRIC) return c;
@@ -108,10 +107,10 @@ bool chain_miss(ChainPoint c, vec3 x, vec3 d_ref, vec3 a1, vec3 a2, out vec2 mis
     return true;
 }
 
-// Solves the chain to anchor x from the seed u (plane coordinates on caster `tri`). On success
-// returns the chain at the solution (p₁ inside the triangle) and |det J| (m² per m²).
-bool solve_chain(uint tri, vec2 u, vec3 x, vec3 to_light, float lambda, out ChainPoint c, out float det_j) {
-    CasterPlane cp = caster_plane(tri);
+// Solves the chain to anchor x from the seed u (coordinates on plane cp of caster `tri`). On
+// success returns the chain at the solution (p₁ inside the triangle) and |det J| (m² per m²).
+bool solve_chain(uint tri, CasterPlane cp, vec2 u, vec3 x, vec3 to_light, float lambda, out ChainPoint c,
+                 out float det_j) {
     float h = 1e-3 * cp.scale;
     det_j = 0.0;
     for (int it = 0; it <= CHAIN_MAX_ITERATIONS; ++it) {
@@ -130,7 +129,7 @@ bool solve_chain(uint tri, vec2 u, vec3 x, vec3 to_light, float lambda, out Chai
         det_j = abs(determinant(J));
         float dist = distance(x, c.s2.position);
         if (length(m0) <= CHAIN_TOLERANCE * dist) {
-            vec2 b = caster_barycentric(tri, c.p1);
+            vec2 b = caster_barycentric(tri, c.s1.position);
             return b.x >= 0.0 && b.y >= 0.0 && b.x + b.y <= 1.0 && det_j > 0.0;
         }
         if (it == CHAIN_MAX_ITERATIONS || !(det_j > 1e-12)) return false;

@@ -76,7 +76,7 @@ void main() {
     vec3 v0 = vertex_positions[tv.x].xyz, v1 = vertex_positions[tv.y].xyz, v2 = vertex_positions[tv.z].xyz;
     vec3 x = path_vertices[vertex_index(VERTEX_POSITION, b, slot)].xyz;
     vec3 ng_x = path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)].xyz;
-    // Seeds: a uniform point, then the mid_point and the points halfway to each vertex. Newton
+    // Seeds: a uniform point, then the centroid (mid_point) and the points halfway to each vertex. Newton
     // needs a seed whose own chain is valid (enters, exits, no TIR); on flat faces every valid
     // seed reaches the triangle's solution, so trying a few more only fills in where the random
     // one fell on a part of the face that reflects totally or exits elsewhere. The first
@@ -91,7 +91,7 @@ void main() {
         vec3 q = k == 0u ? (1.0 - su) * v0 + (u_seed.y * su) * v1 + ((1.0 - u_seed.y) * su) * v2
                : (k == 1u ? mid_point : 0.5 * (mid_point + (k == 2u ? v0 : (k == 3u ? v1 : v2))));
         vec2 u = vec2(dot(q - cp.o, cp.e1), dot(q - cp.o, cp.e2));
-        found = solve_chain(tri, u, x, to_light, lambda, c, det_j);
+        found = solve_chain(tri, cp, u, x, to_light, lambda, c, det_j);
     }
     if (!found) return;
 
@@ -105,16 +105,14 @@ void main() {
     vec3 oe = offset_origin(c.s2.position, c.s2.ng, -wi_x, eps) - o;
     float l_oe = length(oe);
     if (dot(oe, wi_x) <= 0.0 || trace_any(o, oe / l_oe, 0.0, l_oe)) return;
-    if (trace_any(offset_origin(c.p1, cp.ng, to_light, eps), to_light, 0.0, 1e30)) return;
+    if (trace_any(offset_origin(c.s1.position, cp.ng, to_light, eps), to_light, 0.0, 1e30)) return;
 
     float w = factor * abs(dot(cp.ng, to_light)) / (det_j * p_dir * p_caster);
     if (!(w > 0.0) || isinf(w)) return;
     // The chain's vertices after the anchor: p₂ (light leaving the body toward x), p₁ (light
     // entering from the light).
-    Surface s1 = surface_at(tri, caster_barycentric(tri, c.p1));
-    s1.position = c.p1;
     write_vertex(b + 1u, slot, c.s2, -wi_x, -c.d1);
-    write_vertex(b + 2u, slot, s1, c.d1, to_light);
+    write_vertex(b + 2u, slot, c.s1, c.d1, to_light);
     solve_push(uvec4(slot, b + 1u + MANIFOLD_CHAIN, light_ref(LIGHT_KIND_DISTANT, li), CONNECT_MANIFOLD),
                vec4(to_light, w), vec4(0.0, p_dir, 1.0, 1e30));
 }

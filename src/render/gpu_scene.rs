@@ -28,10 +28,31 @@ pub struct LightTables {
     pub select_environment: f32,
 }
 
-fn triangle_area(scene: &Scene, t: usize) -> f32 {
+/// (p₁ − p₀) × (p₂ − p₀) of triangle `t`: along its front normal, twice its area long.
+fn triangle_cross(scene: &Scene, t: usize) -> glam::Vec3 {
     let [a, b, c] = scene.mesh.indices[t];
     let p = |i: u32| scene.mesh.positions[i as usize];
-    0.5 * (p(b) - p(a)).cross(p(c) - p(a)).length()
+    (p(b) - p(a)).cross(p(c) - p(a))
+}
+
+fn triangle_area(scene: &Scene, t: usize) -> f32 {
+    0.5 * triangle_cross(scene, t).length()
+}
+
+/// The CDF of weights `w`: w.len() + 1 entries from 0, the last exactly 1; all 0 if the weights
+/// sum to 0 (nothing can be drawn).
+fn cumulative_cdf(w: &[f64]) -> Vec<f32> {
+    let total: f64 = w.iter().sum();
+    let mut cdf = vec![0.0f32];
+    let mut acc = 0.0f64;
+    for x in w {
+        acc += x;
+        cdf.push(if total > 0.0 { (acc / total) as f32 } else { 0.0 });
+    }
+    if total > 0.0 {
+        *cdf.last_mut().unwrap() = 1.0;
+    }
+    cdf
 }
 
 /// Whether triangle `t` is a manifold NEE caster: a smooth dielectric (the chain solver's
@@ -58,24 +79,11 @@ fn caster_cdfs(scene: &Scene, casters: &[u32]) -> Vec<f32> {
         let w: Vec<f64> = casters
             .iter()
             .map(|&t| {
-                let [a, b, c] = scene.mesh.indices[t as usize];
-                let p = |i: u32| scene.mesh.positions[i as usize];
-                let cr = (p(b) - p(a)).cross(p(c) - p(a));
-                let area = 0.5 * cr.length();
-                let ng = cr.normalize_or_zero();
-                (area * (ng.dot(to_light) + sin_h).max(0.0)) as f64
+                let cr = triangle_cross(scene, t as usize);
+                (0.5 * cr.length() * (cr.normalize_or_zero().dot(to_light) + sin_h).max(0.0)) as f64
             })
             .collect();
-        let total: f64 = w.iter().sum();
-        out.push(0.0);
-        let mut acc = 0.0f64;
-        for x in &w {
-            acc += x;
-            out.push(if total > 0.0 { (acc / total) as f32 } else { 0.0 });
-        }
-        if total > 0.0 {
-            *out.last_mut().unwrap() = 1.0;
-        }
+        out.extend(cumulative_cdf(&w));
     }
     out
 }
@@ -98,18 +106,10 @@ pub fn light_tables(scene: &Scene, manifold: bool) -> LightTables {
         }
     }
     let total: f64 = power.iter().sum();
-    let mut emitter_cdf = vec![0.0f32];
-    let mut acc = 0.0f64;
+    let mut emitter_cdf = cumulative_cdf(&power);
     let mut triangle_light_pdf = vec![0.0f32; ntri];
     for (i, &t) in emitter_triangles.iter().enumerate() {
-        acc += power[i];
-        emitter_cdf.push((acc / total) as f32);
         triangle_light_pdf[t as usize] = (power[i] / total) as f32 / triangle_area(scene, t as usize);
-    }
-    if let Some(last) = emitter_cdf.last_mut() {
-        if emitter_triangles.len() > 0 {
-            *last = 1.0;
-        }
     }
     let categories =
         (!emitter_triangles.is_empty()) as usize + scene.distant_lights.len() + scene.environment.is_some() as usize;
@@ -726,5 +726,17 @@ impl GpuScene {
     /// Bytes of scene data on the GPU.
     pub fn memory(&self) -> u64 {
         self.bindings().iter().map(|(_, b)| b.size).sum()
+    }
+}
+
+#[cfg(test)]
+mod cdf_tests {
+    use super::cumulative_cdf;
+
+    #[test]
+    fn cumulative_cdf_ends_at_one_or_stays_zero() {
+        assert_eq!(cumulative_cdf(&[]), vec![0.0]);
+        assert_eq!(cumulative_cdf(&[1.0, 3.0]), vec![0.0, 0.25, 1.0]);
+        assert_eq!(cumulative_cdf(&[0.0, 0.0]), vec![0.0, 0.0, 0.0]);
     }
 }

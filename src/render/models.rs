@@ -263,8 +263,9 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
         ),
         RenderMode::RayOptics => reasons.push("coherence solve off: ray-optics uses classical BSDFs".into()),
     }
-    let manifold_nee = crate::render::gpu_scene::manifold_applies(scene) && scene.render.manifold_nee.unwrap_or(true);
-    if crate::render::gpu_scene::manifold_applies(scene) {
+    let manifold_applies = crate::render::gpu_scene::manifold_applies(scene);
+    let manifold_nee = manifold_applies && scene.render.manifold_nee.unwrap_or(true);
+    if manifold_applies {
         reasons.push(if manifold_nee {
             "manifold NEE on: distant lights reach non-delta surfaces through the smooth dielectrics \
              (the manifold_nee stage runs; README \"Manifold NEE\")"

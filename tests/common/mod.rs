@@ -46,6 +46,18 @@ pub fn render_scene(ctx: &glint::gpu::Context, s: &Scene, spp: u32, max_depth: u
 /// Renders the scene `text` in `mode` with the given spp, max depth and seed, and checks that
 /// no sample was dropped.
 pub fn render_text(text: &str, mode: glint::scene::RenderMode, spp: u32, max_depth: u32, seed: u64) -> RenderResult {
+    render_text_with(text, mode, spp, max_depth, seed, |_| {})
+}
+
+/// `render_text` with further options set by `adjust`.
+pub fn render_text_with(
+    text: &str,
+    mode: glint::scene::RenderMode,
+    spp: u32,
+    max_depth: u32,
+    seed: u64,
+    adjust: impl FnOnce(&mut RenderOptions),
+) -> RenderResult {
     let ctx = context();
     let s = scene(text);
     let mut o = RenderOptions::from_scene(&s);
@@ -53,9 +65,23 @@ pub fn render_text(text: &str, mode: glint::scene::RenderMode, spp: u32, max_dep
     o.max_depth = max_depth;
     o.seed = seed;
     o.mode = mode;
+    adjust(&mut o);
     let r = render(&ctx, &s, &o, Hooks::default()).expect("render");
     assert_eq!(r.dropped_samples, 0);
     r
+}
+
+/// f64 Fresnel power reflectances (R_s, R_p) of a dielectric interface at cos θ_i, relative
+/// index η = η_t/η_i; (1, 1) under TIR.
+pub fn fresnel_sp(ci: f64, eta: f64) -> (f64, f64) {
+    let st2 = (1.0 - ci * ci) / (eta * eta);
+    if st2 >= 1.0 {
+        return (1.0, 1.0);
+    }
+    let ct = (1.0 - st2).sqrt();
+    let rs = (ci - eta * ct) / (ci + eta * ct);
+    let rp = (eta * ci - ct) / (eta * ci + ct);
+    (rs * rs, rp * rp)
 }
 
 /// Mean and standard error of the mean of block means: the image is cut into `blocks`×`blocks`
