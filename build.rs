@@ -7,7 +7,7 @@
 //! - A GLSL error fails the build with file:line and glslang's message.
 //! - `$OUT_DIR/kernels.rs` lists every kernel as `(name, &[u8])` for `include!`.
 
-use shaderc_link as _; // links Debian's static glslang/SPIRV-Tools (PLATFORM.md)
+use shaderc_link as _; // links Debian's static glslang/SPIRV-Tools (docs/PLATFORM.md)
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 

@@ -46,7 +46,7 @@ pub const LIGHT_KIND_DISTANT: u32 = 1;
 pub const LIGHT_KIND_ENVIRONMENT: u32 = 2;
 pub const LIGHT_KIND_SHIFT: u32 = 30;
 
-/// Material kinds (`GpuMaterial::kind`), PHYSICS.md §6.1–§6.4.
+/// Material kinds (`GpuMaterial::kind`), docs/PHYSICS.md §6.1–§6.4.
 pub const MATERIAL_LAMBERTIAN: u32 = 0;
 pub const MATERIAL_SMOOTH_DIELECTRIC: u32 = 1;
 pub const MATERIAL_SMOOTH_CONDUCTOR: u32 = 2;
@@ -67,7 +67,7 @@ pub const MATERIAL_COATED_ROUGH: u32 = 8;
 /// Material flags (`GpuMaterial::flags`).
 pub const MATERIAL_EMISSIVE: u32 = 1;
 pub const MATERIAL_TWO_SIDED_EMISSION: u32 = 2;
-/// The IOR depends on λ: refraction is a dispersive delta (PHYSICS.md §2.2).
+/// The IOR depends on λ: refraction is a dispersive delta (docs/PHYSICS.md §2.2).
 pub const MATERIAL_DISPERSIVE: u32 = 4;
 /// Thin film without a substrate (the outside on both sides).
 pub const MATERIAL_FILM_FREE_STANDING: u32 = 8;
@@ -121,7 +121,7 @@ pub const PLANAR_TEX_TEXELS: u32 = 11;
 pub const PSD_ABC: u32 = 0;
 pub const PSD_GAUSSIAN: u32 = 1;
 
-/// Spectra are sampled at 1 nm over [380, 780] nm (PHYSICS.md §2.1): 401 floats each.
+/// Spectra are sampled at 1 nm over [380, 780] nm (docs/PHYSICS.md §2.1): 401 floats each.
 pub const SPECTRUM_SAMPLES: u32 = 401;
 pub const LAMBDA_MIN: f32 = 380.0;
 pub const LAMBDA_MAX: f32 = 780.0;
@@ -131,7 +131,7 @@ pub const FILM_POLARIZER: u32 = 1;
 pub const FILM_STOKES: u32 = 2;
 
 /// Render modes (`Globals::mode`, `glint render --mode`), README "Render modes".
-/// The paper's method: coherent sampling at λ₀, partially-coherent PLT solve (PHYSICS.md §4–§5).
+/// The paper's method: coherent sampling at λ₀, partially-coherent PLT solve (docs/PHYSICS.md §4–§5).
 pub const MODE_SAMPLE_SOLVE: u32 = 0;
 /// Perfectly coherent generalized rays only: coherent BSDFs, λ₀ only, no bundle solve.
 pub const MODE_COHERENT: u32 = 1;
@@ -236,7 +236,7 @@ gpu_struct! {
         /// Environment spectrum index, or 0xffffffff for none.
         environment_spectrum: u32,
         environment_scale: f32,
-        /// Light-category selection probabilities for NEE (PHYSICS.md §4):
+        /// Light-category selection probabilities for NEE (docs/PHYSICS.md §4):
         /// emissive triangles, each distant light, environment.
         select_emitters: f32,
         select_distant: f32,
@@ -255,7 +255,7 @@ gpu_struct! {
         /// Index in `spectra` of the first of the 7 Smits uplift basis spectra (white, cyan,
         /// magenta, yellow, red, green, blue; spectral::uplift::smits_basis_spectra).
         uplift_basis: u32,
-        /// C_src of PHYSICS.md §5.3 (every source's diffusivity is scaled by it).
+        /// C_src of docs/PHYSICS.md §5.3 (every source's diffusivity is scaled by it).
         c_src: f32,
         /// Ω_max (sr): cap on a sourced bundle's solid angle (§5.3).
         omega_max: f32,
@@ -394,7 +394,7 @@ bindings! {
     PathState = "path_state" : "uvec4", 16, "rng state, pixel, depth, manifold chain state (PATH_CHAIN_*)";
     PathScalars = "path_scalars" : "vec4", 16, "λ₀ (nm), path factor Π 1/(pdf rr), last bsdf pdf, RR throughput";
     PathContribution = "path_contribution" : "vec4", 16, "[XYZ hits+escapes | XYZ NEE | Stokes hits | Stokes NEE | XYZ manifold NEE | Stokes manifold NEE][wave]";
-    // --- path-vertex buffer (PHYSICS.md §4) ---
+    // --- path-vertex buffer (docs/PHYSICS.md §4) ---
     PathVertices = "path_vertices" : "vec4", 16, "[field][depth][slot]: position+material, shading normal, geometric normal, ω_o, ω_i+pdf";
     // --- film ---
     Film = "film" : "vec4", 16, "XYZ sum per pixel (xyz), sample count (w)";

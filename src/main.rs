@@ -112,7 +112,7 @@ enum Command {
         #[arg(long, default_value = "converge")]
         out: PathBuf,
     },
-    /// Numerical experiments that validate the theory (PHYSICS.md §7).
+    /// Numerical experiments that validate the theory (docs/PHYSICS.md §7).
     Experiment {
         #[command(subcommand)]
         which: Experiment,
@@ -132,7 +132,7 @@ enum Command {
 
 #[derive(Subcommand)]
 enum Experiment {
-    /// Young's double slit with generalized rays (PHYSICS.md §7, paper Fig. 6): exact
+    /// Young's double slit with generalized rays (docs/PHYSICS.md §7, paper Fig. 6): exact
     /// Rayleigh–Sommerfeld plane wave + pixel window vs an incoherent sum of Gaussian beams.
     DoubleSlit {
         /// Output folder for the CSVs and charts.
@@ -369,7 +369,7 @@ fn run(cli: Cli) -> Result<(), String> {
             let mut opts = options(&scene, &args)?;
             opts.timestamps = true;
             let ctx = Context::new(&selector(&cli.device)).map_err(|e| e.to_string())?;
-            // Warm-up pass: first touches of fresh memory are slow on lavapipe (PLATFORM.md).
+            // Warm-up pass: first touches of fresh memory are slow on lavapipe (docs/PLATFORM.md).
             let mut warm = opts.clone();
             warm.spp = 1;
             warm.timestamps = false;

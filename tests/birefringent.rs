@@ -1,5 +1,5 @@
 //! Birefringent slab (glsl/bsdf/birefringent.glsl through glsl/tests/birefringent.comp),
-//! PHYSICS.md §6.7, against:
+//! docs/PHYSICS.md §6.7, against:
 //! * the oracle `shared/oracles/fresnel_mueller.py` §4 (values copied below): the quartz plate
 //!   n_o = 1.5443, n_e = 1.5534, d = 16.19 µm at 589.3 nm has δ = 1.57084 rad (π/2), and a
 //!   quarter-wave plate with its fast axis at 45° turns x-linear light into (1, 0, 0, −1);

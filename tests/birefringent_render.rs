@@ -1,5 +1,5 @@
 //! A stressed plate between crossed polarizers, through the whole renderer in all four modes
-//! (PHYSICS.md §6.7). The polarizer is Brewster reflection: unpolarized sunlight reflected by
+//! (docs/PHYSICS.md §6.7). The polarizer is Brewster reflection: unpolarized sunlight reflected by
 //! smooth glass at θ_B = atan 1.5 is s-polarized along the image's right axis (tests/malus.rs);
 //! the birefringent plate faces the camera between the glass and the camera, and the camera's
 //! analyzer is crossed (90°). The plate's Δn comes from a grayscale texture, a horizontal ramp,

@@ -1,4 +1,4 @@
-//! The coated rough base (glsl/bsdf/coated_rough.glsl, PHYSICS.md §6.5 "Coated rough base"):
+//! The coated rough base (glsl/bsdf/coated_rough.glsl, docs/PHYSICS.md §6.5 "Coated rough base"):
 //! chi-square tests of its samplers (coherent, pc-sampling, ray-optics) against their pdfs, the
 //! white-furnace bound (a lossless film over a nearly perfect conductor reflects at most 1 and
 //! close to its base), and the thickness noise of GLSL against its Rust reference.

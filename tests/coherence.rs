@@ -1,6 +1,6 @@
 //! Bundle coherence bookkeeping on lavapipe (glsl/plt/coherence.glsl through the test kernel
 //! glsl/tests/coherence.comp) against `shared/oracles/coherence.py`
-//! (expected output `shared/oracles/expected/coherence.txt`, PHYSICS.md §5.2–§5.5).
+//! (expected output `shared/oracles/expected/coherence.txt`, docs/PHYSICS.md §5.2–§5.5).
 //! Sections of the oracle are named at each table. The oracle's float32 tolerance is 1e-4 relative.
 mod common;
 use glint::gpu::KernelSet;

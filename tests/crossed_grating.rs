@@ -1,4 +1,4 @@
-//! Crossed (2D) gratings as a scene material (`crossed = { … }`, PHYSICS.md §6.6: separable
+//! Crossed (2D) gratings as a scene material (`crossed = { … }`, docs/PHYSICS.md §6.6: separable
 //! e_mn = e_m e_n, orders from the vector grating equation with both axes; the `*_crossed`
 //! kernels). Under a small sun at normal incidence a camera at the direction of order (0, 1) or
 //! (1, 1) at 550 nm sees that order's green, in every diffracting mode; the same grating without

@@ -1,4 +1,4 @@
-//! Young's double slit with generalized rays (PHYSICS.md §7, paper Fig. 6), CPU only:
+//! Young's double slit with generalized rays (docs/PHYSICS.md §7, paper Fig. 6), CPU only:
 //! - (A) the exact Rayleigh–Sommerfeld plane wave through a Gaussian pixel window and (B) the
 //!   incoherent sum of exactly diffracted Gaussian beams agree within 1 % of the peak for
 //!   d = 150, 300, 800λ;

@@ -84,7 +84,7 @@ fn smooth_conductor_reflects_at_most_everything() {
 
 #[test]
 fn rough_perfect_conductor_furnace_is_one() {
-    // Harvey–Shack V4 is energy conserving from the camera side too (PHYSICS.md §6.4: albedo
+    // Harvey–Shack V4 is energy conserving from the camera side too (docs/PHYSICS.md §6.4: albedo
     // 1 ± 2e-4 with M_R = I); a κ → ∞ conductor has M_R ≈ I. Two surfaces: ABC and Gaussian.
     use glint::scene::{Psd, RoughSurface};
     for psd in [

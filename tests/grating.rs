@@ -1,5 +1,5 @@
 //! Diffraction-grating building blocks (glsl/bsdf/grating.glsl through glsl/tests/grating.comp)
-//! against the grating oracle (PHYSICS.md §6.6; `shared/oracles/grating.py`, expected output
+//! against the grating oracle (docs/PHYSICS.md §6.6; `shared/oracles/grating.py`, expected output
 //! `shared/oracles/expected/grating.txt`, sections 1–7, copied below where used) and against an
 //! independent f64 model written here: efficiencies from a midpoint quadrature of the phase
 //! screen e^{iφ(u)}, Bessel functions from the trapezoid rule of their integral, and brute-force

@@ -1,4 +1,4 @@
-//! pc-sampling's widened grating orders (glsl/bsdf/grating_pc.glsl, PHYSICS.md §6.6
+//! pc-sampling's widened grating orders (glsl/bsdf/grating_pc.glsl, docs/PHYSICS.md §6.6
 //! "Partially-coherent form"), through the test kernel glsl/tests/grating_pc.comp:
 //! - the widened sampler's directions follow its pdf (chi-square over cells around every order),
 //!   bare and under a polycarbonate coat;

@@ -1,4 +1,4 @@
-//! The grating material end to end (PHYSICS.md §6.6): under a small distant light at normal
+//! The grating material end to end (docs/PHYSICS.md §6.6): under a small distant light at normal
 //! incidence, a camera at the first-order angle of 550 nm (sin θ = λ/Λ) sees the grating in that
 //! colour, one at an angle with no visible order sees it dark, and the second order of 550 nm
 //! lies at sin θ = 2λ/Λ; a grating of zero depth renders its base mirror.
@@ -145,7 +145,7 @@ fn coating_ior_must_be_a_transparent_dielectric() {
     }
 }
 
-/// Camera-side furnace (PHYSICS.md §6.6, §11.8): a grating on a near-perfect reflector
+/// Camera-side furnace (docs/PHYSICS.md §6.6, §11.8): a grating on a near-perfect reflector
 /// (n = 0.01, k = 30: F ≥ 0.9999) in a uniform narrow-band (548–552 nm) environment, divided by
 /// the same reflector as a flat mirror, is S(ω_o) = Σ_m ê_m(λ, ω_i,m), not 1: the renormalisation
 /// per incident direction makes the grating non-reciprocal. grating.py §7 (Λ = 1.6 µm,

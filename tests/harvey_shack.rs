@@ -1,4 +1,4 @@
-//! Harvey–Shack rough conductor / dielectric (PHYSICS.md §6.4, glsl/bsdf/harvey_shack.glsl):
+//! Harvey–Shack rough conductor / dielectric (docs/PHYSICS.md §6.4, glsl/bsdf/harvey_shack.glsl):
 //! GPU values against the CPU reference (src/bsdf_tables/harvey_shack.rs) and oracle numbers,
 //! chi-square goodness-of-fit of the sampler (and of the Lambertian cosine sampler), white
 //! furnace from the light and the camera side, and finiteness in the limits.
@@ -13,7 +13,7 @@ use glint::layout::{self, GpuMaterial, B};
 use glint::scene::{Psd, RoughSurface};
 use std::f64::consts::PI;
 
-/// Gold at 550 nm (PHYSICS.md §3.2).
+/// Gold at 550 nm (docs/PHYSICS.md §3.2).
 const GOLD: [f32; 2] = [0.2917, 2.3914];
 const GLASS: [f32; 2] = [1.5, 0.0];
 
@@ -809,7 +809,7 @@ fn white_furnace() {
 
     // (d) rough dielectric, M = I: each lobe is normalised. Reflection (V4, exterior and
     // interior τ tables): α + ∫ f_R cos = 1 from both sides; transmission (normalised per
-    // incident direction, PHYSICS.md §6.4): α_T + ∫ f_T cos θ_t dω_t = 1 from the light side.
+    // incident direction, docs/PHYSICS.md §6.4): α_T + ∫ f_T cos θ_t dω_t = 1 from the light side.
     for m in [n_oracle, n_oracle + 1] {
         for side in [1.0, -1.0] {
             for th in [0.0, 30.0, 45.0, 60.0, 85.0] {

@@ -1,4 +1,4 @@
-//! Partially-coherent Harvey–Shack lobe (PHYSICS.md §6.4 "Partially-coherent form", §5.5 Σ_surf)
+//! Partially-coherent Harvey–Shack lobe (docs/PHYSICS.md §6.4 "Partially-coherent form", §5.5 Σ_surf)
 //! and the pc-sampling mode (glsl/bsdf/harvey_shack.glsl: hs_psd_density_pc, hs_scatter_*_pc,
 //! hs_sample_pc, hs_scatter_pdf_pc), with the test kernel glsl/tests/hs_pc.comp:
 //! 1. hs_psd_density_pc against rough_surface_hs.txt §4 and against a brute-force 2D convolution

@@ -1,6 +1,6 @@
 //! Malus's law through the whole renderer: unpolarized sunlight reflected by smooth glass at
 //! Brewster's angle is fully s-polarized; an ideal polarizer in front of the camera rotated
-//! by θ from the s axis transmits cos²θ of it (PHYSICS.md §1.4, §3.2).
+//! by θ from the s axis transmits cos²θ of it (docs/PHYSICS.md §1.4, §3.2).
 mod common;
 use glint::render::{render, Hooks, RenderOptions};
 use glint::scene::{Ior, MaterialKind, SampledSpectrum, Scene};

@@ -14,7 +14,7 @@ use glint::gpu::{Buffer, Context, KernelSet};
 use glint::layout::{self, GpuMaterial, B};
 use std::f64::consts::PI;
 
-/// Gold at 550 nm (PHYSICS.md §3.2).
+/// Gold at 550 nm (docs/PHYSICS.md §3.2).
 const GOLD: [f32; 2] = [0.2917, 2.3914];
 const GLASS: [f32; 2] = [1.5, 0.0];
 /// Material indices in the materials buffer.

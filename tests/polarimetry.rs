@@ -2,7 +2,7 @@
 //! the test kernel glsl/tests/polar_ops.comp) against the Fresnel/Mueller oracle.
 //!
 //! Reference numbers are copied from `shared/oracles/expected/fresnel_mueller.txt` (script
-//! `shared/oracles/fresnel_mueller.py`, PHYSICS.md §1.4, §3); each table names its section.
+//! `shared/oracles/fresnel_mueller.py`, docs/PHYSICS.md §1.4, §3); each table names its section.
 //! The oracle's float32 tolerance is 2e-5 absolute on amplitudes and Mueller elements.
 mod common;
 use glint::gpu::{Buffer, KernelSet};
@@ -184,7 +184,7 @@ const MR_45: M4 = [
     [0.0, 0.0, 0.0, -0.027911],
 ];
 // fresnel_mueller.txt §1: Mueller transmission matrix in power normalisation; the radiance
-// form M_T of PHYSICS.md §3.2 is this times (eta_t/eta_i)² = 2.25.
+// form M_T of docs/PHYSICS.md §3.2 is this times (eta_t/eta_i)² = 2.25.
 const MT_45_POWER: M4 = [
     [0.94976, -0.041773, 0.0, 0.0],
     [-0.041773, 0.94976, 0.0, 0.0],
@@ -292,7 +292,7 @@ fn dielectric_air_to_glass_matches_oracle() {
         close(&w("Rp + Tp"), row[6] + tp, 1.0, 1e-5);
         close(&w("Rs + Ts (GPU)"), mr[0][0] + mr[0][1] + ts, 1.0, 1e-5);
         close(&w("Rp + Tp (GPU)"), mr[0][0] - mr[0][1] + tp, 1.0, 1e-5);
-        // Power transmittances from the amplitudes, Re(eta c_t)/c_i |t|² (PHYSICS.md §3.1).
+        // Power transmittances from the amplitudes, Re(eta c_t)/c_i |t|² (docs/PHYSICS.md §3.1).
         let ci = cosd(th);
         let fac = 1.5 * o[2][0] as f64 / ci;
         close(&w("Ts from ts"), fac * (o[1][0] as f64).powi(2), row[7], 3.0 * TOL);

@@ -118,7 +118,7 @@ fn gpu_xyz_of_test_spectra_matches_oracle() {
     common::assert_no_validation_errors();
 }
 
-/// The solve's emission-sampled wavelengths (PHYSICS.md §2.2): λ ~ p_e from the tabulated CDF of
+/// The solve's emission-sampled wavelengths (docs/PHYSICS.md §2.2): λ ~ p_e from the tabulated CDF of
 /// an F11 spectrum (spectral::emission_cdf, glsl/spectral/emission_sampling.glsl). A chi-square
 /// test of the histogram against p_e over 400 one-nanometre bins, and p_e integrates to 1.
 #[test]

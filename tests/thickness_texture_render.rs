@@ -1,4 +1,4 @@
-//! Film thickness from a texture (`thickness_texture`, PHYSICS.md §6.5 [A]) end to end: a plate
+//! Film thickness from a texture (`thickness_texture`, docs/PHYSICS.md §6.5 [A]) end to end: a plate
 //! whose texture is uniform (factor s) renders as the constant film of thickness s·d, alone and
 //! multiplied with thickness noise, and a two-level texture gives the two constant films'
 //! colours on the two halves of the plate, for thin_film and coated_rough.

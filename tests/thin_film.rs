@@ -1,5 +1,5 @@
 //! Thin film / multilayer stack (glsl/bsdf/thin_film.glsl through glsl/tests/thin_film.comp)
-//! against the oracle `shared/oracles/thin_film_multilayer.py` (PHYSICS.md §6.5).
+//! against the oracle `shared/oracles/thin_film_multilayer.py` (docs/PHYSICS.md §6.5).
 //!
 //! * Sections A–D: the oracle's tables are read from `tests/data/thin_film_multilayer.txt`, a
 //!   verbatim copy of `shared/oracles/expected/thin_film_multilayer.txt` (printed to 6 decimals).
@@ -164,7 +164,7 @@ fn amp(o: &Out) -> Amp {
 fn finite(o: &Out) -> bool {
     o.iter().flatten().all(|x| x.is_finite())
 }
-/// M(a_s, a_p) of PHYSICS.md §3.2 in f64.
+/// M(a_s, a_p) of docs/PHYSICS.md §3.2 in f64.
 fn mueller(a_s: C64, a_p: C64) -> M4 {
     let (s2, p2) = (a_s.norm2(), a_p.norm2());
     let (a, b) = (0.5 * (s2 + p2), 0.5 * (s2 - p2));

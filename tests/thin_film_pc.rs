@@ -1,4 +1,4 @@
-//! The partially-coherent single film of the solve stage (glsl/bsdf/thin_film_pc.glsl, PHYSICS.md
+//! The partially-coherent single film of the solve stage (glsl/bsdf/thin_film_pc.glsl, docs/PHYSICS.md
 //! §6.5 "Partially-coherent single film" [D]) through glsl/tests/thin_film_pc.comp, and end to end.
 //!
 //! * The f64 references here are the spec's formulas written out literally: the order amplitudes

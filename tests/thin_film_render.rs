@@ -1,4 +1,4 @@
-//! The thin-film material end to end (PHYSICS.md §6.5): a film plate in a uniform environment
+//! The thin-film material end to end (docs/PHYSICS.md §6.5): a film plate in a uniform environment
 //! renders the colour of the oracle-checked f64 transfer matrix (src/bsdf_tables/thin_film.rs,
 //! checked against thin_film_multilayer.py in tests/thin_film.rs), and lossless free-standing
 //! films (a soap bubble, a three-layer stack) pass the white furnace in every mode.

@@ -1,5 +1,5 @@
 //! The transmissive grating (glsl/bsdf/transmission_grating.glsl through
-//! glsl/tests/transmission_grating.comp; PHYSICS.md §6.6 on a §6.1 interface) against an
+//! glsl/tests/transmission_grating.comp; docs/PHYSICS.md §6.6 on a §6.1 interface) against an
 //! independent f64 model written here: order directions from the vector grating equation
 //! η_o ω_o,xy = −η_i ω_i,xy + m (λ/Λ) ĝ through air → glass and glass → air, efficiencies from the
 //! thin-phase-screen closed forms (sinusoid: J_m² by the trapezoid rule of the Bessel integral;

@@ -1,4 +1,4 @@
-//! The transmissive grating end to end (PHYSICS.md §6.6 on a §6.1 interface): a thin glass slab
+//! The transmissive grating end to end (docs/PHYSICS.md §6.6 on a §6.1 interface): a thin glass slab
 //! (top face the transmission grating, bottom face a smooth dielectric) under a small distant
 //! light at normal incidence. Below the slab the transmitted orders leave at the AIR grating
 //! equation angles sin θ_m = sin θ_i + m λ/Λ (the flat exit face undoes the glass's index): a

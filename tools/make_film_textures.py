@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes the film thickness texture of scenes/films.toml: a 16-bit grayscale PNG, values in
-[0, 1] (the scene's `thickness_texture.min`/`max` turn them into a thickness factor, PHYSICS.md
+[0, 1] (the scene's `thickness_texture.min`/`max` turn them into a thickness factor, docs/PHYSICS.md
 §6.5 [A]). Standard library only. Developer tool: the PNG is committed under scenes/textures/."""
 import math
 import sys

@@ -1,4 +1,4 @@
-// Birefringent dielectric slab (PHYSICS.md §6.7): a thin plate of mean index n between two
+// Birefringent dielectric slab (docs/PHYSICS.md §6.7): a thin plate of mean index n between two
 // smooth interfaces, enclosing a linear retarder (§3.4). The plate is a two-sided sheet with
 // air on both sides: no back geometry, and the ray leaves undeviated (d_out = d_in on
 // transmission, the lateral shift of a thin plate is neglected), so no λ makes it dispersive in

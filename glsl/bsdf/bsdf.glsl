@@ -1,4 +1,4 @@
-// Material dispatch (PHYSICS.md §6): the one switch over GpuMaterial::kind. World-space
+// Material dispatch (docs/PHYSICS.md §6): the one switch over GpuMaterial::kind. World-space
 // entry points build the local shading frame (z = shading normal) and call the BSDF files,
 // which work in local coordinates. Directions point away from the surface (§1.3).
 //
@@ -48,7 +48,7 @@ bool grating_pc_widened(GpuMaterial m) {
 #endif
 }
 
-// Dielectrics distinguish the two faces; every other material is two-sided (PHYSICS.md §6.8 [A]).
+// Dielectrics distinguish the two faces; every other material is two-sided (docs/PHYSICS.md §6.8 [A]).
 bool material_is_two_sided(uint material) {
 #ifdef GLINT_LAMBERTIAN_ONLY
     return true;
@@ -123,7 +123,7 @@ float pc_sampling_sigma(float lambda_nm, float eta_k) {
     return pc_bound_diffusivity() / (lm * lm);
 }
 
-// Whether the recorded lobe's value depends on the bundle's coherence (PHYSICS.md §5.4 step 3):
+// Whether the recorded lobe's value depends on the bundle's coherence (docs/PHYSICS.md §5.4 step 3):
 // the Harvey–Shack scatter lobe (in every mode but ray-optics). Lambertian, smooth and specular
 // delta lobes do not; their D transform still matters for later vertices.
 bool bsdf_coherence_sensitive(uint material, uint lobe_bits) {
@@ -534,7 +534,7 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
 }
 
 // The sample stage's density of the recorded lobe at λ: the solid-angle pdf of a non-delta
-// lobe (bsdf_pdf), or the pmf of a delta lobe (hero-wavelength MIS, PHYSICS.md §2.2).
+// lobe (bsdf_pdf), or the pmf of a delta lobe (hero-wavelength MIS, docs/PHYSICS.md §2.2).
 float bsdf_lobe_density(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits) {
     if ((lobe_bits & LOBE_DELTA_BIT) == 0u) return bsdf_pdf(material, lambda, p, ns, ng, wo, wi);
 #ifdef GLINT_LAMBERTIAN_ONLY

@@ -1,5 +1,5 @@
 // A grating under a smooth dielectric overcoat (the CD: a reflective grating under
-// polycarbonate; PHYSICS.md §6.6 orders inside a medium, §3.2 Fresnel, §6.1 refraction).
+// polycarbonate; docs/PHYSICS.md §6.6 orders inside a medium, §3.2 Fresnel, §6.1 refraction).
 // Single-pass model [A]: light from the air (η = 1) at ω_i is
 //   1. reflected by the coat's top surface (the specular lobe, M_R(cos θ_i, n_c)), or
 //   2. refracted into the coat (M_T, ω′_i,xy = ω_i,xy / n_c), diffracted by the grating at the coat /

@@ -1,4 +1,4 @@
-// Coated rough base (PHYSICS.md §6.5 "Coated rough base", §6.4): a thin film or stack over a
+// Coated rough base (docs/PHYSICS.md §6.5 "Coated rough base", §6.4): a thin film or stack over a
 // Harvey–Shack rough conductor, the tarnished-metal look. Local frame, z = the normal on the side
 // of ω_o (two-sided, like the rough conductor); reflection only, ω_o.z > 0 and ω_i.z > 0.
 //

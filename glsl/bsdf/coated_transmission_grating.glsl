@@ -1,5 +1,5 @@
 // A transmission grating under a smooth dielectric overcoat (a holographic sheet laminated under a
-// protective coat; PHYSICS.md §6.6 orders inside a medium, §6.1 the interfaces, §3.2 Fresnel).
+// protective coat; docs/PHYSICS.md §6.6 orders inside a medium, §6.1 the interfaces, §3.2 Fresnel).
 // Layers along the FRONT normal z: air (z > 0) | coat n_c (smooth top) | grating interface | the
 // substrate n (interior, z < 0). Single-pass model [A], as the reflective coated grating
 // (coated_grating.glsl):

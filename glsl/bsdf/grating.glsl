@@ -1,4 +1,4 @@
-// Diffraction-grating building blocks (PHYSICS.md §6.6; directions §6.6, dispersive flag §2.2,
+// Diffraction-grating building blocks (docs/PHYSICS.md §6.6; directions §6.6, dispersive flag §2.2,
 // coherence widening §5.5): order directions from the vector grating equation, scalar
 // thin-phase-screen efficiencies of sinusoidal / rectangular / triangular / sawtooth profiles,
 // renormalisation over the propagating orders, backward (camera-side) and light-side order

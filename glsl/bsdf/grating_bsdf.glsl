@@ -1,4 +1,4 @@
-// The grating material (PHYSICS.md §6.6): a reflective 1D grating on a conductor or dielectric
+// The grating material (docs/PHYSICS.md §6.6): a reflective 1D grating on a conductor or dielectric
 // base, as delta diffraction orders (glsl/bsdf/grating.glsl). Local frame: z = the shading
 // normal (two-sided: flipped to ω_o's side). The grating vector ĝ is a world direction projected
 // onto the tangent plane, or radial about a world point (CD tracks). The recorded lobe carries

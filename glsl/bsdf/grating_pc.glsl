@@ -1,4 +1,4 @@
-// pc-sampling's widened grating orders (PHYSICS.md §6.6 "Partially-coherent form", §5.5): under
+// pc-sampling's widened grating orders (docs/PHYSICS.md §6.6 "Partially-coherent form", §5.5): under
 // pc-sampling's global coherence bound every order (m, n) of a reflective grating, bare or
 // coated, becomes a Gaussian lobe in direction cosines,
 //     f_pc(ω_i, ω_o) = Σ_mn ê_mn M_mn · N₂(ω_i,xy + ω_o,xy − s_mn ; σ² I)    [sr⁻¹],

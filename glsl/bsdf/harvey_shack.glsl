@@ -1,5 +1,5 @@
 // Harvey–Shack rough conductor / rough dielectric with an ABC or Gaussian surface PSD
-// (PHYSICS.md §6.4, recommended reciprocal form V4), coherent, one vacuum wavelength λ (nm).
+// (docs/PHYSICS.md §6.4, recommended reciprocal form V4), coherent, one vacuum wavelength λ (nm).
 //
 // FRAME. Local shading frame, z = outward normal; the exterior has η = 1 and `eta` is the
 // interior index relative to it (complex (n, κ) for a conductor, real for a dielectric).

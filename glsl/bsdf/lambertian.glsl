@@ -1,4 +1,4 @@
-// Lambertian reflector (PHYSICS.md §6.3): f = ρ(λ)/π on the side of ω_o, cosine sampling.
+// Lambertian reflector (docs/PHYSICS.md §6.3): f = ρ(λ)/π on the side of ω_o, cosine sampling.
 // Two-sided: the caller passes normals already flipped to the side of ω_o.
 #ifndef GLINT_LAMBERTIAN_GLSL
 #define GLINT_LAMBERTIAN_GLSL

@@ -1,5 +1,5 @@
 // Beckmann microfacet rough conductor / rough dielectric: the CLASSICAL (geometric-optics,
-// no interference) counterpart of the Harvey–Shack BSDF (PHYSICS.md §6.4) for the ray-optics
+// no interference) counterpart of the Harvey–Shack BSDF (docs/PHYSICS.md §6.4) for the ray-optics
 // render mode. Walter et al. 2007, "Microfacet models for refraction through rough surfaces".
 //
 // FRAME (as bsdf/harvey_shack.glsl). Local shading frame, z = outward normal; the exterior has

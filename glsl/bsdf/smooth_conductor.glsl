@@ -1,4 +1,4 @@
-// Smooth conductor: delta mirror reflection with complex index η̃ = n + iκ (PHYSICS.md §6.2).
+// Smooth conductor: delta mirror reflection with complex index η̃ = n + iκ (docs/PHYSICS.md §6.2).
 // Local shading frame with z = normal; ω_o points away from the surface. Sampling is
 // deterministic (pmf 1, weight M₀₀ = R). The back face (black or two-sided, §6.8) is the
 // caller's decision; here cos θ = |ω_o.z|. Mueller matrices are column-major (m[col][row]).

@@ -1,4 +1,4 @@
-// Smooth dielectric interface: delta reflection and refraction (PHYSICS.md §6.1, §6.8).
+// Smooth dielectric interface: delta reflection and refraction (docs/PHYSICS.md §6.1, §6.8).
 //
 // Local shading frame: z = the surface's outward (front) normal; the exterior (z > 0) is air
 // (η = 1), the interior (z < 0) has real index n_int. ω_o and ω_i point away from the surface

@@ -1,4 +1,4 @@
-// Coherent thin film / multilayer stack (PHYSICS.md §6.5) and the partially-coherent single
+// Coherent thin film / multilayer stack (docs/PHYSICS.md §6.5) and the partially-coherent single
 // film, evaluated from a stack packed into the `spectra` buffer by
 // src/bsdf_tables/thin_film.rs (`pack_stack`).
 //

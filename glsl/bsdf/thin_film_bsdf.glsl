@@ -1,4 +1,4 @@
-// The thin-film material (PHYSICS.md §6.5): a stack over a substrate (glsl/bsdf/thin_film.glsl)
+// The thin-film material (docs/PHYSICS.md §6.5): a stack over a substrate (glsl/bsdf/thin_film.glsl)
 // as a BSDF with a delta reflection and, unless the substrate absorbs (MATERIAL_FILM_OPAQUE), a
 // delta transmission. Local frame: z = the film side's normal; ω_o and ω_i point away from the
 // surface. A film on a transparent substrate or a free-standing film keeps its front (layer 1

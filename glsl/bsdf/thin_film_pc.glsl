@@ -1,4 +1,4 @@
-// Partially-coherent single film in the solve stage (PHYSICS.md §6.5 "Partially-coherent single
+// Partially-coherent single film in the solve stage (docs/PHYSICS.md §6.5 "Partially-coherent single
 // film" [D], §11 item 10): reflection and transmission of one layer over a substrate (or
 // free-standing), from either side, for a bundle of diffusivity D_eff (plt/coherence.glsl).
 //

@@ -1,5 +1,5 @@
 // Transmissive grating: a 1D diffraction grating on a smooth dielectric interface, reflecting and
-// transmitting delta orders (PHYSICS.md §6.6 orders and efficiencies, §6.1 the interface, §6.8
+// transmitting delta orders (docs/PHYSICS.md §6.6 orders and efficiencies, §6.1 the interface, §6.8
 // faces, §2.2 dispersive deltas). Scene material `type = "grating"`, `transmissive = true`
 // (flag MATERIAL_GRATING_TRANSMISSIVE).
 //

@@ -1,4 +1,4 @@
-// pc-sampling's widened transmission-grating orders (PHYSICS.md §6.6 "Partially-coherent form",
+// pc-sampling's widened transmission-grating orders (docs/PHYSICS.md §6.6 "Partially-coherent form",
 // §5.5; the reflective grating's are bsdf/grating_pc.glsl). Under pc-sampling's global coherence
 // bound each order m of either branch (reflection or transmission, fixed by the sides of ω_i and
 // ω_o) becomes a Gaussian lobe about the incident direction ω_i,m(ω_o) that the order maps onto ω_o:

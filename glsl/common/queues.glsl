@@ -59,7 +59,7 @@ void solve_push(uvec4 info, vec4 dir_factor, vec4 weights) {
 }
 uvec4 solve_info_at(uint j) { return floatBitsToUint(solve_data[2u * SOLVE_CAPACITY + j]); }
 
-// Path-vertex buffer [field][depth][slot] (PHYSICS.md §4: the per-vertex record).
+// Path-vertex buffer [field][depth][slot] (docs/PHYSICS.md §4: the per-vertex record).
 #define VERTEX_POSITION 0u
 #define VERTEX_SHADING_NORMAL 1u
 #define VERTEX_GEOMETRIC_NORMAL 2u

@@ -1,4 +1,4 @@
-// Light sampling for NEE and light pdfs for MIS (PHYSICS.md §4): one light category is
+// Light sampling for NEE and light pdfs for MIS (docs/PHYSICS.md §4): one light category is
 // chosen with the probabilities in Globals (emissive triangles by power, each distant
 // light, the environment), then a direction on it.
 #ifndef GLINT_LIGHTS_GLSL

@@ -1,4 +1,4 @@
-// Ray-bundle coherence bookkeeping of the PLT solve (PHYSICS.md §5.1–§5.5).
+// Ray-bundle coherence bookkeeping of the PLT solve (docs/PHYSICS.md §5.1–§5.5).
 //
 // The bundle's diffusivity is kept as D_eff, dimensionless (a "solid angle", §5.2):
 //   distant bundle: D_eff = D;   area bundle: D_eff = D / r²  (D in m², r = accumulated distance, m)

@@ -1,4 +1,4 @@
-// Complex arithmetic on vec2 = (real, imaginary). Used by the Fresnel code (PHYSICS.md §1.2,
+// Complex arithmetic on vec2 = (real, imaginary). Used by the Fresnel code (docs/PHYSICS.md §1.2,
 // §3.1), where η̃ = n + iκ and amplitudes are complex.
 #ifndef GLINT_POLAR_COMPLEX_GLSL
 #define GLINT_POLAR_COMPLEX_GLSL

@@ -1,4 +1,4 @@
-// Fresnel amplitudes and Fresnel Mueller matrices (PHYSICS.md §1.2, §3.1, §3.2).
+// Fresnel amplitudes and Fresnel Mueller matrices (docs/PHYSICS.md §1.2, §3.1, §3.2).
 //
 // MATRIX LAYOUT: GLSL matrices are column-major. The mathematical element M(row r, col c) is
 // m[c][r], and the constructor mat4(c0, c1, c2, c3) takes COLUMNS. With that, `M * S` is the

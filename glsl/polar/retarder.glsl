@@ -1,4 +1,4 @@
-// Linear retarder and ideal linear polarizer (PHYSICS.md §3.4).
+// Linear retarder and ideal linear polarizer (docs/PHYSICS.md §3.4).
 //
 // MATRIX LAYOUT: GLSL matrices are column-major. The mathematical element M(row r, col c) is
 // m[c][r], and the constructor mat4(c0, c1, c2, c3) takes COLUMNS; `M * S` is the textbook

@@ -1,4 +1,4 @@
-// Stokes frames and frame rotation (PHYSICS.md §1.4).
+// Stokes frames and frame rotation (docs/PHYSICS.md §1.4).
 //
 // MATRIX LAYOUT: GLSL matrices are column-major. The mathematical element M(row r, col c) is
 // m[c][r], and the constructor mat4(c0, c1, c2, c3) takes COLUMNS. With that, `M * S` is the

@@ -1,5 +1,5 @@
 // Surface attributes at a hit: position from barycentrics, geometric and shading
-// normals, material. Triangle winding gives the front face (PHYSICS.md §6.8).
+// normals, material. Triangle winding gives the front face (docs/PHYSICS.md §6.8).
 #ifndef GLINT_SURFACE_GLSL
 #define GLINT_SURFACE_GLSL
 

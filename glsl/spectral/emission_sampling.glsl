@@ -1,4 +1,4 @@
-// Wavelengths drawn from an emission spectrum (PHYSICS.md §2.2, emissive geometry): a tabulated
+// Wavelengths drawn from an emission spectrum (docs/PHYSICS.md §2.2, emissive geometry): a tabulated
 // CDF over the 400 one-nanometre bins of [380, 780] nm (spectra[off + i], i = 0..400, cdf[0] = 0,
 // cdf[400] = 1; bin masses by the trapezoid rule, src/spectral/emission_cdf.rs). Within a bin
 // the density is uniform, so p_e(λ) = cdf[b + 1] − cdf[b] per nm.

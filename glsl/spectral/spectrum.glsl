@@ -1,5 +1,5 @@
 // Spectra on the 1 nm grid 380..780 nm and the CIE 1931 matching functions
-// (PHYSICS.md §2.1, §2.3); linear interpolation between grid points.
+// (docs/PHYSICS.md §2.1, §2.3); linear interpolation between grid points.
 #ifndef GLINT_SPECTRUM_GLSL
 #define GLINT_SPECTRUM_GLSL
 
@@ -19,7 +19,7 @@ vec3 cmf_eval(float lambda_nm) {
     return mix(cmf[i].xyz, cmf[i + 1u].xyz, f);
 }
 
-// Hero wavelength λ₀ ~ U[380, 780] nm (PHYSICS.md §2.1); p_u = 1/400 per nm.
+// Hero wavelength λ₀ ~ U[380, 780] nm (docs/PHYSICS.md §2.1); p_u = 1/400 per nm.
 float sample_hero_wavelength(float u) { return LAMBDA_MIN + (LAMBDA_MAX - LAMBDA_MIN) * u; }
 #define HERO_PDF (1.0 / (LAMBDA_MAX - LAMBDA_MIN))
 #endif

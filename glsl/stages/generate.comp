@@ -1,6 +1,6 @@
 #version 460
 // Stage 1, generate: one camera generalized ray per slot (pixel = wave_offset + slot).
-// Draws λ₀ first from the pixel's RNG stream (PHYSICS.md §2.1), then the pixel jitter
+// Draws λ₀ first from the pixel's RNG stream (docs/PHYSICS.md §2.1), then the pixel jitter
 // and the lens sample; initialises the path state and clears the slot's contributions.
 #include "common/kernel.glsl"
 #include "common/math.glsl"

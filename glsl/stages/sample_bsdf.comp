@@ -2,7 +2,7 @@
 // @variant lambertian GLINT_LAMBERTIAN_ONLY
 // @variant crossed GLINT_GRATING_CROSSED
 // @variant nograting GLINT_NO_GRATING
-// Stage 3, sample BSDF (the sample stage, PHYSICS.md §4): at the hero wavelength with a
+// Stage 3, sample BSDF (the sample stage, docs/PHYSICS.md §4): at the hero wavelength with a
 // scalar throughput. For each hit: pushes an emitter-hit connection, records the path
 // vertex (with its lobe and delta flag), pushes an NEE shadow ray at non-delta materials,
 // queues manifold NEE there, samples the next direction from the coherent BSDF, applies

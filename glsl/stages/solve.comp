@@ -5,7 +5,7 @@
 // @variant nocoherence_crossed GLINT_NO_COHERENCE GLINT_GRATING_CROSSED
 // @variant nograting GLINT_NO_GRATING
 // @variant nocoherence_nograting GLINT_NO_COHERENCE GLINT_NO_GRATING
-// Stage 5, the PLT solve (PHYSICS.md §5). For each light connection: source a ray bundle at the
+// Stage 5, the PLT solve (docs/PHYSICS.md §5). For each light connection: source a ray bundle at the
 // light (unpolarized Stokes vector, diffusivity D_eff, §5.3), then walk the recorded vertices
 // forward, light → camera (§5.4): propagate (area bundles), rotate S and D into the interaction
 // frame (§1.4), apply the recorded lobe's Mueller matrix at each wavelength (partially coherent:
@@ -35,7 +35,7 @@
 #define SOLVE_COHERENCE ((GLOBALS.coherence_flags & COHERENCE_SOLVE) != 0u)
 #endif
 
-// The rotation rule of PHYSICS.md §2.2: λ_j = 380 + ((λ₀ − 380 + 100 j) mod 400).
+// The rotation rule of docs/PHYSICS.md §2.2: λ_j = 380 + ((λ₀ − 380 + 100 j) mod 400).
 float rotated_wavelength(float lambda0, uint j) {
     return LAMBDA_MIN + mod(lambda0 - LAMBDA_MIN + 100.0 * float(j), LAMBDA_MAX - LAMBDA_MIN);
 }

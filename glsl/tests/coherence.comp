@@ -1,5 +1,5 @@
 #version 460
-// Test kernel for the bundle coherence bookkeeping (plt/coherence.glsl, PHYSICS.md §5).
+// Test kernel for the bundle coherence bookkeeping (plt/coherence.glsl, docs/PHYSICS.md §5).
 // Case i reads test_input[4i .. 4i+3] = (in0..in3), in0.x = op code; writes test_output[4i .. 4i+3].
 //   op 0  Frame rotation: dir = in0.yzw, D = in1.xyz, x_from = in2, x_to = in3.  o0 = D′.
 //   op 1  Interface: d_in = in1.xyz, d_out = in2.xyz, n = in3.xyz, D = (in1.w, in2.w, in3.w),

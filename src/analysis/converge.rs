@@ -140,7 +140,7 @@ fn measure(r: &RenderResult, mode: RenderMode, reference: &Reference, regions: &
 
 /// Renders `scene` in `opts.mode` for `budget` seconds of render time (or `opts.spp` passes,
 /// whichever comes first) and measures every snapshot. A 1-spp warm-up render (other seed) comes
-/// first, so first touches of fresh memory (PLATFORM.md) are not timed.
+/// first, so first touches of fresh memory (docs/PLATFORM.md) are not timed.
 pub fn run_mode(
     ctx: &Context,
     scene: &Scene,

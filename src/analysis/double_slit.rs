@@ -1,4 +1,4 @@
-//! Young's double slit with generalized rays (PHYSICS.md §7, the paper's Fig. 6), in 2D with
+//! Young's double slit with generalized rays (docs/PHYSICS.md §7, the paper's Fig. 6), in 2D with
 //! slits infinitely long in y, computed exactly with the Rayleigh–Sommerfeld integral of the
 //! first kind:
 //!

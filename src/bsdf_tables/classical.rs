@@ -1,7 +1,7 @@
 //! Classical (ray-optics mode) counterparts of the wave-optical BSDFs.
 //!
 //! The ray-optics render mode replaces the Harvey–Shack rough conductor / dielectric
-//! (PHYSICS.md §6.4) by a Beckmann microfacet BSDF (`glsl/bsdf/microfacet.glsl`) whose slope
+//! (docs/PHYSICS.md §6.4) by a Beckmann microfacet BSDF (`glsl/bsdf/microfacet.glsl`) whose slope
 //! distribution has the rms slope of the surface. The host stores that roughness in
 //! `GpuMaterial::classical.x`.
 

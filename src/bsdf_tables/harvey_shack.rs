@@ -1,5 +1,5 @@
 //! Harvey–Shack rough conductor / dielectric with an ABC or Gaussian surface PSD
-//! (PHYSICS.md §6.4, recommended form V4): PSD density p(ζ), radial CDF P(ρ) and its inverse,
+//! (docs/PHYSICS.md §6.4, recommended form V4): PSD density p(ζ), radial CDF P(ρ) and its inverse,
 //! the specular fraction α(θ), the propagating mass N(θ), the reciprocal factor χ (fixed-point
 //! solve) and the table τ = χ √((1 − α)/N) read by `glsl/bsdf/harvey_shack.glsl`, the
 //! per-direction normalisation N_T of the rough-dielectric transmission lobe, and a CPU
@@ -489,7 +489,7 @@ pub fn table_lookup(tables: &[f32], section: usize, lambda_nm: f64, mu: f64) -> 
 }
 
 // ----------------------------------------------------------------------------------------------
-// Fresnel (PHYSICS.md §3.1–§3.2), unpolarized elements only, for the CPU reference.
+// Fresnel (docs/PHYSICS.md §3.1–§3.2), unpolarized elements only, for the CPU reference.
 
 #[derive(Clone, Copy, Debug)]
 struct Cx {

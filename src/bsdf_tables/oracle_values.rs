@@ -1,4 +1,4 @@
-//! Reference numbers from the oracles (../shared/oracles/expected), shared by the unit tests
+//! Reference numbers from the oracles (tools/oracles/expected), shared by the unit tests
 //! and the GPU tests so one copy of each table exists in the repository.
 
 /// hs_normalisation.txt §6 "Point values of the recommended V4 (F = 1), known direction wi,

@@ -1,4 +1,4 @@
-//! Coherent thin film / multilayer stack (PHYSICS.md §6.5): the GPU packing read by
+//! Coherent thin film / multilayer stack (docs/PHYSICS.md §6.5): the GPU packing read by
 //! `glsl/bsdf/thin_film.glsl` and an f64 CPU reference (the characteristic-matrix product of
 //! §6.5, the partially-coherent single film) used by the tests.
 //!
@@ -193,7 +193,7 @@ pub struct StackRt {
     pub big_t: f64,
 }
 
-/// The characteristic-matrix product of PHYSICS.md §6.5 in f64 (the oracle's `stack_rt`).
+/// The characteristic-matrix product of docs/PHYSICS.md §6.5 in f64 (the oracle's `stack_rt`).
 /// `n`: [ambient, layer 1 … N, substrate] (ambient real), `d`: thicknesses in nm of the same
 /// entries (ambient and substrate entries ignored), `theta0` in radians, `lambda` in nm.
 pub fn stack_rt(pol: Pol, n: &[C64], d: &[f64], theta0: f64, lambda: f64) -> StackRt {
@@ -254,7 +254,7 @@ pub fn stack_rt_cos(pol: Pol, n: &[C64], d: &[f64], cos0: f64, lambda: f64) -> S
     }
 }
 
-/// The partially-coherent single film's reflectance (PHYSICS.md §6.5 [D], the oracle's
+/// The partially-coherent single film's reflectance (docs/PHYSICS.md §6.5 [D], the oracle's
 /// `partially_coherent_film_R`) and the cross term: returns X_aa for `pol` summed over orders
 /// 0..=nord with weights μ₁^{(m−m′)²}.
 pub fn pc_film_orders(pol: Pol, n0: f64, n1: C64, n2: C64, d: f64, cos0: f64, lambda: f64, nord: usize) -> Vec<C64> {

@@ -10,7 +10,7 @@ use std::time::Duration;
 
 /// Light-selection probabilities of NEE: each non-empty category (the emissive triangles
 /// together, each distant light, the environment) is chosen with equal probability; an
-/// emissive triangle then by its power (area × scale × mean spectrum) (PHYSICS.md §4 [A]).
+/// emissive triangle then by its power (area × scale × mean spectrum) (docs/PHYSICS.md §4 [A]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LightTables {
     /// The emitters' triangles, then the manifold NEE casters'.
@@ -524,7 +524,7 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
                 // ray-optics mode's classical counterpart: Beckmann α of the surface slopes.
                 g.classical[0] = crate::bsdf_tables::classical::beckmann_alpha(s.sigma_h_um, &s.psd);
                 g.surface = match s.psd {
-                    // T = (B/2π)² µm² (PHYSICS.md §6.4 table).
+                    // T = (B/2π)² µm² (docs/PHYSICS.md §6.4 table).
                     Psd::Abc { b_um, c } => [
                         s.sigma_h_um,
                         layout::PSD_ABC as f32,
@@ -638,7 +638,7 @@ impl GpuScene {
         let mut tables = Vec::new();
         let mut packed_materials = materials_with_tables(scene, spectra.len(), &mut tables);
         spectra.extend(tables);
-        // Emission-sampling tables for the solve's extra wavelengths (PHYSICS.md §2.2).
+        // Emission-sampling tables for the solve's extra wavelengths (docs/PHYSICS.md §2.2).
         let mut packed_distant = distant_lights(scene);
         let cdf_of = |spectra: &mut Vec<f32>, index: u32| -> u32 {
             if !crate::spectral::emission_cdf::worth_sampling(&scene.spectra[index as usize].0) {

@@ -114,7 +114,7 @@ impl RenderResult {
     pub fn total_rays(&self) -> u64 {
         self.queue_stats.iter().map(|b| b[0] + b[2]).sum()
     }
-    /// Linear sRGB per pixel (PHYSICS.md §2.3).
+    /// Linear sRGB per pixel (docs/PHYSICS.md §2.3).
     pub fn linear_srgb(&self) -> Vec<[f32; 3]> {
         self.xyz
             .iter()

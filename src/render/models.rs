@@ -66,7 +66,7 @@ pub fn coherence_sensitive(kind: &MaterialKind, mode: RenderMode) -> bool {
 
 /// Whether a material's lobes need the incident bundle's D in `mode` without being
 /// coherence-sensitive (glsl/bsdf/bsdf.glsl `bsdf_needs_d`): a single film's delta lobes take
-/// the partially-coherent form (PHYSICS.md §6.5 [D]); multilayer stacks stay coherent.
+/// the partially-coherent form (docs/PHYSICS.md §6.5 [D]); multilayer stacks stay coherent.
 pub fn needs_bundle_d(kind: &MaterialKind, mode: RenderMode) -> bool {
     mode != RenderMode::RayOptics && matches!(kind, MaterialKind::ThinFilm { layers, .. } if layers.len() == 1)
 }

@@ -24,7 +24,7 @@
 //! manifold_nee = true         # manifold NEE of distant lights through smooth dielectrics
 //!                             # (default true; used where the scene has both)
 //!
-//! [coherence]                 # optional table (PHYSICS.md §5.3); all optional
+//! [coherence]                 # optional table (docs/PHYSICS.md §5.3); all optional
 //! c_src = 3.14159             # > 0: sourced diffusivity = c_src × solid angle (default π)
 //! max_solid_angle = 0.025     # Ω_max, sr, in (0, 4π]: cap on a bundle's solid angle
 //! source_area = 10.0          # mm², > 0: sourcing area of emissive geometry
@@ -33,7 +33,7 @@
 //! [[material]]
 //! name = "white"              # unique
 //! type = "lambertian"         # lambertian | dielectric | conductor | rough_conductor |
-//!                             # rough_dielectric (PHYSICS.md §6.1–§6.4)
+//!                             # rough_dielectric (docs/PHYSICS.md §6.1–§6.4)
 //! albedo = 0.8                # lambertian only: a spectrum value (see below) in [0, 1],
 //!                             # e.g. { rgb = [0.8, 0.3, 0.1] } (each component in [0, 1])
 //! emission = { spectrum = "D65", scale = 5.0, two_sided = false }
@@ -57,7 +57,7 @@
 //!                             #   { n = <value>, k = <value> } numbers or { nm, values } tables;
 //!                             #                              k optional (default 0)
 //!                             # n must be finite and > 0 and k finite and >= 0 over 380–780 nm.
-//!                             # The IOR is dispersive (PHYSICS.md §2.2) when n varies by more
+//!                             # The IOR is dispersive (docs/PHYSICS.md §2.2) when n varies by more
 //!                             # than 1e-6 relative over the grid.
 //!
 //! [[material]]

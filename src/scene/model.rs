@@ -6,7 +6,7 @@
 use glam::Vec3;
 use std::path::PathBuf;
 
-/// Number of samples of every spectrum: 380..=780 nm at 1 nm (PHYSICS.md §2.1 range).
+/// Number of samples of every spectrum: 380..=780 nm at 1 nm (docs/PHYSICS.md §2.1 range).
 pub const SPECTRUM_SAMPLES: usize = 401;
 pub const LAMBDA_MIN_NM: f32 = 380.0;
 pub const LAMBDA_MAX_NM: f32 = 780.0;
@@ -44,7 +44,7 @@ pub struct Ior {
     pub n: u32,
     pub k: u32,
     /// n varies with λ (Cauchy B ≠ 0, Sellmeier, a table): refraction is a dispersive delta
-    /// (PHYSICS.md §2.2).
+    /// (docs/PHYSICS.md §2.2).
     pub dispersive: bool,
 }
 
@@ -94,7 +94,7 @@ pub struct CrossedAxis {
     pub angle_deg: f32,
 }
 
-/// Where a birefringent slab's optic axis points (PHYSICS.md §6.7).
+/// Where a birefringent slab's optic axis points (docs/PHYSICS.md §6.7).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum OpticAxis {
     /// A world direction projected onto the surface: an in-plane axis (plane stress).
@@ -194,7 +194,7 @@ impl ThicknessTexture {
     }
 }
 
-/// Surface power spectral density family of a Harvey–Shack surface (PHYSICS.md §6.4).
+/// Surface power spectral density family of a Harvey–Shack surface (docs/PHYSICS.md §6.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Psd {
     /// ABC / K-correlation: T = (B/2π)² µm² from Church's correlation parameter B (µm), C > 1.
@@ -365,7 +365,7 @@ impl RenderMode {
     }
 }
 
-/// Coherence settings of the PLT solve (PHYSICS.md §5.3, §11.1; scene table `[coherence]`).
+/// Coherence settings of the PLT solve (docs/PHYSICS.md §5.3, §11.1; scene table `[coherence]`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CoherenceSettings {
     /// C_src: every source's diffusivity is C_src × its solid angle (or area). Default π, the

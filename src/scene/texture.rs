@@ -1,4 +1,4 @@
-//! Grayscale textures for material parameters (the Δn map of a birefringent slab, PHYSICS.md
+//! Grayscale textures for material parameters (the Δn map of a birefringent slab, docs/PHYSICS.md
 //! §6.7): PNG (8 or 16 bits; values = integer / maximum, no sRGB decoding) or EXR (the mean
 //! of R, G, B, as stored). RGB(A) PNGs use the mean of R, G, B; alpha is ignored.
 

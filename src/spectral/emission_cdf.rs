@@ -1,5 +1,5 @@
 //! Sampling tables for drawing the solve stage's extra wavelengths from an emission spectrum
-//! (PHYSICS.md §2.2): the CDF over the 400 one-nanometre bins of [380, 780] nm, bin masses by
+//! (docs/PHYSICS.md §2.2): the CDF over the 400 one-nanometre bins of [380, 780] nm, bin masses by
 //! the trapezoid rule, read by `glsl/spectral/emission_sampling.glsl`.
 
 use crate::scene::SPECTRUM_SAMPLES;

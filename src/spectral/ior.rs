@@ -1,4 +1,4 @@
-//! Complex refractive indices η̃(λ) = n(λ) + iκ(λ) on the grid (PHYSICS.md §3.3): the embedded
+//! Complex refractive indices η̃(λ) = n(λ) + iκ(λ) on the grid (docs/PHYSICS.md §3.3): the embedded
 //! optical-constant tables (`data/ior/*.csv`, sources in `data/SOURCES.md`), the Cauchy law and
 //! the Sellmeier formula.
 //!
@@ -77,7 +77,7 @@ pub fn named_ior(name: &str) -> Option<(SampledSpectrum, SampledSpectrum)> {
     )
 }
 
-/// Cauchy's law η(λ) = A + B/λ² with λ in µm and B in µm² (PHYSICS.md §3.3).
+/// Cauchy's law η(λ) = A + B/λ² with λ in µm and B in µm² (docs/PHYSICS.md §3.3).
 pub fn cauchy(a: f32, b_um2: f32) -> SampledSpectrum {
     SampledSpectrum(
         (0..SPECTRUM_SAMPLES)
@@ -109,7 +109,7 @@ pub fn sellmeier(b: [f32; 3], c_um2: [f32; 3]) -> SampledSpectrum {
 }
 
 /// Whether `n` varies over the grid by more than 1e-6 relative (max − min > 1e-6 · max |n|):
-/// refraction through it is then a dispersive delta (PHYSICS.md §2.2).
+/// refraction through it is then a dispersive delta (docs/PHYSICS.md §2.2).
 pub fn is_dispersive(n: &SampledSpectrum) -> bool {
     let (lo, hi) = (n.min_value(), n.max_value());
     let scale = lo.abs().max(hi.abs());
@@ -142,7 +142,7 @@ mod tests {
     #[test]
     fn gold_at_550nm() {
         // The embedded gold table is Johnson & Christy 1972, sampled at 5 nm; its 550 nm row
-        // is 0.424149 + 2.47205i (data/README: 0.424, 2.472). PHYSICS.md §3.2 quotes
+        // is 0.424149 + 2.47205i (data/README: 0.424, 2.472). docs/PHYSICS.md §3.2 quotes
         // 0.2917 + 2.3914i, which is Babar & Weaver 2015 — a different dataset that is not
         // shipped; the two differ by 0.13 in n (the README notes that films differ there).
         let (n, k) = named_ior("au").unwrap();
@@ -151,7 +151,7 @@ mod tests {
         // Grid samples between table rows are linear interpolations: 552 nm.
         let expect_n = 0.424149 + 0.4 * (0.403254 - 0.424149);
         assert!((eval(&n, 552.0) - expect_n).abs() < 1e-6);
-        // And k is within 4 % of the Babar & Weaver value quoted in PHYSICS.md §3.2.
+        // And k is within 4 % of the Babar & Weaver value quoted in docs/PHYSICS.md §3.2.
         assert!((eval(&k, 550.0) / 2.3914 - 1.0).abs() < 0.04);
     }
 
@@ -185,7 +185,7 @@ mod tests {
 
     #[test]
     fn cauchy_prism() {
-        // PHYSICS.md §3.3: B = 0.005 µm², η(550 nm) = 1.2 ⇒ A = 1.18347107.
+        // docs/PHYSICS.md §3.3: B = 0.005 µm², η(550 nm) = 1.2 ⇒ A = 1.18347107.
         let s = cauchy(1.18347107, 0.005);
         assert!((eval(&s, 550.0) - 1.2).abs() < 1e-6, "{}", eval(&s, 550.0));
         assert!(is_dispersive(&s));

@@ -1,4 +1,4 @@
-//! Host-side spectral data and colorimetry (PHYSICS.md §2).
+//! Host-side spectral data and colorimetry (docs/PHYSICS.md §2).
 //!
 //! Every spectrum lives on the renderer's grid: [`SPECTRUM_SAMPLES`] = 401 samples,
 //! 380..=780 nm at 1 nm ([`crate::scene::model`] holds the constants).

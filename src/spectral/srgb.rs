@@ -1,7 +1,7 @@
-//! CIE XYZ → linear sRGB (PHYSICS.md §2.3): the matrix derived from the sRGB primaries and
+//! CIE XYZ → linear sRGB (docs/PHYSICS.md §2.3): the matrix derived from the sRGB primaries and
 //! the D65 white (0.3127, 0.3290); D65 maps to (1, 1, 1). No OETF is applied here.
 
-#[allow(clippy::excessive_precision)] // the values as printed in PHYSICS.md §2.3
+#[allow(clippy::excessive_precision)] // the values as printed in docs/PHYSICS.md §2.3
 /// Row-major XYZ → linear sRGB matrix: `rgb[r] = Σ_c M[r][c] · xyz[c]`.
 pub const XYZ_TO_LINEAR_SRGB: [[f32; 3]; 3] = [
     [3.2409699, -1.5373832, -0.4986108],

@@ -1,4 +1,4 @@
-//! RGB → spectrum uplift for RGB albedos, emission and environment maps (PHYSICS.md §2.3):
+//! RGB → spectrum uplift for RGB albedos, emission and environment maps (docs/PHYSICS.md §2.3):
 //! Smits 1999, the 7-spectrum basis (white, cyan, magenta, yellow, red, green, blue) that the
 //! reference implementation uses.
 //!

@@ -83,7 +83,7 @@ impl WaveBuffers {
             path_contribution: b("path_contribution", 6 * w * 16)?,
             path_vertices: b("path_vertices", 5 * d * w * 16)?,
         };
-        // gpu-allocator does not zero memory (PLATFORM.md): clear everything once.
+        // gpu-allocator does not zero memory (docs/PLATFORM.md): clear everything once.
         ctx.run(|cb| {
             for buf in wb.all() {
                 buf.cmd_fill(ctx, cb, 0);

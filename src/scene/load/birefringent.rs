@@ -1,4 +1,4 @@
-//! The `birefringent` material (PHYSICS.md §6.7): validation of its fields.
+//! The `birefringent` material (docs/PHYSICS.md §6.7): validation of its fields.
 //!
 //! ```toml
 //! [[material]]

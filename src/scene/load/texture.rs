@@ -1,5 +1,5 @@
 //! Textures on a planar projection (src/scene/texture.rs reads the image): the shared part of
-//! `dn_texture` (birefringent, PHYSICS.md §6.7) and `thickness_texture` (thin_film and
+//! `dn_texture` (birefringent, docs/PHYSICS.md §6.7) and `thickness_texture` (thin_film and
 //! coated_rough, §6.5 [A]).
 //!
 //! ```toml

@@ -1,2 +1,2 @@
 //! Empty on purpose: this crate exists for its build script, which tells rustc where Debian's
-//! static glslang and SPIRV-Tools archives are (see build.rs and PLATFORM.md).
+//! static glslang and SPIRV-Tools archives are (see build.rs and docs/PLATFORM.md).
