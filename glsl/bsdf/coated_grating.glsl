@@ -29,16 +29,11 @@
 #include "polar/stokes.glsl"
 
 // Air direction (z ≥ 0) → the direction in the coat (pointing away from the base), Snell (§6.1).
-vec3 coated_grating_into_coat(vec3 w, float nc) {
-    vec2 xy = w.xy / nc;
-    return vec3(xy, sqrt(max(0.0, 1.0 - dot(xy, xy))));
-}
+// z from refracted_cos (full precision near grazing; n_c = 1 returns w exactly).
+vec3 coated_grating_into_coat(vec3 w, float nc) { return vec3(w.xy / nc, refracted_cos(w.z, nc)); }
 
 // Coat direction → air, for a direction that escapes (coated_grating_escapes).
-vec3 coated_grating_out_of_coat(vec3 wc, float nc) {
-    vec2 xy = nc * wc.xy;
-    return vec3(xy, sqrt(max(0.0, 1.0 - dot(xy, xy))));
-}
+vec3 coated_grating_out_of_coat(vec3 wc, float nc) { return vec3(nc * wc.xy, refracted_cos(wc.z, 1.0 / nc)); }
 
 // Whether a coat direction refracts out into the air (not trapped by TIR at the top).
 bool coated_grating_escapes(vec3 wc, float nc) { return grating_propagates(nc * wc.xy); }

@@ -85,10 +85,7 @@ float coated_scale_at(GpuMaterial m, vec3 p) { return film_thickness_scale(m, co
 
 // A direction of the exterior refracted into medium f, mirrored to z < 0 (the "interior" side of
 // the inner material, which is where harvey_shack.glsl puts k = n_f k_v and the τ_f table).
-vec3 coated_inner_dir(vec3 w, float nf) {
-    vec2 xy = w.xy / nf;
-    return vec3(xy, -sqrt(max(0.0, 1.0 - dot(xy, xy))));
-}
+vec3 coated_inner_dir(vec3 w, float nf) { return vec3(w.xy / nf, -refracted_cos(w.z, nf)); }
 
 // The scatter probability ξ at the known direction; the specular pmf is 1 − ξ =
 // clamp(max(1 − ξ_f, R̄_spec), 0.05, 0.95): ξ_f is the §6.4 ξ in medium f, and R̄_spec the
@@ -197,10 +194,7 @@ mat4 coated_classical_delta_mueller(Coated c, float lambda_nm, vec3 wo) {
 }
 
 // A direction of the exterior refracted into medium f (z > 0, for the conductor microfacet code).
-vec3 coated_refracted(vec3 w, float nf) {
-    vec2 xy = w.xy / nf;
-    return vec3(xy, sqrt(max(0.0, 1.0 - dot(xy, xy))));
-}
+vec3 coated_refracted(vec3 w, float nf) { return vec3(w.xy / nf, refracted_cos(w.z, nf)); }
 
 FresnelLobe coated_classical_lobe(Coated c, float lambda_nm, vec2 eta, vec3 wo, vec3 wi) {
     if (!(wo.z > 0.0) || !(wi.z > 0.0)) return fresnel_lobe_zero();

@@ -106,12 +106,18 @@ vec2 grating_order_xy(Grating gr, float lambda_nm, float eta_near, float eta_far
 // η_far = η_i, and `transmit` flips the side exactly as forward.
 bool grating_order_direction(Grating gr, float lambda_nm, float eta_near, float eta_far, bool transmit,
                              vec3 w, ivec2 mn, out vec3 w_out) {
-    vec2 xy = grating_order_xy(gr, lambda_nm, eta_near, eta_far, w, mn);
+    vec2 shift = grating_order_shift(gr, lambda_nm, mn);
+    vec2 xy = (shift - eta_near * w.xy) / eta_far;
     if (!grating_propagates(xy)) {
         w_out = vec3(0.0);
         return false;
     }
-    float z = sqrt(max(0.0, 1.0 - dot(xy, xy)));
+    // η_far² z² = η_far² − |shift − η_near w_xy|², expanded with |w_xy|² = 1 − w_z² so that it
+    // keeps full f32 precision near grazing (order 0 in reflection gives z = |w_z| exactly,
+    // where 1 − |xy|² rounds to 0 below ~0.02° elevation).
+    float num = (eta_far - eta_near) * (eta_far + eta_near) + eta_near * eta_near * w.z * w.z +
+                dot(shift, 2.0 * eta_near * w.xy - shift);
+    float z = sqrt(max(0.0, num)) / eta_far;
     // The near direction's side decides the far side: reflection keeps the sign of w.z.
     float side = (w.z >= 0.0 ? 1.0 : -1.0) * (transmit ? -1.0 : 1.0);
     w_out = vec3(xy, side * z);

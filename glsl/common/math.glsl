@@ -73,4 +73,11 @@ vec3 offset_origin(vec3 p, vec3 ng, vec3 d, float eps) {
     float m = max(abs(p.x), max(abs(p.y), abs(p.z)));
     return p + ng * (s * max(eps, 1e-6 * m));
 }
+// |z| of the unit direction refracted from a medium where it has |z| = cos_from into one of
+// relative index n (tangential part divided by n, Snell): √(n² − 1 + cos_from²)/n, which keeps
+// full f32 precision near grazing where 1 − |xy/n|² rounds to 0 (n = 1 returns cos_from). 0
+// past the critical angle.
+float refracted_cos(float cos_from, float n) {
+    return sqrt(max(0.0, (n - 1.0) * (n + 1.0) + cos_from * cos_from)) / n;
+}
 #endif

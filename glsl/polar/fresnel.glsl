@@ -5,7 +5,7 @@
 // textbook product S_out = M S_in. All Mueller matrices here are written that way.
 //
 // Conventions: time dependence e^{−iωt}, η̃ = n + iκ (κ ≥ 0 absorbs), relative index
-// η = η_t/η_i, c_t = √(1 − (1 − c_i²)/η²) on the branch Im c_t ≥ 0 (decaying wave). r_p uses the
+// η = η_t/η_i, c_t = √(1 − (1 − c_i²)/η²) on the branch Im(η c_t) ≥ 0 (decaying wave). r_p uses the
 // Born & Wolf / tmm sign (r_p = −r_s at normal incidence). Matrices act in the interaction
 // frames of §1.4 (x̂ = ŝ, ŷ = d × ŝ = p).
 #ifndef GLINT_POLAR_FRESNEL_GLSL
@@ -20,16 +20,17 @@ struct FresnelAmplitudes {
     vec2 cos_t;
 };
 
-// Transmitted cosine for incidence cosine c_i (clamped to [0, 1]) and complex η; Im ≥ 0.
-// Evaluated as c_t² = ((η − 1)(η + 1) + c_i²)/η², which keeps full f32 precision near grazing
-// incidence (for η = 1 it gives c_t = c_i exactly, where 1 − sin²θ_i would round to 0).
+// Transmitted cosine for incidence cosine c_i (clamped to [0, 1]) and complex η (Im η ≥ 0):
+// c_t = q/η with q = η c_t = √((η − 1)(η + 1) + c_i²) on the branch Im q ≥ 0, the wave that
+// decays into the transmitting medium (docs/PHYSICS.md §1.2). The principal root already has
+// Im q ≥ 0 whenever Im η ≥ 0. A branch rule on Im c_t instead is ill-conditioned at normal
+// incidence on a conductor, where c_t = 1 and the rounding of Im c_t picks c_t ≈ −1 at random
+// (r = 1/r*, a reflectance of 1/R). (η − 1)(η + 1) keeps full f32 precision for η → 1, and c_i²
+// is added last so that it survives near grazing incidence (η = 1 gives c_t = c_i exactly).
 vec2 fresnel_cos_t(float cos_i, vec2 eta) {
     float ci = clamp(cos_i, 0.0, 1.0);
-    vec2 eta2 = c_mul(eta, eta);
-    // η² − 1 = (η − 1)(η + 1) is exact enough for η → 1; c_i² is added last so that it survives.
-    vec2 num = c_mul(eta - vec2(1.0, 0.0), eta + vec2(1.0, 0.0)) + vec2(ci * ci, 0.0);
-    vec2 ct = c_sqrt(c_div(num, eta2));
-    return ct.y < 0.0 ? -ct : ct;
+    vec2 q = c_sqrt(c_mul(eta - vec2(1.0, 0.0), eta + vec2(1.0, 0.0)) + vec2(ci * ci, 0.0));
+    return c_div(q.y < 0.0 ? -q : q, eta);
 }
 
 // Total internal reflection: real η and sin²θ_i > η², tested as η² − 1 + c_i² < 0.

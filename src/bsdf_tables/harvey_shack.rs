@@ -541,11 +541,13 @@ impl Cx {
 /// (r_s, r_p, t_s, t_p, c_t) for incidence cosine c_i and relative index η (§3.1).
 fn fresnel(ci: f64, eta: Cx) -> (Cx, Cx, Cx, Cx, Cx) {
     let ci = ci.clamp(0.0, 1.0);
-    let eta2 = eta.mul(eta);
-    let mut ct = eta2.add(Cx::new(ci * ci - 1.0, 0.0)).div(eta2).sqrt();
-    if ct.im < 0.0 {
-        ct = ct.scale(-1.0);
+    // c_t = q/η with q = η c_t = √(η² − 1 + c_i²) on the decaying branch Im q ≥ 0 (§1.2); a
+    // rule on Im c_t would pick c_t ≈ −1 by rounding at normal incidence on a conductor.
+    let mut q = eta.mul(eta).add(Cx::new(ci * ci - 1.0, 0.0)).sqrt();
+    if q.im < 0.0 {
+        q = q.scale(-1.0);
     }
+    let ct = q.div(eta);
     let ds = Cx::new(ci, 0.0).add(eta.mul(ct));
     let dp = eta.scale(ci).add(ct);
     if ds.abs2() < 1e-300 || dp.abs2() < 1e-300 {
