@@ -130,7 +130,7 @@ pub const LAMBDA_MAX: f32 = 780.0;
 pub const FILM_POLARIZER: u32 = 1;
 pub const FILM_STOKES: u32 = 2;
 
-/// Render modes (`Globals::mode`, `glint render --mode`), README "Render modes".
+/// Render modes (`Globals::mode`, `glint render --mode`), docs/render-modes.md.
 /// The paper's method: coherent sampling at λ₀, partially-coherent PLT solve (docs/PHYSICS.md §4–§5).
 pub const MODE_SAMPLE_SOLVE: u32 = 0;
 /// Perfectly coherent generalized rays only: coherent BSDFs, λ₀ only, no bundle solve.

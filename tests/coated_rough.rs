@@ -332,7 +332,7 @@ fn furnace_lossless_film_over_a_mirror() {
                 );
                 assert!(a <= 1.0 + 4.0 * e + 1e-3, "albedo {a} > 1");
                 // First-order scatter through the film: the light that the film's top reflects back
-                // toward the base is dropped (README "Coated rough base"), so the coated albedo is
+                // toward the base is dropped (docs/materials.md "Coated rough base"), so the coated albedo is
                 // about the base's times the two passes through the top, T(θ_o)² (the lobe is
                 // narrow), give or take the film's interference; never above 1.
                 let t = 1.0 - fresnel_unpolarized(theta.to_radians().cos(), 1.5);

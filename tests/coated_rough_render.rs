@@ -183,7 +183,7 @@ fn thickness_noise_varies_the_film_colour_and_vanishes_at_zero_amplitude() {
     common::assert_no_validation_errors();
 }
 /// A transparent (k = 0) base: `coated_rough` takes it as an opaque dielectric (reflection only; the
-/// light refracted into the base is absorbed there, README "Coated rough base"). Without film its
+/// light refracted into the base is absorbed there, docs/materials.md "Coated rough base"). Without film its
 /// reflection is the rough dielectric's: a quad under a delta sun (NEE only, so the delta lobe and
 /// the rough dielectric's transmission, which leaves through the quad's back, play no part) renders
 /// the same mean Y in every mode. Measured (64 spp): 0.22749 / 0.22905 / 0.22572 (sample-solve /

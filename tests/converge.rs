@@ -4,7 +4,7 @@
 //! - on a sharp Harvey–Shack lobe under a small sun, sample-solve's relative MSE against a
 //!   high-spp reference falls as 1/spp, coherent's falls too (more slowly in absolute terms),
 //!   and pc-sampling's plateaus: its global coherence bound blurs a lobe sharper than the bound
-//!   (README "Render modes"), a bias that no number of samples removes;
+//!   (docs/render-modes.md), a bias that no number of samples removes;
 //! - the CSV and the charts are written, and the equal-error helper reads the curves.
 mod common;
 use glint::analysis::converge::{self, Axis, ErrorSample, Reference, WHOLE_IMAGE};

@@ -49,7 +49,7 @@ fn order_dir(m: f64, n: f64) -> [f64; 3] {
 }
 
 /// The render test of the crossed kernels. Their cold lavapipe compile takes minutes (about 7
-/// on two busy cores, the kernels' one-call-site structure, README "lavapipe's compile time").
+/// on two busy cores, the kernels' one-call-site structure, docs/how-it-works.md "lavapipe's compile time").
 /// pc-sampling is checked for light only: its orders are widened by the 2.56° bound
 /// (bsdf/grating_pc.glsl), so the view takes in ~100 nm of spectrum (as in grating_render.rs).
 #[test]

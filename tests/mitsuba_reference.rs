@@ -111,7 +111,7 @@ fn cornell_box_matches_mitsuba_per_region() {
             // region must agree statistically, or within 2 %: the red wall's R sits 1.5–1.8 % below
             // Mitsuba in every mode and wavelength rule we tried (emission-sampled or rotated
             // wavelengths, hero-wavelength MIS on or off, ray-optics gold); it was z ≈ −2 before
-            // the solve's extra wavelengths halved glint's variance. Open: see README.
+            // the solve's extra wavelengths halved glint's variance. Open: see docs/how-it-works.md "Validated against Mitsuba 3".
             let ok = if name == "gold sphere" {
                 rel.abs() < 0.10
             } else {

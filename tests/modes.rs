@@ -1,4 +1,4 @@
-//! The render modes on one scene (README "Render modes", docs/PHYSICS.md §4–§5):
+//! The render modes on one scene (docs/render-modes.md, docs/PHYSICS.md §4–§5):
 //! - sample-solve, coherent and pc-sampling converge to the same image on rough conductors and
 //!   Lambertian surfaces (a two-sample test over independent passes, per region);
 //! - at equal spp, sample-solve has lower variance than coherent where the image depends on

@@ -1,6 +1,6 @@
 //! Every scene shipped in `scenes/` loads and renders from the repository alone: a tiny image
 //! at 2 spp in each render mode the scene does not rule out, finite and non-negative, with no
-//! validation errors. (The gallery renders in the README use the scenes' own settings.)
+//! validation errors. (The gallery renders in docs/gallery.md use the scenes' own settings.)
 
 mod common;
 

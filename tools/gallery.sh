@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Renders every scene in scenes/ with its own settings (resolution, spp) into docs/gallery/
-# (PNG previews, EXRs in $GALLERY_EXR or /tmp) and prints the README gallery table: resolution,
+# (PNG previews, EXRs in $GALLERY_EXR or /tmp) and prints the table of docs/gallery.md: resolution,
 # spp, time and samples/s on this machine's device. Usage: tools/gallery.sh [SCENE ...]
 # GALLERY_ARGS adds render options to every scene, e.g. GALLERY_ARGS="--spp 16 --resolution 160x120".
 set -euo pipefail
@@ -25,5 +25,5 @@ for s in "${scenes[@]}"; do
   spp=$(sed -E 's/.* ([0-9]+) spp.*/\1/' <<< "$line")
   t=$(sed -E 's/.* in ([0-9.]+) s:.*/\1/' <<< "$line")
   ms=$(sed -E 's/.*: ([0-9.]+) Msamples\/s.*/\1/' <<< "$line")
-  echo "| \`$n\` | ![$n](docs/gallery/$n.png) | $res | $spp | ${t} s | $ms |"
+  echo "| \`$n\` | ![$n](gallery/$n.png) | $res | $spp | ${t} s | $ms |"
 done

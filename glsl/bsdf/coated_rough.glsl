@@ -2,7 +2,7 @@
 // Harvey–Shack rough conductor, the tarnished-metal look. Local frame, z = the normal on the side
 // of ω_o (two-sided, like the rough conductor); reflection only, ω_o.z > 0 and ω_i.z > 0.
 //
-// MODEL [A/D] (README "Coated rough base"). Medium f = the layer just above the base (index n_f,
+// MODEL [A/D] (docs/materials.md "Coated rough base"). Medium f = the layer just above the base (index n_f,
 // the last layer of non-zero thickness), the film's top interfaces smooth and parallel.
 // * Specular (delta) lobe: the coherent transfer matrix of the stack over the base, with the
 //   base's interface amplitudes times the Debye–Waller factor √α_f, α_f = exp(−(2 k_v σ_h q_f)²),

@@ -5,7 +5,7 @@
 // ray at x; Newton steps with a finite-difference Jacobian solve it. For flat faces the map is
 // affine, so one step converges; interpolated normals curve it, and the iteration continues.
 //
-// The solution's weight (derivation in README "Manifold NEE" [D]): a collimated beam of
+// The solution's weight (derivation in docs/manifold-nee.md [D]): a collimated beam of
 // perpendicular irradiance E puts E |n_g₁·ω_l| dA₁ through dA₁ at p₁; the chain carries it onto
 // dA_⊥ = |det J| dA₁ at x, J = ∂c/∂u the constraint's Jacobian in the plane ⊥ the exit ray at x.
 // So the anchor's irradiance from the chain is E T |n_g₁·ω_l| |cos θ_x| / |det J|, with T the

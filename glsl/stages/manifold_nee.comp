@@ -1,6 +1,6 @@
 #version 460
 // @variant bvh2 BVH_LAYOUT_BVH2
-// Stage 4b, manifold NEE (README "Manifold NEE"): for each anchor the sample stage queued (a
+// Stage 4b, manifold NEE (docs/manifold-nee.md): for each anchor the sample stage queued (a
 // non-delta vertex), connect a distant light through a smooth dielectric body: pick a light
 // and a direction in its disc, a caster triangle by its area projected toward the light, a
 // seed point on it, solve the specular chain (lights/specular_chain.glsl), test both free

@@ -27,7 +27,7 @@ pub struct RenderOptions {
     pub wave_size: Option<u32>,
     /// Time every stage dispatch with timestamp queries.
     pub timestamps: bool,
-    /// BVH layout built on the CPU and traversed on the GPU (CWBVH by default: see README).
+    /// BVH layout built on the CPU and traversed on the GPU (CWBVH by default: see docs/how-it-works.md "BVH").
     pub bvh: BvhLayout,
     /// An ideal linear polarizer in front of the camera: transmission axis in radians from the
     /// image's right axis toward up.
@@ -36,7 +36,7 @@ pub struct RenderOptions {
     pub stokes: bool,
     /// Use the general material kernels even where a specialised variant applies (tests).
     pub general_kernels: bool,
-    /// The render mode (README "Render modes").
+    /// The render mode (docs/render-modes.md).
     pub mode: RenderMode,
     /// Track the bundle diffusivity on every path, also where no vertex needs it (tests: the
     /// skipped bookkeeping must change no pixel). Implies the general kernels.

@@ -268,7 +268,7 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
     if manifold_applies {
         reasons.push(if manifold_nee {
             "manifold NEE on: distant lights reach non-delta surfaces through the smooth dielectrics \
-             (the manifold_nee stage runs; README \"Manifold NEE\")"
+             (the manifold_nee stage runs; docs/manifold-nee.md)"
                 .into()
         } else {
             "manifold NEE off ([render] manifold_nee = false): light through the smooth dielectrics is \

@@ -322,7 +322,7 @@ pub struct RenderSettings {
     pub manifold_nee: Option<bool>,
 }
 
-/// The render modes (README "Render modes"; layout.rs MODE_*).
+/// The render modes (docs/render-modes.md; layout.rs MODE_*).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum RenderMode {
     /// The paper's method: coherent sampling at λ₀, partially-coherent PLT solve.

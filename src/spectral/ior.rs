@@ -144,7 +144,7 @@ mod tests {
         // The embedded gold table is Johnson & Christy 1972, sampled at 5 nm; its 550 nm row
         // is 0.424149 + 2.47205i (data/README: 0.424, 2.472). docs/PHYSICS.md §3.2 quotes
         // 0.2917 + 2.3914i, which is Babar & Weaver 2015 — a different dataset that is not
-        // shipped; the two differ by 0.13 in n (the README notes that films differ there).
+        // shipped; the two differ by 0.13 in n (docs/how-it-works.md "Design decisions" notes that films differ there).
         let (n, k) = named_ior("au").unwrap();
         assert!((eval(&n, 550.0) - 0.424149).abs() < 1e-6);
         assert!((eval(&k, 550.0) - 2.47205).abs() < 1e-5);
