@@ -29,26 +29,26 @@ struct RenderArgs {
     /// Scene file (TOML).
     scene: PathBuf,
     /// Samples per pixel (default: the scene's [render] spp, else 16).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_positive_u32)]
     spp: Option<u32>,
     /// RNG seed.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_seed)]
     seed: Option<u64>,
     /// Maximum number of scattering vertices per path.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_positive_u32)]
     max_depth: Option<u32>,
     /// Image size WxH, overriding the scene's camera.
-    #[arg(long, value_parser = parse_resolution)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_resolution)]
     resolution: Option<(u32, u32)>,
     /// Stop after this many seconds; the image holds what was accumulated.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_seconds)]
     time_limit: Option<f64>,
     /// Upper bound on path slots per wave (default chosen from device memory).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_positive_u32)]
     wave_size: Option<u32>,
     /// Put an ideal linear polarizer in front of the camera, transmission axis at this many
     /// degrees from the image's right axis toward up.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     polarizer: Option<f32>,
     /// Also write the Stokes vector S0..S3 (luminance-weighted) as EXR layers stokes.S0..S3.
     #[arg(long)]
@@ -72,7 +72,7 @@ enum Command {
         #[arg(short, long)]
         output: Option<PathBuf>,
         /// Write the image so far every this many seconds (0 = never).
-        #[arg(long, default_value_t = 30.0)]
+        #[arg(long, default_value_t = 30.0, allow_hyphen_values = true, value_parser = parse_seconds)]
         checkpoint_every: f64,
     },
     /// Per-stage GPU times per bounce, queue sizes, throughput and memory.
@@ -94,19 +94,19 @@ enum Command {
         #[arg(long)]
         reference: PathBuf,
         /// Render time per mode, seconds (kernel compilation and a 1-spp warm-up not counted).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_seconds)]
         budget: f64,
         /// Stop a mode earlier, after this many samples per pixel.
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_positive_u32)]
         max_spp: Option<u32>,
         /// Image size WxH (must equal the reference's).
-        #[arg(long, value_parser = parse_resolution)]
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_resolution)]
         resolution: Option<(u32, u32)>,
         /// RNG seed (each mode uses the same).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_seed)]
         seed: Option<u64>,
         /// Maximum number of scattering vertices per path.
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_positive_u32)]
         max_depth: Option<u32>,
         /// Output folder for converge.csv and the charts.
         #[arg(long, default_value = "converge")]
@@ -159,6 +159,67 @@ fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
     Ok((w as u32, h as u32))
 }
 
+/// A positive integer that fits in u32 (clap names the option in the error).
+fn parse_positive_u32(s: &str) -> Result<u32, String> {
+    match s.trim().parse::<i128>() {
+        Ok(v) if (1..=u32::MAX as i128).contains(&v) => Ok(v as u32),
+        Ok(_) => Err(format!("{s} is out of range: give an integer in 1..={}", u32::MAX)),
+        Err(_) => Err(format!("{s:?} is not an integer")),
+    }
+}
+
+/// A seed: an integer in 0..=u64::MAX.
+fn parse_seed(s: &str) -> Result<u64, String> {
+    match s.trim().parse::<i128>() {
+        Ok(v) if (0..=u64::MAX as i128).contains(&v) => Ok(v as u64),
+        Ok(_) => Err(format!("{s} is out of range: give an integer in 0..={}", u64::MAX)),
+        Err(_) => Err(format!("{s:?} is not an integer")),
+    }
+}
+
+/// The longest time a duration option takes: ten years, far beyond any render, and well inside
+/// what `Duration` holds.
+const MAX_SECONDS: f64 = 3.2e8;
+
+/// A number of seconds in [0, MAX_SECONDS] (whether 0 is allowed is the option's to say).
+fn parse_seconds(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number of seconds"))?;
+    if !(0.0..=MAX_SECONDS).contains(&v) {
+        return Err(format!("{s} is out of range: give seconds in [0, {MAX_SECONDS:e}]"));
+    }
+    Ok(v)
+}
+
+/// Checks the output path before the render starts: an `.exr` (its PNG preview goes beside it),
+/// neither of the two files the scene itself, and a folder that takes new files. Also removes
+/// the temporaries a killed earlier run left beside them.
+fn check_output(out: &Path, scene: &Path) -> Result<(), String> {
+    let is_exr = out.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr"));
+    if !is_exr {
+        return Err(format!(
+            "{}: the output must be an .exr path (the PNG preview is written beside it, as {})",
+            out.display(),
+            output::preview_path(out).display()
+        ));
+    }
+    let same = |a: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(scene)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    };
+    let preview = output::preview_path(out);
+    for p in [out, preview.as_path()] {
+        if same(p) {
+            return Err(format!("{}: the output would overwrite the scene file", p.display()));
+        }
+        glint::film::remove_stale_temporaries(p);
+        glint::film::check_writable(p)?;
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
@@ -177,9 +238,6 @@ fn selector(d: &Option<String>) -> DeviceSelector {
 fn options(scene: &glint::scene::Scene, a: &RenderArgs) -> Result<RenderOptions, String> {
     let mut o = RenderOptions::from_scene(scene);
     if let Some(s) = a.spp {
-        if s == 0 {
-            return Err("--spp must be at least 1".into());
-        }
         o.spp = s;
     }
     if let Some(s) = a.seed {
@@ -208,17 +266,12 @@ fn options(scene: &glint::scene::Scene, a: &RenderArgs) -> Result<RenderOptions,
         glint::scene::bvh::BvhLayout::Cwbvh
     };
     if let Some(t) = a.time_limit {
-        if !(t > 0.0 && t.is_finite()) {
+        if t <= 0.0 {
             return Err("--time-limit must be a positive number of seconds".into());
         }
         o.time_limit = Some(Duration::from_secs_f64(t));
     }
-    if let Some(w) = a.wave_size {
-        if w == 0 {
-            return Err("--wave-size must be at least 1".into());
-        }
-        o.wave_size = Some(w);
-    }
+    o.wave_size = a.wave_size.or(o.wave_size);
     Ok(o)
 }
 
@@ -294,6 +347,7 @@ fn run(cli: Cli) -> Result<(), String> {
             let scene = glint::scene::load(&args.scene).map_err(|e| e.to_string())?;
             let opts = options(&scene, &args)?;
             let out = output.unwrap_or_else(|| default_output(&args.scene));
+            check_output(&out, &args.scene)?;
             let ctx = Context::new(&selector(&cli.device)).map_err(|e| e.to_string())?;
             let stop = Arc::new(AtomicBool::new(false));
             {
@@ -306,7 +360,7 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             let (w, h) = opts.resolution.unwrap_or((scene.camera.width, scene.camera.height));
             eprintln!(
-                "glint: rendering {} at {w}x{h}, {} spp on {} (Ctrl-C writes the image so far)",
+                "glint: rendering {} at {w}x{h}, {} spp on {} (Ctrl-C or SIGTERM writes the image so far)",
                 args.scene.display(),
                 opts.spp,
                 ctx.info.name
@@ -417,7 +471,7 @@ fn converge(
     if modes.is_empty() {
         return Err("--modes: give at least one mode".into());
     }
-    if !(budget > 0.0 && budget.is_finite()) {
+    if budget <= 0.0 {
         return Err("--budget must be a positive number of seconds".into());
     }
     let scene = glint::scene::load(scene_path).map_err(|e| e.to_string())?;

@@ -4,7 +4,7 @@
 //! Every layer thickness of a film is scaled by s(p) = max(0, 1 + a · fbm(p / L)) at the
 //! world-space hit position p (metres): a = amplitude, L = scale, fbm the fractal sum of 3D
 //! value noise (quintic fade, integer lattice hash). The functions below repeat the GLSL's f32
-//! operations one for one, so the two agree to rounding (tests/thickness_noise.rs).
+//! operations one for one, so the two agree to rounding (tests/it/thickness_noise.rs).
 //!
 //! # Packing (3 floats after the film's stack)
 //!

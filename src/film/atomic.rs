@@ -49,3 +49,43 @@ where
     }
     result
 }
+
+/// Removes the temporaries `.<name>.tmp-<pid>` of `path` that a killed process left behind (its
+/// pid no longer runs; on systems without `/proc` none is removed). Returns how many.
+pub fn remove_stale_temporaries(path: &Path) -> usize {
+    let (Some(name), Some(dir)) = (path.file_name(), path.parent()) else {
+        return 0;
+    };
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    let prefix = format!(".{}.tmp-", name.to_string_lossy());
+    let Ok(entries) = fs::read_dir(dir) else {
+        return 0;
+    };
+    let mut removed = 0;
+    for e in entries.flatten() {
+        let file = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = file.strip_prefix(&prefix).and_then(|p| p.parse::<u32>().ok()) else {
+            continue;
+        };
+        let alive = pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists();
+        if Path::new("/proc/self").exists() && !alive && fs::remove_file(e.path()).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
+}
+
+/// Checks before a long render that `path`'s folder exists and takes a new file (a probe
+/// temporary, removed at once), so that an unwritable output fails now and not after the work.
+pub fn check_writable(path: &Path) -> Result<(), String> {
+    let tmp = temporary_path(path)?;
+    File::create(&tmp)
+        .and_then(|mut f| f.write_all(b"glint"))
+        .map_err(|e| format!("{}: cannot write the output here: {e}", path.display()))?;
+    let _ = fs::remove_file(&tmp);
+    Ok(())
+}

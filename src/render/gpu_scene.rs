@@ -137,6 +137,9 @@ pub fn light_tables(scene: &Scene, manifold: bool) -> LightTables {
 }
 
 /// The per-render constants for `scene`.
+/// Russian roulette starts at this depth (docs/how-it-works.md "Design decisions").
+pub const RR_START_DEPTH: u32 = 3;
+
 pub fn globals(
     scene: &Scene,
     lights: &LightTables,
@@ -207,7 +210,7 @@ pub fn globals(
         select_emitters: lights.select_emitters,
         select_distant: lights.select_distant,
         select_environment: lights.select_environment,
-        rr_start_depth: 3,
+        rr_start_depth: RR_START_DEPTH,
         c_src: scene.coherence.c_src,
         omega_max: scene.coherence.omega_max,
         source_area: scene.coherence.source_area_m2,

@@ -44,6 +44,9 @@ pub struct RenderOptions {
     /// Manifold NEE through smooth dielectrics toward distant lights (where the scene has both;
     /// glsl/stages/manifold_nee.comp). Off: such paths are left to BSDF sampling.
     pub manifold_nee: bool,
+    /// The first path depth (scattering vertices so far) at which Russian roulette may end a
+    /// path (default 3; above max_depth it never does: tests compare the two).
+    pub rr_start_depth: u32,
 }
 
 impl RenderOptions {
@@ -64,6 +67,7 @@ impl RenderOptions {
             mode: scene.render.mode.unwrap_or_default(),
             track_all_coherence: false,
             manifold_nee: scene.render.manifold_nee.unwrap_or(true),
+            rr_start_depth: crate::render::gpu_scene::RR_START_DEPTH,
         }
     }
 }
@@ -182,6 +186,7 @@ pub fn render(
     );
     let seed32 = (opts.seed ^ (opts.seed >> 32)) as u32;
     let mut globals = gpu_scene::globals(scene, &lights, width, height, max_depth, seed32, wave_size);
+    globals.rr_start_depth = opts.rr_start_depth;
     if let Some(angle) = opts.polarizer {
         globals.film_flags |= crate::layout::FILM_POLARIZER;
         globals.polarizer_angle = angle;

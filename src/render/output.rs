@@ -20,6 +20,7 @@ pub fn metadata(r: &RenderResult, scene: &Path) -> Vec<(String, String)> {
         ("glint.time_s".into(), format!("{:.3}", r.elapsed.as_secs_f64())),
         ("glint.max_depth".into(), r.max_depth.to_string()),
         ("glint.interrupted".into(), r.interrupted.to_string()),
+        ("glint.dropped_samples".into(), r.dropped_samples.to_string()),
         ("glint.version".into(), env!("CARGO_PKG_VERSION").into()),
         ("software".into(), format!("glint {}", env!("CARGO_PKG_VERSION"))),
     ]
@@ -37,6 +38,12 @@ pub fn write(r: &RenderResult, exr: &Path, scene: &Path) -> Result<(), String> {
             ("Y".into(), r.xyz.iter().map(|p| p[1]).collect()),
             ("Z".into(), r.xyz.iter().map(|p| p[2]).collect()),
         ],
+    });
+    // Samples accumulated per pixel: 0 marks a pixel never sampled (an interrupted first
+    // pass), which the image alone cannot tell from black.
+    layers.push(ExrLayer {
+        name: Some("samples".into()),
+        channels: vec![("count".into(), r.samples.iter().map(|&n| n as f32).collect())],
     });
     if let Some(st) = &r.stokes {
         layers.push(ExrLayer {

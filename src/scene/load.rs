@@ -18,7 +18,7 @@
 //!
 //! [render]                    # optional table; all optional (the CLI overrides them)
 //! spp = 16                    # >= 1
-//! max_depth = 8               # >= 0
+//! max_depth = 8               # 1..=64 (scattering vertices per path)
 //! seed = 1                    # >= 0
 //! mode = "sample-solve"       # sample-solve | coherent | pc-sampling | ray-optics
 //! manifold_nee = true         # manifold NEE of distant lights through smooth dielectrics
@@ -394,7 +394,7 @@ impl Builder<'_> {
         Ok(x)
     }
 
-    fn vec3(&self, v: &S<[f64; 3]>, field: &str) -> R<Vec3> {
+    fn vec3(&self, v: &S<Exact<f64, 3>>, field: &str) -> R<Vec3> {
         let a = v.get_ref();
         if let Some(x) = a.iter().find(|x| !x.is_finite() || !((**x as f32).is_finite())) {
             return self.err(
@@ -406,7 +406,7 @@ impl Builder<'_> {
         Ok(Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32))
     }
 
-    fn direction(&self, v: &S<[f64; 3]>, field: &str) -> R<Vec3> {
+    fn direction(&self, v: &S<Exact<f64, 3>>, field: &str) -> R<Vec3> {
         let d = self.vec3(v, field)?;
         let n = d.normalize_or_zero();
         if n == Vec3::ZERO || !n.is_finite() {
@@ -481,7 +481,7 @@ impl Builder<'_> {
                 }
             }
             RawSpectrum::Rgb(c) => {
-                let rgb = self.vec3(&S::new(span.clone(), *c), field)?.to_array();
+                let rgb = self.vec3(&S::new(span.clone(), Exact(*c)), field)?.to_array();
                 match usage {
                     SpectrumUse::Reflectance => {
                         if rgb.iter().any(|c| !(0.0..=1.0).contains(c)) {
@@ -650,7 +650,7 @@ impl Builder<'_> {
             );
         }
         let res = c.resolution.get_ref();
-        for &r in res {
+        for &r in res.iter() {
             if r <= 0 || r > MAX_RESOLUTION {
                 return self.err(
                     c.resolution.span(),
@@ -712,7 +712,7 @@ impl Builder<'_> {
             max_depth: r
                 .max_depth
                 .as_ref()
-                .map(|v| self.int(v, "render.max_depth", 0, u32max))
+                .map(|v| self.int(v, "render.max_depth", 1, 64))
                 .transpose()?
                 .map(|v| v as u32),
             seed: r
@@ -1046,7 +1046,7 @@ impl Builder<'_> {
                         }
                         (Some(s), None) => self.spectrum(s, &f("emission.spectrum"), SpectrumUse::Emission)?,
                         (None, Some(rgb)) => {
-                            let raw = S::new(rgb.span(), RawSpectrum::Rgb(*rgb.get_ref()));
+                            let raw = S::new(rgb.span(), RawSpectrum::Rgb(rgb.get_ref().0));
                             self.spectrum(&raw, &f("emission.rgb"), SpectrumUse::Emission)?
                         }
                         (None, None) => self.default_d65(),
@@ -1410,7 +1410,7 @@ impl Builder<'_> {
             out.rotate_deg = self.vec3(v, &f("rotate"))?;
         }
         if let Some(v) = &t.scale {
-            let sc = S::new(v.span(), v.get_ref().0);
+            let sc = S::new(v.span(), Exact(v.get_ref().0));
             let s = self.vec3(&sc, &f("scale"))?;
             if s.x == 0.0 || s.y == 0.0 || s.z == 0.0 {
                 return self.err(
@@ -1522,7 +1522,7 @@ impl Builder<'_> {
         };
         let resolution = match &l.resolution {
             Some(r) => {
-                let [w, h] = *r.get_ref();
+                let [w, h] = r.get_ref().0;
                 if !(4..=8192).contains(&w) || !(2..=4096).contains(&h) {
                     return self.err(
                         r.span(),

@@ -363,9 +363,36 @@ fn render_semantic_errors() {
     assert_err(&t, "t.toml:22:7: render.spp: must be in 1..=4294967295, got 0", "");
     let t = scene_text(CAMERA, &format!("{REST}\n[render]\nseed = -3\n"));
     assert_err(&t, "t.toml:22:8: render.seed: must be at least 0, got -3", "");
+    // max_depth takes what the CLI takes, not a silent clamp.
+    let t = scene_text(CAMERA, &format!("{REST}\n[render]\nmax_depth = 0\n"));
+    assert_err(&t, "t.toml:22:13: render.max_depth: must be in 1..=64, got 0", "");
+    let t = scene_text(CAMERA, &format!("{REST}\n[render]\nmax_depth = 4000000000\n"));
+    assert_err(
+        &t,
+        "t.toml:22:13: render.max_depth: must be in 1..=64, got 4000000000",
+        "",
+    );
     // manifold_nee is a boolean; a number is a type error at its line.
     let t = scene_text(CAMERA, &format!("{REST}\n[render]\nmanifold_nee = 3\n"));
     assert_err(&t, "t.toml:22:", "manifold_nee");
+}
+
+/// Arrays longer (or shorter) than their field takes are errors, not silently truncated.
+#[test]
+fn array_lengths_are_exact() {
+    let long_position = CAMERA.replace("position = [0.0, 1.0, 3.0]", "position = [0, 1, 3, 4]");
+    assert_err(&scene_text(&long_position, REST), "t.toml:2:", "camera.position");
+    assert_err(&scene_text(&long_position, REST), "t.toml:2:", "array of 3 numbers");
+    let long_res = CAMERA.replace("resolution = [64, 32]", "resolution = [32, 24, 99]");
+    assert_err(&scene_text(&long_res, REST), "t.toml:5:", "array of 2 numbers");
+    let short = CAMERA.replace("look_at = [0.0, 1.0, 0.0]", "look_at = [0.0, 1.0]");
+    assert_err(&scene_text(&short, REST), "t.toml:3:", "array of 3 numbers");
+    let rest = format!("{REST}\n[[light]]\ntype = \"distant\"\ndirection = [0, -1, 0, 1]\n");
+    assert_err(&scene_text(CAMERA, &rest), "t.toml:", "array of 3 numbers");
+    let rest = format!("{REST}\n[[region]]\nname = \"r\"\nrect = [0, 0, 1, 1, 1]\n");
+    assert_err(&scene_text(CAMERA, &rest), "t.toml:", "array of 4 numbers");
+    let rest = REST.replace("albedo = 0.5", "albedo = { rgb = [0.5, 0.5, 0.5, 0.5] }");
+    assert_err(&scene_text(CAMERA, &rest), "t.toml:", "array of 3 numbers");
 }
 
 #[test]
@@ -737,7 +764,7 @@ fn box_room_and_disk_and_cylinder() {
     }
     assert_winding(&s.mesh);
     let s = one_shape("type = \"disk\"\nradius = 1.0\nsegments = 256");
-    assert_eq!(s.mesh.indices.len(), 256);
+    assert_eq!(s.mesh.indices.len(), 254);
     assert!((mesh_area(&s.mesh) / std::f64::consts::PI - 1.0).abs() < 1e-3);
     let s = one_shape("type = \"cylinder\"\nradius = 1.0\nheight = 2.0\ncapped = false");
     assert_eq!(s.mesh.indices.len(), 128);

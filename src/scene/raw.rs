@@ -8,6 +8,47 @@ use toml::Spanned;
 
 pub(crate) type S<T> = Spanned<T>;
 
+/// An array of exactly N values: serde's `[T; N]` reads the first N of a longer TOML array
+/// and drops the rest silently, so `position = [0, 1, 3, 4]` must be an error instead.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Exact<T, const N: usize>(pub [T; N]);
+
+impl<T, const N: usize> std::ops::Deref for Exact<T, N> {
+    type Target = [T; N];
+    fn deref(&self) -> &[T; N] {
+        &self.0
+    }
+}
+
+impl<'de, T: Deserialize<'de> + Copy + Default, const N: usize> Deserialize<'de> for Exact<T, N> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T, const N: usize>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de> + Copy + Default, const N: usize> Visitor<'de> for V<T, N> {
+            type Value = Exact<T, N>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                write!(f, "an array of {N} numbers")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut a: A) -> Result<Exact<T, N>, A::Error> {
+                let mut v = [T::default(); N];
+                for (i, c) in v.iter_mut().enumerate() {
+                    *c = a
+                        .next_element::<T>()?
+                        .ok_or_else(|| de::Error::invalid_length(i, &self))?;
+                }
+                let mut n = N;
+                while a.next_element::<de::IgnoredAny>()?.is_some() {
+                    n += 1;
+                }
+                if n > N {
+                    return Err(de::Error::invalid_length(n, &self));
+                }
+                Ok(Exact(v))
+            }
+        }
+        d.deserialize_seq(V::<T, N>(std::marker::PhantomData))
+    }
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawScene {
@@ -31,17 +72,17 @@ pub(crate) struct RawScene {
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawRegion {
     pub name: S<String>,
-    pub rect: S<[f64; 4]>,
+    pub rect: S<Exact<f64, 4>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawCamera {
-    pub position: S<[f64; 3]>,
-    pub look_at: S<[f64; 3]>,
-    pub up: Option<S<[f64; 3]>>,
+    pub position: S<Exact<f64, 3>>,
+    pub look_at: S<Exact<f64, 3>>,
+    pub up: Option<S<Exact<f64, 3>>>,
     pub fov: S<f64>,
-    pub resolution: S<[i64; 2]>,
+    pub resolution: S<Exact<i64, 2>>,
     pub aperture_radius: Option<S<f64>>,
     pub focus_distance: Option<S<f64>>,
 }
@@ -86,14 +127,14 @@ pub(crate) struct RawMaterial {
     pub period: Option<S<f64>>,
     pub height: Option<S<f64>>,
     pub duty: Option<S<f64>>,
-    pub direction: Option<S<[f64; 3]>>,
-    pub radial_center: Option<S<[f64; 3]>>,
+    pub direction: Option<S<Exact<f64, 3>>>,
+    pub radial_center: Option<S<Exact<f64, 3>>>,
     /// `birefringent` only: slab thickness (µm), constant Δn or a Δn texture, a 3D crystal
     /// axis (else `direction` / `radial_center` give an in-plane axis).
     pub thickness: Option<S<f64>>,
     pub delta_n: Option<S<f64>>,
     pub dn_texture: Option<S<RawDnTexture>>,
-    pub optic_axis: Option<S<[f64; 3]>>,
+    pub optic_axis: Option<S<Exact<f64, 3>>>,
     pub coating_ior: Option<S<RawIor>>,
     /// `grating` only: a second groove axis (a crossed 2D grating).
     pub crossed: Option<S<RawCrossedAxis>>,
@@ -135,9 +176,9 @@ pub(crate) struct RawThicknessNoise {
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawDnTexture {
     pub path: S<String>,
-    pub origin: S<[f64; 3]>,
-    pub u: S<[f64; 3]>,
-    pub v: S<[f64; 3]>,
+    pub origin: S<Exact<f64, 3>>,
+    pub u: S<Exact<f64, 3>>,
+    pub v: S<Exact<f64, 3>>,
     pub scale: S<f64>,
 }
 
@@ -146,9 +187,9 @@ pub(crate) struct RawDnTexture {
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawThicknessTexture {
     pub path: S<String>,
-    pub origin: S<[f64; 3]>,
-    pub u: S<[f64; 3]>,
-    pub v: S<[f64; 3]>,
+    pub origin: S<Exact<f64, 3>>,
+    pub u: S<Exact<f64, 3>>,
+    pub v: S<Exact<f64, 3>>,
     pub min: S<f64>,
     pub max: S<f64>,
 }
@@ -176,8 +217,8 @@ pub(crate) struct RawPsd {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawSellmeier {
-    pub b: [f64; 3],
-    pub c: [f64; 3],
+    pub b: Exact<f64, 3>,
+    pub c: Exact<f64, 3>,
 }
 
 /// An IOR value: a number, a table name, `{ cauchy = [A, B] }`, `{ sellmeier = { b, c } }` or
@@ -221,7 +262,7 @@ impl<'de> Deserialize<'de> for RawIor {
                 let (mut cauchy, mut sellmeier, mut n, mut k) = (None, None, None, None);
                 while let Some(key) = a.next_key::<String>()? {
                     match key.as_str() {
-                        "cauchy" if cauchy.is_none() => cauchy = Some(a.next_value::<[f64; 2]>()?),
+                        "cauchy" if cauchy.is_none() => cauchy = Some(a.next_value::<Exact<f64, 2>>()?.0),
                         "sellmeier" if sellmeier.is_none() => sellmeier = Some(a.next_value::<RawSellmeier>()?),
                         "n" if n.is_none() => n = Some(a.next_value::<S<RawSpectrum>>()?),
                         "k" if k.is_none() => k = Some(a.next_value::<S<RawSpectrum>>()?),
@@ -252,7 +293,7 @@ impl<'de> Deserialize<'de> for RawIor {
 pub(crate) struct RawEmission {
     pub spectrum: Option<S<RawSpectrum>>,
     /// Linear sRGB radiance (alternative to `spectrum`).
-    pub rgb: Option<S<[f64; 3]>>,
+    pub rgb: Option<S<Exact<f64, 3>>>,
     pub scale: Option<S<f64>>,
     pub two_sided: Option<bool>,
 }
@@ -283,8 +324,8 @@ pub(crate) struct RawShape {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawTransform {
-    pub translate: Option<S<[f64; 3]>>,
-    pub rotate: Option<S<[f64; 3]>>,
+    pub translate: Option<S<Exact<f64, 3>>>,
+    pub rotate: Option<S<Exact<f64, 3>>>,
     pub scale: Option<S<RawScale>>,
 }
 
@@ -293,7 +334,7 @@ pub(crate) struct RawTransform {
 pub(crate) struct RawLight {
     #[serde(rename = "type")]
     pub kind: S<String>,
-    pub direction: Option<S<[f64; 3]>>,
+    pub direction: Option<S<Exact<f64, 3>>>,
     pub angular_diameter: Option<S<f64>>,
     pub irradiance: Option<S<f64>>,
     pub radiance: Option<S<f64>>,
@@ -307,7 +348,7 @@ pub(crate) struct RawLight {
     /// Preetham sky: albedo of the uniform ground below the horizon.
     pub ground_albedo: Option<S<f64>>,
     /// Preetham sky: baked map size [width, height].
-    pub resolution: Option<S<[i64; 2]>>,
+    pub resolution: Option<S<Exact<i64, 2>>>,
     /// Preetham sky: add the sun as a distant light (default true).
     pub sun: Option<S<bool>>,
 }
@@ -354,7 +395,7 @@ impl<'de> Deserialize<'de> for RawSpectrum {
                         "blackbody" if bb.is_none() => bb = Some(a.next_value::<f64>()?),
                         "nm" if nm.is_none() => nm = Some(a.next_value::<Vec<f64>>()?),
                         "values" if values.is_none() => values = Some(a.next_value::<Vec<f64>>()?),
-                        "rgb" if rgb.is_none() => rgb = Some(a.next_value::<[f64; 3]>()?),
+                        "rgb" if rgb.is_none() => rgb = Some(a.next_value::<Exact<f64, 3>>()?.0),
                         "blackbody" | "nm" | "values" | "rgb" => {
                             return Err(de::Error::duplicate_field("spectrum key"))
                         }

@@ -73,8 +73,37 @@ pub fn disk(radius: f32, segments: u32) -> Geometry {
     annulus(0.0, radius, segments)
 }
 
+/// Triangulates a convex polygon (vertex indices in counter-clockwise order) into n − 2
+/// triangles of the same winding, without a centre vertex: one triangle between three
+/// equally spaced vertices, then each remaining arc split at its middle vertex, recursively.
+/// A fan from one vertex (or the centre) makes n slivers whose bounding boxes all overlap
+/// at that vertex, on which BVH builders cluster in quadratic time (a 65536-segment disk took
+/// 9 s, 262144 segments 166 s); here the boxes nest like the arcs and the build is linear.
+pub fn convex_polygon_triangles(ring: &[u32]) -> Vec<[u32; 3]> {
+    let n = ring.len();
+    let mut out = Vec::with_capacity(n.saturating_sub(2));
+    if n < 3 {
+        return out;
+    }
+    let (a, b) = (n / 3, (2 * n) / 3);
+    let b = b.max(a + 1);
+    out.push([ring[0], ring[a], ring[b]]);
+    // Arcs (i, j) of polygon positions, j − i ≥ 2; position n is vertex 0 again.
+    let mut arcs = vec![(0, a), (a, b), (b, n)];
+    while let Some((i, j)) = arcs.pop() {
+        if j - i < 2 {
+            continue;
+        }
+        let m = (i + j) / 2;
+        out.push([ring[i], ring[m], ring[j % n]]);
+        arcs.push((i, m));
+        arcs.push((m, j));
+    }
+    out
+}
+
 /// A ring between `inner` and `outer` radius in the local XY plane, normal +Z (`inner` = 0
-/// gives a disk fanned from its centre).
+/// gives a disk, triangulated by `convex_polygon_triangles`).
 pub fn annulus(inner: f32, outer: f32, segments: u32) -> Geometry {
     let mut g = Geometry::default();
     let at = |r: f32, i: u32| {
@@ -82,13 +111,8 @@ pub fn annulus(inner: f32, outer: f32, segments: u32) -> Geometry {
         Vec3::new(r * a.cos(), r * a.sin(), 0.0)
     };
     if inner <= 0.0 {
-        let c = g.push_vertex(Vec3::ZERO, Vec3::Z);
-        for i in 0..segments {
-            g.push_vertex(at(outer, i), Vec3::Z);
-        }
-        for i in 0..segments {
-            g.indices.push([c, 1 + i, 1 + (i + 1) % segments]);
-        }
+        let ring: Vec<u32> = (0..segments).map(|i| g.push_vertex(at(outer, i), Vec3::Z)).collect();
+        g.indices.extend(convex_polygon_triangles(&ring));
         return g;
     }
     for i in 0..segments {
@@ -218,19 +242,13 @@ pub fn cylinder(radius: f32, height: f32, segments: u32, capped: bool) -> Geomet
     }
     if capped {
         for (y, n) in [(hy, Vec3::Y), (-hy, -Vec3::Y)] {
-            let c = g.push_vertex(Vec3::Y * y, n);
             let ring: Vec<u32> = (0..segments)
                 .map(|i| g.push_vertex(dir(i) * radius + Vec3::Y * y, n))
                 .collect();
-            for i in 0..segments as usize {
-                let (a, b) = (ring[i], ring[(i + 1) % segments as usize]);
-                // +θ runs counter-clockwise seen from +Y (from +Z toward +X), so the top cap
-                // is (c, a, b) and the bottom cap the reverse.
-                if n.y > 0.0 {
-                    g.indices.push([c, a, b]);
-                } else {
-                    g.indices.push([c, b, a]);
-                }
+            // +θ runs counter-clockwise seen from +Y (from +Z toward +X), so the top cap keeps
+            // the ring's order and the bottom cap reverses it.
+            for [a, b, c] in convex_polygon_triangles(&ring) {
+                g.indices.push(if n.y > 0.0 { [a, b, c] } else { [a, c, b] });
             }
         }
     }
@@ -283,7 +301,7 @@ mod tests {
     fn disk_area() {
         let n = 64;
         let g = disk(2.0, n);
-        assert_eq!(g.indices.len(), n as usize);
+        assert_eq!(g.indices.len(), n as usize - 2);
         let polygon = 0.5 * n as f64 * 4.0 * (2.0 * std::f64::consts::PI / n as f64).sin();
         assert!((g.area() - polygon).abs() < 1e-4);
         assert!((g.area() / (std::f64::consts::PI * 4.0) - 1.0).abs() < 2e-3);
@@ -353,5 +371,40 @@ mod tests {
         let open = cylinder(r, h, n, false);
         assert_eq!(open.indices.len(), 2 * n as usize);
         assert!((open.area() - side).abs() < 1e-4);
+    }
+
+    /// The polygon triangulation covers the polygon exactly once with its winding, and no vertex
+    /// is shared by more than O(log n) triangles (a fan shares one vertex among all n).
+    #[test]
+    fn convex_polygon_triangulation_is_exact_and_balanced() {
+        for n in [3u32, 4, 5, 7, 64, 1000, 65536] {
+            let g = disk(1.0, n);
+            assert_eq!(g.indices.len(), n as usize - 2, "n = {n}");
+            let polygon = 0.5 * n as f64 * (2.0 * std::f64::consts::PI / n as f64).sin();
+            assert!(
+                (g.area() / polygon - 1.0).abs() < 1e-4,
+                "n = {n}: area {} vs {polygon}",
+                g.area()
+            );
+            // Beyond ~10⁴ segments three neighbouring f32 vertices are no longer convex (the
+            // sagitta (2π/n)²/2 falls below f32 rounding), whatever the triangulation.
+            if n <= 4096 {
+                for t in &g.indices {
+                    assert!(tri_cross(&g.positions, t).z > 0.0, "n = {n}: a triangle faces −Z");
+                }
+            }
+            let mut uses = vec![0u32; n as usize];
+            for t in &g.indices {
+                for &v in t {
+                    uses[v as usize] += 1;
+                }
+            }
+            let bound = 2 * (32 - n.leading_zeros()) + 2;
+            let most = *uses.iter().max().unwrap();
+            assert!(
+                most <= bound,
+                "n = {n}: a vertex is in {most} triangles (bound {bound})"
+            );
+        }
     }
 }

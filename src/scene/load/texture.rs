@@ -18,9 +18,9 @@ impl Builder<'_> {
     pub(super) fn planar_texture(
         &self,
         path: &S<String>,
-        origin: &S<[f64; 3]>,
-        u: &S<[f64; 3]>,
-        v: &S<[f64; 3]>,
+        origin: &S<Exact<f64, 3>>,
+        u: &S<Exact<f64, 3>>,
+        v: &S<Exact<f64, 3>>,
         field: &str,
     ) -> R<PlanarTexture> {
         let sub = |n: &str| format!("{field}.{n}");
