@@ -2,7 +2,7 @@
 # The solve-stage figures of issue 4, measured in one run (lavapipe): per-stage GPU time shares
 # and the solve's cost per connection at each bounce (its cost against path depth) in each
 # render mode on scenes/rough_metals.toml, the Lambertian Cornell box for comparison, and the
-# variance ratio coherent / sample-solve of tests/modes.rs.
+# variance ratio coherent / sample-solve of tests/it/modes.rs.
 # Usage: tools/bench_solve.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,5 +18,5 @@ for mode in sample-solve coherent pc-sampling ray-optics; do
 done
 echo "== cornell.toml (Lambertian-only kernels), 128x128, 8 spp"
 $G profile scenes/cornell.toml --spp 8 --resolution 128x128 | sed -n '/^bounce/,/^throughput/p'
-echo "== variance ratio coherent / sample-solve (tests/modes.rs highlight scene)"
-cargo test --release -q --test modes sample_solve -- --nocapture 2>&1 | grep "variance ratio"
+echo "== variance ratio coherent / sample-solve (tests/it/modes.rs highlight scene)"
+cargo test --release -q --test it modes::sample_solve -- --nocapture 2>&1 | grep "variance ratio"

@@ -1,0 +1,469 @@
+//! The `glint` binary: scene-file errors are reported with file, line, column and field and a
+//! non-zero exit, never a panic; `glint render` writes EXR + PNG with metadata.
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn glint() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_glint"));
+    c.env("GLINT_VALIDATION", "1");
+    c
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("glint-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const GOOD: &str = r#"
+[camera]
+position = [0, 1, 3]
+look_at = [0, 1, 0]
+fov = 40
+resolution = [16, 12]
+
+[[material]]
+name = "white"
+type = "lambertian"
+albedo = 0.5
+
+[[shape]]
+type = "sphere"
+radius = 0.5
+material = "white"
+
+[[light]]
+type = "environment"
+radiance = 1.0
+"#;
+
+/// Runs `glint render` on `text` and returns (exit ok, stderr).
+fn render_text(name: &str, text: &str) -> (bool, String, PathBuf) {
+    let d = temp_dir(name);
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, text).unwrap();
+    let out = glint()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(d.join("out.exr"))
+        .arg("--spp")
+        .arg("1")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "glint panicked: {stderr}");
+    (out.status.success(), stderr, scene)
+}
+
+fn assert_error(name: &str, text: &str, line: usize, needles: &[&str]) {
+    let (ok, stderr, scene) = render_text(name, text);
+    assert!(!ok, "{name}: expected failure, stderr: {stderr}");
+    let prefix = format!("{}:{line}:", scene.display());
+    assert!(stderr.contains(&prefix), "{name}: expected {prefix} in: {stderr}");
+    for n in needles {
+        assert!(stderr.contains(n), "{name}: expected {n:?} in: {stderr}");
+    }
+}
+
+#[test]
+fn broken_toml_reports_file_line_column() {
+    let text = GOOD.replace("fov = 40", "fov = = 40");
+    assert_error("broken", &text, 5, &[]);
+}
+
+#[test]
+fn unknown_field_is_named() {
+    let text = GOOD.replace("fov = 40", "fov = 40\nfocal = 3");
+    assert_error("unknown", &text, 6, &["focal"]);
+}
+
+#[test]
+fn missing_obj_names_the_file() {
+    let text = GOOD.replace(
+        "type = \"sphere\"\nradius = 0.5",
+        "type = \"obj\"\nfile = \"meshes/missing.obj\"",
+    );
+    assert_error("missing-obj", &text, 15, &["missing.obj"]);
+}
+
+#[test]
+fn negative_resolution_is_rejected() {
+    let text = GOOD.replace("resolution = [16, 12]", "resolution = [-16, 12]");
+    assert_error("negative", &text, 6, &["resolution"]);
+}
+
+#[test]
+fn render_writes_exr_and_png_with_metadata() {
+    let d = temp_dir("ok");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, GOOD).unwrap();
+    let exr = d.join("out.exr");
+    let out = glint()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&exr)
+        .args(["--spp", "2", "--seed", "5"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("Msamples/s") && stdout.contains("Mrays/s"), "{stdout}");
+    let (w, h, px) = glint::film::read_exr_rgb(&exr).unwrap();
+    assert_eq!((w, h), (16, 12));
+    assert!(px.iter().all(|p| p.iter().all(|c| c.is_finite())));
+    let meta = glint::film::read_exr_metadata(&exr).unwrap();
+    let get = |k: &str| meta.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
+    assert_eq!(get("glint.spp").as_deref(), Some("2"));
+    assert_eq!(get("glint.seed").as_deref(), Some("5"));
+    assert!(get("glint.device").is_some() && get("glint.scene").is_some() && get("glint.time_s").is_some());
+    assert_eq!(get("glint.dropped_samples").as_deref(), Some("0"));
+    // The per-pixel sample count: 2 everywhere.
+    let (_, _, channels) = glint::film::read_exr_channels(&exr).unwrap();
+    let count = &channels
+        .iter()
+        .find(|(n, _)| n == "samples.count")
+        .expect("samples.count layer")
+        .1;
+    assert!(count.len() == 16 * 12 && count.iter().all(|&n| n == 2.0), "{count:?}");
+    assert!(Path::new(&d.join("out.png")).exists());
+}
+
+/// Starts `glint render` with far more samples than it can finish, sends it `signal` once it
+/// has started rendering, and checks the partial image was written.
+fn signal_writes_the_partial_image(signal: &str) {
+    let d = temp_dir(&format!("interrupt-{signal}"));
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, GOOD.replace("resolution = [16, 12]", "resolution = [64, 64]")).unwrap();
+    let exr = d.join("out.exr");
+    let mut child = glint()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&exr)
+        .args(["--spp", "1000000", "--wave-size", "1024"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait for the start line (printed once the Ctrl-C handler is installed), then a moment.
+    let mut stderr_pipe = std::io::BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    use std::io::BufRead;
+    while stderr_pipe.read_line(&mut line).unwrap() > 0 && !line.contains("glint: rendering") {
+        line.clear();
+    }
+    assert!(line.contains("glint: rendering"), "no start line");
+    std::thread::sleep(std::time::Duration::from_millis(1000));
+    let status = Command::new("kill")
+        .args([&format!("-{signal}"), &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stderr_pipe, &mut rest).unwrap();
+    let stderr = rest;
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!out.status.success(), "an interrupted render exits non-zero");
+    let meta = glint::film::read_exr_metadata(&exr).expect("partial EXR written");
+    let get = |k: &str| meta.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
+    assert_eq!(get("glint.interrupted").as_deref(), Some("true"));
+    let samples: u64 = get("glint.samples").unwrap().parse().unwrap();
+    assert!(samples > 0, "some samples were accumulated");
+    let (_, _, px) = glint::film::read_exr_rgb(&exr).unwrap();
+    assert!(px.iter().any(|p| p[1] > 0.0) && px.iter().all(|p| p.iter().all(|c| c.is_finite())));
+    assert!(d.join("out.png").exists());
+}
+
+#[test]
+fn ctrl_c_writes_the_partial_image() {
+    signal_writes_the_partial_image("INT");
+}
+
+/// What a cluster scheduler sends before it kills a job.
+#[test]
+fn sigterm_writes_the_partial_image() {
+    signal_writes_the_partial_image("TERM");
+}
+
+/// Runs glint with `args` (no scene needed where the options fail first) and checks it fails
+/// at once with a message containing every needle, without a panic.
+fn assert_cli_error(args: &[&str], needles: &[&str]) {
+    let out = glint().args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} succeeded");
+    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    assert!(
+        !stderr.contains("glint: rendering"),
+        "{args:?} started rendering: {stderr}"
+    );
+    for n in needles {
+        assert!(stderr.contains(n), "{args:?}: {n:?} not in {stderr}");
+    }
+}
+
+#[test]
+fn out_of_range_numbers_are_named_errors() {
+    let d = temp_dir("numbers");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, GOOD).unwrap();
+    let s = scene.to_str().unwrap();
+    let out = d.join("out.exr");
+    let o = out.to_str().unwrap();
+    for (flag, value, needle) in [
+        ("--time-limit", "1e30", "out of range"),
+        ("--time-limit", "0", "positive"),
+        ("--checkpoint-every", "1e30", "out of range"),
+        ("--checkpoint-every", "inf", "out of range"),
+        ("--checkpoint-every", "nan", "out of range"),
+        ("--checkpoint-every", "-5", "out of range"),
+        ("--spp", "-1", "out of range"),
+        ("--spp", "0", "out of range"),
+        ("--seed", "-1", "out of range"),
+        ("--max-depth", "-3", "out of range"),
+        ("--wave-size", "-1", "out of range"),
+        ("--resolution", "-5x5", "width and height must be in 1..=65536"),
+    ] {
+        assert_cli_error(&["render", s, "-o", o, flag, value], &[flag, needle]);
+    }
+    let r = d.join("ref.exr");
+    assert_cli_error(
+        &["converge", s, "--reference", r.to_str().unwrap(), "--budget", "1e30"],
+        &["--budget", "out of range"],
+    );
+}
+
+#[test]
+fn render_refuses_outputs_that_would_lose_data_before_it_starts() {
+    let d = temp_dir("outputs");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, GOOD).unwrap();
+    let s = scene.to_str().unwrap();
+    // An EXR overwritten by its own preview, or the scene overwritten by the output.
+    let png = d.join("out.png");
+    assert_cli_error(&["render", s, "-o", png.to_str().unwrap()], &["out.png", ".exr path"]);
+    assert_cli_error(&["render", s, "-o", s], &["scene.toml", ".exr path"]);
+    // The preview of a.exr is a.png: here that is the scene.
+    let scene_png = d.join("a.png");
+    std::fs::write(&scene_png, GOOD).unwrap();
+    let a = d.join("a.exr");
+    assert_cli_error(
+        &["render", scene_png.to_str().unwrap(), "-o", a.to_str().unwrap()],
+        &["a.png", "overwrite the scene file"],
+    );
+    assert_eq!(std::fs::read_to_string(&scene_png).unwrap(), GOOD);
+    // A folder that does not exist fails before the render, not after it.
+    let missing = d.join("no-such-dir").join("out.exr");
+    assert_cli_error(
+        &["render", s, "-o", missing.to_str().unwrap()],
+        &["no-such-dir", "cannot write"],
+    );
+}
+
+#[test]
+fn stale_temporaries_of_a_killed_run_are_removed() {
+    let d = temp_dir("stale");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, GOOD).unwrap();
+    // A pid above Linux's largest pid_max (2^22) belongs to no process.
+    let stale = d.join(".out.exr.tmp-4194999");
+    let stale_png = d.join(".out.png.tmp-4194999");
+    std::fs::write(&stale, "partial").unwrap();
+    std::fs::write(&stale_png, "partial").unwrap();
+    let out = glint()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(d.join("out.exr"))
+        .args(["--spp", "1"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(!stale.exists() && !stale_png.exists());
+    assert!(d.join("out.exr").exists() && d.join("out.png").exists());
+}
+
+#[test]
+fn time_limit_stops_the_render() {
+    let d = temp_dir("time-limit");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, GOOD).unwrap();
+    let exr = d.join("out.exr");
+    let t = std::time::Instant::now();
+    let out = glint()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&exr)
+        .args(["--spp", "100000000", "--time-limit", "1.0", "--wave-size", "64"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(t.elapsed().as_secs_f64() < 60.0);
+    let meta = glint::film::read_exr_metadata(&exr).unwrap();
+    let spp: u64 = meta.iter().find(|(n, _)| n == "glint.spp").unwrap().1.parse().unwrap();
+    assert!(spp < 100000000);
+}
+
+/// `glint info SCENE [--mode M]` prints the models chosen and why.
+#[test]
+fn info_prints_the_models_and_why() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let info = |scene: &str, mode: Option<&str>| {
+        let mut c = glint();
+        c.arg("info").arg(root.join("scenes").join(scene));
+        if let Some(m) = mode {
+            c.arg("--mode").arg(m);
+        }
+        let out = c.output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let metals = info("rough_metals.toml", None);
+    for want in [
+        "mode: sample-solve",
+        "polarization: on",
+        "coherence solve: on",
+        "kernels: stages_sample_bsdf_nograting, stages_solve_nograting",
+        "hero-wavelength MIS",
+        "why:",
+    ] {
+        assert!(metals.contains(want), "missing {want:?} in\n{metals}");
+    }
+    let coherent = info("rough_metals.toml", Some("coherent"));
+    assert!(
+        coherent.contains("coherence solve: off") && coherent.contains("stages_solve_nocoherence"),
+        "{coherent}"
+    );
+    let rays = info("rough_metals.toml", Some("ray-optics"));
+    assert!(rays.contains("Beckmann microfacet"), "{rays}");
+    let cornell = info("cornell.toml", None);
+    assert!(
+        cornell.contains("polarization: off") && cornell.contains("stages_solve_lambertian"),
+        "{cornell}"
+    );
+}
+
+#[test]
+fn bad_mode_and_coherence_settings_name_the_field() {
+    for (text, field) in [
+        (
+            GOOD.replace("[[material]]", "[render]\nmode = \"wave\"\n\n[[material]]"),
+            "render.mode",
+        ),
+        (
+            GOOD.replace("[[material]]", "[coherence]\nc_src = -1\n\n[[material]]"),
+            "coherence.c_src",
+        ),
+        (
+            GOOD.replace("[[material]]", "[coherence]\nmax_solid_angle = 20.0\n\n[[material]]"),
+            "coherence.max_solid_angle",
+        ),
+        (
+            GOOD.replace("[[material]]", "[coherence]\nsource_area = 0\n\n[[material]]"),
+            "coherence.source_area",
+        ),
+    ] {
+        let (ok, err, _) = render_text("badmode", &text);
+        assert!(!ok, "accepted: {text}");
+        assert!(err.contains(field) && err.contains("scene.toml:"), "{field}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}
+
+/// `glint converge`: a reference from `glint render`, a time budget per mode, the CSV with the
+/// whole image and a `[[region]]`, the charts and the equal-error lines; a reference of another
+/// size and an unknown mode are errors.
+#[test]
+fn converge_writes_csv_charts_and_equal_error() {
+    let d = temp_dir("converge");
+    let scene = d.join("scene.toml");
+    std::fs::write(
+        &scene,
+        format!("{GOOD}\n[[region]]\nname = \"sphere\"\nrect = [0.3, 0.2, 0.7, 0.8]\n"),
+    )
+    .unwrap();
+    let reference = d.join("ref.exr");
+    let out = glint()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&reference)
+        .args(["--spp", "64", "--seed", "5"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let dir = d.join("out");
+    let out = glint()
+        .arg("converge")
+        .arg(&scene)
+        .args(["--modes", "sample-solve,ray-optics", "--budget", "0.5", "--reference"])
+        .arg(&reference)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        stdout.contains("image: sample-solve reaches ray-optics's final relMSE"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("sphere: sample-solve reaches ray-optics's final relMSE"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(dir.join("converge.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    for mode in ["sample-solve", "ray-optics"] {
+        for region in ["image", "sphere"] {
+            let pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r[0] == mode && r[3] == region)
+                .map(|r| (r[1].parse().unwrap(), r[2].parse().unwrap()))
+                .collect();
+            assert!(pts.len() >= 3, "{mode} {region}: {csv}");
+            assert!(pts.windows(2).all(|w| w[1].0 > w[0].0 && w[1].1 > w[0].1), "{csv}");
+            // The budget is render time: the last snapshot comes after it, within a pass or two.
+            let t = pts.last().unwrap().1;
+            assert!((0.5..5.0).contains(&t), "{mode}: last snapshot at {t} s");
+        }
+    }
+    for chart in [
+        "error_vs_time_image",
+        "error_vs_spp_image",
+        "error_vs_time_sphere",
+        "error_vs_spp_sphere",
+    ] {
+        for ext in ["svg", "png"] {
+            let p = dir.join(format!("{chart}.{ext}"));
+            assert!(std::fs::metadata(&p).is_ok_and(|m| m.len() > 1000), "{}", p.display());
+        }
+    }
+    let out = glint()
+        .arg("converge")
+        .arg(&scene)
+        .args(["--budget", "0.5", "--resolution", "8x8", "--reference"])
+        .arg(&reference)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("--resolution 16x12"),
+        "{stderr}"
+    );
+    let out = glint()
+        .arg("converge")
+        .arg(&scene)
+        .args(["--budget", "0.5", "--modes", "sample-solve,fast", "--reference"])
+        .arg(&reference)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("--modes: unknown mode \"fast\""),
+        "{stderr}"
+    );
+}

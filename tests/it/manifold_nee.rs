@@ -1,0 +1,351 @@
+//! Manifold NEE (glsl/stages/manifold_nee.comp, glsl/lights/specular_chain.glsl): a distant
+//! light reaches a diffuse floor through a smooth dielectric body.
+//! - Under a glass slab and a delta sun the floor's radiance is the bare floor's times the
+//!   two interfaces' unpolarized transmission ½(T_s² + T_p²) (the beam is displaced, not
+//!   concentrated), which BSDF sampling can never find; without manifold NEE the floor is dark.
+//! - Under a 60° prism the beam is compressed or widened: the floor's irradiance ratio is
+//!   ½(T_s1 T_s2 + T_p1 T_p2) · (cos θ₁ cos θ₂)/(cos θ₁′ cos θ₂′) · |d_out,y|/|d_in,y| (closed form).
+//! - Under a 20° sun, where BSDF sampling also finds the sun through the slab, both estimators
+//!   agree (the escape rule counts each path once).
+//! - Through a dispersive prism the caustic is red at its near edge, white in the middle and
+//!   blue at its far edge, where the closed-form edge rays put those wavelengths.
+use crate::common;
+use common::fresnel_sp;
+use glint::render::RenderResult;
+use glint::scene::RenderMode;
+
+const N_GLASS: f64 = 1.5;
+
+type V2 = [f64; 2];
+fn dot(a: V2, b: V2) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+fn norm(a: V2) -> V2 {
+    let l = dot(a, a).sqrt();
+    [a[0] / l, a[1] / l]
+}
+/// Refraction of propagation direction d at unit normal n (n·d < 0), η = n₁/n₂.
+fn refract(d: V2, n: V2, eta: f64) -> Option<V2> {
+    let ci = -dot(n, d);
+    let k = 1.0 - eta * eta * (1.0 - ci * ci);
+    if k < 0.0 {
+        return None;
+    }
+    let s = eta * ci - k.sqrt();
+    Some([eta * d[0] + s * n[0], eta * d[1] + s * n[1]])
+}
+
+fn render_opts(text: &str, spp: u32, seed: u64, manifold: bool, mode: RenderMode) -> RenderResult {
+    common::render_text_with(text, mode, spp, 4, seed, |o| o.manifold_nee = manifold)
+}
+
+/// Mean Y over the image and its standard error.
+fn mean_y(r: &RenderResult) -> (f64, f64) {
+    common::region_stats(r, 1, 1)[0]
+}
+
+/// A Lambertian floor (albedo 0.5, y = 0) seen by `camera`, with `body` shapes of material
+/// "glass" (index `ior`) and one `light`.
+fn floor_scene(camera: &str, ior: &str, body: &str, light: &str) -> String {
+    format!(
+        r#"
+        {camera}
+        [[material]]
+        name = "floor"
+        type = "lambertian"
+        albedo = 0.5
+        [[material]]
+        name = "glass"
+        type = "dielectric"
+        ior = {ior}
+        [[shape]]
+        type = "quad"
+        size = [6.0, 6.0]
+        material = "floor"
+        transform = {{ rotate = [-90, 0, 0] }}
+        {body}
+        {light}
+        "#
+    )
+}
+
+/// A distant light of unit irradiance and an equal-energy spectrum travelling along `d`.
+fn sun(d: [f64; 3], diameter: f64) -> String {
+    format!(
+        r#"
+        [[light]]
+        type = "distant"
+        direction = [{}, {}, {}]
+        angular_diameter = {diameter}
+        irradiance = 1.0
+        spectrum = "E"
+        "#,
+        d[0], d[1], d[2]
+    )
+}
+
+/// A floor (albedo 0.5) seen from a low camera at z = 3 that passes under a 2 cm glass slab
+/// hung at y = 0.5 (`slab`), lit by a sun travelling along (0.5, −1, 0) of disc `diameter`°.
+fn slab_scene(slab: bool, diameter: f64) -> String {
+    let slab = if slab {
+        r#"
+        [[shape]]
+        type = "box"
+        size = [2.0, 0.02, 2.0]
+        material = "glass"
+        transform = { translate = [0.0, 0.51, 0.0] }
+        "#
+    } else {
+        ""
+    };
+    let camera = r#"
+        [camera]
+        position = [0.0, 0.25, 3.0]
+        look_at = [0.0, 0.0, 0.3]
+        fov = 2.0
+        resolution = [8, 8]
+        "#;
+    floor_scene(camera, &N_GLASS.to_string(), slab, &sun([0.5, -1.0, 0.0], diameter))
+}
+
+#[test]
+fn slab_passes_the_delta_sun_with_the_two_interfaces_transmission() {
+    let bare = mean_y(&render_opts(
+        &slab_scene(false, 0.0),
+        4,
+        1,
+        true,
+        RenderMode::SampleSolve,
+    ));
+    // Without manifold NEE no path finds a delta sun through the slab: what remains is the
+    // sunlit floor beyond the slab seen in the slab's underside (≈ R, a few 1e-3 of the bare floor).
+    let (off, _) = mean_y(&render_opts(
+        &slab_scene(true, 0.0),
+        16,
+        2,
+        false,
+        RenderMode::SampleSolve,
+    ));
+    println!(
+        "slab without manifold NEE: floor Y {off:.6} ({:.4} of the bare floor)",
+        off / bare.0
+    );
+    assert!(off < 0.01 * bare.0);
+    let ci = 1.0 / 1.25f64.sqrt();
+    let (rs, rp) = fresnel_sp(ci, N_GLASS);
+    let expected = 0.5 * ((1.0 - rs).powi(2) + (1.0 - rp).powi(2));
+    for mode in [RenderMode::SampleSolve, RenderMode::RayOptics, RenderMode::Coherent] {
+        let (m, sem) = mean_y(&render_opts(&slab_scene(true, 0.0), 64, 2, true, mode));
+        let ratio = (m - off) / bare.0;
+        println!(
+            "slab, {mode:?}: floor Y {m:.5} ± {sem:.5} vs bare {:.5}: beam ratio {ratio:.4} ± {:.4}, closed form {expected:.4}",
+            bare.0,
+            sem / bare.0
+        );
+        assert!(
+            (ratio - expected).abs() < 0.005 + 4.0 * sem / bare.0,
+            "{mode:?}: {ratio} vs {expected}"
+        );
+    }
+    common::assert_no_validation_errors();
+}
+
+#[test]
+fn manifold_nee_agrees_with_bsdf_sampling_under_a_wide_sun() {
+    // A 20° disc: BSDF sampling from the floor escapes through the slab into the sun often
+    // enough to converge; manifold NEE takes those paths over (their escapes skip the sun).
+    let text = slab_scene(true, 20.0);
+    let (on, sem_on) = mean_y(&render_opts(&text, 256, 3, true, RenderMode::SampleSolve));
+    let (off, sem_off) = mean_y(&render_opts(&text, 2048, 4, false, RenderMode::SampleSolve));
+    let sem = (sem_on * sem_on + sem_off * sem_off).sqrt();
+    println!("20° sun through the slab: manifold NEE {on:.5} ± {sem_on:.5}, BSDF sampling {off:.5} ± {sem_off:.5}");
+    assert!((on - off).abs() < 4.0 * sem + 0.01 * off, "{on} vs {off}");
+    assert!(
+        sem_on < 0.5 * sem_off,
+        "manifold NEE should be the low-variance estimator"
+    );
+    common::assert_no_validation_errors();
+}
+
+/// The 60° prism of scenes/meshes/prism.obj (apex up, axis z), base at y = `h`, and the
+/// centre ray of a sun travelling along `d`: where it lands on the floor (x) and the closed-form
+/// irradiance ratio there (floor under the beam / floor under the open sun).
+fn prism_closed_form(h: f64, d: V2) -> (f64, f64) {
+    let s3 = 3f64.sqrt() / 2.0;
+    let apex = [0.0, h + 0.1 * s3];
+    let left_n = norm([-s3, 0.5]);
+    let right_n = norm([s3, 0.5]);
+    let bottom_n = [0.0, -1.0];
+    // Entry at the left face's midpoint.
+    let p1 = [-0.025, h + 0.05 * s3];
+    let d1 = norm(refract(d, left_n, 1.0 / N_GLASS).unwrap());
+    let (ci1, ct1) = (-dot(left_n, d), -dot(left_n, d1));
+    // Exit: the nearer of the right face and the bottom.
+    let hit = |n: V2, q: V2| {
+        let t = dot([q[0] - p1[0], q[1] - p1[1]], n) / dot(d1, n);
+        (t > 1e-9).then_some(t)
+    };
+    let tr = hit(right_n, apex);
+    let tb = hit(bottom_n, [0.0, h]);
+    let (t, n2) = match (tr, tb) {
+        (Some(a), Some(b)) if a < b => (a, right_n),
+        (Some(_), Some(b)) => (b, bottom_n),
+        (Some(a), None) => (a, right_n),
+        (None, Some(b)) => (b, bottom_n),
+        _ => panic!("no exit"),
+    };
+    let p2 = [p1[0] + t * d1[0], p1[1] + t * d1[1]];
+    let d2 = norm(refract(d1, [-n2[0], -n2[1]], N_GLASS).expect("the test's geometry must not reflect totally"));
+    let (ci2, ct2) = (dot(n2, d1), dot(n2, d2));
+    let (rs1, rp1) = fresnel_sp(ci1, N_GLASS);
+    let (rs2, rp2) = fresnel_sp(ci2, 1.0 / N_GLASS);
+    let t_total = 0.5 * ((1.0 - rs1) * (1.0 - rs2) + (1.0 - rp1) * (1.0 - rp2));
+    let widths = (ci1 * ci2) / (ct1 * ct2);
+    let x = p2[0] + d2[0] * (-p2[1] / d2[1]);
+    (x, t_total * widths * d2[1].abs() / d[1].abs())
+}
+
+/// The floor under the prism (base at y = `h`, of index `ior`; none without `with_prism`) seen at
+/// floor point (x, 0, 0) from below the prism, with vertical field `fov`° on `res` × `res`
+/// pixels, under a delta sun travelling along `d`.
+fn prism_scene(h: f64, d: V2, x: f64, with_prism: bool, ior: &str, fov: f64, res: u32) -> String {
+    let prism = if with_prism {
+        format!(
+            r#"
+            [[shape]]
+            type = "obj"
+            file = "../scenes/meshes/prism.obj"
+            material = "glass"
+            transform = {{ translate = [0.0, {h}, 0.0] }}
+            "#
+        )
+    } else {
+        String::new()
+    };
+    let camera = format!(
+        r#"
+        [camera]
+        position = [{x}, 0.09, 0.25]
+        look_at = [{x}, 0.0, 0.0]
+        fov = {fov}
+        resolution = [{res}, {res}]
+        "#
+    );
+    floor_scene(&camera, ior, &prism, &sun([d[0], d[1], 0.0], 0.0))
+}
+
+/// Whether the line from floor point (x, 0) toward the sun (against `d`) crosses the prism's
+/// section (base at y = h): then the floor there gets the beam only.
+fn in_prism_shadow(h: f64, d: V2, x: f64) -> bool {
+    let s3 = 3f64.sqrt() / 2.0;
+    let tri = [[-0.05, h], [0.05, h], [0.0, h + 0.1 * s3]];
+    let cross = |a: V2, b: V2| a[0] * b[1] - a[1] * b[0];
+    let r = [-d[0], -d[1]];
+    (0..3).any(|i| {
+        let (a, b) = (tri[i], tri[(i + 1) % 3]);
+        let e = [b[0] - a[0], b[1] - a[1]];
+        let q = [a[0] - x, a[1]];
+        let den = cross(r, e);
+        if den.abs() < 1e-12 {
+            return false;
+        }
+        let t = cross(q, e) / den;
+        let u = cross(q, r) / den;
+        t > 0.0 && (0.0..=1.0).contains(&u)
+    })
+}
+
+#[test]
+fn prism_caustic_matches_the_closed_form_beam_compression() {
+    let h = 0.1;
+    for d in [norm([0.2, -1.0]), norm([0.45, -1.0])] {
+        let (x, ratio) = prism_closed_form(h, d);
+        // Where the straight line to the sun misses the prism the floor gets the open sun too.
+        let direct = if in_prism_shadow(h, d, x) { 0.0 } else { 1.0 };
+        let bare = mean_y(&render_opts(
+            &prism_scene(h, d, x, false, &N_GLASS.to_string(), 1.0, 6),
+            4,
+            1,
+            true,
+            RenderMode::SampleSolve,
+        ));
+        let (m, sem) = mean_y(&render_opts(
+            &prism_scene(h, d, x, true, &N_GLASS.to_string(), 1.0, 6),
+            128,
+            2,
+            true,
+            RenderMode::SampleSolve,
+        ));
+        let got = m / bare.0 - direct;
+        println!(
+            "prism, sun along ({:.3}, {:.3}): floor x = {x:.4} (open sun: {direct}), beam ratio {got:.4} ± {:.4}, closed form {ratio:.4}",
+            d[0],
+            d[1],
+            sem / bare.0
+        );
+        assert!((got - ratio).abs() < 0.01 + 4.0 * sem / bare.0, "{got} vs {ratio}");
+    }
+    common::assert_no_validation_errors();
+}
+
+/// Where the edge ray entering the left face at fraction `f` of its height (0: the bottom
+/// corner, 1: the apex) lands on the floor, for index `n` (prism base at y = `h`, bottom exit).
+fn prism_edge_landing(h: f64, d: V2, f: f64, n: f64) -> f64 {
+    let s3 = 3f64.sqrt() / 2.0;
+    let left_n = norm([-s3, 0.5]);
+    let p1 = [-0.05 + f * 0.05, h + f * 0.1 * s3];
+    let d1 = norm(refract(d, left_n, 1.0 / n).unwrap());
+    let t = (h - p1[1]) / d1[1];
+    let p2 = [p1[0] + t * d1[0], h];
+    assert!(
+        p2[0].abs() <= 0.05,
+        "test geometry: the edge ray must leave through the bottom"
+    );
+    let d2 = norm(refract(d1, [0.0, 1.0], n).expect("test geometry: no TIR at the bottom"));
+    p2[0] + d2[0] * (-h / d2[1])
+}
+
+/// The chromaticity of what `with` adds over `without` (summed over the image).
+fn added_chromaticity(with: &RenderResult, without: &RenderResult) -> [f64; 2] {
+    let mut s = [0.0f64; 3];
+    for (p, q) in with.xyz.iter().zip(&without.xyz) {
+        for k in 0..3 {
+            s[k] += p[k] as f64 - q[k] as f64;
+        }
+    }
+    let t = s[0] + s[1] + s[2];
+    [s[0] / t, s[1] / t]
+}
+
+#[test]
+fn dispersive_prism_caustic_is_red_and_blue_at_its_edges() {
+    // A Cauchy glass n = 1.45 + 0.01/λ² (λ in µm): each wavelength's beam leaves the bottom face
+    // displaced, so the caustic's near edge gets only the long wavelengths (λ > 620 nm at the
+    // 620 nm beam's edge) and its far edge only the short ones (λ < 480 nm); the middle, where
+    // every beam overlaps, is white (equal-energy sun: (1/3, 1/3)).
+    let (h, d) = (0.3, norm([0.2, -1.0]));
+    let n = |nm: f64| 1.45 + 0.01 / (nm * 1e-3).powi(2);
+    let red_edge = prism_edge_landing(h, d, 0.005, n(620.0));
+    let blue_edge = prism_edge_landing(h, d, 0.995, n(480.0));
+    let middle = 0.5 * (prism_edge_landing(h, d, 0.995, n(700.0)) + prism_edge_landing(h, d, 0.005, n(400.0)));
+    for (x, what) in [(red_edge, "near edge"), (middle, "middle"), (blue_edge, "far edge")] {
+        let text = prism_scene(h, d, x, true, "{ cauchy = [1.45, 0.01] }", 0.3, 4);
+        // The open sun also lights these floor points (white): the caustic is what manifold NEE adds.
+        let with = render_opts(&text, 256, 5, true, RenderMode::SampleSolve);
+        let without = render_opts(&text, 64, 6, false, RenderMode::SampleSolve);
+        let xy = added_chromaticity(&with, &without);
+        println!(
+            "dispersive prism caustic, {what} (floor x = {x:.4}): xy = ({:.4}, {:.4})",
+            xy[0], xy[1]
+        );
+        match what {
+            "near edge" => assert!(xy[0] > 0.55, "{what}: {xy:?} should be red"),
+            "far edge" => assert!(xy[0] < 0.2, "{what}: {xy:?} should be blue"),
+            _ => assert!(
+                (xy[0] - 1.0 / 3.0).abs() < 0.03 && (xy[1] - 1.0 / 3.0).abs() < 0.03,
+                "{what}: {xy:?}"
+            ),
+        }
+    }
+    common::assert_no_validation_errors();
+}

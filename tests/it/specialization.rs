@@ -1,0 +1,153 @@
+//! "Model no more than a scene needs": a Lambertian-only scene runs specialised sample and
+//! solve kernels without the Fresnel, Harvey–Shack and Stokes-rotation code. The skipped work
+//! must change no pixel: both kernel sets give bit-identical images, Stokes layers included.
+use crate::common;
+use glint::render::{render, Hooks, RenderOptions};
+
+#[test]
+fn lambertian_specialisation_changes_no_pixel() {
+    let ctx = common::context();
+    let s = glint::scene::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/cornell.toml"
+    )))
+    .unwrap();
+    assert!(glint::render::lambertian_only(&s));
+    let run = |general: bool| {
+        let mut o = RenderOptions::from_scene(&s);
+        o.spp = 2;
+        o.resolution = Some((48, 48));
+        o.stokes = true;
+        o.polarizer = Some(0.3);
+        o.general_kernels = general;
+        render(&ctx, &s, &o, Hooks::default()).unwrap()
+    };
+    let (a, b) = (run(false), run(true));
+    assert!(a.xyz.iter().any(|p| p[1] > 0.0));
+    assert_eq!(image_bits(&a), image_bits(&b), "specialised and general kernels differ");
+    common::assert_no_validation_errors();
+}
+
+/// The image's bits: XYZ, then the Stokes layers.
+fn image_bits(r: &glint::render::RenderResult) -> Vec<u32> {
+    let mut v: Vec<u32> = r.xyz.iter().flat_map(|p| p.map(f32::to_bits)).collect();
+    v.extend(r.stokes.as_ref().unwrap().iter().flat_map(|p| p.map(f32::to_bits)));
+    v
+}
+
+/// Renders `s` with the default kernels and with the general solve tracking the bundle
+/// diffusivity on every path; returns both images' bits (XYZ and Stokes).
+fn coherence_tracking_pair(s: &glint::scene::Scene) -> (Vec<u32>, Vec<u32>) {
+    let ctx = common::context();
+    let run = |track: bool| {
+        let mut o = RenderOptions::from_scene(s);
+        o.spp = 2;
+        o.max_depth = 6;
+        o.stokes = true;
+        o.polarizer = Some(0.7);
+        o.track_all_coherence = track;
+        let r = render(&ctx, s, &o, Hooks::default()).unwrap();
+        assert!(r.xyz.iter().any(|p| p[1] > 0.0));
+        image_bits(&r)
+    };
+    (run(false), run(true))
+}
+
+const MIXED_SCENE: &str = r#"
+    [camera]
+    position = [0.0, 0.8, 2.5]
+    look_at = [0.0, 0.3, 0.0]
+    fov = 45.0
+    resolution = [32, 24]
+    [[material]]
+    name = "floor"
+    type = "lambertian"
+    albedo = 0.6
+    [[material]]
+    name = "glass"
+    type = "dielectric"
+    ior = "bk7"
+    [[material]]
+    name = "water"
+    type = "dielectric"
+    ior = 1.33
+    [[material]]
+    name = "gold"
+    type = "conductor"
+    ior = "au"
+    [[material]]
+    name = "lamp"
+    type = "lambertian"
+    albedo = 0.0
+    emission = { spectrum = "F11", scale = 5.0 }
+    [[shape]]
+    type = "quad"
+    size = [4.0, 4.0]
+    material = "floor"
+    transform = { rotate = [-90, 0, 0] }
+    [[shape]]
+    type = "sphere"
+    radius = 0.3
+    subdivisions = 3
+    material = "glass"
+    transform = { translate = [-0.4, 0.3, 0.0] }
+    [[shape]]
+    type = "box"
+    size = [0.4, 0.4, 0.4]
+    material = "water"
+    transform = { translate = [0.5, 0.2, -0.2], rotate = [0, 30, 0] }
+    [[shape]]
+    type = "sphere"
+    radius = 0.2
+    subdivisions = 3
+    material = "gold"
+    transform = { translate = [0.1, 0.2, 0.5] }
+    [[shape]]
+    type = "quad"
+    size = [0.5, 0.5]
+    material = "lamp"
+    transform = { rotate = [90, 0, 0], translate = [0.0, 2.0, 0.3] }
+    [[light]]
+    type = "distant"
+    direction = [0.3, -1.0, -0.4]
+    angular_diameter = 2.0
+    irradiance = 1.0
+    [[light]]
+    type = "environment"
+    radiance = 0.1
+"#;
+
+/// With only non-diffractive materials (smooth dielectrics, a conductor, Lambertian) the
+/// coherence solve reproduces the previous polarimetric transport exactly: the
+/// solve_nocoherence kernel (no D bookkeeping) and the general solve tracking D on every path
+/// give bit-identical images.
+#[test]
+fn coherence_bookkeeping_changes_no_pixel_without_diffractive_materials() {
+    let s = common::scene(MIXED_SCENE);
+    let m = glint::render::models::choose(&s, glint::scene::RenderMode::SampleSolve);
+    assert!(!m.coherence_solve && m.polarization);
+    assert_eq!(m.kernel_suffix(false), ("_nograting", "_nocoherence_nograting"));
+    let (a, b) = coherence_tracking_pair(&s);
+    assert_eq!(a, b, "D bookkeeping changed pixels");
+    common::assert_no_validation_errors();
+}
+
+/// With a Harvey–Shack surface in the scene the coherence solve is on, but it tracks D only on
+/// paths through that surface; tracking it on every path changes no pixel.
+#[test]
+fn skipping_coherence_on_insensitive_paths_changes_no_pixel() {
+    let text = MIXED_SCENE.replace(
+        "name = \"gold\"\n    type = \"conductor\"\n    ior = \"au\"",
+        "name = \"gold\"\n    type = \"rough_conductor\"\n    ior = \"au\"\n    sigma_h = 0.05\n    psd = { type = \"gaussian\", correlation_length = 2.0 }",
+    );
+    assert_ne!(text, MIXED_SCENE);
+    let s = common::scene(&text);
+    let m = glint::render::models::choose(&s, glint::scene::RenderMode::SampleSolve);
+    assert!(m.coherence_solve);
+    let (a, b) = coherence_tracking_pair(&s);
+    assert_eq!(
+        a, b,
+        "skipping D on paths without a coherence-sensitive vertex changed pixels"
+    );
+    common::assert_no_validation_errors();
+}

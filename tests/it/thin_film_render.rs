@@ -1,0 +1,142 @@
+//! The thin-film material end to end (docs/PHYSICS.md §6.5): a film plate in a uniform environment
+//! renders the colour of the oracle-checked f64 transfer matrix (src/bsdf_tables/thin_film.rs,
+//! checked against thin_film_multilayer.py in tests/it/thin_film.rs), and lossless free-standing
+//! films (a soap bubble, a three-layer stack) pass the white furnace in every mode.
+use crate::common;
+use glint::bsdf_tables::thin_film::{stack_rt_cos, Pol, C64};
+use glint::render::RenderResult;
+use glint::scene::RenderMode;
+
+fn run(text: &str, mode: RenderMode, spp: u32, depth: u32) -> RenderResult {
+    common::render_text(text, mode, spp, depth, 3)
+}
+
+/// Absorbing oxide (2.0 + 0.05i, 120 nm) on gold (0.2917 + 2.3914i), the oracle's section C,
+/// seen at 45° in an environment of radiance 1 (spectrum E): XYZ = Σ R(λ) x̄ȳz̄(λ).
+#[test]
+fn oxide_on_gold_renders_the_transfer_matrix_colour() {
+    let text = r#"
+        [camera]
+        position = [0.0, 0.0, 0.0]
+        look_at = [0.70710678, 0.0, -0.70710678]
+        fov = 1.0
+        resolution = [8, 8]
+        [[material]]
+        name = "oxide_on_gold"
+        type = "thin_film"
+        layers = [{ thickness = 120.0, ior = { n = 2.0, k = 0.05 } }]
+        substrate = { n = 0.2917, k = 2.3914 }
+        [[shape]]
+        type = "quad"
+        size = [1.0, 1.0]
+        material = "oxide_on_gold"
+        transform = { translate = [10.0, 0.0, -10.0] }
+        [[light]]
+        type = "environment"
+        radiance = 1.0
+        spectrum = "E"
+    "#;
+    // The plate (normal +z) faces the camera at 45°.
+    let r = run(text, RenderMode::SampleSolve, 256, 2);
+    let cmf = glint::render::gpu_scene::cmf_table();
+    let mut want = [0.0f64; 3];
+    for (i, c) in cmf.iter().enumerate() {
+        let lambda = 380.0 + i as f64;
+        let n = [C64::real(1.0), C64::new(2.0, 0.05), C64::new(0.2917, 2.3914)];
+        let d = [0.0, 120.0, 0.0];
+        let c45 = std::f64::consts::FRAC_1_SQRT_2;
+        let rr =
+            0.5 * (stack_rt_cos(Pol::S, &n, &d, c45, lambda).big_r + stack_rt_cos(Pol::P, &n, &d, c45, lambda).big_r);
+        let w = if i == 0 || i == cmf.len() - 1 { 0.5 } else { 1.0 };
+        for k in 0..3 {
+            want[k] += w * rr * c[k] as f64;
+        }
+    }
+    let n = r.xyz.len() as f64;
+    for k in 0..3 {
+        let got = r.xyz.iter().map(|p| p[k] as f64).sum::<f64>() / n;
+        assert!(
+            (got / want[k] - 1.0).abs() < 0.01,
+            "XYZ[{k}]: rendered {got:.5}, transfer matrix {:.5}",
+            want[k]
+        );
+    }
+    common::assert_no_validation_errors();
+}
+
+/// A soap bubble (free-standing, n = 1.33, 300 nm) on a sphere in a uniform white environment:
+/// R + T = 1 at every angle and wavelength, so every pixel is 1 (up to the truncation at depth
+/// 24) in sample-solve, coherent and ray-optics.
+///
+/// Open: a bubble of a high-index film (n = 2.3) or of a three-layer stack shows 3–9 % too much
+/// light at the sphere's silhouette in ray-optics mode (and less in the coherent modes), although
+/// flat plates of the same films pass at every angle (below) and the incoherent stack conserves
+/// energy to 2e-5 (tests/it/thin_film.rs); a flat-faced box of the three-layer film stays within
+/// 0.8 % above and 1.8 % below 1 (the deficit is the depth cut), so the smooth shading normals of
+/// the icosphere at grazing incidence are the likely cause. Not yet resolved.
+#[test]
+fn soap_bubble_passes_the_white_furnace() {
+    let text = common::furnace_sphere_toml(32, 40.0, 6, "E").replace(
+        "type = \"lambertian\"\n        albedo = 1.0",
+        "type = \"thin_film\"\n        layers = [{ thickness = 300.0, ior = 1.33 }]",
+    );
+    assert!(text.contains("thin_film"));
+    for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::RayOptics] {
+        let r = run(&text, mode, 64, 24);
+        for (i, (m, sem)) in common::region_stats(&r, 1, 4).into_iter().enumerate() {
+            assert!(
+                (m - 1.0).abs() < 4.5 * sem + 2e-3,
+                "{mode:?} region {i}: Y = {m:.5} ± {sem:.5}"
+            );
+        }
+    }
+    common::assert_no_validation_errors();
+}
+
+/// Lossless free-standing films as flat plates seen at 0–89° in a uniform white environment:
+/// reflection and transmission both see the environment, so the image is 1 in every mode.
+#[test]
+fn free_standing_film_plates_pass_the_white_furnace() {
+    for layers in [
+        "[{ thickness = 120.0, ior = 2.3 }]",
+        "[{ thickness = 120.0, ior = 2.3 }, { thickness = 200.0, ior = 1.4 }, { thickness = 80.0, ior = 1.7 }]",
+    ] {
+        for angle in [0.0f32, 60.0, 89.0] {
+            let (s, c) = (angle.to_radians().sin(), angle.to_radians().cos());
+            let text = format!(
+                r#"
+                [camera]
+                position = [0.0, 0.0, 0.0]
+                look_at = [{s}, 0.0, {mc}]
+                fov = 1.0
+                resolution = [8, 8]
+                [[material]]
+                name = "film"
+                type = "thin_film"
+                layers = {layers}
+                [[shape]]
+                type = "quad"
+                size = [4.0, 4.0]
+                material = "film"
+                transform = {{ translate = [{x}, 0.0, {z}] }}
+                [[light]]
+                type = "environment"
+                radiance = 1.0
+                spectrum = "E"
+                "#,
+                mc = -c,
+                x = 10.0 * s,
+                z = -10.0 * c
+            );
+            for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::RayOptics] {
+                let r = run(&text, mode, 32, 4);
+                let (m, sem) = common::region_stats(&r, 1, 1)[0];
+                assert!(
+                    (m - 1.0).abs() < 4.5 * sem + 2e-3,
+                    "{layers} at {angle}° {mode:?}: Y = {m:.5} ± {sem:.5}"
+                );
+            }
+        }
+    }
+    common::assert_no_validation_errors();
+}
