@@ -11,7 +11,7 @@
 // kernels' cold compile time on lavapipe.
 // GLINT_LAMBERTIAN_ONLY (a kernel variant, chosen by the host when every material of the
 // scene is Lambertian) compiles only the Lambertian branches: "model no more than a scene
-// needs". The general kernels give the same pixels (tests/specialization.rs).
+// needs". The general kernels give the same pixels (tests/it/specialization.rs).
 #include "polar/fresnel.glsl"
 #include "polar/stokes.glsl"
 #include "plt/coherence.glsl"

@@ -2,7 +2,7 @@
 // film is scaled by s(p) = max(0, 1 + a · fbm(p / L)) at the world-space hit position p (m),
 // a = amplitude, L = scale (stored as 1/L in 1/m), fbm = fractal sum of 3D value noise.
 // The CPU reference is src/bsdf_tables/thickness_noise.rs; both use the same integer hash and
-// the same f32 operations (tests/thickness_noise.rs compares them).
+// the same f32 operations (tests/it/thickness_noise.rs compares them).
 //
 // PACKING: 3 floats at `off` in `spectra` (after the film's stack, src/bsdf_tables/thin_film.rs):
 //   [off] amplitude a (≥ 0), [off + 1] 1/L (1/m, > 0), [off + 2] octaves (u32 bits, 1..8).

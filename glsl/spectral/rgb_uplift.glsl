@@ -1,5 +1,5 @@
 // RGB → spectrum uplift, Smits 1999 (docs/PHYSICS.md §2.3): the GPU twin of
-// src/spectral/uplift.rs (same table, same f32 arithmetic; tests/rgb_uplift.rs compares them).
+// src/spectral/uplift.rs (same table, same f32 arithmetic; tests/it/rgb_uplift.rs compares them).
 // Basis: B. Smits, J. Graphics Tools 4(4), 11-22 (1999), 10 bins of 34 nm over 380-720 nm,
 // each value placed at its bin centre 397 + 34 i nm, linear between centres, end values held
 // outside 397-703 nm.

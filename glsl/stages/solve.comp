@@ -16,7 +16,7 @@
 // Variants ("model no more than a scene needs"): `lambertian` (depolarizers only: scalar S₀, no
 // frames, no coherence), `nocoherence` (no D bookkeeping: chosen when the mode or the scene's
 // materials need none). The general kernel tracks D only on paths with a coherence-sensitive
-// vertex; tests/specialization.rs shows that the skipped work changes no pixel.
+// vertex; tests/it/specialization.rs shows that the skipped work changes no pixel.
 #include "common/kernel.glsl"
 #include "common/math.glsl"
 #include "common/rng.glsl"

@@ -1,6 +1,6 @@
 #version 460
 // @variant furnace MF_WHITE_FURNACE
-// Test kernel: the Beckmann microfacet BSDF (bsdf/microfacet.glsl), for tests/microfacet.rs.
+// Test kernel: the Beckmann microfacet BSDF (bsdf/microfacet.glsl), for tests/it/microfacet.rs.
 //   test_input[0] = (ω_o.xyz, α)                 (ω_o = the known direction; modes 0, 1)
 //   test_input[1] = (η.x, η.y, material index, mode)
 //   test_input[2] = (n_a, n_b, seed, n_s)        (grid of mode 1 with n_s × n_s sub-cells, RNG seed of mode 0)
