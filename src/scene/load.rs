@@ -139,10 +139,15 @@
 //! #           0.25): an icosphere displaced radially by fractal noise (a lumpy stone)
 //! # cylinder: radius, height (along local Y, centred), segments (default 64, >= 3),
 //! #           capped (default true)
+//! flip_normals = false        # optional, any type: reverse winding and normals
 //! transform = { translate = [0, 0, 0], rotate = [0, 0, 0], scale = 1.0 }
 //!                             # optional; rotate = XYZ Euler degrees, about X first, then
 //!                             # Y, then Z; scale a number or [x, y, z] (non-zero);
 //!                             # applied scale → rotate → translate
+//! # transform = { matrix = [1, 0, 0, tx,  0, 1, 0, ty,  0, 0, 1, tz,  0, 0, 0, 1] }
+//!                             # or a general affine matrix: 16 numbers, row-major 4×4 acting
+//!                             # on column vectors (p' = M p), last row 0 0 0 1, invertible;
+//!                             # not combined with translate/rotate/scale
 //!
 //! [[light]]
 //! type = "distant"
@@ -235,6 +240,20 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
 /// Load a scene from `text`. `source` names the file in error messages and in
 /// [`Scene::source`]; relative OBJ paths resolve against its parent folder.
 pub fn load_str(text: &str, source: &Path) -> Result<Scene, SceneError> {
+    load_str_with_meshes(text, source, &[])
+}
+
+/// Geometry handed to the loader directly (importers of other formats): world-space
+/// triangles with the name of a `[[material]]` of the scene text. Appended after the
+/// `[[shape]]`s exactly like them (zero-area triangles dropped, missing normals flat).
+pub struct ExtraMesh {
+    pub material: String,
+    pub geometry: Geometry,
+}
+
+/// [`load_str`] plus `meshes` appended to the scene's geometry. A mesh naming an unknown
+/// material is an error at the start of the text, field `mesh[i].material`.
+pub fn load_str_with_meshes(text: &str, source: &Path, meshes: &[ExtraMesh]) -> Result<Scene, SceneError> {
     let cx = ErrCtx { file: source, text };
     let tree: Node = toml::from_str(text).map_err(|e| cx.syntax(&e))?;
     let raw: RawScene = toml::from_str(text).map_err(|e| cx.schema(&e, &tree))?;
@@ -243,7 +262,7 @@ pub fn load_str(text: &str, source: &Path) -> Result<Scene, SceneError> {
         source,
         spectra: Vec::new(),
     }
-    .build(raw)
+    .build(raw, meshes)
 }
 
 const SHAPE_TYPES: &str = "obj, quad, disk, box, sphere, cylinder, rock";
@@ -531,7 +550,7 @@ impl Builder<'_> {
         Ok(self.add_spectrum(s))
     }
 
-    fn build(mut self, raw: RawScene) -> R<Scene> {
+    fn build(mut self, raw: RawScene, extra: &[ExtraMesh]) -> R<Scene> {
         let camera = self.camera(&raw.camera)?;
         let render = self.render(raw.render.as_ref())?;
         let coherence = self.coherence(raw.coherence.as_ref())?;
@@ -539,6 +558,15 @@ impl Builder<'_> {
         let mut mesh = TriangleMesh::default();
         for (i, s) in raw.shape.iter().enumerate() {
             self.shape(s, i, &by_name, &mut mesh)?;
+        }
+        for (i, m) in extra.iter().enumerate() {
+            let Some(&id) = by_name.get(&m.material) else {
+                return Err(self.cx.at_start(
+                    format!("mesh[{i}].material"),
+                    format!("unknown material `{}`", m.material),
+                ));
+            };
+            append(&mut mesh, &m.geometry, id);
         }
         let (distant_lights, environment) = self.lights(&raw.light)?;
         let regions = self.regions(&raw.region)?;
@@ -1271,7 +1299,12 @@ impl Builder<'_> {
         ];
         let mut takes: Vec<&str> = allowed.to_vec();
         takes.extend(["material", "transform"]);
-        self.only_allowed(&present, allowed, &takes, &f, kind, "shape")?;
+        if kind != "box" {
+            takes.push("flip_normals");
+        }
+        let mut allowed = allowed.to_vec();
+        allowed.push("flip_normals");
+        self.only_allowed(&present, &allowed, &takes, &f, kind, "shape")?;
         let material = match by_name.get(s.material.get_ref()) {
             Some(&m) => m,
             None => {
@@ -1358,11 +1391,7 @@ impl Builder<'_> {
             }
             "box" => {
                 let v = size(3)?;
-                let mut g = shapes::cuboid(Vec3::new(v[0], v[1], v[2]));
-                if s.flip_normals.as_ref().is_some_and(|b| *b.get_ref()) {
-                    g.flip();
-                }
-                g
+                shapes::cuboid(Vec3::new(v[0], v[1], v[2]))
             }
             "sphere" => shapes::icosphere(
                 need(s.radius.as_ref(), "radius")?,
@@ -1392,6 +1421,9 @@ impl Builder<'_> {
                 s.capped.as_ref().is_none_or(|b| *b.get_ref()),
             ),
         };
+        if s.flip_normals.as_ref().is_some_and(|b| *b.get_ref()) {
+            geo.flip();
+        }
         if let Some(t) = &s.transform {
             self.transform(t, i)?.apply(&mut geo);
         }
@@ -1403,6 +1435,59 @@ impl Builder<'_> {
         let t = t.get_ref();
         let f = |name: &str| format!("shape[{i}].transform.{name}");
         let mut out = Transform::default();
+        if let Some(v) = &t.matrix {
+            if let Some((name, span)) = [
+                ("translate", t.translate.as_ref().map(|x| x.span())),
+                ("rotate", t.rotate.as_ref().map(|x| x.span())),
+                ("scale", t.scale.as_ref().map(|x| x.span())),
+            ]
+            .into_iter()
+            .find_map(|(n, s)| s.map(|s| (n, s)))
+            {
+                return self.err(
+                    span,
+                    &f(name),
+                    format!("`{name}` cannot be combined with `matrix` (fold it into the matrix)"),
+                );
+            }
+            let a = v.get_ref();
+            if a.len() != 16 {
+                return self.err(
+                    v.span(),
+                    &f("matrix"),
+                    format!("a matrix needs 16 numbers (row-major 4x4), got {}", a.len()),
+                );
+            }
+            if let Some(x) = a.iter().find(|x| !x.is_finite() || !(**x as f32).is_finite()) {
+                return self.err(
+                    v.span(),
+                    &f("matrix"),
+                    format!("must be finite numbers, got {}", fmt_num(*x)),
+                );
+            }
+            if a[12..] != [0.0, 0.0, 0.0, 1.0] {
+                return self.err(
+                    v.span(),
+                    &f("matrix"),
+                    format!(
+                        "the last row must be 0 0 0 1 (an affine transform), got {} {} {} {}",
+                        fmt_num(a[12]),
+                        fmt_num(a[13]),
+                        fmt_num(a[14]),
+                        fmt_num(a[15])
+                    ),
+                );
+            }
+            let cols: Vec<f32> = (0..16).map(|i| a[(i % 4) * 4 + i / 4] as f32).collect();
+            let m = glam::Mat4::from_cols_slice(&cols);
+            let lin = glam::Mat3::from_mat4(m);
+            let scale = lin.x_axis.length() * lin.y_axis.length() * lin.z_axis.length();
+            let det = lin.determinant();
+            if !(det.abs() > 1e-9 * scale && lin.inverse().is_finite()) {
+                return self.err(v.span(), &f("matrix"), "the matrix is singular (not invertible)");
+            }
+            return Ok(Transform::from_matrix(m));
+        }
         if let Some(v) = &t.translate {
             out.translate = self.vec3(v, &f("translate"))?;
         }

@@ -1536,3 +1536,67 @@ fn sky_light_errors() {
     let two = sky_scene("direction = [0.0, -1.0, 0.0]") + "\n[[light]]\ntype = \"environment\"\nradiance = 1.0\n";
     assert_err(&two, "t.toml:", "at most one environment light is allowed");
 }
+
+#[test]
+fn matrix_transforms() {
+    // Row-major: rotate -90° about X (normal +Z → +Y), scale x by 3, translate (1, 2, 3).
+    let s = one_shape(
+        "type = \"quad\"\nsize = [2, 4]\ntransform = { matrix = [3, 0, 0, 1,  0, 0, 1, 2,  0, -1, 0, 3,  0, 0, 0, 1] }",
+    );
+    let r = one_shape(
+        "type = \"quad\"\nsize = [2, 4]\ntransform = { translate = [1, 2, 3], rotate = [-90, 0, 0], scale = [3, 1, 1] }",
+    );
+    for (p, q) in s.mesh.positions.iter().zip(&r.mesh.positions) {
+        assert!(p.abs_diff_eq(*q, 1e-5), "{p} vs {q}");
+    }
+    for n in &s.mesh.normals {
+        assert!(n.abs_diff_eq(Vec3::Y, 1e-6));
+    }
+    // Mirroring with shear: winding follows the normals; a box stays outward.
+    let s = one_shape("type = \"box\"\nsize = [1, 1, 1]\ntransform = { matrix = [-1, 0.5, 0, 0,  0, 1, 0, 0,  0, 0, 2, 0,  0, 0, 0, 1] }");
+    assert_winding(&s.mesh);
+    for t in &s.mesh.indices {
+        let c: Vec3 = t.iter().map(|&i| s.mesh.positions[i as usize]).sum::<Vec3>() / 3.0;
+        assert!(tri_cross(&s.mesh.positions, t).dot(c) > 0.0, "outward");
+    }
+    // flip_normals on any shape.
+    let s = one_shape("type = \"quad\"\nsize = [1, 1]\nflip_normals = true");
+    for n in &s.mesh.normals {
+        assert!(n.abs_diff_eq(-Vec3::Z, 1e-6));
+    }
+    assert_winding(&s.mesh);
+}
+
+#[test]
+fn matrix_transform_errors() {
+    let t = |m: &str| REST.replace("radius = 1.0", &format!("radius = 1.0\ntransform = {{ {m} }}"));
+    assert_err(
+        &scene_text(CAMERA, &t("matrix = [1, 0, 0]")),
+        "t.toml:15:24: shape[0].transform.matrix: a matrix needs 16 numbers",
+        "got 3",
+    );
+    assert_err(
+        &scene_text(
+            CAMERA,
+            &t("matrix = [1, 0, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0,  0, 1, 0, 1]"),
+        ),
+        "t.toml:15:24: shape[0].transform.matrix: the last row must be 0 0 0 1",
+        "",
+    );
+    assert_err(
+        &scene_text(
+            CAMERA,
+            &t("matrix = [1, 0, 0, 0,  2, 0, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1]"),
+        ),
+        "t.toml:15:24: shape[0].transform.matrix: the matrix is singular",
+        "",
+    );
+    assert_err(
+        &scene_text(
+            CAMERA,
+            &t("scale = 2, matrix = [1, 0, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1]"),
+        ),
+        "t.toml:15:23: shape[0].transform.scale: `scale` cannot be combined with `matrix`",
+        "",
+    );
+}

@@ -286,6 +286,8 @@ pub(crate) struct RawTransform {
     pub translate: Option<S<[f64; 3]>>,
     pub rotate: Option<S<[f64; 3]>>,
     pub scale: Option<S<RawScale>>,
+    /// Row-major 4×4 affine matrix (16 numbers); excludes translate, rotate and scale.
+    pub matrix: Option<S<Vec<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]
