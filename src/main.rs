@@ -26,8 +26,11 @@ struct Cli {
 
 #[derive(clap::Args, Clone)]
 struct RenderArgs {
-    /// Scene file (TOML).
+    /// Scene file (TOML, or Mitsuba 3 XML: `.xml`).
     scene: PathBuf,
+    /// Mitsuba XML scenes: override a `<default name=.. value=..>` (repeatable), e.g. -D spp=64.
+    #[arg(short = 'D', long = "define", value_name = "NAME=VALUE", value_parser = parse_define)]
+    defines: Vec<(String, String)>,
     /// Samples per pixel (default: the scene's [render] spp, else 16).
     #[arg(long)]
     spp: Option<u32>,
@@ -87,6 +90,9 @@ enum Command {
     Converge {
         /// Scene file (TOML); its [[region]] tables name the regions of interest.
         scene: PathBuf,
+        /// Mitsuba XML scenes: override a `<default>` (repeatable).
+        #[arg(short = 'D', long = "define", value_name = "NAME=VALUE", value_parser = parse_define)]
+        defines: Vec<(String, String)>,
         /// Comma-separated render modes, e.g. sample-solve,coherent,pc-sampling.
         #[arg(long, default_value = "sample-solve,coherent,pc-sampling")]
         modes: String,
@@ -122,8 +128,11 @@ enum Command {
         /// List Vulkan devices.
         #[arg(long)]
         devices: bool,
-        /// A scene to describe.
+        /// A scene to describe (for Mitsuba XML, the import report first).
         scene: Option<PathBuf>,
+        /// Mitsuba XML scenes: override a `<default>` (repeatable).
+        #[arg(short = 'D', long = "define", value_name = "NAME=VALUE", value_parser = parse_define)]
+        defines: Vec<(String, String)>,
         /// The render mode whose models to describe (default: the scene's, else sample-solve).
         #[arg(long, value_parser = ["sample-solve", "coherent", "pc-sampling", "ray-optics"])]
         mode: Option<String>,
@@ -139,6 +148,13 @@ enum Experiment {
         #[arg(long, default_value = "double_slit")]
         out: PathBuf,
     },
+}
+
+fn parse_define(s: &str) -> Result<(String, String), String> {
+    match s.split_once('=') {
+        Some((n, v)) if !n.trim().is_empty() => Ok((n.trim().to_string(), v.to_string())),
+        _ => Err(format!("define {s:?}: expected NAME=VALUE")),
+    }
 }
 
 fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
@@ -262,7 +278,12 @@ fn summary(r: &RenderResult) -> String {
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
-        Command::Info { devices, scene, mode } => {
+        Command::Info {
+            devices,
+            scene,
+            mode,
+            defines,
+        } => {
             if devices || scene.is_none() {
                 let list = glint::gpu::list_devices().map_err(|e| e.to_string())?;
                 for d in list {
@@ -277,7 +298,13 @@ fn run(cli: Cli) -> Result<(), String> {
                 }
             }
             if let Some(path) = scene {
-                let s = glint::scene::load(&path).map_err(|e| e.to_string())?;
+                let s = if glint::scene::is_xml(&path) {
+                    let i = glint::scene::import::mitsuba::import(&path, &defines).map_err(|e| e.to_string())?;
+                    println!("{}", i.report);
+                    i.scene
+                } else {
+                    glint::scene::load_with_defines(&path, &defines).map_err(|e| e.to_string())?
+                };
                 let mode = match &mode {
                     Some(m) => glint::scene::RenderMode::parse(m).ok_or_else(|| format!("unknown mode {m:?}"))?,
                     None => s.render.mode.unwrap_or_default(),
@@ -291,7 +318,7 @@ fn run(cli: Cli) -> Result<(), String> {
             output,
             checkpoint_every,
         } => {
-            let scene = glint::scene::load(&args.scene).map_err(|e| e.to_string())?;
+            let scene = glint::scene::load_with_defines(&args.scene, &args.defines).map_err(|e| e.to_string())?;
             let opts = options(&scene, &args)?;
             let out = output.unwrap_or_else(|| default_output(&args.scene));
             let ctx = Context::new(&selector(&cli.device)).map_err(|e| e.to_string())?;
@@ -341,6 +368,7 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Command::Converge {
             scene,
+            defines,
             modes,
             reference,
             budget,
@@ -352,6 +380,7 @@ fn run(cli: Cli) -> Result<(), String> {
         } => converge(
             &cli.device,
             &scene,
+            &defines,
             &modes,
             &reference,
             budget,
@@ -365,7 +394,7 @@ fn run(cli: Cli) -> Result<(), String> {
             which: Experiment::DoubleSlit { out },
         } => double_slit(&out),
         Command::Profile { args, json } => {
-            let scene = glint::scene::load(&args.scene).map_err(|e| e.to_string())?;
+            let scene = glint::scene::load_with_defines(&args.scene, &args.defines).map_err(|e| e.to_string())?;
             let mut opts = options(&scene, &args)?;
             opts.timestamps = true;
             let ctx = Context::new(&selector(&cli.device)).map_err(|e| e.to_string())?;
@@ -399,6 +428,7 @@ fn default_output(scene: &Path) -> PathBuf {
 fn converge(
     device: &Option<String>,
     scene_path: &Path,
+    defines: &[(String, String)],
     modes: &str,
     reference: &Path,
     budget: f64,
@@ -420,7 +450,7 @@ fn converge(
     if !(budget > 0.0 && budget.is_finite()) {
         return Err("--budget must be a positive number of seconds".into());
     }
-    let scene = glint::scene::load(scene_path).map_err(|e| e.to_string())?;
+    let scene = glint::scene::load_with_defines(scene_path, defines).map_err(|e| e.to_string())?;
     let reference = converge::Reference::read(reference)?;
     let mut opts = RenderOptions::from_scene(&scene);
     opts.spp = max_spp.unwrap_or(u32::MAX).max(1);

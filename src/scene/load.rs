@@ -225,8 +225,11 @@ pub use super::error::SceneError;
 mod birefringent;
 mod texture;
 
-/// Read and load the scene file at `path`.
+/// Read and load the scene file at `path` (a `.xml` file is imported as Mitsuba XML).
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
+    if super::is_xml(path) {
+        return super::import::mitsuba::import(path, &[]).map(|i| i.scene);
+    }
     let text = std::fs::read_to_string(path).map_err(|e| SceneError {
         file: path.to_path_buf(),
         line: 1,

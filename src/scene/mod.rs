@@ -5,11 +5,12 @@
 //! (procedural geometry), `transform.rs`, `obj.rs` (OBJ meshes), `bvh.rs`,
 //! `environment_map.rs` (luminance sampling tables of an environment map), `sky.rs` (the
 //! Preetham daylight model baked into an environment map plus a sun), `texture.rs`
-//! (grayscale material textures).
+//! (grayscale material textures), `import/` (Mitsuba XML scenes).
 
 pub mod bvh;
 pub mod environment_map;
 pub mod error;
+pub mod import;
 pub mod load;
 pub mod model;
 pub mod obj;
@@ -20,4 +21,28 @@ pub mod texture;
 pub mod transform;
 
 pub use load::{load, load_str, SceneError};
+
+/// Load the scene file at `path`: Mitsuba XML (`.xml`, through [`import::mitsuba`], with
+/// `defines` overriding its `<default>`s) or glint TOML (anything else; `defines` must be
+/// empty).
+pub fn load_with_defines(path: &std::path::Path, defines: &[(String, String)]) -> Result<Scene, SceneError> {
+    if is_xml(path) {
+        return import::mitsuba::import(path, defines).map(|i| i.scene);
+    }
+    if let Some((n, _)) = defines.first() {
+        return Err(SceneError {
+            file: path.to_path_buf(),
+            line: 1,
+            column: 1,
+            field: "scene".into(),
+            message: format!("-D {n}=...: defines apply to Mitsuba XML scenes only"),
+        });
+    }
+    load::load(path)
+}
+
+/// Whether `path` names a Mitsuba XML scene (extension `.xml`).
+pub fn is_xml(path: &std::path::Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("xml"))
+}
 pub use model::*;
