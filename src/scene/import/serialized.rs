@@ -33,7 +33,7 @@ fn u64_at(b: &[u8], o: usize) -> Option<u64> {
 }
 
 /// Mesh `index` of the serialized file at `path`, with its vertex normals unless the file
-/// asks for face normals. Returns the mesh and the number of meshes in the file.
+/// asks for face normals (then flat shaded).
 pub fn read_serialized(path: &Path, index: u64) -> Result<Geometry, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let bad = |what: &str| format!("{} is not a valid Mitsuba serialized file: {what}", path.display());
@@ -130,7 +130,7 @@ fn parse_mesh(d: &[u8], version: u16) -> Result<Geometry, String> {
         o += nv * 3 * fsize;
     }
     let wide = nv > u32::MAX as usize;
-    let mut indices = Vec::with_capacity(nt);
+    let mut indices = Vec::with_capacity(nt.min(d.len() / 12));
     for t in 0..nt {
         let mut tri = [0u32; 3];
         for (k, v) in tri.iter_mut().enumerate() {

@@ -643,3 +643,27 @@ fn matpreview_imports_serialized_meshes_and_envmap() {
     let (lo, hi) = bounds(&i.scene);
     assert!(lo.z < 0.1 && hi.z > 1.0, "{lo} {hi}");
 }
+
+#[test]
+fn version_0_6_camel_case_names() {
+    let text = r#"<scene version="0.6.0">
+    <integrator type="path"><integer name="maxDepth" value="4"/></integrator>
+    <sensor type="perspective">
+        <string name="fovAxis" value="y"/>
+        <float name="fov" value="30"/>
+        <transform name="toWorld"><lookAt origin="0, 0, 5" target="0, 0, 0" up="0, 1, 0"/></transform>
+        <sampler type="ldsampler"><integer name="sampleCount" value="5"/></sampler>
+        <film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="16"/></film>
+    </sensor>
+    <shape type="rectangle">
+        <bsdf type="dielectric"><float name="intIOR" value="1.33"/></bsdf>
+        <emitter type="area"><srgb name="radiance" value="1, 1, 1"/></emitter>
+    </shape>
+</scene>"#;
+    let i = imp_at(text, Path::new("old.xml"), &[]).unwrap();
+    assert_eq!(i.scene.render.max_depth, Some(3));
+    assert_eq!(i.scene.render.spp, Some(5));
+    assert!((i.scene.camera.fov_y.to_degrees() - 30.0).abs() < 1e-4);
+    assert!(i.toml.contains("ior = 1.33"), "{}", i.toml);
+    assert!(!has(&i, ReportKind::Ignored, "", "intIOR"));
+}
