@@ -2,7 +2,8 @@
 //!
 //! Every error is a [`SceneError`] naming the file, the 1-based line and column, the dotted
 //! field (`camera.resolution`, `shape[2].file`) and what is wrong; nothing in the input can
-//! make the loader panic. Unknown fields are errors everywhere.
+//! make the loader panic. Unknown fields are errors everywhere. [`load`] imports a `.xml` file
+//! as a Mitsuba scene instead (`scene/import/mitsuba.rs`, docs/scene-format.md).
 //!
 //! # Format
 //!

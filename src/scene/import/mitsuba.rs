@@ -1097,7 +1097,7 @@ impl Ctx {
         if let Some(e) = &depth_elem {
             let msg =
                 format!("max_depth {depth} (path segments) → glint max_depth {glint_depth} (scattering vertices)");
-            let kind = if (depth >= 2 && depth <= 65) || depth < 0 {
+            let kind = if (2..=65).contains(&depth) || depth < 0 {
                 ReportKind::Mapped
             } else {
                 ReportKind::Approximated
@@ -1366,9 +1366,8 @@ impl Ctx {
             ReportKind::Mapped,
             e.label(),
             format!(
-                "camera at {} looking along {}, fov {fov} ({axis}) → vertical {fov_y:.4}",
-                tv(pos),
-                tv(fwd)
+                "camera at [{:.4}, {:.4}, {:.4}] looking along [{:.4}, {:.4}, {:.4}], fov {fov} ({axis}) → vertical {fov_y:.4}",
+                pos.x, pos.y, pos.z, fwd.x, fwd.y, fwd.z
             ),
         );
         self.out.camera = cam;
@@ -1412,7 +1411,13 @@ impl Ctx {
 
     fn integrator_kind(&mut self, e: &Elem, kind: &str) {
         match kind {
-            "path" | "volpath" | "volpathmis" | "stokes" => {}
+            "stokes" => {}
+            "path" | "volpath" | "volpathmis" => self.note(
+                e,
+                ReportKind::Mapped,
+                e.label(),
+                "→ glint's path tracer (media are not imported)",
+            ),
             other => self.note(
                 e,
                 ReportKind::Approximated,
@@ -1549,7 +1554,7 @@ impl Ctx {
                 }
                 if mm != DMat4::IDENTITY {
                     let lin = DMat3::from_mat4(mm);
-                    if !(lin.determinant().abs() > 1e-12) {
+                    if singular(lin) {
                         return Err(self.err(e, p.field("to_world"), "the transform is singular"));
                     }
                     let r = mm.transpose().to_cols_array();
@@ -1573,7 +1578,7 @@ impl Ctx {
                     g.flip();
                 }
                 let lin = DMat3::from_mat4(m);
-                if !(lin.determinant().abs() > 1e-12) {
+                if singular(lin) {
                     return Err(self.err(e, p.field("to_world"), "the transform is singular"));
                 }
                 let t = crate::scene::transform::Transform::from_matrix(m.as_mat4());
@@ -1858,7 +1863,7 @@ impl Ctx {
             (None, Some(u), None) | (None, None, Some(u)) => u,
             (None, None, None) => 0.1,
         };
-        if !(alpha > 0.0) {
+        if alpha.is_nan() || alpha <= 0.0 {
             return Err(self.err(b, p.field("alpha"), format!("must be positive, got {alpha}")));
         }
         if dist != "beckmann" {
@@ -2026,8 +2031,12 @@ impl Ctx {
         let mut p = P::new(e);
         let o = self.origin(e);
         match kind.as_str() {
-            // Used through <ref> from shapes.
-            "area" => return Ok(()),
+            // Used through <ref> from shapes (unreferenced ones are reported at the end).
+            "area" if e.attr("id").is_some() => return Ok(()),
+            "area" => {
+                self.note(e, ReportKind::Ignored, e.label(), "an area emitter outside a shape without an id is never used");
+                return Ok(());
+            }
             "directional" => {
                 let m = self.transform(&mut p, "to_world")?;
                 let d = match self.vector(&mut p, "direction")? {
@@ -2061,7 +2070,7 @@ impl Ctx {
                 let scale = self.float(&mut p, "scale")?.unwrap_or(1.0);
                 let m = self.transform(&mut p, "to_world")?.unwrap_or(DMat4::IDENTITY);
                 let lin = DMat3::from_mat4(m);
-                if !(lin.determinant().abs() > 1e-12) {
+                if singular(lin) {
                     return Err(self.err(e, p.field("to_world"), "the transform is singular"));
                 }
                 self.env_to_world = Some((lin, e.file, e.line, e.col));
@@ -2082,6 +2091,12 @@ impl Ctx {
 }
 
 // ---- geometry helpers --------------------------------------------------------------------
+
+/// Whether a linear map is (numerically) singular.
+fn singular(m: DMat3) -> bool {
+    let d = m.determinant().abs();
+    d.is_nan() || d <= 1e-12
+}
 
 /// `g` with unshared vertices and face normals.
 pub(super) fn flat(g: &Geometry) -> Geometry {

@@ -165,8 +165,13 @@ fn parse_mesh(d: &[u8], version: u16) -> Result<Geometry, String> {
     Ok(g)
 }
 
+/// Positions, normals (may be empty) and triangles of one mesh.
 #[cfg(test)]
-pub(crate) fn write_serialized(meshes: &[(Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[u32; 3]>)]) -> Vec<u8> {
+pub(crate) type TestMesh = (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[u32; 3]>);
+
+/// A serialized (version 4, f32) file of `meshes`.
+#[cfg(test)]
+pub(crate) fn write_serialized(meshes: &[TestMesh]) -> Vec<u8> {
     use flate2::write::ZlibEncoder;
     use std::io::Write;
     let mut out = Vec::new();
