@@ -889,6 +889,19 @@ impl Ctx {
                     }
                     return self.table(c, &a, field, nm, v);
                 }
+                if let (Some((l, a)), Some((x, _))) =
+                    (self.attr(c, "wavelengths", field)?, self.attr(c, "values", field)?)
+                {
+                    return match (nums(&l), nums(&x)) {
+                        (Some(l), Some(x)) if l.len() == x.len() => self.table(c, &a, field, l, x),
+                        _ => Err(self.err_attr(
+                            c,
+                            &a,
+                            field,
+                            "`wavelengths` and `values` must be lists of as many numbers",
+                        )),
+                    };
+                }
                 let (v, a) = self.value_of(c, field)?;
                 if !v.contains(':') {
                     return match v.trim().parse::<f64>() {

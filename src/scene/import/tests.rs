@@ -476,6 +476,14 @@ fn emitters_and_spectra() {
     let i = ok("<emitter type=\"directional\"><vector name=\"direction\" x=\"0\" y=\"-2\" z=\"0\"/><float name=\"irradiance\" value=\"3\"/></emitter><shape type=\"rectangle\"/>");
     let d = &i.scene.distant_lights[0];
     assert!(d.direction.abs_diff_eq(-Vec3::Y, 1e-6) && d.irradiance == 3.0);
+    let i = ok("<emitter type=\"directional\"><transform name=\"to_world\"><rotate x=\"1\" angle=\"90\"/></transform><rgb name=\"irradiance\" value=\"1, 0.5, 0.2\"/></emitter><shape type=\"rectangle\"/>");
+    assert!(
+        i.scene.distant_lights[0].direction.abs_diff_eq(-Vec3::Y, 1e-6),
+        "+z turned by 90° about x"
+    );
+    let i = ok("<shape type=\"rectangle\"><emitter type=\"area\"><spectrum name=\"radiance\" wavelengths=\"400, 700\" values=\"1, 3\"/></emitter></shape>");
+    let em = i.scene.materials[0].emission.as_ref().unwrap();
+    assert!((i.scene.spectra[em.spectrum as usize].0[320] - 3.0).abs() < 1e-4);
     let i =
         ok("<emitter type=\"constant\"><float name=\"radiance\" value=\"0.5\"/></emitter><shape type=\"rectangle\"/>");
     assert_eq!(i.scene.environment.as_ref().unwrap().scale, 0.5);
@@ -509,6 +517,19 @@ fn envmap_is_resampled_to_glint_orientation() {
     for (x, y) in [(0, h / 2), (w / 3, h / 4), (w - 1, 3 * h / 4)] {
         let got = map.rgb[y * w + x];
         let want = src[y * w + (x + w / 4) % w];
+        for k in 0..3 {
+            assert!(
+                (got[k] - want[k]).abs() <= 1e-3 * want[k].abs().max(1e-3),
+                "{got:?} vs {want:?}"
+            );
+        }
+    }
+    // to_world = rotate(y, −90°) turns Mitsuba's mapping into glint's: texel for texel.
+    let text = xml("<emitter type=\"envmap\"><string name=\"filename\" value=\"envmap.exr\"/><transform name=\"to_world\"><rotate y=\"1\" angle=\"-90\"/></transform></emitter><shape type=\"rectangle\"/>");
+    let i = imp_at(&text, &dir.join("x.xml"), &[]).unwrap();
+    let map = i.scene.environment.as_ref().unwrap().map.as_ref().unwrap();
+    for (x, y) in [(1, h / 2), (w / 3, h / 4), (w - 2, 3 * h / 4)] {
+        let (got, want) = (map.rgb[y * w + x], src[y * w + x]);
         for k in 0..3 {
             assert!(
                 (got[k] - want[k]).abs() <= 1e-3 * want[k].abs().max(1e-3),
