@@ -1298,7 +1298,11 @@ impl Ctx {
                     Some("diagonal".to_string()),
                 )
             }
-            (None, None) => (90.0, None),
+            // Mitsuba's default: focal_length 50mm.
+            (None, None) => (
+                (36f64.hypot(24.0) / 100.0).atan().to_degrees() * 2.0,
+                Some("diagonal".to_string()),
+            ),
         };
         if !(fov > 0.0 && fov < 180.0) {
             return Err(self.err(e, p.field("fov"), format!("must be in (0, 180) degrees, got {fov}")));

@@ -99,6 +99,13 @@ fn camera_from_lookat_and_fov_axes() {
     assert!((with_axis("smaller") - 45f64.to_radians()).abs() < 1e-6);
     assert!((with_axis("larger") - expect).abs() < 1e-6);
     assert!((with_axis("diagonal") - 2.0 * (t / 5f64.sqrt()).atan()).abs() < 1e-6);
+    // No fov: Mitsuba's default focal length, 50 mm on a 36 × 24 mm frame's diagonal.
+    let t = xml(&format!("{LIGHT}<shape type=\"rectangle\"/>")).replace("<float name=\"fov\" value=\"45\"/>", "");
+    let fy = imp_at(&t, Path::new("t.xml"), &[]).unwrap().scene.camera.fov_y as f64;
+    assert!(
+        (fy - 2.0 * (36f64.hypot(24.0) / 100.0 / 5f64.sqrt()).atan()).abs() < 1e-6,
+        "{fy}"
+    );
     let e = err_text(&xml("").replace(
         "value=\"45\"/>",
         "value=\"45\"/><string name=\"fov_axis\" value=\"z\"/>",
