@@ -1822,10 +1822,11 @@ impl Ctx {
     /// `ior = ...` of a dielectric: int_ior relative to ext_ior.
     fn dielectric_ior(&mut self, b: &Elem, p: &mut P, tables: bool) -> R<String> {
         let int = self.ior(p, "int_ior", "bk7")?;
+        let ext_given = self.prop(p, "ext_ior").is_some();
         let ext = self.ior(p, "ext_ior", "air")?;
         let e = ext.value();
         if (e - 1.0).abs() < 1e-3 {
-            if e != 1.0 {
+            if e != 1.0 && ext_given {
                 self.note(
                     b,
                     ReportKind::Approximated,
