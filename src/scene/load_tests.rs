@@ -1600,3 +1600,18 @@ fn matrix_transform_errors() {
         "",
     );
 }
+
+#[test]
+fn extra_meshes_are_appended_like_shapes() {
+    let text = scene_text(CAMERA, REST);
+    let quad = |m: &str| ExtraMesh {
+        material: m.into(),
+        geometry: shapes::quad(2.0, 1.0),
+    };
+    let base = ok(&text).mesh.indices.len();
+    let s = load_str_with_meshes(&text, Path::new("t.toml"), &[quad("white")]).unwrap();
+    assert_eq!(s.mesh.indices.len(), base + 2);
+    assert_eq!(s.mesh.material.len(), s.mesh.indices.len());
+    let e = load_str_with_meshes(&text, Path::new("t.toml"), &[quad("white"), quad("nope")]).unwrap_err();
+    assert_eq!(e.to_string(), "t.toml:1:1: mesh[1].material: unknown material `nope`");
+}
