@@ -327,6 +327,8 @@ pub(crate) struct RawTransform {
     pub translate: Option<S<Exact<f64, 3>>>,
     pub rotate: Option<S<Exact<f64, 3>>>,
     pub scale: Option<S<RawScale>>,
+    /// Row-major 4×4 affine matrix (16 numbers); excludes translate, rotate and scale.
+    pub matrix: Option<S<Vec<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]
