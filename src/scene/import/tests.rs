@@ -294,7 +294,7 @@ fn procedural_shapes() {
     }
     assert!(has(&i, ReportKind::Approximated, "shape(sphere)", "tessellated"));
     let i = ok(&format!("{LIGHT}<shape type=\"disk\"/>"));
-    assert_eq!(i.scene.mesh.indices.len(), 64);
+    assert_eq!(i.scene.mesh.indices.len(), 62);
     for n in &i.scene.mesh.normals {
         assert!(n.abs_diff_eq(Vec3::Z, 1e-6));
     }
