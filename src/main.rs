@@ -237,6 +237,13 @@ fn check_output(out: &Path, scene: &Path) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
+    // A closed stdout (`glint info scene | head`) ends the process quietly, as for any Unix
+    // tool, instead of `println!` panicking on the broken pipe. Rust ignores SIGPIPE by default.
+    #[cfg(unix)]
+    // SAFETY: restores the default disposition of one signal before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,

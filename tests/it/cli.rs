@@ -308,6 +308,23 @@ fn time_limit_stops_the_render() {
 }
 
 /// `glint info SCENE [--mode M]` prints the models chosen and why.
+/// `glint info SCENE | head -1`: the reader goes away, and glint ends without a panic.
+#[test]
+fn info_into_a_closed_pipe_does_not_panic() {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join("cd.toml");
+    let mut child = glint()
+        .arg("info")
+        .arg(&scene)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
 #[test]
 fn info_prints_the_models_and_why() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
