@@ -646,6 +646,22 @@ impl Builder<'_> {
         let c = c.get_ref();
         let position = self.vec3(&c.position, "camera.position")?;
         let look_at = self.vec3(&c.look_at, "camera.look_at")?;
+        // The view direction in f64: in f32 |look_at − position|² overflows for coordinates
+        // beyond ~1e19, which would read as a zero-length direction.
+        let (p64, l64) = (c.position.get_ref(), c.look_at.get_ref());
+        let d64 = [l64[0] - p64[0], l64[1] - p64[1], l64[2] - p64[2]];
+        let len64 = (d64[0] * d64[0] + d64[1] * d64[1] + d64[2] * d64[2]).sqrt();
+        if len64 > 1e18 {
+            return self.err(
+                c.position.span(),
+                "camera.position",
+                format!(
+                    "the camera is {} m from look_at; glint traces in f32, whose precision there is \
+                     coarser than a metre (keep the scene within 1e18 m)",
+                    fmt_num(len64)
+                ),
+            );
+        }
         let view = (look_at - position).normalize_or_zero();
         if view == Vec3::ZERO || !view.is_finite() {
             return self.err(

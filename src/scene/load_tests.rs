@@ -377,6 +377,15 @@ fn render_semantic_errors() {
     assert_err(&t, "t.toml:22:", "manifold_nee");
 }
 
+/// A far camera is named as such, not as "look_at equals position" (f32 overflow).
+#[test]
+fn far_camera_is_named() {
+    let far = CAMERA.replace("position = [0.0, 1.0, 3.0]", "position = [0, 1, 1e38]");
+    assert_err(&scene_text(&far, REST), "t.toml:2:", "camera.position: the camera is");
+    let same = CAMERA.replace("look_at = [0.0, 1.0, 0.0]", "look_at = [0.0, 1.0, 3.0]");
+    assert_err(&scene_text(&same, REST), "t.toml:3:", "look_at equals position");
+}
+
 /// Arrays longer (or shorter) than their field takes are errors, not silently truncated.
 #[test]
 fn array_lengths_are_exact() {
