@@ -260,6 +260,7 @@ pub struct ExtraMesh {
 pub fn load_str_with_meshes(text: &str, source: &Path, meshes: &[ExtraMesh]) -> Result<Scene, SceneError> {
     let cx = ErrCtx { file: source, text };
     let tree: Node = toml::from_str(text).map_err(|e| cx.syntax(&e))?;
+    check_types(&cx, text)?;
     let raw: RawScene = toml::from_str(text).map_err(|e| cx.schema(&e, &tree))?;
     Builder {
         cx: &cx,
@@ -274,6 +275,47 @@ const LIGHT_TYPES: &str = "distant, environment, sky";
 const MATERIAL_TYPES: &str =
     "lambertian, dielectric, conductor, rough_conductor, rough_dielectric, thin_film, coated_rough, grating, birefringent";
 const PSD_TYPES: &str = "abc, gaussian";
+
+/// Checks every `type` of a material, shape and light before the schema: a table whose type is
+/// unknown reports the type, not the first field that type would not take.
+fn check_types(cx: &ErrCtx, text: &str) -> Result<(), SceneError> {
+    #[derive(serde::Deserialize)]
+    struct Kind {
+        #[serde(rename = "type")]
+        kind: Option<S<String>>,
+    }
+    #[derive(serde::Deserialize)]
+    struct Kinds {
+        #[serde(default)]
+        material: Vec<Kind>,
+        #[serde(default)]
+        shape: Vec<Kind>,
+        #[serde(default)]
+        light: Vec<Kind>,
+    }
+    // Anything this view cannot read (a `type` that is not a string, say) the schema reports.
+    let Ok(kinds) = toml::from_str::<Kinds>(text) else {
+        return Ok(());
+    };
+    for (table, list, types) in [
+        ("material", &kinds.material, MATERIAL_TYPES),
+        ("shape", &kinds.shape, SHAPE_TYPES),
+        ("light", &kinds.light, LIGHT_TYPES),
+    ] {
+        for (i, k) in list.iter().enumerate() {
+            if let Some(t) = &k.kind {
+                if !types.split(", ").any(|x| x == t.get_ref()) {
+                    return Err(cx.at(
+                        t.span(),
+                        format!("{table}[{i}].type"),
+                        format!("unknown {table} type `{}`; expected one of: {types}", t.get_ref()),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
 /// Largest environment map accepted (texels): 2^27, e.g. 16384 × 8192.
 const MAX_ENV_TEXELS: usize = 1 << 27;
 const MAX_RESOLUTION: i64 = 65536;

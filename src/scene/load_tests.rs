@@ -377,6 +377,30 @@ fn render_semantic_errors() {
     assert_err(&t, "t.toml:22:", "manifold_nee");
 }
 
+/// An unknown type is reported as such even when the table also has fields that no known
+/// type takes.
+#[test]
+fn unknown_type_is_reported_before_its_fields() {
+    let rest = format!("{REST}\n[[light]]\ntype = \"spot\"\ncone = 30.0\n");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:",
+        "light[1].type: unknown light type `spot`",
+    );
+    let rest = REST.replace("type = \"lambertian\"", "type = \"plastic\"\nroughness = 0.1");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:",
+        "material[0].type: unknown material type `plastic`",
+    );
+    let rest = REST.replace("type = \"sphere\"", "type = \"torus\"\nminor_radius = 0.1");
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:",
+        "shape[0].type: unknown shape type `torus`",
+    );
+}
+
 /// A far camera is named as such, not as "look_at equals position" (f32 overflow).
 #[test]
 fn far_camera_is_named() {
