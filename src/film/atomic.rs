@@ -62,6 +62,10 @@ pub fn remove_stale_temporaries(path: &Path) -> usize {
         dir
     };
     let prefix = format!(".{}.tmp-", name.to_string_lossy());
+    // Without /proc no pid can be checked, so nothing is removed.
+    if !Path::new("/proc/self").exists() {
+        return 0;
+    }
     let Ok(entries) = fs::read_dir(dir) else {
         return 0;
     };
@@ -72,7 +76,7 @@ pub fn remove_stale_temporaries(path: &Path) -> usize {
             continue;
         };
         let alive = pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists();
-        if Path::new("/proc/self").exists() && !alive && fs::remove_file(e.path()).is_ok() {
+        if !alive && fs::remove_file(e.path()).is_ok() {
             removed += 1;
         }
     }
