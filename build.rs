@@ -21,6 +21,7 @@ fn main() {
     let out = PathBuf::from(std::env::var("OUT_DIR").unwrap());
     let glsl = root.join("glsl");
     println!("cargo:rerun-if-changed=glsl");
+    println!("cargo:rerun-if-env-changed=GLINT_SPIRV_DEBUG");
     println!("cargo:rerun-if-changed=src/layout.rs");
 
     if let Err(e) = layout::check_std430() {
@@ -56,9 +57,10 @@ fn main() {
             }
         }
         let deps = include_closure(&glsl, src);
+        let debug_info = std::env::var_os("GLINT_SPIRV_DEBUG").is_some();
         for (name, defines) in variants {
             let mut h = std::collections::hash_map::DefaultHasher::new();
-            std::hash::Hash::hash(&(&name, &defines, &header, &deps), &mut h);
+            std::hash::Hash::hash(&(&name, &defines, &header, &deps, debug_info), &mut h);
             let key = std::hash::Hasher::finish(&h);
             jobs.push(Job {
                 src: src.clone(),
@@ -138,7 +140,11 @@ fn compile_job(
     let mut opts = shaderc::CompileOptions::new().unwrap();
     opts.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_2 as u32);
     opts.set_optimization_level(shaderc::OptimizationLevel::Performance);
-    opts.set_generate_debug_info();
+    // Source-level debug info (OpLine, names) on request: it doubles the SPIR-V, and the driver
+    // parses all of it at every pipeline creation (docs/PLATFORM.md).
+    if std::env::var_os("GLINT_SPIRV_DEBUG").is_some() {
+        opts.set_generate_debug_info();
+    }
     opts.add_macro_definition(&format!("KERNEL_{}", job.name.to_uppercase()), Some("1"));
     for (k, v) in &job.defines {
         opts.add_macro_definition(k, v.as_deref());

@@ -78,7 +78,7 @@ pub const MATERIAL_FILM_OPAQUE: u32 = 16;
 pub const MATERIAL_GRATING_COATED: u32 = 32;
 /// Crossed (2D) grating: the second axis' period, height, profile, duty and (cos, sin) of its
 /// angle to the first follow the coat word (words 9..14; glsl/bsdf/grating_bsdf.glsl). Scenes
-/// with one run the `*_crossed` kernels (GLINT_GRATING_CROSSED).
+/// with one run kernels specialized with SPEC_FEATURE_CROSSED_GRATING.
 pub const MATERIAL_GRATING_CROSSED: u32 = 128;
 /// Grating on a smooth dielectric interface that reflects and transmits orders
 /// (glsl/bsdf/transmission_grating.glsl): a dielectric with two distinct faces (§6.8).
@@ -146,6 +146,24 @@ pub const COHERENCE_SOLVE: u32 = 1;
 /// Track D on every path, even those without a coherence-sensitive vertex (tests only: the
 /// skipped bookkeeping must change no pixel).
 pub const COHERENCE_TRACK_ALL: u32 = 2;
+
+/// Specialization constants (Vulkan `constant_id`) of the sample and solve kernels: each
+/// pipeline carries only the code of the material kinds and features its render uses, and the
+/// driver folds the rest away when it creates the pipeline (glsl/bsdf/bsdf.glsl
+/// `scene_has_kind`). An unspecialized pipeline has SPEC_ALL kinds and SPEC_DEFAULT_FEATURES.
+/// Bit `1 << MATERIAL_*` for each material kind whose code the kernels carry.
+pub const SPEC_ID_MATERIAL_KINDS: u32 = 0;
+/// `SPEC_FEATURE_*` bits.
+pub const SPEC_ID_FEATURES: u32 = 1;
+/// The solve may track the bundle diffusivity D (otherwise its bookkeeping is compiled out).
+pub const SPEC_FEATURE_COHERENCE: u32 = 1;
+/// Some grating is crossed: the 2D order loops (glsl/bsdf/grating.glsl `grating_crossed`).
+pub const SPEC_FEATURE_CROSSED_GRATING: u32 = 2;
+/// Every kind.
+pub const SPEC_ALL: u32 = u32::MAX;
+/// An unspecialized pipeline's features: the coherence bookkeeping, no crossed order loops
+/// (glsl/tests/grating.comp keeps them by defining GLINT_GRATING_CROSSED).
+pub const SPEC_DEFAULT_FEATURES: u32 = SPEC_FEATURE_COHERENCE;
 
 /// A GLSL type name for a field type.
 pub trait GlslType {
@@ -532,6 +550,8 @@ pub fn glsl_header() -> String {
         ("MODE_RAY_OPTICS", MODE_RAY_OPTICS),
         ("COHERENCE_SOLVE", COHERENCE_SOLVE),
         ("COHERENCE_TRACK_ALL", COHERENCE_TRACK_ALL),
+        ("SPEC_FEATURE_COHERENCE", SPEC_FEATURE_COHERENCE),
+        ("SPEC_FEATURE_CROSSED_GRATING", SPEC_FEATURE_CROSSED_GRATING),
         ("FILM_POLARIZER", FILM_POLARIZER),
         ("FILM_STOKES", FILM_STOKES),
     ];
@@ -540,6 +560,14 @@ pub fn glsl_header() -> String {
     }
     s.push_str(&format!(
         "#define LAMBDA_MIN {LAMBDA_MIN:.1}\n#define LAMBDA_MAX {LAMBDA_MAX:.1}\n"
+    ));
+    // GLINT_LAMBERTIAN_ONLY (a build-time kernel variant) fixes the kinds when glslang compiles
+    // it, so the SPIR-V itself is small: the driver parses and optimizes all of a module's code
+    // before it can drop the branches a specialization constant turns off.
+    s.push_str(&format!(
+        "#ifdef GLINT_LAMBERTIAN_ONLY\nconst uint SPEC_MATERIAL_KINDS = 1u << MATERIAL_LAMBERTIAN;\n#else\n\
+         layout(constant_id = {SPEC_ID_MATERIAL_KINDS}) const uint SPEC_MATERIAL_KINDS = {SPEC_ALL}u;\n#endif\n\
+         layout(constant_id = {SPEC_ID_FEATURES}) const uint SPEC_FEATURES = {SPEC_DEFAULT_FEATURES}u;\n"
     ));
     for (_, decl, _) in struct_decls() {
         if !decl.starts_with("struct StagePush") {

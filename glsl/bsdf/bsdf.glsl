@@ -6,17 +6,17 @@
 // stage needs the Mueller matrix of the recorded lobe at each wavelength (§5.4).
 #ifndef GLINT_BSDF_GLSL
 #define GLINT_BSDF_GLSL
-// GLINT_NO_GRATING (a variant chosen when the scene has no grating) compiles the grating code
-// out; it is the largest BSDF (order loops, Bessel recurrences): about 40 % of the general
-// kernels' cold compile time on lavapipe.
-// GLINT_LAMBERTIAN_ONLY (a kernel variant, chosen by the host when every material of the
-// scene is Lambertian) compiles only the Lambertian branches: "model no more than a scene
-// needs". The general kernels give the same pixels (tests/it/specialization.rs).
+//
+// "Model no more than a scene needs": every branch on a material kind tests material_is, which
+// is false for a kind outside the pipeline's SPEC_MATERIAL_KINDS (a specialization constant,
+// src/layout.rs SPEC_*). The driver folds those branches, and the code only they reach, away
+// when it creates the pipeline, so a smooth-dielectric scene's kernels carry no grating, film
+// or Harvey–Shack code. The general kernels (every kind) give the same pixels
+// (tests/it/specialization.rs).
 #include "polar/fresnel.glsl"
 #include "polar/stokes.glsl"
 #include "plt/coherence.glsl"
 #include "bsdf/lambertian.glsl"
-#ifndef GLINT_LAMBERTIAN_ONLY
 #include "bsdf/smooth_dielectric.glsl"
 #include "bsdf/smooth_conductor.glsl"
 #include "bsdf/harvey_shack.glsl"
@@ -25,11 +25,15 @@
 #include "bsdf/thin_film_pc.glsl"
 #include "bsdf/birefringent.glsl"
 #include "bsdf/coated_rough.glsl"
-#ifndef GLINT_NO_GRATING
 #include "bsdf/grating_bsdf.glsl"
 #include "bsdf/transmission_grating_bsdf.glsl"
-#endif
-#endif
+
+// Whether the pipeline carries material kind `kind`'s code.
+bool scene_has_kind(uint kind) { return (SPEC_MATERIAL_KINDS & (1u << kind)) != 0u; }
+// m is of kind `kind`, and the pipeline carries that kind.
+bool material_is(GpuMaterial m, uint kind) { return scene_has_kind(kind) && m.kind == kind; }
+// Every material is a Lambertian depolarizer: scalar S₀ transport (solve.comp).
+bool scene_lambertian_only() { return SPEC_MATERIAL_KINDS == (1u << MATERIAL_LAMBERTIAN); }
 
 #include "bsdf/lobe.glsl"
 
@@ -40,36 +44,26 @@ bool mode_pc_sampling() { return GLOBALS.mode == MODE_PC_SAMPLING; }
 // Whether the grating's orders are the widened lobes of bsdf/grating_pc.glsl (pc-sampling) rather
 // than deltas.
 bool grating_pc_widened(GpuMaterial m) {
-#ifdef GLINT_NO_GRATING
-    return false;
-#else
     // Reflective (bsdf/grating_pc.glsl) and transmissive (bsdf/transmission_grating_pc.glsl).
-    return m.kind == MATERIAL_GRATING && mode_pc_sampling();
-#endif
+    return material_is(m, MATERIAL_GRATING) && mode_pc_sampling();
 }
 
 // Dielectrics distinguish the two faces; every other material is two-sided (docs/PHYSICS.md §6.8 [A]).
 bool material_is_two_sided(uint material) {
-#ifdef GLINT_LAMBERTIAN_ONLY
-    return true;
-#endif
     GpuMaterial m = materials[material];
-    if (m.kind == MATERIAL_THIN_FILM) return (m.flags & MATERIAL_FILM_OPAQUE) != 0u;
+    if (material_is(m, MATERIAL_THIN_FILM)) return (m.flags & MATERIAL_FILM_OPAQUE) != 0u;
     // A transmissive grating is a dielectric interface (bsdf/transmission_grating.glsl).
-    if (m.kind == MATERIAL_GRATING) return (m.flags & MATERIAL_GRATING_TRANSMISSIVE) == 0u;
-    return m.kind != MATERIAL_SMOOTH_DIELECTRIC && m.kind != MATERIAL_ROUGH_DIELECTRIC;
+    if (material_is(m, MATERIAL_GRATING)) return (m.flags & MATERIAL_GRATING_TRANSMISSIVE) == 0u;
+    return !material_is(m, MATERIAL_SMOOTH_DIELECTRIC) && !material_is(m, MATERIAL_ROUGH_DIELECTRIC);
 }
 
 // Only delta lobes: NEE cannot connect through it.
 bool material_is_delta_only(uint material) {
-#ifdef GLINT_LAMBERTIAN_ONLY
-    return false;
-#endif
-    uint kind = materials[material].kind;
+    GpuMaterial m = materials[material];
     // pc-sampling widens a grating's orders into lobes NEE can reach (bsdf/grating_pc.glsl).
-    if (kind == MATERIAL_GRATING) return !grating_pc_widened(materials[material]);
-    return kind == MATERIAL_SMOOTH_DIELECTRIC || kind == MATERIAL_SMOOTH_CONDUCTOR || kind == MATERIAL_THIN_FILM ||
-           kind == MATERIAL_BIREFRINGENT;
+    if (material_is(m, MATERIAL_GRATING)) return !grating_pc_widened(m);
+    return material_is(m, MATERIAL_SMOOTH_DIELECTRIC) || material_is(m, MATERIAL_SMOOTH_CONDUCTOR) ||
+           material_is(m, MATERIAL_THIN_FILM) || material_is(m, MATERIAL_BIREFRINGENT);
 }
 
 // Complex IOR of the interior relative to the exterior at λ.
@@ -87,7 +81,6 @@ LocalFrame local_frame(vec3 ns) {
 vec3 to_local(LocalFrame f, vec3 v) { return vec3(dot(v, f.t), dot(v, f.b), dot(v, f.n)); }
 vec3 from_local(LocalFrame f, vec3 v) { return v.x * f.t + v.y * f.b + v.z * f.n; }
 
-#ifndef GLINT_LAMBERTIAN_ONLY
 // The birefringent slab's lobe at p (glsl/bsdf/birefringent.glsl), local directions, e1_l the
 // caller's incident s-axis (local; 0: any).
 mat4 biref_mueller(GpuMaterial m, float lambda, vec3 p, LocalFrame f, vec3 wo_l, vec3 wi_l, vec3 e1_l, uint lobe) {
@@ -95,7 +88,6 @@ mat4 biref_mueller(GpuMaterial m, float lambda, vec3 p, LocalFrame f, vec3 wo_l,
     return biref_lobe_mueller(wo_l, wi_l, e1_l, a, material_eta(m, lambda).x, biref_delta_n(m, p),
                               biref_thickness_um(m), lambda, lobe);
 }
-#endif
 
 // A reflection lobe needs ω_i, ω_o on the same side of the geometric normal, transmission on
 // opposite sides (§6.8).
@@ -105,16 +97,14 @@ bool geometric_side_ok(vec3 ng, vec3 wo, vec3 wi, uint lobe) {
 }
 
 bool material_is_rough(GpuMaterial m) {
-    return m.kind == MATERIAL_ROUGH_CONDUCTOR || m.kind == MATERIAL_ROUGH_DIELECTRIC;
+    return material_is(m, MATERIAL_ROUGH_CONDUCTOR) || material_is(m, MATERIAL_ROUGH_DIELECTRIC);
 }
 
 // pc-sampling's global coherence bound as an isotropic diffusivity (Θ_g = λ²/(C_src Ω_g)).
 float pc_bound_diffusivity() { return GLOBALS.c_src * GLOBALS.pc_solid_angle; }
 vec3 pc_bound_d() { return vec3(pc_bound_diffusivity(), 0.0, pc_bound_diffusivity()); }
-#if !defined(GLINT_LAMBERTIAN_ONLY) && !defined(GLINT_NO_GRATING)
 // The widened grating orders' direction-cosine variance under the bound (bsdf/grating_pc.glsl).
 float grating_pc_bound_variance() { return grating_pc_variance(pc_bound_diffusivity()); }
-#endif
 
 // pc-sampling's isotropic sampling covariance of ζ (µm⁻², per axis) at a vertex whose known
 // direction lies in the medium of index eta_k: Θ_g⁻¹ = C_src Ω_g / λ_med² bounds Σ_surf from above.
@@ -127,13 +117,9 @@ float pc_sampling_sigma(float lambda_nm, float eta_k) {
 // the Harvey–Shack scatter lobe (in every mode but ray-optics). Lambertian, smooth and specular
 // delta lobes do not; their D transform still matters for later vertices.
 bool bsdf_coherence_sensitive(uint material, uint lobe_bits) {
-#ifdef GLINT_LAMBERTIAN_ONLY
-    return false;
-#else
     GpuMaterial m = materials[material];
-    return (material_is_rough(m) || m.kind == MATERIAL_COATED_ROUGH) && (lobe_bits & LOBE_DELTA_BIT) == 0u &&
+    return (material_is_rough(m) || material_is(m, MATERIAL_COATED_ROUGH)) && (lobe_bits & LOBE_DELTA_BIT) == 0u &&
            !mode_ray_optics();
-#endif
 }
 
 // Whether the recorded lobe needs the incident bundle's D without being coherence-sensitive in
@@ -141,41 +127,32 @@ bool bsdf_coherence_sensitive(uint material, uint lobe_bits) {
 // then tracks D on the path, but the vertex does not change the distant-light handling
 // (solve.comp distant_integrated): a sun seen in a film stays a disk-sampled light, D = 0 (§5.3).
 bool bsdf_needs_d(uint material) {
-#ifdef GLINT_LAMBERTIAN_ONLY
-    return false;
-#else
-    return film_pc_single(materials[material]) && !mode_ray_optics();
-#endif
+    return scene_has_kind(MATERIAL_THIN_FILM) && film_pc_single(materials[material]) && !mode_ray_optics();
 }
 
-#ifndef GLINT_LAMBERTIAN_ONLY
 // A coated rough material without a film is its rough conductor base, bit for bit
-// (coated_rough.glsl); callers then take the rough conductor's branches.
+// (coated_rough.glsl); callers then take the rough conductor's branches (so a pipeline that
+// carries MATERIAL_COATED_ROUGH carries MATERIAL_ROUGH_CONDUCTOR too: render/models.rs).
 GpuMaterial coated_or_bare(GpuMaterial m) {
-    if (m.kind == MATERIAL_COATED_ROUGH && coated_bare(m)) m.kind = MATERIAL_ROUGH_CONDUCTOR;
+    if (material_is(m, MATERIAL_COATED_ROUGH) && coated_bare(m)) m.kind = MATERIAL_ROUGH_CONDUCTOR;
     return m;
 }
-#endif
 
-#ifndef GLINT_LAMBERTIAN_ONLY
 // Σ_surf = W Θ⁻¹ Wᵀ (µm⁻², local tangent frame f) of a bundle with diffusivity d_in in the
 // incident frame (e1, −ω_i × e1), Θ⁻¹ = D_eff / λ_med² on ω_i's side (local z = wi_z) (§5.5).
 vec3 rough_surface_sigma(vec2 eta, float lambda, vec3 wi, float wi_z, vec3 d_in, vec3 e1, LocalFrame f) {
     float lm = lambda * 1e-3 / hs_medium(eta, wi_z);
     return coherence_sigma_surf(coherence_theta_inv(d_in, lm), e1, cross(-wi, e1), f.t, f.b);
 }
-#endif
 
 // Scalar f₀₀ of the non-delta part at λ (sr⁻¹, no cosine), in the mode's form (pc-sampling:
 // under the global coherence bound, isotropic in the incident frame).
 float bsdf_eval(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
     GpuMaterial m = materials[material];
-    if (m.kind == MATERIAL_LAMBERTIAN) {
+    if (material_is(m, MATERIAL_LAMBERTIAN)) {
         return lambertian_eval(spectrum_eval(m.albedo_spectrum, lambda), ns, ng, wo, wi);
     }
-#ifndef GLINT_LAMBERTIAN_ONLY
     m = coated_or_bare(m);
-#ifndef GLINT_NO_GRATING
     if (grating_pc_widened(m) && tgrating_transmissive(m)) {
         uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
         if (!geometric_side_ok(ng, wo, wi, lobe)) return 0.0;
@@ -193,8 +170,7 @@ float bsdf_eval(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, 
                                   wo_l, wi_l, interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)),
                                   grating_pc_bound_variance())[0][0];
     }
-#endif
-    if (m.kind == MATERIAL_COATED_ROUGH) {
+    if (material_is(m, MATERIAL_COATED_ROUGH)) {
         // Film at its packed thickness: this value only gates NEE and sets the drawn direction's
         // Russian-roulette weight (sample_bsdf.comp); the solve evaluates the lobe at the hit,
         // with the position's thickness (bsdf_mueller).
@@ -210,7 +186,7 @@ float bsdf_eval(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, 
     }
     if (material_is_rough(m)) {
         uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
-        if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return 0.0;
+        if (material_is(m, MATERIAL_ROUGH_CONDUCTOR) && lobe == LOBE_TRANSMISSION) return 0.0;
         if (!geometric_side_ok(ng, wo, wi, lobe)) return 0.0;
         LocalFrame f = local_frame(ns);
         vec2 eta = material_eta(m, lambda);
@@ -222,7 +198,6 @@ float bsdf_eval(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, 
         }
         return hs_scatter_eval(m, lambda, eta, wo_l, wi_l);
     }
-#endif
     return 0.0;
 }
 
@@ -230,10 +205,8 @@ float bsdf_eval(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, 
 // for the mode's sampler.
 float bsdf_pdf(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
     GpuMaterial m = materials[material];
-    if (m.kind == MATERIAL_LAMBERTIAN) return lambertian_pdf(ns, ng, wi);
-#ifndef GLINT_LAMBERTIAN_ONLY
+    if (material_is(m, MATERIAL_LAMBERTIAN)) return lambertian_pdf(ns, ng, wi);
     m = coated_or_bare(m);
-#ifndef GLINT_NO_GRATING
     if (grating_pc_widened(m) && tgrating_transmissive(m)) {
         uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
         if (!geometric_side_ok(ng, wo, wi, lobe)) return 0.0;
@@ -247,8 +220,7 @@ float bsdf_pdf(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, v
         return grating_pc_pdf(grating_at(m, p, f.t, f.b), lambda, grating_coat_or_air(m, lambda), to_local(f, wo),
                               to_local(f, wi), grating_pc_bound_variance());
     }
-#endif
-    if (m.kind == MATERIAL_COATED_ROUGH) {
+    if (material_is(m, MATERIAL_COATED_ROUGH)) {
         LocalFrame f = local_frame(ns);
         vec2 eta = material_eta(m, lambda);
         vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
@@ -259,7 +231,7 @@ float bsdf_pdf(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, v
     }
     if (material_is_rough(m)) {
         uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
-        if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return 0.0;
+        if (material_is(m, MATERIAL_ROUGH_CONDUCTOR) && lobe == LOBE_TRANSMISSION) return 0.0;
         LocalFrame f = local_frame(ns);
         vec2 eta = material_eta(m, lambda);
         vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
@@ -269,7 +241,6 @@ float bsdf_pdf(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, v
         }
         return hs_scatter_pdf(m, lambda, eta, wo_l, wi_l);
     }
-#endif
     return 0.0;
 }
 
@@ -291,28 +262,22 @@ struct BsdfSample {
 // lobe at one call site, shared with NEE (sample_bsdf.comp): each call site inlines the whole
 // material switch, and the kernel's cold lavapipe compile grows faster than its size.
 bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec4 u, out BsdfSample s) {
-    GpuMaterial m = materials[material];
-#ifndef GLINT_LAMBERTIAN_ONLY
-    m = coated_or_bare(m);
-#endif
+    GpuMaterial m = coated_or_bare(materials[material]);
     s.wi = vec3(0.0, 0.0, 1.0);
     s.pdf = 0.0;
     s.lobe = LOBE_REFLECTION;
     s.weight = 0.0;
     LocalFrame f = local_frame(ns);
     vec3 wo_l = to_local(f, wo);
-    if (m.kind == MATERIAL_LAMBERTIAN) {
+    if (material_is(m, MATERIAL_LAMBERTIAN)) {
         s.wi = lambertian_sample(ns, u.xy);
         s.pdf = lambertian_pdf(ns, ng, s.wi);
         return s.pdf > 0.0;
     }
-#ifdef GLINT_LAMBERTIAN_ONLY
-    return false;
-#else
     vec2 eta = material_eta(m, lambda);
     vec3 wi_l;
     mat4 M;
-    if (m.kind == MATERIAL_SMOOTH_DIELECTRIC) {
+    if (material_is(m, MATERIAL_SMOOTH_DIELECTRIC)) {
         uint lobe;
         float pmf;
         if (!smooth_dielectric_sample(wo_l, eta.x, u.x, wi_l, pmf, lobe)) return false;
@@ -320,14 +285,13 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
         s.lobe = lobe | LOBE_DELTA_BIT;
         s.pdf = pmf;
         s.weight = M[0][0] / pmf;
-    } else if (m.kind == MATERIAL_SMOOTH_CONDUCTOR) {
+    } else if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR)) {
         wi_l = smooth_conductor_direction(wo_l);
         M = smooth_conductor_mueller(wo_l, eta);
         s.lobe = LOBE_REFLECTION | LOBE_DELTA_BIT;
         s.pdf = 1.0;
         s.weight = M[0][0];
-#ifndef GLINT_NO_GRATING
-    } else if (m.kind == MATERIAL_GRATING && tgrating_transmissive(m) && grating_pc_widened(m)) {
+    } else if (material_is(m, MATERIAL_GRATING) && tgrating_transmissive(m) && grating_pc_widened(m)) {
         // pc-sampling: the drawn order's lobe (bsdf/transmission_grating_pc.glsl).
         bool transmit;
         vec3 wi_m;
@@ -337,7 +301,7 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
                                 u.zw, grating_pc_bound_variance(), wi_l, transmit, wi_m, mn, pmf)) return false;
         s.lobe = transmit ? LOBE_TRANSMISSION : LOBE_REFLECTION;
         s.pdf = BSDF_PDF_BY_CALLER;  // the order mixture's density: bsdf_pdf
-    } else if (m.kind == MATERIAL_GRATING && tgrating_transmissive(m)) {
+    } else if (material_is(m, MATERIAL_GRATING) && tgrating_transmissive(m)) {
         // Delta orders in sample-solve and coherent; ray-optics: the smooth dielectric.
         float pmf;
         uint bits;
@@ -350,7 +314,7 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
         s.weight = tgrating_bsdf_mueller(gr, lambda, eta.x, nc, wo_l, wi_l, bits, mode_ray_optics(),
                                          interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)), 0.0)[0][0] /
                    pmf;
-    } else if (m.kind == MATERIAL_GRATING) {
+    } else if (material_is(m, MATERIAL_GRATING)) {
         float pmf;
         uint bits;
         Grating gr = grating_at(m, p, f.t, f.b);
@@ -370,22 +334,21 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
                                             interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)), mode_ray_optics())[0][0] /
                        pmf;
         }
-#endif
-    } else if (m.kind == MATERIAL_BIREFRINGENT) {
+    } else if (material_is(m, MATERIAL_BIREFRINGENT)) {
         uint lobe;
         float pmf;
         if (!biref_sample(wo_l, eta.x, u.x, wi_l, pmf, lobe)) return false;
         s.lobe = lobe | LOBE_DELTA_BIT;
         s.pdf = pmf;
         s.weight = biref_mueller(m, lambda, p, f, wo_l, wi_l, vec3(0.0), lobe)[0][0] / pmf;
-    } else if (m.kind == MATERIAL_THIN_FILM) {
+    } else if (material_is(m, MATERIAL_THIN_FILM)) {
         uint lobe;
         float pmf;
         if (!film_sample(m, lambda, wo_l, u.x, mode_ray_optics(), wi_l, pmf, lobe)) return false;
         s.lobe = lobe | LOBE_DELTA_BIT;
         s.pdf = pmf;
         s.weight = film_mueller(m, lambda, wo_l, wi_l, lobe, mode_ray_optics(), film_thickness_scale(m, m.table_offset, p))[0][0] / pmf;
-    } else if (m.kind == MATERIAL_COATED_ROUGH) {
+    } else if (material_is(m, MATERIAL_COATED_ROUGH)) {
         Coated c = coated_at(m, lambda, coated_scale_at(m, p));
         bool spec;
         float pdf;
@@ -402,13 +365,13 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
                                         : coated_specular_mueller(c, lambda, wo_l);
             s.weight = Ms[0][0] / pdf;
         }
-    } else if (mode_ray_optics()) {
+    } else if (material_is_rough(m) && mode_ray_optics()) {
         uint lobe;
         float pdf;
         if (!mf_sample(m, m.classical.x, eta, wo_l, u.xyz, wi_l, pdf, lobe)) return false;
         s.lobe = lobe;
         s.pdf = pdf;
-    } else {
+    } else if (material_is_rough(m)) {
         bool specular;
         uint lobe;
         float pdf;
@@ -418,7 +381,7 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
         } else {
             if (!hs_sample(m, lambda, eta, wo_l, u.xyz, wi_l, pdf, specular, lobe)) return false;
         }
-        if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return false;
+        if (material_is(m, MATERIAL_ROUGH_CONDUCTOR) && lobe == LOBE_TRANSMISSION) return false;
         s.pdf = pdf;
         if (specular) {
             s.lobe = lobe | LOBE_DELTA_BIT;
@@ -426,12 +389,13 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
         } else {
             s.lobe = lobe;
         }
+    } else {
+        return false;
     }
     s.wi = from_local(f, wi_l);
     if (!(s.pdf > 0.0 || s.pdf == BSDF_PDF_BY_CALLER) || !geometric_side_ok(ng, wo, s.wi, s.lobe & 255u)) return false;
     if ((s.lobe & LOBE_DELTA_BIT) == 0u) return true;  // the weight is the caller's
     return s.weight > 0.0 && !isinf(s.weight) && !isnan(s.weight);
-#endif
 }
 
 // The recorded lobe at λ for light arriving along −ω_i and leaving along ω_o, as scale × one
@@ -445,36 +409,32 @@ FresnelLobe bsdf_lobe(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, ve
     uint lobe = lobe_bits & 255u;
     bool delta = (lobe_bits & LOBE_DELTA_BIT) != 0u;
     if (!geometric_side_ok(ng, wo, wi, lobe)) return fresnel_lobe_zero();
-    if (m.kind == MATERIAL_LAMBERTIAN) {
+    if (material_is(m, MATERIAL_LAMBERTIAN)) {
         // Depolarizer: only M₀₀ (§6.3).
         float f = lambertian_eval(spectrum_eval(m.albedo_spectrum, lambda), ns, ng, wo, wi);
         return fresnel_lobe(FRESNEL_LOBE_DEPOLARIZE, f, 1.0, 1.0, vec2(1.0, 0.0));
     }
-#ifdef GLINT_LAMBERTIAN_ONLY
-    return fresnel_lobe_zero();
-#else
     m = coated_or_bare(m);
     LocalFrame f = local_frame(ns);
     vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
     vec2 eta = material_eta(m, lambda);
-    if (m.kind == MATERIAL_SMOOTH_DIELECTRIC) return smooth_dielectric_lobe(wo_l, wi_l, eta.x, lobe);
-    if (m.kind == MATERIAL_SMOOTH_CONDUCTOR) return smooth_conductor_lobe(wo_l, eta);
-    if (m.kind == MATERIAL_ROUGH_CONDUCTOR && lobe == LOBE_TRANSMISSION) return fresnel_lobe_zero();
+    if (material_is(m, MATERIAL_SMOOTH_DIELECTRIC)) return smooth_dielectric_lobe(wo_l, wi_l, eta.x, lobe);
+    if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR)) return smooth_conductor_lobe(wo_l, eta);
+    // The rest are the rough kinds (bsdf_mueller handles films, gratings and slabs).
+    if (!material_is_rough(m)) return fresnel_lobe_zero();
+    if (material_is(m, MATERIAL_ROUGH_CONDUCTOR) && lobe == LOBE_TRANSMISSION) return fresnel_lobe_zero();
     if (mode_ray_optics()) return mf_lobe(m, m.classical.x, eta, wo_l, wi_l);
     if (delta) return hs_specular_lobe(m, lambda, eta, wo_l, wi_l, lobe);
     if (d_in == vec3(0.0)) return hs_scatter_lobe(m, lambda, eta, wo_l, wi_l);
     return hs_scatter_lobe_pc(m, lambda, eta, wo_l, wi_l, rough_surface_sigma(eta, lambda, wi, wi_l.z, d_in, e1, f));
-#endif
 }
 
 // Mueller matrix of the recorded lobe (bsdf_lobe, or a thin film's stack, which is not one
 // Fresnel matrix) in the §1.4 frames; d_in, e1 as for bsdf_lobe.
 mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits,
                   vec3 d_in, vec3 e1) {
-#ifndef GLINT_LAMBERTIAN_ONLY
     GpuMaterial m = materials[material];
-#ifndef GLINT_NO_GRATING
-    if (m.kind == MATERIAL_GRATING && tgrating_transmissive(m)) {
+    if (material_is(m, MATERIAL_GRATING) && tgrating_transmissive(m)) {
         if (!geometric_side_ok(ng, wo, wi, lobe_bits & 255u)) return mat4(0.0);
         LocalFrame f = local_frame(ns);
         // A non-delta lobe is pc-sampling's widened orders (bsdf/transmission_grating_pc.glsl).
@@ -483,7 +443,7 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
                                      grating_coat_or_air(m, lambda), to_local(f, wo), to_local(f, wi),
                                      lobe_bits & ~LOBE_DELTA_BIT, mode_ray_optics(), to_local(f, e1), var);
     }
-    if (m.kind == MATERIAL_GRATING) {
+    if (material_is(m, MATERIAL_GRATING)) {
         if (!geometric_side_ok(ng, wo, wi, lobe_bits & 255u)) return mat4(0.0);
         LocalFrame f = local_frame(ns);
         Grating gr = grating_at(m, p, f.t, f.b);
@@ -495,13 +455,12 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
         return grating_bsdf_mueller(m, gr, lambda, material_eta(m, lambda), to_local(f, wo), to_local(f, wi), lobe_bits,
                                     to_local(f, e1), mode_ray_optics());
     }
-#endif
-    if (m.kind == MATERIAL_BIREFRINGENT) {
+    if (material_is(m, MATERIAL_BIREFRINGENT)) {
         if (!geometric_side_ok(ng, wo, wi, lobe_bits & 255u)) return mat4(0.0);
         LocalFrame f = local_frame(ns);
         return biref_mueller(m, lambda, p, f, to_local(f, wo), to_local(f, wi), to_local(f, e1), lobe_bits & 255u);
     }
-    if (m.kind == MATERIAL_THIN_FILM) {
+    if (material_is(m, MATERIAL_THIN_FILM)) {
         uint lobe = lobe_bits & 255u;
         if (!geometric_side_ok(ng, wo, wi, lobe)) return mat4(0.0);
         LocalFrame f = local_frame(ns);
@@ -514,7 +473,7 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
         return film_mueller(m, lambda, to_local(f, wo), to_local(f, wi), lobe, mode_ray_optics(),
                             film_thickness_scale(m, m.table_offset, p));
     }
-    if (m.kind == MATERIAL_COATED_ROUGH && !coated_bare(m)) {
+    if (material_is(m, MATERIAL_COATED_ROUGH) && !coated_bare(m)) {
         if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION) || (lobe_bits & 255u) != LOBE_REFLECTION) return mat4(0.0);
         LocalFrame f = local_frame(ns);
         vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
@@ -529,7 +488,6 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
         vec3 sig = d_in == vec3(0.0) ? vec3(0.0) : rough_surface_sigma(eta, lambda, wi, wi_l.z, d_in, e1, f);
         return fresnel_lobe_mueller(coated_scatter_lobe(c, lambda, eta, wo_l, wi_l, sig));
     }
-#endif
     return fresnel_lobe_mueller(bsdf_lobe(material, lambda, ns, ng, wo, wi, lobe_bits, d_in, e1));
 }
 
@@ -537,54 +495,44 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
 // lobe (bsdf_pdf), or the pmf of a delta lobe (hero-wavelength MIS, docs/PHYSICS.md §2.2).
 float bsdf_lobe_density(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits) {
     if ((lobe_bits & LOBE_DELTA_BIT) == 0u) return bsdf_pdf(material, lambda, p, ns, ng, wo, wi);
-#ifdef GLINT_LAMBERTIAN_ONLY
-    return 0.0;
-#else
     GpuMaterial m = coated_or_bare(materials[material]);
     uint lobe = lobe_bits & 255u;
     LocalFrame f = local_frame(ns);
     vec3 wo_l = to_local(f, wo);
     vec2 eta = material_eta(m, lambda);
-    if (m.kind == MATERIAL_COATED_ROUGH) {
+    if (material_is(m, MATERIAL_COATED_ROUGH)) {
         Coated c = coated_at(m, lambda, 1.0);
         return mode_ray_optics() ? coated_classical_delta_pmf(c, lambda, wo_l) : 1.0 - coated_xi(c, lambda, wo_l);
     }
-    if (m.kind == MATERIAL_SMOOTH_DIELECTRIC) return smooth_dielectric_pmf(wo_l, eta.x, lobe);
-    if (m.kind == MATERIAL_SMOOTH_CONDUCTOR) return 1.0;
-#ifndef GLINT_NO_GRATING
-    if (m.kind == MATERIAL_GRATING && tgrating_transmissive(m)) {
+    if (material_is(m, MATERIAL_SMOOTH_DIELECTRIC)) return smooth_dielectric_pmf(wo_l, eta.x, lobe);
+    if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR)) return 1.0;
+    if (material_is(m, MATERIAL_GRATING) && tgrating_transmissive(m)) {
         return tgrating_bsdf_pmf(grating_at(m, p, f.t, f.b), lambda, eta.x, grating_coat_or_air(m, lambda), wo_l,
                                  lobe_bits, mode_ray_optics());
     }
-    if (m.kind == MATERIAL_GRATING) {
+    if (material_is(m, MATERIAL_GRATING)) {
         return grating_bsdf_pmf(m, grating_at(m, p, f.t, f.b), lambda, wo_l, lobe_bits, mode_ray_optics());
     }
-#endif
-    if (m.kind == MATERIAL_BIREFRINGENT) {
+    if (material_is(m, MATERIAL_BIREFRINGENT)) {
         float pr = biref_reflection_pmf(abs(wo_l.z), eta.x);
         return lobe == BIREF_LOBE_REFLECTION ? pr : 1.0 - pr;
     }
-    if (m.kind == MATERIAL_THIN_FILM) {
+    if (material_is(m, MATERIAL_THIN_FILM)) {
         float pr = film_reflection_pmf(m, lambda, wo_l, mode_ray_optics());
         return lobe == 0u ? pr : 1.0 - pr;
     }
     if (material_is_rough(m)) return hs_specular_pmf(m, lambda, eta, wo_l, lobe);
     return 0.0;
-#endif
 }
 
 // η_i/η_o = λ_med,o/λ_med,i across the recorded lobe at λ (1 for reflection) (§5.5).
 float bsdf_medium_ratio(uint material, float lambda, vec3 ng, vec3 wo, vec3 wi) {
-#ifdef GLINT_LAMBERTIAN_ONLY
-    return 1.0;
-#else
     if (dot(ng, wo) * dot(ng, wi) > 0.0) return 1.0;
     GpuMaterial m = materials[material];
-    if (m.kind == MATERIAL_THIN_FILM && (m.flags & MATERIAL_FILM_FREE_STANDING) != 0u) return 1.0;
-    if (m.kind == MATERIAL_BIREFRINGENT) return 1.0;  // air on both sides of the plate
+    if (material_is(m, MATERIAL_THIN_FILM) && (m.flags & MATERIAL_FILM_FREE_STANDING) != 0u) return 1.0;
+    if (material_is(m, MATERIAL_BIREFRINGENT)) return 1.0;  // air on both sides of the plate
     float n = spectrum_eval(m.ior_n_spectrum, lambda);
     // Dielectrics keep their front normal: ω on the front side lies in the exterior (η = 1).
     return dot(ng, wi) > 0.0 ? 1.0 / n : n;
-#endif
 }
 #endif

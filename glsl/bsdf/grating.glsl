@@ -70,14 +70,18 @@ struct Grating {
     GratingAxis a2;   // crossed grating when a2.period_um > 0
 };
 
-// Crossed (2D) orders are compiled only where GLINT_GRATING_CROSSED is defined (the GLSL test
-// kernel glsl/tests/grating.comp): no scene material is crossed yet, and the crossed order loops
-// and local arrays more than double the render kernels' cold lavapipe compile time.
+// Crossed (2D) orders exist only in pipelines specialized with SPEC_FEATURE_CROSSED_GRATING
+// (src/layout.rs) and in kernels that define GLINT_GRATING_CROSSED (glsl/tests/grating.comp):
+// the crossed order loops and local arrays more than double the render kernels' cold lavapipe
+// compile time.
+bool grating_crossed(Grating gr) {
 #ifdef GLINT_GRATING_CROSSED
-bool grating_crossed(Grating gr) { return gr.a2.period_um > 0.0; }
+    bool carried = true;
 #else
-bool grating_crossed(Grating gr) { return false; }
+    bool carried = (SPEC_FEATURES & SPEC_FEATURE_CROSSED_GRATING) != 0u;
 #endif
+    return carried && gr.a2.period_um > 0.0;
+}
 
 // The dispersive flag of §2.2: every order other than (0, 0) has a λ-dependent direction.
 bool grating_order_dispersive(ivec2 mn) { return mn.x != 0 || mn.y != 0; }

@@ -13,7 +13,7 @@
 // height (µm), duty, direction mode (u32: 0 along a direction, 1 radial), vector (xyz), coat
 // IOR spectrum (u32; read only when coated), then for a crossed grating the second axis: period,
 // height, profile, duty, cos and sin of its angle to the first (MATERIAL_GRATING_CROSSED; the
-// crossed orders are compiled only into the `*_crossed` kernels, GLINT_GRATING_CROSSED).
+// crossed orders exist only in pipelines specialized with SPEC_FEATURE_CROSSED_GRATING).
 #ifndef GLINT_GRATING_BSDF_GLSL
 #define GLINT_GRATING_BSDF_GLSL
 #include "bsdf/grating.glsl"

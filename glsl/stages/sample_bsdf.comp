@@ -1,7 +1,5 @@
 #version 460
 // @variant lambertian GLINT_LAMBERTIAN_ONLY
-// @variant crossed GLINT_GRATING_CROSSED
-// @variant nograting GLINT_NO_GRATING
 // Stage 3, sample BSDF (the sample stage, docs/PHYSICS.md §4): at the hero wavelength with a
 // scalar throughput. For each hit: pushes an emitter-hit connection, records the path
 // vertex (with its lobe and delta flag), pushes an NEE shadow ray at non-delta materials,
@@ -91,7 +89,7 @@ void main() {
     uint chain = PATH_CHAIN_NONE;
     if (manifold && ok && !delta) {
         chain = PATH_CHAIN_ANCHOR;
-    } else if (ok && delta && materials[s.material].kind == MATERIAL_SMOOTH_DIELECTRIC &&
+    } else if (ok && delta && material_is(materials[s.material], MATERIAL_SMOOTH_DIELECTRIC) &&
                (bs.lobe & 255u) == LOBE_TRANSMISSION) {
         // The solver's chain seen backward: first the light leaving the body (ω_o outside),
         // then entering it (ω_o inside).

@@ -1,10 +1,5 @@
 #version 460
 // @variant lambertian GLINT_LAMBERTIAN_ONLY
-// @variant nocoherence GLINT_NO_COHERENCE
-// @variant crossed GLINT_GRATING_CROSSED
-// @variant nocoherence_crossed GLINT_NO_COHERENCE GLINT_GRATING_CROSSED
-// @variant nograting GLINT_NO_GRATING
-// @variant nocoherence_nograting GLINT_NO_COHERENCE GLINT_NO_GRATING
 // Stage 5, the PLT solve (docs/PHYSICS.md §5). For each light connection: source a ray bundle at the
 // light (unpolarized Stokes vector, diffusivity D_eff, §5.3), then walk the recorded vertices
 // forward, light → camera (§5.4): propagate (area bundles), rotate S and D into the interaction
@@ -13,10 +8,12 @@
 // At the camera: rotate into the sensor frame, apply the optional polarizer, and accumulate S₀
 // with the spectral estimator of §2.2 (hero only, rotation rule, or emission sampling).
 //
-// Variants ("model no more than a scene needs"): `lambertian` (depolarizers only: scalar S₀, no
-// frames, no coherence), `nocoherence` (no D bookkeeping: chosen when the mode or the scene's
-// materials need none). The general kernel tracks D only on paths with a coherence-sensitive
-// vertex; tests/it/specialization.rs shows that the skipped work changes no pixel.
+// Specialization ("model no more than a scene needs", src/layout.rs SPEC_*): the pipeline
+// carries the scene's material kinds only (bsdf/bsdf.glsl material_is); depolarizers only give
+// scalar S₀ transport (no frames, no coherence); without SPEC_FEATURE_COHERENCE (the mode or
+// the scene's materials need no D) the D bookkeeping folds away. The general kernel tracks D
+// only on paths with a coherence-sensitive vertex; tests/it/specialization.rs shows that the
+// skipped work changes no pixel.
 #include "common/kernel.glsl"
 #include "common/math.glsl"
 #include "common/rng.glsl"
@@ -29,11 +26,8 @@
 #include "bsdf/bsdf.glsl"
 #include "plt/coherence.glsl"
 
-#if defined(GLINT_LAMBERTIAN_ONLY) || defined(GLINT_NO_COHERENCE)
-#define SOLVE_COHERENCE false
-#else
-#define SOLVE_COHERENCE ((GLOBALS.coherence_flags & COHERENCE_SOLVE) != 0u)
-#endif
+#define SOLVE_COHERENCE ((SPEC_FEATURES & SPEC_FEATURE_COHERENCE) != 0u && !scene_lambertian_only() && \
+                         (GLOBALS.coherence_flags & COHERENCE_SOLVE) != 0u)
 
 // The rotation rule of docs/PHYSICS.md §2.2: λ_j = 380 + ((λ₀ − 380 + 100 j) mod 400).
 float rotated_wavelength(float lambda0, uint j) {
@@ -89,19 +83,20 @@ PathModels path_models(uint slot, uint n, uint kind, vec3 wl) {
     pm.hero_mis = false;
     pm.coherence = false;
     pm.last_sensitive = false;
-#ifndef GLINT_LAMBERTIAN_ONLY
+    if (scene_lambertian_only()) return pm;
     bool classical = GLOBALS.mode == MODE_RAY_OPTICS;
     bool lambda_lobe = false;
     for (uint v = 0u; v < n; ++v) {
         uint mi = vertex_material(slot, v);
         GpuMaterial m = materials[mi];
         uint lobe = vertex_lobe(slot, v, n, kind, wl);
-        if ((material_is_rough(m) || m.kind == MATERIAL_COATED_ROUGH) && !classical) lambda_lobe = true;
+        if ((material_is_rough(m) || material_is(m, MATERIAL_COATED_ROUGH)) && !classical) lambda_lobe = true;
         // A transmissive grating's m = 0 transmission refracts like the smooth dielectric.
-        if ((m.kind == MATERIAL_SMOOTH_DIELECTRIC || m.kind == MATERIAL_THIN_FILM || m.kind == MATERIAL_GRATING) &&
+        if ((material_is(m, MATERIAL_SMOOTH_DIELECTRIC) || material_is(m, MATERIAL_THIN_FILM) ||
+             material_is(m, MATERIAL_GRATING)) &&
             (m.flags & MATERIAL_DISPERSIVE) != 0u && (lobe & 255u) == LOBE_TRANSMISSION) pm.hero_only = true;
         // Diffraction orders m ≠ 0 leave in a λ-dependent direction (§2.2), except in ray-optics.
-        if (m.kind == MATERIAL_GRATING && !classical && (lobe >> 16) != ((128u << 8) | 128u)) pm.hero_only = true;
+        if (material_is(m, MATERIAL_GRATING) && !classical && (lobe >> 16) != ((128u << 8) | 128u)) pm.hero_only = true;
         bool sensitive = bsdf_coherence_sensitive(mi, lobe);
         // A single film needs D too (bsdf_needs_d) but is not "sensitive": last_sensitive, and
         // with it the analytic sun integration, stays off.
@@ -117,7 +112,6 @@ PathModels path_models(uint slot, uint n, uint kind, vec3 wl) {
     } else if ((GLOBALS.coherence_flags & COHERENCE_TRACK_ALL) != 0u) {
         pm.coherence = true;
     }
-#endif
     return pm;
 }
 
@@ -225,12 +219,15 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
                 : (dv == anchor ? anchor_wi(slot, dv, kind, wl) : path_vertices[vertex_index(VERTEX_INCIDENT, dv, slot)].xyz);
         uint lobe = vertex_lobe(slot, dv, n, kind, wl);
         uint mi = floatBitsToUint(pos.w);
-#ifdef GLINT_LAMBERTIAN_ONLY
-        // Depolarizers only: S stays (S₀, 0, 0, 0), which frame rotations leave unchanged, and
-        // M = diag(f, 0, 0, 0): the same arithmetic on S₀ as the general kernel.
-        float f = lambertian_eval(spectrum_eval(materials[mi].albedo_spectrum, lambda), ns_lobe.xyz, ng, wo, wi);
-        S = vec4(f * S.x, 0.0, 0.0, 0.0) * abs(dot(ns_lobe.xyz, wi));
-#else
+        if (scene_lambertian_only()) {
+            // Depolarizers only: S stays (S₀, 0, 0, 0), which frame rotations leave unchanged,
+            // and M = diag(f, 0, 0, 0): the same arithmetic on S₀ as the general kernel.
+            float f = lambertian_eval(spectrum_eval(materials[mi].albedo_spectrum, lambda), ns_lobe.xyz, ng, wo, wi);
+            S = vec4(f * S.x, 0.0, 0.0, 0.0) * abs(dot(ns_lobe.xyz, wi));
+            prev = pos.xyz;
+            travel = wo;
+            continue;
+        }
         vec3 s_axis = interaction_s_axis(-wi, wo, x);
         vec3 d_in = vec3(0.0);
         if (track) {
@@ -265,7 +262,7 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
         if ((lobe & LOBE_DELTA_BIT) == 0u) S *= abs(dot(ns_lobe.xyz, wi));
         // 4. Transform D into the outgoing frame (§5.5): P for every lobe but the Lambertian reset.
         if (track) {
-            if (materials[mi].kind == MATERIAL_LAMBERTIAN) {
+            if (material_is(materials[mi], MATERIAL_LAMBERTIAN)) {
                 pending = true;
             } else {
                 mat2 P = coherence_transfer(-wi, wo, s_axis, ns_lobe.xyz);
@@ -273,7 +270,6 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
             }
         }
         x = s_axis;
-#endif
         prev = pos.xyz;
         travel = wo;
     }
@@ -282,9 +278,7 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
     vec3 right = GLOBALS.camera_right.xyz;
     vec3 x_cam = right - dot(right, travel) * travel;
     x_cam = dot(x_cam, x_cam) > 1e-12 ? normalize(x_cam) : perpendicular_axis(travel);
-#ifndef GLINT_LAMBERTIAN_ONLY
-    S = stokes_to_frame(S, x, x_cam, travel);
-#endif
+    if (!scene_lambertian_only()) S = stokes_to_frame(S, x, x_cam, travel);
     if ((GLOBALS.film_flags & FILM_POLARIZER) != 0u) S = linear_polarizer(GLOBALS.polarizer_angle) * S;
     return S;
 }

@@ -8,7 +8,7 @@ mod timestamps;
 
 pub use buffer::Buffer;
 pub use context::{list_devices, Context, DeviceInfo, DeviceSelector, GpuError};
-pub use pipeline::{Kernel, KernelSet};
+pub use pipeline::{Kernel, KernelKey, KernelSet, Specialization};
 pub use timestamps::TimestampPool;
 
 pub use ash::vk;

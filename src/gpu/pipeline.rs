@@ -3,7 +3,7 @@
 
 use super::buffer::Buffer;
 use super::context::{Context, Context_, GpuError};
-use crate::layout::{StagePush, BINDINGS, GRID_ROW};
+use crate::layout::{StagePush, BINDINGS, GRID_ROW, SPEC_ID_FEATURES, SPEC_ID_MATERIAL_KINDS};
 use ash::vk;
 use std::collections::HashMap;
 use std::io::Cursor;
@@ -15,12 +15,26 @@ pub struct Kernel {
     pub pipeline: vk::Pipeline,
 }
 
+/// The values of a kernel's specialization constants (src/layout.rs SPEC_*): the material kinds
+/// and features whose code its pipeline carries; the driver removes the rest when it creates
+/// the pipeline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Specialization {
+    /// Bit `1 << MATERIAL_*` per material kind.
+    pub material_kinds: u32,
+    /// `SPEC_FEATURE_*` bits.
+    pub features: u32,
+}
+
+/// A pipeline: a kernel's name and, if any, its specialization.
+pub type KernelKey<'a> = (&'a str, Option<Specialization>);
+
 /// The descriptor-set and pipeline layouts and every pipeline created so far, by kernel name:
 /// one per `Context`, shared by its `KernelSet`s and destroyed with the context.
 pub struct KernelStore {
     set_layout: vk::DescriptorSetLayout,
     pipeline_layout: vk::PipelineLayout,
-    pipelines: HashMap<String, Kernel>,
+    pipelines: HashMap<(String, Option<Specialization>), Kernel>,
 }
 
 impl KernelStore {
@@ -61,46 +75,51 @@ impl KernelStore {
 
     /// The pipeline of kernel `name` (see `kernels::KERNELS`), created on first use.
     fn get(&mut self, device: &ash::Device, name: &str) -> Result<Kernel, GpuError> {
-        if let Some(k) = self.pipelines.get(name) {
+        let key = (name.to_string(), None);
+        if let Some(k) = self.pipelines.get(&key) {
             return Ok(*k);
         }
         // One kernel: created on this thread (get_all spawns one per kernel).
-        let k = create_pipeline(device, self.pipeline_layout, name)?;
-        self.pipelines.insert(name.to_string(), k);
+        let k = create_pipeline(device, self.pipeline_layout, (name, None))?;
+        self.pipelines.insert(key, k);
         Ok(k)
     }
 
     /// The pipelines of `names`, creating the missing ones concurrently, one thread each: a
     /// software driver (lavapipe) compiles a pipeline on the calling thread, so a cold start
     /// with a large sample and solve kernel takes the longest one's time instead of the sum.
-    fn get_all(&mut self, device: &ash::Device, names: &[&str]) -> Result<Vec<Kernel>, GpuError> {
-        let mut missing: Vec<&str> = names
+    fn get_all(&mut self, device: &ash::Device, keys: &[KernelKey]) -> Result<Vec<Kernel>, GpuError> {
+        let owned = |(n, s): &KernelKey| (n.to_string(), *s);
+        let mut missing: Vec<KernelKey> = keys
             .iter()
             .copied()
-            .filter(|n| !self.pipelines.contains_key(*n))
+            .filter(|k| !self.pipelines.contains_key(&owned(k)))
             .collect();
-        missing.sort_unstable();
+        missing.sort_unstable_by_key(|(n, s)| (*n, s.map(|s| (s.material_kinds, s.features))));
         missing.dedup();
         let layout = self.pipeline_layout;
-        let created: Vec<(&str, Result<Kernel, GpuError>)> = std::thread::scope(|scope| {
+        let created: Vec<(KernelKey, Result<Kernel, GpuError>)> = std::thread::scope(|scope| {
             let jobs: Vec<_> = missing
                 .iter()
-                .map(|&name| (name, scope.spawn(move || create_pipeline(device, layout, name))))
+                .map(|&key| (key, scope.spawn(move || create_pipeline(device, layout, key))))
                 .collect();
             jobs.into_iter()
-                .map(|(name, job)| {
+                .map(|(key, job)| {
                     let r = job.join().unwrap_or_else(|_| {
-                        Err(GpuError(format!("create pipeline {name}: the compile thread panicked")))
+                        Err(GpuError(format!(
+                            "create pipeline {}: the compile thread panicked",
+                            key.0
+                        )))
                     });
-                    (name, r)
+                    (key, r)
                 })
                 .collect()
         });
         let mut first_error = None;
-        for (name, r) in created {
+        for (key, r) in created {
             match r {
                 Ok(k) => {
-                    self.pipelines.insert(name.to_string(), k);
+                    self.pipelines.insert(owned(&key), k);
                 }
                 Err(e) => {
                     first_error.get_or_insert(e);
@@ -110,7 +129,7 @@ impl KernelStore {
         if let Some(e) = first_error {
             return Err(e);
         }
-        Ok(names.iter().map(|n| self.pipelines[*n]).collect())
+        Ok(keys.iter().map(|k| self.pipelines[&owned(k)]).collect())
     }
 
     /// Destroys every pipeline and the layouts (the owning context is being dropped).
@@ -128,24 +147,48 @@ impl KernelStore {
     }
 }
 
-/// Creates the compute pipeline of kernel `name` with `layout` (`GLINT_KERNEL_TIMES` prints the
-/// compile time of each).
-fn create_pipeline(device: &ash::Device, layout: vk::PipelineLayout, name: &str) -> Result<Kernel, GpuError> {
+/// Creates the compute pipeline of kernel `name` with `layout` and specialization `spec`
+/// (`GLINT_KERNEL_TIMES` prints the creation time of each).
+fn create_pipeline(
+    device: &ash::Device,
+    layout: vk::PipelineLayout,
+    (name, spec): KernelKey,
+) -> Result<Kernel, GpuError> {
     let bytes = crate::kernels::spirv(name).ok_or_else(|| GpuError(format!("no kernel named {name}")))?;
     let code =
         ash::util::read_spv(&mut Cursor::new(bytes)).map_err(|e| GpuError(format!("{name}: bad SPIR-V: {e}")))?;
     let module = unsafe { device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }
         .ctx(&format!("create shader module {name}"))?;
     let entry = c"main";
-    let stage = vk::PipelineShaderStageCreateInfo::default()
+    let values = spec.map_or([0; 2], |s| [s.material_kinds, s.features]);
+    let map = [
+        vk::SpecializationMapEntry::default()
+            .constant_id(SPEC_ID_MATERIAL_KINDS)
+            .offset(0)
+            .size(4),
+        vk::SpecializationMapEntry::default()
+            .constant_id(SPEC_ID_FEATURES)
+            .offset(4)
+            .size(4),
+    ];
+    let data: Vec<u8> = values.iter().flat_map(|v| v.to_ne_bytes()).collect();
+    let spec_info = vk::SpecializationInfo::default().map_entries(&map).data(&data);
+    let mut stage = vk::PipelineShaderStageCreateInfo::default()
         .stage(vk::ShaderStageFlags::COMPUTE)
         .module(module)
         .name(entry);
+    if spec.is_some() {
+        stage = stage.specialization_info(&spec_info);
+    }
     let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout)];
     let t0 = std::time::Instant::now();
     let result = unsafe { device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) };
     if std::env::var_os("GLINT_KERNEL_TIMES").is_some() {
-        eprintln!("glint: pipeline {name}: {:.2} s", t0.elapsed().as_secs_f64());
+        let label = match spec {
+            Some(s) => format!("{name}[kinds={:#x},features={:#x}]", s.material_kinds, s.features),
+            None => name.to_string(),
+        };
+        eprintln!("glint: pipeline {label}: {:.2} s", t0.elapsed().as_secs_f64());
     }
     unsafe { device.destroy_shader_module(module, None) };
     let pipeline = result.map_err(|(_, e)| GpuError(format!("create pipeline {name}: {e}")))?[0];
@@ -208,13 +251,13 @@ impl KernelSet {
         s.get(&self.device, name)
     }
 
-    /// The pipelines of `names`, in order; the missing ones are compiled concurrently.
-    pub fn get_all(&mut self, names: &[&str]) -> Result<Vec<Kernel>, GpuError> {
+    /// The pipelines of `keys`, in order; the missing ones are compiled concurrently.
+    pub fn get_all(&mut self, keys: &[KernelKey]) -> Result<Vec<Kernel>, GpuError> {
         let mut s = self
             .store
             .lock()
             .map_err(|_| GpuError("kernel store lock poisoned".into()))?;
-        s.get_all(&self.device, names)
+        s.get_all(&self.device, keys)
     }
 
     /// Allocates a descriptor set with `buffers` at their bindings (the rest get a dummy).

@@ -212,8 +212,8 @@ pub fn render(
     })?;
     let wb = WaveBuffers::new(ctx, wave_size, max_depth)?;
     let mut ks = KernelSet::new(ctx)?;
-    let (sample_suffix, solve_suffix) = models.kernel_suffix(opts.general_kernels || opts.track_all_coherence);
-    let kernels = StageKernels::new(&mut ks, opts.bvh, sample_suffix, solve_suffix, lights.caster_count > 0)?;
+    let spec = models.specialization(opts.general_kernels || opts.track_all_coherence);
+    let kernels = StageKernels::new(&mut ks, opts.bvh, spec, lights.caster_count > 0)?;
     let mut binds = gscene.bindings();
     binds.extend(wb.bindings());
     binds.push((crate::layout::B::Film, &film));

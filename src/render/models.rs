@@ -3,22 +3,26 @@
 //! polarization are active, and how many wavelengths each path carries, with the reason for
 //! each choice (printed by `glint info SCENE`).
 
+use crate::gpu::Specialization;
+use crate::layout::{self, SPEC_ALL, SPEC_FEATURE_COHERENCE, SPEC_FEATURE_CROSSED_GRATING};
 use crate::scene::{MaterialKind, RenderMode, Scene};
 
 /// What one render computes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Models {
     pub mode: RenderMode,
-    /// Every material is a Lambertian depolarizer: scalar S₀ kernels (`*_lambertian`).
+    /// Every material is a Lambertian depolarizer: scalar S₀ kernels.
     pub lambertian_only: bool,
-    /// The solve tracks the bundle diffusivity D (kernel `solve`; otherwise `solve_nocoherence`).
+    /// Bit `1 << MATERIAL_*` per material kind whose code the sample and solve kernels carry.
+    pub material_kinds: u32,
+    /// The solve tracks the bundle diffusivity D (otherwise its bookkeeping is compiled out).
     pub coherence_solve: bool,
     /// Some vertex can polarize light, so Stokes vectors and frames are carried.
     pub polarization: bool,
-    /// Some material is a diffraction grating (otherwise the `*_nograting` kernels run).
+    /// Some material is a diffraction grating.
     pub gratings: bool,
-    /// Some grating is crossed: the `*_crossed` kernels (GLINT_GRATING_CROSSED) run, the only
-    /// ones with the 2D order loops.
+    /// Some grating is crossed: the kernels carry the 2D order loops
+    /// (SPEC_FEATURE_CROSSED_GRATING).
     pub crossed_gratings: bool,
     /// The manifold NEE stage runs (smooth dielectrics and distant lights, and the scene's
     /// `[render] manifold_nee` is not false).
@@ -32,30 +36,66 @@ pub struct Models {
 }
 
 impl Models {
-    /// The sample and solve kernel names for this choice (`general`: force the general kernels).
-    pub fn kernel_suffix(&self, general: bool) -> (&'static str, &'static str) {
-        if self.crossed_gratings {
-            // Required, even when the general kernels are asked for: they lack the 2D orders.
-            return (
-                "_crossed",
-                if self.coherence_solve {
-                    "_crossed"
-                } else {
-                    "_nocoherence_crossed"
-                },
-            );
-        }
+    /// The sample and solve kernels' specialization (`general`: every material kind, as the
+    /// tests that compare against the general kernels ask).
+    pub fn specialization(&self, general: bool) -> Specialization {
+        // Required even in the general kernels: the crossed order loops double their compile time.
+        let crossed = if self.crossed_gratings {
+            SPEC_FEATURE_CROSSED_GRATING
+        } else {
+            0
+        };
         if general {
-            return ("", "");
+            return Specialization {
+                material_kinds: SPEC_ALL,
+                features: SPEC_FEATURE_COHERENCE | crossed,
+            };
         }
-        match (self.lambertian_only, self.coherence_solve, self.gratings) {
-            (true, _, _) => ("_lambertian", "_lambertian"),
-            (false, false, false) => ("_nograting", "_nocoherence_nograting"),
-            (false, false, true) => ("", "_nocoherence"),
-            (false, true, false) => ("_nograting", "_nograting"),
-            (false, true, true) => ("", ""),
+        Specialization {
+            material_kinds: self.material_kinds,
+            features: crossed
+                | if self.coherence_solve {
+                    SPEC_FEATURE_COHERENCE
+                } else {
+                    0
+                },
         }
     }
+}
+
+/// The `type` name of each GPU material kind (`GpuMaterial::kind`, src/layout.rs MATERIAL_*).
+pub const MATERIAL_KIND_NAMES: [(u32, &str); 9] = [
+    (layout::MATERIAL_LAMBERTIAN, "lambertian"),
+    (layout::MATERIAL_SMOOTH_DIELECTRIC, "dielectric"),
+    (layout::MATERIAL_SMOOTH_CONDUCTOR, "conductor"),
+    (layout::MATERIAL_ROUGH_CONDUCTOR, "rough_conductor"),
+    (layout::MATERIAL_ROUGH_DIELECTRIC, "rough_dielectric"),
+    (layout::MATERIAL_THIN_FILM, "thin_film"),
+    (layout::MATERIAL_GRATING, "grating"),
+    (layout::MATERIAL_BIREFRINGENT, "birefringent"),
+    (layout::MATERIAL_COATED_ROUGH, "coated_rough"),
+];
+
+/// The material kinds whose code the kernels need for `scene`: each packed material's kind,
+/// and the rough conductor with a coated rough base (a bare one takes the rough conductor's
+/// branches, glsl/bsdf/bsdf.glsl `coated_or_bare`).
+pub fn material_kinds(scene: &Scene) -> u32 {
+    let mut bits = crate::render::gpu_scene::materials(scene)
+        .iter()
+        .fold(0u32, |b, m| b | 1 << m.kind);
+    if bits & (1 << layout::MATERIAL_COATED_ROUGH) != 0 {
+        bits |= 1 << layout::MATERIAL_ROUGH_CONDUCTOR;
+    }
+    bits
+}
+
+/// The names of the kinds in `bits` (MATERIAL_KIND_NAMES order).
+pub fn material_kind_names(bits: u32) -> Vec<&'static str> {
+    MATERIAL_KIND_NAMES
+        .iter()
+        .filter(|(k, _)| bits & (1 << k) != 0)
+        .map(|(_, n)| *n)
+        .collect()
 }
 
 /// Whether a material's lobe value depends on the bundle's coherence in `mode` (the
@@ -208,7 +248,7 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
     if lambertian_only {
         reasons.push(
             "polarization off: every material is a Lambertian depolarizer, so S stays (S₀, 0, 0, 0) and the \
-             scalar *_lambertian kernels run"
+             kernels transport the scalar S₀"
                 .into(),
         );
     } else {
@@ -343,19 +383,22 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
         .materials
         .iter()
         .any(|m| matches!(m.kind, MaterialKind::Grating { .. }));
-    if !gratings && !lambertian_only {
-        reasons.push("no grating: the *_nograting kernels leave the diffraction-order code out".into());
-    }
+    let material_kinds = material_kinds(scene);
+    reasons.push(format!(
+        "kernels specialized to the material kinds {}: the sample and solve pipelines carry no other kind's code",
+        material_kind_names(material_kinds).join(", ")
+    ));
     let crossed_gratings = scene
         .materials
         .iter()
         .any(|m| matches!(&m.kind, MaterialKind::Grating { grating, .. } if grating.crossed.is_some()));
     if crossed_gratings {
-        reasons.push("crossed grating: the *_crossed kernels carry the 2D order loops".into());
+        reasons.push("crossed grating: the kernels carry the 2D order loops".into());
     }
     Models {
         mode,
         lambertian_only,
+        material_kinds,
         gratings,
         crossed_gratings,
         manifold_nee,
@@ -383,14 +426,31 @@ pub fn describe(models: &Models) -> String {
     for (l, w) in &models.wavelengths {
         s.push_str(&format!("  {l}: {w}\n"));
     }
-    let (sample, solve) = models.kernel_suffix(false);
+    let spec = models.specialization(false);
     let manifold = if models.manifold_nee {
         ", stages_manifold_nee"
     } else {
         ""
     };
+    let mut features = Vec::new();
+    if spec.features & SPEC_FEATURE_COHERENCE != 0 {
+        features.push("coherence");
+    }
+    if spec.features & SPEC_FEATURE_CROSSED_GRATING != 0 {
+        features.push("crossed gratings");
+    }
+    let (sample, solve) = crate::wavefront::material_kernels(spec);
     s.push_str(&format!(
-        "kernels: stages_sample_bsdf{sample}{manifold}, stages_solve{solve}\nwhy:\n"
+        "kernels: {sample}{manifold}, {solve}\nspecialization: material kinds {} (constant {:#x}); \
+         features {} (constant {:#x})\nwhy:\n",
+        material_kind_names(spec.material_kinds).join(", "),
+        spec.material_kinds,
+        if features.is_empty() {
+            "none".to_string()
+        } else {
+            features.join(", ")
+        },
+        spec.features
     ));
     for r in &models.reasons {
         s.push_str(&format!("  - {r}\n"));

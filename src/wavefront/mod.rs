@@ -178,34 +178,48 @@ pub struct StageKernels {
     pub manifold: Option<Kernel>,
 }
 
+/// The sample and solve kernels for `spec`: the Lambertian-only kinds have a build-time
+/// variant (src/layout.rs glsl_header), every other set specializes the general kernels.
+pub fn material_kernels(spec: crate::gpu::Specialization) -> (&'static str, &'static str) {
+    if spec.material_kinds == 1 << crate::layout::MATERIAL_LAMBERTIAN {
+        ("stages_sample_bsdf_lambertian", "stages_solve_lambertian")
+    } else {
+        (STAGES[2], STAGES[4])
+    }
+}
+
 impl StageKernels {
     /// The stage pipelines: the traversal kernels in the variant of the BVH layout, and the
-    /// sample and solve kernels in the variants model selection chose (render::models:
-    /// `""`, `"_lambertian"`, `"_nocoherence"`, `"_nograting"`, `"_nocoherence_nograting"`,
-    /// `"_crossed"`, `"_nocoherence_crossed"`).
+    /// sample and solve kernels with specialization `spec` (render::models chooses it: the
+    /// scene's material kinds and features).
     pub fn new(
         ks: &mut KernelSet,
         bvh: crate::scene::bvh::BvhLayout,
-        sample_suffix: &str,
-        solve_suffix: &str,
+        spec: crate::gpu::Specialization,
         manifold: bool,
     ) -> Result<Self, GpuError> {
         let variant = |name: &str| match bvh {
             crate::scene::bvh::BvhLayout::Cwbvh => name.to_string(),
             crate::scene::bvh::BvhLayout::Bvh2 => format!("{name}_bvh2"),
         };
+        let (sample, solve) = material_kernels(spec);
         let names = [
             STAGES[0].to_string(),
             variant(STAGES[1]),
-            format!("{}{sample_suffix}", STAGES[2]),
+            sample.to_string(),
             variant(STAGES[3]),
-            format!("{}{solve_suffix}", STAGES[4]),
+            solve.to_string(),
             STAGES[5].to_string(),
             STAGES[6].to_string(),
             variant(MANIFOLD_STAGE),
         ];
-        let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-        let k = ks.get_all(&refs[..names.len() - 1 + manifold as usize])?;
+        // Only the sample and solve kernels branch on material kinds.
+        let keys: Vec<crate::gpu::KernelKey> = names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.as_str(), (i == 2 || i == 4).then_some(spec)))
+            .collect();
+        let k = ks.get_all(&keys[..names.len() - 1 + manifold as usize])?;
         Ok(StageKernels {
             generate: k[0],
             intersect: k[1],

@@ -343,7 +343,9 @@ fn info_prints_the_models_and_why() {
         "mode: sample-solve",
         "polarization: on",
         "coherence solve: on",
-        "kernels: stages_sample_bsdf_nograting, stages_solve_nograting",
+        "kernels: stages_sample_bsdf, stages_solve",
+        "specialization: material kinds lambertian, rough_conductor (constant 0x9)",
+        "features coherence (constant 0x1)",
         "hero-wavelength MIS",
         "why:",
     ] {
@@ -351,14 +353,16 @@ fn info_prints_the_models_and_why() {
     }
     let coherent = info("rough_metals.toml", Some("coherent"));
     assert!(
-        coherent.contains("coherence solve: off") && coherent.contains("stages_solve_nocoherence"),
+        coherent.contains("coherence solve: off") && coherent.contains("features none (constant 0x0)"),
         "{coherent}"
     );
     let rays = info("rough_metals.toml", Some("ray-optics"));
     assert!(rays.contains("Beckmann microfacet"), "{rays}");
     let cornell = info("cornell.toml", None);
     assert!(
-        cornell.contains("polarization: off") && cornell.contains("stages_solve_lambertian"),
+        cornell.contains("polarization: off")
+            && cornell.contains("stages_solve_lambertian")
+            && cornell.contains("material kinds lambertian (constant 0x1)"),
         "{cornell}"
     );
 }

@@ -1,6 +1,6 @@
 //! Crossed (2D) gratings as a scene material (`crossed = { … }`, docs/PHYSICS.md §6.6: separable
-//! e_mn = e_m e_n, orders from the vector grating equation with both axes; the `*_crossed`
-//! kernels). Under a small sun at normal incidence a camera at the direction of order (0, 1) or
+//! e_mn = e_m e_n, orders from the vector grating equation with both axes; kernels specialized
+//! with SPEC_FEATURE_CROSSED_GRATING). Under a small sun at normal incidence a camera at the direction of order (0, 1) or
 //! (1, 1) at 550 nm sees that order's green, in every diffracting mode; the same grating without
 //! its second axis is dark there; bad input names the field.
 use crate::common;

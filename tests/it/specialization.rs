@@ -118,15 +118,23 @@ const MIXED_SCENE: &str = r#"
 "#;
 
 /// With only non-diffractive materials (smooth dielectrics, a conductor, Lambertian) the
-/// coherence solve reproduces the previous polarimetric transport exactly: the
-/// solve_nocoherence kernel (no D bookkeeping) and the general solve tracking D on every path
-/// give bit-identical images.
+/// coherence solve reproduces the previous polarimetric transport exactly: the kernels
+/// specialized to those kinds without D bookkeeping and the general solve tracking D on every
+/// path give bit-identical images.
 #[test]
 fn coherence_bookkeeping_changes_no_pixel_without_diffractive_materials() {
     let s = common::scene(MIXED_SCENE);
     let m = glint::render::models::choose(&s, glint::scene::RenderMode::SampleSolve);
     assert!(!m.coherence_solve && m.polarization);
-    assert_eq!(m.kernel_suffix(false), ("_nograting", "_nocoherence_nograting"));
+    let spec = m.specialization(false);
+    use glint::layout::*;
+    let kinds = [
+        MATERIAL_LAMBERTIAN,
+        MATERIAL_SMOOTH_DIELECTRIC,
+        MATERIAL_SMOOTH_CONDUCTOR,
+    ];
+    assert_eq!(spec.material_kinds, kinds.iter().fold(0, |b, k| b | 1 << k));
+    assert_eq!(spec.features, 0, "no coherence bookkeeping, no crossed gratings");
     let (a, b) = coherence_tracking_pair(&s);
     assert_eq!(a, b, "D bookkeeping changed pixels");
     common::assert_no_validation_errors();
@@ -149,5 +157,64 @@ fn skipping_coherence_on_insensitive_paths_changes_no_pixel() {
         a, b,
         "skipping D on paths without a coherence-sensitive vertex changed pixels"
     );
+    common::assert_no_validation_errors();
+}
+
+/// Kernels specialized to a scene's material kinds (the grating, film, slab and coated rough
+/// branches kept, the others folded away) give the general kernels' pixels in every mode.
+#[test]
+fn kind_specialized_kernels_match_the_general_ones() {
+    let text = MIXED_SCENE
+        .replace(
+            "name = \"glass\"\n    type = \"dielectric\"\n    ior = \"bk7\"",
+            "name = \"glass\"\n    type = \"grating\"\n    ior = \"al\"\n    profile = \"sinusoidal\"\n    \
+             period = 1.6\n    height = 0.1\n    direction = [1, 0, 0]",
+        )
+        .replace(
+            "name = \"water\"\n    type = \"dielectric\"\n    ior = 1.33",
+            "name = \"water\"\n    type = \"thin_film\"\n    layers = [{ thickness = 350.0, ior = 1.33 }]",
+        )
+        .replace(
+            "name = \"gold\"\n    type = \"conductor\"\n    ior = \"au\"",
+            "name = \"gold\"\n    type = \"coated_rough\"\n    ior = \"au\"\n    sigma_h = 0.05\n    \
+             psd = { type = \"gaussian\", correlation_length = 2.0 }\n    layers = [{ thickness = 300.0, ior = 1.45 }]",
+        );
+    let s = common::scene(&text);
+    let ctx = common::context();
+    use glint::layout::*;
+    let want = [
+        MATERIAL_LAMBERTIAN,
+        MATERIAL_GRATING,
+        MATERIAL_THIN_FILM,
+        MATERIAL_COATED_ROUGH,
+        MATERIAL_ROUGH_CONDUCTOR,
+    ];
+    for mode in [
+        glint::scene::RenderMode::SampleSolve,
+        glint::scene::RenderMode::PcSampling,
+        glint::scene::RenderMode::RayOptics,
+    ] {
+        let m = glint::render::models::choose(&s, mode);
+        assert_eq!(
+            m.specialization(false).material_kinds,
+            want.iter().fold(0, |b, k| b | 1 << k)
+        );
+        let run = |general: bool| {
+            let mut o = RenderOptions::from_scene(&s);
+            o.mode = mode;
+            o.spp = 2;
+            o.max_depth = 4;
+            o.stokes = true;
+            o.general_kernels = general;
+            let r = render(&ctx, &s, &o, Hooks::default()).unwrap();
+            assert!(r.xyz.iter().any(|p| p[1] > 0.0));
+            image_bits(&r)
+        };
+        assert_eq!(
+            run(false),
+            run(true),
+            "{mode:?}: specialized and general kernels differ"
+        );
+    }
     common::assert_no_validation_errors();
 }
