@@ -26,6 +26,8 @@ pub const QUEUE_COUNT: u32 = 6;
 pub const COUNTER_DROPPED: u32 = 6;
 /// Entries in `queue_counters`.
 pub const COUNTER_SLOTS: u32 = 8;
+/// vec4 fields per path vertex in `path_vertices` (glsl/common/queues.glsl VERTEX_*).
+pub const VERTEX_FIELDS: u32 = 6;
 /// Statistics channels per bounce in `queue_stats`: rays in, hits, shadow rays, solve
 /// connections, rays out.
 pub const STATS_PER_BOUNCE: u32 = 5;
@@ -146,6 +148,9 @@ pub const COHERENCE_SOLVE: u32 = 1;
 /// Track D on every path, even those without a coherence-sensitive vertex (tests only: the
 /// skipped bookkeeping must change no pixel).
 pub const COHERENCE_TRACK_ALL: u32 = 2;
+/// The solve walks the Lambertian prefix too instead of using its product (tests only:
+/// glsl/stages/solve.comp `connection_prefix`).
+pub const SOLVE_WHOLE_PATH: u32 = 4;
 
 /// Specialization constants (Vulkan `constant_id`) of the sample and solve kernels: each
 /// pipeline carries only the code of the material kinds and features its render uses, and the
@@ -413,7 +418,7 @@ bindings! {
     PathScalars = "path_scalars" : "vec4", 16, "λ₀ (nm), path factor Π 1/(pdf rr), last bsdf pdf, RR throughput";
     PathContribution = "path_contribution" : "vec4", 16, "[XYZ hits+escapes | XYZ NEE | Stokes hits | Stokes NEE | XYZ manifold NEE | Stokes manifold NEE][wave]";
     // --- path-vertex buffer (docs/PHYSICS.md §4) ---
-    PathVertices = "path_vertices" : "vec4", 16, "[field][depth][slot]: position+material, shading normal, geometric normal, ω_o, ω_i+pdf";
+    PathVertices = "path_vertices" : "vec4", 16, "[field][depth][slot]: position+material, shading normal, geometric normal+Lambertian prefix length, ω_o, ω_i+pdf, Lambertian prefix product";
     // --- film ---
     Film = "film" : "vec4", 16, "XYZ sum per pixel (xyz), sample count (w)";
     FilmStokes = "film_stokes" : "vec4", 16, "Stokes S0..S3 sum per pixel (luminance-weighted, Y)";
@@ -496,6 +501,7 @@ pub fn glsl_header() -> String {
         ("QUEUE_COUNT", QUEUE_COUNT),
         ("COUNTER_DROPPED", COUNTER_DROPPED),
         ("STATS_PER_BOUNCE", STATS_PER_BOUNCE),
+        ("VERTEX_FIELDS", VERTEX_FIELDS),
         ("CONNECT_NEE", CONNECT_NEE),
         ("CONNECT_EMITTER_HIT", CONNECT_EMITTER_HIT),
         ("CONNECT_ESCAPE", CONNECT_ESCAPE),
@@ -550,6 +556,7 @@ pub fn glsl_header() -> String {
         ("MODE_RAY_OPTICS", MODE_RAY_OPTICS),
         ("COHERENCE_SOLVE", COHERENCE_SOLVE),
         ("COHERENCE_TRACK_ALL", COHERENCE_TRACK_ALL),
+        ("SOLVE_WHOLE_PATH", SOLVE_WHOLE_PATH),
         ("SPEC_FEATURE_COHERENCE", SPEC_FEATURE_COHERENCE),
         ("SPEC_FEATURE_CROSSED_GRATING", SPEC_FEATURE_CROSSED_GRATING),
         ("FILM_POLARIZER", FILM_POLARIZER),

@@ -1,19 +1,24 @@
 #!/usr/bin/env bash
-# Per-BSDF cost in the sample and solve stages relative to a Lambertian (issue 5's report):
+# Per-BSDF cost in the sample and solve stages relative to a Lambertian:
 # one sphere that fills the view, made of each material in turn, under a 1° sun and a
 # constant sky, profiled with `glint profile` (timestamp queries around every dispatch) in one
 # run. Prints, per material: sample-BSDF µs per hit, solve µs per connection, both also as a
 # ratio to the Lambertian sphere, and the whole frame's Msamples/s.
-# The Lambertian sphere runs the Lambertian-only kernels (that is what glint picks for it);
-# GLINT_GENERAL_KERNELS=1 is not exposed, so the ratio includes the specialisation.
+# Each sphere runs the kernels specialized to its material kind (the Lambertian one the
+# Lambertian-only build-time variant): that is what glint picks for it.
 # Usage: tools/bench_materials.sh [MODE]   (default sample-solve). Needs python3 for the table.
 # BENCH_ONLY (space-separated names) restricts the run; GLINT_BENCH_EXTRA adds materials.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export LP_NUM_THREADS=${LP_NUM_THREADS:-2}
 mode=${1:-sample-solve}
-cargo build --release -q
-G=target/release/glint
+# GLINT=path/to/glint profiles another build (e.g. one of an earlier commit) for a before/after.
+if [ -n "${GLINT:-}" ]; then
+  G=$GLINT
+else
+  cargo build --release -q
+  G=target/release/glint
+fi
 out=${BENCH_OUT:-/tmp/glint-bench-materials}
 mkdir -p "$out"
 declare -A M

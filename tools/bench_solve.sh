@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The solve-stage figures of issue 4, measured in one run (lavapipe): per-stage GPU time shares
+# The solve-stage figures, measured in one run (lavapipe): per-stage GPU time shares
 # and the solve's cost per connection at each bounce (its cost against path depth) in each
 # render mode on scenes/rough_metals.toml, the Lambertian Cornell box for comparison, and the
 # variance ratio coherent / sample-solve of tests/it/modes.rs.

@@ -1,4 +1,4 @@
-// Spatially varying film thickness (issue 5, docs/PHYSICS.md §6.5 [A]): every layer thickness of a
+// Spatially varying film thickness (docs/PHYSICS.md §6.5 [A]): every layer thickness of a
 // film is scaled by s(p) = max(0, 1 + a · fbm(p / L)) at the world-space hit position p (m),
 // a = amplitude, L = scale (stored as 1/L in 1/m), fbm = fractal sum of 3D value noise.
 // The CPU reference is src/bsdf_tables/thickness_noise.rs; both use the same integer hash and

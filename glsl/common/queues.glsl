@@ -65,6 +65,10 @@ uvec4 solve_info_at(uint j) { return floatBitsToUint(solve_data[2u * SOLVE_CAPAC
 #define VERTEX_GEOMETRIC_NORMAL 2u
 #define VERTEX_OUTGOING 3u
 #define VERTEX_INCIDENT 4u
+// The vertex's Lambertian prefix (docs/PHYSICS.md §5.4 "Lambertian prefix"): vertices
+// 0..m−1 are Lambertian, m ≤ the vertex's depth (GEOMETRIC_NORMAL.w, uint bits), and this
+// field holds Q_m = Π_{v<m} f_v |cos θ_i,v| at the four rotated wavelengths of λ₀.
+#define VERTEX_PREFIX 5u
 uint vertex_index(uint field, uint depth, uint slot) {
     return (field * GLOBALS.max_depth + depth) * WAVE + slot;
 }

@@ -22,4 +22,9 @@ vec3 cmf_eval(float lambda_nm) {
 // Hero wavelength λ₀ ~ U[380, 780] nm (docs/PHYSICS.md §2.1); p_u = 1/400 per nm.
 float sample_hero_wavelength(float u) { return LAMBDA_MIN + (LAMBDA_MAX - LAMBDA_MIN) * u; }
 #define HERO_PDF (1.0 / (LAMBDA_MAX - LAMBDA_MIN))
+
+// The rotation rule of docs/PHYSICS.md §2.2: λ_j = 380 + ((λ₀ − 380 + 100 j) mod 400).
+float rotated_wavelength(float lambda0, uint j) {
+    return LAMBDA_MIN + mod(lambda0 - LAMBDA_MIN + 100.0 * float(j), LAMBDA_MAX - LAMBDA_MIN);
+}
 #endif

@@ -37,7 +37,8 @@ uint caster_search(uint light, float u, out float pmf) {
 void write_vertex(uint v, uint slot, Surface s, vec3 wo, vec3 wi) {
     path_vertices[vertex_index(VERTEX_POSITION, v, slot)] = vec4(s.position, uintBitsToFloat(s.material));
     path_vertices[vertex_index(VERTEX_SHADING_NORMAL, v, slot)] = vec4(s.ns, uintBitsToFloat(LOBE_TRANSMISSION | LOBE_DELTA_BIT));
-    path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, v, slot)] = vec4(s.ng, 0.0);
+    // .w: the Lambertian prefix length that the sample stage wrote ahead (sample_bsdf.comp).
+    path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, v, slot)].xyz = s.ng;
     path_vertices[vertex_index(VERTEX_OUTGOING, v, slot)] = vec4(wo, 0.0);
     path_vertices[vertex_index(VERTEX_INCIDENT, v, slot)] = vec4(wi, 0.0);
 }

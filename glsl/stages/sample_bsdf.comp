@@ -97,13 +97,38 @@ void main() {
         if ((st.w == PATH_CHAIN_ANCHOR && outside) || (st.w == PATH_CHAIN_ANCHOR + 1u && !outside)) chain = st.w + 1u;
     }
 
+    // The Lambertian prefix of vertex b (docs/PHYSICS.md §5.4), written ahead by bounce b−1.
+    uint prefix_len = 0u;
+    vec4 prefix = vec4(1.0);
+    if (b > 0u) {
+        prefix_len = floatBitsToUint(path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)].w);
+        prefix = path_vertices[vertex_index(VERTEX_PREFIX, b, slot)];
+    } else {
+        path_vertices[vertex_index(VERTEX_PREFIX, b, slot)] = prefix;
+    }
     path_vertices[vertex_index(VERTEX_POSITION, b, slot)] = vec4(s.position, uintBitsToFloat(s.material));
     path_vertices[vertex_index(VERTEX_SHADING_NORMAL, b, slot)] = vec4(ns, uintBitsToFloat(bs.lobe));
-    path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)] = vec4(ng, 0.0);
+    path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)] = vec4(ng, uintBitsToFloat(prefix_len));
     path_vertices[vertex_index(VERTEX_OUTGOING, b, slot)] = vec4(wo, 0.0);
     path_vertices[vertex_index(VERTEX_INCIDENT, b, slot)] = vec4(bs.wi, ok ? bs.pdf : 0.0);
     path_state[slot] = uvec4(rng, st.y, b + 1u, chain);
     if (!ok) return;
+    // Vertex b+1's Lambertian prefix: this one's, times this vertex's factor at λ₀ and the rotated
+    // wavelengths when the prefix reaches it and it is Lambertian (the solve's arithmetic, with
+    // the recorded ns, ng, ω_o, ω_i). manifold_nee.comp leaves the fields alone.
+    if (b + 1u < GLOBALS.max_depth) {
+        GpuMaterial m = materials[s.material];
+        if (prefix_len == b && material_is(m, MATERIAL_LAMBERTIAN)) {
+            float cos_i = abs(dot(ns, bs.wi));
+            for (uint j = 0u; j < 4u; ++j) {
+                float lj = j == 0u ? lambda : rotated_wavelength(lambda, j);
+                prefix[j] *= lambertian_eval(spectrum_eval(m.albedo_spectrum, lj), ns, ng, wo, bs.wi) * cos_i;
+            }
+            prefix_len = b + 1u;
+        }
+        path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b + 1u, slot)].w = uintBitsToFloat(prefix_len);
+        path_vertices[vertex_index(VERTEX_PREFIX, b + 1u, slot)] = prefix;
+    }
     float beta = sc.w * bs.weight;
     float factor = sc.y / bs.pdf;
     if (b + 1u >= GLOBALS.rr_start_depth) {

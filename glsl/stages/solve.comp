@@ -29,11 +29,6 @@
 #define SOLVE_COHERENCE ((SPEC_FEATURES & SPEC_FEATURE_COHERENCE) != 0u && !scene_lambertian_only() && \
                          (GLOBALS.coherence_flags & COHERENCE_SOLVE) != 0u)
 
-// The rotation rule of docs/PHYSICS.md §2.2: λ_j = 380 + ((λ₀ − 380 + 100 j) mod 400).
-float rotated_wavelength(float lambda0, uint j) {
-    return LAMBDA_MIN + mod(lambda0 - LAMBDA_MIN + 100.0 * float(j), LAMBDA_MAX - LAMBDA_MIN);
-}
-
 // The vertex where a light connection leaves the sampled path (its lobe is chosen by the
 // connection, not recorded): the last one for NEE, the one before the chain for manifold NEE;
 // none (n) for hits and escapes.
@@ -77,7 +72,27 @@ struct PathModels {
     bool last_sensitive;  // the vertex nearest the light is coherence-sensitive
 };
 
-PathModels path_models(uint slot, uint n, uint kind, vec3 wl) {
+// The connection's Lambertian prefix (docs/PHYSICS.md §5.4): vertices 0..m−1 are Lambertian and
+// q holds Q_m at the rotated wavelengths; read at the anchor (manifold NEE: the chain after it is
+// the manifold stage's), else at the last vertex. None (m = 0) without vertices.
+struct Prefix {
+    uint m;
+    vec4 q;
+};
+
+Prefix connection_prefix(uint slot, uint n, uint kind) {
+    Prefix p;
+    p.m = 0u;
+    p.q = vec4(1.0);
+    if (n == 0u || (GLOBALS.coherence_flags & SOLVE_WHOLE_PATH) != 0u) return p;
+    uint a = kind == CONNECT_MANIFOLD ? connection_anchor(n, kind) : n - 1u;
+    p.m = floatBitsToUint(path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, a, slot)].w);
+    p.q = path_vertices[vertex_index(VERTEX_PREFIX, a, slot)];
+    return p;
+}
+
+// Vertices below `first` are Lambertian: they change none of the path's models.
+PathModels path_models(uint slot, uint n, uint kind, vec3 wl, uint first) {
     PathModels pm;
     pm.hero_only = GLOBALS.mode == MODE_COHERENT || GLOBALS.mode == MODE_PC_SAMPLING;
     pm.hero_mis = false;
@@ -86,7 +101,7 @@ PathModels path_models(uint slot, uint n, uint kind, vec3 wl) {
     if (scene_lambertian_only()) return pm;
     bool classical = GLOBALS.mode == MODE_RAY_OPTICS;
     bool lambda_lobe = false;
-    for (uint v = 0u; v < n; ++v) {
+    for (uint v = first; v < n; ++v) {
         uint mi = vertex_material(slot, v);
         GpuMaterial m = materials[mi];
         uint lobe = vertex_lobe(slot, v, n, kind, wl);
@@ -189,12 +204,15 @@ Bundle source_bundle(uint ref, vec3 wl, vec4 w, PathModels pm) {
 }
 
 // Stokes vector arriving at the camera (image frame, after the polarizer) at wavelength λ for
-// the source value `value` (emission × MIS × path factor) and the bundle `bun`. With `densities`
-// (hero-wavelength MIS) it also returns the sample stage's densities at λ: log Π p_v over the
-// vertices before the last (log_prefix), and the last vertex's density of the connection
-// direction (p_last), and then walks the whole path even where S vanishes.
+// the source value `value` (emission × MIS × path factor) and the bundle `bun`. The walk stops
+// at vertex `first`: the Lambertian vertices below it leave S₀ × q (their prefix product at λ,
+// 1 for first = 0) and no polarization. With `densities` (hero-wavelength MIS) it also returns
+// the sample stage's densities at λ: log Π p_v over the walked vertices before the last
+// (log_prefix; the Lambertian prefix's do not depend on λ and cancel in the MIS weight), and
+// the last vertex's density of the connection direction (p_last), and then walks the whole
+// path even where S vanishes.
 vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, float lambda, bool track,
-               bool densities, out float log_prefix, out float p_last) {
+               bool densities, uint first, float q, out float log_prefix, out float p_last) {
     log_prefix = 0.0;
     p_last = 0.0;
     vec4 S = vec4(value, 0.0, 0.0, 0.0);
@@ -208,7 +226,7 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
     // Hero-wavelength MIS densities: the sampled vertices before the anchor (manifold NEE's
     // chain is solved, not sampled), else all before the last.
     uint prefix_end = kind == CONNECT_MANIFOLD ? anchor : n - 1u;
-    for (int v = int(n) - 1; v >= 0 && (S.x != 0.0 || densities); --v) {
+    for (int v = int(n) - 1; v >= int(first) && (S.x != 0.0 || densities); --v) {
         uint dv = uint(v);
         vec4 pos = path_vertices[vertex_index(VERTEX_POSITION, dv, slot)];
         vec4 ns_lobe = path_vertices[vertex_index(VERTEX_SHADING_NORMAL, dv, slot)];
@@ -274,11 +292,16 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
         travel = wo;
     }
 
-    // Sensor frame: x̂ = the image's right axis (ŷ = travel × x̂ is the image's up).
-    vec3 right = GLOBALS.camera_right.xyz;
-    vec3 x_cam = right - dot(right, travel) * travel;
-    x_cam = dot(x_cam, x_cam) > 1e-12 ? normalize(x_cam) : perpendicular_axis(travel);
-    if (!scene_lambertian_only()) S = stokes_to_frame(S, x, x_cam, travel);
+    if (first > 0u) {
+        // Through the Lambertian prefix: S₀ only, which no frame rotation changes.
+        S = vec4(S.x * q, 0.0, 0.0, 0.0);
+    } else if (!scene_lambertian_only()) {
+        // Sensor frame: x̂ = the image's right axis (ŷ = travel × x̂ is the image's up).
+        vec3 right = GLOBALS.camera_right.xyz;
+        vec3 x_cam = right - dot(right, travel) * travel;
+        x_cam = dot(x_cam, x_cam) > 1e-12 ? normalize(x_cam) : perpendicular_axis(travel);
+        S = stokes_to_frame(S, x, x_cam, travel);
+    }
     if ((GLOBALS.film_flags & FILM_POLARIZER) != 0u) S = linear_polarizer(GLOBALS.polarizer_angle) * S;
     return S;
 }
@@ -298,7 +321,7 @@ vec4 stokes_sum;
 //   emission sampling: F̂ = Σ_s g(λ_s) / (p_u + 3 p_e(λ_s)), λ₁..λ₃ ~ p_e;
 //   rotation rule:     F̂ = ¼ Σ_s g(λ_s) / p_u;   hero only: F̂ = g(λ₀) / p_u.
 void contribute(uint slot, uint n, uint kind, uint ref, vec3 wl, vec4 dir_factor, vec4 w, PathModels pm,
-                float lambda0, uint rng) {
+                Prefix pre, float lambda0, uint rng) {
     bool integrated = distant_integrated(ref, pm);
     if (integrated && kind != CONNECT_NEE) return;
     Bundle bun = source_bundle(ref, wl, w, pm);
@@ -330,7 +353,11 @@ void contribute(uint slot, uint n, uint kind, uint ref, vec3 wl, vec4 dir_factor
             continue;
         }
         float lp, pl;
-        vec4 S = transport(slot, n, kind, wl, bun, value, lambda, pm.coherence, pm.hero_mis, lp, pl) * weight;
+        // The prefix holds the rotated wavelengths: emission-sampled ones walk the whole path.
+        bool rotated = j == 0u || cdf == EMISSION_CDF_NONE;
+        vec4 S = transport(slot, n, kind, wl, bun, value, lambda, pm.coherence, pm.hero_mis, rotated ? pre.m : 0u,
+                           pre.q[j], lp, pl) *
+                 weight;
         if (pm.hero_mis) {
             if (j == 0u) {
                 log_prefix0 = lp;
@@ -364,7 +391,8 @@ void main() {
     uint slot = info.x, n = info.y, ref = info.z, kind = info.w;
     float lambda0 = path_scalars[slot].x;
     vec3 wl = dir_factor.xyz;
-    PathModels pm = path_models(slot, n, kind, wl);
+    Prefix pre = connection_prefix(slot, n, kind);
+    PathModels pm = path_models(slot, n, kind, wl, pre.m);
     // Per-connection random numbers from the connection's identity (pixel, pass, depth, kind),
     // so renders are deterministic whatever the order of the solve queue.
     uint rng = rng_seed(path_state[slot].y, push.sample_index, pcg_hash(GLOBALS.seed ^ (n * 4u + kind) * 2654435761u));
@@ -389,7 +417,7 @@ void main() {
             // w.z = 1: manifold NEE already connects this chain to the distant lights.
             seen = tl.w < 1.0 && dot(wl, tl.xyz) >= tl.w && w.z == 0.0;
         }
-        if (seen) contribute(slot, n, kind, src, wl, dir_factor, w, pm, lambda0, rng);
+        if (seen) contribute(slot, n, kind, src, wl, dir_factor, w, pm, pre, lambda0, rng);
     }
     uint section = kind == CONNECT_NEE ? CONTRIBUTION_NEE : (kind == CONNECT_MANIFOLD ? CONTRIBUTION_MANIFOLD : CONTRIBUTION_HIT);
     uint stokes_section = kind == CONNECT_NEE ? CONTRIBUTION_STOKES_NEE

@@ -1,4 +1,4 @@
-//! Spatially varying film thickness (issue 5, docs/PHYSICS.md §6.5 [A]): the CPU reference of
+//! Spatially varying film thickness (docs/PHYSICS.md §6.5 [A]): the CPU reference of
 //! `glsl/bsdf/thickness_noise.glsl` and its packing.
 //!
 //! Every layer thickness of a film is scaled by s(p) = max(0, 1 + a · fbm(p / L)) at the

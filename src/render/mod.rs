@@ -41,6 +41,9 @@ pub struct RenderOptions {
     /// Track the bundle diffusivity on every path, also where no vertex needs it (tests: the
     /// skipped bookkeeping must change no pixel). Implies the general kernels.
     pub track_all_coherence: bool,
+    /// The solve walks every vertex of a path, the Lambertian prefix too (tests: the prefix
+    /// product must give the whole walk's image up to f32 rounding).
+    pub whole_path_solve: bool,
     /// Manifold NEE through smooth dielectrics toward distant lights (where the scene has both;
     /// glsl/stages/manifold_nee.comp). Off: such paths are left to BSDF sampling.
     pub manifold_nee: bool,
@@ -66,6 +69,7 @@ impl RenderOptions {
             general_kernels: false,
             mode: scene.render.mode.unwrap_or_default(),
             track_all_coherence: false,
+            whole_path_solve: false,
             manifold_nee: scene.render.manifold_nee.unwrap_or(true),
             rr_start_depth: crate::render::gpu_scene::RR_START_DEPTH,
         }
@@ -201,6 +205,9 @@ pub fn render(
     }
     if opts.track_all_coherence {
         globals.coherence_flags |= crate::layout::COHERENCE_TRACK_ALL;
+    }
+    if opts.whole_path_solve {
+        globals.coherence_flags |= crate::layout::SOLVE_WHOLE_PATH;
     }
     let gscene = GpuScene::upload(ctx, scene, globals, &lights, opts.bvh)?;
     let film = crate::gpu::Buffer::storage(ctx, "film", pixels as u64 * 16)?;

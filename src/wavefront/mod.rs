@@ -9,8 +9,8 @@ use crate::layout::{self, StagePush, B};
 /// Bytes of queue and path state per slot, excluding the path-vertex buffer.
 const SLOT_BYTES: u64 =
     2 * (2 * 16 + 4) + (16 + 3 * 4) + (3 * 16 + 16) + (2 * 16 + 16) + 3 * 16 + 3 * 16 + 2 * 16 + 2 * 16;
-/// Bytes of path-vertex record per slot and depth (five vec4 fields).
-const VERTEX_BYTES: u64 = 5 * 16;
+/// Bytes of path-vertex record per slot and depth (VERTEX_FIELDS vec4 fields).
+const VERTEX_BYTES: u64 = layout::VERTEX_FIELDS as u64 * 16;
 /// Default upper bound on the wave size.
 pub const DEFAULT_MAX_WAVE: u32 = 1 << 18;
 
@@ -81,7 +81,7 @@ impl WaveBuffers {
             path_state: b("path_state", w * 16)?,
             path_scalars: b("path_scalars", w * 16)?,
             path_contribution: b("path_contribution", 6 * w * 16)?,
-            path_vertices: b("path_vertices", 5 * d * w * 16)?,
+            path_vertices: b("path_vertices", VERTEX_BYTES * d * w)?,
         };
         // gpu-allocator does not zero memory (docs/PLATFORM.md): clear everything once.
         ctx.run(|cb| {

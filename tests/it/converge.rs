@@ -1,5 +1,5 @@
-//! `glint converge` (src/analysis/converge.rs) and the "stability where methods fail" check of
-//! issue 6 that uses it:
+//! `glint converge` (src/analysis/converge.rs) and the "stability where methods fail" check
+//! that uses it:
 //! - `[[region]]` tables are validated with file:line:column and field;
 //! - on a sharp Harvey–Shack lobe under a small sun, sample-solve's relative MSE against a
 //!   high-spp reference falls as 1/spp, coherent's falls too (more slowly in absolute terms),

@@ -22,6 +22,7 @@ mod grating_render;
 mod harvey_shack;
 mod harvey_shack_pc;
 mod incidence_sweep;
+mod lambertian_prefix;
 mod malus;
 mod manifold_nee;
 mod microfacet;
