@@ -14,4 +14,6 @@ pub mod profile;
 pub mod render;
 pub mod scene;
 pub mod spectral;
+#[cfg(test)]
+mod test_dir;
 pub mod wavefront;

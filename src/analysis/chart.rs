@@ -199,8 +199,7 @@ mod tests {
 
     #[test]
     fn writes_svg_and_png() {
-        let dir = std::env::temp_dir().join(format!("glint-chart-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = crate::test_dir::TempDir::new("chart");
         let chart = Chart {
             title: "test".into(),
             x_label: "spp".into(),

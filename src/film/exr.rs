@@ -257,11 +257,12 @@ pub fn read_exr_metadata(path: &Path) -> Result<Vec<(String, String)>, String> {
 mod tests {
     use super::*;
 
-    fn scratch(name: &str) -> std::path::PathBuf {
-        // One folder per test: tests run in parallel and one checks for leftover temp files.
-        let dir = std::env::temp_dir().join(format!("glint-film-test-{}-{name}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        dir.join(name)
+    /// A fresh folder and the path `name` in it. One folder per test: tests run in parallel and
+    /// one checks for leftover temp files.
+    fn scratch(name: &str) -> (crate::test_dir::TempDir, std::path::PathBuf) {
+        let dir = crate::test_dir::TempDir::new(&format!("film-{name}"));
+        let path = dir.join(name);
+        (dir, path)
     }
 
     fn pattern(n: usize, seed: u32) -> Vec<f32> {
@@ -301,7 +302,7 @@ mod tests {
             ("software".to_string(), "glint 0.1.0".to_string()),
             ("device".to_string(), "llvmpipe (LLVM 15.0.6, 256 bits)".to_string()),
         ];
-        let path = scratch("round_trip.exr");
+        let (_dir, path) = scratch("round_trip.exr");
         write_exr(&path, w, h, &[ExrLayer::rgb(&rgb), albedo.clone(), var.clone()], &meta).unwrap();
 
         // No temporary file left behind.
@@ -355,7 +356,7 @@ mod tests {
 
     #[test]
     fn exr_errors_name_the_path() {
-        let path = scratch("bad.exr");
+        let (_dir, path) = scratch("bad.exr");
         let rgb = vec![[0.0f32; 3]; 4];
         // wrong size
         let e = write_exr(&path, 3, 3, &[ExrLayer::rgb(&rgb)], &[]).unwrap_err();
@@ -381,7 +382,7 @@ mod tests {
 
     #[test]
     fn exr_overwrite_replaces_atomically() {
-        let path = scratch("overwrite.exr");
+        let (_dir, path) = scratch("overwrite.exr");
         write_exr(&path, 1, 1, &[ExrLayer::rgb(&[[1.0, 2.0, 3.0]])], &[]).unwrap();
         // A failing second write leaves the first image intact.
         assert!(write_exr(&path, 1, 1, &[ExrLayer::rgb(&[[0.0; 3]; 2])], &[]).is_err());

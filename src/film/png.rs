@@ -111,8 +111,7 @@ mod tests {
             .collect();
         pixels[3] = [f32::NAN, 0.0, 0.0];
         pixels[4] = [f32::INFINITY, f32::NEG_INFINITY, 1.0];
-        let dir = std::env::temp_dir().join(format!("glint-png-test-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = crate::test_dir::TempDir::new("png");
         let path = dir.join("preview.png");
         write_png_preview(&path, w, h, &pixels, 0.0).unwrap();
 

@@ -53,11 +53,8 @@ fn assert_err(text: &str, prefix: &str, contains: &str) {
 }
 
 /// A fresh empty temporary folder for one test.
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("glint-scene-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn temp_dir(name: &str) -> crate::test_dir::TempDir {
+    crate::test_dir::TempDir::new(&format!("scene-test-{name}"))
 }
 
 /// An example scene: `<crate>/scenes/<name>` if it exists, else `/work/main/scenes/<name>`.

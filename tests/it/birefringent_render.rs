@@ -159,8 +159,7 @@ fn expected_band(x0: u32, x1: u32) -> f64 {
 
 #[test]
 fn stressed_plate_between_crossed_polarizers() {
-    let dir = std::env::temp_dir().join(format!("glint_biref_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::TempDir::new("biref-plate");
     let png = dir.join("ramp.png");
     write_ramp_png(&png);
     let scene = common::scene(&scene_text(&png));

@@ -9,10 +9,8 @@ fn glint() -> Command {
     c
 }
 
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("glint-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn temp_dir(name: &str) -> crate::common::TempDir {
+    crate::common::TempDir::new(&format!("cli-{name}"))
 }
 
 const GOOD: &str = r#"

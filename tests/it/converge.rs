@@ -116,8 +116,7 @@ fn error_falls_with_spp_and_pc_sampling_plateaus_on_a_sharp_lobe_slow() {
 
     // Snapshots after 1, 2, 3, 4, 6, 8, 12, 16, 24, 32 passes, two regions, three modes.
     assert_eq!(samples.len(), 10 * 2 * 3, "{samples:#?}");
-    let dir = std::env::temp_dir().join(format!("glint-converge-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::TempDir::new("converge");
     let csv_path = dir.join("converge.csv");
     std::fs::write(&csv_path, converge::csv(&samples)).unwrap();
     let text = std::fs::read_to_string(&csv_path).unwrap();

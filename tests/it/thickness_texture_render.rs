@@ -19,17 +19,16 @@ fn run(text: &str, mode: RenderMode, spp: u32) -> RenderResult {
     common::render_text(text, mode, spp, 3, 7)
 }
 
-/// An 8-bit grayscale `w` × 1 PNG of `texels` in a fresh folder; returns its path.
-fn write_png(name: &str, texels: &[u8]) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("glint-thickness-texture-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+/// An 8-bit grayscale `w` × 1 PNG of `texels` in a fresh folder; returns the folder and the path.
+fn write_png(name: &str, texels: &[u8]) -> (crate::common::TempDir, PathBuf) {
+    let dir = crate::common::TempDir::new(&format!("thickness-texture-{name}"));
     let path = dir.join(name);
     let file = std::fs::File::create(&path).unwrap();
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), texels.len() as u32, 1);
     enc.set_color(png::ColorType::Grayscale);
     enc.set_depth(png::BitDepth::Eight);
     enc.write_header().unwrap().write_image_data(texels).unwrap();
-    path
+    (dir, path)
 }
 
 /// The texture spans the 2 × 2 plate (x, y ∈ [−1, 1], image top row at y = 1).
@@ -135,7 +134,7 @@ fn chroma_change(a: &RenderResult, b: &RenderResult, cols: std::ops::Range<usize
 #[test]
 fn uniform_texture_is_the_constant_film_of_scaled_thickness() {
     // Value 153/255 = 0.6 everywhere, min 0.5, max 2: s = 1.4.
-    let png = write_png("uniform.png", &[153; 4]);
+    let (_dir, png) = write_png("uniform.png", &[153; 4]);
     let tex = texture(&png, 0.5, 2.0);
     let s = 0.5f32 + (2.0 - 0.5) * (153.0 / 255.0);
     for (coated, d) in [(false, 250.0f32), (true, 110.0)] {
@@ -190,7 +189,7 @@ fn two_level_texture_gives_each_half_its_film() {
     // each), so columns 0–9 see only the thin level and 14–23 only the thick one.
     let mut texels = [0u8; 16];
     texels[8..].fill(255);
-    let png = write_png("two_level.png", &texels);
+    let (_dir, png) = write_png("two_level.png", &texels);
     let tex = texture(&png, 0.6, 1.4);
     let (left, right) = (0..10, 14..RES);
     for (coated, d) in [(false, 250.0f32), (true, 110.0)] {

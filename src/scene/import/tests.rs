@@ -9,11 +9,8 @@ fn data(p: &str) -> PathBuf {
 }
 
 /// A fresh empty temporary folder for one test.
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("glint-mitsuba-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn temp_dir(name: &str) -> crate::test_dir::TempDir {
+    crate::test_dir::TempDir::new(&format!("mitsuba-test-{name}"))
 }
 
 const SENSOR: &str = r#"

@@ -165,8 +165,7 @@ mod tests {
         assert_eq!(slab(&s).axis, OpticAxis::Radial(glam::Vec3::new(1.0, 2.0, 3.0)));
 
         // A 3 × 2 8-bit grayscale PNG next to the scene file.
-        let dir = std::env::temp_dir().join(format!("glint-biref-load-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = crate::test_dir::TempDir::new("biref-load");
         let file = std::fs::File::create(dir.join("dn.png")).unwrap();
         let mut enc = png::Encoder::new(std::io::BufWriter::new(file), 3, 2);
         enc.set_color(png::ColorType::Grayscale);

@@ -79,12 +79,11 @@ mod tests {
     use crate::layout::*;
     use crate::scene::{load_str, MaterialKind, Scene, ThicknessNoise, ThicknessTexture};
     use glam::Vec3;
-    use std::path::{Path, PathBuf};
+    use std::path::Path;
 
     /// A folder with an 8-bit grayscale `w` × `h` PNG `name` holding `texels`.
-    fn texture_dir(tag: &str, name: &str, w: u32, h: u32, texels: &[u8]) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("glint-thickness-tex-{tag}-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+    fn texture_dir(tag: &str, name: &str, w: u32, h: u32, texels: &[u8]) -> crate::test_dir::TempDir {
+        let dir = crate::test_dir::TempDir::new(&format!("thickness-tex-{tag}"));
         let file = std::fs::File::create(dir.join(name)).unwrap();
         let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
         enc.set_color(png::ColorType::Grayscale);
