@@ -23,6 +23,8 @@ pub struct Profile {
     pub queues: Vec<[u64; 5]>,
     pub memory: Vec<(String, u64)>,
     pub bvh_build_s: f64,
+    /// Wall milliseconds of each complete pass (frame of one sample per pixel).
+    pub pass_ms: Vec<f64>,
 }
 
 impl Profile {
@@ -56,6 +58,7 @@ impl Profile {
             queues: r.queue_stats.clone(),
             memory,
             bvh_build_s: r.bvh_build_time.as_secs_f64(),
+            pass_ms: r.pass_seconds.iter().map(|s| s * 1e3).collect(),
         }
     }
 
@@ -178,6 +181,7 @@ impl Profile {
             "samples_per_s": self.samples_per_s,
             "rays_per_s": self.rays_per_s,
             "bvh_build_s": self.bvh_build_s,
+            "pass_ms": self.pass_ms,
             "bounces": stages,
             "memory_bytes": self.memory.iter().map(|(n, b)| (n.clone(), serde_json::Value::from(*b))).collect::<serde_json::Map<_, _>>(),
         });

@@ -112,6 +112,9 @@ pub struct RenderResult {
     pub bvh_build_time: Duration,
     pub memory_by_stage: Vec<(&'static str, u64)>,
     pub scene_memory: u64,
+    /// Wall time of each complete pass over the image (one sample per pixel), in order; empty
+    /// in checkpoint and snapshot images.
+    pub pass_seconds: Vec<f64>,
 }
 
 impl RenderResult {
@@ -253,7 +256,9 @@ pub fn render(
         seed: opts.seed,
     };
     let cb = ctx.command_buffer()?;
+    let mut pass_seconds = Vec::new();
     'passes: for sample_index in 0..opts.spp {
+        let pass_start = Instant::now();
         let mut offset = 0u32;
         while offset < pixels {
             let count = wave_size.min(pixels - offset);
@@ -316,6 +321,7 @@ pub fn render(
             }
         }
         passes += 1;
+        pass_seconds.push(pass_start.elapsed().as_secs_f64());
         if let Some(snap) = hooks.snapshots.as_mut() {
             if (snap.after)(passes) {
                 let t0 = Instant::now();
@@ -327,7 +333,8 @@ pub fn render(
     }
     unsafe { ctx.device.free_command_buffers(ctx.command_pool, &[cb]) };
     let elapsed = start.elapsed().saturating_sub(snapshot_time);
-    let result = snapshot.read(passes, elapsed, &stage_ms, interrupted)?;
+    let mut result = snapshot.read(passes, elapsed, &stage_ms, interrupted)?;
+    result.pass_seconds = pass_seconds;
     ks.unbind(set);
     Ok(result)
 }
@@ -403,6 +410,7 @@ impl Snapshot<'_> {
             queue_stats: wb.read_stats(ctx)?,
             stage_ms: stage_ms.clone(),
             dropped_samples: wb.read_dropped(ctx)?,
+            pass_seconds: Vec::new(),
             interrupted,
             bvh_build_time: gscene.bvh_build_time,
             memory_by_stage: wb.memory_by_stage(),
