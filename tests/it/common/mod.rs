@@ -156,34 +156,7 @@ pub fn mean_xyz(r: &RenderResult) -> [f64; 3] {
     m
 }
 
-/// A fresh, empty temporary folder for one test, removed with its contents when dropped.
-pub struct TempDir(std::path::PathBuf);
-
-impl TempDir {
-    /// `glint-test-PID-NAME` (NAME unique per test).
-    pub fn new(name: &str) -> TempDir {
-        let d = std::env::temp_dir().join(format!("glint-test-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        TempDir(d)
-    }
-}
-
-impl std::ops::Deref for TempDir {
-    type Target = Path;
-    fn deref(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl AsRef<Path> for TempDir {
-    fn as_ref(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+// The library's unit-test TempDir, compiled into this crate too (one source for both).
+#[path = "../../../src/test_dir.rs"]
+mod test_dir;
+pub(crate) use test_dir::TempDir;
