@@ -2,76 +2,11 @@
 //! Q_m = Π f_v |cos θ_i,v| over the Lambertian vertices nearest the camera replaces their walk.
 //! It must give the whole walk's image up to f32 rounding (the product is associated
 //! differently): per pixel and channel |a − b| ≤ 1e-5 |a| + 1e-6 × the image's mean Y, XYZ and
-//! Stokes, on a Lambertian box and on a scene with glass, a rough conductor (hero-wavelength
-//! MIS), an F11 lamp (emission-sampled wavelengths, which walk the whole path) and a polarizer.
+//! Stokes, on a Lambertian box and on a scene with glass, water, a rough conductor
+//! (hero-wavelength MIS), an F11 lamp (emission-sampled wavelengths, which walk the whole path)
+//! and a polarizer.
 use crate::common;
 use glint::render::{render, Hooks, RenderOptions};
-
-const MIXED: &str = r#"
-    [camera]
-    position = [0.0, 0.8, 2.5]
-    look_at = [0.0, 0.3, 0.0]
-    fov = 45.0
-    resolution = [32, 24]
-    [[material]]
-    name = "floor"
-    type = "lambertian"
-    albedo = 0.6
-    [[material]]
-    name = "wall"
-    type = "lambertian"
-    albedo = { nm = [380, 560, 600, 780], values = [0.05, 0.05, 0.6, 0.7] }
-    [[material]]
-    name = "glass"
-    type = "dielectric"
-    ior = "bk7"
-    [[material]]
-    name = "gold"
-    type = "rough_conductor"
-    ior = "au"
-    sigma_h = 0.05
-    psd = { type = "gaussian", correlation_length = 2.0 }
-    [[material]]
-    name = "lamp"
-    type = "lambertian"
-    albedo = 0.0
-    emission = { spectrum = "F11", scale = 3.0 }
-    [[shape]]
-    type = "quad"
-    size = [4.0, 4.0]
-    material = "floor"
-    transform = { rotate = [-90, 0, 0] }
-    [[shape]]
-    type = "quad"
-    size = [4.0, 2.0]
-    material = "wall"
-    transform = { translate = [0.0, 1.0, -1.0] }
-    [[shape]]
-    type = "sphere"
-    radius = 0.3
-    subdivisions = 3
-    material = "glass"
-    transform = { translate = [-0.4, 0.3, 0.0] }
-    [[shape]]
-    type = "sphere"
-    radius = 0.25
-    subdivisions = 3
-    material = "gold"
-    transform = { translate = [0.4, 0.25, 0.2] }
-    [[shape]]
-    type = "quad"
-    size = [0.6, 0.6]
-    material = "lamp"
-    transform = { rotate = [90, 0, 0], translate = [0.0, 2.0, 0.3] }
-    [[light]]
-    type = "distant"
-    direction = [0.3, -1.0, -0.4]
-    angular_diameter = 2.0
-    irradiance = 1.0
-    [[light]]
-    type = "environment"
-    radiance = 0.1
-"#;
 
 /// XYZ then Stokes of a render with and without the prefix product.
 fn pair(s: &glint::scene::Scene, polarizer: Option<f32>) -> [Vec<[f32; 4]>; 2] {
@@ -132,7 +67,7 @@ fn lambertian_box_matches_the_whole_walk() {
 
 #[test]
 fn mixed_scene_matches_the_whole_walk() {
-    let s = common::scene(MIXED);
+    let s = common::scene(&crate::specialization::mixed_scene_with_rough_gold());
     assert_rounding_only("mixed", &pair(&s, Some(0.4)));
     common::assert_no_validation_errors();
 }

@@ -53,7 +53,9 @@ fn coherence_tracking_pair(s: &glint::scene::Scene) -> (Vec<u32>, Vec<u32>) {
     (run(false), run(true))
 }
 
-const MIXED_SCENE: &str = r#"
+/// Lambertian floor, two smooth dielectrics, a gold conductor and an F11 lamp under a sun and a
+/// sky (also used by tests/it/lambertian_prefix.rs).
+pub(crate) const MIXED_SCENE: &str = r#"
     [camera]
     position = [0.0, 0.8, 2.5]
     look_at = [0.0, 0.3, 0.0]
@@ -144,11 +146,7 @@ fn coherence_bookkeeping_changes_no_pixel_without_diffractive_materials() {
 /// paths through that surface; tracking it on every path changes no pixel.
 #[test]
 fn skipping_coherence_on_insensitive_paths_changes_no_pixel() {
-    let text = MIXED_SCENE.replace(
-        "name = \"gold\"\n    type = \"conductor\"\n    ior = \"au\"",
-        "name = \"gold\"\n    type = \"rough_conductor\"\n    ior = \"au\"\n    sigma_h = 0.05\n    psd = { type = \"gaussian\", correlation_length = 2.0 }",
-    );
-    assert_ne!(text, MIXED_SCENE);
+    let text = mixed_scene_with_rough_gold();
     let s = common::scene(&text);
     let m = glint::render::models::choose(&s, glint::scene::RenderMode::SampleSolve);
     assert!(m.coherence_solve);
@@ -217,4 +215,14 @@ fn kind_specialized_kernels_match_the_general_ones() {
         );
     }
     common::assert_no_validation_errors();
+}
+
+/// MIXED_SCENE with a Harvey–Shack rough gold (coherence solve on, hero-wavelength MIS).
+pub(crate) fn mixed_scene_with_rough_gold() -> String {
+    let text = MIXED_SCENE.replace(
+        "name = \"gold\"\n    type = \"conductor\"\n    ior = \"au\"",
+        "name = \"gold\"\n    type = \"rough_conductor\"\n    ior = \"au\"\n    sigma_h = 0.05\n    psd = { type = \"gaussian\", correlation_length = 2.0 }",
+    );
+    assert_ne!(text, MIXED_SCENE);
+    text
 }
