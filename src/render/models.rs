@@ -19,8 +19,6 @@ pub struct Models {
     pub coherence_solve: bool,
     /// Some vertex can polarize light, so Stokes vectors and frames are carried.
     pub polarization: bool,
-    /// Some material is a diffraction grating.
-    pub gratings: bool,
     /// Some grating is crossed: the kernels carry the 2D order loops
     /// (SPEC_FEATURE_CROSSED_GRATING).
     pub crossed_gratings: bool,
@@ -379,10 +377,6 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
     if scene.environment.is_some() {
         wavelengths.push(("environment".into(), rule(false)));
     }
-    let gratings = scene
-        .materials
-        .iter()
-        .any(|m| matches!(m.kind, MaterialKind::Grating { .. }));
     let material_kinds = material_kinds(scene);
     reasons.push(format!(
         "kernels specialized to the material kinds {}: the sample and solve pipelines carry no other kind's code",
@@ -399,7 +393,6 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
         mode,
         lambertian_only,
         material_kinds,
-        gratings,
         crossed_gratings,
         manifold_nee,
         coherence_solve,
