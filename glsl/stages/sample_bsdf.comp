@@ -97,14 +97,13 @@ void main() {
         if ((st.w == PATH_CHAIN_ANCHOR && outside) || (st.w == PATH_CHAIN_ANCHOR + 1u && !outside)) chain = st.w + 1u;
     }
 
-    // The Lambertian prefix of vertex b (docs/PHYSICS.md §5.4), written ahead by bounce b−1.
+    // The Lambertian prefix of vertex b (docs/PHYSICS.md §5.4), written ahead by bounce b−1;
+    // empty at the camera (the solve reads no product for a prefix of length 0).
     uint prefix_len = 0u;
     vec4 prefix = vec4(1.0);
     if (b > 0u) {
         prefix_len = floatBitsToUint(path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)].w);
         prefix = path_vertices[vertex_index(VERTEX_PREFIX, b, slot)];
-    } else {
-        path_vertices[vertex_index(VERTEX_PREFIX, b, slot)] = prefix;
     }
     path_vertices[vertex_index(VERTEX_POSITION, b, slot)] = vec4(s.position, uintBitsToFloat(s.material));
     path_vertices[vertex_index(VERTEX_SHADING_NORMAL, b, slot)] = vec4(ns, uintBitsToFloat(bs.lobe));

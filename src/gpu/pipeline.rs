@@ -18,7 +18,7 @@ pub struct Kernel {
 /// The values of a kernel's specialization constants (src/layout.rs SPEC_*): the material kinds
 /// and features whose code its pipeline carries; the driver removes the rest when it creates
 /// the pipeline.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct Specialization {
     /// Bit `1 << MATERIAL_*` per material kind.
     pub material_kinds: u32,
@@ -95,7 +95,7 @@ impl KernelStore {
             .copied()
             .filter(|k| !self.pipelines.contains_key(&owned(k)))
             .collect();
-        missing.sort_unstable_by_key(|(n, s)| (*n, s.map(|s| (s.material_kinds, s.features))));
+        missing.sort_unstable();
         missing.dedup();
         let layout = self.pipeline_layout;
         let created: Vec<(KernelKey, Result<Kernel, GpuError>)> = std::thread::scope(|scope| {
