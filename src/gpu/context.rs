@@ -84,7 +84,9 @@ unsafe extern "system" fn debug_callback(
     vk::FALSE
 }
 
-/// One Vulkan device with a compute queue; shared by everything that renders.
+/// One Vulkan device with a compute queue; shared by everything that renders, also across
+/// threads: the queue is locked around submits, each command buffer has its own pool, and
+/// the allocator and the kernel store are behind mutexes.
 pub struct Context {
     pub entry: ash::Entry,
     pub instance: ash::Instance,
@@ -93,7 +95,9 @@ pub struct Context {
     pub queue: vk::Queue,
     pub queue_family: u32,
     pub allocator: Arc<Mutex<Option<Allocator>>>,
-    pub command_pool: vk::CommandPool,
+    /// Held around every use of `queue` (vkQueueSubmit and vkDeviceWaitIdle need the queue
+    /// externally synchronized), so that threads may share one context.
+    queue_lock: Mutex<()>,
     pub info: DeviceInfo,
     pub validation: bool,
     /// Layouts and compute pipelines shared by every `KernelSet` of this context, so that a
@@ -311,10 +315,6 @@ impl Context {
             allocation_sizes: Default::default(),
         })
         .map_err(|e| GpuError(format!("gpu-allocator: {e}")))?;
-        let pool_info = vk::CommandPoolCreateInfo::default()
-            .queue_family_index(queue_family)
-            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        let command_pool = unsafe { device.create_command_pool(&pool_info, None) }.ctx("create command pool")?;
         let kernels = Arc::new(Mutex::new(super::pipeline::KernelStore::new(&device)?));
         Ok(Context {
             entry,
@@ -324,7 +324,7 @@ impl Context {
             queue,
             queue_family,
             allocator: Arc::new(Mutex::new(Some(allocator))),
-            command_pool,
+            queue_lock: Mutex::new(()),
             info,
             validation,
             kernels,
@@ -342,25 +342,39 @@ impl Context {
         VALIDATION_LOG.lock().map(|l| l.clone()).unwrap_or_default()
     }
 
-    /// Allocates a primary command buffer.
-    pub fn command_buffer(&self) -> Result<vk::CommandBuffer, GpuError> {
+    /// A primary command buffer in a pool of its own (a pool must not be used by two threads
+    /// at once); both are freed when the `Commands` is dropped.
+    pub fn command_buffer(&self) -> Result<Commands<'_>, GpuError> {
+        let pool_info = vk::CommandPoolCreateInfo::default()
+            .queue_family_index(self.queue_family)
+            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+        let pool = unsafe { self.device.create_command_pool(&pool_info, None) }.ctx("create command pool")?;
         let info = vk::CommandBufferAllocateInfo::default()
-            .command_pool(self.command_pool)
+            .command_pool(pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
-        Ok(unsafe { self.device.allocate_command_buffers(&info) }.ctx("allocate command buffer")?[0])
+        match unsafe { self.device.allocate_command_buffers(&info) }.ctx("allocate command buffer") {
+            Ok(cbs) => Ok(Commands {
+                device: &self.device,
+                pool,
+                cb: cbs[0],
+            }),
+            Err(e) => {
+                unsafe { self.device.destroy_command_pool(pool, None) };
+                Err(e)
+            }
+        }
     }
 
     /// Records commands with `f` into a fresh command buffer, submits, and waits.
     pub fn run<F: FnOnce(vk::CommandBuffer)>(&self, f: F) -> Result<(), GpuError> {
-        let cb = self.command_buffer()?;
+        let commands = self.command_buffer()?;
+        let cb = commands.cb;
         let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
         unsafe { self.device.begin_command_buffer(cb, &begin) }.ctx("begin command buffer")?;
         f(cb);
         unsafe { self.device.end_command_buffer(cb) }.ctx("end command buffer")?;
-        let result = self.submit_and_wait(cb);
-        unsafe { self.device.free_command_buffers(self.command_pool, &[cb]) };
-        result
+        self.submit_and_wait(cb)
     }
 
     /// Submits one recorded command buffer and waits on a fence.
@@ -368,8 +382,11 @@ impl Context {
         let fence = unsafe { self.device.create_fence(&vk::FenceCreateInfo::default(), None) }.ctx("create fence")?;
         let cbs = [cb];
         let submit = [vk::SubmitInfo::default().command_buffers(&cbs)];
-        let r = unsafe { self.device.queue_submit(self.queue, &submit, fence) }
-            .ctx("vkQueueSubmit")
+        let submitted = {
+            let _queue = self.queue_lock.lock().unwrap_or_else(|e| e.into_inner());
+            unsafe { self.device.queue_submit(self.queue, &submit, fence) }.ctx("vkQueueSubmit")
+        };
+        let r = submitted
             .and_then(|_| unsafe { self.device.wait_for_fences(&[fence], true, u64::MAX) }.ctx("wait for fence"));
         unsafe { self.device.destroy_fence(fence, None) };
         r
@@ -402,6 +419,7 @@ impl Context {
     }
 
     pub fn wait_idle(&self) {
+        let _queue = self.queue_lock.lock().unwrap_or_else(|e| e.into_inner());
         unsafe {
             let _ = self.device.device_wait_idle();
         }
@@ -418,7 +436,6 @@ impl Drop for Context {
             if let Ok(mut a) = self.allocator.lock() {
                 a.take();
             }
-            self.device.destroy_command_pool(self.command_pool, None);
             self.device.destroy_device(None);
             if let Some((du, m)) = self.debug.take() {
                 du.destroy_debug_utils_messenger(m, None);
@@ -427,3 +444,22 @@ impl Drop for Context {
         }
     }
 }
+
+/// A command buffer and the pool it was allocated from (`Context::command_buffer`).
+pub struct Commands<'a> {
+    device: &'a ash::Device,
+    pool: vk::CommandPool,
+    pub cb: vk::CommandBuffer,
+}
+
+impl Drop for Commands<'_> {
+    fn drop(&mut self) {
+        unsafe { self.device.destroy_command_pool(self.pool, None) };
+    }
+}
+
+/// A context is shared by threads (the tests share one per process).
+const _: () = {
+    const fn shareable<T: Send + Sync>() {}
+    shareable::<Context>();
+};

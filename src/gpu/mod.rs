@@ -7,7 +7,7 @@ mod pipeline;
 mod timestamps;
 
 pub use buffer::Buffer;
-pub use context::{list_devices, Context, DeviceInfo, DeviceSelector, GpuError};
+pub use context::{list_devices, Commands, Context, DeviceInfo, DeviceSelector, GpuError};
 pub use pipeline::{Kernel, KernelKey, KernelSet, Specialization};
 pub use timestamps::TimestampPool;
 

@@ -255,7 +255,8 @@ pub fn render(
         height,
         seed: opts.seed,
     };
-    let cb = ctx.command_buffer()?;
+    let commands = ctx.command_buffer()?;
+    let cb = commands.cb;
     let mut pass_seconds = Vec::new();
     'passes: for sample_index in 0..opts.spp {
         let pass_start = Instant::now();
@@ -331,7 +332,7 @@ pub fn render(
             }
         }
     }
-    unsafe { ctx.device.free_command_buffers(ctx.command_pool, &[cb]) };
+    drop(commands);
     let elapsed = start.elapsed().saturating_sub(snapshot_time);
     let mut result = snapshot.read(passes, elapsed, &stage_ms, interrupted)?;
     result.pass_seconds = pass_seconds;

@@ -2,11 +2,11 @@
 //! chi-square tests of its samplers (coherent, pc-sampling, ray-optics) against their pdfs, the
 //! white-furnace bound (a lossless film over a nearly perfect conductor reflects at most 1 and
 //! close to its base), and the thickness noise of GLSL against its Rust reference.
+use crate::common::kernel::MaterialKernels;
 use crate::common;
 use common::chi_square::{self, SphereGrid};
 use glint::bsdf_tables::thickness_noise;
-use glint::gpu::{Buffer, Context, KernelSet};
-use glint::layout::{GpuMaterial, B};
+use glint::layout::GpuMaterial;
 use glint::scene::{MaterialKind, Scene};
 
 const SCENE: &str = r#"
@@ -46,53 +46,22 @@ const SCENE: &str = r#"
     radiance = 1.0
 "#;
 
-/// Context, kernels and the scene's materials/spectra buffers. Fields drop in order: the
-/// context last.
+/// The coated test kernel with the scene's materials bound.
 struct Gpu {
-    ks: KernelSet,
-    materials: Buffer,
-    spectra: Buffer,
+    kernels: MaterialKernels,
     scene: Scene,
     packed: Vec<GpuMaterial>,
-    ctx: Context,
 }
 
 impl Gpu {
     fn new() -> Gpu {
-        let ctx = common::context();
-        let ks = KernelSet::new(&ctx).unwrap();
         let scene = common::scene(SCENE);
-        let mut spectra: Vec<f32> = scene.spectra.iter().flat_map(|s| s.0.iter().copied()).collect();
-        let mut tables = Vec::new();
-        let packed = glint::render::gpu_scene::materials_with_tables(&scene, spectra.len(), &mut tables);
-        spectra.extend_from_slice(&tables);
-        let bytes = unsafe {
-            // SAFETY: GpuMaterial is #[repr(C)] plain old data (layout.rs checks std430 offsets).
-            std::slice::from_raw_parts(packed.as_ptr() as *const u8, std::mem::size_of_val(packed.as_slice()))
-        };
-        let materials = Buffer::with_data(&ctx, "coated materials", bytes).unwrap();
-        let spectra_buf = Buffer::with_data(&ctx, "coated spectra", bytemuck::cast_slice(&spectra)).unwrap();
-        Gpu {
-            ks,
-            materials,
-            spectra: spectra_buf,
-            scene,
-            packed,
-            ctx,
-        }
+        let (kernels, packed) = MaterialKernels::of_scene("coated", &scene);
+        Gpu { kernels, scene, packed }
     }
 
     fn run(&mut self, input: &[[f32; 4]], threads: usize) -> Vec<[f32; 4]> {
-        let extra = [(B::Materials, &self.materials), (B::Spectra, &self.spectra)];
-        common::kernel::run_kernel(
-            &self.ctx,
-            &mut self.ks,
-            "tests_coated_rough",
-            &extra,
-            input,
-            threads,
-            2 * threads,
-        )
+        self.kernels.run("tests_coated_rough", input, threads, 2 * threads)
     }
 }
 

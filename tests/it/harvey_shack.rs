@@ -5,11 +5,11 @@
 //!
 //! Test kernels: glsl/tests/hs_eval.comp, glsl/tests/hs_sample.comp (variant `furnace`: every
 //! Fresnel Mueller matrix replaced by the identity).
+use crate::common::kernel::MaterialKernels;
 use crate::common;
 use common::chi_square::{self, SphereGrid};
 use glint::bsdf_tables::harvey_shack::{self as hs, HsReference, HsSurface, PsdModel};
-use glint::gpu::{Buffer, Context, KernelSet};
-use glint::layout::{self, GpuMaterial, B};
+use glint::layout::{self, GpuMaterial};
 use glint::scene::{Psd, RoughSurface};
 use std::f64::consts::PI;
 
@@ -120,20 +120,14 @@ impl Mat {
     }
 }
 
-/// A context, the kernels, and the materials/spectra buffers of a set of materials.
-/// Fields drop in declaration order: the context last.
+/// The test kernels with a set of materials bound.
 struct Gpu {
-    ks: KernelSet,
-    materials: Buffer,
-    spectra: Buffer,
+    kernels: MaterialKernels,
     mats: Vec<Mat>,
-    ctx: Context,
 }
 
 impl Gpu {
     fn new(mut mats: Vec<Mat>) -> Gpu {
-        let ctx = common::context();
-        let ks = KernelSet::new(&ctx).unwrap();
         // A dummy spectrum first, so that no table sits at offset 0 ("no table").
         let mut spectra = vec![0.0f32; layout::SPECTRUM_SAMPLES as usize];
         for m in &mut mats {
@@ -141,24 +135,15 @@ impl Gpu {
             spectra.extend_from_slice(&m.tables);
         }
         let gm: Vec<GpuMaterial> = mats.iter().map(|m| m.gpu).collect();
-        // SAFETY: GpuMaterial is #[repr(C)] plain old data (layout.rs checks std430 offsets).
-        let bytes =
-            unsafe { std::slice::from_raw_parts(gm.as_ptr() as *const u8, std::mem::size_of_val(gm.as_slice())) };
-        let materials = Buffer::with_data(&ctx, "hs materials", bytes).unwrap();
-        let spectra = Buffer::with_data(&ctx, "hs spectra", bytemuck::cast_slice(&spectra)).unwrap();
         Gpu {
-            ks,
-            materials,
-            spectra,
+            kernels: MaterialKernels::new("hs", &gm, &spectra),
             mats,
-            ctx,
         }
     }
 
     /// Runs `kernel` on `threads` threads with `input`, returns `outputs` vec4s.
     fn run(&mut self, kernel: &str, input: &[[f32; 4]], threads: usize, outputs: usize) -> Vec<[f32; 4]> {
-        let extra = [(B::Materials, &self.materials), (B::Spectra, &self.spectra)];
-        common::kernel::run_kernel(&self.ctx, &mut self.ks, kernel, &extra, input, threads, outputs)
+        self.kernels.run(kernel, input, threads, outputs)
     }
 }
 

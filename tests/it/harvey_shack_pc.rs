@@ -8,11 +8,11 @@
 //!    lobe's ζ, smooth and finite from Σ = 1e-12 to 1e4 µm⁻² and at grazing ω_o;
 //! 3. chi-square goodness of fit of hs_sample_pc against hs_scatter_pdf_pc, failed samples (ζ
 //!    outside the propagating disk) counted as the missing mass of the sub-probability density.
+use crate::common::kernel::MaterialKernels;
 use crate::common;
 use common::chi_square::{self, SphereGrid};
 use glint::bsdf_tables::harvey_shack::{self as hs, HsSurface, PsdModel};
-use glint::gpu::{Buffer, Context, KernelSet};
-use glint::layout::{self, GpuMaterial, B};
+use glint::layout::{self, GpuMaterial};
 use glint::scene::{Psd, RoughSurface};
 use std::f64::consts::PI;
 
@@ -192,19 +192,14 @@ impl Mat {
     }
 }
 
-/// Fields drop in declaration order: the context last.
+/// The pc test kernel with a set of materials bound.
 struct Gpu {
-    ks: KernelSet,
-    materials: Buffer,
-    spectra: Buffer,
+    kernels: MaterialKernels,
     mats: Vec<Mat>,
-    ctx: Context,
 }
 
 impl Gpu {
     fn new(mut mats: Vec<Mat>) -> Gpu {
-        let ctx = common::context();
-        let ks = KernelSet::new(&ctx).unwrap();
         // A dummy spectrum first, so that no table sits at offset 0.
         let mut spectra = vec![0.0f32; layout::SPECTRUM_SAMPLES as usize];
         for m in &mut mats {
@@ -214,24 +209,15 @@ impl Gpu {
             }
         }
         let gm: Vec<GpuMaterial> = mats.iter().map(|m| m.gpu).collect();
-        // SAFETY: GpuMaterial is #[repr(C)] plain old data (layout.rs checks std430 offsets).
-        let bytes =
-            unsafe { std::slice::from_raw_parts(gm.as_ptr() as *const u8, std::mem::size_of_val(gm.as_slice())) };
-        let materials = Buffer::with_data(&ctx, "hs pc materials", bytes).unwrap();
-        let spectra = Buffer::with_data(&ctx, "hs pc spectra", bytemuck::cast_slice(&spectra)).unwrap();
         Gpu {
-            ks,
-            materials,
-            spectra,
+            kernels: MaterialKernels::new("hs pc", &gm, &spectra),
             mats,
-            ctx,
         }
     }
 
     /// Runs `KERNEL` on `threads` threads with `input`, returns `outputs` vec4s.
     fn run(&mut self, input: &[[f32; 4]], threads: usize, outputs: usize) -> Vec<[f32; 4]> {
-        let extra = [(B::Materials, &self.materials), (B::Spectra, &self.spectra)];
-        common::kernel::run_kernel(&self.ctx, &mut self.ks, KERNEL, &extra, input, threads, outputs)
+        self.kernels.run(KERNEL, input, threads, outputs)
     }
 }
 

@@ -7,11 +7,11 @@
 //! Test kernel: glsl/tests/microfacet.comp (variant `furnace`: MF_WHITE_FURNACE, i.e. the
 //! conductor's Fresnel matrix is the identity and the dielectric keeps only the scalar power
 //! split F : 1 − F).
+use crate::common::kernel::MaterialKernels;
 use crate::common;
 use common::chi_square::{self, SphereGrid};
 use glint::bsdf_tables::harvey_shack as hs;
-use glint::gpu::{Buffer, Context, KernelSet};
-use glint::layout::{self, GpuMaterial, B};
+use glint::layout::{self, GpuMaterial};
 use std::f64::consts::PI;
 
 /// Gold at 550 nm (docs/PHYSICS.md §3.2).
@@ -215,19 +215,13 @@ impl Reference {
 // ---------------------------------------------------------------------------------------------
 // GPU harness
 
-/// A context, the kernels and a materials buffer [conductor, dielectric].
-/// Fields drop in declaration order: the context last.
+/// The test kernels with a materials buffer [conductor, dielectric].
 struct Gpu {
-    ks: KernelSet,
-    materials: Buffer,
-    spectra: Buffer,
-    ctx: Context,
+    kernels: MaterialKernels,
 }
 
 impl Gpu {
     fn new() -> Gpu {
-        let ctx = common::context();
-        let ks = KernelSet::new(&ctx).unwrap();
         let gm: Vec<GpuMaterial> = [layout::MATERIAL_ROUGH_CONDUCTOR, layout::MATERIAL_ROUGH_DIELECTRIC]
             .iter()
             .map(|&kind| GpuMaterial {
@@ -235,23 +229,14 @@ impl Gpu {
                 ..Default::default()
             })
             .collect();
-        // SAFETY: GpuMaterial is #[repr(C)] plain old data (layout.rs checks std430 offsets).
-        let bytes =
-            unsafe { std::slice::from_raw_parts(gm.as_ptr() as *const u8, std::mem::size_of_val(gm.as_slice())) };
-        let materials = Buffer::with_data(&ctx, "mf materials", bytes).unwrap();
-        let spectra = Buffer::with_data(&ctx, "mf spectra", bytemuck::cast_slice(&[0.0f32; 4])).unwrap();
         Gpu {
-            ks,
-            materials,
-            spectra,
-            ctx,
+            kernels: MaterialKernels::new("mf", &gm, &[0.0f32; 4]),
         }
     }
 
     /// Runs `kernel` on `threads` threads with `input`, returns `outputs` vec4s.
     fn run(&mut self, kernel: &str, input: &[[f32; 4]], threads: usize, outputs: usize) -> Vec<[f32; 4]> {
-        let extra = [(B::Materials, &self.materials), (B::Spectra, &self.spectra)];
-        common::kernel::run_kernel(&self.ctx, &mut self.ks, kernel, &extra, input, threads, outputs)
+        self.kernels.run(kernel, input, threads, outputs)
     }
 
     /// Mode 0: `n` samples for known ω_o; per sample (ω_i, code) and (pdf, weight, mf_pdf, finite).

@@ -30,3 +30,41 @@ pub fn run_kernel<T: bytemuck::Pod>(
     ks.unbind(set);
     out
 }
+
+/// A kernel set with a materials and a spectra buffer bound: the harness of the tests that
+/// run one material's GLSL functions (glsl/tests/*.comp) on the shared context.
+pub struct MaterialKernels {
+    ks: KernelSet,
+    materials: Buffer,
+    spectra: Buffer,
+}
+
+impl MaterialKernels {
+    /// Uploads `materials` and `spectra` (spectra followed by the materials' tables).
+    pub fn new(label: &str, materials: &[glint::layout::GpuMaterial], spectra: &[f32]) -> Self {
+        let ctx = super::context();
+        let ks = KernelSet::new(ctx).unwrap();
+        // SAFETY: GpuMaterial is #[repr(C)] plain old data (layout.rs checks std430 offsets).
+        let bytes = unsafe {
+            std::slice::from_raw_parts(materials.as_ptr() as *const u8, std::mem::size_of_val(materials))
+        };
+        let materials = Buffer::with_data(ctx, &format!("{label} materials"), bytes).unwrap();
+        let spectra = Buffer::with_data(ctx, &format!("{label} spectra"), bytemuck::cast_slice(spectra)).unwrap();
+        MaterialKernels { ks, materials, spectra }
+    }
+
+    /// The packed materials and spectra (with tables) of a loaded scene.
+    pub fn of_scene(label: &str, scene: &glint::scene::Scene) -> (Self, Vec<glint::layout::GpuMaterial>) {
+        let mut spectra: Vec<f32> = scene.spectra.iter().flat_map(|s| s.0.iter().copied()).collect();
+        let mut tables = Vec::new();
+        let packed = glint::render::gpu_scene::materials_with_tables(scene, spectra.len(), &mut tables);
+        spectra.extend_from_slice(&tables);
+        (Self::new(label, &packed, &spectra), packed)
+    }
+
+    /// Runs `kernel` on `threads` threads with `input`; returns `outputs` vec4s.
+    pub fn run(&mut self, kernel: &str, input: &[[f32; 4]], threads: usize, outputs: usize) -> Vec<[f32; 4]> {
+        let extra = [(B::Materials, &self.materials), (B::Spectra, &self.spectra)];
+        run_kernel(super::context(), &mut self.ks, kernel, &extra, input, threads, outputs)
+    }
+}

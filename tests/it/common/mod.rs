@@ -5,14 +5,19 @@ pub mod chi_square;
 pub mod kernel;
 
 use glint::gpu::{Context, DeviceSelector};
+use std::sync::OnceLock;
 
-/// A context with the validation layer on (tests always validate). The device is the
-/// automatic choice, or GLINT_TEST_DEVICE when set.
-pub fn context() -> Context {
-    let sel = std::env::var("GLINT_TEST_DEVICE")
-        .map(|s| DeviceSelector::parse(&s))
-        .unwrap_or_default();
-    Context::with_validation(&sel, true).expect("Vulkan context with validation")
+/// The process's shared context, with the validation layer on (tests always validate): its
+/// pipelines are created once for all the tests, which on lavapipe saves seconds per kernel
+/// and test. The device is the automatic choice, or GLINT_TEST_DEVICE when set.
+pub fn context() -> &'static Context {
+    static SHARED: OnceLock<Context> = OnceLock::new();
+    SHARED.get_or_init(|| {
+        let sel = std::env::var("GLINT_TEST_DEVICE")
+            .map(|s| DeviceSelector::parse(&s))
+            .unwrap_or_default();
+        Context::with_validation(&sel, true).expect("Vulkan context with validation")
+    })
 }
 
 /// Fails the test if the validation layer reported any error in this process.
