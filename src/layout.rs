@@ -318,7 +318,8 @@ gpu_struct! {
         /// Offset in `spectra` of the emission spectrum's sampling table (CDF, 401 values), or
         /// 0xffffffff; yzw reserved.
         emission_cdf: u32,
-        pad0: u32,
+        /// The material's traits (src/scene/materials TRAIT_*).
+        traits: u32,
         pad1: u32,
         pad2: u32,
     }
@@ -338,7 +339,8 @@ gpu_struct! {
         solid_angle: f32,
         /// Offset in `spectra` of the spectrum's sampling table (CDF), or 0xffffffff.
         emission_cdf: u32,
-        pad0: u32,
+        /// The material's traits (src/scene/materials TRAIT_*).
+        traits: u32,
         pad1: u32,
         pad2: u32,
     }

@@ -2,7 +2,7 @@
 //! sizes per bounce, throughput and buffer memory, as a terminal table and as JSON.
 
 use crate::render::RenderResult;
-use crate::scene::{MaterialKind, Scene};
+use crate::scene::Scene;
 use crate::wavefront::{STAGE_COUNT, STAGE_LABELS};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -209,17 +209,7 @@ pub fn describe_scene(s: &Scene, mode: crate::scene::RenderMode) -> String {
     );
     let _ = writeln!(o, "  materials: {} ({} emissive)", s.materials.len(), emissive);
     for m in &s.materials {
-        let kind = match m.kind {
-            MaterialKind::Lambertian { .. } => "lambertian",
-            MaterialKind::SmoothDielectric { .. } => "smooth dielectric",
-            MaterialKind::SmoothConductor { .. } => "smooth conductor",
-            MaterialKind::RoughConductor { .. } => "rough conductor (Harvey–Shack)",
-            MaterialKind::RoughDielectric { .. } => "rough dielectric (Harvey–Shack)",
-            MaterialKind::ThinFilm { .. } => "thin film",
-            MaterialKind::CoatedRough { .. } => "film over a rough conductor (coated rough)",
-            MaterialKind::Grating { .. } => "diffraction grating",
-            MaterialKind::Birefringent { .. } => "birefringent slab",
-        };
+        let kind = m.kind.model().summary();
         let emission = if m.emission.is_some() { " + emission" } else { "" };
         let _ = writeln!(o, "    {}: {kind}{emission}", m.name);
     }

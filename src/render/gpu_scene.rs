@@ -5,7 +5,7 @@ use crate::gpu::{Buffer, Context, GpuError};
 use crate::layout::{self, Globals, GpuDistantLight, GpuMaterial, B};
 use crate::scene::bvh::{self, BvhLayout, GpuBvh};
 use crate::scene::environment_map::EnvMapSampler;
-use crate::scene::{BirefringentSlab, DeltaN, MaterialKind, OpticAxis, Projection, Psd, Scene};
+use crate::scene::{Projection, Scene};
 use std::time::Duration;
 
 /// Light-selection probabilities of NEE: each non-empty category (the emissive triangles
@@ -55,16 +55,25 @@ fn cumulative_cdf(w: &[f64]) -> Vec<f32> {
     cdf
 }
 
-/// Whether triangle `t` is a manifold NEE caster: a smooth dielectric (the chain solver's
-/// refraction, glsl/lights/specular_chain.glsl).
-fn is_caster(scene: &Scene, t: usize) -> bool {
-    let m = &scene.materials[scene.mesh.material[t] as usize];
-    matches!(m.kind, MaterialKind::SmoothDielectric { .. })
+/// Per material, whether it is a manifold NEE caster (TRAIT_MANIFOLD_CASTER: a smooth
+/// dielectric, the chain solver's refraction, glsl/lights/specular_chain.glsl).
+fn caster_materials(scene: &Scene) -> Vec<bool> {
+    scene
+        .materials
+        .iter()
+        .map(|m| m.kind.model().traits(scene).has(crate::scene::TRAIT_MANIFOLD_CASTER))
+        .collect()
+}
+
+/// The caster triangles of `scene`.
+fn caster_triangles(scene: &Scene) -> impl Iterator<Item = u32> + '_ {
+    let casters = caster_materials(scene);
+    (0..scene.mesh.indices.len() as u32).filter(move |&t| casters[scene.mesh.material[t as usize] as usize])
 }
 
 /// Whether manifold NEE has work in `scene`: some caster and some distant light.
 pub fn manifold_applies(scene: &Scene) -> bool {
-    !scene.distant_lights.is_empty() && (0..scene.mesh.indices.len()).any(|t| is_caster(scene, t))
+    !scene.distant_lights.is_empty() && caster_triangles(scene).next().is_some()
 }
 
 /// Per distant light, the casters' selection CDF: each caster by its area projected toward the
@@ -116,7 +125,7 @@ pub fn light_tables(scene: &Scene, manifold: bool) -> LightTables {
     let p = if categories > 0 { 1.0 / categories as f32 } else { 0.0 };
     let emitter_count = emitter_triangles.len();
     let casters: Vec<u32> = if manifold && manifold_applies(scene) {
-        (0..ntri).filter(|&t| is_caster(scene, t)).map(|t| t as u32).collect()
+        caster_triangles(scene).collect()
     } else {
         Vec::new()
     };
@@ -255,185 +264,18 @@ pub struct GpuScene {
     pub bvh_nodes_count: usize,
 }
 
-/// Packs a scene's materials, appending each Harvey–Shack material's τ/N_T table
-/// (bsdf_tables::harvey_shack) to `tables`, whose first element will sit at `spectra[base]`.
+/// Packs a scene's materials, appending each material's table (its module's
+/// `MaterialModel::tables`) to `tables`, whose first element will sit at `spectra[base]`.
 pub fn materials_with_tables(scene: &Scene, base: usize, tables: &mut Vec<f32>) -> Vec<GpuMaterial> {
     let mut out = materials(scene);
     for (g, m) in out.iter_mut().zip(&scene.materials) {
-        if let MaterialKind::Grating { grating, .. } = &m.kind {
-            use crate::scene::{GratingDirection, GratingProfile};
-            let profile_id = |p: GratingProfile| match p {
-                GratingProfile::Sinusoidal => 0u32,
-                GratingProfile::Rectangular => 1,
-                GratingProfile::Triangle => 2,
-                GratingProfile::SawtoothRising => 3,
-                GratingProfile::SawtoothFalling => 4,
-            };
-            let profile = profile_id(grating.profile);
-            let (mode, v) = match grating.direction {
-                GratingDirection::Along(d) => (0u32, d),
-                GratingDirection::Radial(c) => (1u32, c),
-            };
+        let t = m.kind.model().tables(scene);
+        if !t.is_empty() {
             g.table_offset = (base + tables.len()) as u32;
-            tables.extend([
-                f32::from_bits(profile),
-                grating.period_um,
-                grating.height_um,
-                grating.duty,
-                f32::from_bits(mode),
-                v.x,
-                v.y,
-                v.z,
-                f32::from_bits(grating.coating.as_ref().map_or(0, |c| c.n)),
-            ]);
-            if let Some(c) = &grating.crossed {
-                let a = c.angle_deg.to_radians();
-                tables.extend([
-                    c.period_um,
-                    c.height_um,
-                    f32::from_bits(profile_id(c.profile)),
-                    c.duty,
-                    a.cos(),
-                    a.sin(),
-                ]);
-            }
-            continue;
+            tables.extend(t);
         }
-        if let MaterialKind::Birefringent { slab, .. } = &m.kind {
-            g.table_offset = (base + tables.len()) as u32;
-            tables.extend(birefringent_table(slab));
-            continue;
-        }
-        if let MaterialKind::ThinFilm {
-            layers,
-            substrate,
-            thickness_noise,
-            thickness_texture,
-            ..
-        } = &m.kind
-        {
-            g.table_offset = (base + tables.len()) as u32;
-            tables.extend(pack_film(
-                layers,
-                substrate,
-                thickness_noise.as_ref(),
-                thickness_texture.as_ref(),
-            ));
-            continue;
-        }
-        if let MaterialKind::CoatedRough {
-            layers,
-            ior,
-            surface,
-            thickness_noise,
-            thickness_texture,
-        } = &m.kind
-        {
-            // Harvey–Shack tables with the "interior" index of the medium just above the base
-            // (block 1: τ at k = n_f k_v, glsl/bsdf/coated_rough.glsl), then the film.
-            let above = crate::bsdf_tables::thin_film::medium_above_base(layers);
-            let n_f = above.map(|l| scene.spectra[l.ior.n as usize].clone());
-            g.table_offset = (base + tables.len()) as u32;
-            tables.extend(crate::bsdf_tables::harvey_shack::harvey_shack_tables(
-                surface,
-                |nm| n_f.as_ref().map_or(1.0, |n| crate::spectral::eval(n, nm)),
-                true,
-            ));
-            let none = f32::from_bits(crate::bsdf_tables::thin_film::NO_SPECTRUM);
-            match above {
-                Some(l) => tables.extend([f32::from_bits(l.ior.n), f32::from_bits(l.ior.k)]),
-                None => tables.extend([none, none]),
-            }
-            tables.extend(pack_film(
-                layers,
-                ior,
-                thickness_noise.as_ref(),
-                thickness_texture.as_ref(),
-            ));
-            continue;
-        }
-        let (ior, surface, dielectric) = match &m.kind {
-            MaterialKind::RoughConductor { ior, surface } => (ior, surface, false),
-            MaterialKind::RoughDielectric { ior, surface } => (ior, surface, true),
-            _ => continue,
-        };
-        let n = &scene.spectra[ior.n as usize];
-        g.table_offset = (base + tables.len()) as u32;
-        tables.extend(crate::bsdf_tables::harvey_shack::harvey_shack_tables(
-            surface,
-            |nm| crate::spectral::eval(n, nm),
-            dielectric,
-        ));
     }
     out
-}
-
-/// A birefringent slab's parameters at its `table_offset` (layout.rs BIREF_PARAM_*).
-pub fn birefringent_table(slab: &BirefringentSlab) -> Vec<f32> {
-    let axis = match slab.axis {
-        OpticAxis::InPlane(v) | OpticAxis::Radial(v) | OpticAxis::Crystal(v) => v,
-    };
-    let mut t = vec![0.0f32; layout::BIREF_PARAM_TEXELS as usize];
-    t[layout::BIREF_PARAM_THICKNESS as usize] = slab.thickness_um;
-    let a = layout::BIREF_PARAM_AXIS as usize;
-    t[a..a + 3].copy_from_slice(&axis.to_array());
-    match &slab.delta_n {
-        DeltaN::Constant(dn) => t[layout::BIREF_PARAM_DELTA_N as usize] = *dn,
-        DeltaN::Texture(tex) => {
-            t[layout::BIREF_PARAM_DELTA_N as usize] = tex.scale;
-            t.truncate(layout::BIREF_PARAM_TEX_WIDTH as usize);
-            t.extend(planar_texture_block(&tex.map));
-        }
-    }
-    t
-}
-
-/// A planar texture block (layout.rs PLANAR_TEX_*, glsl/bsdf/planar_texture.glsl).
-pub fn planar_texture_block(tex: &crate::scene::PlanarTexture) -> Vec<f32> {
-    let mut t = vec![0.0f32; layout::PLANAR_TEX_TEXELS as usize];
-    t[layout::PLANAR_TEX_WIDTH as usize] = tex.width as f32;
-    t[layout::PLANAR_TEX_HEIGHT as usize] = tex.height as f32;
-    for (off, v) in [
-        (layout::PLANAR_TEX_ORIGIN, tex.origin),
-        (layout::PLANAR_TEX_U, tex.u / tex.u.length_squared()),
-        (layout::PLANAR_TEX_V, tex.v / tex.v.length_squared()),
-    ] {
-        t[off as usize..off as usize + 3].copy_from_slice(&v.to_array());
-    }
-    t.extend_from_slice(&tex.texels);
-    t
-}
-
-/// A film's packed stack (bsdf_tables::thin_film), followed by its thickness noise if any,
-/// then its thickness texture if any (min, max, a planar texture block; layout.rs
-/// MATERIAL_FILM_THICKNESS_TEXTURE).
-fn pack_film(
-    layers: &[crate::scene::FilmLayer],
-    substrate: &crate::scene::Ior,
-    noise: Option<&crate::scene::ThicknessNoise>,
-    texture: Option<&crate::scene::ThicknessTexture>,
-) -> Vec<f32> {
-    use crate::bsdf_tables::thin_film::{pack_stack, FilmLayer, FilmStack};
-    let mut v = pack_stack(&FilmStack {
-        layers: layers
-            .iter()
-            .map(|l| FilmLayer {
-                thickness_nm: l.thickness_nm,
-                n: l.ior.n,
-                k: l.ior.k,
-            })
-            .collect(),
-        substrate_n: substrate.n,
-        substrate_k: substrate.k,
-    });
-    if let Some(n) = noise {
-        v.extend(crate::bsdf_tables::thickness_noise::pack_noise(n));
-    }
-    if let Some(t) = texture {
-        v.extend([t.min, t.max]);
-        v.extend(planar_texture_block(&t.map));
-    }
-    v
 }
 
 /// Packs a scene's materials (without table offsets: see `materials_with_tables`).
@@ -442,103 +284,14 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
         .materials
         .iter()
         .map(|m| {
+            let model = m.kind.model();
             let mut g = GpuMaterial {
+                kind: m.kind.gpu_kind(),
                 emission_cdf: u32::MAX,
+                traits: model.traits(scene).0,
                 ..Default::default()
             };
-            let (kind, ior, surface) = match &m.kind {
-                MaterialKind::Lambertian { albedo } => {
-                    g.albedo_spectrum = *albedo;
-                    (layout::MATERIAL_LAMBERTIAN, None, None)
-                }
-                MaterialKind::SmoothDielectric { ior } => (layout::MATERIAL_SMOOTH_DIELECTRIC, Some(ior), None),
-                MaterialKind::SmoothConductor { ior } => (layout::MATERIAL_SMOOTH_CONDUCTOR, Some(ior), None),
-                MaterialKind::RoughConductor { ior, surface } => {
-                    (layout::MATERIAL_ROUGH_CONDUCTOR, Some(ior), Some(surface))
-                }
-                MaterialKind::RoughDielectric { ior, surface } => {
-                    (layout::MATERIAL_ROUGH_DIELECTRIC, Some(ior), Some(surface))
-                }
-                MaterialKind::Grating { ior, grating } => {
-                    if grating.coating.is_some() {
-                        g.flags |= layout::MATERIAL_GRATING_COATED;
-                    }
-                    if grating.crossed.is_some() {
-                        g.flags |= layout::MATERIAL_GRATING_CROSSED;
-                    }
-                    if grating.transmissive {
-                        g.flags |= layout::MATERIAL_GRATING_TRANSMISSIVE;
-                    }
-                    (layout::MATERIAL_GRATING, Some(ior), None)
-                }
-                MaterialKind::Birefringent { ior, slab } => {
-                    g.flags |= match slab.axis {
-                        OpticAxis::InPlane(_) => 0,
-                        OpticAxis::Radial(_) => layout::MATERIAL_BIREF_RADIAL_AXIS,
-                        OpticAxis::Crystal(_) => layout::MATERIAL_BIREF_CRYSTAL_AXIS,
-                    };
-                    (layout::MATERIAL_BIREFRINGENT, Some(ior), None)
-                }
-                MaterialKind::CoatedRough {
-                    ior,
-                    surface,
-                    thickness_noise,
-                    thickness_texture,
-                    ..
-                } => {
-                    if thickness_noise.is_some() {
-                        g.flags |= layout::MATERIAL_FILM_THICKNESS_NOISE;
-                    }
-                    if thickness_texture.is_some() {
-                        g.flags |= layout::MATERIAL_FILM_THICKNESS_TEXTURE;
-                    }
-                    (layout::MATERIAL_COATED_ROUGH, Some(ior), Some(surface))
-                }
-                MaterialKind::ThinFilm {
-                    substrate,
-                    free_standing,
-                    thickness_noise,
-                    thickness_texture,
-                    ..
-                } => {
-                    if thickness_noise.is_some() {
-                        g.flags |= layout::MATERIAL_FILM_THICKNESS_NOISE;
-                    }
-                    if thickness_texture.is_some() {
-                        g.flags |= layout::MATERIAL_FILM_THICKNESS_TEXTURE;
-                    }
-                    if *free_standing {
-                        g.flags |= layout::MATERIAL_FILM_FREE_STANDING;
-                    } else if scene.absorbs(substrate) {
-                        g.flags |= layout::MATERIAL_FILM_OPAQUE;
-                    }
-                    (layout::MATERIAL_THIN_FILM, Some(substrate), None)
-                }
-            };
-            g.kind = kind;
-            if let Some(ior) = ior {
-                g.ior_n_spectrum = ior.n;
-                g.ior_k_spectrum = ior.k;
-                if ior.dispersive {
-                    g.flags |= layout::MATERIAL_DISPERSIVE;
-                }
-            }
-            if let Some(s) = surface {
-                // ray-optics mode's classical counterpart: Beckmann α of the surface slopes.
-                g.classical[0] = crate::bsdf_tables::classical::beckmann_alpha(s.sigma_h_um, &s.psd);
-                g.surface = match s.psd {
-                    // T = (B/2π)² µm² (docs/PHYSICS.md §6.4 table).
-                    Psd::Abc { b_um, c } => [
-                        s.sigma_h_um,
-                        layout::PSD_ABC as f32,
-                        (b_um / std::f32::consts::TAU).powi(2),
-                        c,
-                    ],
-                    Psd::Gaussian { correlation_length_um } => {
-                        [s.sigma_h_um, layout::PSD_GAUSSIAN as f32, correlation_length_um, 0.0]
-                    }
-                };
-            }
+            model.pack(scene, &mut g);
             if let Some(e) = &m.emission {
                 g.flags |= layout::MATERIAL_EMISSIVE;
                 if e.two_sided {

@@ -168,7 +168,7 @@ pub fn lambertian_only(scene: &Scene) -> bool {
     scene
         .materials
         .iter()
-        .all(|m| matches!(m.kind, crate::scene::MaterialKind::Lambertian { .. }))
+        .all(|m| matches!(m.kind, crate::scene::MaterialKind::Lambertian(_)))
 }
 
 /// Renders `scene` on `ctx`.

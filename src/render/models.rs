@@ -4,8 +4,10 @@
 //! each choice (printed by `glint info SCENE`).
 
 use crate::gpu::Specialization;
-use crate::layout::{self, SPEC_ALL, SPEC_FEATURE_COHERENCE, SPEC_FEATURE_CROSSED_GRATING};
-use crate::scene::{MaterialKind, RenderMode, Scene};
+use crate::layout::{SPEC_ALL, SPEC_FEATURE_COHERENCE, SPEC_FEATURE_CROSSED_GRATING};
+use crate::scene::{
+    MaterialKind, RenderMode, Scene, Traits, MATERIAL_KINDS, TRAIT_CROSSED, TRAIT_POLARIZING, TRAIT_RETARDER,
+};
 
 /// What one render computes.
 #[derive(Clone, Debug, PartialEq)]
@@ -61,188 +63,37 @@ impl Models {
     }
 }
 
-/// The `type` name of each GPU material kind (`GpuMaterial::kind`, src/layout.rs MATERIAL_*).
-pub const MATERIAL_KIND_NAMES: [(u32, &str); 9] = [
-    (layout::MATERIAL_LAMBERTIAN, "lambertian"),
-    (layout::MATERIAL_SMOOTH_DIELECTRIC, "dielectric"),
-    (layout::MATERIAL_SMOOTH_CONDUCTOR, "conductor"),
-    (layout::MATERIAL_ROUGH_CONDUCTOR, "rough_conductor"),
-    (layout::MATERIAL_ROUGH_DIELECTRIC, "rough_dielectric"),
-    (layout::MATERIAL_THIN_FILM, "thin_film"),
-    (layout::MATERIAL_GRATING, "grating"),
-    (layout::MATERIAL_BIREFRINGENT, "birefringent"),
-    (layout::MATERIAL_COATED_ROUGH, "coated_rough"),
-];
-
-/// The material kinds whose code the kernels need for `scene`: each packed material's kind,
-/// and the rough conductor with a coated rough base (a bare one takes the rough conductor's
-/// branches, glsl/bsdf/bsdf.glsl `coated_or_bare`).
+/// The material kinds whose code the kernels need for `scene` (`MaterialKind::kernel_kinds`).
 pub fn material_kinds(scene: &Scene) -> u32 {
-    let mut bits = crate::render::gpu_scene::materials(scene)
-        .iter()
-        .fold(0u32, |b, m| b | 1 << m.kind);
-    if bits & (1 << layout::MATERIAL_COATED_ROUGH) != 0 {
-        bits |= 1 << layout::MATERIAL_ROUGH_CONDUCTOR;
-    }
-    bits
+    scene.materials.iter().fold(0u32, |b, m| b | m.kind.kernel_kinds())
 }
 
-/// The names of the kinds in `bits` (MATERIAL_KIND_NAMES order).
+/// The names of the kinds in `bits` (registration order, src/scene/materials/mod.rs).
 pub fn material_kind_names(bits: u32) -> Vec<&'static str> {
-    MATERIAL_KIND_NAMES
+    MATERIAL_KINDS
         .iter()
         .filter(|(k, _)| bits & (1 << k) != 0)
         .map(|(_, n)| *n)
         .collect()
 }
 
-/// Whether a material's lobe value depends on the bundle's coherence in `mode` (the
-/// Harvey–Shack scatter lobe, also under a film, glsl/bsdf/bsdf.glsl `bsdf_coherence_sensitive`).
-pub fn coherence_sensitive(kind: &MaterialKind, mode: RenderMode) -> bool {
-    mode != RenderMode::RayOptics && has_harvey_shack_lobe(kind)
-}
-
-/// Whether a material's lobes need the incident bundle's D in `mode` without being
-/// coherence-sensitive (glsl/bsdf/bsdf.glsl `bsdf_needs_d`): a single film's delta lobes take
-/// the partially-coherent form (docs/PHYSICS.md §6.5 [D]); multilayer stacks stay coherent.
-pub fn needs_bundle_d(kind: &MaterialKind, mode: RenderMode) -> bool {
-    mode != RenderMode::RayOptics && matches!(kind, MaterialKind::ThinFilm { layers, .. } if layers.len() == 1)
-}
-
-/// A Harvey–Shack scatter lobe (λ-dependent shape, coherence-sensitive), bare or under a film.
-fn has_harvey_shack_lobe(kind: &MaterialKind) -> bool {
-    matches!(
-        kind,
-        MaterialKind::RoughConductor { .. } | MaterialKind::RoughDielectric { .. } | MaterialKind::CoatedRough { .. }
-    )
-}
-
-fn bsdf_model(kind: &MaterialKind, mode: RenderMode) -> String {
-    let rough = |what: &str| match mode {
-        RenderMode::SampleSolve => {
-            format!("Harvey–Shack rough {what} (V4), coherent sampling, partially-coherent solve")
-        }
-        RenderMode::Coherent => format!("Harvey–Shack rough {what} (V4), coherent"),
-        RenderMode::PcSampling => {
-            format!("Harvey–Shack rough {what} (V4), partially coherent under the global bound (sampled and evaluated)")
-        }
-        RenderMode::RayOptics => {
-            format!("Beckmann microfacet {what} (classical counterpart of the Harvey–Shack surface)")
-        }
-    };
-    match kind {
-        MaterialKind::Lambertian { .. } => "Lambertian depolarizer".into(),
-        MaterialKind::SmoothDielectric { ior } => format!(
-            "smooth dielectric (Fresnel Mueller{})",
-            if ior.dispersive { ", dispersive" } else { "" }
-        ),
-        MaterialKind::SmoothConductor { .. } => "smooth conductor (Fresnel Mueller)".into(),
-        MaterialKind::RoughConductor { .. } => rough("conductor"),
-        MaterialKind::RoughDielectric { .. } => rough("dielectric"),
-        MaterialKind::CoatedRough {
-            layers,
-            thickness_noise,
-            thickness_texture,
-            ..
-        } => {
-            let noise = thickness_variation(thickness_noise.is_some(), thickness_texture.is_some());
-            match mode {
-                RenderMode::RayOptics => format!(
-                    "film of {} layers (incoherent, delta top reflection) over a Beckmann microfacet conductor seen \
-                     through the film{noise}",
-                    layers.len()
-                ),
-                _ => format!(
-                    "film of {} layers over a rough conductor: transfer-matrix specular (Debye–Waller base amplitude), \
-                     {} seen through the film{noise}",
-                    layers.len(),
-                    rough("conductor")
-                ),
-            }
-        }
-        MaterialKind::Grating { grating, .. } => {
-            let base = match (grating.transmissive, grating.coating.is_some()) {
-                (true, false) => "smooth dielectric interface",
-                (true, true) => "smooth dielectric interface under its coat",
-                (false, true) => "mirror of the grating's base under its coat",
-                (false, false) => "mirror of the grating's base",
-            };
-            if mode == RenderMode::RayOptics {
-                return format!("flat {base} (classical: no diffraction orders)");
-            }
-            let kind = if grating.transmissive {
-                "transmission"
-            } else {
-                "reflective"
-            };
-            let axes = if grating.crossed.is_some() { "crossed (2D) " } else { "" };
-            let second = match &grating.crossed {
-                Some(c) => format!(" × {} µm", c.period_um),
-                None => String::new(),
-            };
-            let coat = if grating.coating.is_some() {
-                " under a smooth dielectric coat (Fresnel in and out, orders in the medium, TIR-trapped orders \
-                 dropped)"
-            } else {
-                ""
-            };
-            let orders = if mode == RenderMode::PcSampling {
-                "Gaussian-widened (the global coherence bound)"
-            } else {
-                "delta"
-            };
-            format!(
-                "{kind} {axes}{:?} grating, period {} µm{second}{coat}: {orders} diffraction orders (scalar thin \
-                 phase screen), orders other than (0, 0) dispersive",
-                grating.profile, grating.period_um
-            )
-        }
-        MaterialKind::Birefringent { slab, .. } => format!(
-            "birefringent slab, {} µm: Fresnel interfaces around a linear retarder (δ ∝ 1/λ, all internal \
-             reflections summed incoherently), delta lobes; the same in every mode",
-            slab.thickness_um
-        ),
-        MaterialKind::ThinFilm {
-            layers,
-            free_standing,
-            thickness_noise,
-            thickness_texture,
-            ..
-        } => {
-            let noise = thickness_variation(thickness_noise.is_some(), thickness_texture.is_some());
-            let what = if *free_standing {
-                "free-standing film"
-            } else {
-                "film stack on a substrate"
-            };
-            match mode {
-                RenderMode::RayOptics => {
-                    format!("{what} of {} layers, incoherent (intensities add){noise}", layers.len())
-                }
-                RenderMode::SampleSolve if layers.len() == 1 => format!(
-                    "{what} of 1 layer, coherent transfer matrix in the sample stage, partially-coherent single film \
-                     in the solve (internal orders, μ₁ from the bundle's D){noise}"
-                ),
-                RenderMode::PcSampling if layers.len() == 1 => format!(
-                    "{what} of 1 layer, partially-coherent single film under the global coherence bound in the \
-                     solve{noise}"
-                ),
-                _ => format!(
-                    "{what} of {} layers, coherent transfer matrix (Airy recursion, Mueller){noise}",
-                    layers.len()
-                ),
-            }
-        }
-    }
-}
-
 pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
     let mut reasons = Vec::new();
+    let traits: Vec<Traits> = scene.materials.iter().map(|m| m.kind.model().traits(scene)).collect();
+    let named = |keep: &dyn Fn(Traits) -> bool| -> Vec<&str> {
+        scene
+            .materials
+            .iter()
+            .zip(&traits)
+            .filter(|(_, t)| keep(**t))
+            .map(|(m, _)| m.name.as_str())
+            .collect()
+    };
     let lambertian_only = scene
         .materials
         .iter()
-        .all(|m| matches!(m.kind, MaterialKind::Lambertian { .. }));
-    let polarization = !lambertian_only;
+        .all(|m| matches!(m.kind, MaterialKind::Lambertian(_)));
+    let polarization = traits.iter().any(|t| t.has(TRAIT_POLARIZING));
     if lambertian_only {
         reasons.push(
             "polarization off: every material is a Lambertian depolarizer, so S stays (S₀, 0, 0, 0) and the \
@@ -252,12 +103,7 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
     } else {
         reasons.push("polarization on: Fresnel interfaces polarize light (Stokes vectors, Mueller matrices)".into());
     }
-    let retarders: Vec<&str> = scene
-        .materials
-        .iter()
-        .filter(|m| matches!(m.kind, MaterialKind::Birefringent { .. }))
-        .map(|m| m.name.as_str())
-        .collect();
+    let retarders = named(&|t| t.has(TRAIT_RETARDER));
     if !retarders.is_empty() {
         reasons.push(format!(
             "{} retard (birefringent slabs): polarization is carried in every mode, ray-optics included \
@@ -265,18 +111,8 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
             retarders.join(", ")
         ));
     }
-    let sensitive: Vec<&str> = scene
-        .materials
-        .iter()
-        .filter(|m| coherence_sensitive(&m.kind, mode))
-        .map(|m| m.name.as_str())
-        .collect();
-    let films: Vec<&str> = scene
-        .materials
-        .iter()
-        .filter(|m| needs_bundle_d(&m.kind, mode))
-        .map(|m| m.name.as_str())
-        .collect();
+    let sensitive = named(&|t| t.coherence_sensitive(mode));
+    let films = named(&|t| t.needs_bundle_d(mode));
     let coherence_solve = mode == RenderMode::SampleSolve && !(sensitive.is_empty() && films.is_empty());
     match mode {
         RenderMode::SampleSolve if coherence_solve => {
@@ -314,31 +150,12 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
                 .into()
         });
     }
-    let dispersive: Vec<&str> = scene
-        .materials
-        .iter()
-        .filter(|m| match &m.kind {
-            MaterialKind::SmoothDielectric { ior } => ior.dispersive,
-            MaterialKind::Grating { .. } => mode != RenderMode::RayOptics,
-            MaterialKind::ThinFilm {
-                substrate,
-                free_standing,
-                ..
-            } => substrate.dispersive && !free_standing && !scene.absorbs(substrate),
-            _ => false,
-        })
-        .map(|m| m.name.as_str())
-        .collect();
-    let lambda_lobes: Vec<&str> = scene
-        .materials
-        .iter()
-        .filter(|m| mode != RenderMode::RayOptics && has_harvey_shack_lobe(&m.kind))
-        .map(|m| m.name.as_str())
-        .collect();
+    let dispersive = named(&|t| t.dispersive(mode));
+    let lambda_lobes = named(&|t| t.lambda_lobe(mode));
     let bsdfs = scene
         .materials
         .iter()
-        .map(|m| (m.name.clone(), bsdf_model(&m.kind, mode)))
+        .map(|m| (m.name.clone(), m.kind.model().describe(mode)))
         .collect();
     let one = matches!(mode, RenderMode::Coherent | RenderMode::PcSampling);
     let rule = |emission_sampled: bool| -> String {
@@ -382,10 +199,7 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
         "kernels specialized to the material kinds {}: the sample and solve pipelines carry no other kind's code",
         material_kind_names(material_kinds).join(", ")
     ));
-    let crossed_gratings = scene
-        .materials
-        .iter()
-        .any(|m| matches!(&m.kind, MaterialKind::Grating { grating, .. } if grating.crossed.is_some()));
+    let crossed_gratings = traits.iter().any(|t| t.has(TRAIT_CROSSED));
     if crossed_gratings {
         reasons.push("crossed grating: the kernels carry the 2D order loops".into());
     }
@@ -449,14 +263,4 @@ pub fn describe(models: &Models) -> String {
         s.push_str(&format!("  - {r}\n"));
     }
     s
-}
-
-/// The description's note on a film's spatially varying thickness.
-fn thickness_variation(noise: bool, texture: bool) -> &'static str {
-    match (noise, texture) {
-        (false, false) => "",
-        (true, false) => ", thickness varied by procedural noise",
-        (false, true) => ", thickness varied by a texture",
-        (true, true) => ", thickness varied by procedural noise and a texture",
-    }
 }

@@ -84,9 +84,15 @@ impl ErrCtx<'_> {
     /// Convert a toml deserialisation error (valid TOML, wrong schema) using the span tree
     /// of the document to name the field.
     pub fn schema(&self, e: &toml::de::Error, tree: &Node) -> SceneError {
-        let message = one_line(e.message());
+        self.schema_at(e.message(), e.span(), tree)
+    }
+
+    /// A deserialisation error's `message` at `span` (toml or toml_edit), with the field named
+    /// from the span tree.
+    pub fn schema_at(&self, message: &str, span: Option<Range<usize>>, tree: &Node) -> SceneError {
+        let message = one_line(message);
         let mut path = Vec::new();
-        if let Some(span) = e.span() {
+        if let Some(span) = &span {
             tree.path_to(span.start, &mut path);
         }
         // serde's "missing field `x`" is reported at the enclosing table: name the field.
@@ -96,7 +102,7 @@ impl ErrCtx<'_> {
         {
             path.push(Seg::Key(name.to_string()));
         }
-        let span = e.span().unwrap_or(0..0);
+        let span = span.unwrap_or(0..0);
         let field = if path.is_empty() {
             "scene".to_string()
         } else {

@@ -208,6 +208,7 @@
 //! shading normal.
 
 use super::error::{fmt_num, ErrCtx, Node};
+use super::materials::*;
 use super::model::*;
 use super::obj::load_obj;
 use super::raw::*;
@@ -223,7 +224,6 @@ use std::path::Path;
 
 pub use super::error::SceneError;
 
-mod birefringent;
 mod texture;
 
 /// Read and load the scene file at `path` (a `.xml` file is imported as Mitsuba XML).
@@ -262,19 +262,18 @@ pub fn load_str_with_meshes(text: &str, source: &Path, meshes: &[ExtraMesh]) -> 
     let tree: Node = toml::from_str(text).map_err(|e| cx.syntax(&e))?;
     check_types(&cx, text)?;
     let raw: RawScene = toml::from_str(text).map_err(|e| cx.schema(&e, &tree))?;
+    let tables = super::materials::parse::material_tables(text);
     Builder {
         cx: &cx,
+        tree: &tree,
         source,
         spectra: Vec::new(),
     }
-    .build(raw, meshes)
+    .build(raw, tables, meshes)
 }
 
 const SHAPE_TYPES: &str = "obj, quad, disk, box, sphere, cylinder, rock";
 const LIGHT_TYPES: &str = "distant, environment, sky";
-const MATERIAL_TYPES: &str =
-    "lambertian, dielectric, conductor, rough_conductor, rough_dielectric, thin_film, coated_rough, grating, birefringent";
-const PSD_TYPES: &str = "abc, gaussian";
 
 /// Checks every `type` of a material, shape and light before the schema: a table whose type is
 /// unknown reports the type, not the first field that type would not take.
@@ -298,7 +297,7 @@ fn check_types(cx: &ErrCtx, text: &str) -> Result<(), SceneError> {
         return Ok(());
     };
     for (table, list, types) in [
-        ("material", &kinds.material, MATERIAL_TYPES),
+        ("material", &kinds.material, MATERIAL_TYPE_NAMES.join(", ").as_str()),
         ("shape", &kinds.shape, SHAPE_TYPES),
         ("light", &kinds.light, LIGHT_TYPES),
     ] {
@@ -323,23 +322,27 @@ const MAX_SEGMENTS: i64 = 1 << 20;
 const MAX_SUBDIVISIONS: i64 = 9;
 
 #[derive(Clone, Copy, PartialEq)]
-enum SpectrumUse {
+pub(crate) enum SpectrumUse {
     Reflectance,
     Emission,
 }
 
-struct Builder<'a> {
-    cx: &'a ErrCtx<'a>,
+/// Validates a raw scene into a [`Scene`]; the material modules (src/scene/materials) add
+/// their parsers to it.
+pub(crate) struct Builder<'a> {
+    pub(crate) cx: &'a ErrCtx<'a>,
+    /// The document's span tree (names the field of a deserialisation error).
+    tree: &'a Node,
     source: &'a Path,
-    spectra: Vec<SampledSpectrum>,
+    pub(crate) spectra: Vec<SampledSpectrum>,
 }
 
-type R<T> = Result<T, SceneError>;
+pub(crate) type R<T> = Result<T, SceneError>;
 
 impl Builder<'_> {
     /// Rejects the first field in `present` that is set but not in `allowed` for a `kind` of
     /// `what` (material, shape, light, PSD); `takes` lists the fields that kind accepts.
-    fn only_allowed(
+    pub(crate) fn only_allowed(
         &self,
         present: &[(&str, Option<Range<usize>>)],
         allowed: &[&str],
@@ -365,11 +368,15 @@ impl Builder<'_> {
         Ok(())
     }
 
-    fn err<T>(&self, span: Range<usize>, field: &str, msg: impl Into<String>) -> R<T> {
+    pub(crate) fn err<T>(&self, span: Range<usize>, field: &str, msg: impl Into<String>) -> R<T> {
         Err(self.cx.at(span, field, msg))
     }
 
-    fn num(&self, v: &S<f64>, field: &str) -> R<f32> {
+    /// A deserialisation error's `message` at `span`, the field named from the document.
+    pub(crate) fn schema_error(&self, message: &str, span: Option<Range<usize>>) -> SceneError {
+        self.cx.schema_at(message, span, self.tree)
+    }
+    pub(crate) fn num(&self, v: &S<f64>, field: &str) -> R<f32> {
         let x = *v.get_ref();
         if !x.is_finite() || !(x as f32).is_finite() {
             return self.err(v.span(), field, format!("must be a finite number, got {}", fmt_num(x)));
@@ -377,7 +384,7 @@ impl Builder<'_> {
         Ok(x as f32)
     }
 
-    fn positive(&self, v: &S<f64>, field: &str) -> R<f32> {
+    pub(crate) fn positive(&self, v: &S<f64>, field: &str) -> R<f32> {
         let x = self.num(v, field)?;
         if x <= 0.0 {
             return self.err(v.span(), field, format!("must be positive, got {}", fmt_num(x as f64)));
@@ -385,69 +392,7 @@ impl Builder<'_> {
         Ok(x)
     }
 
-    /// A grating profile name (default sinusoidal).
-    fn grating_profile(&self, p: Option<&S<String>>, field: &str) -> R<GratingProfile> {
-        Ok(match p.map(|p| (p.get_ref().as_str(), p.span())) {
-            None | Some(("sinusoidal", _)) => GratingProfile::Sinusoidal,
-            Some(("rectangular", _)) => GratingProfile::Rectangular,
-            Some(("triangle", _)) => GratingProfile::Triangle,
-            Some(("sawtooth", _)) => GratingProfile::SawtoothRising,
-            Some(("sawtooth_falling", _)) => GratingProfile::SawtoothFalling,
-            Some((other, span)) => {
-                return self.err(
-                    span,
-                    field,
-                    format!(
-                        "unknown profile `{other}`; expected one of: sinusoidal, rectangular, triangle, sawtooth, \
-                         sawtooth_falling"
-                    ),
-                )
-            }
-        })
-    }
-
-    /// A crossed grating's second axis (`crossed = { period, height, profile, duty, angle }`);
-    /// `field` names the table (`material[i].crossed`).
-    fn crossed_axis(&self, c: &RawCrossedAxis, field: &str) -> R<CrossedAxis> {
-        let sub = |name: &str| format!("{field}.{name}");
-        let angle_deg = match &c.angle {
-            Some(a) => {
-                let x = self.num(a, &sub("angle"))?;
-                if !(x.abs() >= 1.0 && x.abs() <= 179.0) {
-                    return self.err(
-                        a.span(),
-                        &sub("angle"),
-                        format!("the axes must not be parallel: |angle| in [1, 179] degrees, got {x}"),
-                    );
-                }
-                x
-            }
-            None => 90.0,
-        };
-        Ok(CrossedAxis {
-            profile: self.grating_profile(c.profile.as_ref(), &sub("profile"))?,
-            period_um: self.positive(&c.period, &sub("period"))?,
-            height_um: self.non_negative(&c.height, &sub("height"))?,
-            duty: self.grating_duty(c.duty.as_ref(), &sub("duty"))?,
-            angle_deg,
-        })
-    }
-
-    /// A rectangular profile's duty cycle in [0, 1] (default 0.5).
-    fn grating_duty(&self, d: Option<&S<f64>>, field: &str) -> R<f32> {
-        match d {
-            Some(d) => {
-                let x = self.num(d, field)?;
-                if !(0.0..=1.0).contains(&x) {
-                    return self.err(d.span(), field, format!("must be in [0, 1], got {x}"));
-                }
-                Ok(x)
-            }
-            None => Ok(0.5),
-        }
-    }
-
-    fn non_negative(&self, v: &S<f64>, field: &str) -> R<f32> {
+    pub(crate) fn non_negative(&self, v: &S<f64>, field: &str) -> R<f32> {
         let x = self.num(v, field)?;
         if x < 0.0 {
             return self.err(
@@ -459,7 +404,7 @@ impl Builder<'_> {
         Ok(x)
     }
 
-    fn vec3(&self, v: &S<Exact<f64, 3>>, field: &str) -> R<Vec3> {
+    pub(crate) fn vec3(&self, v: &S<Exact<f64, 3>>, field: &str) -> R<Vec3> {
         let a = v.get_ref();
         if let Some(x) = a.iter().find(|x| !x.is_finite() || !((**x as f32).is_finite())) {
             return self.err(
@@ -471,7 +416,7 @@ impl Builder<'_> {
         Ok(Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32))
     }
 
-    fn direction(&self, v: &S<Exact<f64, 3>>, field: &str) -> R<Vec3> {
+    pub(crate) fn direction(&self, v: &S<Exact<f64, 3>>, field: &str) -> R<Vec3> {
         let d = self.vec3(v, field)?;
         let n = d.normalize_or_zero();
         if n == Vec3::ZERO || !n.is_finite() {
@@ -480,7 +425,7 @@ impl Builder<'_> {
         Ok(n)
     }
 
-    fn int(&self, v: &S<i64>, field: &str, lo: i64, hi: i64) -> R<i64> {
+    pub(crate) fn int(&self, v: &S<i64>, field: &str, lo: i64, hi: i64) -> R<i64> {
         let x = *v.get_ref();
         if x < lo || x > hi {
             let msg = if hi == i64::MAX {
@@ -493,7 +438,7 @@ impl Builder<'_> {
         Ok(x)
     }
 
-    fn add_spectrum(&mut self, s: SampledSpectrum) -> u32 {
+    pub(crate) fn add_spectrum(&mut self, s: SampledSpectrum) -> u32 {
         if let Some(i) = self.spectra.iter().position(|t| *t == s) {
             return i as u32;
         }
@@ -501,12 +446,12 @@ impl Builder<'_> {
         (self.spectra.len() - 1) as u32
     }
 
-    fn default_d65(&mut self) -> u32 {
+    pub(crate) fn default_d65(&mut self) -> u32 {
         let d65 = spectral::named("D65").unwrap_or_else(|| spectral::constant(1.0));
         self.add_spectrum(d65)
     }
 
-    fn spectrum(&mut self, v: &S<RawSpectrum>, field: &str, usage: SpectrumUse) -> R<u32> {
+    pub(crate) fn spectrum(&mut self, v: &S<RawSpectrum>, field: &str, usage: SpectrumUse) -> R<u32> {
         let span = v.span();
         let s = match v.get_ref() {
             RawSpectrum::Constant(c) => {
@@ -596,11 +541,11 @@ impl Builder<'_> {
         Ok(self.add_spectrum(s))
     }
 
-    fn build(mut self, raw: RawScene, extra: &[ExtraMesh]) -> R<Scene> {
+    pub(crate) fn build(mut self, raw: RawScene, tables: Vec<toml_edit::Table>, extra: &[ExtraMesh]) -> R<Scene> {
         let camera = self.camera(&raw.camera)?;
         let render = self.render(raw.render.as_ref())?;
         let coherence = self.coherence(raw.coherence.as_ref())?;
-        let (materials, by_name) = self.materials(&raw.material)?;
+        let (materials, by_name) = self.materials(&raw.material, tables)?;
         let mut mesh = TriangleMesh::default();
         for (i, s) in raw.shape.iter().enumerate() {
             self.shape(s, i, &by_name, &mut mesh)?;
@@ -640,7 +585,7 @@ impl Builder<'_> {
         })
     }
 
-    fn regions(&self, raw: &[S<RawRegion>]) -> R<Vec<Region>> {
+    pub(crate) fn regions(&self, raw: &[S<RawRegion>]) -> R<Vec<Region>> {
         let mut out: Vec<Region> = Vec::new();
         for (i, r) in raw.iter().enumerate() {
             let f = |k: &str| format!("region[{i}].{k}");
@@ -684,7 +629,7 @@ impl Builder<'_> {
         Ok(out)
     }
 
-    fn camera(&self, c: &S<RawCamera>) -> R<Camera> {
+    pub(crate) fn camera(&self, c: &S<RawCamera>) -> R<Camera> {
         let c = c.get_ref();
         let position = self.vec3(&c.position, "camera.position")?;
         let look_at = self.vec3(&c.look_at, "camera.look_at")?;
@@ -786,7 +731,7 @@ impl Builder<'_> {
         })
     }
 
-    fn render(&self, r: Option<&S<RawRender>>) -> R<RenderSettings> {
+    pub(crate) fn render(&self, r: Option<&S<RawRender>>) -> R<RenderSettings> {
         let Some(r) = r else {
             return Ok(RenderSettings::default());
         };
@@ -828,7 +773,7 @@ impl Builder<'_> {
         })
     }
 
-    fn coherence(&self, r: Option<&S<RawCoherence>>) -> R<CoherenceSettings> {
+    pub(crate) fn coherence(&self, r: Option<&S<RawCoherence>>) -> R<CoherenceSettings> {
         let mut c = CoherenceSettings::default();
         let Some(r) = r else { return Ok(c) };
         let r = r.get_ref();
@@ -856,10 +801,14 @@ impl Builder<'_> {
         Ok(c)
     }
 
-    fn materials(&mut self, raw: &[S<RawMaterial>]) -> R<(Vec<Material>, HashMap<String, u32>)> {
+    pub(crate) fn materials(
+        &mut self,
+        raw: &[S<RawMaterial>],
+        tables: Vec<toml_edit::Table>,
+    ) -> R<(Vec<Material>, HashMap<String, u32>)> {
         let mut out = Vec::new();
         let mut by_name: HashMap<String, u32> = HashMap::new();
-        for (i, m) in raw.iter().enumerate() {
+        for (i, (m, mut table)) in raw.iter().zip(tables).enumerate() {
             let m = m.get_ref();
             let f = |name: &str| format!("material[{i}].{name}");
             let name = m.name.get_ref().clone();
@@ -873,255 +822,27 @@ impl Builder<'_> {
                     format!("duplicate material name `{name}` (first defined as material[{j}])"),
                 );
             }
-            let kind = m.kind.get_ref().as_str();
-            let allowed: &[&str] = match kind {
-                "lambertian" => &["albedo"],
-                "dielectric" | "conductor" => &["ior"],
-                "rough_conductor" | "rough_dielectric" => &["ior", "sigma_h", "psd"],
-                "thin_film" => &["layers", "substrate", "thickness_noise", "thickness_texture"],
-                "coated_rough" => &[
-                    "layers",
-                    "ior",
-                    "sigma_h",
-                    "psd",
-                    "thickness_noise",
-                    "thickness_texture",
-                ],
-                "birefringent" => &[
-                    "ior",
-                    "thickness",
-                    "delta_n",
-                    "dn_texture",
-                    "direction",
-                    "radial_center",
-                    "optic_axis",
-                ],
-                "grating" => &[
-                    "ior",
-                    "profile",
-                    "period",
-                    "height",
-                    "duty",
-                    "direction",
-                    "radial_center",
-                    "coating_ior",
-                    "crossed",
-                    "transmissive",
-                ],
-                other => {
-                    return self.err(
-                        m.kind.span(),
-                        &f("type"),
-                        format!("unknown material type `{other}`; expected one of: {MATERIAL_TYPES}"),
-                    )
-                }
+            for common in ["name", "type", "emission"] {
+                table.remove(common);
+            }
+            let Some(&type_name) = MATERIAL_TYPE_NAMES.iter().find(|t| **t == m.kind.get_ref().as_str()) else {
+                return self.err(
+                    m.kind.span(),
+                    &f("type"),
+                    format!(
+                        "unknown material type `{}`; expected one of: {}",
+                        m.kind.get_ref(),
+                        MATERIAL_TYPE_NAMES.join(", ")
+                    ),
+                );
             };
-            let present: [(&str, Option<Range<usize>>); 21] = [
-                ("transmissive", m.transmissive.as_ref().map(|v| v.span())),
-                ("thickness", m.thickness.as_ref().map(|v| v.span())),
-                ("delta_n", m.delta_n.as_ref().map(|v| v.span())),
-                ("dn_texture", m.dn_texture.as_ref().map(|v| v.span())),
-                ("optic_axis", m.optic_axis.as_ref().map(|v| v.span())),
-                ("coating_ior", m.coating_ior.as_ref().map(|v| v.span())),
-                ("crossed", m.crossed.as_ref().map(|v| v.span())),
-                ("profile", m.profile.as_ref().map(|v| v.span())),
-                ("period", m.period.as_ref().map(|v| v.span())),
-                ("height", m.height.as_ref().map(|v| v.span())),
-                ("duty", m.duty.as_ref().map(|v| v.span())),
-                ("direction", m.direction.as_ref().map(|v| v.span())),
-                ("radial_center", m.radial_center.as_ref().map(|v| v.span())),
-                ("albedo", m.albedo.as_ref().map(|v| v.span())),
-                ("ior", m.ior.as_ref().map(|v| v.span())),
-                ("sigma_h", m.sigma_h.as_ref().map(|v| v.span())),
-                ("psd", m.psd.as_ref().map(|v| v.span())),
-                ("layers", m.layers.as_ref().map(|v| v.span())),
-                ("substrate", m.substrate.as_ref().map(|v| v.span())),
-                ("thickness_noise", m.thickness_noise.as_ref().map(|v| v.span())),
-                ("thickness_texture", m.thickness_texture.as_ref().map(|v| v.span())),
-            ];
-            let mut takes: Vec<&str> = vec!["name", "type"];
-            takes.extend(allowed);
-            takes.push("emission");
-            self.only_allowed(&present, allowed, &takes, &f, kind, "material")?;
-            let need = |this: &Self, present: bool, field: &str, what: &str| -> R<()> {
-                if present {
-                    Ok(())
-                } else {
-                    this.err(
-                        m.kind.span(),
-                        &f(field),
-                        format!("a `{kind}` material needs `{field}` ({what})"),
-                    )
-                }
+            let cx = super::materials::parse::KindCx {
+                index: i,
+                type_name,
+                type_span: m.kind.span(),
+                table,
             };
-            let film_layers = |this: &mut Self| -> R<Vec<FilmLayer>> {
-                need(
-                    this,
-                    m.layers.is_some(),
-                    "layers",
-                    "[{ thickness = <nm>, ior = .. }, ...]",
-                )?;
-                let raw_layers = m.layers.as_ref().unwrap();
-                if raw_layers.get_ref().is_empty() || raw_layers.get_ref().len() > 64 {
-                    return this.err(raw_layers.span(), &f("layers"), "a film needs 1 to 64 layers");
-                }
-                let mut layers = Vec::new();
-                for (j, l) in raw_layers.get_ref().iter().enumerate() {
-                    let l = l.get_ref();
-                    let thickness_nm = this.non_negative(&l.thickness, &f(&format!("layers[{j}].thickness")))?;
-                    let ior = this.ior(&l.ior, &f(&format!("layers[{j}].ior")))?;
-                    layers.push(FilmLayer { thickness_nm, ior });
-                }
-                Ok(layers)
-            };
-            let thickness_noise = match &m.thickness_noise {
-                None => None,
-                Some(v) => Some(self.thickness_noise(v, &f("thickness_noise"))?),
-            };
-            let thickness_texture = match &m.thickness_texture {
-                None => None,
-                Some(v) => Some(self.thickness_texture(v, &f("thickness_texture"))?),
-            };
-            let material_kind = if kind == "coated_rough" {
-                let layers = film_layers(self)?;
-                need(self, m.ior.is_some(), "ior", "the rough base's refractive index")?;
-                need(self, m.sigma_h.is_some(), "sigma_h", "the rms surface height in µm")?;
-                need(
-                    self,
-                    m.psd.is_some(),
-                    "psd",
-                    "{ type = \"abc\", b, c } or { type = \"gaussian\", correlation_length }",
-                )?;
-                let ior = self.ior(m.ior.as_ref().unwrap(), &f("ior"))?;
-                let sigma_h_um = self.positive(m.sigma_h.as_ref().unwrap(), &f("sigma_h"))?;
-                let psd = self.psd(m.psd.as_ref().unwrap(), &f("psd"))?;
-                MaterialKind::CoatedRough {
-                    layers,
-                    ior,
-                    surface: RoughSurface { sigma_h_um, psd },
-                    thickness_noise,
-                    thickness_texture,
-                }
-            } else if kind == "thin_film" {
-                let layers = film_layers(self)?;
-                let (substrate, free_standing) = match &m.substrate {
-                    Some(v) => (self.ior(v, &f("substrate"))?, false),
-                    None => {
-                        let one = self.add_spectrum(spectral::constant(1.0));
-                        let zero = self.add_spectrum(spectral::constant(0.0));
-                        (
-                            Ior {
-                                n: one,
-                                k: zero,
-                                dispersive: false,
-                            },
-                            true,
-                        )
-                    }
-                };
-                MaterialKind::ThinFilm {
-                    layers,
-                    substrate,
-                    free_standing,
-                    thickness_noise,
-                    thickness_texture,
-                }
-            } else if kind == "lambertian" {
-                need(self, m.albedo.is_some(), "albedo", "a reflectance spectrum in [0, 1]")?;
-                let albedo = self.spectrum(m.albedo.as_ref().unwrap(), &f("albedo"), SpectrumUse::Reflectance)?;
-                MaterialKind::Lambertian { albedo }
-            } else {
-                need(self, m.ior.is_some(), "ior", "a refractive index")?;
-                let ior = self.ior(m.ior.as_ref().unwrap(), &f("ior"))?;
-                match kind {
-                    "birefringent" => self.birefringent(m, &f, ior, m.ior.as_ref().unwrap().span())?,
-                    "grating" => {
-                        need(self, m.period.is_some(), "period", "the grating period in µm")?;
-                        need(self, m.height.is_some(), "height", "the groove height in µm")?;
-                        let profile = self.grating_profile(m.profile.as_ref(), &f("profile"))?;
-                        let period_um = self.positive(m.period.as_ref().unwrap(), &f("period"))?;
-                        let height_um = self.non_negative(m.height.as_ref().unwrap(), &f("height"))?;
-                        let duty = self.grating_duty(m.duty.as_ref(), &f("duty"))?;
-                        let crossed = match &m.crossed {
-                            Some(c) => Some(self.crossed_axis(c.get_ref(), &f("crossed"))?),
-                            None => None,
-                        };
-                        let direction = match (&m.direction, &m.radial_center) {
-                            (Some(_), Some(c)) => {
-                                return self.err(
-                                    c.span(),
-                                    &f("radial_center"),
-                                    "give `direction` or `radial_center`, not both",
-                                )
-                            }
-                            (Some(d), None) => GratingDirection::Along(self.direction(d, &f("direction"))?),
-                            (None, Some(c)) => GratingDirection::Radial(self.vec3(c, &f("radial_center"))?),
-                            (None, None) => GratingDirection::Along(Vec3::X),
-                        };
-                        let coating = match &m.coating_ior {
-                            Some(v) => {
-                                let c = self.ior(v, &f("coating_ior"))?;
-                                let n = &self.spectra[c.n as usize].0;
-                                let k = &self.spectra[c.k as usize].0;
-                                if absorbs_k(k) || n.iter().any(|&n| !(n >= 1.0)) {
-                                    return self.err(
-                                        v.span(),
-                                        &f("coating_ior"),
-                                        "the coat must be a transparent dielectric: n >= 1 and k = 0 over 380-780 nm",
-                                    );
-                                }
-                                Some(c)
-                            }
-                            None => None,
-                        };
-                        let transmissive = m.transmissive.as_ref().is_some_and(|b| *b.get_ref());
-                        if transmissive {
-                            // The interface must be a transparent dielectric: the transmitted
-                            // orders travel through it (§6.1, §6.6).
-                            let ior_span = m.ior.as_ref().unwrap().span();
-                            if absorbs_k(&self.spectra[ior.k as usize].0) {
-                                return self.err(
-                                    ior_span,
-                                    &f("ior"),
-                                    "a transmissive grating needs a transparent dielectric: k = 0 (<= 1e-4) over 380-780 nm",
-                                );
-                            }
-                        }
-                        MaterialKind::Grating {
-                            ior,
-                            grating: GratingSpec {
-                                profile,
-                                period_um,
-                                height_um,
-                                duty,
-                                direction,
-                                coating,
-                                crossed,
-                                transmissive,
-                            },
-                        }
-                    }
-                    "dielectric" => MaterialKind::SmoothDielectric { ior },
-                    "conductor" => MaterialKind::SmoothConductor { ior },
-                    _ => {
-                        need(self, m.sigma_h.is_some(), "sigma_h", "the rms surface height in µm")?;
-                        need(
-                            self,
-                            m.psd.is_some(),
-                            "psd",
-                            "{ type = \"abc\", b, c } or { type = \"gaussian\", correlation_length }",
-                        )?;
-                        let sigma_h_um = self.positive(m.sigma_h.as_ref().unwrap(), &f("sigma_h"))?;
-                        let psd = self.psd(m.psd.as_ref().unwrap(), &f("psd"))?;
-                        let surface = RoughSurface { sigma_h_um, psd };
-                        if kind == "rough_conductor" {
-                            MaterialKind::RoughConductor { ior, surface }
-                        } else {
-                            MaterialKind::RoughDielectric { ior, surface }
-                        }
-                    }
-                }
-            };
+            let material_kind = parse_kind(self, &cx)?;
             let emission = match &m.emission {
                 None => None,
                 Some(e) => {
@@ -1164,7 +885,7 @@ impl Builder<'_> {
 
     /// An IOR value → `Ior` (n and k added to the spectra). n must be positive and k
     /// non-negative (and both finite) at every grid wavelength.
-    fn ior(&mut self, v: &S<RawIor>, field: &str) -> R<Ior> {
+    pub(crate) fn ior(&mut self, v: &S<RawIor>, field: &str) -> R<Ior> {
         let span = v.span();
         // (n, k, and where to report a bad n / k: field and span).
         let whole = |f: String| ((f.clone(), span.clone()), (f, span.clone()));
@@ -1217,7 +938,14 @@ impl Builder<'_> {
     }
 
     /// `n` (positive) or `k` (non-negative) must hold at every grid wavelength.
-    fn check_ior(&self, s: &SampledSpectrum, span: Range<usize>, field: &str, what: &str, positive: bool) -> R<()> {
+    pub(crate) fn check_ior(
+        &self,
+        s: &SampledSpectrum,
+        span: Range<usize>,
+        field: &str,
+        what: &str,
+        positive: bool,
+    ) -> R<()> {
         for (i, &v) in s.0.iter().enumerate() {
             let bad = !v.is_finite() || if positive { v <= 0.0 } else { v < 0.0 };
             if bad {
@@ -1237,7 +965,7 @@ impl Builder<'_> {
     }
 
     /// The `n` or `k` of an `{ n, k }` IOR: a number or a `{ nm, values }` table.
-    fn ior_spectrum(&mut self, v: &S<RawSpectrum>, field: &str) -> R<SampledSpectrum> {
+    pub(crate) fn ior_spectrum(&mut self, v: &S<RawSpectrum>, field: &str) -> R<SampledSpectrum> {
         let span = v.span();
         match v.get_ref() {
             RawSpectrum::Constant(c) => Ok(spectral::constant(self.num(&S::new(span, *c), field)?)),
@@ -1256,78 +984,13 @@ impl Builder<'_> {
 
     /// `thickness_noise = { amplitude, scale_mm, octaves }`: amplitude >= 0 (relative),
     /// scale_mm > 0, octaves 1..=8 (default 4).
-    fn thickness_noise(&self, v: &S<RawThicknessNoise>, field: &str) -> R<ThicknessNoise> {
-        let n = v.get_ref();
-        let amplitude = self.non_negative(&n.amplitude, &format!("{field}.amplitude"))?;
-        let scale_mm = self.positive(&n.scale_mm, &format!("{field}.scale_mm"))?;
-        let octaves = match &n.octaves {
-            Some(o) => self.int(o, &format!("{field}.octaves"), 1, 8)? as u32,
-            None => 4,
-        };
-        Ok(ThicknessNoise {
-            amplitude,
-            scale_mm,
-            octaves,
-        })
-    }
-
-    fn psd(&self, v: &S<RawPsd>, field: &str) -> R<Psd> {
-        let p = v.get_ref();
-        let f = |name: &str| format!("{field}.{name}");
-        let kind = p.kind.get_ref().as_str();
-        let allowed: &[&str] = match kind {
-            "abc" => &["b", "c"],
-            "gaussian" => &["correlation_length"],
-            other => {
-                return self.err(
-                    p.kind.span(),
-                    &f("type"),
-                    format!("unknown PSD type `{other}`; expected one of: {PSD_TYPES}"),
-                )
-            }
-        };
-        let present: [(&str, Option<Range<usize>>); 3] = [
-            ("b", p.b.as_ref().map(|v| v.span())),
-            ("c", p.c.as_ref().map(|v| v.span())),
-            ("correlation_length", p.correlation_length.as_ref().map(|v| v.span())),
-        ];
-        let mut takes: Vec<&str> = vec!["type"];
-        takes.extend(allowed);
-        self.only_allowed(&present, allowed, &takes, &f, kind, "PSD")?;
-        let need = |v: Option<&S<f64>>, name: &str, what: &str| -> R<f32> {
-            match v {
-                Some(v) => self.positive(v, &f(name)),
-                None => self.err(
-                    p.kind.span(),
-                    &f(name),
-                    format!("a `{kind}` PSD needs `{name}` ({what})"),
-                ),
-            }
-        };
-        if kind == "abc" {
-            let b_um = need(p.b.as_ref(), "b", "Church's correlation parameter B in µm")?;
-            let c = match &p.c {
-                Some(c) => {
-                    let x = self.num(c, &f("c"))?;
-                    if x <= 1.0 {
-                        return self.err(
-                            c.span(),
-                            &f("c"),
-                            format!("must be greater than 1, got {}", fmt_num(x as f64)),
-                        );
-                    }
-                    x
-                }
-                None => 3.0,
-            };
-            Ok(Psd::Abc { b_um, c })
-        } else {
-            let correlation_length_um = need(p.correlation_length.as_ref(), "correlation_length", "in µm")?;
-            Ok(Psd::Gaussian { correlation_length_um })
-        }
-    }
-
-    fn shape(&self, s: &S<RawShape>, i: usize, by_name: &HashMap<String, u32>, mesh: &mut TriangleMesh) -> R<()> {
+    pub(crate) fn shape(
+        &self,
+        s: &S<RawShape>,
+        i: usize,
+        by_name: &HashMap<String, u32>,
+        mesh: &mut TriangleMesh,
+    ) -> R<()> {
         let s = s.get_ref();
         let f = |name: &str| format!("shape[{i}].{name}");
         let kind = s.kind.get_ref().as_str();
@@ -1493,7 +1156,7 @@ impl Builder<'_> {
         Ok(())
     }
 
-    fn transform(&self, t: &S<RawTransform>, i: usize) -> R<Transform> {
+    pub(crate) fn transform(&self, t: &S<RawTransform>, i: usize) -> R<Transform> {
         let t = t.get_ref();
         let f = |name: &str| format!("shape[{i}].transform.{name}");
         let mut out = Transform::default();
@@ -1572,7 +1235,7 @@ impl Builder<'_> {
     }
 
     /// Read and validate the environment map `file` (relative to the scene file's folder).
-    fn environment_map(&self, file: &S<String>, field: &str) -> R<EnvironmentMap> {
+    pub(crate) fn environment_map(&self, file: &S<String>, field: &str) -> R<EnvironmentMap> {
         let dir = self.source.parent().unwrap_or(Path::new(""));
         let path = dir.join(file.get_ref());
         if !path.is_file() {
@@ -1614,7 +1277,7 @@ impl Builder<'_> {
 
     /// A Preetham sky (`type = "sky"`, scene/sky.rs): the baked environment and, unless
     /// `sun = false`, the sun as a distant light.
-    fn sky(&mut self, l: &RawLight, i: usize) -> R<(Option<DistantLight>, Environment)> {
+    pub(crate) fn sky(&mut self, l: &RawLight, i: usize) -> R<(Option<DistantLight>, Environment)> {
         let f = |name: &str| format!("light[{i}].{name}");
         let Some(d) = &l.direction else {
             return self.err(
@@ -1708,7 +1371,7 @@ impl Builder<'_> {
     }
 
     /// A light's required non-negative amount (`irradiance` / `radiance`).
-    fn light_amount(&self, l: &RawLight, i: usize, name: &str, v: Option<&S<f64>>) -> R<f32> {
+    pub(crate) fn light_amount(&self, l: &RawLight, i: usize, name: &str, v: Option<&S<f64>>) -> R<f32> {
         let field = format!("light[{i}].{name}");
         match v {
             Some(v) => self.non_negative(v, &field),
@@ -1727,7 +1390,7 @@ impl Builder<'_> {
         }
     }
 
-    fn lights(&mut self, raw: &[S<RawLight>]) -> R<(Vec<DistantLight>, Option<Environment>)> {
+    pub(crate) fn lights(&mut self, raw: &[S<RawLight>]) -> R<(Vec<DistantLight>, Option<Environment>)> {
         let mut distant = Vec::new();
         let mut env: Option<(usize, Environment)> = None;
         for (i, l) in raw.iter().enumerate() {

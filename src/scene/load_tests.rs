@@ -84,7 +84,7 @@ fn minimal_scene_loads() {
     assert_eq!(env.scale, 1.0);
     // Default spectrum D65, normalised to Y = 1.
     assert_eq!(s.spectra[env.spectrum as usize], spectral::named("D65").unwrap());
-    let MaterialKind::Lambertian { albedo } = s.materials[0].kind else {
+    let MaterialKind::Lambertian(Lambertian { albedo }) = s.materials[0].kind else {
         panic!("not lambertian")
     };
     assert_eq!(s.spectra[albedo as usize], spectral::constant(0.5));
@@ -153,7 +153,7 @@ spectrum = \"f11\"
     );
     // a and b share the constant 0.5 albedo; b's emission defaults to D65.
     let albedo = |i: usize| match s.materials[i].kind {
-        MaterialKind::Lambertian { albedo } => albedo,
+        MaterialKind::Lambertian(Lambertian { albedo }) => albedo,
         _ => panic!("not lambertian"),
     };
     assert_eq!(albedo(0), albedo(1));
@@ -906,7 +906,7 @@ fn example_furnace() {
     let env = s.environment.as_ref().unwrap();
     assert_eq!(env.scale, 1.0);
     assert_eq!(s.spectra[env.spectrum as usize], spectral::named("D65").unwrap());
-    let MaterialKind::Lambertian { albedo } = s.materials[0].kind else {
+    let MaterialKind::Lambertian(Lambertian { albedo }) = s.materials[0].kind else {
         panic!("not lambertian")
     };
     assert_eq!(s.spectra[albedo as usize], spectral::constant(1.0));
@@ -937,15 +937,15 @@ fn material_of(body: &str) -> (Scene, MaterialKind) {
 
 fn ior_of(kind: &MaterialKind) -> Ior {
     match kind {
-        MaterialKind::SmoothDielectric { ior }
-        | MaterialKind::SmoothConductor { ior }
-        | MaterialKind::RoughConductor { ior, .. }
-        | MaterialKind::RoughDielectric { ior, .. }
-        | MaterialKind::Grating { ior, .. }
-        | MaterialKind::Birefringent { ior, .. } => ior.clone(),
-        MaterialKind::CoatedRough { ior, .. } => ior.clone(),
-        MaterialKind::ThinFilm { substrate, .. } => substrate.clone(),
-        MaterialKind::Lambertian { .. } => panic!("lambertian has no IOR"),
+        MaterialKind::SmoothDielectric(SmoothDielectric { ior })
+        | MaterialKind::SmoothConductor(SmoothConductor { ior })
+        | MaterialKind::RoughConductor(RoughConductor { ior, .. })
+        | MaterialKind::RoughDielectric(RoughDielectric { ior, .. })
+        | MaterialKind::Grating(Grating { ior, .. })
+        | MaterialKind::Birefringent(Birefringent { ior, .. }) => ior.clone(),
+        MaterialKind::CoatedRough(CoatedRough { ior, .. }) => ior.clone(),
+        MaterialKind::ThinFilm(ThinFilm { substrate, .. }) => substrate.clone(),
+        MaterialKind::Lambertian(_) => panic!("lambertian has no IOR"),
     }
 }
 
@@ -954,13 +954,13 @@ fn thin_film_layers_and_substrate() {
     let (s, k) = material_of(
         "type = \"thin_film\"\nlayers = [{ thickness = 120.0, ior = 2.3 }, { thickness = 0.0, ior = \"mgf2\" }]\nsubstrate = \"au\"",
     );
-    let MaterialKind::ThinFilm {
+    let MaterialKind::ThinFilm(ThinFilm {
         layers,
         substrate,
         free_standing,
         thickness_noise,
         thickness_texture,
-    } = k
+    }) = k
     else {
         panic!("{k:?}")
     };
@@ -976,11 +976,11 @@ fn thin_film_layers_and_substrate() {
     );
     // Free-standing: the substrate is the outside (n = 1, k = 0).
     let (s, k) = material_of("type = \"thin_film\"\nlayers = [{ thickness = 300.0, ior = 1.33 }]");
-    let MaterialKind::ThinFilm {
+    let MaterialKind::ThinFilm(ThinFilm {
         substrate,
         free_standing,
         ..
-    } = k
+    }) = k
     else {
         panic!("{k:?}")
     };
@@ -1025,12 +1025,12 @@ fn coated_rough_and_thickness_noise() {
         "type = \"coated_rough\"\nior = \"cu\"\nlayers = [{ thickness = 110.0, ior = \"cu2o\" }]\nsigma_h = 0.03\n\
          psd = { type = \"abc\", b = 4.0 }\nthickness_noise = { amplitude = 0.5, scale_mm = 120.0 }",
     );
-    let MaterialKind::CoatedRough {
+    let MaterialKind::CoatedRough(CoatedRough {
         layers,
         surface,
         thickness_noise,
         ..
-    } = k
+    }) = k
     else {
         panic!("{k:?}")
     };
@@ -1083,7 +1083,7 @@ fn coated_rough_and_thickness_noise() {
 fn dielectric_ior_forms() {
     // Constant: not dispersive, k = 0.
     let (s, k) = material_of("type = \"dielectric\"\nior = 1.5");
-    let MaterialKind::SmoothDielectric { ior } = k else {
+    let MaterialKind::SmoothDielectric(SmoothDielectric { ior }) = k else {
         panic!("{k:?}")
     };
     assert!(!ior.dispersive);
@@ -1129,7 +1129,7 @@ fn dielectric_ior_forms() {
 #[test]
 fn conductor_and_rough_materials() {
     let (s, k) = material_of("type = \"conductor\"\nior = \"Au\"");
-    let MaterialKind::SmoothConductor { ior } = k else {
+    let MaterialKind::SmoothConductor(SmoothConductor { ior }) = k else {
         panic!("{k:?}")
     };
     let (n, kk) = spectral::named_ior("au").unwrap();
@@ -1140,7 +1140,7 @@ fn conductor_and_rough_materials() {
     // Rough conductor, ABC PSD with the default C = 3.
     let (_, k) =
         material_of("type = \"rough_conductor\"\nior = \"al\"\nsigma_h = 0.05\npsd = { type = \"abc\", b = 5.0 }");
-    let MaterialKind::RoughConductor { surface, .. } = k else {
+    let MaterialKind::RoughConductor(RoughConductor { surface, .. }) = k else {
         panic!("{k:?}")
     };
     assert_eq!(
@@ -1153,7 +1153,7 @@ fn conductor_and_rough_materials() {
     let (_, k) = material_of(
         "type = \"rough_conductor\"\nior = \"al\"\nsigma_h = 0.05\npsd = { type = \"abc\", b = 5, c = 2.5 }",
     );
-    let MaterialKind::RoughConductor { surface, .. } = k else {
+    let MaterialKind::RoughConductor(RoughConductor { surface, .. }) = k else {
         panic!("{k:?}")
     };
     assert_eq!(surface.psd, Psd::Abc { b_um: 5.0, c: 2.5 });
@@ -1161,7 +1161,7 @@ fn conductor_and_rough_materials() {
     let (_, k) = material_of(
         "type = \"rough_dielectric\"\nior = 1.5\nsigma_h = 0.1\npsd = { type = \"gaussian\", correlation_length = 2.0 }",
     );
-    let MaterialKind::RoughDielectric { ior, surface } = k else {
+    let MaterialKind::RoughDielectric(RoughDielectric { ior, surface }) = k else {
         panic!("{k:?}")
     };
     assert!(!ior.dispersive);
@@ -1182,7 +1182,7 @@ fn conductor_and_rough_materials() {
 #[test]
 fn rgb_albedo_and_emission() {
     let (s, k) = material_of("type = \"lambertian\"\nalbedo = { rgb = [0.8, 0.3, 0.1] }");
-    let MaterialKind::Lambertian { albedo } = k else {
+    let MaterialKind::Lambertian(Lambertian { albedo }) = k else {
         panic!("{k:?}")
     };
     assert_eq!(s.spectra[albedo as usize], spectral::rgb_to_spectrum([0.8, 0.3, 0.1]));

@@ -12,6 +12,7 @@ pub mod environment_map;
 pub mod error;
 pub mod import;
 pub mod load;
+pub mod materials;
 pub mod model;
 pub mod obj;
 mod raw;
@@ -45,4 +46,5 @@ pub fn load_with_defines(path: &std::path::Path, defines: &[(String, String)]) -
 pub fn is_xml(path: &std::path::Path) -> bool {
     path.extension().is_some_and(|e| e.eq_ignore_ascii_case("xml"))
 }
+pub use materials::*;
 pub use model::*;

@@ -3,6 +3,7 @@
 //! This is the contract between `scene::load` (which builds it from a TOML file) and
 //! `render` (which uploads it). Units: metres, radians, nanometres.
 
+use super::materials::MaterialKind;
 use glam::Vec3;
 use std::path::PathBuf;
 
@@ -48,63 +49,6 @@ pub struct Ior {
     pub dispersive: bool,
 }
 
-/// Groove profile of a grating (§6.6 table).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum GratingProfile {
-    Sinusoidal,
-    Rectangular,
-    Triangle,
-    SawtoothRising,
-    SawtoothFalling,
-}
-
-/// Where the grating vector ĝ points: a world direction projected onto the surface, or radially
-/// away from a world point (concentric grooves, CD tracks).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum GratingDirection {
-    Along(glam::Vec3),
-    Radial(glam::Vec3),
-}
-
-#[derive(Clone, Debug, PartialEq)]
-pub struct GratingSpec {
-    pub profile: GratingProfile,
-    pub period_um: f32,
-    /// Amplitude (sinusoidal), step (rectangular) or peak-to-valley height, µm.
-    pub height_um: f32,
-    pub duty: f32,
-    pub direction: GratingDirection,
-    /// Smooth dielectric overcoat (real IOR ≥ 1 at every λ), e.g. a CD's polycarbonate.
-    pub coating: Option<Ior>,
-    /// The grating lies on a smooth dielectric interface (real `ior`) and also transmits orders
-    /// (glsl/bsdf/transmission_grating.glsl); else it is reflective only.
-    pub transmissive: bool,
-    /// A second groove axis: a crossed (separable 2D) grating, e_mn = e_m e_n (§6.6).
-    pub crossed: Option<CrossedAxis>,
-}
-
-/// The second axis of a crossed grating; its grating vector is the first one's turned by
-/// `angle_deg` in the tangent plane.
-#[derive(Clone, Debug, PartialEq)]
-pub struct CrossedAxis {
-    pub profile: GratingProfile,
-    pub period_um: f32,
-    pub height_um: f32,
-    pub duty: f32,
-    pub angle_deg: f32,
-}
-
-/// Where a birefringent slab's optic axis points (docs/PHYSICS.md §6.7).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum OpticAxis {
-    /// A world direction projected onto the surface: an in-plane axis (plane stress).
-    InPlane(Vec3),
-    /// In the surface, radially away from a world point (hoop or radial stress about a hole).
-    Radial(Vec3),
-    /// A fixed 3D crystal axis (unit, world space), not projected.
-    Crystal(Vec3),
-}
-
 /// A grayscale image on a planar projection (Δn maps §6.7, film thickness maps §6.5): it spans
 /// `origin + s·u + t·v`, s, t ∈ [0, 1] (s along the image's width, t down its height from the
 /// top row), sampled bilinearly between texel centres and clamped at the edges
@@ -136,118 +80,6 @@ impl PlanarTexture {
         let mix = |a: f32, b: f32, f: f32| a * (1.0 - f) + b * f;
         mix(mix(t(x0, y0), t(x1, y0), fx), mix(t(x0, y1), t(x1, y1), fx), fy)
     }
-}
-
-/// A Δn map: Δn = scale × the texture's value.
-#[derive(Clone, Debug, PartialEq)]
-pub struct DeltaNTexture {
-    pub map: PlanarTexture,
-    pub scale: f32,
-}
-
-/// The birefringence Δn = n_e − n_o of a slab: constant or from a texture (stress patterns).
-#[derive(Clone, Debug, PartialEq)]
-pub enum DeltaN {
-    Constant(f32),
-    Texture(DeltaNTexture),
-}
-
-/// A birefringent dielectric slab (§6.7): thickness, Δn and the optic axis; the material's
-/// `ior` is the mean index (n_o = n − Δn/2, n_e = n + Δn/2).
-#[derive(Clone, Debug, PartialEq)]
-pub struct BirefringentSlab {
-    pub thickness_um: f32,
-    pub delta_n: DeltaN,
-    pub axis: OpticAxis,
-}
-
-/// One layer of a thin-film stack: thickness (nm) and IOR.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FilmLayer {
-    pub thickness_nm: f32,
-    pub ior: Ior,
-}
-
-/// Procedural modulation of a film's thickness (every layer scaled by
-/// max(0, 1 + amplitude · fbm(p / scale)), bsdf_tables::thickness_noise).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ThicknessNoise {
-    pub amplitude: f32,
-    pub scale_mm: f32,
-    pub octaves: u32,
-}
-
-/// A film thickness map (§6.5 [A]): every layer thickness is scaled by
-/// min + (max − min) × the texture's value at the hit point (after any thickness noise: the
-/// two factors multiply).
-#[derive(Clone, Debug, PartialEq)]
-pub struct ThicknessTexture {
-    pub map: PlanarTexture,
-    pub min: f32,
-    pub max: f32,
-}
-
-impl ThicknessTexture {
-    /// The thickness factor at the world point p (GLSL `film_thickness_scale`).
-    pub fn scale_at(&self, p: Vec3) -> f32 {
-        self.min + (self.max - self.min) * self.map.value(p)
-    }
-}
-
-/// Surface power spectral density family of a Harvey–Shack surface (docs/PHYSICS.md §6.4).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Psd {
-    /// ABC / K-correlation: T = (B/2π)² µm² from Church's correlation parameter B (µm), C > 1.
-    Abc { b_um: f32, c: f32 },
-    /// Gaussian autocovariance σ_h² exp(−r²/ℓ²) with correlation length ℓ (µm).
-    Gaussian { correlation_length_um: f32 },
-}
-
-/// A Harvey–Shack rough surface: rms height σ_h (µm) and its PSD.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RoughSurface {
-    pub sigma_h_um: f32,
-    pub psd: Psd,
-}
-
-#[derive(Clone, Debug, PartialEq)]
-pub enum MaterialKind {
-    /// Lambertian depolarizer (§6.3); `albedo` indexes `Scene::spectra`.
-    Lambertian { albedo: u32 },
-    /// Smooth dielectric interface (§6.1): delta reflection and refraction.
-    SmoothDielectric { ior: Ior },
-    /// Smooth conductor (§6.2): delta reflection with a complex IOR.
-    SmoothConductor { ior: Ior },
-    /// Harvey–Shack rough conductor (§6.4, reflection only).
-    RoughConductor { ior: Ior, surface: RoughSurface },
-    /// Harvey–Shack rough dielectric (§6.4, reflection and transmission).
-    RoughDielectric { ior: Ior, surface: RoughSurface },
-    /// 1D diffraction grating (§6.6): reflective on a conductor or dielectric base, or (with
-    /// `GratingSpec::transmissive`) on a dielectric interface, reflecting and transmitting orders.
-    Grating { ior: Ior, grating: GratingSpec },
-    /// Birefringent dielectric slab (§6.7): a thin two-sided plate, delta reflection and
-    /// (undeviated) transmission through a linear retarder between two Fresnel interfaces.
-    Birefringent { ior: Ior, slab: BirefringentSlab },
-    /// Thin film or multilayer stack (§6.5) over a substrate: delta reflection, and delta
-    /// transmission when the substrate is transparent or absent (a free-standing film). A
-    /// free-standing film (no substrate) has the outside (η = 1) as its substrate.
-    ThinFilm {
-        layers: Vec<FilmLayer>,
-        substrate: Ior,
-        free_standing: bool,
-        thickness_noise: Option<ThicknessNoise>,
-        thickness_texture: Option<ThicknessTexture>,
-    },
-    /// Thin film or stack over a Harvey–Shack rough conductor `ior` (§6.5 coated rough base,
-    /// §6.4): the film's transfer matrix on the specular part, the base's scatter lobe seen
-    /// through the film (glsl/bsdf/coated_rough.glsl).
-    CoatedRough {
-        layers: Vec<FilmLayer>,
-        ior: Ior,
-        surface: RoughSurface,
-        thickness_noise: Option<ThicknessNoise>,
-        thickness_texture: Option<ThicknessTexture>,
-    },
 }
 
 #[derive(Clone, Debug, PartialEq)]

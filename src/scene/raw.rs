@@ -107,47 +107,14 @@ pub(crate) struct RawCoherence {
     pub pc_solid_angle: Option<S<f64>>,
 }
 
+/// The fields every `[[material]]` has; the rest belong to its kind, which reads them itself
+/// (src/scene/materials/parse.rs), so unknown fields are rejected there.
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub(crate) struct RawMaterial {
     pub name: S<String>,
     #[serde(rename = "type")]
     pub kind: S<String>,
-    /// `lambertian` only (checked in `load.rs`).
-    pub albedo: Option<S<RawSpectrum>>,
-    /// Every type but `lambertian`.
-    pub ior: Option<S<RawIor>>,
-    /// `rough_*` only: rms height, µm.
-    pub sigma_h: Option<S<f64>>,
-    /// `rough_*` only.
-    pub psd: Option<S<RawPsd>>,
     pub emission: Option<S<RawEmission>>,
-    /// `grating` only.
-    pub profile: Option<S<String>>,
-    pub period: Option<S<f64>>,
-    pub height: Option<S<f64>>,
-    pub duty: Option<S<f64>>,
-    pub direction: Option<S<Exact<f64, 3>>>,
-    pub radial_center: Option<S<Exact<f64, 3>>>,
-    /// `birefringent` only: slab thickness (µm), constant Δn or a Δn texture, a 3D crystal
-    /// axis (else `direction` / `radial_center` give an in-plane axis).
-    pub thickness: Option<S<f64>>,
-    pub delta_n: Option<S<f64>>,
-    pub dn_texture: Option<S<RawDnTexture>>,
-    pub optic_axis: Option<S<Exact<f64, 3>>>,
-    pub coating_ior: Option<S<RawIor>>,
-    /// `grating` only: a second groove axis (a crossed 2D grating).
-    pub crossed: Option<S<RawCrossedAxis>>,
-    /// `grating` only: a transmission grating on a dielectric interface.
-    pub transmissive: Option<S<bool>>,
-    /// `thin_film` only: the layers, the first facing the outside.
-    pub layers: Option<S<Vec<S<RawLayer>>>>,
-    /// `thin_film` only: the substrate's IOR (omitted: a free-standing film).
-    pub substrate: Option<S<RawIor>>,
-    /// `thin_film` and `coated_rough`: procedural thickness modulation.
-    pub thickness_noise: Option<S<RawThicknessNoise>>,
-    /// `thin_film` and `coated_rough`: a thickness map.
-    pub thickness_texture: Option<S<RawThicknessTexture>>,
 }
 
 /// The second axis of a crossed grating: ĝ₂ is ĝ₁ turned by `angle` (degrees, default 90) in

@@ -2,11 +2,12 @@
 //! chi-square tests of its samplers (coherent, pc-sampling, ray-optics) against their pdfs, the
 //! white-furnace bound (a lossless film over a nearly perfect conductor reflects at most 1 and
 //! close to its base), and the thickness noise of GLSL against its Rust reference.
-use crate::common::kernel::MaterialKernels;
 use crate::common;
+use crate::common::kernel::MaterialKernels;
 use common::chi_square::{self, SphereGrid};
 use glint::bsdf_tables::thickness_noise;
 use glint::layout::GpuMaterial;
+use glint::scene::CoatedRough;
 use glint::scene::{MaterialKind, Scene};
 
 const SCENE: &str = r#"
@@ -319,11 +320,11 @@ fn furnace_lossless_film_over_a_mirror() {
 #[test]
 fn thickness_noise_glsl_matches_the_rust_reference() {
     let mut g = Gpu::new();
-    let MaterialKind::CoatedRough {
+    let MaterialKind::CoatedRough(CoatedRough {
         thickness_noise: Some(noise),
         layers,
         ..
-    } = g.scene.materials[0].kind.clone()
+    }) = g.scene.materials[0].kind.clone()
     else {
         panic!("material 0 is a coated rough base with noise")
     };

@@ -3,6 +3,7 @@
 use crate::common;
 use glint::render::{render, Hooks, RenderOptions, RenderResult};
 use glint::scene::{Ior, MaterialKind, SampledSpectrum, Scene, SPECTRUM_SAMPLES};
+use glint::scene::{RoughConductor, SmoothConductor, SmoothDielectric};
 
 fn furnace(kind: impl Fn(&mut Scene) -> MaterialKind) -> Scene {
     let mut s = common::scene(&common::furnace_sphere_toml(32, 40.0, 6, "E"));
@@ -47,8 +48,10 @@ fn assert_regions(r: &RenderResult, expected: f64, bias: f64, what: &str) {
 fn smooth_glass_sphere_is_invisible_in_the_furnace() {
     // Lossless: every path ends in the environment (radiance 1) with weight 1 on average;
     // paths cut at depth 24 lose < 1e-3 (internal reflections have F ≤ ~0.2 except grazing).
-    let s = furnace(|s| MaterialKind::SmoothDielectric {
-        ior: constant_ior(s, 1.5, 0.0),
+    let s = furnace(|s| {
+        MaterialKind::SmoothDielectric(SmoothDielectric {
+            ior: constant_ior(s, 1.5, 0.0),
+        })
     });
     let r = run(&s, 64, 24);
     assert_regions(&r, 1.0, 2e-3, "glass");
@@ -57,8 +60,10 @@ fn smooth_glass_sphere_is_invisible_in_the_furnace() {
 #[test]
 fn smooth_conductor_reflects_at_most_everything() {
     // Gold-like η̃ = 0.29 + 2.39i: R ≈ 0.84 at normal incidence, → 1 at grazing.
-    let s = furnace(|s| MaterialKind::SmoothConductor {
-        ior: constant_ior(s, 0.2917, 2.3914),
+    let s = furnace(|s| {
+        MaterialKind::SmoothConductor(SmoothConductor {
+            ior: constant_ior(s, 0.2917, 2.3914),
+        })
     });
     let r = run(&s, 64, 4);
     let stats = common::region_stats(&r, 1, 4);
@@ -75,8 +80,10 @@ fn smooth_conductor_reflects_at_most_everything() {
         assert!(m <= 1.0 + 4.5 * sem + 1e-4, "region {i}: {m} ± {sem} exceeds 1");
     }
     // A perfect conductor (κ → ∞ limit: η̃ = 0 + 1e4 i) reflects everything: furnace 1.
-    let s = furnace(|s| MaterialKind::SmoothConductor {
-        ior: constant_ior(s, 0.0, 1e4),
+    let s = furnace(|s| {
+        MaterialKind::SmoothConductor(SmoothConductor {
+            ior: constant_ior(s, 0.0, 1e4),
+        })
     });
     let r = run(&s, 16, 4);
     assert_regions(&r, 1.0, 1e-3, "perfect mirror");
@@ -93,9 +100,11 @@ fn rough_perfect_conductor_furnace_is_one() {
             correlation_length_um: 1.0,
         },
     ] {
-        let s = furnace(|s| MaterialKind::RoughConductor {
-            ior: constant_ior(s, 0.0, 1e4),
-            surface: RoughSurface { sigma_h_um: 0.1, psd },
+        let s = furnace(|s| {
+            MaterialKind::RoughConductor(RoughConductor {
+                ior: constant_ior(s, 0.0, 1e4),
+                surface: RoughSurface { sigma_h_um: 0.1, psd },
+            })
         });
         let r = run(&s, 32, 8);
         assert_regions(&r, 1.0, 3e-3, &format!("rough mirror {psd:?}"));

@@ -5,8 +5,8 @@
 //!
 //! Test kernels: glsl/tests/hs_eval.comp, glsl/tests/hs_sample.comp (variant `furnace`: every
 //! Fresnel Mueller matrix replaced by the identity).
-use crate::common::kernel::MaterialKernels;
 use crate::common;
+use crate::common::kernel::MaterialKernels;
 use common::chi_square::{self, SphereGrid};
 use glint::bsdf_tables::harvey_shack::{self as hs, HsReference, HsSurface, PsdModel};
 use glint::layout::{self, GpuMaterial};

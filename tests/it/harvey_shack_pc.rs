@@ -8,8 +8,8 @@
 //!    lobe's ζ, smooth and finite from Σ = 1e-12 to 1e4 µm⁻² and at grazing ω_o;
 //! 3. chi-square goodness of fit of hs_sample_pc against hs_scatter_pdf_pc, failed samples (ζ
 //!    outside the propagating disk) counted as the missing mass of the sub-probability density.
-use crate::common::kernel::MaterialKernels;
 use crate::common;
+use crate::common::kernel::MaterialKernels;
 use common::chi_square::{self, SphereGrid};
 use glint::bsdf_tables::harvey_shack::{self as hs, HsSurface, PsdModel};
 use glint::layout::{self, GpuMaterial};

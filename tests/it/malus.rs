@@ -3,6 +3,7 @@
 //! by θ from the s axis transmits cos²θ of it (docs/PHYSICS.md §1.4, §3.2).
 use crate::common;
 use glint::render::{render, Hooks, RenderOptions};
+use glint::scene::SmoothDielectric;
 use glint::scene::{Ior, MaterialKind, SampledSpectrum, Scene};
 
 /// Glass (n = 1.5) plane at y = 0 under a 6° sun at Brewster's angle; the camera looks along
@@ -45,13 +46,13 @@ fn brewster_scene() -> Scene {
     scene
         .spectra
         .push(SampledSpectrum(vec![0.0; glint::scene::SPECTRUM_SAMPLES]));
-    scene.materials[0].kind = MaterialKind::SmoothDielectric {
+    scene.materials[0].kind = MaterialKind::SmoothDielectric(SmoothDielectric {
         ior: Ior {
             n,
             k: n + 1,
             dispersive: false,
         },
-    };
+    });
     scene
 }
 

@@ -7,8 +7,8 @@
 //! Test kernel: glsl/tests/microfacet.comp (variant `furnace`: MF_WHITE_FURNACE, i.e. the
 //! conductor's Fresnel matrix is the identity and the dielectric keeps only the scalar power
 //! split F : 1 − F).
-use crate::common::kernel::MaterialKernels;
 use crate::common;
+use crate::common::kernel::MaterialKernels;
 use common::chi_square::{self, SphereGrid};
 use glint::bsdf_tables::harvey_shack as hs;
 use glint::layout::{self, GpuMaterial};

@@ -16,6 +16,7 @@
 use crate::common;
 use common::{chi_square, fresnel_sp};
 use glint::gpu::KernelSet;
+use glint::scene::Grating;
 use std::f64::consts::PI;
 
 type V4 = [f32; 4];
@@ -666,7 +667,7 @@ fn loader_accepts_transmissive_gratings_and_names_bad_fields() {
     )
     .unwrap_or_else(|e| panic!("{e}"));
     match &s.materials[0].kind {
-        MaterialKind::Grating { ior, grating } => {
+        MaterialKind::Grating(Grating { ior, grating }) => {
             assert!(grating.transmissive && ior.dispersive);
         }
         k => panic!("{k:?}"),

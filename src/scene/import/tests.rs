@@ -2,6 +2,7 @@
 //! Mitsuba project's own scenes in tests/data/mitsuba.
 
 use super::*;
+use crate::scene::{Lambertian, RoughDielectric, SmoothConductor, SmoothDielectric};
 use crate::scene::{MaterialKind, Psd};
 
 fn data(p: &str) -> PathBuf {
@@ -196,7 +197,7 @@ fn defaults_substitution_defines_and_includes() {
     let i = imp_at(&text, &main, &[]).unwrap();
     assert_eq!(i.scene.render.spp, Some(8));
     let m = i.scene.materials.iter().find(|m| m.name == "m").unwrap();
-    let MaterialKind::Lambertian { albedo } = m.kind else {
+    let MaterialKind::Lambertian(Lambertian { albedo }) = m.kind else {
         panic!()
     };
     let mean = i.scene.spectra[albedo as usize].0.iter().sum::<f32>() / 401.0;
@@ -204,7 +205,7 @@ fn defaults_substitution_defines_and_includes() {
     let i = imp_at(&text, &main, &[("spp", "3"), ("r", "0.5")]).unwrap();
     assert_eq!(i.scene.render.spp, Some(3));
     let m = i.scene.materials.iter().find(|m| m.name == "m").unwrap();
-    let MaterialKind::Lambertian { albedo } = m.kind else {
+    let MaterialKind::Lambertian(Lambertian { albedo }) = m.kind else {
         panic!()
     };
     let mean = i.scene.spectra[albedo as usize].0.iter().sum::<f32>() / 401.0;
@@ -384,33 +385,33 @@ fn kind_of(body: &str) -> (MaterialKind, Imported) {
 #[test]
 fn bsdfs() {
     let (k, i) = kind_of("<bsdf type=\"diffuse\"><spectrum name=\"reflectance\" value=\"400:0.2, 700:0.6\"/></bsdf>");
-    let MaterialKind::Lambertian { albedo } = k else {
+    let MaterialKind::Lambertian(Lambertian { albedo }) = k else {
         panic!("{k:?}")
     };
     let s = &i.scene.spectra[albedo as usize].0;
     assert!((s[20] - 0.2).abs() < 1e-5 && (s[320] - 0.6).abs() < 1e-5);
     let (k, _) = kind_of("<bsdf type=\"diffuse\"><float name=\"reflectance\" value=\"0.3\"/></bsdf>");
-    assert!(matches!(k, MaterialKind::Lambertian { .. }));
+    assert!(matches!(k, MaterialKind::Lambertian(_)));
     let (_, i) = kind_of("<bsdf type=\"diffuse\"><texture type=\"checkerboard\" name=\"reflectance\"/></bsdf>");
     assert!(has(&i, ReportKind::Approximated, "reflectance", "checkerboard"));
     let (_, i) = kind_of("<bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"1.5, 0.2, 0.2\"/></bsdf>");
     assert!(has(&i, ReportKind::Approximated, "reflectance", "clamped"));
     // Dielectrics: a named preset with a glint table, a number, a relative index.
     let (k, i) = kind_of("<bsdf type=\"dielectric\"><string name=\"int_ior\" value=\"bk7\"/></bsdf>");
-    let MaterialKind::SmoothDielectric { ior } = k else {
+    let MaterialKind::SmoothDielectric(SmoothDielectric { ior }) = k else {
         panic!("{k:?}")
     };
     assert!(ior.dispersive);
     assert!(i.toml.contains("ior = \"bk7\""));
     let (k, i) = kind_of("<bsdf type=\"dielectric\"><float name=\"int_ior\" value=\"1.6\"/><string name=\"ext_ior\" value=\"water\"/></bsdf>");
-    assert!(matches!(k, MaterialKind::SmoothDielectric { .. }));
+    assert!(matches!(k, MaterialKind::SmoothDielectric(_)));
     assert!(has(&i, ReportKind::Approximated, "ext_ior", "relative index 1.20030"));
     let (k, i) = kind_of("<bsdf type=\"thindielectric\"/>");
-    assert!(matches!(k, MaterialKind::Birefringent { .. }));
+    assert!(matches!(k, MaterialKind::Birefringent(_)));
     assert!(has(&i, ReportKind::Approximated, "thindielectric", "Δn = 0"));
     // Rough: Gaussian PSD with ℓ = λ_match / (2π α).
     let (k, i) = kind_of("<bsdf type=\"roughdielectric\"><float name=\"alpha\" value=\"0.2\"/></bsdf>");
-    let MaterialKind::RoughDielectric { surface, .. } = k else {
+    let MaterialKind::RoughDielectric(RoughDielectric { surface, .. }) = k else {
         panic!("{k:?}")
     };
     let Psd::Gaussian { correlation_length_um } = surface.psd else {
@@ -419,15 +420,15 @@ fn bsdfs() {
     assert!((correlation_length_um as f64 - 0.55 / (2.0 * std::f64::consts::PI * 0.2)).abs() < 1e-5);
     assert!(has(&i, ReportKind::Approximated, "alpha", "Harvey–Shack"));
     let (k, i) = kind_of("<bsdf type=\"roughconductor\"><string name=\"material\" value=\"Au\"/><string name=\"distribution\" value=\"ggx\"/></bsdf>");
-    assert!(matches!(k, MaterialKind::RoughConductor { .. }));
+    assert!(matches!(k, MaterialKind::RoughConductor(_)));
     assert!(has(&i, ReportKind::Approximated, "distribution", "ggx"));
     let (k, i) = kind_of("<bsdf type=\"conductor\"><string name=\"material\" value=\"Cu\"/></bsdf>");
-    assert!(matches!(k, MaterialKind::SmoothConductor { .. }));
+    assert!(matches!(k, MaterialKind::SmoothConductor(_)));
     assert!(i.toml.contains("ior = \"cu\""));
     let (k, i) = kind_of(
         "<bsdf type=\"conductor\"><spectrum name=\"eta\" value=\"400:0.2, 700:0.3\"/><spectrum name=\"k\" value=\"400:3, 700:4\"/></bsdf>",
     );
-    let MaterialKind::SmoothConductor { ior } = k else {
+    let MaterialKind::SmoothConductor(SmoothConductor { ior }) = k else {
         panic!("{k:?}")
     };
     assert!((i.scene.spectra[ior.k as usize].0[320] - 4.0).abs() < 1e-5);
@@ -437,14 +438,14 @@ fn bsdfs() {
     let (k, i) = kind_of(
         "<bsdf type=\"twosided\"><bsdf type=\"conductor\"><string name=\"material\" value=\"Al\"/></bsdf></bsdf>",
     );
-    assert!(matches!(k, MaterialKind::SmoothConductor { .. }));
+    assert!(matches!(k, MaterialKind::SmoothConductor(_)));
     assert!(has(&i, ReportKind::Mapped, "twosided", "two-sided"));
     let (k, i) = kind_of("<bsdf type=\"bumpmap\"><texture type=\"bitmap\"><string name=\"filename\" value=\"x.png\"/></texture><bsdf type=\"diffuse\"/></bsdf>");
-    assert!(matches!(k, MaterialKind::Lambertian { .. }));
+    assert!(matches!(k, MaterialKind::Lambertian(_)));
     assert!(has(&i, ReportKind::Approximated, "bumpmap", "dropped"));
     let (k, i) =
         kind_of("<bsdf type=\"roughplastic\"><rgb name=\"diffuse_reflectance\" value=\"0.1 0.2 0.3\"/></bsdf>");
-    assert!(matches!(k, MaterialKind::Lambertian { .. }));
+    assert!(matches!(k, MaterialKind::Lambertian(_)));
     assert!(has(
         &i,
         ReportKind::Approximated,

@@ -15,7 +15,7 @@ use crate::scene::texture::read_gray_texture;
 
 impl Builder<'_> {
     /// Reads the image at `path` (relative to the scene file) and checks its projection.
-    pub(super) fn planar_texture(
+    pub(crate) fn planar_texture(
         &self,
         path: &S<String>,
         origin: &S<Exact<f64, 3>>,
@@ -43,7 +43,7 @@ impl Builder<'_> {
     }
 
     /// `thickness_texture = { path, origin, u, v, min, max }` (module docs).
-    pub(super) fn thickness_texture(&self, t: &S<RawThicknessTexture>, field: &str) -> R<ThicknessTexture> {
+    pub(crate) fn thickness_texture(&self, t: &S<RawThicknessTexture>, field: &str) -> R<ThicknessTexture> {
         let r = t.get_ref();
         let sub = |n: &str| format!("{field}.{n}");
         let min = self.non_negative(&r.min, &sub("min"))?;
@@ -77,7 +77,7 @@ impl Builder<'_> {
 #[cfg(test)]
 mod tests {
     use crate::layout::*;
-    use crate::scene::{load_str, MaterialKind, Scene, ThicknessNoise, ThicknessTexture};
+    use crate::scene::{load_str, CoatedRough, MaterialKind, Scene, ThicknessNoise, ThicknessTexture, ThinFilm};
     use glam::Vec3;
     use std::path::Path;
 
@@ -113,16 +113,16 @@ mod tests {
 
     fn texture_of(s: &Scene) -> (&ThicknessTexture, Option<ThicknessNoise>) {
         match &s.materials[0].kind {
-            MaterialKind::ThinFilm {
+            MaterialKind::ThinFilm(ThinFilm {
                 thickness_texture: Some(t),
                 thickness_noise,
                 ..
-            }
-            | MaterialKind::CoatedRough {
+            })
+            | MaterialKind::CoatedRough(CoatedRough {
                 thickness_texture: Some(t),
                 thickness_noise,
                 ..
-            } => (t, *thickness_noise),
+            }) => (t, *thickness_noise),
             k => panic!("{k:?}"),
         }
     }

@@ -45,9 +45,8 @@ impl MaterialKernels {
         let ctx = super::context();
         let ks = KernelSet::new(ctx).unwrap();
         // SAFETY: GpuMaterial is #[repr(C)] plain old data (layout.rs checks std430 offsets).
-        let bytes = unsafe {
-            std::slice::from_raw_parts(materials.as_ptr() as *const u8, std::mem::size_of_val(materials))
-        };
+        let bytes =
+            unsafe { std::slice::from_raw_parts(materials.as_ptr() as *const u8, std::mem::size_of_val(materials)) };
         let materials = Buffer::with_data(ctx, &format!("{label} materials"), bytes).unwrap();
         let spectra = Buffer::with_data(ctx, &format!("{label} spectra"), bytemuck::cast_slice(spectra)).unwrap();
         MaterialKernels { ks, materials, spectra }

@@ -1,9 +1,11 @@
-//! The `birefringent` material (docs/PHYSICS.md §6.7): validation of its fields.
+//! `birefringent`: a birefringent dielectric slab (docs/PHYSICS.md §6.7): a thin two-sided
+//! plate, delta reflection and (undeviated) transmission through a linear retarder between two
+//! Fresnel interfaces; the same model in every mode.
 //!
 //! ```toml
 //! [[material]]
 //! name = "stressed"
-//! type = "birefringent"       # a thin two-sided plate: retarder between two Fresnel interfaces
+//! type = "birefringent"
 //! ior = 1.49                  # the mean index (real, > |Δn|/2): constant, Cauchy, a table, ...
 //! thickness = 2000.0          # µm, > 0
 //! delta_n = 5e-4              # Δn = n_e − n_o (|Δn| < 1; negative: a negative crystal), or
@@ -15,86 +17,196 @@
 //! # radial_center = [0, 0, 0] # or in the surface, radially away from a world point
 //! # optic_axis = [0, 0, 1]    # or a fixed 3D crystal axis (not projected)
 //! ```
-use super::*;
+//! Device side: glsl/bsdf/birefringent.glsl.
 
-impl Builder<'_> {
-    pub(super) fn birefringent(
-        &mut self,
-        m: &RawMaterial,
-        f: &dyn Fn(&str) -> String,
-        ior: Ior,
-        ior_span: Range<usize>,
-    ) -> R<MaterialKind> {
-        let Some(t) = &m.thickness else {
-            return self.err(
-                m.kind.span(),
-                &f("thickness"),
+use super::parse::{KindCx, ParseMaterial};
+use super::{pack_ior, MaterialModel, Traits, TRAIT_DELTA_ONLY, TRAIT_POLARIZING, TRAIT_RETARDER};
+use crate::layout::{self, GpuMaterial};
+use crate::scene::load::{Builder, R};
+use crate::scene::raw::{Exact, RawDnTexture, RawIor, S};
+use crate::scene::{Ior, PlanarTexture, RenderMode, Scene};
+use glam::Vec3;
+
+/// Where a birefringent slab's optic axis points (docs/PHYSICS.md §6.7).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OpticAxis {
+    /// A world direction projected onto the surface: an in-plane axis (plane stress).
+    InPlane(Vec3),
+    /// In the surface, radially away from a world point (hoop or radial stress about a hole).
+    Radial(Vec3),
+    /// A fixed 3D crystal axis (unit, world space), not projected.
+    Crystal(Vec3),
+}
+
+/// A Δn map: Δn = scale × the texture's value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeltaNTexture {
+    pub map: PlanarTexture,
+    pub scale: f32,
+}
+
+/// The birefringence Δn = n_e − n_o of a slab: constant or from a texture (stress patterns).
+#[derive(Clone, Debug, PartialEq)]
+pub enum DeltaN {
+    Constant(f32),
+    Texture(DeltaNTexture),
+}
+
+/// A birefringent dielectric slab (§6.7): thickness, Δn and the optic axis; the material's
+/// `ior` is the mean index (n_o = n − Δn/2, n_e = n + Δn/2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BirefringentSlab {
+    pub thickness_um: f32,
+    pub delta_n: DeltaN,
+    pub axis: OpticAxis,
+}
+
+impl BirefringentSlab {
+    /// The slab's parameters at its `table_offset` (layout.rs BIREF_PARAM_*).
+    pub fn table(&self) -> Vec<f32> {
+        let axis = match self.axis {
+            OpticAxis::InPlane(v) | OpticAxis::Radial(v) | OpticAxis::Crystal(v) => v,
+        };
+        let mut t = vec![0.0f32; layout::BIREF_PARAM_TEXELS as usize];
+        t[layout::BIREF_PARAM_THICKNESS as usize] = self.thickness_um;
+        let a = layout::BIREF_PARAM_AXIS as usize;
+        t[a..a + 3].copy_from_slice(&axis.to_array());
+        match &self.delta_n {
+            DeltaN::Constant(dn) => t[layout::BIREF_PARAM_DELTA_N as usize] = *dn,
+            DeltaN::Texture(tex) => {
+                t[layout::BIREF_PARAM_DELTA_N as usize] = tex.scale;
+                t.truncate(layout::BIREF_PARAM_TEX_WIDTH as usize);
+                t.extend(super::planar_texture_block(&tex.map));
+            }
+        }
+        t
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Birefringent {
+    /// The mean index.
+    pub ior: Ior,
+    pub slab: BirefringentSlab,
+}
+
+impl MaterialModel for Birefringent {
+    fn pack(&self, _scene: &Scene, g: &mut GpuMaterial) {
+        g.flags |= match self.slab.axis {
+            OpticAxis::InPlane(_) => 0,
+            OpticAxis::Radial(_) => layout::MATERIAL_BIREF_RADIAL_AXIS,
+            OpticAxis::Crystal(_) => layout::MATERIAL_BIREF_CRYSTAL_AXIS,
+        };
+        pack_ior(g, &self.ior);
+    }
+    fn tables(&self, _scene: &Scene) -> Vec<f32> {
+        self.slab.table()
+    }
+    fn describe(&self, _mode: RenderMode) -> String {
+        format!(
+            "birefringent slab, {} µm: Fresnel interfaces around a linear retarder (δ ∝ 1/λ, all internal \
+             reflections summed incoherently), delta lobes; the same in every mode",
+            self.slab.thickness_um
+        )
+    }
+    fn summary(&self) -> &'static str {
+        "birefringent slab"
+    }
+    fn traits(&self, _scene: &Scene) -> Traits {
+        Traits(TRAIT_POLARIZING | TRAIT_DELTA_ONLY | TRAIT_RETARDER)
+    }
+}
+
+/// The `birefringent` table's fields.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Raw {
+    ior: Option<S<RawIor>>,
+    thickness: Option<S<f64>>,
+    delta_n: Option<S<f64>>,
+    dn_texture: Option<S<RawDnTexture>>,
+    direction: Option<S<Exact<f64, 3>>>,
+    radial_center: Option<S<Exact<f64, 3>>>,
+    optic_axis: Option<S<Exact<f64, 3>>>,
+}
+
+impl ParseMaterial for Birefringent {
+    type Raw = Raw;
+    fn parse(b: &mut Builder, raw: Raw, cx: &KindCx) -> R<Self> {
+        let ior_raw = cx.need(b, &raw.ior, "ior", "a refractive index")?;
+        let ior_span = ior_raw.span();
+        let ior = b.ior(ior_raw, &cx.field("ior"))?;
+        let Some(t) = &raw.thickness else {
+            return b.err(
+                cx.type_span.clone(),
+                &cx.field("thickness"),
                 "a `birefringent` material needs `thickness` (the slab thickness in µm)",
             );
         };
-        let thickness_um = self.positive(t, &f("thickness"))?;
-        let delta_n = match (&m.delta_n, &m.dn_texture) {
+        let thickness_um = b.positive(t, &cx.field("thickness"))?;
+        let delta_n = match (&raw.delta_n, &raw.dn_texture) {
             (Some(_), Some(t)) => {
-                return self.err(t.span(), &f("dn_texture"), "give `delta_n` or `dn_texture`, not both")
+                return b.err(
+                    t.span(),
+                    &cx.field("dn_texture"),
+                    "give `delta_n` or `dn_texture`, not both",
+                )
             }
             (None, None) => {
-                return self.err(
-                    m.kind.span(),
-                    &f("delta_n"),
+                return b.err(
+                    cx.type_span.clone(),
+                    &cx.field("delta_n"),
                     "a `birefringent` material needs `delta_n` (n_e − n_o) or `dn_texture`",
                 )
             }
             (Some(d), None) => {
-                let x = self.num(d, &f("delta_n"))?;
+                let x = b.num(d, &cx.field("delta_n"))?;
                 if x.abs() >= 1.0 {
-                    return self.err(d.span(), &f("delta_n"), format!("|Δn| must be below 1, got {x}"));
+                    return b.err(d.span(), &cx.field("delta_n"), format!("|Δn| must be below 1, got {x}"));
                 }
                 DeltaN::Constant(x)
             }
-            (None, Some(t)) => DeltaN::Texture(self.dn_texture(t, &f("dn_texture"))?),
+            (None, Some(t)) => DeltaN::Texture(b.dn_texture(t, &cx.field("dn_texture"))?),
         };
         let max_dn = match &delta_n {
             DeltaN::Constant(x) => x.abs(),
             DeltaN::Texture(t) => t.map.texels.iter().fold(0.0f32, |a, v| a.max((v * t.scale).abs())),
         };
-        if self.spectra[ior.k as usize].0.iter().any(|&k| k != 0.0) {
-            return self.err(
-                ior_span,
-                &f("ior"),
+        if b.spectra[ior.k as usize].0.iter().any(|&k| k != 0.0) {
+            return b.err(
+                ior_span.clone(),
+                &cx.field("ior"),
                 "a birefringent slab must be transparent: its mean index needs k = 0",
             );
         }
-        let n_min = self.spectra[ior.n as usize]
-            .0
-            .iter()
-            .fold(f32::INFINITY, |a, &v| a.min(v));
+        let n_min = b.spectra[ior.n as usize].0.iter().fold(f32::INFINITY, |a, &v| a.min(v));
         if n_min - 0.5 * max_dn <= 0.0 {
-            return self.err(
-                ior_span,
-                &f("ior"),
+            return b.err(
+                ior_span.clone(),
+                &cx.field("ior"),
                 format!("n_o = n − Δn/2 must be positive, but n = {n_min} and |Δn| reaches {max_dn}"),
             );
         }
         let given = [
-            m.direction.as_ref().map(|v| ("direction", v)),
-            m.radial_center.as_ref().map(|v| ("radial_center", v)),
-            m.optic_axis.as_ref().map(|v| ("optic_axis", v)),
+            raw.direction.as_ref().map(|v| ("direction", v)),
+            raw.radial_center.as_ref().map(|v| ("radial_center", v)),
+            raw.optic_axis.as_ref().map(|v| ("optic_axis", v)),
         ];
         let mut given = given.into_iter().flatten();
         let axis = match (given.next(), given.next()) {
             (Some(_), Some((name, v))) => {
-                return self.err(
+                return b.err(
                     v.span(),
-                    &f(name),
+                    &cx.field(name),
                     "give one of `direction`, `radial_center` or `optic_axis`",
                 )
             }
             (None, _) => OpticAxis::InPlane(Vec3::X),
-            (Some(("direction", v)), None) => OpticAxis::InPlane(self.direction(v, &f("direction"))?),
-            (Some(("radial_center", v)), None) => OpticAxis::Radial(self.vec3(v, &f("radial_center"))?),
-            (Some((_, v)), None) => OpticAxis::Crystal(self.direction(v, &f("optic_axis"))?),
+            (Some(("direction", v)), None) => OpticAxis::InPlane(b.direction(v, &cx.field("direction"))?),
+            (Some(("radial_center", v)), None) => OpticAxis::Radial(b.vec3(v, &cx.field("radial_center"))?),
+            (Some((_, v)), None) => OpticAxis::Crystal(b.direction(v, &cx.field("optic_axis"))?),
         };
-        Ok(MaterialKind::Birefringent {
+        Ok(Birefringent {
             ior,
             slab: BirefringentSlab {
                 thickness_um,
@@ -103,8 +215,10 @@ impl Builder<'_> {
             },
         })
     }
+}
 
-    fn dn_texture(&self, t: &S<RawDnTexture>, field: &str) -> R<DeltaNTexture> {
+impl Builder<'_> {
+    pub(crate) fn dn_texture(&self, t: &S<RawDnTexture>, field: &str) -> R<DeltaNTexture> {
         let r = t.get_ref();
         let map = self.planar_texture(&r.path, &r.origin, &r.u, &r.v, field)?;
         let scale = self.num(&r.scale, &format!("{field}.scale"))?;
@@ -121,7 +235,7 @@ impl Builder<'_> {
 
 #[cfg(test)]
 mod tests {
-    use crate::scene::{load_str, DeltaN, MaterialKind, OpticAxis, Scene};
+    use crate::scene::{load_str, Birefringent, DeltaN, MaterialKind, OpticAxis, Scene};
     use std::path::Path;
 
     fn scene(material: &str) -> String {
@@ -139,7 +253,7 @@ mod tests {
 
     fn slab(s: &Scene) -> &crate::scene::BirefringentSlab {
         match &s.materials[0].kind {
-            MaterialKind::Birefringent { slab, .. } => slab,
+            MaterialKind::Birefringent(Birefringent { slab, .. }) => slab,
             k => panic!("{k:?}"),
         }
     }
@@ -182,7 +296,7 @@ mod tests {
         };
         assert_eq!((t.map.width, t.map.height, t.scale), (3, 2, 1e-3));
         assert_eq!(t.map.texels, [0.0, 0.2, 1.0, 0.4, 0.8, 0.0]);
-        let packed = crate::render::gpu_scene::birefringent_table(slab(&s));
+        let packed = slab(&s).table();
         use crate::layout::*;
         assert_eq!(packed[BIREF_PARAM_TEX_WIDTH as usize], 3.0);
         assert_eq!(packed[BIREF_PARAM_TEX_U as usize], 0.5); // u / |u|²
@@ -240,13 +354,10 @@ mod tests {
         let textured = s
             .materials
             .iter()
-            .filter(|m| matches!(&m.kind, MaterialKind::Birefringent { slab, .. } if matches!(slab.delta_n, DeltaN::Texture(_))))
+            .filter(|m| matches!(&m.kind, MaterialKind::Birefringent(Birefringent { slab, .. }) if matches!(slab.delta_n, DeltaN::Texture(_))))
             .count();
         assert_eq!(textured, 2);
-        assert!(s
-            .materials
-            .iter()
-            .any(|m| matches!(m.kind, MaterialKind::Grating { .. })));
+        assert!(s.materials.iter().any(|m| matches!(m.kind, MaterialKind::Grating(_))));
         // Model selection: the retarders need polarization in every mode, ray-optics included.
         for mode in crate::scene::RenderMode::ALL {
             let models = crate::render::models::choose(&s, mode);

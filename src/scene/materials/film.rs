@@ -1,0 +1,161 @@
+//! The thin-film stack shared by `thin_film` and `coated_rough` (docs/PHYSICS.md §6.5): its
+//! layers, its spatial thickness variation and its packed table.
+//!
+//! ```toml
+//! layers = [{ thickness = 350.0, ior = 1.33 }]     # nm; the first layer faces the outside
+//! thickness_noise = { amplitude = 0.3, scale_mm = 5.0, octaves = 4 }
+//! thickness_texture = { path = "t.png", origin = [..], u = [..], v = [..], min = 0.5, max = 1.5 }
+//! ```
+
+use super::parse::KindCx;
+use crate::scene::load::{Builder, R};
+use crate::scene::raw::{RawLayer, RawThicknessNoise, RawThicknessTexture, S};
+use crate::scene::{Ior, PlanarTexture};
+use glam::Vec3;
+
+/// One layer of a thin-film stack: thickness (nm) and IOR.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FilmLayer {
+    pub thickness_nm: f32,
+    pub ior: Ior,
+}
+
+/// Procedural modulation of a film's thickness (every layer scaled by
+/// max(0, 1 + amplitude · fbm(p / scale)), bsdf_tables::thickness_noise).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThicknessNoise {
+    pub amplitude: f32,
+    pub scale_mm: f32,
+    pub octaves: u32,
+}
+
+/// A film thickness map (§6.5 [A]): every layer thickness is scaled by
+/// min + (max − min) × the texture's value at the hit point (after any thickness noise: the
+/// two factors multiply).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThicknessTexture {
+    pub map: PlanarTexture,
+    pub min: f32,
+    pub max: f32,
+}
+
+impl ThicknessTexture {
+    /// The thickness factor at the world point p (GLSL `film_thickness_scale`).
+    pub fn scale_at(&self, p: Vec3) -> f32 {
+        self.min + (self.max - self.min) * self.map.value(p)
+    }
+}
+
+/// The record flags of a film's thickness variation (layout.rs MATERIAL_FILM_THICKNESS_*).
+pub(crate) fn variation_flags(noise: Option<&ThicknessNoise>, texture: Option<&ThicknessTexture>) -> u32 {
+    let mut f = 0;
+    if noise.is_some() {
+        f |= crate::layout::MATERIAL_FILM_THICKNESS_NOISE;
+    }
+    if texture.is_some() {
+        f |= crate::layout::MATERIAL_FILM_THICKNESS_TEXTURE;
+    }
+    f
+}
+
+/// A film's packed stack (bsdf_tables::thin_film), followed by its thickness noise if any,
+/// then its thickness texture if any (min, max, a planar texture block; layout.rs
+/// MATERIAL_FILM_THICKNESS_TEXTURE).
+pub(crate) fn pack_film(
+    layers: &[FilmLayer],
+    substrate: &Ior,
+    noise: Option<&ThicknessNoise>,
+    texture: Option<&ThicknessTexture>,
+) -> Vec<f32> {
+    use crate::bsdf_tables::thin_film::{pack_stack, FilmStack};
+    let mut v = pack_stack(&FilmStack {
+        layers: layers
+            .iter()
+            .map(|l| crate::bsdf_tables::thin_film::FilmLayer {
+                thickness_nm: l.thickness_nm,
+                n: l.ior.n,
+                k: l.ior.k,
+            })
+            .collect(),
+        substrate_n: substrate.n,
+        substrate_k: substrate.k,
+    });
+    if let Some(n) = noise {
+        v.extend(crate::bsdf_tables::thickness_noise::pack_noise(n));
+    }
+    if let Some(t) = texture {
+        v.extend([t.min, t.max]);
+        v.extend(super::planar_texture_block(&t.map));
+    }
+    v
+}
+
+/// The description's note on a film's spatially varying thickness.
+pub(crate) fn thickness_variation(noise: bool, texture: bool) -> &'static str {
+    match (noise, texture) {
+        (false, false) => "",
+        (true, false) => ", thickness varied by procedural noise",
+        (false, true) => ", thickness varied by a texture",
+        (true, true) => ", thickness varied by procedural noise and a texture",
+    }
+}
+
+/// A film's fields, as written.
+pub(crate) struct RawFilm<'r> {
+    pub layers: &'r Option<S<Vec<S<RawLayer>>>>,
+    pub thickness_noise: &'r Option<S<RawThicknessNoise>>,
+    pub thickness_texture: &'r Option<S<RawThicknessTexture>>,
+}
+
+/// A film's validated layers and thickness variation.
+pub(crate) struct Film {
+    pub layers: Vec<FilmLayer>,
+    pub thickness_noise: Option<ThicknessNoise>,
+    pub thickness_texture: Option<ThicknessTexture>,
+}
+
+impl Builder<'_> {
+    /// The film of material `cx`: 1 to 64 layers (required) and its optional variation.
+    pub(crate) fn film(&mut self, raw: RawFilm, cx: &KindCx) -> R<Film> {
+        let raw_layers = cx.need(self, raw.layers, "layers", "[{ thickness = <nm>, ior = .. }, ...]")?;
+        if raw_layers.get_ref().is_empty() || raw_layers.get_ref().len() > 64 {
+            return self.err(raw_layers.span(), &cx.field("layers"), "a film needs 1 to 64 layers");
+        }
+        let mut layers = Vec::new();
+        for (j, l) in raw_layers.get_ref().iter().enumerate() {
+            let l = l.get_ref();
+            let thickness_nm = self.non_negative(&l.thickness, &cx.field(&format!("layers[{j}].thickness")))?;
+            let ior = self.ior(&l.ior, &cx.field(&format!("layers[{j}].ior")))?;
+            layers.push(FilmLayer { thickness_nm, ior });
+        }
+        let thickness_noise = match raw.thickness_noise {
+            None => None,
+            Some(v) => Some(self.thickness_noise(v, &cx.field("thickness_noise"))?),
+        };
+        let thickness_texture = match raw.thickness_texture {
+            None => None,
+            Some(v) => Some(self.thickness_texture(v, &cx.field("thickness_texture"))?),
+        };
+        Ok(Film {
+            layers,
+            thickness_noise,
+            thickness_texture,
+        })
+    }
+
+    /// `thickness_noise = { amplitude, scale_mm, octaves }`.
+    pub(crate) fn thickness_noise(&self, v: &S<RawThicknessNoise>, field: &str) -> R<ThicknessNoise> {
+        let n = v.get_ref();
+        let amplitude = self.non_negative(&n.amplitude, &format!("{field}.amplitude"))?;
+        let scale_mm = self.positive(&n.scale_mm, &format!("{field}.scale_mm"))?;
+        let octaves = match &n.octaves {
+            Some(o) => self.int(o, &format!("{field}.octaves"), 1, 8)? as u32,
+            None => 4,
+        };
+        Ok(ThicknessNoise {
+            amplitude,
+            scale_mm,
+            octaves,
+        })
+    }
+}

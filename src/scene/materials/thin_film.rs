@@ -1,0 +1,138 @@
+//! `thin_film`: a thin film or multilayer stack over a substrate (docs/PHYSICS.md §6.5): delta
+//! reflection, and delta transmission when the substrate is transparent or absent (a
+//! free-standing film, whose substrate is the outside, η = 1).
+//!
+//! ```toml
+//! [[material]]
+//! name = "soap"
+//! type = "thin_film"
+//! layers = [{ thickness = 350.0, ior = 1.33 }]     # 1 to 64 layers, nm, first faces outside
+//! substrate = 1.5                                  # omitted: a free-standing film
+//! # thickness_noise = { .. }, thickness_texture = { .. } (materials/film.rs)
+//! ```
+//! Device side: glsl/bsdf/thin_film*.glsl.
+
+use super::film::{
+    pack_film, thickness_variation, variation_flags, Film, FilmLayer, RawFilm, ThicknessNoise, ThicknessTexture,
+};
+use super::parse::{KindCx, ParseMaterial};
+use super::{pack_ior, MaterialModel, Traits, TRAIT_DELTA_ONLY, TRAIT_DISPERSIVE, TRAIT_NEEDS_D, TRAIT_POLARIZING};
+use crate::layout::{self, GpuMaterial};
+use crate::scene::load::{Builder, R};
+use crate::scene::raw::{RawIor, RawLayer, RawThicknessNoise, RawThicknessTexture, S};
+use crate::scene::{Ior, RenderMode, Scene};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThinFilm {
+    pub layers: Vec<FilmLayer>,
+    pub substrate: Ior,
+    pub free_standing: bool,
+    pub thickness_noise: Option<ThicknessNoise>,
+    pub thickness_texture: Option<ThicknessTexture>,
+}
+
+impl MaterialModel for ThinFilm {
+    fn pack(&self, scene: &Scene, g: &mut GpuMaterial) {
+        g.flags |= variation_flags(self.thickness_noise.as_ref(), self.thickness_texture.as_ref());
+        if self.free_standing {
+            g.flags |= layout::MATERIAL_FILM_FREE_STANDING;
+        } else if scene.absorbs(&self.substrate) {
+            g.flags |= layout::MATERIAL_FILM_OPAQUE;
+        }
+        pack_ior(g, &self.substrate);
+    }
+    fn tables(&self, _scene: &Scene) -> Vec<f32> {
+        pack_film(
+            &self.layers,
+            &self.substrate,
+            self.thickness_noise.as_ref(),
+            self.thickness_texture.as_ref(),
+        )
+    }
+    fn describe(&self, mode: RenderMode) -> String {
+        let noise = thickness_variation(self.thickness_noise.is_some(), self.thickness_texture.is_some());
+        let what = if self.free_standing {
+            "free-standing film"
+        } else {
+            "film stack on a substrate"
+        };
+        let n = self.layers.len();
+        match mode {
+            RenderMode::RayOptics => format!("{what} of {n} layers, incoherent (intensities add){noise}"),
+            RenderMode::SampleSolve if n == 1 => format!(
+                "{what} of 1 layer, coherent transfer matrix in the sample stage, partially-coherent single film \
+                 in the solve (internal orders, μ₁ from the bundle's D){noise}"
+            ),
+            RenderMode::PcSampling if n == 1 => format!(
+                "{what} of 1 layer, partially-coherent single film under the global coherence bound in the \
+                 solve{noise}"
+            ),
+            _ => format!("{what} of {n} layers, coherent transfer matrix (Airy recursion, Mueller){noise}"),
+        }
+    }
+    fn summary(&self) -> &'static str {
+        "thin film"
+    }
+    fn traits(&self, scene: &Scene) -> Traits {
+        let mut t = TRAIT_POLARIZING | TRAIT_DELTA_ONLY;
+        // A single film's delta lobes take the partially-coherent form; stacks stay coherent.
+        if self.layers.len() == 1 {
+            t |= TRAIT_NEEDS_D;
+        }
+        if self.substrate.dispersive && !self.free_standing && !scene.absorbs(&self.substrate) {
+            t |= TRAIT_DISPERSIVE;
+        }
+        Traits(t)
+    }
+}
+
+/// The `thin_film` table's fields.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Raw {
+    layers: Option<S<Vec<S<RawLayer>>>>,
+    substrate: Option<S<RawIor>>,
+    thickness_noise: Option<S<RawThicknessNoise>>,
+    thickness_texture: Option<S<RawThicknessTexture>>,
+}
+
+impl ParseMaterial for ThinFilm {
+    type Raw = Raw;
+    fn parse(b: &mut Builder, raw: Raw, cx: &KindCx) -> R<Self> {
+        let Film {
+            layers,
+            thickness_noise,
+            thickness_texture,
+        } = b.film(
+            RawFilm {
+                layers: &raw.layers,
+                thickness_noise: &raw.thickness_noise,
+                thickness_texture: &raw.thickness_texture,
+            },
+            cx,
+        )?;
+        let (substrate, free_standing) = match &raw.substrate {
+            Some(v) => (b.ior(v, &cx.field("substrate"))?, false),
+            // The outside (η = 1) is a free-standing film's substrate.
+            None => {
+                let one = b.add_spectrum(crate::spectral::constant(1.0));
+                let zero = b.add_spectrum(crate::spectral::constant(0.0));
+                (
+                    Ior {
+                        n: one,
+                        k: zero,
+                        dispersive: false,
+                    },
+                    true,
+                )
+            }
+        };
+        Ok(ThinFilm {
+            layers,
+            substrate,
+            free_standing,
+            thickness_noise,
+            thickness_texture,
+        })
+    }
+}
