@@ -136,6 +136,9 @@ enum Command {
         /// The render mode whose models to describe (default: the scene's, else sample-solve).
         #[arg(long, value_parser = ["sample-solve", "coherent", "pc-sampling", "ray-optics"])]
         mode: Option<String>,
+        /// The maximum path depth to plan for (default: the scene's, else 8).
+        #[arg(long)]
+        max_depth: Option<u32>,
     },
 }
 
@@ -342,6 +345,7 @@ fn run(cli: Cli) -> Result<(), String> {
             devices,
             scene,
             mode,
+            max_depth,
             defines,
         } => {
             if devices || scene.is_none() {
@@ -369,7 +373,12 @@ fn run(cli: Cli) -> Result<(), String> {
                     Some(m) => glint::scene::RenderMode::parse(m).ok_or_else(|| format!("unknown mode {m:?}"))?,
                     None => s.render.mode.unwrap_or_default(),
                 };
-                println!("{}", glint::profile::describe_scene(&s, mode));
+                let mut opts = glint::render::RenderOptions::from_scene(&s);
+                opts.mode = mode;
+                if let Some(d) = max_depth {
+                    opts.max_depth = d;
+                }
+                println!("{}", glint::profile::describe_scene(&s, &opts));
             }
             Ok(())
         }

@@ -190,7 +190,7 @@ impl Profile {
 }
 
 /// What `glint info SCENE` prints: the scene's contents and the models it needs.
-pub fn describe_scene(s: &Scene, mode: crate::scene::RenderMode) -> String {
+pub fn describe_scene(s: &Scene, opts: &crate::render::RenderOptions) -> String {
     let mut o = String::new();
     let emissive = s.materials.iter().filter(|m| m.emission.is_some()).count();
     let _ = writeln!(o, "scene {}", s.source.display());
@@ -219,7 +219,7 @@ pub fn describe_scene(s: &Scene, mode: crate::scene::RenderMode) -> String {
         s.distant_lights.len(),
         if s.environment.is_some() { "constant" } else { "none" }
     );
-    let models = crate::render::models::choose(s, mode);
+    let models = crate::render::models::plan(s, opts);
     for line in crate::render::models::describe(&models).lines() {
         let _ = writeln!(o, "  {line}");
     }

@@ -187,10 +187,8 @@ pub fn render(
         .ok_or_else(|| GpuError("resolution too large".into()))?;
     let max_depth = opts.max_depth.clamp(1, 64);
     let wave_size = wavefront::choose_wave_size(ctx, pixels, max_depth, opts.wave_size);
-    let lights: LightTables = gpu_scene::light_tables(
-        scene,
-        opts.manifold_nee && max_depth >= 1 + crate::layout::MANIFOLD_CHAIN,
-    );
+    let models = models::plan(scene, opts);
+    let lights: LightTables = gpu_scene::light_tables(scene, models.manifold_nee);
     let seed32 = (opts.seed ^ (opts.seed >> 32)) as u32;
     let mut globals = gpu_scene::globals(scene, &lights, width, height, max_depth, seed32, wave_size);
     globals.rr_start_depth = opts.rr_start_depth;
@@ -201,7 +199,6 @@ pub fn render(
     if opts.stokes {
         globals.film_flags |= crate::layout::FILM_STOKES;
     }
-    let models = models::choose(scene, opts.mode);
     globals.mode = opts.mode.gpu();
     if models.coherence_solve || (opts.track_all_coherence && opts.mode == RenderMode::SampleSolve) {
         globals.coherence_flags |= crate::layout::COHERENCE_SOLVE;
@@ -222,8 +219,7 @@ pub fn render(
     })?;
     let wb = WaveBuffers::new(ctx, wave_size, max_depth)?;
     let mut ks = KernelSet::new(ctx)?;
-    let spec = models.specialization(opts.general_kernels || opts.track_all_coherence);
-    let kernels = StageKernels::new(&mut ks, opts.bvh, spec, lights.caster_count > 0)?;
+    let kernels = StageKernels::new(&mut ks, opts.bvh, models.specialization, lights.caster_count > 0)?;
     let mut binds = gscene.bindings();
     binds.extend(wb.bindings());
     binds.push((crate::layout::B::Film, &film));

@@ -4,7 +4,8 @@
 //! each choice (printed by `glint info SCENE`).
 
 use crate::gpu::Specialization;
-use crate::layout::{SPEC_ALL, SPEC_FEATURE_COHERENCE, SPEC_FEATURE_CROSSED_GRATING};
+use crate::render::RenderOptions;
+use crate::layout::{self, SPEC_ALL, SPEC_FEATURE_COHERENCE, SPEC_FEATURE_CROSSED_GRATING};
 use crate::scene::{
     MaterialKind, RenderMode, Scene, Traits, MATERIAL_KINDS, TRAIT_CROSSED, TRAIT_POLARIZING, TRAIT_RETARDER,
 };
@@ -24,9 +25,11 @@ pub struct Models {
     /// Some grating is crossed: the kernels carry the 2D order loops
     /// (SPEC_FEATURE_CROSSED_GRATING).
     pub crossed_gratings: bool,
-    /// The manifold NEE stage runs (smooth dielectrics and distant lights, and the scene's
-    /// `[render] manifold_nee` is not false).
+    /// The manifold NEE stage runs: the scene has smooth dielectrics and distant lights,
+    /// `RenderOptions::manifold_nee` is on and paths are deep enough for a chain.
     pub manifold_nee: bool,
+    /// The sample and solve kernels' specialization constants.
+    pub specialization: Specialization,
     /// Per material: (name, model used in this mode).
     pub bsdfs: Vec<(String, String)>,
     /// Per light: (description, wavelengths per path and the rule).
@@ -38,7 +41,7 @@ pub struct Models {
 impl Models {
     /// The sample and solve kernels' specialization (`general`: every material kind, as the
     /// tests that compare against the general kernels ask).
-    pub fn specialization(&self, general: bool) -> Specialization {
+    fn specialization_for(&self, general: bool) -> Specialization {
         // Required even in the general kernels: the crossed order loops double their compile time.
         let crossed = if self.crossed_gratings {
             SPEC_FEATURE_CROSSED_GRATING
@@ -77,7 +80,10 @@ pub fn material_kind_names(bits: u32) -> Vec<&'static str> {
         .collect()
 }
 
-pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
+/// The plan of one render: what `render` runs and `glint info` / `glint profile` print, from
+/// the scene and the options alone.
+pub fn plan(scene: &Scene, opts: &RenderOptions) -> Models {
+    let mode = opts.mode;
     let mut reasons = Vec::new();
     let traits: Vec<Traits> = scene.materials.iter().map(|m| m.kind.model().traits(scene)).collect();
     let named = |keep: &dyn Fn(Traits) -> bool| -> Vec<&str> {
@@ -138,16 +144,23 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
         RenderMode::RayOptics => reasons.push("coherence solve off: ray-optics uses classical BSDFs".into()),
     }
     let manifold_applies = crate::render::gpu_scene::manifold_applies(scene);
-    let manifold_nee = manifold_applies && scene.render.manifold_nee.unwrap_or(true);
+    let deep_enough = opts.max_depth.clamp(1, 64) > layout::MANIFOLD_CHAIN;
+    let manifold_nee = manifold_applies && opts.manifold_nee && deep_enough;
     if manifold_applies {
         reasons.push(if manifold_nee {
             "manifold NEE on: distant lights reach non-delta surfaces through the smooth dielectrics \
              (the manifold_nee stage runs; docs/manifold-nee.md)"
                 .into()
-        } else {
-            "manifold NEE off ([render] manifold_nee = false): light through the smooth dielectrics is \
-             left to BSDF sampling"
+        } else if !opts.manifold_nee {
+            "manifold NEE off (manifold_nee = false): light through the smooth dielectrics is left to BSDF \
+             sampling"
                 .into()
+        } else {
+            format!(
+                "manifold NEE off: max depth {} leaves no room for a chain through {} dielectric vertices",
+                opts.max_depth,
+                layout::MANIFOLD_CHAIN
+            )
         });
     }
     let dispersive = named(&|t| t.dispersive(mode));
@@ -203,18 +216,24 @@ pub fn choose(scene: &Scene, mode: RenderMode) -> Models {
     if crossed_gratings {
         reasons.push("crossed grating: the kernels carry the 2D order loops".into());
     }
-    Models {
+    let mut models = Models {
         mode,
         lambertian_only,
         material_kinds,
         crossed_gratings,
         manifold_nee,
+        specialization: Specialization {
+            material_kinds: 0,
+            features: 0,
+        },
         coherence_solve,
         polarization,
         bsdfs,
         wavelengths,
         reasons,
-    }
+    };
+    models.specialization = models.specialization_for(opts.general_kernels || opts.track_all_coherence);
+    models
 }
 
 /// The report of `glint info SCENE`.
@@ -233,7 +252,7 @@ pub fn describe(models: &Models) -> String {
     for (l, w) in &models.wavelengths {
         s.push_str(&format!("  {l}: {w}\n"));
     }
-    let spec = models.specialization(false);
+    let spec = models.specialization;
     let manifold = if models.manifold_nee {
         ", stages_manifold_nee"
     } else {
@@ -263,4 +282,58 @@ pub fn describe(models: &Models) -> String {
         s.push_str(&format!("  - {r}\n"));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Manifold NEE is decided once, by the plan: off below a chain's depth and when switched
+    /// off, on otherwise; `glint info` prints the stage exactly when the render's light tables
+    /// hold casters.
+    #[test]
+    fn manifold_nee_is_decided_by_the_plan() {
+        let s = crate::scene::load_str(
+            r#"
+            [camera]
+            position = [0, 1, 3]
+            look_at = [0, 0, 0]
+            fov = 40
+            resolution = [8, 8]
+            [[material]]
+            name = "glass"
+            type = "dielectric"
+            ior = 1.5
+            [[material]]
+            name = "floor"
+            type = "lambertian"
+            albedo = 0.5
+            [[shape]]
+            type = "sphere"
+            radius = 0.5
+            material = "glass"
+            [[shape]]
+            type = "quad"
+            size = [4.0, 4.0]
+            material = "floor"
+            transform = { rotate = [-90, 0, 0], translate = [0.0, -0.5, 0.0] }
+            [[light]]
+            type = "distant"
+            direction = [0, -1, 0]
+            irradiance = 1.0
+            "#,
+            std::path::Path::new("plan.toml"),
+        )
+        .unwrap();
+        for (depth, switch, on) in [(2, true, false), (3, true, true), (8, false, false), (8, true, true)] {
+            let mut o = RenderOptions::from_scene(&s);
+            o.max_depth = depth;
+            o.manifold_nee = switch;
+            let m = plan(&s, &o);
+            assert_eq!(m.manifold_nee, on, "depth {depth}, switch {switch}");
+            assert_eq!(describe(&m).contains("stages_manifold_nee"), on);
+            let lights = crate::render::gpu_scene::light_tables(&s, m.manifold_nee);
+            assert_eq!(lights.caster_count > 0, on);
+        }
+    }
 }

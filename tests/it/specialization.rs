@@ -126,9 +126,9 @@ pub(crate) const MIXED_SCENE: &str = r#"
 #[test]
 fn coherence_bookkeeping_changes_no_pixel_without_diffractive_materials() {
     let s = common::scene(MIXED_SCENE);
-    let m = glint::render::models::choose(&s, glint::scene::RenderMode::SampleSolve);
+    let m = glint::render::models::plan(&s, &glint::render::RenderOptions::from_scene(&s));
     assert!(!m.coherence_solve && m.polarization);
-    let spec = m.specialization(false);
+    let spec = m.specialization;
     use glint::layout::*;
     let kinds = [
         MATERIAL_LAMBERTIAN,
@@ -148,7 +148,7 @@ fn coherence_bookkeeping_changes_no_pixel_without_diffractive_materials() {
 fn skipping_coherence_on_insensitive_paths_changes_no_pixel() {
     let text = mixed_scene_with_rough_gold();
     let s = common::scene(&text);
-    let m = glint::render::models::choose(&s, glint::scene::RenderMode::SampleSolve);
+    let m = glint::render::models::plan(&s, &glint::render::RenderOptions::from_scene(&s));
     assert!(m.coherence_solve);
     let (a, b) = coherence_tracking_pair(&s);
     assert_eq!(
@@ -192,9 +192,11 @@ fn kind_specialized_kernels_match_the_general_ones() {
         glint::scene::RenderMode::PcSampling,
         glint::scene::RenderMode::RayOptics,
     ] {
-        let m = glint::render::models::choose(&s, mode);
+        let mut o = glint::render::RenderOptions::from_scene(&s);
+        o.mode = mode;
+        let m = glint::render::models::plan(&s, &o);
         assert_eq!(
-            m.specialization(false).material_kinds,
+            m.specialization.material_kinds,
             want.iter().fold(0, |b, k| b | 1 << k)
         );
         let run = |general: bool| {

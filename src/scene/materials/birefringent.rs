@@ -360,7 +360,9 @@ mod tests {
         assert!(s.materials.iter().any(|m| matches!(m.kind, MaterialKind::Grating(_))));
         // Model selection: the retarders need polarization in every mode, ray-optics included.
         for mode in crate::scene::RenderMode::ALL {
-            let models = crate::render::models::choose(&s, mode);
+            let mut opts = crate::render::RenderOptions::from_scene(&s);
+            opts.mode = mode;
+            let models = crate::render::models::plan(&s, &opts);
             assert!(models.polarization && !models.lambertian_only && !models.coherence_solve);
             assert!(
                 models.reasons.iter().any(|r| r.starts_with("reflector, lever retard")),
