@@ -4,8 +4,8 @@
 //! each choice (printed by `glint info SCENE`).
 
 use crate::gpu::Specialization;
-use crate::render::RenderOptions;
 use crate::layout::{self, SPEC_ALL, SPEC_FEATURE_COHERENCE, SPEC_FEATURE_CROSSED_GRATING};
+use crate::render::RenderOptions;
 use crate::scene::{
     MaterialKind, RenderMode, Scene, Traits, MATERIAL_KINDS, TRAIT_CROSSED, TRAIT_POLARIZING, TRAIT_RETARDER,
 };

@@ -33,98 +33,36 @@
 //!
 //! [[material]]
 //! name = "white"              # unique
-//! type = "lambertian"         # lambertian | dielectric | conductor | rough_conductor |
-//!                             # rough_dielectric (docs/PHYSICS.md §6.1–§6.4)
-//! albedo = 0.8                # lambertian only: a spectrum value (see below) in [0, 1],
-//!                             # e.g. { rgb = [0.8, 0.3, 0.1] } (each component in [0, 1])
+//! type = "lambertian"         # one of the kinds of src/scene/materials/ (each module's header
+//!                             # documents its fields): lambertian, dielectric, conductor,
+//!                             # rough_conductor, rough_dielectric, thin_film, coated_rough,
+//!                             # grating, birefringent
+//! albedo = 0.8                # the kind's fields (here lambertian's)
 //! emission = { spectrum = "D65", scale = 5.0, two_sided = false }
 //!                             # optional, any type; spectrum default "D65", scale (>= 0)
 //!                             # default 1, two_sided default false (emit on the normal side
 //!                             # only); or rgb = [r, g, b] (>= 0, linear sRGB) instead of
 //!                             # spectrum: uplift(rgb) × D65, so [1, 1, 1] is D65 of Y = 1
+//! ```
 //!
-//! [[material]]
-//! name = "glass"
-//! type = "dielectric"         # smooth; also "conductor" (smooth, e.g. ior = "au")
-//! ior = 1.5                   # required for every type but lambertian; one of:
-//!                             #   1.5                        constant n (> 0), k = 0
-//!                             #   "bk7"                      an embedded table (case-insensitive):
-//!                             #     ag al au cr cu fe ni pt ti cu2o cuo tio2 tio2_rutile_o
-//!                             #     tio2_rutile_e bk7 sio2 mgf2 mgf2_e pmma polycarbonate water
-//!                             #     chitin keratin melanin  (see crate::spectral::ior)
-//!                             #   { cauchy = [A, B] }        n = A + B/λ², λ in µm, B in µm²
-//!                             #   { sellmeier = { b = [B1, B2, B3], c = [C1, C2, C3] } }
-//!                             #                              n² = 1 + Σ Bᵢλ²/(λ² − Cᵢ), C in µm²
-//!                             #   { n = <value>, k = <value> } numbers or { nm, values } tables;
-//!                             #                              k optional (default 0)
-//!                             # n must be finite and > 0 and k finite and >= 0 over 380–780 nm.
-//!                             # The IOR is dispersive (docs/PHYSICS.md §2.2) when n varies by more
-//!                             # than 1e-6 relative over the grid.
+//! An `ior` (every kind but lambertian) is one of:
 //!
-//! [[material]]
-//! name = "brushed"
-//! type = "rough_conductor"    # or "rough_dielectric": Harvey–Shack (§6.4)
-//! ior = "al"
-//! sigma_h = 0.05              # rms height, µm, > 0
-//! psd = { type = "abc", b = 5.0, c = 3.0 }    # B in µm (> 0), C > 1 (optional, default 3)
-//! # psd = { type = "gaussian", correlation_length = 2.0 }    # ℓ in µm, > 0
+//! ```text
+//!   1.5                        constant n (> 0), k = 0
+//!   "bk7"                      an embedded table (case-insensitive):
+//!     ag al au cr cu fe ni pt ti cu2o cuo tio2 tio2_rutile_o
+//!     tio2_rutile_e bk7 sio2 mgf2 mgf2_e pmma polycarbonate water
+//!     chitin keratin melanin  (see crate::spectral::ior)
+//!   { cauchy = [A, B] }        n = A + B/λ², λ in µm, B in µm²
+//!   { sellmeier = { b = [B1, B2, B3], c = [C1, C2, C3] } }
+//!                              n² = 1 + Σ Bᵢλ²/(λ² − Cᵢ), C in µm²
+//!   { n = <value>, k = <value> } numbers or { nm, values } tables;
+//!                              k optional (default 0)
+//! ```
+//! n must be finite and > 0 and k finite and >= 0 over 380–780 nm. The IOR is dispersive
+//! (docs/PHYSICS.md §2.2) when n varies by more than 1e-6 relative over the grid.
 //!
-//! [[material]]
-//! name = "cd"
-//! type = "grating"            # 1D diffraction grating (§6.6): reflective on the base `ior`, or
-//!                             # a transmission grating with `transmissive = true` (below)
-//! ior = "al"
-//! profile = "sinusoidal"      # sinusoidal | rectangular | triangle | sawtooth | sawtooth_falling
-//! period = 1.6                # µm, > 0
-//! height = 0.1                # µm, >= 0: amplitude (sinusoidal), step, or peak-to-valley
-//! duty = 0.5                  # rectangular only, in [0, 1] (default 0.5)
-//! direction = [1, 0, 0]       # grating vector: a world direction projected on the surface
-//! # radial_center = [0, 0, 0] # or radial about a world point (concentric grooves, CD tracks)
-//! coating_ior = 1.58          # optional smooth dielectric overcoat (n >= 1, k = 0; any IOR form):
-//!                             # the grating under it, e.g. a CD's polycarbonate (§6.6 in a medium)
-//! crossed = { period = 1.2, height = 0.08, profile = "sinusoidal", duty = 0.5, angle = 90 }
-//!                             # optional second axis (a crossed 2D grating, e_mn = e_m e_n): ĝ₂ is
-//!                             # ĝ₁ turned by `angle` degrees in the tangent plane
-//! transmissive = false        # optional; true: the grating lies on a smooth dielectric interface
-//!                             # (`ior` with k = 0, e.g. 1.5 or { cauchy = .. }) and reflects AND
-//!                             # transmits orders; two faces like "dielectric" (front: the exterior,
-//!                             # η = 1; a `coating_ior` coats the front); ray-optics renders the
-//!                             # smooth (coated) interface
-//!
-//! [[material]]
-//! name = "soap"
-//! type = "thin_film"          # thin film / multilayer stack (§6.5): delta reflection, and
-//!                             # delta transmission unless the substrate absorbs
-//! layers = [{ thickness = 300.0, ior = 1.33 }]   # 1..64 layers, nm (>= 0), the first faces
-//!                             # the outside; each ior as above
-//! substrate = "bk7"           # optional IOR; omitted: a free-standing film (soap bubble) with
-//!                             # the outside on both sides
-//! thickness_noise = { amplitude = 0.3, scale_mm = 5.0, octaves = 4 }
-//!                             # optional (thin_film, coated_rough): every layer thickness ×
-//!                             # max(0, 1 + amplitude · fbm(p / scale)) at the world-space hit
-//!                             # point p; amplitude >= 0, scale_mm > 0, octaves 1..=8 (default 4)
-//! thickness_texture = { path = "textures/soap_film.png", origin = [x, y, z], u = [..], v = [..], min = 0.3, max = 1.7 }
-//!                             # optional (thin_film, coated_rough): every layer thickness ×
-//!                             # (min + (max − min) × texel value) on a planar projection, see
-//!                             # load/texture.rs; times the noise's factor when both are given
-//!
-//! [[material]]
-//! name = "tarnished"
-//! type = "coated_rough"       # a film (layers as above) over a Harvey–Shack rough conductor
-//! ior = "cu"                  # the base's IOR (k = 0: an opaque dielectric, its refracted light
-//!                             # absorbed); sigma_h and psd as for rough_conductor
-//! layers = [{ thickness = 80.0, ior = "cu2o" }]
-//! sigma_h = 0.03
-//! psd = { type = "abc", b = 5.0, c = 3.0 }
-//!
-//! [[material]]
-//! name = "stressed"
-//! type = "birefringent"       # birefringent slab (§6.7): see load/birefringent.rs
-//! ior = 1.49                  # mean index
-//! thickness = 2000.0          # µm
-//! delta_n = 5e-4              # or dn_texture = { path, origin, u, v, scale }
-//! direction = [1, 0, 0]       # optic axis (or radial_center, or optic_axis = a crystal axis)
-//!
+//! ```toml
 //! [[shape]]
 //! type = "obj"                # obj | quad | disk | box | sphere | cylinder
 //! file = "meshes/bunny.obj"   # obj only, relative to the scene file's folder

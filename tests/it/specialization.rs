@@ -195,10 +195,7 @@ fn kind_specialized_kernels_match_the_general_ones() {
         let mut o = glint::render::RenderOptions::from_scene(&s);
         o.mode = mode;
         let m = glint::render::models::plan(&s, &o);
-        assert_eq!(
-            m.specialization.material_kinds,
-            want.iter().fold(0, |b, k| b | 1 << k)
-        );
+        assert_eq!(m.specialization.material_kinds, want.iter().fold(0, |b, k| b | 1 << k));
         let run = |general: bool| {
             let mut o = RenderOptions::from_scene(&s);
             o.mode = mode;

@@ -5,12 +5,12 @@
 //! ```toml
 //! [[material]]
 //! name = "tarnished"
-//! type = "coated_rough"
-//! layers = [{ thickness = 80.0, ior = 1.6 }]       # the film, first layer faces outside
-//! ior = "cu"                                       # the rough base
-//! sigma_h = 0.02                                   # and its surface (materials/surface.rs)
-//! psd = { type = "gaussian", correlation_length = 2.0 }
-//! # thickness_noise = { .. }, thickness_texture = { .. } (materials/film.rs)
+//! type = "coated_rough"       # a film (layers as above) over a Harvey–Shack rough conductor
+//! ior = "cu"                  # the base's IOR (k = 0: an opaque dielectric, its refracted light
+//!                             # absorbed); sigma_h and psd as for rough_conductor
+//! layers = [{ thickness = 80.0, ior = "cu2o" }]
+//! sigma_h = 0.03
+//! psd = { type = "abc", b = 5.0, c = 3.0 }
 //! ```
 //! Device side: glsl/bsdf/coated_rough.glsl (a bare base takes the rough conductor's branches).
 

@@ -5,16 +5,25 @@
 //! ```toml
 //! [[material]]
 //! name = "cd"
-//! type = "grating"
-//! ior = "al"                         # the base
-//! profile = "sinusoidal"             # rectangular, triangle, sawtooth_rising, sawtooth_falling
-//! period = 1.6                       # µm
-//! height = 0.1                       # µm: amplitude, step or peak-to-valley
-//! duty = 0.5                         # rectangular only
-//! radial_center = [0, 0, 0]          # concentric grooves; or direction = [1, 0, 0]
-//! coating_ior = "polycarbonate"      # optional smooth dielectric coat
-//! # crossed = { period = 1.0, height = 0.1, profile = .., duty = .., angle = 90 }
-//! # transmissive = true              # a transmission grating (ior a transparent dielectric)
+//! type = "grating"            # 1D diffraction grating (§6.6): reflective on the base `ior`, or
+//!                             # a transmission grating with `transmissive = true` (below)
+//! ior = "al"
+//! profile = "sinusoidal"      # sinusoidal | rectangular | triangle | sawtooth | sawtooth_falling
+//! period = 1.6                # µm, > 0
+//! height = 0.1                # µm, >= 0: amplitude (sinusoidal), step, or peak-to-valley
+//! duty = 0.5                  # rectangular only, in [0, 1] (default 0.5)
+//! direction = [1, 0, 0]       # grating vector: a world direction projected on the surface
+//! # radial_center = [0, 0, 0] # or radial about a world point (concentric grooves, CD tracks)
+//! coating_ior = 1.58          # optional smooth dielectric overcoat (n >= 1, k = 0; any IOR form):
+//!                             # the grating under it, e.g. a CD's polycarbonate (§6.6 in a medium)
+//! crossed = { period = 1.2, height = 0.08, profile = "sinusoidal", duty = 0.5, angle = 90 }
+//!                             # optional second axis (a crossed 2D grating, e_mn = e_m e_n): ĝ₂ is
+//!                             # ĝ₁ turned by `angle` degrees in the tangent plane
+//! transmissive = false        # optional; true: the grating lies on a smooth dielectric interface
+//!                             # (`ior` with k = 0, e.g. 1.5 or { cauchy = .. }) and reflects AND
+//!                             # transmits orders; two faces like "dielectric" (front: the exterior,
+//!                             # η = 1; a `coating_ior` coats the front); ray-optics renders the
+//!                             # smooth (coated) interface
 //! ```
 //! Device side: glsl/bsdf/grating*.glsl, coated_grating.glsl, transmission_grating*.glsl.
 

@@ -58,7 +58,9 @@ pub(crate) fn parse_as<T: ParseMaterial>(b: &mut Builder, cx: &KindCx) -> R<T> {
                 .and_then(|r| r.split('`').next())
                 .filter(|name| cx.table.key(name).and_then(|k| k.span()) == e.span());
             // Point at the value, as every other field error does.
-            let at = unknown.and_then(|name| cx.table.get(name).and_then(|v| v.span())).or(e.span());
+            let at = unknown
+                .and_then(|name| cx.table.get(name).and_then(|v| v.span()))
+                .or(e.span());
             if let (Some(name), Some(span)) = (unknown, at) {
                 let mut takes = vec!["name", "type"];
                 takes.extend(serde_fields::<T::Raw>());

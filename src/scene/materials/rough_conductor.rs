@@ -4,10 +4,11 @@
 //! ```toml
 //! [[material]]
 //! name = "brushed"
-//! type = "rough_conductor"
+//! type = "rough_conductor"    # or "rough_dielectric": Harvey–Shack (§6.4)
 //! ior = "al"
-//! sigma_h = 0.05                                   # rms height, µm
-//! psd = { type = "abc", b = 300.0, c = 2.5 }       # or { type = "gaussian", correlation_length = .. }
+//! sigma_h = 0.05              # rms height, µm, > 0
+//! psd = { type = "abc", b = 5.0, c = 3.0 }    # B in µm (> 0), C > 1 (optional, default 3)
+//! # psd = { type = "gaussian", correlation_length = 2.0 }    # ℓ in µm, > 0
 //! ```
 //! Device side: glsl/bsdf/harvey_shack.glsl, glsl/bsdf/microfacet.glsl.
 

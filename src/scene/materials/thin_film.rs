@@ -5,10 +5,20 @@
 //! ```toml
 //! [[material]]
 //! name = "soap"
-//! type = "thin_film"
-//! layers = [{ thickness = 350.0, ior = 1.33 }]     # 1 to 64 layers, nm, first faces outside
-//! substrate = 1.5                                  # omitted: a free-standing film
-//! # thickness_noise = { .. }, thickness_texture = { .. } (materials/film.rs)
+//! type = "thin_film"          # thin film / multilayer stack (§6.5): delta reflection, and
+//!                             # delta transmission unless the substrate absorbs
+//! layers = [{ thickness = 300.0, ior = 1.33 }]   # 1..64 layers, nm (>= 0), the first faces
+//!                             # the outside; each ior as above
+//! substrate = "bk7"           # optional IOR; omitted: a free-standing film (soap bubble) with
+//!                             # the outside on both sides
+//! thickness_noise = { amplitude = 0.3, scale_mm = 5.0, octaves = 4 }
+//!                             # optional (thin_film, coated_rough): every layer thickness ×
+//!                             # max(0, 1 + amplitude · fbm(p / scale)) at the world-space hit
+//!                             # point p; amplitude >= 0, scale_mm > 0, octaves 1..=8 (default 4)
+//! thickness_texture = { path = "textures/soap_film.png", origin = [x, y, z], u = [..], v = [..], min = 0.3, max = 1.7 }
+//!                             # optional (thin_film, coated_rough): every layer thickness ×
+//!                             # (min + (max − min) × texel value) on a planar projection, see
+//!                             # load/texture.rs; times the noise's factor when both are given
 //! ```
 //! Device side: glsl/bsdf/thin_film*.glsl.
 
