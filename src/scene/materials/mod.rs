@@ -11,8 +11,7 @@ pub mod film;
 pub mod grating;
 pub mod lambertian;
 pub(crate) mod parse;
-pub mod rough_conductor;
-pub mod rough_dielectric;
+pub mod rough;
 pub mod surface;
 pub mod thin_film;
 
@@ -23,8 +22,7 @@ pub use dielectric::SmoothDielectric;
 pub use film::{FilmLayer, ThicknessNoise, ThicknessTexture};
 pub use grating::{CrossedAxis, Grating, GratingDirection, GratingProfile, GratingSpec};
 pub use lambertian::Lambertian;
-pub use rough_conductor::RoughConductor;
-pub use rough_dielectric::RoughDielectric;
+pub use rough::{Rough, RoughConductor, RoughDielectric};
 pub use surface::{Psd, RoughSurface};
 pub use thin_film::ThinFilm;
 

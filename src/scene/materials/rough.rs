@@ -1,13 +1,15 @@
-//! `rough_dielectric`: a Harvey–Shack rough dielectric (docs/PHYSICS.md §6.4, reflection and
-//! transmission; Beckmann microfacets in ray-optics).
+//! `rough_conductor` and `rough_dielectric`: a Harvey–Shack rough interface
+//! (docs/PHYSICS.md §6.4): a conductor reflects only, a dielectric reflects and transmits;
+//! Beckmann microfacets in ray-optics.
 //!
 //! ```toml
 //! [[material]]
-//! name = "frosted"
-//! type = "rough_dielectric"
-//! ior = 1.5
-//! sigma_h = 0.3                                    # rms height, µm
-//! psd = { type = "gaussian", correlation_length = 4.0 }
+//! name = "brushed"
+//! type = "rough_conductor"    # or "rough_dielectric": Harvey–Shack (§6.4)
+//! ior = "al"
+//! sigma_h = 0.05              # rms height, µm, > 0
+//! psd = { type = "abc", b = 5.0, c = 3.0 }    # B in µm (> 0), C > 1 (optional, default 3)
+//! # psd = { type = "gaussian", correlation_length = 2.0 }    # ℓ in µm, > 0
 //! ```
 //! Device side: glsl/bsdf/harvey_shack.glsl, glsl/bsdf/microfacet.glsl.
 
@@ -19,33 +21,48 @@ use crate::scene::load::{Builder, R};
 use crate::scene::raw::{RawIor, RawPsd, S};
 use crate::scene::{Ior, RenderMode, Scene};
 
+/// A Harvey–Shack rough interface; `TRANSMITS`: a dielectric (reflection and transmission),
+/// else a conductor (reflection only).
 #[derive(Clone, Debug, PartialEq)]
-pub struct RoughDielectric {
+pub struct Rough<const TRANSMITS: bool> {
     pub ior: Ior,
     pub surface: RoughSurface,
 }
 
-impl MaterialModel for RoughDielectric {
+/// `rough_conductor`.
+pub type RoughConductor = Rough<false>;
+/// `rough_dielectric`.
+pub type RoughDielectric = Rough<true>;
+
+impl<const TRANSMITS: bool> MaterialModel for Rough<TRANSMITS> {
     fn pack(&self, _scene: &Scene, g: &mut GpuMaterial) {
         pack_ior(g, &self.ior);
         self.surface.pack(g);
     }
     fn tables(&self, scene: &Scene) -> Vec<f32> {
         let n = &scene.spectra[self.ior.n as usize];
-        crate::bsdf_tables::harvey_shack::harvey_shack_tables(&self.surface, |nm| crate::spectral::eval(n, nm), true)
+        crate::bsdf_tables::harvey_shack::harvey_shack_tables(
+            &self.surface,
+            |nm| crate::spectral::eval(n, nm),
+            TRANSMITS,
+        )
     }
     fn describe(&self, mode: RenderMode) -> String {
-        describe_rough("dielectric", mode)
+        describe_rough(if TRANSMITS { "dielectric" } else { "conductor" }, mode)
     }
     fn summary(&self) -> &'static str {
-        "rough dielectric (Harvey–Shack)"
+        if TRANSMITS {
+            "rough dielectric (Harvey–Shack)"
+        } else {
+            "rough conductor (Harvey–Shack)"
+        }
     }
     fn traits(&self, _scene: &Scene) -> Traits {
         Traits(TRAIT_POLARIZING | TRAIT_COHERENCE_SENSITIVE)
     }
 }
 
-/// The `rough_dielectric` table's fields.
+/// The `rough_conductor` / `rough_dielectric` table's fields.
 #[derive(serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct Raw {
@@ -54,7 +71,7 @@ pub(crate) struct Raw {
     psd: Option<S<RawPsd>>,
 }
 
-impl ParseMaterial for RoughDielectric {
+impl<const TRANSMITS: bool> ParseMaterial for Rough<TRANSMITS> {
     type Raw = Raw;
     fn parse(b: &mut Builder, raw: Raw, cx: &KindCx) -> R<Self> {
         let ior = cx.need(b, &raw.ior, "ior", "a refractive index")?;
@@ -66,6 +83,6 @@ impl ParseMaterial for RoughDielectric {
             },
             cx,
         )?;
-        Ok(RoughDielectric { ior, surface })
+        Ok(Rough { ior, surface })
     }
 }
