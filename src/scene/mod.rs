@@ -10,6 +10,8 @@
 pub mod bvh;
 pub mod environment_map;
 pub mod error;
+#[cfg(test)]
+mod fuzz;
 pub mod import;
 pub mod load;
 pub mod materials;

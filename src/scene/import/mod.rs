@@ -7,8 +7,8 @@
 //! format), `ply.rs` (PLY meshes).
 
 pub mod mitsuba;
-mod ply;
-mod serialized;
+pub(crate) mod ply;
+pub(crate) mod serialized;
 
 use std::fmt;
 use std::path::PathBuf;
