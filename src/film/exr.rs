@@ -174,7 +174,29 @@ pub fn write_exr(
 
 type FlatImage = Image<Layer<AnyChannels<FlatSamples>>>;
 
+/// The most samples (pixels × channels, over every header) an EXR may hold for glint to read
+/// it: 2³⁰, 4 GiB as f32. A header claiming more is refused before the pixels are allocated.
+const MAX_EXR_SAMPLES: u128 = 1 << 30;
+
 fn read_flat(path: &Path) -> Result<FlatImage, String> {
+    let meta = ::exr::meta::MetaData::read_from_file(path, false)
+        .map_err(|e| format!("{}: cannot read EXR: {e}", path.display()))?;
+    let samples: u128 = meta
+        .headers
+        .iter()
+        .map(|h| h.layer_size.0 as u128 * h.layer_size.1 as u128 * h.channels.list.len().max(1) as u128)
+        .sum();
+    if samples > MAX_EXR_SAMPLES {
+        let h = &meta.headers[0];
+        return Err(format!(
+            "{}: EXR of {}x{} pixels and {} channels holds {samples} samples, more than the {MAX_EXR_SAMPLES} \
+             glint reads",
+            path.display(),
+            h.layer_size.0,
+            h.layer_size.1,
+            h.channels.list.len()
+        ));
+    }
     read()
         .no_deep_data()
         .largest_resolution_level()
@@ -275,6 +297,24 @@ mod tests {
                 _ => ((i as u32).wrapping_mul(2654435761).wrapping_add(seed) as f32).sin() * 1e4 / (1 + i) as f32,
             })
             .collect()
+    }
+
+    /// A header whose data window claims ~2³⁷ pixels (a fuzzed environment map asked for a
+    /// 515 GB allocation and aborted) is refused before any pixel is allocated.
+    #[test]
+    fn huge_data_window_is_an_error_not_an_allocation() {
+        let (_dir, path) = scratch("huge.exr");
+        write_exr(&path, 4, 4, &[ExrLayer::rgb(&[[0.5; 3]; 16])], &[]).unwrap();
+        let mut bytes = std::fs::read(&path).unwrap();
+        let key = b"dataWindow\0box2i\0";
+        let at = bytes.windows(key.len()).position(|w| w == key).unwrap() + key.len() + 4;
+        // box2i: xMin, yMin, xMax, yMax.
+        bytes[at + 8..at + 12].copy_from_slice(&(1i32 << 20).to_le_bytes());
+        bytes[at + 12..at + 16].copy_from_slice(&(1i32 << 17).to_le_bytes());
+        std::fs::write(&path, &bytes).unwrap();
+        let e = read_exr_rgb(&path).unwrap_err();
+        eprintln!("{e}");
+        assert!(e.contains("more than the 1073741824 glint reads"), "{e}");
     }
 
     #[test]

@@ -325,6 +325,13 @@ fn seeds(work: &Path) -> Vec<Seed> {
     copy_tree(&repo().join("scenes"), &scenes);
     let mitsuba = work.join("mitsuba");
     copy_tree(&repo().join("tests/data/mitsuba"), &mitsuba);
+    let cornell = work.join("mitsuba_cornell");
+    std::fs::create_dir_all(&cornell).unwrap();
+    std::fs::copy(
+        repo().join("tests/data/mitsuba_cornell/scene.toml"),
+        cornell.join("scene.toml"),
+    )
+    .unwrap();
     let mut add = |format: Format, dir: &Path, name: &str| {
         let bytes = std::fs::read(dir.join(name)).unwrap();
         out.push(Seed {
@@ -341,7 +348,7 @@ fn seeds(work: &Path) -> Vec<Seed> {
             add(Format::Toml, &scenes, &n);
         }
     }
-    add(Format::Toml, &repo().join("tests/data/mitsuba_cornell"), "scene.toml");
+    add(Format::Toml, &cornell, "scene.toml");
     add(Format::MitsubaXml, &mitsuba.join("cbox"), "cbox.xml");
     add(Format::MitsubaXml, &mitsuba.join("cbox"), "cbox-spectral.xml");
     add(Format::MitsubaXml, &mitsuba.join("matpreview"), "matpreview.xml");
@@ -484,6 +491,9 @@ fn fuzz_worker(budget: Duration, seed: u64, keep: &Path, worker: u64) -> FuzzRep
         }
         let path = s.dir.join(&s.name);
         std::fs::write(&path, &bytes).unwrap();
+        // What runs now, for an abort (a failed allocation) that ends the process: the work
+        // folder is then left behind with this note in it.
+        std::fs::write(work.join("RUNNING"), format!("{:?} {}\n", s.format, path.display())).unwrap();
         let (tx, rx) = mpsc::channel();
         let (format, p) = (s.format, path.clone());
         std::thread::spawn(move || {
@@ -550,6 +560,25 @@ fn run_and_check(seconds: u64, seed: u64) {
         keep.display()
     );
     let _ = std::fs::remove_dir_all(&keep);
+}
+
+/// Runs one input again: FUZZ_INPUT (a path) read as FUZZ_FORMAT (Toml, MitsubaXml, Obj, Ply,
+/// Serialized, Exr, Png), as `RUNNING` in a fuzz work folder names them.
+#[test]
+#[ignore]
+fn fuzz_reproduce() {
+    let path = PathBuf::from(std::env::var("FUZZ_INPUT").expect("FUZZ_INPUT"));
+    let format = match std::env::var("FUZZ_FORMAT").expect("FUZZ_FORMAT").as_str() {
+        "Toml" => Format::Toml,
+        "MitsubaXml" => Format::MitsubaXml,
+        "Obj" => Format::Obj,
+        "Ply" => Format::Ply,
+        "Serialized" => Format::Serialized,
+        "Exr" => Format::Exr,
+        "Png" => Format::Png,
+        other => panic!("unknown format {other}"),
+    };
+    eprintln!("{format:?} {}: {:?}", path.display(), read(format, &path));
 }
 
 /// The suite's short fuzz run (about 20 s; a different seed each day).
