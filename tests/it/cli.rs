@@ -344,6 +344,7 @@ fn info_prints_the_models_and_why() {
         "kernels: stages_sample_bsdf, stages_solve",
         "specialization: material kinds lambertian, rough_conductor (constant 0x9)",
         "features coherence (constant 0x1)",
+        "traits polarizing, coherence-sensitive (constant 0x5)",
         "hero-wavelength MIS",
         "why:",
     ] {

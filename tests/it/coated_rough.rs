@@ -273,15 +273,6 @@ fn albedo(g: &mut Gpu, mat: usize, theta: f64, sigma: f32, form: Form, lambda: f
     (mean, (var / n).sqrt())
 }
 
-/// ½(R_s + R_p) of a dielectric interface of index n seen from the outside at cosine c.
-fn fresnel_unpolarized(c: f64, n: f64) -> f64 {
-    let s2 = 1.0 - c * c;
-    let ct = (1.0 - s2 / (n * n)).sqrt();
-    let rs = (c - n * ct) / (c + n * ct);
-    let rp = (n * c - ct) / (n * c + ct);
-    0.5 * (rs * rs + rp * rp)
-}
-
 #[test]
 fn furnace_lossless_film_over_a_mirror() {
     let mut g = Gpu::new();
@@ -298,14 +289,14 @@ fn furnace_lossless_film_over_a_mirror() {
                 let (b, eb) = albedo(&mut g, 2, theta, sigma, base_form, lambda);
                 eprintln!(
                     "  furnace {form:?} σ_iso {sigma:.3} θ_o {theta:>4}° λ {lambda}: coated {a:.4} ± {e:.4}, base {b:.4} ± {eb:.4}, base × T² {:.4}",
-                    b * (1.0 - fresnel_unpolarized(theta.to_radians().cos(), 1.5)).powi(2)
+                    b * (1.0 - common::fresnel_unpolarized(theta.to_radians().cos(), 1.5)).powi(2)
                 );
                 assert!(a <= 1.0 + 4.0 * e + 1e-3, "albedo {a} > 1");
                 // First-order scatter through the film: the light that the film's top reflects back
                 // toward the base is dropped (docs/materials.md "Coated rough base"), so the coated albedo is
                 // about the base's times the two passes through the top, T(θ_o)² (the lobe is
                 // narrow), give or take the film's interference; never above 1.
-                let t = 1.0 - fresnel_unpolarized(theta.to_radians().cos(), 1.5);
+                let t = 1.0 - common::fresnel_unpolarized(theta.to_radians().cos(), 1.5);
                 let want = b * t * t;
                 assert!(
                     (a - want).abs() < 0.07,

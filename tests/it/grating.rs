@@ -358,18 +358,6 @@ impl Model {
     }
 }
 
-fn fresnel_r(c: f64, eta: f64) -> f64 {
-    let st2 = 1.0 - c * c;
-    let ct2 = 1.0 - st2 / (eta * eta);
-    if ct2 <= 0.0 {
-        return 1.0;
-    }
-    let ct = ct2.sqrt();
-    let rs = (c - eta * ct) / (c + eta * ct);
-    let rp = (eta * c - ct) / (eta * c + ct);
-    0.5 * (rs * rs + rp * rp)
-}
-
 // ---------------------------------------------------------------------------------------------
 
 #[test]
@@ -932,7 +920,12 @@ fn oracle_backward_sampling() {
                 let hl = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
                 let c = (swi[0] * h[0] + swi[1] * h[1] + swi[2] * h[2]) / hl;
                 ew.check("cos at ĥ_m", o[3][2] as f64, c, 2e-6);
-                ew.check("F₀₀ · weight", o[4][0] as f64, weight * fresnel_r(c, 1.5), 1e-5);
+                ew.check(
+                    "F₀₀ · weight",
+                    o[4][0] as f64,
+                    weight * common::fresnel_unpolarized(c, 1.5),
+                    1e-5,
+                );
                 assert_eq!(o[4][1] == 1.0, sm != 0, "dispersive flag");
                 for j in 0..3 {
                     ew.check("sampled ω_i", o[2][j] as f64, swi[j], 2e-6);
@@ -1334,19 +1327,6 @@ fn grazing_backward(crossed: bool) {
 // ---------------------------------------------------------------------------------------------
 // The grating under a smooth dielectric coat (glsl/bsdf/coated_grating.glsl, ops 7 and 8).
 
-/// The s and p power reflectances at cosine c for a real relative index eta
-/// (1, 1 under TIR).
-fn fresnel_rs_rp(c: f64, eta: f64) -> (f64, f64) {
-    let ct2 = 1.0 - (1.0 - c * c) / (eta * eta);
-    if ct2 <= 0.0 {
-        return (1.0, 1.0);
-    }
-    let ct = ct2.sqrt();
-    let rs = (c - eta * ct) / (c + eta * ct);
-    let rp = (eta * c - ct) / (eta * c + ct);
-    (rs * rs, rp * rp)
-}
-
 fn coated(op: u32, gr: Grating, lam: f64, nc: f64, wo: [f64; 3]) -> In {
     let mut c = base(op, gr, lam, wo);
     c.eta_i = nc;
@@ -1502,7 +1482,7 @@ fn coated_unit_index_is_the_uncoated_grating() {
         let h = [wo[0] + wi[0], wo[1] + wi[1], wo[2] + wi[2]];
         let l = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
         let c = (wi[0] * h[0] + wi[1] * h[1] + wi[2] * h[2]) / l;
-        let want = pair[1][0][1] as f64 * fresnel_r(c, 1.5);
+        let want = pair[1][0][1] as f64 * common::fresnel_unpolarized(c, 1.5);
         e.check("M00", pair[0][0][0] as f64, want, 2e-6);
     }
     e.report();
@@ -1540,12 +1520,16 @@ fn coated_in_plane_against_f64_model() {
             let e = bessel_j(m, phi).powi(2) / norm;
             let hv = [xi_c + xo_c, zi_c + zo_c];
             let ch = (xi_c * hv[0] + zi_c * hv[1]) / (hv[0] * hv[0] + hv[1] * hv[1]).sqrt();
-            let (rs_in, rp_in) = fresnel_rs_rp(wi[2], nc);
-            let (rs_b, rp_b) = fresnel_rs_rp(ch, eb / nc);
-            let (rs_o, rp_o) = fresnel_rs_rp(wo[2], nc);
+            let (rs_in, rp_in) = common::fresnel_sp(wi[2], nc);
+            let (rs_b, rp_b) = common::fresnel_sp(ch, eb / nc);
+            let (rs_o, rp_o) = common::fresnel_sp(wo[2], nc);
             let s = (1.0 - rs_in) * rs_b * (1.0 - rs_o);
             let p = (1.0 - rp_in) * rp_b * (1.0 - rp_o);
-            let (rs_t, rp_t) = if m == 0 { fresnel_rs_rp(wi[2], nc) } else { (0.0, 0.0) };
+            let (rs_t, rp_t) = if m == 0 {
+                common::fresnel_sp(wi[2], nc)
+            } else {
+                (0.0, 0.0)
+            };
             let m00 = 0.5 * (s + p) * e + 0.5 * (rs_t + rp_t);
             let m01 = 0.5 * (s - p) * e + 0.5 * (rs_t - rp_t);
             let mut c = coated(8, gr, lam, nc, wo);
@@ -1601,7 +1585,7 @@ fn coated_energy_bound() {
                         c.x7 = wi;
                         c.fresnel = base_eta;
                         cases.push(c);
-                        let (rs, rp) = fresnel_rs_rp(wi[2], nc);
+                        let (rs, rp) = common::fresnel_sp(wi[2], nc);
                         tops.push(0.5 * (rs + rp));
                     }
                 }

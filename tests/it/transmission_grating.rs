@@ -116,12 +116,6 @@ fn sides(w: [f64; 3], n: f64) -> (f64, f64) {
     }
 }
 
-/// Unpolarized Fresnel reflectance at cos θ_i, η = η_t/η_i; 1 under TIR.
-fn fresnel_r(ci: f64, eta: f64) -> f64 {
-    let (rs, rp) = fresnel_sp(ci, eta);
-    0.5 * (rs + rp)
-}
-
 fn bessel_j(m: i32, x: f64) -> f64 {
     let n = 512;
     (0..n)
@@ -172,7 +166,7 @@ fn model_order(gr: Gr, lam: f64, n: f64, wi: [f64; 3], transmit: bool, m: i32) -
     let z = (1.0 - r2).sqrt() * if up != transmit { 1.0 } else { -1.0 };
     let wo = [xy[0], xy[1], z];
     let ci = wi[2].abs();
-    let f = fresnel_r(ci, ex / ei);
+    let f = common::fresnel_unpolarized(ci, ex / ei);
     if transmit && f >= 1.0 {
         return Some((wo, 0.0, 0.0)); // TIR: no transmitted orders
     }
@@ -365,7 +359,7 @@ fn zero_depth_is_the_smooth_dielectric() {
         assert_eq!(o[0][0], o[4][2], "{what}: ok");
         let f = o[3][2] as f64; // P(R)
         let (ei, ex) = sides(c.w, c.n);
-        let fr = fresnel_r(c.w[2].abs(), ex / ei);
+        let fr = common::fresnel_unpolarized(c.w[2].abs(), ex / ei);
         ep.check(&format!("{what} P(R) vs the f64 F"), f, fr, 2e-5);
         if (c.u[0] as f64 - fr).abs() < 1e-4 {
             continue;
@@ -461,7 +455,7 @@ fn light_side_energy_is_conserved_and_tir_reflects_only() {
         ea.check(&format!("{what} albedo"), o[0][0] as f64, 1.0, 2e-5);
         assert!(o[0][1] >= 1.0, "{what}: no order");
         let (ei, ex) = sides(c.w, c.n);
-        if fresnel_r(c.w[2].abs(), ex / ei) >= 1.0 {
+        if common::fresnel_unpolarized(c.w[2].abs(), ex / ei) >= 1.0 {
             tir += 1;
             // ê of every transmitted order is 0 (m = 0 here; the albedo sum covers the others).
             assert_eq!(o[2][0], 0.0, "{what}: transmitted ê under TIR");

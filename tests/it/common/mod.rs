@@ -89,6 +89,12 @@ pub fn fresnel_sp(ci: f64, eta: f64) -> (f64, f64) {
     (rs * rs, rp * rp)
 }
 
+/// f64 unpolarized Fresnel reflectance ½(R_s + R_p) at cos θ_i, η = η_t/η_i; 1 under TIR.
+pub fn fresnel_unpolarized(ci: f64, eta: f64) -> f64 {
+    let (rs, rp) = fresnel_sp(ci, eta);
+    0.5 * (rs + rp)
+}
+
 /// Mean and standard error of the mean of block means: the image is cut into `blocks`×`blocks`
 /// regions; returns (mean, sem) per region, with the sem from the pixel spread in the region.
 pub fn region_stats(r: &RenderResult, channel: usize, blocks: u32) -> Vec<(f64, f64)> {
