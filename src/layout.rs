@@ -164,8 +164,34 @@ pub const SPEC_ID_FEATURES: u32 = 1;
 pub const SPEC_FEATURE_COHERENCE: u32 = 1;
 /// Some grating is crossed: the 2D order loops (glsl/bsdf/grating.glsl `grating_crossed`).
 pub const SPEC_FEATURE_CROSSED_GRATING: u32 = 2;
-/// Every kind.
+/// The union of the scene's material traits (`TRAIT_*`): what only a trait needs is folded
+/// away where no material has it (glsl/bsdf/bsdf.glsl `material_has`).
+pub const SPEC_ID_TRAITS: u32 = 2;
+/// Every kind (every trait).
 pub const SPEC_ALL: u32 = u32::MAX;
+
+/// Material traits (`GpuMaterial::traits`, src/scene/materials): what the renderer needs to
+/// know of a material without naming its kind.
+/// Its lobes change the polarization state (every Fresnel interface): Stokes vectors are carried.
+pub const TRAIT_POLARIZING: u32 = 1 << 0;
+/// A retarder (birefringent plate): polarization and four wavelengths in every mode.
+pub const TRAIT_RETARDER: u32 = 1 << 1;
+/// A Harvey–Shack scatter lobe: λ-dependent shape, its value depends on the bundle's coherence
+/// (outside ray-optics).
+pub const TRAIT_COHERENCE_SENSITIVE: u32 = 1 << 2;
+/// Its delta lobes take the incident bundle's D (a single film's partially-coherent form,
+/// docs/PHYSICS.md §6.5 [D]; outside ray-optics).
+pub const TRAIT_NEEDS_D: u32 = 1 << 3;
+/// A dispersive delta: refraction whose direction depends on λ (λ₀ only through it).
+pub const TRAIT_DISPERSIVE: u32 = 1 << 4;
+/// Diffraction orders: dispersive deltas outside ray-optics (flat in ray-optics).
+pub const TRAIT_DIFFRACTIVE: u32 = 1 << 5;
+/// Every lobe is a delta (no NEE toward it).
+pub const TRAIT_DELTA_ONLY: u32 = 1 << 6;
+/// A smooth refracting caster that manifold NEE solves through (glsl/lights/specular_chain.glsl).
+pub const TRAIT_MANIFOLD_CASTER: u32 = 1 << 7;
+/// Needs the crossed-grating 2D order loops (SPEC_FEATURE_CROSSED_GRATING).
+pub const TRAIT_CROSSED: u32 = 1 << 8;
 /// An unspecialized pipeline's features: the coherence bookkeeping, no crossed order loops
 /// (glsl/tests/grating.comp keeps them by defining GLINT_GRATING_CROSSED).
 pub const SPEC_DEFAULT_FEATURES: u32 = SPEC_FEATURE_COHERENCE;
@@ -318,7 +344,7 @@ gpu_struct! {
         /// Offset in `spectra` of the emission spectrum's sampling table (CDF, 401 values), or
         /// 0xffffffff; yzw reserved.
         emission_cdf: u32,
-        /// The material's traits (src/scene/materials TRAIT_*).
+        /// The material's traits (TRAIT_*, src/scene/materials).
         traits: u32,
         pad1: u32,
         pad2: u32,
@@ -339,7 +365,7 @@ gpu_struct! {
         solid_angle: f32,
         /// Offset in `spectra` of the spectrum's sampling table (CDF), or 0xffffffff.
         emission_cdf: u32,
-        /// The material's traits (src/scene/materials TRAIT_*).
+        /// The material's traits (TRAIT_*, src/scene/materials).
         traits: u32,
         pad1: u32,
         pad2: u32,
@@ -561,6 +587,15 @@ pub fn glsl_header() -> String {
         ("SOLVE_WHOLE_PATH", SOLVE_WHOLE_PATH),
         ("SPEC_FEATURE_COHERENCE", SPEC_FEATURE_COHERENCE),
         ("SPEC_FEATURE_CROSSED_GRATING", SPEC_FEATURE_CROSSED_GRATING),
+        ("TRAIT_POLARIZING", TRAIT_POLARIZING),
+        ("TRAIT_RETARDER", TRAIT_RETARDER),
+        ("TRAIT_COHERENCE_SENSITIVE", TRAIT_COHERENCE_SENSITIVE),
+        ("TRAIT_NEEDS_D", TRAIT_NEEDS_D),
+        ("TRAIT_DISPERSIVE", TRAIT_DISPERSIVE),
+        ("TRAIT_DIFFRACTIVE", TRAIT_DIFFRACTIVE),
+        ("TRAIT_DELTA_ONLY", TRAIT_DELTA_ONLY),
+        ("TRAIT_MANIFOLD_CASTER", TRAIT_MANIFOLD_CASTER),
+        ("TRAIT_CROSSED", TRAIT_CROSSED),
         ("FILM_POLARIZER", FILM_POLARIZER),
         ("FILM_STOKES", FILM_STOKES),
     ];
@@ -574,8 +609,10 @@ pub fn glsl_header() -> String {
     // it, so the SPIR-V itself is small: the driver parses and optimizes all of a module's code
     // before it can drop the branches a specialization constant turns off.
     s.push_str(&format!(
-        "#ifdef GLINT_LAMBERTIAN_ONLY\nconst uint SPEC_MATERIAL_KINDS = 1u << MATERIAL_LAMBERTIAN;\n#else\n\
-         layout(constant_id = {SPEC_ID_MATERIAL_KINDS}) const uint SPEC_MATERIAL_KINDS = {SPEC_ALL}u;\n#endif\n\
+        "#ifdef GLINT_LAMBERTIAN_ONLY\nconst uint SPEC_MATERIAL_KINDS = 1u << MATERIAL_LAMBERTIAN;\n\
+         const uint SPEC_TRAITS = 0u;\n#else\n\
+         layout(constant_id = {SPEC_ID_MATERIAL_KINDS}) const uint SPEC_MATERIAL_KINDS = {SPEC_ALL}u;\n\
+         layout(constant_id = {SPEC_ID_TRAITS}) const uint SPEC_TRAITS = {SPEC_ALL}u;\n#endif\n\
          layout(constant_id = {SPEC_ID_FEATURES}) const uint SPEC_FEATURES = {SPEC_DEFAULT_FEATURES}u;\n"
     ));
     for (_, decl, _) in struct_decls() {

@@ -34,6 +34,9 @@ bool scene_has_kind(uint kind) { return (SPEC_MATERIAL_KINDS & (1u << kind)) != 
 bool material_is(GpuMaterial m, uint kind) { return scene_has_kind(kind) && m.kind == kind; }
 // Every material is a Lambertian depolarizer: scalar S₀ transport (solve.comp).
 bool scene_lambertian_only() { return SPEC_MATERIAL_KINDS == (1u << MATERIAL_LAMBERTIAN); }
+// m has trait `t` (TRAIT_*, set by its host module, src/scene/materials), and some material of
+// the pipeline's scene does (SPEC_TRAITS), so code only that trait needs folds away elsewhere.
+bool material_has(GpuMaterial m, uint t) { return (SPEC_TRAITS & t) != 0u && (m.traits & t) != 0u; }
 
 #include "bsdf/lobe.glsl"
 
@@ -117,8 +120,7 @@ float pc_sampling_sigma(float lambda_nm, float eta_k) {
 // the Harvey–Shack scatter lobe (in every mode but ray-optics). Lambertian, smooth and specular
 // delta lobes do not; their D transform still matters for later vertices.
 bool bsdf_coherence_sensitive(uint material, uint lobe_bits) {
-    GpuMaterial m = materials[material];
-    return (material_is_rough(m) || material_is(m, MATERIAL_COATED_ROUGH)) && (lobe_bits & LOBE_DELTA_BIT) == 0u &&
+    return material_has(materials[material], TRAIT_COHERENCE_SENSITIVE) && (lobe_bits & LOBE_DELTA_BIT) == 0u &&
            !mode_ray_optics();
 }
 
@@ -127,7 +129,7 @@ bool bsdf_coherence_sensitive(uint material, uint lobe_bits) {
 // then tracks D on the path, but the vertex does not change the distant-light handling
 // (solve.comp distant_integrated): a sun seen in a film stays a disk-sampled light, D = 0 (§5.3).
 bool bsdf_needs_d(uint material) {
-    return scene_has_kind(MATERIAL_THIN_FILM) && film_pc_single(materials[material]) && !mode_ray_optics();
+    return material_has(materials[material], TRAIT_NEEDS_D) && !mode_ray_optics();
 }
 
 // A coated rough material without a film is its rough conductor base, bit for bit

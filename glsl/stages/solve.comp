@@ -105,7 +105,7 @@ PathModels path_models(uint slot, uint n, uint kind, vec3 wl, uint first) {
         uint mi = vertex_material(slot, v);
         GpuMaterial m = materials[mi];
         uint lobe = vertex_lobe(slot, v, n, kind, wl);
-        if ((material_is_rough(m) || material_is(m, MATERIAL_COATED_ROUGH)) && !classical) lambda_lobe = true;
+        if (material_has(m, TRAIT_COHERENCE_SENSITIVE) && !classical) lambda_lobe = true;
         // A transmissive grating's m = 0 transmission refracts like the smooth dielectric.
         if ((material_is(m, MATERIAL_SMOOTH_DIELECTRIC) || material_is(m, MATERIAL_THIN_FILM) ||
              material_is(m, MATERIAL_GRATING)) &&

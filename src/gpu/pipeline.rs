@@ -3,7 +3,7 @@
 
 use super::buffer::Buffer;
 use super::context::{Context, Context_, GpuError};
-use crate::layout::{StagePush, BINDINGS, GRID_ROW, SPEC_ID_FEATURES, SPEC_ID_MATERIAL_KINDS};
+use crate::layout::{StagePush, BINDINGS, GRID_ROW, SPEC_ID_FEATURES, SPEC_ID_MATERIAL_KINDS, SPEC_ID_TRAITS};
 use ash::vk;
 use std::collections::HashMap;
 use std::io::Cursor;
@@ -24,6 +24,8 @@ pub struct Specialization {
     pub material_kinds: u32,
     /// `SPEC_FEATURE_*` bits.
     pub features: u32,
+    /// The union of the materials' `TRAIT_*` bits.
+    pub traits: u32,
 }
 
 /// A pipeline: a kernel's name and, if any, its specialization.
@@ -160,7 +162,7 @@ fn create_pipeline(
     let module = unsafe { device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }
         .ctx(&format!("create shader module {name}"))?;
     let entry = c"main";
-    let values = spec.map_or([0; 2], |s| [s.material_kinds, s.features]);
+    let values = spec.map_or([0; 3], |s| [s.material_kinds, s.features, s.traits]);
     let map = [
         vk::SpecializationMapEntry::default()
             .constant_id(SPEC_ID_MATERIAL_KINDS)
@@ -169,6 +171,10 @@ fn create_pipeline(
         vk::SpecializationMapEntry::default()
             .constant_id(SPEC_ID_FEATURES)
             .offset(4)
+            .size(4),
+        vk::SpecializationMapEntry::default()
+            .constant_id(SPEC_ID_TRAITS)
+            .offset(8)
             .size(4),
     ];
     let data: Vec<u8> = values.iter().flat_map(|v| v.to_ne_bytes()).collect();
@@ -185,7 +191,10 @@ fn create_pipeline(
     let result = unsafe { device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) };
     if std::env::var_os("GLINT_KERNEL_TIMES").is_some() {
         let label = match spec {
-            Some(s) => format!("{name}[kinds={:#x},features={:#x}]", s.material_kinds, s.features),
+            Some(s) => format!(
+                "{name}[kinds={:#x},features={:#x},traits={:#x}]",
+                s.material_kinds, s.features, s.traits
+            ),
             None => name.to_string(),
         };
         eprintln!("glint: pipeline {label}: {:.2} s", t0.elapsed().as_secs_f64());

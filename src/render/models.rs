@@ -18,6 +18,8 @@ pub struct Models {
     pub lambertian_only: bool,
     /// Bit `1 << MATERIAL_*` per material kind whose code the sample and solve kernels carry.
     pub material_kinds: u32,
+    /// The union of the materials' traits (`TRAIT_*`).
+    pub material_traits: u32,
     /// The solve tracks the bundle diffusivity D (otherwise its bookkeeping is compiled out).
     pub coherence_solve: bool,
     /// Some vertex can polarize light, so Stokes vectors and frames are carried.
@@ -39,8 +41,8 @@ pub struct Models {
 }
 
 impl Models {
-    /// The sample and solve kernels' specialization (`general`: every material kind, as the
-    /// tests that compare against the general kernels ask).
+    /// The sample and solve kernels' specialization (`general`: every material kind and trait,
+    /// as the tests that compare against the general kernels ask).
     fn specialization_for(&self, general: bool) -> Specialization {
         // Required even in the general kernels: the crossed order loops double their compile time.
         let crossed = if self.crossed_gratings {
@@ -52,10 +54,12 @@ impl Models {
             return Specialization {
                 material_kinds: SPEC_ALL,
                 features: SPEC_FEATURE_COHERENCE | crossed,
+                traits: SPEC_ALL,
             };
         }
         Specialization {
             material_kinds: self.material_kinds,
+            traits: self.material_traits,
             features: crossed
                 | if self.coherence_solve {
                     SPEC_FEATURE_COHERENCE
@@ -222,9 +226,11 @@ pub fn plan(scene: &Scene, opts: &RenderOptions) -> Models {
         material_kinds,
         crossed_gratings,
         manifold_nee,
+        material_traits: traits.iter().fold(0, |a, t| a | t.0),
         specialization: Specialization {
             material_kinds: 0,
             features: 0,
+            traits: 0,
         },
         coherence_solve,
         polarization,
@@ -268,7 +274,7 @@ pub fn describe(models: &Models) -> String {
     let (sample, solve) = crate::wavefront::material_kernels(spec);
     s.push_str(&format!(
         "kernels: {sample}{manifold}, {solve}\nspecialization: material kinds {} (constant {:#x}); \
-         features {} (constant {:#x})\nwhy:\n",
+         features {} (constant {:#x}); traits {} (constant {:#x})\nwhy:\n",
         material_kind_names(spec.material_kinds).join(", "),
         spec.material_kinds,
         if features.is_empty() {
@@ -276,7 +282,15 @@ pub fn describe(models: &Models) -> String {
         } else {
             features.join(", ")
         },
-        spec.features
+        spec.features,
+        if spec.traits == SPEC_ALL {
+            "all".to_string()
+        } else if spec.traits == 0 {
+            "none".to_string()
+        } else {
+            crate::scene::trait_names(spec.traits).join(", ")
+        },
+        spec.traits
     ));
     for r in &models.reasons {
         s.push_str(&format!("  - {r}\n"));

@@ -30,30 +30,37 @@ use crate::layout::{self, GpuMaterial};
 use crate::scene::load::{Builder, R};
 use crate::scene::{Ior, PlanarTexture, RenderMode, Scene};
 
-/// What the renderer must know about a material without naming its kind (bits `TRAIT_*`).
+/// What the renderer must know about a material without naming its kind (bits `TRAIT_*`,
+/// defined in src/layout.rs for Rust and GLSL).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Traits(pub u32);
 
-/// Its lobes change the polarization state (every Fresnel interface): Stokes vectors are carried.
-pub const TRAIT_POLARIZING: u32 = 1 << 0;
-/// A retarder (birefringent plate): polarization and four wavelengths in every mode.
-pub const TRAIT_RETARDER: u32 = 1 << 1;
-/// A Harvey–Shack scatter lobe: λ-dependent shape, value depends on the bundle's coherence
-/// (outside ray-optics).
-pub const TRAIT_COHERENCE_SENSITIVE: u32 = 1 << 2;
-/// Its delta lobes take the incident bundle's D (a single film's partially-coherent form,
-/// docs/PHYSICS.md §6.5 [D]; outside ray-optics).
-pub const TRAIT_NEEDS_D: u32 = 1 << 3;
-/// A dispersive delta: refraction whose direction depends on λ (λ₀ only through it).
-pub const TRAIT_DISPERSIVE: u32 = 1 << 4;
-/// Diffraction orders: dispersive deltas outside ray-optics (flat in ray-optics).
-pub const TRAIT_DIFFRACTIVE: u32 = 1 << 5;
-/// Every lobe is a delta (no NEE toward it).
-pub const TRAIT_DELTA_ONLY: u32 = 1 << 6;
-/// A smooth refracting caster that manifold NEE solves through (glsl/lights/specular_chain.glsl).
-pub const TRAIT_MANIFOLD_CASTER: u32 = 1 << 7;
-/// Needs the crossed-grating 2D order loops (SPEC_FEATURE_CROSSED_GRATING).
-pub const TRAIT_CROSSED: u32 = 1 << 8;
+pub use crate::layout::{
+    TRAIT_COHERENCE_SENSITIVE, TRAIT_CROSSED, TRAIT_DELTA_ONLY, TRAIT_DIFFRACTIVE, TRAIT_DISPERSIVE,
+    TRAIT_MANIFOLD_CASTER, TRAIT_NEEDS_D, TRAIT_POLARIZING, TRAIT_RETARDER,
+};
+
+/// Each trait's name (`glint info`).
+pub const TRAIT_NAMES: [(u32, &str); 9] = [
+    (TRAIT_POLARIZING, "polarizing"),
+    (TRAIT_RETARDER, "retarder"),
+    (TRAIT_COHERENCE_SENSITIVE, "coherence-sensitive"),
+    (TRAIT_NEEDS_D, "needs D"),
+    (TRAIT_DISPERSIVE, "dispersive"),
+    (TRAIT_DIFFRACTIVE, "diffractive"),
+    (TRAIT_DELTA_ONLY, "delta-only"),
+    (TRAIT_MANIFOLD_CASTER, "manifold caster"),
+    (TRAIT_CROSSED, "crossed"),
+];
+
+/// The names of the traits in `bits`.
+pub fn trait_names(bits: u32) -> Vec<&'static str> {
+    TRAIT_NAMES
+        .iter()
+        .filter(|(b, _)| bits & b != 0)
+        .map(|(_, n)| *n)
+        .collect()
+}
 
 impl Traits {
     pub fn has(self, bit: u32) -> bool {
