@@ -163,14 +163,6 @@ impl Default for Hooks<'_> {
     }
 }
 
-/// Whether every material is Lambertian, so the specialised material kernels apply.
-pub fn lambertian_only(scene: &Scene) -> bool {
-    scene
-        .materials
-        .iter()
-        .all(|m| matches!(m.kind, crate::scene::MaterialKind::Lambertian(_)))
-}
-
 /// Renders `scene` on `ctx`.
 pub fn render(
     ctx: &Context,

@@ -12,7 +12,7 @@ fn lambertian_specialisation_changes_no_pixel() {
         "/scenes/cornell.toml"
     )))
     .unwrap();
-    assert!(glint::render::lambertian_only(&s));
+    assert!(glint::render::models::plan(&s, &RenderOptions::from_scene(&s)).lambertian_only);
     let run = |general: bool| {
         let mut o = RenderOptions::from_scene(&s);
         o.spp = 2;
