@@ -389,7 +389,8 @@ gpu_struct! {
         pass_count: u32,
         /// queue_args: 1 = add this bounce's queue sizes to `queue_stats`.
         record_stats: u32,
-        pad1: u32,
+        /// First pixel of the bound film band: pixel p accumulates into `film[p - film_base]`.
+        film_base: u32,
     }
 }
 

@@ -217,7 +217,14 @@ pub struct KernelSet {
 }
 
 impl KernelSet {
+    /// A kernel set whose pool holds up to 16 descriptor sets.
     pub fn new(ctx: &Context) -> Result<Self, GpuError> {
+        Self::with_sets(ctx, 16)
+    }
+
+    /// A kernel set whose pool holds up to `max_sets` descriptor sets (one per film band).
+    pub fn with_sets(ctx: &Context, max_sets: u32) -> Result<Self, GpuError> {
+        let max_sets = max_sets.max(1);
         let (set_layout, pipeline_layout) = {
             let s = ctx
                 .kernels
@@ -227,11 +234,11 @@ impl KernelSet {
         };
         let sizes = [vk::DescriptorPoolSize::default()
             .ty(vk::DescriptorType::STORAGE_BUFFER)
-            .descriptor_count(BINDINGS.len() as u32 * 16)];
+            .descriptor_count(BINDINGS.len() as u32 * max_sets)];
         let pool = unsafe {
             ctx.device.create_descriptor_pool(
                 &vk::DescriptorPoolCreateInfo::default()
-                    .max_sets(16)
+                    .max_sets(max_sets)
                     .pool_sizes(&sizes)
                     .flags(vk::DescriptorPoolCreateFlags::FREE_DESCRIPTOR_SET),
                 None,

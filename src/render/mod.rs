@@ -1,6 +1,7 @@
 //! One render: scene → GPU scene → wavefront passes → film. Used by the CLI, the profiler
 //! and the tests alike.
 
+pub mod film_bands;
 pub mod gpu_scene;
 pub mod models;
 pub mod output;
@@ -9,6 +10,7 @@ use crate::gpu::{Context, GpuError, KernelSet, TimestampPool};
 use crate::scene::bvh::BvhLayout;
 use crate::scene::{RenderMode, Scene};
 use crate::wavefront::{self, StageKernels, WaveBuffers};
+use film_bands::FilmBands;
 use gpu_scene::{GpuScene, LightTables};
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -50,6 +52,9 @@ pub struct RenderOptions {
     /// The first path depth (scattering vertices so far) at which Russian roulette may end a
     /// path (default 3; above max_depth it never does: tests compare the two).
     pub rr_start_depth: u32,
+    /// Most pixels one film buffer holds (default: the device's storage-buffer limit; tests set
+    /// it small to render in several bands).
+    pub film_band_pixels: Option<u32>,
 }
 
 impl RenderOptions {
@@ -72,6 +77,7 @@ impl RenderOptions {
             whole_path_solve: false,
             manifold_nee: scene.render.manifold_nee.unwrap_or(true),
             rr_start_depth: crate::render::gpu_scene::RR_START_DEPTH,
+            film_band_pixels: None,
         }
     }
 }
@@ -202,28 +208,35 @@ pub fn render(
         globals.coherence_flags |= crate::layout::SOLVE_WHOLE_PATH;
     }
     let gscene = GpuScene::upload(ctx, scene, globals, &lights, opts.bvh)?;
-    let film = crate::gpu::Buffer::storage(ctx, "film", pixels as u64 * 16)?;
-    let film_stokes =
-        crate::gpu::Buffer::storage(ctx, "film_stokes", if opts.stokes { pixels as u64 * 16 } else { 16 })?;
-    ctx.run(|cb| {
-        film.cmd_fill(ctx, cb, 0);
-        film_stokes.cmd_fill(ctx, cb, 0);
+    let films = FilmBands::new(
+        ctx,
+        pixels,
+        opts.stokes,
+        opts.film_band_pixels,
+        &format!("resolution {width}x{height}"),
+    )?;
+    let wb = WaveBuffers::new(ctx, wave_size, max_depth).map_err(|e| {
+        GpuError(format!(
+            "wave buffers for {wave_size} paths of depth {max_depth} (--wave-size, --max-depth): {e}"
+        ))
     })?;
-    let wb = WaveBuffers::new(ctx, wave_size, max_depth)?;
-    let mut ks = KernelSet::new(ctx)?;
+    let mut ks = KernelSet::with_sets(ctx, films.bands.len() as u32)?;
     let kernels = StageKernels::new(&mut ks, opts.bvh, models.specialization, lights.caster_count > 0)?;
-    let mut binds = gscene.bindings();
-    binds.extend(wb.bindings());
-    binds.push((crate::layout::B::Film, &film));
-    binds.push((crate::layout::B::FilmStokes, &film_stokes));
-    let set = ks.bind(&binds)?;
+    let mut sets = Vec::with_capacity(films.bands.len());
+    for band in &films.bands {
+        let mut binds = gscene.bindings();
+        binds.extend(wb.bindings());
+        binds.push((crate::layout::B::Film, &band.film));
+        binds.push((crate::layout::B::FilmStokes, &band.stokes));
+        sets.push(ks.bind(&binds)?);
+    }
     let mut ts = if opts.timestamps {
         Some(TimestampPool::new(ctx, 10 * (max_depth + 2))?)
     } else {
         None
     };
 
-    let waves_per_pass = pixels.div_ceil(wave_size) as u64;
+    let waves_per_pass: u64 = films.bands.iter().map(|b| b.len.div_ceil(wave_size) as u64).sum();
     let waves_total = waves_per_pass * opts.spp as u64;
     let start = Instant::now();
     let mut last_checkpoint = Instant::now();
@@ -235,8 +248,7 @@ pub fn render(
     let mut snapshot_time = Duration::ZERO;
     let snapshot = Snapshot {
         ctx,
-        film: &film,
-        film_stokes: opts.stokes.then_some(&film_stokes),
+        films: &films,
         wb: &wb,
         gscene: &gscene,
         width,
@@ -250,7 +262,9 @@ pub fn render(
         let pass_start = Instant::now();
         let mut offset = 0u32;
         while offset < pixels {
-            let count = wave_size.min(pixels - offset);
+            let band_index = films.index_of(offset);
+            let band = &films.bands[band_index];
+            let count = wave_size.min(band.start + band.len - offset);
             unsafe {
                 ctx.device
                     .reset_command_buffer(cb, Default::default())
@@ -267,11 +281,14 @@ pub fn render(
                 &ks,
                 &kernels,
                 &wb,
-                set,
+                sets[band_index],
                 cb,
-                offset,
-                count,
-                sample_index,
+                wavefront::Wave {
+                    offset,
+                    count,
+                    sample_index,
+                    film_base: band.start,
+                },
                 ts.as_mut(),
             );
             unsafe { ctx.device.end_command_buffer(cb) }.map_err(|e| GpuError(format!("end command buffer: {e}")))?;
@@ -324,15 +341,16 @@ pub fn render(
     let elapsed = start.elapsed().saturating_sub(snapshot_time);
     let mut result = snapshot.read(passes, elapsed, &stage_ms, interrupted)?;
     result.pass_seconds = pass_seconds;
-    ks.unbind(set);
+    for set in sets {
+        ks.unbind(set);
+    }
     Ok(result)
 }
 
 /// What a readback of the film needs: the buffers and the render's fixed parameters.
 struct Snapshot<'a> {
     ctx: &'a Context,
-    film: &'a crate::gpu::Buffer,
-    film_stokes: Option<&'a crate::gpu::Buffer>,
+    films: &'a FilmBands,
     wb: &'a WaveBuffers,
     gscene: &'a GpuScene,
     width: u32,
@@ -351,8 +369,7 @@ impl Snapshot<'_> {
     ) -> Result<RenderResult, GpuError> {
         let Snapshot {
             ctx,
-            film,
-            film_stokes,
+            films,
             wb,
             gscene,
             width,
@@ -360,7 +377,7 @@ impl Snapshot<'_> {
             seed,
         } = *self;
         let (wave_size, max_depth) = (wb.wave_size, wb.max_depth);
-        let raw: Vec<[f32; 4]> = film.read_as(ctx, (width * height) as usize)?;
+        let (raw, film_stokes) = films.read(ctx)?;
         let xyz = raw
             .iter()
             .map(|p| {
@@ -373,8 +390,7 @@ impl Snapshot<'_> {
             .collect();
         let samples: Vec<u32> = raw.iter().map(|p| p[3] as u32).collect();
         let stokes = match film_stokes {
-            Some(b) => {
-                let st: Vec<[f32; 4]> = b.read_as(ctx, (width * height) as usize)?;
+            Some(st) => {
                 Some(
                     st.iter()
                         .zip(&raw)

@@ -245,8 +245,17 @@ pub const STAGE_LABELS: [&str; STAGE_COUNT] = [
 ];
 pub const STAGE_COUNT: usize = 7;
 
-/// Records one wave: `count` slots starting at pixel `offset`, sample pass `sample_index`.
-/// With `timestamps`, every stage dispatch is timed ("stage@bounce").
+/// One wave of a pass: `count` slots starting at pixel `offset`, all inside the film band that
+/// starts at pixel `film_base`.
+#[derive(Clone, Copy, Debug)]
+pub struct Wave {
+    pub offset: u32,
+    pub count: u32,
+    pub sample_index: u32,
+    pub film_base: u32,
+}
+
+/// Records one wave. With `timestamps`, every stage dispatch is timed ("stage@bounce").
 #[allow(clippy::too_many_arguments)]
 pub fn record_wave(
     ctx: &Context,
@@ -255,15 +264,15 @@ pub fn record_wave(
     wb: &WaveBuffers,
     set: vk::DescriptorSet,
     cb: vk::CommandBuffer,
-    offset: u32,
-    count: u32,
-    sample_index: u32,
+    wave: Wave,
     mut timestamps: Option<&mut TimestampPool>,
 ) {
+    let count = wave.count;
     let mut push = StagePush {
-        wave_offset: offset,
+        wave_offset: wave.offset,
         wave_count: count,
-        sample_index,
+        sample_index: wave.sample_index,
+        film_base: wave.film_base,
         ..Default::default()
     };
     let args = |q: u32| q as u64 * 16;

@@ -1,6 +1,6 @@
 //! Whole renders against closed forms, on lavapipe with validation:
 //! white furnace (Y = 1 everywhere), a Lambertian plane under a distant light
-//! (L = ρ E cosθ / π), and bit-identical determinism.
+//! (L = ρ E cosθ / π), and bit-identical determinism (also with the film in bands).
 use crate::common;
 
 /// Asserts every region mean is within `k` standard errors (plus a float floor) of `expected`.
@@ -92,8 +92,63 @@ fn same_seed_gives_bit_identical_images() {
     let bits = |r: &glint::render::RenderResult| r.xyz.iter().flat_map(|p| p.map(f32::to_bits)).collect::<Vec<u32>>();
     assert_eq!(bits(&a), bits(&b));
     assert!(a.xyz.iter().any(|p| p[1] > 0.0), "image is black");
+    // The film split into bands of 333 pixels (neither a row nor a wave): the same image, the
+    // same sample counts and Stokes vectors, as one film buffer.
+    o.stokes = true;
+    let whole = glint::render::render(&ctx, &s, &o, Default::default()).unwrap();
+    o.film_band_pixels = Some(333);
+    let banded = glint::render::render(&ctx, &s, &o, Default::default()).unwrap();
+    assert_eq!(bits(&whole), bits(&banded), "banded film changed the image");
+    assert_eq!(whole.samples, banded.samples);
+    assert!(banded.samples.iter().all(|&n| n == 2));
+    let stokes_bits = |r: &glint::render::RenderResult| {
+        r.stokes.as_ref().unwrap().iter().flat_map(|p| p.map(f32::to_bits)).collect::<Vec<u32>>()
+    };
+    assert_eq!(stokes_bits(&whole), stokes_bits(&banded));
+    o.stokes = false;
+    o.film_band_pixels = None;
     o.seed = 12;
     let c = glint::render::render(&ctx, &s, &o, Default::default()).unwrap();
     assert_ne!(bits(&a), bits(&c), "a different seed must change the image");
+    common::assert_no_validation_errors();
+}
+
+/// DCI 4K (8.8 M pixels, a 135 MiB film) exceeds one storage buffer on lavapipe (128 MiB):
+/// the film is split into bands, and every pixel of both bands is sampled and sees the emitter.
+#[test]
+fn dci_4k_film_renders_in_bands() {
+    let ctx = common::context();
+    let s = common::scene(
+        r#"
+        [camera]
+        position = [0, 0, 1]
+        look_at = [0, 0, 0]
+        fov = 20
+        resolution = [4096, 2160]
+        [[material]]
+        name = "lamp"
+        type = "lambertian"
+        albedo = 0.0
+        emission = { spectrum = "D65", scale = 1.0 }
+        [[shape]]
+        type = "quad"
+        size = [10.0, 10.0]
+        material = "lamp"
+        "#,
+    );
+    let r = common::render_scene(&ctx, &s, 1, 1, 1);
+    assert_eq!((r.width, r.height), (4096, 2160));
+    // The premise: on lavapipe one buffer cannot hold this film.
+    if ctx.info.name.contains("llvmpipe") {
+        assert!(ctx.info.max_storage_buffer_range < 4096 * 2160 * 16);
+    }
+    assert!(r.samples.iter().all(|&n| n == 1), "every pixel gets its sample");
+    // Each pixel's one sample is at its own wavelengths, so pixels differ; the bands' means
+    // (4.5 M pixels each) agree to well under 1 %.
+    assert!(r.xyz.iter().all(|p| p[1] > 0.0), "every pixel sees the emitter");
+    let half = r.xyz.len() / 2;
+    let mean = |px: &[[f32; 3]]| px.iter().map(|p| p[1] as f64).sum::<f64>() / px.len() as f64;
+    let (top, bottom) = (mean(&r.xyz[..half]), mean(&r.xyz[half..]));
+    assert!((top / bottom - 1.0).abs() < 0.01, "top half Y {top}, bottom half {bottom}");
     common::assert_no_validation_errors();
 }
