@@ -213,9 +213,10 @@ fn parse_seconds(s: &str) -> Result<f64, String> {
 }
 
 /// Checks the output path before the render starts: an `.exr` (its PNG preview goes beside it),
-/// neither of the two files the scene itself, and a folder that takes new files. Also removes
+/// neither of the two files the scene itself, a folder that takes new files and has `bytes`
+/// free for them. Also removes
 /// the temporaries a killed earlier run left beside them.
-fn check_output(out: &Path, scene: &Path) -> Result<(), String> {
+fn check_output(out: &Path, scene: &Path, bytes: u64) -> Result<(), String> {
     let is_exr = out.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr"));
     if !is_exr {
         return Err(format!(
@@ -236,7 +237,7 @@ fn check_output(out: &Path, scene: &Path) -> Result<(), String> {
         glint::film::remove_stale_temporaries(p);
         glint::film::check_writable(p)?;
     }
-    Ok(())
+    glint::film::check_free_space(out, bytes)
 }
 
 fn main() -> ExitCode {
@@ -390,7 +391,8 @@ fn run(cli: Cli) -> Result<(), String> {
             let scene = glint::scene::load_with_defines(&args.scene, &args.defines).map_err(|e| e.to_string())?;
             let opts = options(&scene, &args)?;
             let out = output.unwrap_or_else(|| default_output(&args.scene));
-            check_output(&out, &args.scene)?;
+            let (w, h) = opts.resolution.unwrap_or((scene.camera.width, scene.camera.height));
+            check_output(&out, &args.scene, output::bytes_needed(w, h, opts.stokes))?;
             let ctx = Context::new(&selector(&cli.device)).map_err(|e| e.to_string())?;
             let stop = Arc::new(AtomicBool::new(false));
             {
@@ -401,7 +403,6 @@ fn run(cli: Cli) -> Result<(), String> {
                     }
                 });
             }
-            let (w, h) = opts.resolution.unwrap_or((scene.camera.width, scene.camera.height));
             eprintln!(
                 "glint: rendering {} at {w}x{h}, {} spp on {} (Ctrl-C or SIGTERM writes the image so far)",
                 args.scene.display(),

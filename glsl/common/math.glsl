@@ -66,6 +66,31 @@ float power_heuristic(float pdf_a, float pdf_b) {
     return a + b > 0.0 ? a / (a + b) : 0.0;
 }
 
+// cross(a, b) of a and b scaled to unit max-norm, and in `scale` the factor |a|∞ |b|∞ that
+// restores its length. The plain product's squared length leaves f32's range for triangle
+// edges beyond ~4e9 m (overflow) or below ~1e-10 m (underflow), where normalize() fails.
+vec3 scaled_cross(vec3 a, vec3 b, out float scale) {
+    float sa = max(abs(a.x), max(abs(a.y), abs(a.z)));
+    float sb = max(abs(b.x), max(abs(b.y), abs(b.z)));
+    scale = sa * sb;
+    return (sa > 0.0 && sb > 0.0) ? cross(a / sa, b / sb) : vec3(0.0);
+}
+
+// Unit normal of the triangle p0 p1 p2 (winding: front face), or 0 if it is degenerate.
+vec3 triangle_normal(vec3 p0, vec3 p1, vec3 p2) {
+    float scale;
+    vec3 c = scaled_cross(p1 - p0, p2 - p0, scale);
+    float len = length(c);
+    return len > 0.0 ? c / len : vec3(0.0);
+}
+
+// Area of the triangle p0 p1 p2.
+float triangle_area_of(vec3 p0, vec3 p1, vec3 p2) {
+    float scale;
+    vec3 c = scaled_cross(p1 - p0, p2 - p0, scale);
+    return 0.5 * scale * length(c);
+}
+
 // Offsets a ray origin along the geometric normal, to the side of direction d: by at least
 // eps (scene-relative, Globals::ray_epsilon) and 16 float ulps of the coordinates.
 vec3 offset_origin(vec3 p, vec3 ng, vec3 d, float eps) {

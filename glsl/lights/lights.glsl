@@ -66,8 +66,7 @@ bool sample_light(vec3 p, vec3 u, out LightSample ls) {
             vec3 p0 = vertex_positions[tv.x].xyz, p1 = vertex_positions[tv.y].xyz, p2 = vertex_positions[tv.z].xyz;
             float su = sqrt(u.y);
             vec3 q = (1.0 - su) * p0 + (u.z * su) * p1 + ((1.0 - u.z) * su) * p2;
-            vec3 c = cross(p1 - p0, p2 - p0);
-            vec3 ng = normalize(c);
+            vec3 ng = triangle_normal(p0, p1, p2);
             vec3 v = q - p;
             float d = length(v);
             if (d <= 0.0) return false;

@@ -43,12 +43,11 @@ CasterPlane caster_plane(uint tri) {
     uvec4 tv = triangle_vertices[tri];
     vec3 p0 = vertex_positions[tv.x].xyz, p1 = vertex_positions[tv.y].xyz, p2 = vertex_positions[tv.z].xyz;
     CasterPlane c;
-    vec3 cr = cross(p1 - p0, p2 - p0);
     c.o = p0;
-    c.ng = normalize(cr);
+    c.ng = triangle_normal(p0, p1, p2);
     c.e1 = normalize(p1 - p0);
     c.e2 = cross(c.ng, c.e1);
-    c.scale = sqrt(0.5 * length(cr));
+    c.scale = sqrt(triangle_area_of(p0, p1, p2));
     return c;
 }
 

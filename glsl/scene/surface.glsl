@@ -17,9 +17,8 @@ Surface surface_at(uint tri, vec2 bary) {
     float b0 = 1.0 - bary.x - bary.y;
     Surface s;
     s.position = b0 * p0 + bary.x * p1 + bary.y * p2;
-    vec3 c = cross(p1 - p0, p2 - p0);
-    float len = length(c);
-    s.ng = len > 0.0 ? c / len : vec3(0.0, 0.0, 1.0);
+    vec3 n = triangle_normal(p0, p1, p2);
+    s.ng = n != vec3(0.0) ? n : vec3(0.0, 0.0, 1.0);
     vec4 n0 = vertex_normals[tv.x], n1 = vertex_normals[tv.y], n2 = vertex_normals[tv.z];
     vec3 ns = b0 * n0.xyz + bary.x * n1.xyz + bary.y * n2.xyz;
     float nl = length(ns);
@@ -34,6 +33,6 @@ Surface surface_at(uint tri, vec2 bary) {
 float triangle_area(uint tri) {
     uvec4 tv = triangle_vertices[tri];
     vec3 p0 = vertex_positions[tv.x].xyz, p1 = vertex_positions[tv.y].xyz, p2 = vertex_positions[tv.z].xyz;
-    return 0.5 * length(cross(p1 - p0, p2 - p0));
+    return triangle_area_of(p0, p1, p2);
 }
 #endif

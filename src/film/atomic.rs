@@ -93,3 +93,48 @@ pub fn check_writable(path: &Path) -> Result<(), String> {
     let _ = fs::remove_file(&tmp);
     Ok(())
 }
+
+/// Checks before a long render that `path`'s file system has `bytes` free for it (statvfs's
+/// space available to unprivileged users), so a full disk fails now and not after the work.
+/// Where the free space cannot be read, nothing is checked.
+pub fn check_free_space(path: &Path, bytes: u64) -> Result<(), String> {
+    let Some(free) = free_space(path) else {
+        return Ok(());
+    };
+    if free < bytes {
+        let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
+        return Err(format!(
+            "{}: the output needs up to {:.1} MiB, but its file system has {:.1} MiB free",
+            path.display(),
+            mib(bytes),
+            mib(free)
+        ));
+    }
+    Ok(())
+}
+
+/// Bytes available to unprivileged users on the file system holding `path`'s folder.
+fn free_space(path: &Path) -> Option<u64> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let c = std::ffi::CString::new(dir.as_os_str().as_bytes()).ok()?;
+        let mut st = std::mem::MaybeUninit::<libc::statvfs>::uninit();
+        // SAFETY: `c` is a valid NUL-terminated path and `st` a writable statvfs.
+        if unsafe { libc::statvfs(c.as_ptr(), st.as_mut_ptr()) } != 0 {
+            return None;
+        }
+        // SAFETY: statvfs returned 0, so it filled `st`.
+        let st = unsafe { st.assume_init() };
+        Some((st.f_bavail as u64).saturating_mul(st.f_frsize as u64))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = path;
+        None
+    }
+}

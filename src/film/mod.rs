@@ -6,6 +6,6 @@ mod atomic;
 pub mod exr;
 pub mod png;
 
-pub use self::atomic::{check_writable, remove_stale_temporaries, write_atomically};
+pub use self::atomic::{check_free_space, check_writable, remove_stale_temporaries, write_atomically};
 pub use self::exr::{read_exr_channels, read_exr_metadata, read_exr_rgb, write_exr, ExrLayer};
 pub use self::png::{preview_pixel, srgb_oetf, write_png_preview};

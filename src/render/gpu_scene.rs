@@ -29,14 +29,12 @@ pub struct LightTables {
 }
 
 /// (p₁ − p₀) × (p₂ − p₀) of triangle `t`: along its front normal, twice its area long.
-fn triangle_cross(scene: &Scene, t: usize) -> glam::Vec3 {
-    let [a, b, c] = scene.mesh.indices[t];
-    let p = |i: u32| scene.mesh.positions[i as usize];
-    (p(b) - p(a)).cross(p(c) - p(a))
+fn triangle_cross(scene: &Scene, t: usize) -> glam::DVec3 {
+    crate::scene::shapes::tri_cross64(&scene.mesh.positions, &scene.mesh.indices[t])
 }
 
 fn triangle_area(scene: &Scene, t: usize) -> f32 {
-    0.5 * triangle_cross(scene, t).length()
+    (0.5 * triangle_cross(scene, t).length()) as f32
 }
 
 /// The CDF of weights `w`: w.len() + 1 entries from 0, the last exactly 1; all 0 if the weights
@@ -89,7 +87,7 @@ fn caster_cdfs(scene: &Scene, casters: &[u32]) -> Vec<f32> {
             .iter()
             .map(|&t| {
                 let cr = triangle_cross(scene, t as usize);
-                (0.5 * cr.length() * (cr.normalize_or_zero().dot(to_light) + sin_h).max(0.0)) as f64
+                0.5 * cr.length() * (cr.normalize_or_zero().dot(to_light.as_dvec3()) + sin_h as f64).max(0.0)
             })
             .collect();
         out.extend(cumulative_cdf(&w));
@@ -364,6 +362,20 @@ impl GpuScene {
         lights: &LightTables,
         layout: BvhLayout,
     ) -> Result<Self, GpuError> {
+        // Refuse a mesh whose packed triangles (three vec4 each, at least once) cannot fit one
+        // storage buffer before spending the BVH build on it.
+        let limit = ctx.info.max_storage_buffer_range;
+        let least = scene.mesh.indices.len() as u64 * 48;
+        if least > limit {
+            return Err(GpuError(format!(
+                "scene too large for {}: its {} triangles need at least {:.1} MiB in bvh_triangles, more than the \
+                 {:.0} MiB a storage buffer may hold",
+                ctx.info.name,
+                scene.mesh.indices.len(),
+                least as f64 / (1u64 << 20) as f64,
+                limit as f64 / (1u64 << 20) as f64
+            )));
+        }
         let bvh: GpuBvh = bvh::build(&scene.mesh, layout);
         let positions: Vec<[f32; 4]> = scene.mesh.positions.iter().map(|p| [p.x, p.y, p.z, 1.0]).collect();
         let normals: Vec<[f32; 4]> = if scene.mesh.normals.len() == scene.mesh.positions.len() {
@@ -423,7 +435,6 @@ impl GpuScene {
         };
         // One storage buffer may not exceed the device's maxStorageBufferRange (128 MiB on
         // lavapipe): say so clearly instead of binding a buffer the kernels cannot address.
-        let limit = ctx.info.max_storage_buffer_range;
         let up = |name: &str, data: &[u8]| {
             if data.len() as u64 > limit {
                 return Err(GpuError(format!(

@@ -182,7 +182,7 @@ pub fn render(
     }
     let pixels = width
         .checked_mul(height)
-        .ok_or_else(|| GpuError("resolution too large".into()))?;
+        .ok_or_else(|| GpuError(format!("resolution {width}x{height}: more than 2^32 pixels")))?;
     let max_depth = opts.max_depth.clamp(1, 64);
     let wave_size = wavefront::choose_wave_size(ctx, pixels, max_depth, opts.wave_size);
     let models = models::plan(scene, opts);

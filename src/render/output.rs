@@ -9,6 +9,14 @@ pub fn preview_path(exr: &Path) -> PathBuf {
     exr.with_extension("png")
 }
 
+/// Most bytes `write` needs for a `width` × `height` image: the EXR's float channels
+/// uncompressed (RGB, XYZ, sample count, Stokes S0..S3) and the PNG's 8-bit RGB, plus 64 KiB of
+/// headers. ZIP-compressed noise is rarely much smaller, so this is what is checked for.
+pub fn bytes_needed(width: u32, height: u32, stokes: bool) -> u64 {
+    let channels = 3 + 3 + 1 + if stokes { 4 } else { 0 };
+    width as u64 * height as u64 * (channels * 4 + 3) + (64 << 10)
+}
+
 /// Metadata stored in the EXR header.
 pub fn metadata(r: &RenderResult, scene: &Path) -> Vec<(String, String)> {
     vec![

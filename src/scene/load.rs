@@ -150,7 +150,7 @@ use super::materials::*;
 use super::model::*;
 use super::obj::load_obj;
 use super::raw::*;
-use super::shapes::{self, tri_cross, Geometry};
+use super::shapes::{self, Geometry};
 use super::sky;
 use super::transform::Transform;
 use crate::film::read_exr_rgb;
@@ -342,6 +342,25 @@ impl Builder<'_> {
         Ok(x)
     }
 
+    /// A light's or emitter's strength (emission scale, irradiance, radiance, sky or map
+    /// scale): non-negative and at most `MAX_LIGHT_SCALE`.
+    pub(crate) fn light_scale(&self, v: &S<f64>, field: &str) -> R<f32> {
+        let x = self.non_negative(v, field)?;
+        if *v.get_ref() > MAX_LIGHT_SCALE {
+            return self.err(
+                v.span(),
+                field,
+                format!(
+                    "must be at most {}, got {}: glint carries radiance in f32, and paths through a \
+                     stronger light would overflow it (to infinity, dropped samples and a black image)",
+                    fmt_num(MAX_LIGHT_SCALE),
+                    fmt_num(*v.get_ref())
+                ),
+            );
+        }
+        Ok(x)
+    }
+
     pub(crate) fn vec3(&self, v: &S<Exact<f64, 3>>, field: &str) -> R<Vec3> {
         let a = v.get_ref();
         if let Some(x) = a.iter().find(|x| !x.is_finite() || !((**x as f32).is_finite())) {
@@ -495,7 +514,7 @@ impl Builder<'_> {
                     format!("unknown material `{}`", m.material),
                 ));
             };
-            append(&mut mesh, &m.geometry, id);
+            append(&mut mesh, &m.geometry, id).map_err(|e| self.cx.at_start(format!("mesh[{i}]"), e))?;
         }
         let (distant_lights, environment) = self.lights(&raw.light)?;
         let regions = self.regions(&raw.region)?;
@@ -576,14 +595,17 @@ impl Builder<'_> {
         let (p64, l64) = (c.position.get_ref(), c.look_at.get_ref());
         let d64 = [l64[0] - p64[0], l64[1] - p64[1], l64[2] - p64[2]];
         let len64 = (d64[0] * d64[0] + d64[1] * d64[1] + d64[2] * d64[2]).sqrt();
-        if len64 > 1e18 {
+        let farthest = p64.iter().chain(l64.iter()).fold(0.0f64, |m, x| m.max(x.abs()));
+        if len64 > MAX_COORDINATE || farthest > MAX_COORDINATE {
             return self.err(
                 c.position.span(),
                 "camera.position",
                 format!(
-                    "the camera is {} m from look_at; glint traces in f32, whose precision there is \
-                     coarser than a metre (keep the scene within 1e18 m)",
-                    fmt_num(len64)
+                    "the camera is {} m from look_at and {} m from the origin; glint traces in f32 and \
+                     keeps the scene within {} m",
+                    fmt_num(len64),
+                    fmt_num(farthest),
+                    fmt_num(MAX_COORDINATE)
                 ),
             );
         }
@@ -801,7 +823,7 @@ impl Builder<'_> {
                         (None, None) => self.default_d65(),
                     };
                     let scale = match &e.scale {
-                        Some(s) => self.non_negative(s, &f("emission.scale"))?,
+                        Some(s) => self.light_scale(s, &f("emission.scale"))?,
                         None => 1.0,
                     };
                     Some(Emission {
@@ -1090,8 +1112,15 @@ impl Builder<'_> {
         if let Some(t) = &s.transform {
             self.transform(t, i)?.apply(&mut geo);
         }
-        append(mesh, &geo, material);
-        Ok(())
+        // An error in the placed geometry is the transform's if there is one, else the size's.
+        let (span, field) = match (&s.transform, &s.file, &s.radius, &s.size) {
+            (Some(t), ..) => (t.span(), "transform"),
+            (None, Some(file), ..) => (file.span(), "file"),
+            (None, None, Some(r), _) => (r.span(), "radius"),
+            (None, None, None, Some(v)) => (v.span(), "size"),
+            _ => (s.kind.span(), "type"),
+        };
+        append(mesh, &geo, material).or_else(|e| self.err(span, &f(field), e))
     }
 
     pub(crate) fn transform(&self, t: &S<RawTransform>, i: usize) -> R<Transform> {
@@ -1251,7 +1280,7 @@ impl Builder<'_> {
             None => 3.0,
         };
         let scale = match &l.scale {
-            Some(s) => self.non_negative(s, &f("scale"))? as f64,
+            Some(s) => self.light_scale(s, &f("scale"))? as f64,
             None => sky::DEFAULT_SCALE,
         };
         let ground_albedo = match &l.ground_albedo {
@@ -1312,7 +1341,7 @@ impl Builder<'_> {
     pub(crate) fn light_amount(&self, l: &RawLight, i: usize, name: &str, v: Option<&S<f64>>) -> R<f32> {
         let field = format!("light[{i}].{name}");
         match v {
-            Some(v) => self.non_negative(v, &field),
+            Some(v) => self.light_scale(v, &field),
             None => {
                 let alt = if l.kind.get_ref() == "environment" {
                     " (or `file` for an environment map)"
@@ -1415,7 +1444,7 @@ impl Builder<'_> {
                     );
                 }
                 let scale = match &l.scale {
-                    Some(s) => self.non_negative(s, &f("scale"))?,
+                    Some(s) => self.light_scale(s, &f("scale"))?,
                     None => 1.0,
                 };
                 let map = self.environment_map(file, &f("file"))?;
@@ -1485,14 +1514,48 @@ impl Builder<'_> {
 
 /// Append `g` (world space) to `mesh` with material `m`, dropping zero-area or non-finite
 /// triangles (and the vertices only they used).
-fn append(mesh: &mut TriangleMesh, g: &Geometry, m: u32) {
+/// Largest emission scale, irradiance, radiance or light scale: leaves f32 headroom for the
+/// 4e9 radiance gain of a 0.001° sun disk and the spectral estimator's 1/pdf(λ) factors.
+pub(crate) const MAX_LIGHT_SCALE: f64 = 1e20;
+
+/// Farthest a vertex may lie from the origin along any axis (m; 7 astronomical units). The f32
+/// ray–triangle test multiplies three coordinate differences (glsl/bvh/triangle.glsl `t_num`):
+/// up to (2e12)³ = 8e36 it stays below f32's 3.4e38.
+pub(crate) const MAX_COORDINATE: f64 = 1e12;
+/// Smallest triangle area (m²) kept: below it the f32 intersection's edge cross products
+/// approach f32's smallest normal numbers.
+pub(crate) const MIN_TRIANGLE_AREA: f64 = 1e-30;
+
+/// Appends the triangles of `g` with material `m`. Areas are computed in f64 (in f32 the
+/// cross product's squared length overflows for edges beyond ~1e9 m and underflows below
+/// ~1e-10 m). Zero-area triangles (and slivers under `MIN_TRIANGLE_AREA`) are left out; a
+/// vertex beyond `MAX_COORDINATE`, or a shape with no triangle left, is an error.
+fn append(mesh: &mut TriangleMesh, g: &Geometry, m: u32) -> Result<(), String> {
+    if let Some(p) = g
+        .positions
+        .iter()
+        .find(|p| !p.is_finite() || p.abs().max_element() as f64 > MAX_COORDINATE)
+    {
+        let c = |x: f32| if x == 0.0 { "0".to_string() } else { format!("{x:.3e}") };
+        return Err(format!(
+            "a vertex lies at ({}, {}, {}); glint traces in f32 and keeps the scene within {} m of the origin",
+            c(p.x),
+            c(p.y),
+            c(p.z),
+            fmt_num(MAX_COORDINATE)
+        ));
+    }
     let mut remap = vec![u32::MAX; g.positions.len()];
+    let mut largest = 0.0f64;
+    let before = mesh.indices.len();
     for t in &g.indices {
-        let c = tri_cross(&g.positions, t);
-        let area2 = c.length();
-        if !(area2 > 0.0 && area2.is_finite()) {
+        let cross = shapes::tri_cross64(&g.positions, t);
+        let area = 0.5 * cross.length();
+        largest = largest.max(area);
+        if !(area >= MIN_TRIANGLE_AREA) {
             continue;
         }
+        let face = (cross / cross.length()).as_vec3();
         let mut out = [0u32; 3];
         for (o, &i) in out.iter_mut().zip(t) {
             let i = i as usize;
@@ -1501,13 +1564,27 @@ fn append(mesh: &mut TriangleMesh, g: &Geometry, m: u32) {
                 mesh.positions.push(g.positions[i]);
                 let n = g.normals.get(i).copied().unwrap_or(Vec3::ZERO);
                 mesh.normals
-                    .push(if n.is_finite() && n != Vec3::ZERO { n } else { c / area2 });
+                    .push(if n.is_finite() && n != Vec3::ZERO { n } else { face });
             }
             *o = remap[i];
         }
         mesh.indices.push(out);
         mesh.material.push(m);
     }
+    if mesh.indices.len() == before && !g.indices.is_empty() {
+        return Err(if largest == 0.0 {
+            format!("all {} triangles have zero area", g.indices.len())
+        } else {
+            format!(
+                "all {} triangles are smaller than {} m² (the largest is {} m²), below what glint's f32 \
+                 intersection resolves; scene units are metres",
+                g.indices.len(),
+                fmt_num(MIN_TRIANGLE_AREA),
+                format!("{largest:.3e}")
+            )
+        });
+    }
+    Ok(())
 }
 
 #[cfg(test)]

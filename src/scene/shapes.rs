@@ -18,7 +18,7 @@ impl Geometry {
     pub fn area(&self) -> f64 {
         self.indices
             .iter()
-            .map(|t| tri_cross(&self.positions, t).length() as f64 * 0.5)
+            .map(|t| triangle_area(&self.positions, t))
             .sum()
     }
 
@@ -47,6 +47,18 @@ impl Geometry {
 }
 
 /// (b − a) × (c − a) of triangle `t`: twice its area along its geometric normal.
+/// Twice the area vector of triangle `t`, in f64 (in f32 its squared length leaves the range
+/// for edges beyond ~4e9 m or below ~1e-10 m).
+pub fn tri_cross64(p: &[Vec3], t: &[u32; 3]) -> glam::DVec3 {
+    let [a, b, c] = t.map(|i| p[i as usize].as_dvec3());
+    (b - a).cross(c - a)
+}
+
+/// Area of triangle `t` (m²), computed in f64.
+pub fn triangle_area(p: &[Vec3], t: &[u32; 3]) -> f64 {
+    0.5 * tri_cross64(p, t).length()
+}
+
 pub fn tri_cross(p: &[Vec3], t: &[u32; 3]) -> Vec3 {
     let (a, b, c) = (p[t[0] as usize], p[t[1] as usize], p[t[2] as usize]);
     (b - a).cross(c - a)

@@ -305,6 +305,71 @@ fn time_limit_stops_the_render() {
     assert!(spp < 100000000);
 }
 
+/// A mesh too large for one storage buffer is refused before the BVH build (which took 5 s for
+/// these 4 M triangles), not after it.
+#[test]
+fn oversized_mesh_is_refused_before_the_bvh_build() {
+    let text = GOOD.replace(
+        "type = \"sphere\"\nradius = 0.5",
+        "type = \"cylinder\"\nradius = 0.5\nheight = 1.0\nsegments = 1048576",
+    );
+    let t = std::time::Instant::now();
+    let (ok, stderr, _) = render_text("huge-cylinder", &text);
+    assert!(!ok, "{stderr}");
+    if stderr.contains("llvmpipe") {
+        assert!(stderr.contains("its 4048372 triangles need at least 185.3 MiB in bvh_triangles"), "{stderr}");
+    }
+    assert!(t.elapsed().as_secs_f64() < 60.0, "no hang");
+}
+
+/// A full disk, on a small tmpfs mounted in a private user and mount namespace (`unshare -rm`):
+/// 64 KiB is refused before the render starts; a disk that fills up during the render makes
+/// the checkpoints warn and the final write fail with a clear error, leaving no truncated
+/// file and no temporary behind. Skipped, saying so, where user namespaces are not allowed.
+#[test]
+fn full_disk_is_a_clear_error_and_leaves_no_truncated_file() {
+    if !Command::new("unshare").args(["-rm", "true"]).status().is_ok_and(|s| s.success()) {
+        eprintln!("SKIPPED full_disk test: `unshare -rm` is not allowed here");
+        return;
+    }
+    let d = temp_dir("full-disk");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, GOOD.replace("resolution = [16, 12]", "resolution = [128, 128]")).unwrap();
+    let mnt = d.join("mnt");
+    std::fs::create_dir_all(&mnt).unwrap();
+    let glint_bin = env!("CARGO_BIN_EXE_glint");
+    let run = |size: &str, fill_after: Option<f32>| {
+        let (m, sc, d) = (mnt.display(), scene.display(), d.display());
+        let render = format!("GLINT_VALIDATION=1 {glint_bin} render {sc} -o {m}/out.exr");
+        let script = match fill_after {
+            None => format!("mount -t tmpfs -o size={size} tmpfs {m} && {render} --spp 1; echo rc=$?; ls -A {m}"),
+            Some(t) => format!(
+                "mount -t tmpfs -o size={size} tmpfs {m} && ({render} --spp 100000000 --time-limit 4 \
+                 --checkpoint-every 0.2 & sleep {t}; head -c 100000000 /dev/zero > {m}/filler 2>/dev/null; \
+                 wait $!; echo rc=$?; rm {m}/filler; ls -A {m}; cp {m}/out.exr {d}/left.exr 2>/dev/null)"
+            ),
+        };
+        let out = Command::new("unshare").args(["-rm", "sh", "-c", &script]).output().unwrap();
+        let all = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+        assert!(!all.contains("panicked"), "{all}");
+        all
+    };
+    let before = run("64k", None);
+    assert!(before.contains("rc=1"), "{before}");
+    assert!(before.contains("out.exr: the output needs up to 0.5 MiB, but its file system has"), "{before}");
+    assert!(!before.contains("glint: rendering"), "refused before the render: {before}");
+    assert!(!before.contains("out.exr\n") && !before.contains(".tmp-"), "{before}");
+    let during = run("4m", Some(1.5));
+    assert!(during.contains("rc=1"), "{during}");
+    assert!(during.contains("No space left on device"), "{during}");
+    // What is left is at most the last complete checkpoint: an EXR that reads, and its PNG.
+    assert!(!during.contains(".tmp-"), "a temporary was left behind: {during}");
+    if during.contains("out.exr\n") {
+        let (w, h, _) = glint::film::read_exr_rgb(&d.join("left.exr")).expect("the last checkpoint reads whole");
+        assert_eq!((w, h), (128, 128));
+    }
+}
+
 /// `glint info SCENE [--mode M]` prints the models chosen and why.
 /// `glint info SCENE | head -1`: the reader goes away, and glint ends without a panic.
 #[test]
