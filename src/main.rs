@@ -63,6 +63,10 @@ struct RenderArgs {
     /// (default: the scene's [render] mode, else sample-solve).
     #[arg(long, value_parser = ["sample-solve", "coherent", "pc-sampling", "ray-optics"])]
     mode: Option<String>,
+    /// Watchdog: end with an error (writing the image read back last) when the GPU has not
+    /// finished one submission (one wave) after this many seconds.
+    #[arg(long, default_value_t = 300.0, allow_hyphen_values = true, value_parser = parse_seconds)]
+    watchdog: f64,
 }
 
 #[derive(Subcommand)]
@@ -299,7 +303,26 @@ fn options(scene: &glint::scene::Scene, a: &RenderArgs) -> Result<RenderOptions,
         o.time_limit = Some(Duration::from_secs_f64(t));
     }
     o.wave_size = a.wave_size.or(o.wave_size);
+    if a.watchdog <= 0.0 {
+        return Err("--watchdog must be a positive number of seconds".into());
+    }
+    // Diagnostic fault injection: GLINT_FAULT=hang@PASS makes the GPU hang from that pass on.
+    if let Ok(f) = std::env::var("GLINT_FAULT") {
+        let pass = f
+            .strip_prefix("hang@")
+            .and_then(|p| p.parse::<u32>().ok())
+            .ok_or_else(|| format!("GLINT_FAULT={f:?}: the only fault is hang@PASS (a pass index)"))?;
+        eprintln!("glint: GLINT_FAULT: the GPU will hang from pass {pass} on (a watchdog test)");
+        o.fault_hang_at_pass = Some(pass);
+    }
     Ok(o)
+}
+
+/// A context on the chosen device with the render arguments' watchdog.
+fn render_context(device: &Option<String>, a: &RenderArgs) -> Result<Context, String> {
+    let ctx = Context::new(&selector(device)).map_err(|e| e.to_string())?;
+    ctx.set_watchdog(Duration::from_secs_f64(a.watchdog));
+    Ok(ctx)
 }
 
 fn progress_bar(p: Progress) {
@@ -393,7 +416,7 @@ fn run(cli: Cli) -> Result<(), String> {
             let out = output.unwrap_or_else(|| default_output(&args.scene));
             let (w, h) = opts.resolution.unwrap_or((scene.camera.width, scene.camera.height));
             check_output(&out, &args.scene, output::bytes_needed(w, h, opts.stokes))?;
-            let ctx = Context::new(&selector(&cli.device)).map_err(|e| e.to_string())?;
+            let ctx = render_context(&cli.device, &args)?;
             let stop = Arc::new(AtomicBool::new(false));
             {
                 let stop = stop.clone();
@@ -412,10 +435,18 @@ fn run(cli: Cli) -> Result<(), String> {
             let mut progress = progress_bar;
             let scene_path = args.scene.clone();
             let out_ck = out.clone();
-            let mut checkpoint = move |r: &RenderResult| {
+            let mut checkpoint = |r: &RenderResult| {
                 if let Err(e) = output::write(r, &out_ck, &scene_path) {
                     eprintln!("\nglint: warning: checkpoint failed: {e}");
                 }
+            };
+            let mut rescue = |r: &RenderResult| match output::write(r, &out, &args.scene) {
+                Ok(()) => eprintln!(
+                    "\nglint: the GPU failed; wrote the image read back last ({} pass(es)) to {}",
+                    r.passes,
+                    out.display()
+                ),
+                Err(e) => eprintln!("\nglint: the GPU failed, and writing the image so far failed too: {e}"),
             };
             let hooks = Hooks {
                 stop: Some(&stop),
@@ -426,6 +457,7 @@ fn run(cli: Cli) -> Result<(), String> {
                     None
                 },
                 snapshots: None,
+                rescue: Some(&mut rescue),
             };
             let r = render::render(&ctx, &scene, &opts, hooks).map_err(|e| e.to_string())?;
             eprintln!();
@@ -468,7 +500,7 @@ fn run(cli: Cli) -> Result<(), String> {
             let scene = glint::scene::load_with_defines(&args.scene, &args.defines).map_err(|e| e.to_string())?;
             let mut opts = options(&scene, &args)?;
             opts.timestamps = true;
-            let ctx = Context::new(&selector(&cli.device)).map_err(|e| e.to_string())?;
+            let ctx = render_context(&cli.device, &args)?;
             // Warm-up pass: first touches of fresh memory are slow on lavapipe (docs/PLATFORM.md).
             let mut warm = opts.clone();
             warm.spp = 1;

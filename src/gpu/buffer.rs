@@ -14,6 +14,8 @@ pub struct Buffer {
     allocation: Option<Allocation>,
     device: ash::Device,
     allocator: Arc<Mutex<Option<gpu_allocator::vulkan::Allocator>>>,
+    /// The context's hung flag: a hung GPU may still use the buffer, so it is leaked.
+    hung: Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl Buffer {
@@ -45,7 +47,13 @@ impl Buffer {
                     linear: true,
                     allocation_scheme: AllocationScheme::GpuAllocatorManaged,
                 })
-                .map_err(|e| GpuError(format!("allocate {name} ({size} bytes): {e}")))?
+                .map_err(|e| {
+                    unsafe { ctx.device.destroy_buffer(handle, None) };
+                    GpuError(format!(
+                        "cannot allocate {:.1} MiB of device memory for {name}: {e}",
+                        size as f64 / (1u64 << 20) as f64
+                    ))
+                })?
         };
         unsafe {
             ctx.device
@@ -59,6 +67,7 @@ impl Buffer {
             allocation: Some(allocation),
             device: ctx.device.clone(),
             allocator: ctx.allocator.clone(),
+            hung: ctx.hung.clone(),
         })
     }
 
@@ -162,6 +171,9 @@ impl Buffer {
 
 impl Drop for Buffer {
     fn drop(&mut self) {
+        if self.hung.load(std::sync::atomic::Ordering::SeqCst) {
+            return;
+        }
         unsafe { self.device.destroy_buffer(self.handle, None) };
         if let Some(a) = self.allocation.take() {
             if let Ok(mut guard) = self.allocator.lock() {

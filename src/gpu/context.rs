@@ -4,7 +4,8 @@
 use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 use std::ffi::{c_void, CStr, CString};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::Duration;
 use std::sync::{Arc, Mutex};
 
 /// Errors from the GPU layer, with what was being done.
@@ -105,7 +106,16 @@ pub struct Context {
     /// leaves seconds of LLVM code generation per pipeline).
     pub(crate) kernels: Arc<Mutex<super::pipeline::KernelStore>>,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    /// The watchdog: the longest wait for one submission, in milliseconds.
+    watchdog_ms: AtomicU64,
+    /// Set when a submission outlived the watchdog or the device was lost. The GPU may still
+    /// run the stuck work, so from then on nothing of this context is destroyed (the process
+    /// is expected to write what it has and exit); see `Context::is_hung`.
+    pub(crate) hung: Arc<AtomicBool>,
 }
+
+/// How long one submission may run before the watchdog gives up on it (`--watchdog`).
+pub const DEFAULT_WATCHDOG: Duration = Duration::from_secs(300);
 
 fn kind_name(t: vk::PhysicalDeviceType) -> &'static str {
     match t {
@@ -329,7 +339,26 @@ impl Context {
             validation,
             kernels,
             debug,
+            watchdog_ms: AtomicU64::new(DEFAULT_WATCHDOG.as_millis() as u64),
+            hung: Arc::new(AtomicBool::new(false)),
         })
+    }
+
+    /// Sets the watchdog: a submission that has not finished after `limit` fails with an error
+    /// instead of waiting forever (at least 1 ms).
+    pub fn set_watchdog(&self, limit: Duration) {
+        self.watchdog_ms.store((limit.as_millis() as u64).max(1), Ordering::SeqCst);
+    }
+
+    pub fn watchdog(&self) -> Duration {
+        Duration::from_millis(self.watchdog_ms.load(Ordering::SeqCst))
+    }
+
+    /// True once a submission outlived the watchdog or the device was lost: the GPU may be
+    /// running the stuck work still, so buffers, pools and the device are leaked, not
+    /// destroyed, and no further work can be submitted.
+    pub fn is_hung(&self) -> bool {
+        self.hung.load(Ordering::SeqCst)
     }
 
     /// Number of validation errors reported so far in this process.
@@ -356,6 +385,7 @@ impl Context {
         match unsafe { self.device.allocate_command_buffers(&info) }.ctx("allocate command buffer") {
             Ok(cbs) => Ok(Commands {
                 device: &self.device,
+                hung: &self.hung,
                 pool,
                 cb: cbs[0],
             }),
@@ -378,18 +408,52 @@ impl Context {
     }
 
     /// Submits one recorded command buffer and waits on a fence.
+    /// Submits one recorded command buffer and waits on a fence, at most the watchdog's time.
+    /// A wait past it, or a lost device, marks the context hung (`is_hung`) and is an error
+    /// that says so.
     pub fn submit_and_wait(&self, cb: vk::CommandBuffer) -> Result<(), GpuError> {
+        if self.is_hung() {
+            return Err(GpuError("the GPU is hung or lost: no further work can be submitted".into()));
+        }
         let fence = unsafe { self.device.create_fence(&vk::FenceCreateInfo::default(), None) }.ctx("create fence")?;
         let cbs = [cb];
         let submit = [vk::SubmitInfo::default().command_buffers(&cbs)];
+        let limit = self.watchdog();
         let submitted = {
             let _queue = self.queue_lock.lock().unwrap_or_else(|e| e.into_inner());
-            unsafe { self.device.queue_submit(self.queue, &submit, fence) }.ctx("vkQueueSubmit")
+            unsafe { self.device.queue_submit(self.queue, &submit, fence) }
         };
-        let r = submitted
-            .and_then(|_| unsafe { self.device.wait_for_fences(&[fence], true, u64::MAX) }.ctx("wait for fence"));
-        unsafe { self.device.destroy_fence(fence, None) };
-        r
+        let waited = submitted.and_then(|_| unsafe {
+            self.device
+                .wait_for_fences(&[fence], true, limit.as_nanos().min(u64::MAX as u128) as u64)
+        });
+        match waited {
+            Ok(()) => {
+                unsafe { self.device.destroy_fence(fence, None) };
+                Ok(())
+            }
+            Err(vk::Result::TIMEOUT) => {
+                self.hung.store(true, Ordering::SeqCst);
+                Err(GpuError(format!(
+                    "watchdog: the GPU made no progress on one submission for {:.0} s (a kernel stuck in a \
+                     loop, or a hung device) on {}; glint stopped waiting (--watchdog sets the limit)",
+                    limit.as_secs_f64(),
+                    self.info.name
+                )))
+            }
+            Err(vk::Result::ERROR_DEVICE_LOST) => {
+                self.hung.store(true, Ordering::SeqCst);
+                Err(GpuError(format!(
+                    "the Vulkan device {} was lost (VK_ERROR_DEVICE_LOST: a driver reset, a GPU fault or \
+                     a kernel killed by the driver's own timeout)",
+                    self.info.name
+                )))
+            }
+            Err(e) => {
+                unsafe { self.device.destroy_fence(fence, None) };
+                Err(GpuError(format!("submit and wait: {e}")))
+            }
+        }
     }
 
     /// A full compute/transfer/indirect memory barrier between dependent commands.
@@ -419,6 +483,9 @@ impl Context {
     }
 
     pub fn wait_idle(&self) {
+        if self.is_hung() {
+            return;
+        }
         let _queue = self.queue_lock.lock().unwrap_or_else(|e| e.into_inner());
         unsafe {
             let _ = self.device.device_wait_idle();
@@ -428,6 +495,13 @@ impl Context {
 
 impl Drop for Context {
     fn drop(&mut self) {
+        if self.is_hung() {
+            // Leak the allocator too: dropping it would free memory the GPU may still use.
+            if let Ok(mut a) = self.allocator.lock() {
+                std::mem::forget(a.take());
+            }
+            return;
+        }
         unsafe {
             let _ = self.device.device_wait_idle();
             if let Ok(mut k) = self.kernels.lock() {
@@ -448,12 +522,17 @@ impl Drop for Context {
 /// A command buffer and the pool it was allocated from (`Context::command_buffer`).
 pub struct Commands<'a> {
     device: &'a ash::Device,
+    hung: &'a AtomicBool,
     pool: vk::CommandPool,
     pub cb: vk::CommandBuffer,
 }
 
 impl Drop for Commands<'_> {
     fn drop(&mut self) {
+        // A hung submission may still use the command buffer.
+        if self.hung.load(Ordering::SeqCst) {
+            return;
+        }
         unsafe { self.device.destroy_command_pool(self.pool, None) };
     }
 }

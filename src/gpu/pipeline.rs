@@ -214,6 +214,7 @@ pub struct KernelSet {
     device: ash::Device,
     /// Bound to bindings a caller leaves empty, so every descriptor is valid.
     dummy: Buffer,
+    hung: Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl KernelSet {
@@ -254,6 +255,7 @@ impl KernelSet {
             store: ctx.kernels.clone(),
             device: ctx.device.clone(),
             dummy,
+            hung: ctx.hung.clone(),
         })
     }
 
@@ -318,6 +320,9 @@ impl KernelSet {
 
     /// Frees a descriptor set from `bind`.
     pub fn unbind(&self, set: vk::DescriptorSet) {
+        if self.hung.load(std::sync::atomic::Ordering::SeqCst) {
+            return;
+        }
         unsafe {
             let _ = self.device.free_descriptor_sets(self.pool, &[set]);
         }
@@ -380,6 +385,9 @@ impl KernelSet {
 
 impl Drop for KernelSet {
     fn drop(&mut self) {
+        if self.hung.load(std::sync::atomic::Ordering::SeqCst) {
+            return;
+        }
         // The pipelines and layouts belong to the context's KernelStore.
         unsafe { self.device.destroy_descriptor_pool(self.pool, None) };
     }

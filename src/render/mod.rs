@@ -55,6 +55,9 @@ pub struct RenderOptions {
     /// Most pixels one film buffer holds (default: the device's storage-buffer limit; tests set
     /// it small to render in several bands).
     pub film_band_pixels: Option<u32>,
+    /// Fault injection for the watchdog: from this pass on, each wave waits for an event that is
+    /// never set, so the GPU never finishes it (`GLINT_FAULT=hang@PASS` in the CLI).
+    pub fault_hang_at_pass: Option<u32>,
 }
 
 impl RenderOptions {
@@ -78,6 +81,7 @@ impl RenderOptions {
             manifold_nee: scene.render.manifold_nee.unwrap_or(true),
             rr_start_depth: crate::render::gpu_scene::RR_START_DEPTH,
             film_band_pixels: None,
+            fault_hang_at_pass: None,
         }
     }
 }
@@ -148,7 +152,15 @@ pub struct Hooks<'a> {
     pub checkpoint: Option<(&'a mut dyn FnMut(&RenderResult), Duration)>,
     /// Progressive snapshots (convergence runs): the image after selected complete passes.
     pub snapshots: Option<PassSnapshots<'a>>,
+    /// Called, before the render returns the error, with the last image read back when the GPU
+    /// fails (the watchdog fired or the device was lost). With it set, the render reads the
+    /// image back after its first pass and then at least every `RESCUE_EVERY`, so at most
+    /// that much work is lost.
+    pub rescue: Option<&'a mut dyn FnMut(&RenderResult)>,
 }
+
+/// Longest render time between two rescue readbacks (`Hooks::rescue`).
+pub const RESCUE_EVERY: Duration = Duration::from_secs(30);
 
 /// Reads the image back after every complete pass count for which `after` holds and hands it to
 /// `take`. The readback and `take` are not counted in the render's `elapsed` nor against its
@@ -165,9 +177,12 @@ impl Default for Hooks<'_> {
             progress: None,
             checkpoint: None,
             snapshots: None,
+            rescue: None,
         }
     }
 }
+
+const MIB: f64 = (1u64 << 20) as f64;
 
 /// Renders `scene` on `ctx`.
 pub fn render(
@@ -258,6 +273,23 @@ pub fn render(
     let commands = ctx.command_buffer()?;
     let cb = commands.cb;
     let mut pass_seconds = Vec::new();
+    let fault_event = match opts.fault_hang_at_pass {
+        Some(_) => Some(
+            unsafe { ctx.device.create_event(&Default::default(), None) }
+                .map_err(|e| GpuError(format!("create event: {e}")))?,
+        ),
+        None => None,
+    };
+    // The last image read back, handed to `hooks.rescue` if the GPU fails.
+    let mut last_good: Option<RenderResult> = None;
+    let mut last_rescue = Instant::now();
+    let memory = format!(
+        "film {:.1} MiB in {} band(s), wave buffers {:.1} MiB, scene {:.1} MiB",
+        (pixels as u64 * film_bands::TEXEL_BYTES * if opts.stokes { 2 } else { 1 }) as f64 / MIB,
+        films.bands.len(),
+        wb.memory_by_stage().iter().map(|(_, b)| *b).sum::<u64>() as f64 / MIB,
+        gscene.memory() as f64 / MIB
+    );
     'passes: for sample_index in 0..opts.spp {
         let pass_start = Instant::now();
         let mut offset = 0u32;
@@ -276,6 +308,20 @@ pub fn render(
             if let Some(t) = ts.as_mut() {
                 t.cmd_reset(cb);
             }
+            if let Some(event) = fault_event.filter(|_| opts.fault_hang_at_pass.is_some_and(|p| sample_index >= p)) {
+                // Injected fault: wait for an event nobody sets, so this submission never ends.
+                unsafe {
+                    ctx.device.cmd_wait_events(
+                        cb,
+                        &[event],
+                        ash::vk::PipelineStageFlags::HOST,
+                        ash::vk::PipelineStageFlags::COMPUTE_SHADER,
+                        &[],
+                        &[],
+                        &[],
+                    )
+                };
+            }
             wavefront::record_wave(
                 ctx,
                 &ks,
@@ -292,7 +338,20 @@ pub fn render(
                 ts.as_mut(),
             );
             unsafe { ctx.device.end_command_buffer(cb) }.map_err(|e| GpuError(format!("end command buffer: {e}")))?;
-            ctx.submit_and_wait(cb)?;
+            if let Err(e) = ctx.submit_and_wait(cb) {
+                let saved = match (hooks.rescue.as_mut(), last_good.as_ref()) {
+                    (Some(rescue), Some(last)) => {
+                        rescue(last);
+                        format!("; the image of the first {} pass(es) was kept", last.passes)
+                    }
+                    _ => String::new(),
+                };
+                return Err(GpuError(format!(
+                    "{e}, in pass {} of {} (the wave of {count} paths from pixel {offset}; {memory}){saved}",
+                    sample_index + 1,
+                    opts.spp
+                )));
+            }
             if let Some(t) = ts.as_ref() {
                 for (label, ms) in t.results()? {
                     *stage_ms.entry(label).or_default() += ms;
@@ -323,7 +382,18 @@ pub fn render(
                     let partial = snapshot.read(passes, elapsed, &stage_ms, true)?;
                     f(&partial);
                     last_checkpoint = Instant::now();
+                    last_rescue = last_checkpoint;
+                    if hooks.rescue.is_some() {
+                        last_good = Some(partial);
+                    }
                 }
+            }
+            let first_pass_done = offset >= pixels && passes == 0;
+            if hooks.rescue.is_some() && (last_rescue.elapsed() >= RESCUE_EVERY || (first_pass_done && last_good.is_none()))
+            {
+                let done = passes + u32::from(offset >= pixels);
+                last_good = Some(snapshot.read(done, elapsed, &stage_ms, true)?);
+                last_rescue = Instant::now();
             }
         }
         passes += 1;

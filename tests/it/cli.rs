@@ -305,6 +305,44 @@ fn time_limit_stops_the_render() {
     assert!(spp < 100000000);
 }
 
+/// The watchdog: a render whose GPU work never finishes (injected: from pass 2 on, each wave
+/// waits for an event nobody sets) ends after `--watchdog` seconds with an error that says what
+/// was running, and the image read back last (the first pass) is written, marked interrupted.
+#[test]
+fn watchdog_ends_a_hung_render_and_keeps_the_image() {
+    let d = temp_dir("watchdog");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, GOOD).unwrap();
+    let exr = d.join("out.exr");
+    let t = std::time::Instant::now();
+    let out = glint()
+        .env("GLINT_FAULT", "hang@2")
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&exr)
+        .args(["--spp", "8", "--watchdog", "2"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{stderr}");
+    assert!(!stderr.contains("panicked") && !stderr.contains("validation"), "{stderr}");
+    assert!(
+        stderr.contains("watchdog: the GPU made no progress on one submission for 2 s")
+            && stderr.contains("in pass 3 of 8")
+            && stderr.contains("wave buffers"),
+        "{stderr}"
+    );
+    assert!(t.elapsed().as_secs_f64() < 60.0, "the watchdog ends the render");
+    let meta = glint::film::read_exr_metadata(&exr).unwrap();
+    let get = |k: &str| meta.iter().find(|(n, _)| n == k).unwrap().1.clone();
+    assert_eq!(get("glint.interrupted"), "true");
+    assert_eq!(get("glint.spp"), "1");
+    let (_, _, layers) = glint::film::read_exr_channels(&exr).unwrap();
+    let count = &layers.iter().find(|(n, _)| n == "samples.count").unwrap().1;
+    assert!(count.iter().all(|&n| n == 1.0), "every pixel holds the first pass");
+}
+
 /// A mesh too large for one storage buffer is refused before the BVH build (which took 5 s for
 /// these 4 M triangles), not after it.
 #[test]
