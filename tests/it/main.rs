@@ -1,5 +1,6 @@
 //! The integration tests: one crate (one link of the library), one module per subject, the
 //! shared GPU harness, chi-square driver and closed forms in `common`.
+mod adversarial;
 mod analytic;
 mod birefringent;
 mod birefringent_render;
