@@ -62,6 +62,20 @@ pub struct DeviceInfo {
 static VALIDATION_ERRORS: AtomicU64 = AtomicU64::new(0);
 static VALIDATION_LOG: Mutex<Vec<String>> = Mutex::new(Vec::new());
 
+/// With GLINT_VALIDATION_LOG=FILE, every validation message (errors and warnings, of this
+/// process and of child processes that inherit the variable) is appended to FILE as one line,
+/// so a whole test suite's messages can be counted.
+fn log_validation_message(severity: vk::DebugUtilsMessageSeverityFlagsEXT, msg: &str) {
+    static LOG: std::sync::OnceLock<Option<std::path::PathBuf>> = std::sync::OnceLock::new();
+    let Some(path) = LOG.get_or_init(|| std::env::var_os("GLINT_VALIDATION_LOG").map(Into::into)) else {
+        return;
+    };
+    use std::io::Write;
+    if let Ok(mut f) = std::fs::OpenOptions::new().create(true).append(true).open(path) {
+        let _ = writeln!(f, "{severity:?}: {}", msg.replace('\n', " "));
+    }
+}
+
 unsafe extern "system" fn debug_callback(
     severity: vk::DebugUtilsMessageSeverityFlagsEXT,
     _ty: vk::DebugUtilsMessageTypeFlagsEXT,
@@ -73,6 +87,7 @@ unsafe extern "system" fn debug_callback(
     } else {
         CStr::from_ptr((*data).p_message).to_string_lossy().into_owned()
     };
+    log_validation_message(severity, &msg);
     if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
         VALIDATION_ERRORS.fetch_add(1, Ordering::SeqCst);
         eprintln!("[vulkan validation error] {msg}");

@@ -25,6 +25,50 @@ pub fn max_band_pixels(ctx: &Context) -> u32 {
     (ctx.info.max_storage_buffer_range / TEXEL_BYTES).clamp(1, u32::MAX as u64) as u32
 }
 
+/// Host bytes per pixel while an image is read back and written: the film texels, the mean
+/// XYZ, the sample count and (with Stokes) the Stokes texels and means, then the output's
+/// linear RGB and its EXR layers.
+pub fn host_bytes_per_pixel(stokes: bool) -> u64 {
+    let read = 16 + 12 + 4 + if stokes { 32 } else { 0 };
+    let write = 12 + 28 + if stokes { 16 } else { 0 };
+    read + write
+}
+
+/// Bytes of memory the system can still give (Linux `MemAvailable`), if known.
+pub fn host_memory_available() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// Refuses, before anything is allocated, an image whose film cannot fit the device's memory
+/// heap or whose readback cannot fit the host's available memory. `what` names the setting.
+pub fn check_memory(ctx: &Context, pixels: u32, stokes: bool, what: &str) -> Result<(), GpuError> {
+    let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+    let film = pixels as u64 * TEXEL_BYTES * if stokes { 2 } else { 1 };
+    if ctx.info.heap_bytes > 0 && film > ctx.info.heap_bytes {
+        return Err(GpuError(format!(
+            "{what}: the film needs {:.1} GiB of device memory, more than the {:.1} GiB heap of {}",
+            gib(film),
+            gib(ctx.info.heap_bytes),
+            ctx.info.name
+        )));
+    }
+    let host = pixels as u64 * host_bytes_per_pixel(stokes);
+    if let Some(free) = host_memory_available() {
+        if host > free {
+            return Err(GpuError(format!(
+                "{what}: reading the image back and writing it needs about {:.1} GiB of host memory, \
+                 more than the {:.1} GiB available",
+                gib(host),
+                gib(free)
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// One band: its first pixel, its length, and its film buffers.
 pub struct FilmBand {
     pub start: u32,

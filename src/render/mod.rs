@@ -223,6 +223,7 @@ pub fn render(
         globals.coherence_flags |= crate::layout::SOLVE_WHOLE_PATH;
     }
     let gscene = GpuScene::upload(ctx, scene, globals, &lights, opts.bvh)?;
+    film_bands::check_memory(ctx, pixels, opts.stokes, &format!("resolution {width}x{height}"))?;
     let films = FilmBands::new(
         ctx,
         pixels,

@@ -343,6 +343,32 @@ fn watchdog_ends_a_hung_render_and_keeps_the_image() {
     assert!(count.iter().all(|&n| n == 1.0), "every pixel holds the first pass");
 }
 
+/// An image too large for the device's memory (lavapipe: a 2 GiB heap) is refused before
+/// anything is allocated, naming the resolution, instead of failing in the allocator.
+#[test]
+fn oversized_film_is_refused_before_allocation() {
+    let d = temp_dir("huge-film");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, GOOD).unwrap();
+    // On lavapipe, whose heap is 2 GiB (a GPU with more memory would render it).
+    let out = glint()
+        .args(["--device", "llvmpipe", "render"])
+        .arg(&scene)
+        .arg("-o")
+        .arg(d.join("out.exr"))
+        .args(["--resolution", "20000x20000", "--spp", "1"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && !stderr.contains("panicked"), "{stderr}");
+    // Where the disk is too small for the 12 GB output, that is said first, also before the render.
+    assert!(
+        stderr.contains("resolution 20000x20000: the film needs 6.0 GiB of device memory")
+            || stderr.contains("the output needs up to"),
+        "{stderr}"
+    );
+}
+
 /// A mesh too large for one storage buffer is refused before the BVH build (which took 5 s for
 /// these 4 M triangles), not after it.
 #[test]
