@@ -87,12 +87,15 @@
 //!                             # or a general affine matrix: 16 numbers, row-major 4×4 acting
 //!                             # on column vectors (p' = M p), last row 0 0 0 1, invertible;
 //!                             # not combined with translate/rotate/scale
+//! # Placed geometry must lie within MAX_COORDINATE (1e12 m) of the origin; triangles under
+//! # MIN_TRIANGLE_AREA (1e-30 m²) are left out, and a shape with none left is an error.
 //!
 //! [[light]]
 //! type = "distant"
 //! direction = [0.0, -1.0, 0.0]    # direction the light TRAVELS; normalised by the loader
 //! angular_diameter = 0.53         # degrees in [0, 180), optional, default 0 (delta light)
-//! irradiance = 1.0                # >= 0; E(λ) = irradiance · spectrum(λ)
+//! irradiance = 1.0                # in [0, 1e20] (every light strength, MAX_LIGHT_SCALE);
+//!                                 # E(λ) = irradiance · spectrum(λ)
 //! spectrum = "D65"                # optional, default "D65"
 //!
 //! [[light]]
