@@ -34,6 +34,10 @@ struct RenderArgs {
     /// Samples per pixel (default: the scene's [render] spp, else 16).
     #[arg(long, allow_hyphen_values = true, value_parser = parse_positive_u32)]
     spp: Option<u32>,
+    /// Render only the sample indices START..END (END excluded) of every pixel, instead of
+    /// 0..spp; renders of disjoint ranges combine with `glint merge`.
+    #[arg(long, value_name = "START..END", allow_hyphen_values = true, value_parser = parse_sample_range)]
+    samples: Option<(u32, u32)>,
     /// RNG seed.
     #[arg(long, allow_hyphen_values = true, value_parser = parse_seed)]
     seed: Option<u64>,
@@ -122,6 +126,18 @@ enum Command {
         #[arg(long, default_value = "converge")]
         out: PathBuf,
     },
+    /// Combine renders of disjoint sample ranges (`render --samples`) into one EXR.
+    Merge {
+        /// The partial renders (EXR files written by glint render).
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// Output EXR path (its PNG preview is written beside it).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Accept sample ranges with gaps between them (they are reported).
+        #[arg(long)]
+        allow_gaps: bool,
+    },
     /// Numerical experiments that validate the theory (docs/PHYSICS.md §7).
     Experiment {
         #[command(subcommand)]
@@ -180,6 +196,21 @@ fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
         return Err(format!("resolution {s:?}: width and height must be in 1..=65536"));
     }
     Ok((w as u32, h as u32))
+}
+
+/// A sample range START..END with START < END ≤ 2³².
+fn parse_sample_range(s: &str) -> Result<(u32, u32), String> {
+    let (a, b) = s
+        .split_once("..")
+        .ok_or_else(|| format!("{s:?}: expected START..END, e.g. 0..64"))?;
+    let int = |x: &str, what: &str| -> Result<i128, String> {
+        x.trim().parse::<i128>().map_err(|_| format!("{s:?}: {what} is not an integer"))
+    };
+    let (a, b) = (int(a, "START")?, int(b, "END")?);
+    if a < 0 || b > u32::MAX as i128 || a >= b {
+        return Err(format!("{s:?}: need 0 <= START < END <= {}", u32::MAX));
+    }
+    Ok((a as u32, b as u32))
 }
 
 /// A positive integer that fits in u32 (clap names the option in the error).
@@ -244,6 +275,39 @@ fn check_output(out: &Path, scene: &Path, bytes: u64) -> Result<(), String> {
     glint::film::check_free_space(out, bytes)
 }
 
+/// `glint merge`: reads the parts, checks and merges them (render::merge), writes the result.
+fn merge(parts: &[PathBuf], out: &Path, allow_gaps: bool) -> Result<(), String> {
+    if !out.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
+        return Err(format!("{}: the output must be an .exr path", out.display()));
+    }
+    let same = |a: &Path, b: &Path| matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y);
+    if let Some(p) = parts.iter().find(|p| same(p, out) || same(p, &output::preview_path(out))) {
+        return Err(format!("{}: the output would overwrite the part {}", out.display(), p.display()));
+    }
+    glint::film::remove_stale_temporaries(out);
+    glint::film::check_writable(out)?;
+    let read: Vec<_> = parts.iter().map(|p| render::merge::read_part(p)).collect::<Result<_, _>>()?;
+    let m = render::merge::merge(read, allow_gaps)?;
+    let list = |r: &[(u64, u64)]| r.iter().map(|(a, b)| format!("{a}..{b}")).collect::<Vec<_>>().join(",");
+    if !m.gaps.is_empty() {
+        eprintln!("glint: warning: samples {} are missing (--allow-gaps)", list(&m.gaps));
+    }
+    let extra = [
+        ("glint.sample_ranges".to_string(), list(&m.ranges)),
+        ("glint.samples_end".to_string(), m.end.to_string()),
+    ];
+    output::write_with(&m.result, out, Path::new(&m.scene), &extra)?;
+    println!(
+        "merged {} renders (samples {}): {} samples in all; wrote {} and {}",
+        parts.len(),
+        list(&m.ranges),
+        m.result.total_samples(),
+        out.display(),
+        output::preview_path(out).display()
+    );
+    Ok(())
+}
+
 fn main() -> ExitCode {
     // A closed stdout (`glint info scene | head`) ends the process quietly, as for any Unix
     // tool, instead of `println!` panicking on the broken pipe. Rust ignores SIGPIPE by default.
@@ -270,6 +334,13 @@ fn options(scene: &glint::scene::Scene, a: &RenderArgs) -> Result<RenderOptions,
     let mut o = RenderOptions::from_scene(scene);
     if let Some(s) = a.spp {
         o.spp = s;
+    }
+    if let Some((start, end)) = a.samples {
+        if a.spp.is_some() {
+            return Err("give --spp or --samples, not both".into());
+        }
+        o.first_sample = start;
+        o.spp = end - start;
     }
     if let Some(s) = a.seed {
         o.seed = s;
@@ -493,6 +564,11 @@ fn run(cli: Cli) -> Result<(), String> {
             max_depth,
             &out,
         ),
+        Command::Merge {
+            parts,
+            output: out,
+            allow_gaps,
+        } => merge(&parts, &out, allow_gaps),
         Command::Experiment {
             which: Experiment::DoubleSlit { out },
         } => double_slit(&out),

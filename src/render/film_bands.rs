@@ -26,11 +26,11 @@ pub fn max_band_pixels(ctx: &Context) -> u32 {
 }
 
 /// Host bytes per pixel while an image is read back and written: the film texels, the mean
-/// XYZ, the sample count and (with Stokes) the Stokes texels and means, then the output's
-/// linear RGB and its EXR layers.
+/// and summed XYZ, the sample count and (with Stokes) the Stokes texels, means and sums, then
+/// the output's linear RGB and its EXR layers.
 pub fn host_bytes_per_pixel(stokes: bool) -> u64 {
-    let read = 16 + 12 + 4 + if stokes { 32 } else { 0 };
-    let write = 12 + 28 + if stokes { 16 } else { 0 };
+    let read = 16 + 12 + 12 + 4 + if stokes { 48 } else { 0 };
+    let write = 12 + 40 + if stokes { 32 } else { 0 };
     read + write
 }
 

@@ -242,6 +242,10 @@ fn bytes<T: Copy>(v: &[T]) -> &[u8] {
 
 /// The uploaded scene.
 pub struct GpuScene {
+    /// FNV-1a (64-bit) of every uploaded scene table except the globals and the BVH (which
+    /// depend on the render's settings and layout): equal for the same geometry, materials,
+    /// lights and textures, wherever their files lay (render::output "glint.scene_hash").
+    pub content_hash: u64,
     pub globals: Buffer,
     pub bvh_nodes: Buffer,
     pub bvh_triangles: Buffer,
@@ -448,7 +452,21 @@ impl GpuScene {
             }
             Buffer::with_data(ctx, name, data)
         };
+        let content_hash = content_hash(&[
+            bytes(&positions),
+            bytes(&normals),
+            bytes(&tris),
+            bytes(&lights.triangle_light_pdf),
+            bytes(&lights.emitter_triangles),
+            bytes(&lights.emitter_cdf),
+            bytes(&packed_materials),
+            bytes(&packed_distant),
+            bytes(&spectra),
+            &env_texels,
+            &env_cdf,
+        ]);
         Ok(GpuScene {
+            content_hash,
             globals: up("globals", bytes(&[globals_value]))?,
             bvh_nodes: up("bvh_nodes", bytes(&bvh.nodes))?,
             bvh_triangles: up("bvh_triangles", bytes(&bvh.triangles))?,
@@ -494,6 +512,24 @@ impl GpuScene {
     pub fn memory(&self) -> u64 {
         self.bindings().iter().map(|(_, b)| b.size).sum()
     }
+}
+
+/// FNV-1a over the parts, each preceded by its length.
+fn content_hash(parts: &[&[u8]]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |b: u8| {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    };
+    for p in parts {
+        for b in (p.len() as u64).to_le_bytes() {
+            eat(b);
+        }
+        for &b in *p {
+            eat(b);
+        }
+    }
+    h
 }
 
 #[cfg(test)]

@@ -3,6 +3,7 @@
 
 pub mod film_bands;
 pub mod gpu_scene;
+pub mod merge;
 pub mod models;
 pub mod output;
 
@@ -18,7 +19,11 @@ use std::time::{Duration, Instant};
 
 #[derive(Clone, Debug)]
 pub struct RenderOptions {
+    /// Passes to render: the sample indices `first_sample .. first_sample + spp`.
     pub spp: u32,
+    /// The first sample index. A pixel's sample i depends only on (seed, pixel, i), so renders
+    /// of disjoint ranges merge into the render of their union (`glint merge`).
+    pub first_sample: u32,
     pub seed: u64,
     pub max_depth: u32,
     /// Overrides the camera resolution.
@@ -61,10 +66,31 @@ pub struct RenderOptions {
 }
 
 impl RenderOptions {
+    /// The settings a pixel's samples depend on, as one line ("glint.options" in the EXR):
+    /// renders agree sample for sample exactly when these, the seed and the scene hash agree.
+    /// Not in it: the sample range, the wave size, the BVH layout, timestamps, the kernel
+    /// variant and the time limits, which change no sample.
+    pub fn sample_key(&self, width: u32, height: u32) -> String {
+        format!(
+            "resolution={width}x{height} mode={} max_depth={} seed={} rr_start_depth={} manifold_nee={} \
+             polarizer={} stokes={} track_all_coherence={} whole_path_solve={}",
+            self.mode.name(),
+            self.max_depth.clamp(1, 64),
+            self.seed,
+            self.rr_start_depth,
+            self.manifold_nee,
+            self.polarizer.map_or("none".to_string(), |a| format!("{:08x}", a.to_bits())),
+            self.stokes,
+            self.track_all_coherence,
+            self.whole_path_solve
+        )
+    }
+
     /// Options from the scene's `[render]` table, with glint's defaults.
     pub fn from_scene(scene: &Scene) -> Self {
         RenderOptions {
             spp: scene.render.spp.unwrap_or(16),
+            first_sample: 0,
             seed: scene.render.seed.unwrap_or(0),
             max_depth: scene.render.max_depth.unwrap_or(8),
             resolution: None,
@@ -102,10 +128,21 @@ pub struct RenderResult {
     pub height: u32,
     /// Mean XYZ per pixel (row-major, top row first).
     pub xyz: Vec<[f32; 3]>,
+    /// The film's per-pixel XYZ sums (what `xyz` divides by `samples`), kept for exact merges.
+    pub xyz_sum: Vec<[f32; 3]>,
     /// Samples accumulated per pixel.
     pub samples: Vec<u32>,
     /// Mean luminance-weighted Stokes vector S0..S3 per pixel (with `RenderOptions::stokes`).
     pub stokes: Option<Vec<[f32; 4]>>,
+    /// The Stokes film's per-pixel sums.
+    pub stokes_sum: Option<Vec<[f32; 4]>>,
+    /// The first sample index rendered; complete passes cover `first_sample .. first_sample +
+    /// passes` (an interrupted pass adds one more sample to some pixels: see `samples`).
+    pub first_sample: u32,
+    /// GpuScene::content_hash of the rendered scene.
+    pub scene_hash: u64,
+    /// RenderOptions::sample_key of the render.
+    pub sample_key: String,
     /// Complete passes over the image.
     pub passes: u32,
     pub elapsed: Duration,
@@ -254,6 +291,10 @@ pub fn render(
 
     let waves_per_pass: u64 = films.bands.iter().map(|b| b.len.div_ceil(wave_size) as u64).sum();
     let waves_total = waves_per_pass * opts.spp as u64;
+    let end_sample = opts
+        .first_sample
+        .checked_add(opts.spp)
+        .ok_or_else(|| GpuError(format!("samples {}..{} pass 2^32", opts.first_sample, opts.first_sample as u64 + opts.spp as u64)))?;
     let start = Instant::now();
     let mut last_checkpoint = Instant::now();
     let mut stage_ms: BTreeMap<String, f64> = BTreeMap::new();
@@ -270,6 +311,8 @@ pub fn render(
         width,
         height,
         seed: opts.seed,
+        first_sample: opts.first_sample,
+        sample_key: opts.sample_key(width, height),
     };
     let commands = ctx.command_buffer()?;
     let cb = commands.cb;
@@ -291,7 +334,7 @@ pub fn render(
         wb.memory_by_stage().iter().map(|(_, b)| *b).sum::<u64>() as f64 / MIB,
         gscene.memory() as f64 / MIB
     );
-    'passes: for sample_index in 0..opts.spp {
+    'passes: for sample_index in opts.first_sample..end_sample {
         let pass_start = Instant::now();
         let mut offset = 0u32;
         while offset < pixels {
@@ -309,7 +352,8 @@ pub fn render(
             if let Some(t) = ts.as_mut() {
                 t.cmd_reset(cb);
             }
-            if let Some(event) = fault_event.filter(|_| opts.fault_hang_at_pass.is_some_and(|p| sample_index >= p)) {
+            let pass = sample_index - opts.first_sample;
+            if let Some(event) = fault_event.filter(|_| opts.fault_hang_at_pass.is_some_and(|p| pass >= p)) {
                 // Injected fault: wait for an event nobody sets, so this submission never ends.
                 unsafe {
                     ctx.device.cmd_wait_events(
@@ -349,7 +393,7 @@ pub fn render(
                 };
                 return Err(GpuError(format!(
                     "{e}, in pass {} of {} (the wave of {count} paths from pixel {offset}; {memory}){saved}",
-                    sample_index + 1,
+                    sample_index - opts.first_sample + 1,
                     opts.spp
                 )));
             }
@@ -427,6 +471,8 @@ struct Snapshot<'a> {
     width: u32,
     height: u32,
     seed: u64,
+    first_sample: u32,
+    sample_key: String,
 }
 
 impl Snapshot<'_> {
@@ -446,6 +492,8 @@ impl Snapshot<'_> {
             width,
             height,
             seed,
+            first_sample,
+            ref sample_key,
         } = *self;
         let (wave_size, max_depth) = (wb.wave_size, wb.max_depth);
         let (raw, film_stokes) = films.read(ctx)?;
@@ -460,23 +508,24 @@ impl Snapshot<'_> {
             })
             .collect();
         let samples: Vec<u32> = raw.iter().map(|p| p[3] as u32).collect();
-        let stokes = match film_stokes {
-            Some(st) => {
-                Some(
-                    st.iter()
-                        .zip(&raw)
-                        .map(|(s, p)| if p[3] > 0.0 { s.map(|c| c / p[3]) } else { [0.0; 4] })
-                        .collect(),
-                )
-            }
-            None => None,
-        };
+        let stokes = film_stokes.as_ref().map(|st| {
+            st.iter()
+                .zip(&raw)
+                .map(|(s, p)| if p[3] > 0.0 { s.map(|c| c / p[3]) } else { [0.0; 4] })
+                .collect()
+        });
+        let xyz_sum = raw.iter().map(|p| [p[0], p[1], p[2]]).collect();
         Ok(RenderResult {
             width,
             height,
             xyz,
+            xyz_sum,
             samples,
             stokes,
+            stokes_sum: film_stokes,
+            first_sample,
+            scene_hash: gscene.content_hash,
+            sample_key: sample_key.clone(),
             passes,
             elapsed,
             wave_size,

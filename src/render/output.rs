@@ -10,10 +10,10 @@ pub fn preview_path(exr: &Path) -> PathBuf {
 }
 
 /// Most bytes `write` needs for a `width` × `height` image: the EXR's float channels
-/// uncompressed (RGB, XYZ, sample count, Stokes S0..S3) and the PNG's 8-bit RGB, plus 64 KiB of
+/// uncompressed (RGB, XYZ, sample count, XYZ sums, Stokes S0..S3 and their sums) and the PNG's 8-bit RGB, plus 64 KiB of
 /// headers. ZIP-compressed noise is rarely much smaller, so this is what is checked for.
 pub fn bytes_needed(width: u32, height: u32, stokes: bool) -> u64 {
-    let channels = 3 + 3 + 1 + if stokes { 4 } else { 0 };
+    let channels = 3 + 3 + 1 + 3 + if stokes { 8 } else { 0 };
     width as u64 * height as u64 * (channels * 4 + 3) + (64 << 10)
 }
 
@@ -29,6 +29,21 @@ pub fn metadata(r: &RenderResult, scene: &Path) -> Vec<(String, String)> {
         ("glint.max_depth".into(), r.max_depth.to_string()),
         ("glint.interrupted".into(), r.interrupted.to_string()),
         ("glint.dropped_samples".into(), r.dropped_samples.to_string()),
+        // What `glint merge` checks: the sample range of the complete passes, whether an
+        // interrupted pass added samples past it (per pixel: samples.count), the scene's
+        // content hash and the settings every sample depends on.
+        ("glint.samples_first".into(), r.first_sample.to_string()),
+        ("glint.samples_end".into(), (r.first_sample as u64 + r.passes as u64).to_string()),
+        (
+            "glint.sample_ranges".into(),
+            format!("{}..{}", r.first_sample, r.first_sample as u64 + r.passes as u64),
+        ),
+        (
+            "glint.partial_pass".into(),
+            r.samples.iter().any(|&n| n > r.passes).to_string(),
+        ),
+        ("glint.scene_hash".into(), format!("{:016x}", r.scene_hash)),
+        ("glint.options".into(), r.sample_key.clone()),
         ("glint.version".into(), env!("CARGO_PKG_VERSION").into()),
         ("software".into(), format!("glint {}", env!("CARGO_PKG_VERSION"))),
     ]
@@ -36,6 +51,18 @@ pub fn metadata(r: &RenderResult, scene: &Path) -> Vec<(String, String)> {
 
 /// Writes `exr` and its PNG preview.
 pub fn write(r: &RenderResult, exr: &Path, scene: &Path) -> Result<(), String> {
+    write_with(r, exr, scene, &[])
+}
+
+/// `write`, with `extra` metadata replacing (or adding to) the entries of `metadata`.
+pub fn write_with(r: &RenderResult, exr: &Path, scene: &Path, extra: &[(String, String)]) -> Result<(), String> {
+    let mut meta = metadata(r, scene);
+    for (k, v) in extra {
+        match meta.iter_mut().find(|(mk, _)| mk == k) {
+            Some(entry) => entry.1 = v.clone(),
+            None => meta.push((k.clone(), v.clone())),
+        }
+    }
     let rgb = r.linear_srgb();
     let (w, h) = (r.width as usize, r.height as usize);
     let mut layers = vec![ExrLayer::rgb(&rgb)];
@@ -53,6 +80,13 @@ pub fn write(r: &RenderResult, exr: &Path, scene: &Path) -> Result<(), String> {
         name: Some("samples".into()),
         channels: vec![("count".into(), r.samples.iter().map(|&n| n as f32).collect())],
     });
+    // The film's own sums, so that partial renders merge without re-rounding the means.
+    layers.push(ExrLayer {
+        name: Some("xyz_sum".into()),
+        channels: (0..3)
+            .map(|i| (["X", "Y", "Z"][i].to_string(), r.xyz_sum.iter().map(|p| p[i]).collect()))
+            .collect(),
+    });
     if let Some(st) = &r.stokes {
         layers.push(ExrLayer {
             name: Some("stokes".into()),
@@ -61,6 +95,14 @@ pub fn write(r: &RenderResult, exr: &Path, scene: &Path) -> Result<(), String> {
                 .collect(),
         });
     }
-    film::write_exr(exr, w, h, &layers, &metadata(r, scene))?;
+    if let Some(st) = &r.stokes_sum {
+        layers.push(ExrLayer {
+            name: Some("stokes_sum".into()),
+            channels: (0..4)
+                .map(|i| (format!("S{i}"), st.iter().map(|p| p[i]).collect()))
+                .collect(),
+        });
+    }
+    film::write_exr(exr, w, h, &layers, &meta)?;
     film::write_png_preview(&preview_path(exr), w, h, &rgb, 0.0)
 }

@@ -420,7 +420,7 @@ fn full_disk_is_a_clear_error_and_leaves_no_truncated_file() {
     };
     let before = run("64k", None);
     assert!(before.contains("rc=1"), "{before}");
-    assert!(before.contains("out.exr: the output needs up to 0.5 MiB, but its file system has"), "{before}");
+    assert!(before.contains("out.exr: the output needs up to 0.7 MiB, but its file system has"), "{before}");
     assert!(!before.contains("glint: rendering"), "refused before the render: {before}");
     assert!(!before.contains("out.exr\n") && !before.contains(".tmp-"), "{before}");
     let during = run("4m", Some(1.5));
@@ -615,4 +615,95 @@ fn converge_writes_csv_charts_and_equal_error() {
         !out.status.success() && stderr.contains("--modes: unknown mode \"fast\""),
         "{stderr}"
     );
+}
+
+/// Sample ranges and `glint merge`: renders of 0..3 and 3..8 (one of them with another wave
+/// size) merge into the render of 0..8 to within f32 rounding, layer by layer, Stokes too; the
+/// merge refuses overlaps, gaps (unless --allow-gaps), other settings, other scenes, and
+/// truncated or foreign files, each with a message naming the file.
+#[test]
+fn sample_ranges_merge_into_the_single_render() {
+    let d = temp_dir("merge");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, GOOD).unwrap();
+    let render = |name: &str, extra: &[&str]| -> PathBuf {
+        let exr = d.join(name);
+        let out = glint()
+            .arg("render")
+            .arg(&scene)
+            .arg("-o")
+            .arg(&exr)
+            .arg("--stokes")
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        exr
+    };
+    let merge = |parts: &[&PathBuf], out: &str, extra: &[&str]| {
+        let o = glint()
+            .arg("merge")
+            .args(parts.iter().map(|p| p.as_os_str()))
+            .arg("-o")
+            .arg(d.join(out))
+            .args(extra)
+            .output()
+            .unwrap();
+        let text = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+        assert!(!text.contains("panicked"), "{text}");
+        (o.status.success(), text)
+    };
+    let single = render("single.exr", &["--samples", "0..8"]);
+    let a = render("a.exr", &["--samples", "0..3"]);
+    let b = render("b.exr", &["--samples", "3..8", "--wave-size", "100"]);
+    let (ok, text) = merge(&[&b, &a], "m.exr", &[]);
+    assert!(ok, "{text}");
+    let channels = |p: &Path| glint::film::read_exr_channels(p).unwrap().2;
+    let (s, m) = (channels(&single), channels(&d.join("m.exr")));
+    let s0 = &s.iter().find(|(n, _)| n == "stokes.S0").unwrap().1;
+    let (mut worst, mut identical, mut values) = (0f32, 0usize, 0usize);
+    for (name, sv) in &s {
+        let mv = &m.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("{name} missing")).1;
+        for (i, (x, y)) in sv.iter().zip(mv).enumerate() {
+            // Stokes components are measured against S0 (S1..S3 may cancel to ~0).
+            let scale = if name.contains("stokes") { s0[i].abs().max(x.abs()) } else { x.abs() };
+            assert!((x - y).abs() <= 4e-6 * scale + 1e-9, "{name}[{i}]: single {x}, merged {y}");
+            if scale > 0.0 {
+                worst = worst.max((x - y).abs() / scale);
+            }
+            identical += usize::from(x.to_bits() == y.to_bits());
+            values += 1;
+        }
+    }
+    println!("merge of 0..3 + 3..8 against 0..8: {identical} of {values} values bit-identical, largest relative difference {worst:.2e}");
+    let meta = glint::film::read_exr_metadata(&d.join("m.exr")).unwrap();
+    let get = |k: &str| meta.iter().find(|(n, _)| n == k).unwrap().1.clone();
+    assert_eq!(get("glint.sample_ranges"), "0..3,3..8");
+    assert_eq!(get("glint.samples_end"), "8");
+    assert_eq!(get("glint.spp"), "8");
+    // Overlaps, gaps, other settings, other scenes, foreign and truncated files.
+    let (ok, text) = merge(&[&a, &single], "x.exr", &[]);
+    assert!(!ok && text.contains("overlap") && text.contains("a.exr"), "{text}");
+    let c = render("c.exr", &["--samples", "5..8"]);
+    let (ok, text) = merge(&[&a, &c], "x.exr", &[]);
+    assert!(!ok && text.contains("gaps: 3..5") && text.contains("--allow-gaps"), "{text}");
+    let (ok, text) = merge(&[&a, &c], "gappy.exr", &["--allow-gaps"]);
+    assert!(ok && text.contains("samples 3..5 are missing"), "{text}");
+    let other_seed = render("seed.exr", &["--samples", "3..8", "--seed", "9"]);
+    let (ok, text) = merge(&[&a, &other_seed], "x.exr", &[]);
+    assert!(!ok && text.contains("differ in `glint.options`"), "{text}");
+    std::fs::write(&scene, GOOD.replace("albedo = 0.5", "albedo = 0.6")).unwrap();
+    let other_scene = render("scene2.exr", &["--samples", "3..8"]);
+    let (ok, text) = merge(&[&a, &other_scene], "x.exr", &[]);
+    assert!(!ok && text.contains("differ in `glint.scene_hash`"), "{text}");
+    let bytes = std::fs::read(&b).unwrap();
+    let truncated = d.join("truncated.exr");
+    std::fs::write(&truncated, &bytes[..bytes.len() / 2]).unwrap();
+    let (ok, text) = merge(&[&a, &truncated], "x.exr", &[]);
+    assert!(!ok && text.contains("truncated.exr"), "{text}");
+    let (ok, text) = merge(&[&a, &scene], "x.exr", &[]);
+    assert!(!ok && text.contains("scene.toml"), "{text}");
+    // The output may not overwrite a part.
+    let (ok, text) = merge(&[&a, &b], "a.exr", &[]);
+    assert!(!ok && text.contains("overwrite the part"), "{text}");
 }
