@@ -85,6 +85,10 @@ enum Command {
         /// Write the image so far every this many seconds (0 = never).
         #[arg(long, default_value_t = 30.0, allow_hyphen_values = true, value_parser = parse_seconds)]
         checkpoint_every: f64,
+        /// Continue the interrupted render whose checkpoint (or partial image) this EXR is:
+        /// same scene, settings and sample range; the result equals the uninterrupted render.
+        #[arg(long, value_name = "CHECKPOINT.exr")]
+        resume: Option<PathBuf>,
     },
     /// Per-stage GPU times per bounce, queue sizes, throughput and memory.
     Profile {
@@ -273,6 +277,51 @@ fn check_output(out: &Path, scene: &Path, bytes: u64) -> Result<(), String> {
         glint::film::check_writable(p)?;
     }
     glint::film::check_free_space(out, bytes)
+}
+
+/// The state `--resume` continues from: the checkpoint's film, checked against this render.
+fn resume_state(path: &Path, opts: &RenderOptions, w: u32, h: u32) -> Result<render::Resume, String> {
+    let part = render::merge::read_part(path)?;
+    let key = opts.sample_key(w, h);
+    if part.get("glint.options") != key {
+        return Err(format!(
+            "{}: the checkpoint was rendered with other settings: {:?}; this render: {key:?}",
+            path.display(),
+            part.get("glint.options")
+        ));
+    }
+    if part.first != opts.first_sample as u64 {
+        return Err(format!(
+            "{}: the checkpoint starts at sample {}, this render at {}",
+            path.display(),
+            part.first,
+            opts.first_sample
+        ));
+    }
+    let passes = (part.end - part.first) as u32;
+    // The interrupted pass covers a prefix of the pixels (waves run in pixel order).
+    let done = part.counts.iter().take_while(|&&c| c as u64 == passes as u64 + 1).count();
+    if let Some(i) = part.counts[done..].iter().position(|&c| c as u64 != passes as u64) {
+        return Err(format!(
+            "{}: pixel {} has {} samples, where a checkpoint of {passes} complete passes has {passes} (or {} in \
+             the pixels before): not a checkpoint glint can continue",
+            path.display(),
+            done + i,
+            part.counts[done + i],
+            passes + 1
+        ));
+    }
+    let n = part.counts.len();
+    let [x, y, z] = &part.sums;
+    Ok(render::Resume {
+        film: (0..n).map(|i| [x[i], y[i], z[i], part.counts[i]]).collect(),
+        stokes: part.stokes_sums.as_ref().map(|s| (0..n).map(|i| [s[0][i], s[1][i], s[2][i], s[3][i]]).collect()),
+        passes,
+        pixels_done: done as u32,
+        scene_hash: u64::from_str_radix(part.get("glint.scene_hash"), 16)
+            .map_err(|_| format!("{}: glint.scene_hash is not a hash", path.display()))?,
+        elapsed: Duration::from_secs_f64(part.get("glint.time_s").parse::<f64>().unwrap_or(0.0).max(0.0)),
+    })
 }
 
 /// `glint merge`: reads the parts, checks and merges them (render::merge), writes the result.
@@ -481,9 +530,14 @@ fn run(cli: Cli) -> Result<(), String> {
             args,
             output,
             checkpoint_every,
+            resume,
         } => {
             let scene = glint::scene::load_with_defines(&args.scene, &args.defines).map_err(|e| e.to_string())?;
-            let opts = options(&scene, &args)?;
+            let mut opts = options(&scene, &args)?;
+            if let Some(path) = &resume {
+                let (w, h) = opts.resolution.unwrap_or((scene.camera.width, scene.camera.height));
+                opts.resume = Some(Arc::new(resume_state(path, &opts, w, h)?));
+            }
             let out = output.unwrap_or_else(|| default_output(&args.scene));
             let (w, h) = opts.resolution.unwrap_or((scene.camera.width, scene.camera.height));
             check_output(&out, &args.scene, output::bytes_needed(w, h, opts.stokes))?;

@@ -26,13 +26,15 @@ pub struct Part {
     /// An interrupted pass added sample `end` to some pixels.
     pub partial: bool,
     pub meta: Vec<(String, String)>,
-    sums: [Vec<f32>; 3],
-    counts: Vec<f32>,
-    stokes_sums: Option<[Vec<f32>; 4]>,
+    /// The film's per-pixel XYZ sums, sample counts and Stokes sums.
+    pub sums: [Vec<f32>; 3],
+    pub counts: Vec<f32>,
+    pub stokes_sums: Option<[Vec<f32>; 4]>,
 }
 
 impl Part {
-    fn get(&self, key: &str) -> &str {
+    /// A metadata value ("" when absent).
+    pub fn get(&self, key: &str) -> &str {
         self.meta.iter().find(|(k, _)| k == key).map_or("", |(_, v)| v.as_str())
     }
 }

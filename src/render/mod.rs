@@ -60,6 +60,8 @@ pub struct RenderOptions {
     /// Most pixels one film buffer holds (default: the device's storage-buffer limit; tests set
     /// it small to render in several bands).
     pub film_band_pixels: Option<u32>,
+    /// Continue an interrupted render from its checkpoint instead of an empty film.
+    pub resume: Option<std::sync::Arc<Resume>>,
     /// Fault injection for the watchdog: from this pass on, each wave waits for an event that is
     /// never set, so the GPU never finishes it (`GLINT_FAULT=hang@PASS` in the CLI).
     pub fault_hang_at_pass: Option<u32>,
@@ -108,8 +110,30 @@ impl RenderOptions {
             rr_start_depth: crate::render::gpu_scene::RR_START_DEPTH,
             film_band_pixels: None,
             fault_hang_at_pass: None,
+            resume: None,
         }
     }
+}
+
+/// An interrupted render to continue (`glint render --resume`): a checkpoint's film and how
+/// far it got. Waves run in pixel order, and a checkpoint is taken between waves, so the
+/// sampled part of the interrupted pass is a prefix of the pixels. The film holds f32 sums, so
+/// continuing it repeats the uninterrupted render's additions exactly: the result is the same
+/// image bit for bit.
+#[derive(Clone, Debug)]
+pub struct Resume {
+    /// Per pixel: the XYZ sums and the sample count (the film texels).
+    pub film: Vec<[f32; 4]>,
+    /// Per pixel: the Stokes sums S0..S3 (when the checkpoint has them).
+    pub stokes: Option<Vec<[f32; 4]>>,
+    /// Complete passes of the checkpoint.
+    pub passes: u32,
+    /// Pixels of the next pass already sampled.
+    pub pixels_done: u32,
+    /// The checkpoint's scene content hash: the scene must still hash the same.
+    pub scene_hash: u64,
+    /// Render time the checkpoint had spent.
+    pub elapsed: Duration,
 }
 
 /// Progress reported after each wave.
@@ -273,6 +297,29 @@ pub fn render(
             "wave buffers for {wave_size} paths of depth {max_depth} (--wave-size, --max-depth): {e}"
         ))
     })?;
+    if let Some(r) = &opts.resume {
+        if r.film.len() != pixels as usize || (opts.stokes && r.stokes.as_ref().is_none_or(|s| s.len() != pixels as usize)) {
+            return Err(GpuError(format!(
+                "the checkpoint holds {} pixels{}, this render {width}x{height}{}",
+                r.film.len(),
+                if r.stokes.is_some() { " with Stokes" } else { "" },
+                if opts.stokes { " with Stokes" } else { "" }
+            )));
+        }
+        if r.scene_hash != gscene.content_hash {
+            return Err(GpuError(format!(
+                "the checkpoint is of another scene (content hash {:016x}, this scene {:016x})",
+                r.scene_hash, gscene.content_hash
+            )));
+        }
+        for b in &films.bands {
+            let range = b.start as usize..(b.start + b.len) as usize;
+            b.film.upload(ctx, 0, bytemuck::cast_slice(&r.film[range.clone()]))?;
+            if let (true, Some(st)) = (opts.stokes, &r.stokes) {
+                b.stokes.upload(ctx, 0, bytemuck::cast_slice(&st[range]))?;
+            }
+        }
+    }
     let mut ks = KernelSet::with_sets(ctx, films.bands.len() as u32)?;
     let kernels = StageKernels::new(&mut ks, opts.bvh, models.specialization, lights.caster_count > 0)?;
     let mut sets = Vec::with_capacity(films.bands.len());
@@ -298,8 +345,16 @@ pub fn render(
     let start = Instant::now();
     let mut last_checkpoint = Instant::now();
     let mut stage_ms: BTreeMap<String, f64> = BTreeMap::new();
-    let mut waves_done = 0u64;
-    let mut passes = 0u32;
+    let (resumed_passes, resumed_pixels, resumed_time) =
+        opts.resume.as_ref().map_or((0, 0, Duration::ZERO), |r| (r.passes, r.pixels_done, r.elapsed));
+    if resumed_passes >= opts.spp {
+        return Err(GpuError(format!(
+            "the checkpoint already holds {resumed_passes} complete passes of the {} asked for",
+            opts.spp
+        )));
+    }
+    let mut waves_done = waves_per_pass * resumed_passes as u64;
+    let mut passes = resumed_passes;
     let mut interrupted = false;
     // Time spent in progressive snapshots, left out of `elapsed`.
     let mut snapshot_time = Duration::ZERO;
@@ -334,9 +389,13 @@ pub fn render(
         wb.memory_by_stage().iter().map(|(_, b)| *b).sum::<u64>() as f64 / MIB,
         gscene.memory() as f64 / MIB
     );
-    'passes: for sample_index in opts.first_sample..end_sample {
+    'passes: for sample_index in opts.first_sample + resumed_passes..end_sample {
         let pass_start = Instant::now();
-        let mut offset = 0u32;
+        let mut offset = if sample_index == opts.first_sample + resumed_passes {
+            resumed_pixels
+        } else {
+            0
+        };
         while offset < pixels {
             let band_index = films.index_of(offset);
             let band = &films.bands[band_index];
@@ -424,7 +483,7 @@ pub fn render(
             }
             if let Some((f, every)) = hooks.checkpoint.as_mut() {
                 if last_checkpoint.elapsed() >= *every {
-                    let partial = snapshot.read(passes, elapsed, &stage_ms, true)?;
+                    let partial = snapshot.read(passes, elapsed + resumed_time, &stage_ms, true)?;
                     f(&partial);
                     last_checkpoint = Instant::now();
                     last_rescue = last_checkpoint;
@@ -437,7 +496,7 @@ pub fn render(
             if hooks.rescue.is_some() && (last_rescue.elapsed() >= RESCUE_EVERY || (first_pass_done && last_good.is_none()))
             {
                 let done = passes + u32::from(offset >= pixels);
-                last_good = Some(snapshot.read(done, elapsed, &stage_ms, true)?);
+                last_good = Some(snapshot.read(done, elapsed + resumed_time, &stage_ms, true)?);
                 last_rescue = Instant::now();
             }
         }
@@ -453,7 +512,7 @@ pub fn render(
         }
     }
     drop(commands);
-    let elapsed = start.elapsed().saturating_sub(snapshot_time);
+    let elapsed = start.elapsed().saturating_sub(snapshot_time) + resumed_time;
     let mut result = snapshot.read(passes, elapsed, &stage_ms, interrupted)?;
     result.pass_seconds = pass_seconds;
     for set in sets {

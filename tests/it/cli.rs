@@ -707,3 +707,81 @@ fn sample_ranges_merge_into_the_single_render() {
     let (ok, text) = merge(&[&a, &b], "a.exr", &[]);
     assert!(!ok && text.contains("overwrite the part"), "{text}");
 }
+
+/// Resume after SIGKILL: a render killed at three moments (checkpoints every 0.1 s) and then
+/// continued with `--resume` from what it left equals the uninterrupted render bit for bit
+/// (the film's f32 sums are stored exactly and the additions continue in the same order). A
+/// checkpoint of other settings is refused.
+#[test]
+fn resume_after_sigkill_equals_the_uninterrupted_render() {
+    let d = temp_dir("resume");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join("cornell.toml");
+    let args = ["--resolution", "32x24", "--spp", "160", "--seed", "3"];
+    let run = |out: &Path, extra: &[&str]| {
+        let o = glint().arg("render").arg(&scene).arg("-o").arg(out).args(args).args(extra).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let whole = d.join("whole.exr");
+    let t = std::time::Instant::now();
+    run(&whole, &[]);
+    let full_time = t.elapsed().as_secs_f64();
+    let bits = |p: &Path| -> Vec<(String, Vec<u32>)> {
+        let (_, _, ch) = glint::film::read_exr_channels(p).unwrap();
+        ch.into_iter().map(|(n, v)| (n, v.iter().map(|x| x.to_bits()).collect())).collect()
+    };
+    let reference = bits(&whole);
+    let mut resumed = 0;
+    for (k, fraction) in [0.3, 0.55, 0.8].into_iter().enumerate() {
+        let out = d.join(format!("killed{k}.exr"));
+        let mut child = glint()
+            .arg("render")
+            .arg(&scene)
+            .arg("-o")
+            .arg(&out)
+            .args(args)
+            .args(["--checkpoint-every", "0.1", "--wave-size", "256"])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_secs_f64(full_time * fraction));
+        child.kill().unwrap();
+        let status = child.wait().unwrap();
+        if status.success() || !out.exists() {
+            // The render ended before the kill, or before its first checkpoint: nothing to resume.
+            println!("kill {k} at {:.2} s: success={} checkpoint={}", full_time * fraction, status.success(), out.exists());
+            continue;
+        }
+        let meta = glint::film::read_exr_metadata(&out).unwrap();
+        let get = |key: &str| meta.iter().find(|(n, _)| n == key).unwrap().1.clone();
+        println!(
+            "kill {k} at {:.2} s after start: checkpoint of {} complete passes after {} s of rendering, interrupted {}",
+            full_time * fraction,
+            get("glint.spp"),
+            get("glint.time_s"),
+            get("glint.interrupted")
+        );
+        if get("glint.interrupted") == "true" {
+            run(&out, &["--resume", out.to_str().unwrap()]);
+            resumed += 1;
+        }
+        assert_eq!(bits(&out).iter().find(|(n, _)| n == "xyz_sum.Y"), reference.iter().find(|(n, _)| n == "xyz_sum.Y"));
+        for ((n, a), (m, b)) in bits(&out).iter().zip(&reference) {
+            assert_eq!(n, m);
+            assert!(a == b, "kill {k}: layer {n} differs from the uninterrupted render");
+        }
+    }
+    assert_eq!(resumed, 3, "every kill left a checkpoint to resume");
+    // Other settings: refused, naming the file.
+    let o = glint()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(d.join("x.exr"))
+        .args(["--resolution", "32x24", "--spp", "160", "--seed", "4", "--resume"])
+        .arg(&whole)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && stderr.contains("whole.exr: the checkpoint was rendered with other settings"), "{stderr}");
+}
