@@ -89,6 +89,10 @@ enum Command {
         /// same scene, settings and sample range; the result equals the uninterrupted render.
         #[arg(long, value_name = "CHECKPOINT.exr")]
         resume: Option<PathBuf>,
+        /// Render from the start even where the output is an interrupted render of the same
+        /// settings (which is otherwise continued).
+        #[arg(long, conflicts_with = "resume")]
+        fresh: bool,
     },
     /// Per-stage GPU times per bounce, queue sizes, throughput and memory.
     Profile {
@@ -324,6 +328,19 @@ fn resume_state(path: &Path, opts: &RenderOptions, w: u32, h: u32) -> Result<ren
     })
 }
 
+/// The state to continue from when `out` already holds an interrupted glint render (a
+/// checkpoint) of these settings and sample range that is not complete; None otherwise (no
+/// file, a finished render, another render's checkpoint: those are overwritten as before).
+fn auto_resume(out: &Path, opts: &RenderOptions, w: u32, h: u32) -> Option<render::Resume> {
+    let meta = glint::film::read_exr_metadata(out).ok()?;
+    let interrupted = meta.iter().any(|(k, v)| k == "glint.interrupted" && v == "true");
+    if !interrupted {
+        return None;
+    }
+    let state = resume_state(out, opts, w, h).ok()?;
+    (state.passes < opts.spp).then_some(state)
+}
+
 /// `glint merge`: reads the parts, checks and merges them (render::merge), writes the result.
 fn merge(parts: &[PathBuf], out: &Path, allow_gaps: bool) -> Result<(), String> {
     if !out.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
@@ -531,15 +548,25 @@ fn run(cli: Cli) -> Result<(), String> {
             output,
             checkpoint_every,
             resume,
+            fresh,
         } => {
             let scene = glint::scene::load_with_defines(&args.scene, &args.defines).map_err(|e| e.to_string())?;
             let mut opts = options(&scene, &args)?;
-            if let Some(path) = &resume {
-                let (w, h) = opts.resolution.unwrap_or((scene.camera.width, scene.camera.height));
-                opts.resume = Some(Arc::new(resume_state(path, &opts, w, h)?));
-            }
             let out = output.unwrap_or_else(|| default_output(&args.scene));
             let (w, h) = opts.resolution.unwrap_or((scene.camera.width, scene.camera.height));
+            if let Some(path) = &resume {
+                opts.resume = Some(Arc::new(resume_state(path, &opts, w, h)?));
+            } else if !fresh {
+                // An interrupted render of the same settings at -o is continued, not overwritten.
+                if let Some(state) = auto_resume(&out, &opts, w, h) {
+                    eprintln!(
+                        "glint: continuing the interrupted render in {} ({} complete passes; --fresh starts over)",
+                        out.display(),
+                        state.passes
+                    );
+                    opts.resume = Some(Arc::new(state));
+                }
+            }
             check_output(&out, &args.scene, output::bytes_needed(w, h, opts.stokes))?;
             let ctx = render_context(&cli.device, &args)?;
             let stop = Arc::new(AtomicBool::new(false));

@@ -58,7 +58,7 @@ pub struct DeviceInfo {
     pub timestamp_period_ns: f32,
 }
 
-/// Validation messages counted by the debug messenger (errors fail tests).
+/// Validation messages (errors and warnings) counted by the debug messenger; any fails a test.
 static VALIDATION_ERRORS: AtomicU64 = AtomicU64::new(0);
 static VALIDATION_LOG: Mutex<Vec<String>> = Mutex::new(Vec::new());
 
@@ -88,14 +88,18 @@ unsafe extern "system" fn debug_callback(
         CStr::from_ptr((*data).p_message).to_string_lossy().into_owned()
     };
     log_validation_message(severity, &msg);
-    if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
-        VALIDATION_ERRORS.fetch_add(1, Ordering::SeqCst);
-        eprintln!("[vulkan validation error] {msg}");
-        if let Ok(mut log) = VALIDATION_LOG.lock() {
-            log.push(msg);
-        }
+    // Errors and warnings both count: the tests fail on any message.
+    let kind = if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
+        "error"
     } else if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING) {
-        eprintln!("[vulkan validation warning] {msg}");
+        "warning"
+    } else {
+        return vk::FALSE;
+    };
+    VALIDATION_ERRORS.fetch_add(1, Ordering::SeqCst);
+    eprintln!("[vulkan validation {kind}] {msg}");
+    if let Ok(mut log) = VALIDATION_LOG.lock() {
+        log.push(format!("{kind}: {msg}"));
     }
     vk::FALSE
 }
@@ -376,7 +380,7 @@ impl Context {
         self.hung.load(Ordering::SeqCst)
     }
 
-    /// Number of validation errors reported so far in this process.
+    /// Number of validation messages (errors and warnings) reported so far in this process.
     pub fn validation_errors() -> u64 {
         VALIDATION_ERRORS.load(Ordering::SeqCst)
     }

@@ -308,7 +308,7 @@ pub fn render(
         }
         if r.scene_hash != gscene.content_hash {
             return Err(GpuError(format!(
-                "the checkpoint is of another scene (content hash {:016x}, this scene {:016x})",
+                "the checkpoint is of another scene (content hash {:016x}, this scene {:016x}); `--fresh` starts over",
                 r.scene_hash, gscene.content_hash
             )));
         }

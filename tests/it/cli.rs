@@ -709,17 +709,19 @@ fn sample_ranges_merge_into_the_single_render() {
 }
 
 /// Resume after SIGKILL: a render killed at three moments (checkpoints every 0.1 s) and then
-/// continued with `--resume` from what it left equals the uninterrupted render bit for bit
-/// (the film's f32 sums are stored exactly and the additions continue in the same order). A
-/// checkpoint of other settings is refused.
+/// continued from what it left (`--resume`, or by rendering to the same output again) equals
+/// the uninterrupted render bit for bit (the film's f32 sums are stored exactly and the
+/// additions continue in the same order). `--fresh` starts over; a checkpoint of other
+/// settings is refused.
 #[test]
 fn resume_after_sigkill_equals_the_uninterrupted_render() {
     let d = temp_dir("resume");
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join("cornell.toml");
     let args = ["--resolution", "32x24", "--spp", "160", "--seed", "3"];
-    let run = |out: &Path, extra: &[&str]| {
+    let run = |out: &Path, extra: &[&str]| -> String {
         let o = glint().arg("render").arg(&scene).arg("-o").arg(out).args(args).args(extra).output().unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).into_owned()
     };
     let whole = d.join("whole.exr");
     let t = std::time::Instant::now();
@@ -762,7 +764,19 @@ fn resume_after_sigkill_equals_the_uninterrupted_render() {
             get("glint.interrupted")
         );
         if get("glint.interrupted") == "true" {
-            run(&out, &["--resume", out.to_str().unwrap()]);
+            if k == 1 {
+                // An interrupted render at -o is continued without being asked to; --fresh
+                // (on a copy) starts over and ends at the same image.
+                let copy = d.join("fresh.exr");
+                std::fs::copy(&out, &copy).unwrap();
+                let log = run(&out, &[]);
+                assert!(log.contains("continuing the interrupted render"), "{log}");
+                let log = run(&copy, &["--fresh"]);
+                assert!(!log.contains("continuing"), "{log}");
+                assert!(bits(&copy) == reference, "--fresh renders the whole image again");
+            } else {
+                run(&out, &["--resume", out.to_str().unwrap()]);
+            }
             resumed += 1;
         }
         assert_eq!(bits(&out).iter().find(|(n, _)| n == "xyz_sum.Y"), reference.iter().find(|(n, _)| n == "xyz_sum.Y"));
