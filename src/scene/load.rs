@@ -1575,7 +1575,9 @@ fn append(mesh: &mut TriangleMesh, g: &Geometry, m: u32) -> Result<(), String> {
         mesh.material.push(m);
     }
     if mesh.indices.len() == before && !g.indices.is_empty() {
-        return Err(if largest == 0.0 {
+        return Err(if largest == 0.0 && g.indices.len() == 1 {
+            "its one triangle has zero area".to_string()
+        } else if largest == 0.0 {
             format!("all {} triangles have zero area", g.indices.len())
         } else {
             format!(
