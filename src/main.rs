@@ -212,7 +212,9 @@ fn parse_sample_range(s: &str) -> Result<(u32, u32), String> {
         .split_once("..")
         .ok_or_else(|| format!("{s:?}: expected START..END, e.g. 0..64"))?;
     let int = |x: &str, what: &str| -> Result<i128, String> {
-        x.trim().parse::<i128>().map_err(|_| format!("{s:?}: {what} is not an integer"))
+        x.trim()
+            .parse::<i128>()
+            .map_err(|_| format!("{s:?}: {what} is not an integer"))
     };
     let (a, b) = (int(a, "START")?, int(b, "END")?);
     if a < 0 || b > u32::MAX as i128 || a >= b {
@@ -304,7 +306,11 @@ fn resume_state(path: &Path, opts: &RenderOptions, w: u32, h: u32) -> Result<ren
     }
     let passes = (part.end - part.first) as u32;
     // The interrupted pass covers a prefix of the pixels (waves run in pixel order).
-    let done = part.counts.iter().take_while(|&&c| c as u64 == passes as u64 + 1).count();
+    let done = part
+        .counts
+        .iter()
+        .take_while(|&&c| c as u64 == passes as u64 + 1)
+        .count();
     if let Some(i) = part.counts[done..].iter().position(|&c| c as u64 != passes as u64) {
         return Err(format!(
             "{}: pixel {} has {} samples, where a checkpoint of {passes} complete passes has {passes} (or {} in \
@@ -319,7 +325,10 @@ fn resume_state(path: &Path, opts: &RenderOptions, w: u32, h: u32) -> Result<ren
     let [x, y, z] = &part.sums;
     Ok(render::Resume {
         film: (0..n).map(|i| [x[i], y[i], z[i], part.counts[i]]).collect(),
-        stokes: part.stokes_sums.as_ref().map(|s| (0..n).map(|i| [s[0][i], s[1][i], s[2][i], s[3][i]]).collect()),
+        stokes: part
+            .stokes_sums
+            .as_ref()
+            .map(|s| (0..n).map(|i| [s[0][i], s[1][i], s[2][i], s[3][i]]).collect()),
         passes,
         pixels_done: done as u32,
         scene_hash: u64::from_str_radix(part.get("glint.scene_hash"), 16)
@@ -346,13 +355,24 @@ fn merge(parts: &[PathBuf], out: &Path, allow_gaps: bool) -> Result<(), String> 
     if !out.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
         return Err(format!("{}: the output must be an .exr path", out.display()));
     }
-    let same = |a: &Path, b: &Path| matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y);
-    if let Some(p) = parts.iter().find(|p| same(p, out) || same(p, &output::preview_path(out))) {
-        return Err(format!("{}: the output would overwrite the part {}", out.display(), p.display()));
+    let same =
+        |a: &Path, b: &Path| matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y);
+    if let Some(p) = parts
+        .iter()
+        .find(|p| same(p, out) || same(p, &output::preview_path(out)))
+    {
+        return Err(format!(
+            "{}: the output would overwrite the part {}",
+            out.display(),
+            p.display()
+        ));
     }
     glint::film::remove_stale_temporaries(out);
     glint::film::check_writable(out)?;
-    let read: Vec<_> = parts.iter().map(|p| render::merge::read_part(p)).collect::<Result<_, _>>()?;
+    let read: Vec<_> = parts
+        .iter()
+        .map(|p| render::merge::read_part(p))
+        .collect::<Result<_, _>>()?;
     let m = render::merge::merge(read, allow_gaps)?;
     let list = |r: &[(u64, u64)]| r.iter().map(|(a, b)| format!("{a}..{b}")).collect::<Vec<_>>().join(",");
     if !m.gaps.is_empty() {

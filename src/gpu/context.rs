@@ -5,8 +5,8 @@ use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 use std::ffi::{c_void, CStr, CString};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::time::Duration;
 use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 /// Errors from the GPU layer, with what was being done.
 #[derive(Debug)]
@@ -366,7 +366,8 @@ impl Context {
     /// Sets the watchdog: a submission that has not finished after `limit` fails with an error
     /// instead of waiting forever (at least 1 ms).
     pub fn set_watchdog(&self, limit: Duration) {
-        self.watchdog_ms.store((limit.as_millis() as u64).max(1), Ordering::SeqCst);
+        self.watchdog_ms
+            .store((limit.as_millis() as u64).max(1), Ordering::SeqCst);
     }
 
     pub fn watchdog(&self) -> Duration {
@@ -432,7 +433,9 @@ impl Context {
     /// that says so.
     pub fn submit_and_wait(&self, cb: vk::CommandBuffer) -> Result<(), GpuError> {
         if self.is_hung() {
-            return Err(GpuError("the GPU is hung or lost: no further work can be submitted".into()));
+            return Err(GpuError(
+                "the GPU is hung or lost: no further work can be submitted".into(),
+            ));
         }
         let fence = unsafe { self.device.create_fence(&vk::FenceCreateInfo::default(), None) }.ctx("create fence")?;
         let cbs = [cb];

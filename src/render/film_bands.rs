@@ -86,14 +86,10 @@ pub struct FilmBands {
 impl FilmBands {
     /// Zeroed film buffers for `pixels` pixels in bands of at most `max_band` pixels (default:
     /// the device limit). `what` names the setting that chose the size, for the error.
-    pub fn new(
-        ctx: &Context,
-        pixels: u32,
-        stokes: bool,
-        max_band: Option<u32>,
-        what: &str,
-    ) -> Result<Self, GpuError> {
-        let max_band = max_band.unwrap_or_else(|| max_band_pixels(ctx)).min(max_band_pixels(ctx));
+    pub fn new(ctx: &Context, pixels: u32, stokes: bool, max_band: Option<u32>, what: &str) -> Result<Self, GpuError> {
+        let max_band = max_band
+            .unwrap_or_else(|| max_band_pixels(ctx))
+            .min(max_band_pixels(ctx));
         let mut bands = Vec::new();
         let total = pixels as u64 * TEXEL_BYTES * if stokes { 2 } else { 1 };
         for (start, len) in band_ranges(pixels, max_band) {

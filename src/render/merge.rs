@@ -67,19 +67,30 @@ pub fn read_part(path: &Path) -> Result<Part, String> {
     get("glint.options")?;
     let (width, height, mut channels) = read_exr_channels(path)?;
     let mut take = |name: &str| -> Result<Vec<f32>, String> {
-        let i = channels
-            .iter()
-            .position(|(n, _)| n == name)
-            .ok_or_else(|| format!("{}: no `{name}` channel: not a glint render that can be merged", path.display()))?;
+        let i = channels.iter().position(|(n, _)| n == name).ok_or_else(|| {
+            format!(
+                "{}: no `{name}` channel: not a glint render that can be merged",
+                path.display()
+            )
+        })?;
         Ok(channels.swap_remove(i).1)
     };
     let sums = [take("xyz_sum.X")?, take("xyz_sum.Y")?, take("xyz_sum.Z")?];
     let counts = take("samples.count")?;
     let stokes_sums = match take("stokes_sum.S0") {
-        Ok(s0) => Some([s0, take("stokes_sum.S1")?, take("stokes_sum.S2")?, take("stokes_sum.S3")?]),
+        Ok(s0) => Some([
+            s0,
+            take("stokes_sum.S1")?,
+            take("stokes_sum.S2")?,
+            take("stokes_sum.S3")?,
+        ]),
         Err(_) => None,
     };
-    if let Some((i, n)) = counts.iter().enumerate().find(|(_, n)| !(n.is_finite() && **n >= 0.0 && n.fract() == 0.0)) {
+    if let Some((i, n)) = counts
+        .iter()
+        .enumerate()
+        .find(|(_, n)| !(n.is_finite() && **n >= 0.0 && n.fract() == 0.0))
+    {
         return Err(format!("{}: pixel {i} has sample count {n}", path.display()));
     }
     Ok(Part {
@@ -186,8 +197,14 @@ pub fn merge(mut parts: Vec<Part>, allow_gaps: bool) -> Result<Merged, String> {
         }
     }
     let mean = |s: f64, n: f64| if n > 0.0 { (s / n) as f32 } else { 0.0 };
-    let elapsed: f64 = parts.iter().map(|p| p.get("glint.time_s").parse::<f64>().unwrap_or(0.0)).sum();
-    let dropped: u64 = parts.iter().map(|p| p.get("glint.dropped_samples").parse::<u64>().unwrap_or(0)).sum();
+    let elapsed: f64 = parts
+        .iter()
+        .map(|p| p.get("glint.time_s").parse::<f64>().unwrap_or(0.0))
+        .sum();
+    let dropped: u64 = parts
+        .iter()
+        .map(|p| p.get("glint.dropped_samples").parse::<u64>().unwrap_or(0))
+        .sum();
     let passes: u64 = parts.iter().map(|p| p.end - p.first).sum();
     let result = RenderResult {
         width: first.width as u32,
@@ -195,7 +212,13 @@ pub fn merge(mut parts: Vec<Part>, allow_gaps: bool) -> Result<Merged, String> {
         xyz: sums.iter().zip(&counts).map(|(s, &k)| s.map(|v| mean(v, k))).collect(),
         xyz_sum: sums.iter().map(|s| s.map(|v| v as f32)).collect(),
         samples: counts.iter().map(|&k| k as u32).collect(),
-        stokes: stokes.then(|| stokes_sums.iter().zip(&counts).map(|(s, &k)| s.map(|v| mean(v, k))).collect()),
+        stokes: stokes.then(|| {
+            stokes_sums
+                .iter()
+                .zip(&counts)
+                .map(|(s, &k)| s.map(|v| mean(v, k)))
+                .collect()
+        }),
         stokes_sum: stokes.then(|| stokes_sums.iter().map(|s| s.map(|v| v as f32)).collect()),
         first_sample: first.first as u32,
         scene_hash: u64::from_str_radix(first.get("glint.scene_hash"), 16).unwrap_or(0),

@@ -81,7 +81,8 @@ impl RenderOptions {
             self.seed,
             self.rr_start_depth,
             self.manifold_nee,
-            self.polarizer.map_or("none".to_string(), |a| format!("{:08x}", a.to_bits())),
+            self.polarizer
+                .map_or("none".to_string(), |a| format!("{:08x}", a.to_bits())),
             self.stokes,
             self.track_all_coherence,
             self.whole_path_solve
@@ -298,7 +299,9 @@ pub fn render(
         ))
     })?;
     if let Some(r) = &opts.resume {
-        if r.film.len() != pixels as usize || (opts.stokes && r.stokes.as_ref().is_none_or(|s| s.len() != pixels as usize)) {
+        if r.film.len() != pixels as usize
+            || (opts.stokes && r.stokes.as_ref().is_none_or(|s| s.len() != pixels as usize))
+        {
             return Err(GpuError(format!(
                 "the checkpoint holds {} pixels{}, this render {width}x{height}{}",
                 r.film.len(),
@@ -338,15 +341,20 @@ pub fn render(
 
     let waves_per_pass: u64 = films.bands.iter().map(|b| b.len.div_ceil(wave_size) as u64).sum();
     let waves_total = waves_per_pass * opts.spp as u64;
-    let end_sample = opts
-        .first_sample
-        .checked_add(opts.spp)
-        .ok_or_else(|| GpuError(format!("samples {}..{} pass 2^32", opts.first_sample, opts.first_sample as u64 + opts.spp as u64)))?;
+    let end_sample = opts.first_sample.checked_add(opts.spp).ok_or_else(|| {
+        GpuError(format!(
+            "samples {}..{} pass 2^32",
+            opts.first_sample,
+            opts.first_sample as u64 + opts.spp as u64
+        ))
+    })?;
     let start = Instant::now();
     let mut last_checkpoint = Instant::now();
     let mut stage_ms: BTreeMap<String, f64> = BTreeMap::new();
-    let (resumed_passes, resumed_pixels, resumed_time) =
-        opts.resume.as_ref().map_or((0, 0, Duration::ZERO), |r| (r.passes, r.pixels_done, r.elapsed));
+    let (resumed_passes, resumed_pixels, resumed_time) = opts
+        .resume
+        .as_ref()
+        .map_or((0, 0, Duration::ZERO), |r| (r.passes, r.pixels_done, r.elapsed));
     if resumed_passes >= opts.spp {
         return Err(GpuError(format!(
             "the checkpoint already holds {resumed_passes} complete passes of the {} asked for",
@@ -493,7 +501,8 @@ pub fn render(
                 }
             }
             let first_pass_done = offset >= pixels && passes == 0;
-            if hooks.rescue.is_some() && (last_rescue.elapsed() >= RESCUE_EVERY || (first_pass_done && last_good.is_none()))
+            if hooks.rescue.is_some()
+                && (last_rescue.elapsed() >= RESCUE_EVERY || (first_pass_done && last_good.is_none()))
             {
                 let done = passes + u32::from(offset >= pixels);
                 last_good = Some(snapshot.read(done, elapsed + resumed_time, &stage_ms, true)?);

@@ -33,7 +33,10 @@ pub fn metadata(r: &RenderResult, scene: &Path) -> Vec<(String, String)> {
         // interrupted pass added samples past it (per pixel: samples.count), the scene's
         // content hash and the settings every sample depends on.
         ("glint.samples_first".into(), r.first_sample.to_string()),
-        ("glint.samples_end".into(), (r.first_sample as u64 + r.passes as u64).to_string()),
+        (
+            "glint.samples_end".into(),
+            (r.first_sample as u64 + r.passes as u64).to_string(),
+        ),
         (
             "glint.sample_ranges".into(),
             format!("{}..{}", r.first_sample, r.first_sample as u64 + r.passes as u64),

@@ -699,13 +699,21 @@ fn relative_obj_resolves_against_scene_folder() {
 fn overflowing_light_strengths_are_errors() {
     let too_big = "must be at most 1e20, got 1e38";
     let rest = REST.replace("albedo = 0.5", "albedo = 0.5\nemission = { scale = 1e38 }");
-    assert_err(&scene_text(CAMERA, &rest), "t.toml:11:22: material[0].emission.scale:", too_big);
+    assert_err(
+        &scene_text(CAMERA, &rest),
+        "t.toml:11:22: material[0].emission.scale:",
+        too_big,
+    );
     let rest = REST.replace("radiance = 1.0", "radiance = 1e38");
     assert_err(&scene_text(CAMERA, &rest), "t.toml:19:12: light[0].radiance:", too_big);
     let light = |l: &str| scene_text(CAMERA, &REST.replace("type = \"environment\"\nradiance = 1.0", l));
     let distant = "type = \"distant\"\ndirection = [0, -1, 0]\nirradiance = 1e38";
     assert_err(&light(distant), "t.toml:20:14: light[0].irradiance:", too_big);
-    assert_err(&light("type = \"sky\"\ndirection = [0, -1, 0]\nscale = 1e38"), "t.toml:20:9: light[0].scale:", too_big);
+    assert_err(
+        &light("type = \"sky\"\ndirection = [0, -1, 0]\nscale = 1e38"),
+        "t.toml:20:9: light[0].scale:",
+        too_big,
+    );
     // The limit itself is accepted.
     ok(&scene_text(CAMERA, &REST.replace("radiance = 1.0", "radiance = 1e20")));
 }
@@ -714,22 +722,37 @@ fn overflowing_light_strengths_are_errors() {
 /// areas are taken in f64, so spheres from 1e-12 m to 1e11 m all keep their 5120 triangles.
 #[test]
 fn extreme_sizes_are_errors_or_kept() {
-    let sphere = |r: &str, extra: &str| {
-        scene_text(CAMERA, &REST.replace("radius = 1.0", &format!("radius = {r}{extra}")))
-    };
+    let sphere =
+        |r: &str, extra: &str| scene_text(CAMERA, &REST.replace("radius = 1.0", &format!("radius = {r}{extra}")));
     for r in ["1e11", "1e-12", "1e-9", "1e9"] {
         assert_eq!(ok(&sphere(r, "")).mesh.indices.len(), 5120, "radius {r}");
     }
     assert_err(&sphere("1e17", ""), "t.toml:14:", "shape[0].radius: a vertex lies at");
     assert_err(&sphere("1e30", ""), "t.toml:14:", "keeps the scene within 1e12 m");
-    assert_err(&sphere("1e-15", ""), "t.toml:14:", "shape[0].radius: all 5120 triangles are smaller than 1e-30 m²");
+    assert_err(
+        &sphere("1e-15", ""),
+        "t.toml:14:",
+        "shape[0].radius: all 5120 triangles are smaller than 1e-30 m²",
+    );
     assert_err(&sphere("1e-30", ""), "t.toml:14:", "smaller than 1e-30 m²");
     let t = |tf: &str| sphere("1.0", &format!("\ntransform = {{ {tf} }}"));
     assert_err(&t("scale = 1e30"), "t.toml:15:", "shape[0].transform: a vertex lies at");
-    assert_err(&t("scale = 1e-30"), "t.toml:15:", "shape[0].transform: all 5120 triangles are smaller");
-    assert_err(&t("translate = [0, 0, 1e38]"), "t.toml:15:", "shape[0].transform: a vertex lies at");
+    assert_err(
+        &t("scale = 1e-30"),
+        "t.toml:15:",
+        "shape[0].transform: all 5120 triangles are smaller",
+    );
+    assert_err(
+        &t("translate = [0, 0, 1e38]"),
+        "t.toml:15:",
+        "shape[0].transform: a vertex lies at",
+    );
     // A unit sphere 1e9 m out on every axis: f32 spacing there (64 m) collapses every triangle.
-    assert_err(&t("translate = [1e9, 1e9, 1e9]"), "t.toml:15:", "all 5120 triangles have zero area");
+    assert_err(
+        &t("translate = [1e9, 1e9, 1e9]"),
+        "t.toml:15:",
+        "all 5120 triangles have zero area",
+    );
     let far = CAMERA
         .replace("position = [0.0, 1.0, 3.0]", "position = [1e15, 1.0, 3.0]")
         .replace("look_at = [0.0, 1.0, 0.0]", "look_at = [1e15, 1.0, 0.0]");
@@ -750,7 +773,11 @@ fn obj_outside_f32_range_or_without_area_is_an_error() {
     let e = load_err("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 5 5 5\nf 1 2 3\nf 1 1 4\n");
     assert!(e.contains("shape[0].file: all 2 triangles have zero area"), "{e}");
     // One real triangle among degenerate ones is kept, alone.
-    std::fs::write(dir.join("m.obj"), "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n").unwrap();
+    std::fs::write(
+        dir.join("m.obj"),
+        "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n",
+    )
+    .unwrap();
     assert_eq!(load(&scene_path).unwrap().mesh.indices.len(), 1);
 }
 

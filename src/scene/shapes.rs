@@ -16,10 +16,7 @@ pub struct Geometry {
 impl Geometry {
     /// Total surface area.
     pub fn area(&self) -> f64 {
-        self.indices
-            .iter()
-            .map(|t| triangle_area(&self.positions, t))
-            .sum()
+        self.indices.iter().map(|t| triangle_area(&self.positions, t)).sum()
     }
 
     /// Reverse the winding and negate the normals (outside ↔ inside).

@@ -31,62 +31,101 @@ struct Case {
 
 /// Every material kind (and the variants whose code differs), as a TOML material body.
 const MATERIALS: &[(&str, &str)] = &[
-    ("lambertian", r#"type = "lambertian"
-albedo = 0.9"#),
-    ("dielectric", r#"type = "dielectric"
-ior = 1.5"#),
-    ("conductor", r#"type = "conductor"
-ior = "au""#),
-    ("rough_conductor", r#"type = "rough_conductor"
+    (
+        "lambertian",
+        r#"type = "lambertian"
+albedo = 0.9"#,
+    ),
+    (
+        "dielectric",
+        r#"type = "dielectric"
+ior = 1.5"#,
+    ),
+    (
+        "conductor",
+        r#"type = "conductor"
+ior = "au""#,
+    ),
+    (
+        "rough_conductor",
+        r#"type = "rough_conductor"
 ior = "al"
 sigma_h = 0.04
-psd = { type = "abc", b = 4.0, c = 3.0 }"#),
-    ("rough_dielectric", r#"type = "rough_dielectric"
+psd = { type = "abc", b = 4.0, c = 3.0 }"#,
+    ),
+    (
+        "rough_dielectric",
+        r#"type = "rough_dielectric"
 ior = 1.5
 sigma_h = 0.05
-psd = { type = "gaussian", correlation_length = 1.5 }"#),
-    ("thin_film", r#"type = "thin_film"
-layers = [{ thickness = 300.0, ior = 1.33 }]"#),
-    ("multilayer", r#"type = "thin_film"
+psd = { type = "gaussian", correlation_length = 1.5 }"#,
+    ),
+    (
+        "thin_film",
+        r#"type = "thin_film"
+layers = [{ thickness = 300.0, ior = 1.33 }]"#,
+    ),
+    (
+        "multilayer",
+        r#"type = "thin_film"
 layers = [{ thickness = 100.0, ior = 2.3 }, { thickness = 150.0, ior = 1.38 }, { thickness = 100.0, ior = 2.3 }]
-substrate = "bk7""#),
-    ("coated_rough", r#"type = "coated_rough"
+substrate = "bk7""#,
+    ),
+    (
+        "coated_rough",
+        r#"type = "coated_rough"
 ior = "cu"
 layers = [{ thickness = 80.0, ior = "cu2o" }]
 sigma_h = 0.02
-psd = { type = "abc", b = 5.0, c = 3.0 }"#),
-    ("grating", r#"type = "grating"
+psd = { type = "abc", b = 5.0, c = 3.0 }"#,
+    ),
+    (
+        "grating",
+        r#"type = "grating"
 ior = "al"
 profile = "sinusoidal"
 period = 1.6
 height = 0.1
-direction = [1, 0, 0]"#),
-    ("coated_grating", r#"type = "grating"
+direction = [1, 0, 0]"#,
+    ),
+    (
+        "coated_grating",
+        r#"type = "grating"
 ior = "al"
 profile = "sinusoidal"
 period = 1.6
 height = 0.1
 direction = [1, 0, 0]
-coating_ior = 1.58"#),
-    ("transmission_grating", r#"type = "grating"
+coating_ior = 1.58"#,
+    ),
+    (
+        "transmission_grating",
+        r#"type = "grating"
 ior = 1.5
 profile = "sinusoidal"
 period = 1.6
 height = 0.1
 direction = [1, 0, 0]
-transmissive = true"#),
-    ("crossed_grating", r#"type = "grating"
+transmissive = true"#,
+    ),
+    (
+        "crossed_grating",
+        r#"type = "grating"
 ior = "al"
 profile = "sinusoidal"
 period = 1.6
 height = 0.1
 direction = [1, 0, 0]
-crossed = { period = 1.2, height = 0.1, profile = "sinusoidal" }"#),
-    ("birefringent", r#"type = "birefringent"
+crossed = { period = 1.2, height = 0.1, profile = "sinusoidal" }"#,
+    ),
+    (
+        "birefringent",
+        r#"type = "birefringent"
 ior = 1.5
 thickness = 500.0
 delta_n = 2e-3
-direction = [1, 0, 0]"#),
+direction = [1, 0, 0]"#,
+    ),
 ];
 
 /// The unit D65 environment (Y = 1) and a camera; `body` adds materials, shapes and lights.
@@ -128,9 +167,8 @@ fn cases() -> Vec<Case> {
         });
     }
     let centre_camera = "position = [0, 0, 3]\nlook_at = [0, 0, 0]\nfov = 40";
-    let sphere_of = |m: &str, r: f64| {
-        format!("[[shape]]\ntype = \"sphere\"\nradius = {r}\nsubdivisions = 3\nmaterial = \"{m}\"\n")
-    };
+    let sphere_of =
+        |m: &str, r: f64| format!("[[shape]]\ntype = \"sphere\"\nradius = {r}\nsubdivisions = 3\nmaterial = \"{m}\"\n");
     // TIR: a camera inside a glass block looks up at its top face at exactly the critical
     // angle asin(1/1.5) = 41.810°.
     let critical = (1.0f64 / 1.5).asin();
@@ -154,7 +192,10 @@ fn cases() -> Vec<Case> {
                 centre_camera,
                 &format!(
                     "{}{}",
-                    material("f", &format!("type = \"thin_film\"\nlayers = [{{ thickness = {thickness}, ior = 1.33 }}]")),
+                    material(
+                        "f",
+                        &format!("type = \"thin_film\"\nlayers = [{{ thickness = {thickness}, ior = 1.33 }}]")
+                    ),
                     sphere_of("f", 1.0)
                 ),
                 "",
@@ -195,8 +236,14 @@ fn cases() -> Vec<Case> {
         material("coat", MATERIALS[7].1),
     );
     for (name, coherence) in [
-        ("coherence: Ω_max and area → 0", "[coherence]\nmax_solid_angle = 1e-30\nsource_area = 1e-30\nc_src = 1e-30\n"),
-        ("coherence: Ω_max = 4π", "[coherence]\nmax_solid_angle = 12.566\nsource_area = 1e30\nc_src = 1e30\n"),
+        (
+            "coherence: Ω_max and area → 0",
+            "[coherence]\nmax_solid_angle = 1e-30\nsource_area = 1e-30\nc_src = 1e-30\n",
+        ),
+        (
+            "coherence: Ω_max = 4π",
+            "[coherence]\nmax_solid_angle = 12.566\nsource_area = 1e30\nc_src = 1e30\n",
+        ),
     ] {
         out.push(Case {
             name: name.into(),
@@ -212,7 +259,10 @@ fn cases() -> Vec<Case> {
             &format!(
                 "{}{}[[shape]]\ntype = \"box\"\nsize = [1.0, 1.0, 1.0]\nmaterial = \"glass\"\n{}",
                 material("glass", "type = \"dielectric\"\nior = 1.5"),
-                material("lamp", "type = \"lambertian\"\nalbedo = 0.5\nemission = { scale = 5.0 }"),
+                material(
+                    "lamp",
+                    "type = \"lambertian\"\nalbedo = 0.5\nemission = { scale = 5.0 }"
+                ),
                 sphere_of("lamp", 0.1)
             ),
             "",
@@ -220,7 +270,11 @@ fn cases() -> Vec<Case> {
         furnace: false,
     });
     // The camera inside a glass sphere, a mirror sphere and a Lambertian sphere.
-    for (name, body) in [("glass", MATERIALS[1].1), ("mirror", MATERIALS[2].1), ("lambertian", MATERIALS[0].1)] {
+    for (name, body) in [
+        ("glass", MATERIALS[1].1),
+        ("mirror", MATERIALS[2].1),
+        ("lambertian", MATERIALS[0].1),
+    ] {
         out.push(Case {
             name: format!("camera inside a {name} sphere"),
             scene: scene(
@@ -329,7 +383,9 @@ fn check(r: &RenderResult, furnace: bool) -> Option<String> {
         // only widens): over all furnace renders a false failure has probability < 1e-4.
         let bound = 1.0 + 5.0 * (var / n).sqrt() + 1e-3;
         if mean > bound {
-            return Some(format!("furnace image mean Y = {mean:.4} exceeds {bound:.4}: energy is created"));
+            return Some(format!(
+                "furnace image mean Y = {mean:.4} exceeds {bound:.4}: energy is created"
+            ));
         }
     }
     None
@@ -364,9 +420,23 @@ fn adversarial_scenes_render_finite_and_physical_in_every_mode() {
                 failures.push(format!("{} ({mode:?}): {why}", case.name));
             }
         }
-        println!("{}: mean Y per mode {} ({:.1} s)", case.name, means.join(" "), t0.elapsed().as_secs_f64());
+        println!(
+            "{}: mean Y per mode {} ({:.1} s)",
+            case.name,
+            means.join(" "),
+            t0.elapsed().as_secs_f64()
+        );
     }
-    println!("adversarial suite: {} cases × {} modes = {renders} renders", cases.len(), MODES.len());
-    assert!(failures.is_empty(), "{} of {renders} renders failed:\n{}", failures.len(), failures.join("\n"));
+    println!(
+        "adversarial suite: {} cases × {} modes = {renders} renders",
+        cases.len(),
+        MODES.len()
+    );
+    assert!(
+        failures.is_empty(),
+        "{} of {renders} renders failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
     common::assert_no_validation_errors();
 }

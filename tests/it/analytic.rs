@@ -102,7 +102,12 @@ fn same_seed_gives_bit_identical_images() {
     assert_eq!(whole.samples, banded.samples);
     assert!(banded.samples.iter().all(|&n| n == 2));
     let stokes_bits = |r: &glint::render::RenderResult| {
-        r.stokes.as_ref().unwrap().iter().flat_map(|p| p.map(f32::to_bits)).collect::<Vec<u32>>()
+        r.stokes
+            .as_ref()
+            .unwrap()
+            .iter()
+            .flat_map(|p| p.map(f32::to_bits))
+            .collect::<Vec<u32>>()
     };
     assert_eq!(stokes_bits(&whole), stokes_bits(&banded));
     o.stokes = false;
@@ -149,6 +154,9 @@ fn dci_4k_film_renders_in_bands() {
     let half = r.xyz.len() / 2;
     let mean = |px: &[[f32; 3]]| px.iter().map(|p| p[1] as f64).sum::<f64>() / px.len() as f64;
     let (top, bottom) = (mean(&r.xyz[..half]), mean(&r.xyz[half..]));
-    assert!((top / bottom - 1.0).abs() < 0.01, "top half Y {top}, bottom half {bottom}");
+    assert!(
+        (top / bottom - 1.0).abs() < 0.01,
+        "top half Y {top}, bottom half {bottom}"
+    );
     common::assert_no_validation_errors();
 }

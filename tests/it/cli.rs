@@ -326,7 +326,10 @@ fn watchdog_ends_a_hung_render_and_keeps_the_image() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{stderr}");
-    assert!(!stderr.contains("panicked") && !stderr.contains("validation"), "{stderr}");
+    assert!(
+        !stderr.contains("panicked") && !stderr.contains("validation"),
+        "{stderr}"
+    );
     assert!(
         stderr.contains("watchdog: the GPU made no progress on one submission for 2 s")
             && stderr.contains("in pass 3 of 8")
@@ -381,7 +384,10 @@ fn oversized_mesh_is_refused_before_the_bvh_build() {
     let (ok, stderr, _) = render_text("huge-cylinder", &text);
     assert!(!ok, "{stderr}");
     if stderr.contains("llvmpipe") {
-        assert!(stderr.contains("its 4048372 triangles need at least 185.3 MiB in bvh_triangles"), "{stderr}");
+        assert!(
+            stderr.contains("its 4048372 triangles need at least 185.3 MiB in bvh_triangles"),
+            "{stderr}"
+        );
     }
     assert!(t.elapsed().as_secs_f64() < 60.0, "no hang");
 }
@@ -392,7 +398,11 @@ fn oversized_mesh_is_refused_before_the_bvh_build() {
 /// file and no temporary behind. Skipped, saying so, where user namespaces are not allowed.
 #[test]
 fn full_disk_is_a_clear_error_and_leaves_no_truncated_file() {
-    if !Command::new("unshare").args(["-rm", "true"]).status().is_ok_and(|s| s.success()) {
+    if !Command::new("unshare")
+        .args(["-rm", "true"])
+        .status()
+        .is_ok_and(|s| s.success())
+    {
         eprintln!("SKIPPED full_disk test: `unshare -rm` is not allowed here");
         return;
     }
@@ -413,15 +423,28 @@ fn full_disk_is_a_clear_error_and_leaves_no_truncated_file() {
                  wait $!; echo rc=$?; rm {m}/filler; ls -A {m}; cp {m}/out.exr {d}/left.exr 2>/dev/null)"
             ),
         };
-        let out = Command::new("unshare").args(["-rm", "sh", "-c", &script]).output().unwrap();
-        let all = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+        let out = Command::new("unshare")
+            .args(["-rm", "sh", "-c", &script])
+            .output()
+            .unwrap();
+        let all = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
         assert!(!all.contains("panicked"), "{all}");
         all
     };
     let before = run("64k", None);
     assert!(before.contains("rc=1"), "{before}");
-    assert!(before.contains("out.exr: the output needs up to 0.7 MiB, but its file system has"), "{before}");
-    assert!(!before.contains("glint: rendering"), "refused before the render: {before}");
+    assert!(
+        before.contains("out.exr: the output needs up to 0.7 MiB, but its file system has"),
+        "{before}"
+    );
+    assert!(
+        !before.contains("glint: rendering"),
+        "refused before the render: {before}"
+    );
     assert!(!before.contains("out.exr\n") && !before.contains(".tmp-"), "{before}");
     let during = run("4m", Some(1.5));
     assert!(during.contains("rc=1"), "{during}");
@@ -649,7 +672,11 @@ fn sample_ranges_merge_into_the_single_render() {
             .args(extra)
             .output()
             .unwrap();
-        let text = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
         assert!(!text.contains("panicked"), "{text}");
         (o.status.success(), text)
     };
@@ -663,11 +690,22 @@ fn sample_ranges_merge_into_the_single_render() {
     let s0 = &s.iter().find(|(n, _)| n == "stokes.S0").unwrap().1;
     let (mut worst, mut identical, mut values) = (0f32, 0usize, 0usize);
     for (name, sv) in &s {
-        let mv = &m.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("{name} missing")).1;
+        let mv = &m
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or_else(|| panic!("{name} missing"))
+            .1;
         for (i, (x, y)) in sv.iter().zip(mv).enumerate() {
             // Stokes components are measured against S0 (S1..S3 may cancel to ~0).
-            let scale = if name.contains("stokes") { s0[i].abs().max(x.abs()) } else { x.abs() };
-            assert!((x - y).abs() <= 4e-6 * scale + 1e-9, "{name}[{i}]: single {x}, merged {y}");
+            let scale = if name.contains("stokes") {
+                s0[i].abs().max(x.abs())
+            } else {
+                x.abs()
+            };
+            assert!(
+                (x - y).abs() <= 4e-6 * scale + 1e-9,
+                "{name}[{i}]: single {x}, merged {y}"
+            );
             if scale > 0.0 {
                 worst = worst.max((x - y).abs() / scale);
             }
@@ -686,7 +724,10 @@ fn sample_ranges_merge_into_the_single_render() {
     assert!(!ok && text.contains("overlap") && text.contains("a.exr"), "{text}");
     let c = render("c.exr", &["--samples", "5..8"]);
     let (ok, text) = merge(&[&a, &c], "x.exr", &[]);
-    assert!(!ok && text.contains("gaps: 3..5") && text.contains("--allow-gaps"), "{text}");
+    assert!(
+        !ok && text.contains("gaps: 3..5") && text.contains("--allow-gaps"),
+        "{text}"
+    );
     let (ok, text) = merge(&[&a, &c], "gappy.exr", &["--allow-gaps"]);
     assert!(ok && text.contains("samples 3..5 are missing"), "{text}");
     let other_seed = render("seed.exr", &["--samples", "3..8", "--seed", "9"]);
@@ -716,10 +757,20 @@ fn sample_ranges_merge_into_the_single_render() {
 #[test]
 fn resume_after_sigkill_equals_the_uninterrupted_render() {
     let d = temp_dir("resume");
-    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join("cornell.toml");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join("cornell.toml");
     let args = ["--resolution", "32x24", "--spp", "160", "--seed", "3"];
     let run = |out: &Path, extra: &[&str]| -> String {
-        let o = glint().arg("render").arg(&scene).arg("-o").arg(out).args(args).args(extra).output().unwrap();
+        let o = glint()
+            .arg("render")
+            .arg(&scene)
+            .arg("-o")
+            .arg(out)
+            .args(args)
+            .args(extra)
+            .output()
+            .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         String::from_utf8_lossy(&o.stderr).into_owned()
     };
@@ -729,7 +780,9 @@ fn resume_after_sigkill_equals_the_uninterrupted_render() {
     let full_time = t.elapsed().as_secs_f64();
     let bits = |p: &Path| -> Vec<(String, Vec<u32>)> {
         let (_, _, ch) = glint::film::read_exr_channels(p).unwrap();
-        ch.into_iter().map(|(n, v)| (n, v.iter().map(|x| x.to_bits()).collect())).collect()
+        ch.into_iter()
+            .map(|(n, v)| (n, v.iter().map(|x| x.to_bits()).collect()))
+            .collect()
     };
     let reference = bits(&whole);
     let mut resumed = 0;
@@ -751,7 +804,12 @@ fn resume_after_sigkill_equals_the_uninterrupted_render() {
         let status = child.wait().unwrap();
         if status.success() || !out.exists() {
             // The render ended before the kill, or before its first checkpoint: nothing to resume.
-            println!("kill {k} at {:.2} s: success={} checkpoint={}", full_time * fraction, status.success(), out.exists());
+            println!(
+                "kill {k} at {:.2} s: success={} checkpoint={}",
+                full_time * fraction,
+                status.success(),
+                out.exists()
+            );
             continue;
         }
         let meta = glint::film::read_exr_metadata(&out).unwrap();
@@ -779,7 +837,10 @@ fn resume_after_sigkill_equals_the_uninterrupted_render() {
             }
             resumed += 1;
         }
-        assert_eq!(bits(&out).iter().find(|(n, _)| n == "xyz_sum.Y"), reference.iter().find(|(n, _)| n == "xyz_sum.Y"));
+        assert_eq!(
+            bits(&out).iter().find(|(n, _)| n == "xyz_sum.Y"),
+            reference.iter().find(|(n, _)| n == "xyz_sum.Y")
+        );
         for ((n, a), (m, b)) in bits(&out).iter().zip(&reference) {
             assert_eq!(n, m);
             assert!(a == b, "kill {k}: layer {n} differs from the uninterrupted render");
@@ -797,5 +858,8 @@ fn resume_after_sigkill_equals_the_uninterrupted_render() {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && stderr.contains("whole.exr: the checkpoint was rendered with other settings"), "{stderr}");
+    assert!(
+        !o.status.success() && stderr.contains("whole.exr: the checkpoint was rendered with other settings"),
+        "{stderr}"
+    );
 }
