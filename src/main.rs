@@ -270,19 +270,20 @@ fn check_output(out: &Path, scene: &Path, bytes: u64) -> Result<(), String> {
             output::preview_path(out).display()
         ));
     }
-    let same = |a: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(scene)) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
-    };
     let preview = output::preview_path(out);
     for p in [out, preview.as_path()] {
-        if same(p) {
+        if same_file(p, scene) {
             return Err(format!("{}: the output would overwrite the scene file", p.display()));
         }
         glint::film::remove_stale_temporaries(p);
         glint::film::check_writable(p)?;
     }
     glint::film::check_free_space(out, bytes)
+}
+
+/// Whether `a` and `b` name the same existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
 }
 
 /// The state `--resume` continues from: the checkpoint's film, checked against this render.
@@ -355,11 +356,9 @@ fn merge(parts: &[PathBuf], out: &Path, allow_gaps: bool) -> Result<(), String> 
     if !out.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
         return Err(format!("{}: the output must be an .exr path", out.display()));
     }
-    let same =
-        |a: &Path, b: &Path| matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y);
     if let Some(p) = parts
         .iter()
-        .find(|p| same(p, out) || same(p, &output::preview_path(out)))
+        .find(|p| same_file(p, out) || same_file(p, &output::preview_path(out)))
     {
         return Err(format!(
             "{}: the output would overwrite the part {}",
