@@ -17,7 +17,8 @@ use std::time::Duration;
     about = "Wave-optical spectral path tracer on Vulkan compute"
 )]
 struct Cli {
-    /// Vulkan device: index from `glint info --devices`, or part of its name.
+    /// Vulkan device: index or UUID from `glint info --devices` (nvidia-smi's `GPU-…` UUIDs
+    /// too), or part of its name.
     #[arg(long, global = true)]
     device: Option<String>,
     #[command(subcommand)]
@@ -532,12 +533,13 @@ fn run(cli: Cli) -> Result<(), String> {
                 let list = glint::gpu::list_devices().map_err(|e| e.to_string())?;
                 for d in list {
                     println!(
-                        "{}: {} ({}, Vulkan {}, {:.1} GiB heap)",
+                        "{}: {} ({}, Vulkan {}, {:.1} GiB heap, uuid {})",
                         d.index,
                         d.name,
                         d.kind,
                         d.api_version,
-                        d.heap_bytes as f64 / (1u64 << 30) as f64
+                        d.heap_bytes as f64 / (1u64 << 30) as f64,
+                        d.uuid
                     );
                 }
             }

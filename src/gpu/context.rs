@@ -53,6 +53,9 @@ pub struct DeviceInfo {
     pub name: String,
     pub kind: String,
     pub api_version: String,
+    /// `VkPhysicalDeviceIDProperties::deviceUUID` as 8-4-4-4-12 hex digits; on NVIDIA the
+    /// same UUID as `nvidia-smi -L` and CUDA show (there prefixed `GPU-`).
+    pub uuid: String,
     pub heap_bytes: u64,
     pub max_storage_buffer_range: u64,
     pub timestamp_period_ns: f32,
@@ -211,6 +214,19 @@ fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> D
         .max()
         .unwrap_or(0);
     let v = props.api_version;
+    let mut id = vk::PhysicalDeviceIDProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut id);
+    unsafe { instance.get_physical_device_properties2(pd, &mut props2) };
+    let u = id.device_uuid;
+    let hex = |r: std::ops::Range<usize>| u[r].iter().map(|b| format!("{b:02x}")).collect::<String>();
+    let uuid = format!(
+        "{}-{}-{}-{}-{}",
+        hex(0..4),
+        hex(4..6),
+        hex(6..8),
+        hex(8..10),
+        hex(10..16)
+    );
     DeviceInfo {
         index,
         name: props
@@ -224,6 +240,7 @@ fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> D
             vk::api_version_minor(v),
             vk::api_version_patch(v)
         ),
+        uuid,
         heap_bytes,
         max_storage_buffer_range: props.limits.max_storage_buffer_range as u64,
         timestamp_period_ns: props.limits.timestamp_period,
@@ -304,13 +321,20 @@ impl Context {
             }
             DeviceSelector::Name(n) => {
                 let lower = n.to_lowercase();
+                // A UUID (as `glint info --devices` prints it, or nvidia-smi's `GPU-…`) or a name part.
+                let uuid = lower.strip_prefix("gpu-").unwrap_or(&lower);
                 infos
                     .iter()
-                    .position(|d| d.name.to_lowercase().contains(&lower))
+                    .position(|d| d.uuid == uuid)
+                    .or_else(|| infos.iter().position(|d| d.name.to_lowercase().contains(&lower)))
                     .ok_or_else(|| {
                         GpuError(format!(
-                            "--device {n:?}: no device name contains it; devices: {}",
-                            infos.iter().map(|d| d.name.clone()).collect::<Vec<_>>().join(", ")
+                            "--device {n:?}: no device has this UUID or a name that contains it; devices: {}",
+                            infos
+                                .iter()
+                                .map(|d| format!("{} ({})", d.name, d.uuid))
+                                .collect::<Vec<_>>()
+                                .join(", ")
                         ))
                     })?
             }

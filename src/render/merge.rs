@@ -9,6 +9,8 @@
 //! bit. Checked before anything is merged: the same resolution, scene content hash
 //! (`glint.scene_hash`) and sample-affecting settings (`glint.options`); ranges that do not
 //! overlap (also not through an interrupted pass's extra samples); and no gaps unless allowed.
+//! A merged EXR is itself a part: its `glint.sample_ranges` list is what it covers, so more
+//! samples can be added to a finished render later (render a new range, merge the two).
 
 use super::RenderResult;
 use crate::film::{read_exr_channels, read_exr_metadata};
@@ -25,6 +27,11 @@ pub struct Part {
     pub end: u64,
     /// An interrupted pass added sample `end` to some pixels.
     pub partial: bool,
+    /// The sample ranges the film holds, each up to the last sample any pixel has: one range
+    /// for a render, the merged ranges for a merge.
+    pub ranges: Vec<(u64, u64)>,
+    /// Complete passes (`glint.spp`).
+    pub passes: u64,
     pub meta: Vec<(String, String)>,
     /// The film's per-pixel XYZ sums, sample counts and Stokes sums.
     pub sums: [Vec<f32>; 3],
@@ -63,6 +70,19 @@ pub fn read_part(path: &Path) -> Result<Part, String> {
         return Err(format!("{}: sample range {first}..{end} is reversed", path.display()));
     }
     let partial = get("glint.partial_pass")? == "true";
+    let passes = number("glint.spp")?;
+    let listed = parse_ranges(&get("glint.sample_ranges")?).ok_or_else(|| {
+        format!(
+            "{}: metadata `glint.sample_ranges` is not a list START..END,…",
+            path.display()
+        )
+    })?;
+    // A render lists its complete passes; a merge lists what each of its parts reaches.
+    let ranges = if listed == [(first, end)] {
+        vec![(first, end + u64::from(partial))]
+    } else {
+        listed
+    };
     get("glint.scene_hash")?;
     get("glint.options")?;
     let (width, height, mut channels) = read_exr_channels(path)?;
@@ -100,11 +120,26 @@ pub fn read_part(path: &Path) -> Result<Part, String> {
         first,
         end,
         partial,
+        ranges,
+        passes,
         meta,
         sums,
         counts,
         stokes_sums,
     })
+}
+
+/// `"0..3,5..8"` → `[(0, 3), (5, 8)]`: ascending, non-empty ranges; `None` otherwise.
+fn parse_ranges(text: &str) -> Option<Vec<(u64, u64)>> {
+    let ranges: Vec<(u64, u64)> = text
+        .split(',')
+        .map(|r| {
+            let (a, b) = r.trim().split_once("..")?;
+            Some((a.parse().ok()?, b.parse().ok()?))
+        })
+        .collect::<Option<_>>()?;
+    let ordered = ranges.iter().all(|(a, b)| a < b) && ranges.windows(2).all(|w| w[0].1 <= w[1].0);
+    ordered.then_some(ranges)
 }
 
 /// The merged render and the metadata it adds (the list of sample ranges), from `parts`. Gaps
@@ -148,25 +183,35 @@ pub fn merge(mut parts: Vec<Part>, allow_gaps: bool) -> Result<Merged, String> {
             }
         }
     }
+    // Every range of every part, in order; neighbours may touch but not overlap.
+    let mut ranges: Vec<(u64, u64, usize)> = parts
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| p.ranges.iter().map(move |&(a, b)| (a, b, i)))
+        .collect();
+    ranges.sort();
     let mut gaps = Vec::new();
-    for w in parts.windows(2) {
-        let (a, b) = (&w[0], &w[1]);
-        // An interrupted pass of `a` holds sample `a.end` in some pixels.
-        let a_reach = a.end + u64::from(a.partial);
-        if a_reach > b.first {
+    for w in ranges.windows(2) {
+        let ((a0, a1, ai), (b0, b1, bi)) = (w[0], w[1]);
+        if a1 > b0 {
+            let (a, b) = (&parts[ai], &parts[bi]);
+            let what = |p: &Part, r0: u64, r1: u64| {
+                if p.partial && p.ranges.len() == 1 {
+                    format!("samples {}..{}, plus an interrupted pass", p.first, p.end)
+                } else {
+                    format!("samples {r0}..{r1}")
+                }
+            };
             return Err(format!(
-                "{} (samples {}..{}{}) and {} (samples {}..{}) overlap",
+                "{} ({}) and {} ({}) overlap",
                 a.path.display(),
-                a.first,
-                a.end,
-                if a.partial { ", plus an interrupted pass" } else { "" },
+                what(a, a0, a1),
                 b.path.display(),
-                b.first,
-                b.end
+                what(b, b0, b1)
             ));
         }
-        if a.end < b.first && !(a.partial && a.end + 1 == b.first) {
-            gaps.push((a_reach, b.first));
+        if a1 < b0 {
+            gaps.push((a1, b0));
         }
     }
     if !gaps.is_empty() && !allow_gaps {
@@ -205,7 +250,7 @@ pub fn merge(mut parts: Vec<Part>, allow_gaps: bool) -> Result<Merged, String> {
         .iter()
         .map(|p| p.get("glint.dropped_samples").parse::<u64>().unwrap_or(0))
         .sum();
-    let passes: u64 = parts.iter().map(|p| p.end - p.first).sum();
+    let passes: u64 = parts.iter().map(|p| p.passes).sum();
     let result = RenderResult {
         width: first.width as u32,
         height: first.height as u32,
@@ -240,9 +285,24 @@ pub fn merge(mut parts: Vec<Part>, allow_gaps: bool) -> Result<Merged, String> {
     };
     Ok(Merged {
         result,
-        ranges: parts.iter().map(|p| (p.first, p.end + u64::from(p.partial))).collect(),
+        ranges: ranges.iter().map(|&(a, b, _)| (a, b)).collect(),
         gaps,
-        end: parts.last().map_or(0, |p| p.end),
+        end: parts.iter().map(|p| p.end).max().unwrap_or(0),
         scene: first.get("glint.scene").to_string(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_ranges;
+
+    #[test]
+    fn sample_range_lists_parse_in_order_or_not_at_all() {
+        assert_eq!(parse_ranges("0..3"), Some(vec![(0, 3)]));
+        assert_eq!(parse_ranges("0..3,5..8"), Some(vec![(0, 3), (5, 8)]));
+        assert_eq!(parse_ranges("0..3, 3..8"), Some(vec![(0, 3), (3, 8)]));
+        for bad in ["", "3", "0..3,2..4", "5..8,0..3", "4..4", "a..b", "0..3,", "-1..2"] {
+            assert_eq!(parse_ranges(bad), None, "{bad:?}");
+        }
+    }
 }

@@ -730,6 +730,39 @@ fn sample_ranges_merge_into_the_single_render() {
     );
     let (ok, text) = merge(&[&a, &c], "gappy.exr", &["--allow-gaps"]);
     assert!(ok && text.contains("samples 3..5 are missing"), "{text}");
+    // A merge is a part too: its gap filled later, or more samples added after it.
+    let gap = render("gap.exr", &["--samples", "3..5"]);
+    let (ok, text) = merge(&[&d.join("gappy.exr"), &gap], "filled.exr", &[]);
+    assert!(ok && text.contains("samples 0..3,3..5,5..8"), "{text}");
+    let (ok, text) = merge(&[&d.join("gappy.exr"), &b], "x.exr", &[]);
+    assert!(
+        !ok && text.contains("overlap") && text.contains("samples 5..8"),
+        "{text}"
+    );
+    let more = render("more.exr", &["--samples", "8..10"]);
+    let (ok, text) = merge(&[&more, &d.join("m.exr")], "more-merged.exr", &[]);
+    assert!(ok && text.contains("samples 0..3,3..8,8..10"), "{text}");
+    let meta = glint::film::read_exr_metadata(&d.join("more-merged.exr")).unwrap();
+    let get = |k: &str| meta.iter().find(|(n, _)| n == k).unwrap().1.clone();
+    assert_eq!(
+        (get("glint.spp").as_str(), get("glint.samples_end").as_str()),
+        ("10", "10")
+    );
+    let single10 = render("single10.exr", &["--samples", "0..10"]);
+    let (y10, ym) = (
+        channels(&single10).into_iter().find(|(n, _)| n == "xyz.Y").unwrap().1,
+        channels(&d.join("more-merged.exr"))
+            .into_iter()
+            .find(|(n, _)| n == "xyz.Y")
+            .unwrap()
+            .1,
+    );
+    for (x, y) in y10.iter().zip(&ym) {
+        assert!(
+            (x - y).abs() <= 10.0 * f32::EPSILON * x.abs() + 1e-9,
+            "0..10 single {x}, merged {y}"
+        );
+    }
     let other_seed = render("seed.exr", &["--samples", "3..8", "--seed", "9"]);
     let (ok, text) = merge(&[&a, &other_seed], "x.exr", &[]);
     assert!(!ok && text.contains("differ in `glint.options`"), "{text}");

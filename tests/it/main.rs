@@ -33,6 +33,7 @@ mod polarimetry;
 mod rgb_uplift;
 mod russian_roulette;
 mod scenes;
+mod slurm;
 mod specialization;
 mod spectral_gpu;
 mod thickness_texture_render;
