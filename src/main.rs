@@ -348,8 +348,14 @@ fn auto_resume(out: &Path, opts: &RenderOptions, w: u32, h: u32) -> Option<rende
     if !interrupted {
         return None;
     }
-    let state = resume_state(out, opts, w, h).ok()?;
-    (state.passes < opts.spp).then_some(state)
+    match resume_state(out, opts, w, h) {
+        Ok(state) => (state.passes < opts.spp).then_some(state),
+        Err(why) => {
+            // Say why the interrupted render is not continued before it is overwritten.
+            eprintln!("glint: not continuing the interrupted render: {why}; rendering from the start");
+            None
+        }
+    }
 }
 
 /// `glint merge`: reads the parts, checks and merges them (render::merge), writes the result.

@@ -895,4 +895,24 @@ fn resume_after_sigkill_equals_the_uninterrupted_render() {
         !o.status.success() && stderr.contains("whole.exr: the checkpoint was rendered with other settings"),
         "{stderr}"
     );
+    // A truncated checkpoint: refused, naming the file, not crashed on.
+    let bytes = std::fs::read(&whole).unwrap();
+    let truncated = d.join("truncated.exr");
+    std::fs::write(&truncated, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    let o = glint()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(d.join("y.exr"))
+        .args(args)
+        .arg("--resume")
+        .arg(&truncated)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && stderr.contains("truncated.exr") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+    println!("truncated checkpoint: {}", stderr.trim());
 }
