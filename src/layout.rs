@@ -346,7 +346,10 @@ gpu_struct! {
         emission_cdf: u32,
         /// The material's traits (TRAIT_*, src/scene/materials).
         traits: u32,
-        pad1: u32,
+        /// Harvey–Shack surfaces: the largest distant-light disk (angular radius, as the sine of
+        /// its half angle) that the solve integrates analytically at this material (Gaussian
+        /// stand-in within DISK_STAND_IN_ERROR, docs/PHYSICS.md §5.3); 0 for other materials.
+        disk_radius_max: f32,
         pad2: u32,
     }
 }
@@ -367,7 +370,10 @@ gpu_struct! {
         emission_cdf: u32,
         /// The material's traits (TRAIT_*, src/scene/materials).
         traits: u32,
-        pad1: u32,
+        /// Harvey–Shack surfaces: the largest distant-light disk (angular radius, as the sine of
+        /// its half angle) that the solve integrates analytically at this material (Gaussian
+        /// stand-in within DISK_STAND_IN_ERROR, docs/PHYSICS.md §5.3); 0 for other materials.
+        disk_radius_max: f32,
         pad2: u32,
     }
 }

@@ -70,6 +70,7 @@ struct PathModels {
     bool hero_mis;        // four rotated wavelengths with hero-wavelength MIS (λ-dependent lobes)
     bool coherence;
     bool last_sensitive;  // the vertex nearest the light is coherence-sensitive
+    float last_disk_max;  // its material's disk_radius_max (largest analytically integrated sun)
 };
 
 // The connection's Lambertian prefix (docs/PHYSICS.md §5.4): vertices 0..m−1 are Lambertian and
@@ -98,6 +99,7 @@ PathModels path_models(uint slot, uint n, uint kind, vec3 wl, uint first) {
     pm.hero_mis = false;
     pm.coherence = false;
     pm.last_sensitive = false;
+    pm.last_disk_max = 0.0;
     if (scene_lambertian_only()) return pm;
     bool classical = GLOBALS.mode == MODE_RAY_OPTICS;
     bool lambda_lobe = false;
@@ -116,7 +118,10 @@ PathModels path_models(uint slot, uint n, uint kind, vec3 wl, uint first) {
         // A single film needs D too (bsdf_needs_d) but is not "sensitive": last_sensitive, and
         // with it the analytic sun integration, stays off.
         pm.coherence = pm.coherence || sensitive || bsdf_needs_d(mi);
-        if (v + 1u == n) pm.last_sensitive = sensitive;
+        if (v + 1u == n) {
+            pm.last_sensitive = sensitive;
+            pm.last_disk_max = m.disk_radius_max;
+        }
     }
     // A Harvey–Shack vertex (lobe shape and specular/scatter choice depend on λ) keeps four
     // wavelengths only with hero-wavelength MIS over the symmetric rotated set (§2.2).
@@ -140,14 +145,18 @@ struct Bundle {
 };
 
 // Whether the distant light `ref` is integrated analytically over its disk at the last vertex:
-// the vertex is coherence-sensitive and the disk fits the bundle (Ω_s ≤ Ω_max). The bundle then
+// the vertex is coherence-sensitive, the disk fits the bundle (Ω_s ≤ Ω_max), and the lobe is
+// wide enough that the Gaussian stand-in errs by at most 1 % anywhere in the highlight
+// (disk radius ≤ disk_radius_max, src/scene/materials/surface.rs); a sharper lobe sees the
+// disk-sampled light with D = 0, exact in the mean like the coherent mode. The bundle then
 // arrives along the axis with D = C_src Ω_s (C_src = π matches the disk's second moment,
 // coherence.py §3), the sample stage's disk sample only decides visibility, and for MIS the
 // light is a delta light there: NEE weight 1, BSDF-sampled escapes do not add it (§4) [A].
 bool distant_integrated(uint ref, PathModels pm) {
     if (!pm.last_sensitive || light_kind(ref) != LIGHT_KIND_DISTANT) return false;
     GpuDistantLight l = distant_lights[light_index(ref)];
-    return l.to_light.w < 1.0 && l.solid_angle <= GLOBALS.omega_max;
+    float radius = sqrt(max(0.0, 1.0 - l.to_light.w * l.to_light.w));
+    return l.to_light.w < 1.0 && l.solid_angle <= GLOBALS.omega_max && radius <= pm.last_disk_max;
 }
 
 // The NEE technique's solid-angle density of reaching the light along wl: stored with NEE and

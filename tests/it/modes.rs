@@ -150,9 +150,11 @@ fn modes_agree_on_rough_conductors_and_lambertian_slow() {
     common::assert_no_validation_errors();
 }
 
-/// A rough aluminium plate with a sharp scatter lobe (Gaussian PSD, ℓ = 12 µm: ~0.6° rms) and no
-/// specular part (σ_h = 0.15 µm: α ≈ 1e-5) reflecting a 3° sun into the camera, on black: its
-/// appearance is the lobe convolved with the sun.
+/// A rough aluminium plate with a narrow scatter lobe (Gaussian PSD, ℓ = 2.5 µm: ~2.8° rms at
+/// 550 nm) and no specular part (σ_h = 0.15 µm: α ≈ 1e-5) reflecting a 3° sun into the camera,
+/// on black: its appearance is the lobe convolved with the sun. The lobe is wide enough for the
+/// solve to integrate the disk analytically (within 1 %, tests/it/disk_source.rs); a sharper
+/// lobe sees the disk-sampled sun, as the coherent mode does.
 const HIGHLIGHT_SCENE: &str = r#"
     [camera]
     position = [0.0, 0.0, 2.0]
@@ -164,7 +166,7 @@ const HIGHLIGHT_SCENE: &str = r#"
     type = "rough_conductor"
     ior = "al"
     sigma_h = 0.15
-    psd = { type = "gaussian", correlation_length = 12.0 }
+    psd = { type = "gaussian", correlation_length = 2.5 }
     [[shape]]
     type = "quad"
     size = [1.0, 1.0]
