@@ -62,10 +62,25 @@ vec3 perpendicular_axis(vec3 d) {
 }
 
 // Interaction frame axis ŝ = normalize(d_in × d_out). When |d_in × d_out| < 1e-6 (normal
-// incidence, straight transmission, exact back-scatter) it is the current x̂ re-orthogonalised
-// against d_in, normalize(x̂ − (x̂·d_in) d_in); if that too degenerates (x̂ ∥ d_in, which a valid
-// frame never has), any axis ⟂ d_in. The incident frame is (ŝ, d_in × ŝ), the outgoing frame
+// incidence, straight transmission, exact back-scatter) it is the given x̂ re-orthogonalised
+// against d_in, normalize(x̂ − (x̂·d_in) d_in) (at a surface, pass incidence_plane_axis); if that
+// too degenerates (x̂ ∥ d_in, which a valid frame never has), any axis ⟂ d_in. The incident frame is (ŝ, d_in × ŝ), the outgoing frame
 // (ŝ, d_out × ŝ).
+vec3 interaction_s_axis(vec3 d_in, vec3 d_out, vec3 x_current);
+
+// The fallback x̂ to give interaction_s_axis at a surface of normal n: the normal of the plane
+// of incidence, normalize(d_in × n), which defines s and p where d_out does not (a straight
+// transmission through a free-standing film or a birefringent slab, an exact back-scatter;
+// their T_s ≠ T_p off normal incidence); x_current only at normal incidence, where s and p
+// are equivalent. A frame from the bundle's x̂ there applies the diattenuation about the
+// wrong axes and breaks energy conservation between vertices (two parallel n = 2.3 films in a
+// white furnace at 60°: 1.14 instead of 1).
+vec3 incidence_plane_axis(vec3 d_in, vec3 n, vec3 x_current) {
+    vec3 c = cross(d_in, n);
+    float l = length(c);
+    return l >= 1e-6 ? c / l : x_current;
+}
+
 vec3 interaction_s_axis(vec3 d_in, vec3 d_out, vec3 x_current) {
     vec3 c = cross(d_in, d_out);
     float l = length(c);

@@ -255,7 +255,7 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
             travel = wo;
             continue;
         }
-        vec3 s_axis = interaction_s_axis(-wi, wo, x);
+        vec3 s_axis = interaction_s_axis(-wi, wo, incidence_plane_axis(-wi, ns_lobe.xyz, x));
         vec3 d_in = vec3(0.0);
         if (track) {
             // 1. Propagate from the previous vertex (area bundles; a Lambertian vertex sources a

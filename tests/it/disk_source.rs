@@ -89,34 +89,43 @@ fn offset(i: u32, j: u32, a: f64, b: f64) -> f64 {
     ((u * u + v * v) / (1.0 + u * u + v * v)).sqrt()
 }
 
-/// The closed-form profile, up to a constant: per pixel, averaged over a 4 × 4 grid.
+/// The closed-form profile, up to a constant: per pixel, averaged over a 4 × 4 grid. The
+/// radial profile is tabulated on 512 offsets and interpolated linearly (it is smooth on the
+/// scale of the 12 µm lobe's 0.4° width at 380 nm; the table step is 0.014°).
 fn closed_form(correlation_length: f64) -> Vec<f64> {
     let (n, k) = glint::spectral::ior::named_ior("al").unwrap();
     let cmf = glint::spectral::cmf::cie_cmf();
     let r = (SUN_DEG.to_radians() / 2.0).sin();
-    let lambdas: Vec<(f64, f64)> = (0..41)
-        .map(|s| {
-            let lambda = 380.0 + 10.0 * s as f64;
-            let i = ((lambda - 380.0) as usize).min(cmf.len() - 1);
-            assert_eq!(
-                glint::spectral::grid::wavelength_nm(i),
-                lambda as f32,
-                "1 nm grid from 380 nm"
-            );
-            let eta = [n.0[i] as f64, k.0[i] as f64];
-            let weight = cmf[i][1] as f64 * glint::bsdf_tables::harvey_shack::fresnel_reflectance(1.0, eta);
-            let k_um = std::f64::consts::TAU / (lambda * 1e-3);
-            (weight, std::f64::consts::SQRT_2 / (correlation_length * k_um))
-        })
-        .collect();
+    let w_max = offset(0, 0, 0.0, 0.0) * 1.001;
+    let nodes = 512;
+    let mut table = vec![0.0; nodes + 1];
+    for s in 0..41 {
+        let lambda = 380.0 + 10.0 * s as f64;
+        let i = (lambda - 380.0) as usize;
+        assert_eq!(
+            glint::spectral::grid::wavelength_nm(i),
+            lambda as f32,
+            "1 nm grid from 380 nm"
+        );
+        let eta = [n.0[i] as f64, k.0[i] as f64];
+        let weight = cmf[i][1] as f64 * glint::bsdf_tables::harvey_shack::fresnel_reflectance(1.0, eta);
+        let sigma = std::f64::consts::SQRT_2 / (correlation_length * std::f64::consts::TAU / (lambda * 1e-3));
+        for (t, v) in table.iter_mut().enumerate() {
+            *v += weight * rice_cdf(w_max * t as f64 / nodes as f64, sigma, r);
+        }
+    }
+    let profile = |w: f64| {
+        let x = (w / w_max * nodes as f64).min(nodes as f64 - 1e-9);
+        let (i, f) = (x.floor() as usize, x.fract());
+        table[i] * (1.0 - f) + table[i + 1] * f
+    };
     let mut out = Vec::new();
     for j in 0..RESOLUTION {
         for i in 0..RESOLUTION {
             let mut v = 0.0;
             for sa in 0..4 {
                 for sb in 0..4 {
-                    let w = offset(i, j, (sa as f64 + 0.5) / 4.0, (sb as f64 + 0.5) / 4.0);
-                    v += lambdas.iter().map(|&(wt, s)| wt * rice_cdf(w, s, r)).sum::<f64>();
+                    v += profile(offset(i, j, (sa as f64 + 0.5) / 4.0, (sb as f64 + 0.5) / 4.0));
                 }
             }
             out.push(v / 16.0);

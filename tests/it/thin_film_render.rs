@@ -64,29 +64,81 @@ fn oxide_on_gold_renders_the_transfer_matrix_colour() {
     common::assert_no_validation_errors();
 }
 
-/// A soap bubble (free-standing, n = 1.33, 300 nm) on a sphere in a uniform white environment:
-/// R + T = 1 at every angle and wavelength, so every pixel is 1 (up to the truncation at depth
-/// 24) in sample-solve, coherent and ray-optics.
-///
-/// Open: a bubble of a high-index film (n = 2.3) or of a three-layer stack shows 3–9 % too much
-/// light at the sphere's silhouette in ray-optics mode (and less in the coherent modes), although
-/// flat plates of the same films pass at every angle (below) and the incoherent stack conserves
-/// energy to 2e-5 (tests/it/thin_film.rs); a flat-faced box of the three-layer film stays within
-/// 0.8 % above and 1.8 % below 1 (the deficit is the depth cut), so the smooth shading normals of
-/// the icosphere at grazing incidence are the likely cause. Not yet resolved.
+/// Bubbles (free-standing films on a sphere: a soap film, n = 1.33, 300 nm; a high-index film,
+/// n = 2.3, 120 nm; a three-layer stack) in a uniform white environment: R + T = 1 at every angle,
+/// wavelength and polarization, so every pixel is 1 (up to the truncation at depth 24) in
+/// sample-solve, coherent and ray-optics. The high-index bubble and the stack were 3–11 % too
+/// bright toward the silhouette, whatever the tessellation, until the solve took the s axis of a
+/// straight transmission from the plane of incidence (glsl/polar/stokes.glsl
+/// incidence_plane_axis) instead of the bundle's frame.
 #[test]
-fn soap_bubble_passes_the_white_furnace() {
-    let text = common::furnace_sphere_toml(32, 40.0, 6, "E").replace(
-        "type = \"lambertian\"\n        albedo = 1.0",
-        "type = \"thin_film\"\n        layers = [{ thickness = 300.0, ior = 1.33 }]",
-    );
-    assert!(text.contains("thin_film"));
-    for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::RayOptics] {
-        let r = run(&text, mode, 64, 24);
-        for (i, (m, sem)) in common::region_stats(&r, 1, 4).into_iter().enumerate() {
+fn bubbles_pass_the_white_furnace() {
+    for layers in [
+        "[{ thickness = 300.0, ior = 1.33 }]",
+        "[{ thickness = 120.0, ior = 2.3 }]",
+        "[{ thickness = 120.0, ior = 2.3 }, { thickness = 200.0, ior = 1.4 }, { thickness = 80.0, ior = 1.7 }]",
+    ] {
+        let text = common::furnace_sphere_toml(32, 40.0, 6, "E").replace(
+            "type = \"lambertian\"\n        albedo = 1.0",
+            &format!("type = \"thin_film\"\n        layers = {layers}"),
+        );
+        assert!(text.contains("thin_film"));
+        for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::RayOptics] {
+            let r = run(&text, mode, 64, 24);
+            for (i, (m, sem)) in common::region_stats(&r, 1, 4).into_iter().enumerate() {
+                assert!(
+                    (m - 1.0).abs() < 4.5 * sem + 2e-3,
+                    "{layers} {mode:?} region {i}: Y = {m:.5} ± {sem:.5}"
+                );
+            }
+        }
+    }
+    common::assert_no_validation_errors();
+}
+
+/// Two parallel free-standing films (n = 2.3) seen through at 0°, 60° and 75° in a white
+/// furnace: the light between them is polarized (T_s ≠ T_p), and each film must apply its s/p
+/// diattenuation about its plane of incidence for the image to stay 1 (it was 1.14 at 60° and
+/// 1.20 at 75° in ray-optics with the bundle's frame).
+#[test]
+fn parallel_films_pass_the_white_furnace() {
+    for angle in [0.0f32, 60.0, 75.0] {
+        let (s, c) = (angle.to_radians().sin(), angle.to_radians().cos());
+        let text = format!(
+            r#"
+            [camera]
+            position = [0.0, 0.0, 0.0]
+            look_at = [{s}, 0.0, {mc}]
+            fov = 1.0
+            resolution = [8, 8]
+            [[material]]
+            name = "film"
+            type = "thin_film"
+            layers = [{{ thickness = 120.0, ior = 2.3 }}]
+            [[shape]]
+            type = "quad"
+            size = [40.0, 40.0]
+            material = "film"
+            transform = {{ translate = [0.0, 0.0, -1.0] }}
+            [[shape]]
+            type = "quad"
+            size = [40.0, 40.0]
+            material = "film"
+            transform = {{ translate = [0.0, 0.0, -1.5] }}
+            [[light]]
+            type = "environment"
+            radiance = 1.0
+            spectrum = "E"
+            "#,
+            mc = -c
+        );
+        for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::RayOptics] {
+            let r = run(&text, mode, 64, 24);
+            let (m, sem) = common::region_stats(&r, 1, 1)[0];
+            println!("two films at {angle}° {mode:?}: Y = {m:.5} ± {sem:.5}");
             assert!(
                 (m - 1.0).abs() < 4.5 * sem + 2e-3,
-                "{mode:?} region {i}: Y = {m:.5} ± {sem:.5}"
+                "two films at {angle}° {mode:?}: Y = {m:.5} ± {sem:.5}"
             );
         }
     }
