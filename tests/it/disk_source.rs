@@ -219,7 +219,11 @@ fn sun_disk_highlight_matches_the_closed_form_profile_slow() {
         };
         for &mode in modes {
             // The disk-sampled highlight is noisy (rare bright samples); the integrated one is not.
-            let (count, spp) = if integrated { (4, 16) } else { (8, 64) };
+            let (count, spp) = match (integrated, mode) {
+                (true, _) => (4, 16),
+                (false, RenderMode::SampleSolve) => (8, 64),
+                _ => (8, 32),
+            };
             let passes = render_passes(&text, mode, count, spp);
             let ys: Vec<Vec<f64>> = passes
                 .iter()

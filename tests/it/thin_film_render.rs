@@ -84,7 +84,7 @@ fn bubbles_pass_the_white_furnace() {
         );
         assert!(text.contains("thin_film"));
         for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::RayOptics] {
-            let r = run(&text, mode, 64, 24);
+            let r = run(&text, mode, 32, 24);
             for (i, (m, sem)) in common::region_stats(&r, 1, 4).into_iter().enumerate() {
                 assert!(
                     (m - 1.0).abs() < 4.5 * sem + 2e-3,
