@@ -109,9 +109,10 @@ fn cornell_box_matches_mitsuba_per_region() {
             );
             // The gold sphere's model differs by design (Harvey–Shack vs Beckmann). Every other
             // region must agree statistically, or within 2 %: the red wall's R sits 1.5–1.8 % below
-            // Mitsuba in every mode and wavelength rule we tried (emission-sampled or rotated
-            // wavelengths, hero-wavelength MIS on or off, ray-optics gold); it was z ≈ −2 before
-            // the solve's extra wavelengths halved glint's variance. Open: see docs/how-it-works.md "Validated against Mitsuba 3".
+            // Mitsuba at this test's 8 × 64 spp because the lamp's light reflected onto it by the
+            // near-specular gold arrives in rare, very bright samples that these passes usually
+            // miss and their spread cannot show (a heavy tail, not a bias: docs/how-it-works.md
+            // "Validated against Mitsuba 3").
             let ok = if name == "gold sphere" {
                 rel.abs() < 0.10
             } else {
