@@ -685,35 +685,12 @@ fn sample_ranges_merge_into_the_single_render() {
     let b = render("b.exr", &["--samples", "3..8", "--wave-size", "100"]);
     let (ok, text) = merge(&[&b, &a], "m.exr", &[]);
     assert!(ok, "{text}");
+    let c = crate::common::compare_merged(&single, &d.join("m.exr"), 4e-6);
     let channels = |p: &Path| glint::film::read_exr_channels(p).unwrap().2;
-    let (s, m) = (channels(&single), channels(&d.join("m.exr")));
-    let s0 = &s.iter().find(|(n, _)| n == "stokes.S0").unwrap().1;
-    let (mut worst, mut identical, mut values) = (0f32, 0usize, 0usize);
-    for (name, sv) in &s {
-        let mv = &m
-            .iter()
-            .find(|(n, _)| n == name)
-            .unwrap_or_else(|| panic!("{name} missing"))
-            .1;
-        for (i, (x, y)) in sv.iter().zip(mv).enumerate() {
-            // Stokes components are measured against S0 (S1..S3 may cancel to ~0).
-            let scale = if name.contains("stokes") {
-                s0[i].abs().max(x.abs())
-            } else {
-                x.abs()
-            };
-            assert!(
-                (x - y).abs() <= 4e-6 * scale + 1e-9,
-                "{name}[{i}]: single {x}, merged {y}"
-            );
-            if scale > 0.0 {
-                worst = worst.max((x - y).abs() / scale);
-            }
-            identical += usize::from(x.to_bits() == y.to_bits());
-            values += 1;
-        }
-    }
-    println!("merge of 0..3 + 3..8 against 0..8: {identical} of {values} values bit-identical, largest relative difference {worst:.2e}");
+    println!(
+        "merge of 0..3 + 3..8 against 0..8: {} of {} values bit-identical, largest relative difference {:.2e}",
+        c.identical, c.values, c.worst_rel
+    );
     let meta = glint::film::read_exr_metadata(&d.join("m.exr")).unwrap();
     let get = |k: &str| meta.iter().find(|(n, _)| n == k).unwrap().1.clone();
     assert_eq!(get("glint.sample_ranges"), "0..3,3..8");

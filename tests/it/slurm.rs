@@ -163,45 +163,21 @@ fn job_array_with_a_requeued_task_merges_into_the_single_render() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let channels = |p: &Path| glint::film::read_exr_channels(p).unwrap().2;
-    let (s, m) = (channels(&single), channels(&out));
-    let layer = |name: &str| &s.iter().find(|(n, _)| n == name).unwrap().1;
-    let rgb = [layer("R"), layer("G"), layer("B")];
-    let (mut worst_rel, mut worst_abs, mut identical, mut values) = (0f32, 0f32, 0usize, 0usize);
-    for (name, sv) in &s {
-        let mv = &m
-            .iter()
-            .find(|(n, _)| n == name)
-            .unwrap_or_else(|| panic!("{name} missing"))
-            .1;
-        for (i, (x, y)) in sv.iter().zip(mv).enumerate() {
-            // The merge adds the parts' f32 sums in f64: equal to the single render's f32
-            // accumulation of n = 256 non-negative samples to within its rounding, at most
-            // n·2⁻²⁴ of the sum (src/render/merge.rs). R, G and B are linear combinations of
-            // XYZ (one may cancel to ~0): measured against the largest.
-            let scale = if ["R", "G", "B"].contains(&name.as_str()) {
-                rgb.iter().map(|c| c[i].abs()).fold(0.0, f32::max)
-            } else {
-                x.abs()
-            };
-            assert!(
-                (x - y).abs() <= 256.0 * f32::EPSILON / 2.0 * scale + 1e-9,
-                "{name}[{i}]: single {x}, merged {y}"
-            );
-            worst_abs = worst_abs.max((x - y).abs());
-            if scale > 0.0 {
-                worst_rel = worst_rel.max((x - y).abs() / scale);
-            }
-            identical += usize::from(x.to_bits() == y.to_bits());
-            values += 1;
-        }
-    }
+    // The merge adds the parts' f32 sums in f64: equal to the single render's f32 accumulation
+    // of n = 256 non-negative samples to within its rounding, at most n·2⁻²⁴ of the sum
+    // (src/render/merge.rs).
+    let c = crate::common::compare_merged(&single, &out, 256.0 * f32::EPSILON / 2.0);
+    let m = glint::film::read_exr_channels(&out).unwrap().2;
     let counts = &m.iter().find(|(n, _)| n == "samples.count").unwrap().1;
     assert!(counts.iter().all(|&c| c == 256.0), "every pixel has all 256 samples");
     println!(
         "slurm: cluster up in {:.1} s; 4-task array (task 0 requeued) + merge done {:.1} s after start; \
-         merged vs single render of 0..256: {identical} of {values} values bit-identical, largest difference {worst_abs:.2e} abs, {worst_rel:.2e} rel",
+         merged vs single render of 0..256: {} of {} values bit-identical, largest difference {:.2e} abs, {:.2e} rel",
         started.as_secs_f64(),
-        cluster_time.as_secs_f64()
+        cluster_time.as_secs_f64(),
+        c.identical,
+        c.values,
+        c.worst_abs,
+        c.worst_rel
     );
 }

@@ -11,6 +11,23 @@ fn run(text: &str, mode: RenderMode, spp: u32, depth: u32) -> RenderResult {
     common::render_text(text, mode, spp, depth, 3)
 }
 
+/// A white furnace: in sample-solve, coherent and ray-optics, every one of the blocks × blocks
+/// regions of Y is 1 within 4.5 standard errors + 2·10⁻³.
+fn assert_white(text: &str, what: &str, spp: u32, depth: u32, blocks: u32) {
+    for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::RayOptics] {
+        let r = run(text, mode, spp, depth);
+        for (i, (m, sem)) in common::region_stats(&r, 1, blocks).into_iter().enumerate() {
+            if blocks == 1 {
+                println!("{what} {mode:?}: Y = {m:.5} ± {sem:.5}");
+            }
+            assert!(
+                (m - 1.0).abs() < 4.5 * sem + 2e-3,
+                "{what} {mode:?} region {i}: Y = {m:.5} ± {sem:.5}"
+            );
+        }
+    }
+}
+
 /// Absorbing oxide (2.0 + 0.05i, 120 nm) on gold (0.2917 + 2.3914i), the oracle's section C,
 /// seen at 45° in an environment of radiance 1 (spectrum E): XYZ = Σ R(λ) x̄ȳz̄(λ).
 #[test]
@@ -83,15 +100,7 @@ fn bubbles_pass_the_white_furnace() {
             &format!("type = \"thin_film\"\n        layers = {layers}"),
         );
         assert!(text.contains("thin_film"));
-        for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::RayOptics] {
-            let r = run(&text, mode, 32, 24);
-            for (i, (m, sem)) in common::region_stats(&r, 1, 4).into_iter().enumerate() {
-                assert!(
-                    (m - 1.0).abs() < 4.5 * sem + 2e-3,
-                    "{layers} {mode:?} region {i}: Y = {m:.5} ± {sem:.5}"
-                );
-            }
-        }
+        assert_white(&text, &format!("bubble of {layers}"), 32, 24, 4);
     }
     common::assert_no_validation_errors();
 }
@@ -132,15 +141,7 @@ fn parallel_films_pass_the_white_furnace() {
             "#,
             mc = -c
         );
-        for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::RayOptics] {
-            let r = run(&text, mode, 64, 24);
-            let (m, sem) = common::region_stats(&r, 1, 1)[0];
-            println!("two films at {angle}° {mode:?}: Y = {m:.5} ± {sem:.5}");
-            assert!(
-                (m - 1.0).abs() < 4.5 * sem + 2e-3,
-                "two films at {angle}° {mode:?}: Y = {m:.5} ± {sem:.5}"
-            );
-        }
+        assert_white(&text, &format!("two films at {angle}°"), 64, 24, 1);
     }
     common::assert_no_validation_errors();
 }
@@ -180,14 +181,7 @@ fn free_standing_film_plates_pass_the_white_furnace() {
                 x = 10.0 * s,
                 z = -10.0 * c
             );
-            for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::RayOptics] {
-                let r = run(&text, mode, 32, 4);
-                let (m, sem) = common::region_stats(&r, 1, 1)[0];
-                assert!(
-                    (m - 1.0).abs() < 4.5 * sem + 2e-3,
-                    "{layers} at {angle}° {mode:?}: Y = {m:.5} ± {sem:.5}"
-                );
-            }
+            assert_white(&text, &format!("{layers} at {angle}°"), 32, 4, 1);
         }
     }
     common::assert_no_validation_errors();

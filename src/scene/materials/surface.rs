@@ -52,7 +52,7 @@ impl RoughSurface {
 }
 
 /// ln Γ(x) for x > 0 (Lanczos, g = 7, 9 terms: ~1e-15 relative).
-fn ln_gamma(x: f64) -> f64 {
+pub fn ln_gamma(x: f64) -> f64 {
     const C: [f64; 9] = [
         0.999_999_999_999_809_9,
         676.520_368_121_885_1,

@@ -92,30 +92,8 @@ pub fn pearson(observed: &[f64], expected: &[f64], min_expected: f64) -> Result<
     })
 }
 
-/// ln Γ(x), x > 0 (Lanczos, g = 7, n = 9; ~1e-15 relative).
-pub fn ln_gamma(x: f64) -> f64 {
-    const C: [f64; 9] = [
-        0.999_999_999_999_809_9,
-        676.520_368_121_885_1,
-        -1_259.139_216_722_402_8,
-        771.323_428_777_653_1,
-        -176.615_029_162_140_6,
-        12.507_343_278_686_905,
-        -0.138_571_095_265_720_12,
-        9.984_369_578_019_572e-6,
-        1.505_632_735_149_311_6e-7,
-    ];
-    if x < 0.5 {
-        return (std::f64::consts::PI / (std::f64::consts::PI * x).sin()).ln() - ln_gamma(1.0 - x);
-    }
-    let x = x - 1.0;
-    let mut a = C[0];
-    let t = x + 7.5;
-    for (i, c) in C.iter().enumerate().skip(1) {
-        a += c / (x + i as f64);
-    }
-    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
-}
+/// ln Γ(x), x > 0: the library's (the Harvey–Shack PSD's Gamma scale mixture uses it too).
+pub use glint::scene::materials::surface::ln_gamma;
 
 /// Regularized upper incomplete gamma Q(a, x) = Γ(a, x)/Γ(a) (series for x < a + 1, Lentz's
 /// continued fraction otherwise; Numerical Recipes §6.2).

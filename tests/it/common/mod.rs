@@ -171,3 +171,55 @@ pub fn mean_xyz(r: &RenderResult) -> [f64; 3] {
 #[path = "../../../src/test_dir.rs"]
 mod test_dir;
 pub(crate) use test_dir::TempDir;
+
+/// How a merged render compares with the single render of the same samples.
+pub struct MergeComparison {
+    pub identical: usize,
+    pub values: usize,
+    pub worst_abs: f32,
+    pub worst_rel: f32,
+}
+
+/// Compares every layer of the EXRs `single` and `merged` value by value and asserts each is
+/// within `rel` of its scale: its own magnitude, the pixel's largest |R|, |G|, |B| for the sRGB
+/// layers (linear combinations of XYZ, one may cancel to ~0), its S₀ for Stokes layers.
+pub fn compare_merged(single: &Path, merged: &Path, rel: f32) -> MergeComparison {
+    let channels = |p: &Path| glint::film::read_exr_channels(p).unwrap().2;
+    let (s, m) = (channels(single), channels(merged));
+    let layer = |name: &str| s.iter().find(|(n, _)| n == name).map(|(_, v)| v);
+    let rgb: Vec<&Vec<f32>> = ["R", "G", "B"].iter().filter_map(|n| layer(n)).collect();
+    let s0 = layer("stokes.S0");
+    let mut c = MergeComparison {
+        identical: 0,
+        values: 0,
+        worst_abs: 0.0,
+        worst_rel: 0.0,
+    };
+    for (name, sv) in &s {
+        let mv = &m
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or_else(|| panic!("{name} missing"))
+            .1;
+        for (i, (x, y)) in sv.iter().zip(mv).enumerate() {
+            let scale = if ["R", "G", "B"].contains(&name.as_str()) {
+                rgb.iter().map(|v| v[i].abs()).fold(0.0, f32::max)
+            } else if let (true, Some(s0)) = (name.starts_with("stokes"), s0) {
+                s0[i].abs().max(x.abs())
+            } else {
+                x.abs()
+            };
+            assert!(
+                (x - y).abs() <= rel * scale + 1e-9,
+                "{name}[{i}]: single {x}, merged {y}"
+            );
+            c.worst_abs = c.worst_abs.max((x - y).abs());
+            if scale > 0.0 {
+                c.worst_rel = c.worst_rel.max((x - y).abs() / scale);
+            }
+            c.identical += usize::from(x.to_bits() == y.to_bits());
+            c.values += 1;
+        }
+    }
+    c
+}
