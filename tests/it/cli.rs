@@ -893,3 +893,42 @@ fn resume_after_sigkill_equals_the_uninterrupted_render() {
     );
     println!("truncated checkpoint: {}", stderr.trim());
 }
+
+/// `--device` takes a device's UUID as `glint info --devices` prints it, bare or as nvidia-smi's
+/// `GPU-…` (how tools/slurm/render-task.sh names a task's GPU); an unknown one is an error that
+/// lists the devices with their UUIDs.
+#[test]
+fn device_is_chosen_by_uuid() {
+    let render_on = |name: &str, device: &str| -> (bool, String) {
+        let d = temp_dir(name);
+        let scene = d.join("scene.toml");
+        std::fs::write(&scene, GOOD).unwrap();
+        let o = glint()
+            .args(["--device", device, "render"])
+            .arg(&scene)
+            .arg("-o")
+            .arg(d.join("out.exr"))
+            .args(["--spp", "1"])
+            .output()
+            .unwrap();
+        (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let o = glint().args(["info", "--devices"]).output().unwrap();
+    let list = String::from_utf8_lossy(&o.stdout).into_owned();
+    let uuid = list
+        .split("uuid ")
+        .nth(1)
+        .and_then(|r| r.split(')').next())
+        .unwrap_or_else(|| panic!("no uuid in {list}"))
+        .to_string();
+    assert_eq!(uuid.len(), 36, "{uuid}");
+    let (ok, err) = render_on("uuid", &uuid);
+    assert!(ok, "--device {uuid}: {err}");
+    let (ok, err) = render_on("uuid-gpu", &format!("GPU-{}", uuid.to_uppercase()));
+    assert!(ok, "--device GPU-{uuid}: {err}");
+    let (ok, err) = render_on("uuid-bad", "GPU-00000000-0000-0000-0000-000000000000");
+    assert!(
+        !ok && err.contains(&uuid) && err.contains("no device has this UUID"),
+        "{err}"
+    );
+}
