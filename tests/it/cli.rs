@@ -9,6 +9,17 @@ fn glint() -> Command {
     c
 }
 
+/// A command's stdout and stderr together; it must not have panicked.
+fn output_text(o: &std::process::Output) -> String {
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(!text.contains("panicked"), "{text}");
+    text
+}
+
 fn temp_dir(name: &str) -> crate::common::TempDir {
     crate::common::TempDir::new(&format!("cli-{name}"))
 }
@@ -427,13 +438,7 @@ fn full_disk_is_a_clear_error_and_leaves_no_truncated_file() {
             .args(["-rm", "sh", "-c", &script])
             .output()
             .unwrap();
-        let all = format!(
-            "{}{}",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        );
-        assert!(!all.contains("panicked"), "{all}");
-        all
+        output_text(&out)
     };
     let before = run("64k", None);
     assert!(before.contains("rc=1"), "{before}");
@@ -672,13 +677,7 @@ fn sample_ranges_merge_into_the_single_render() {
             .args(extra)
             .output()
             .unwrap();
-        let text = format!(
-            "{}{}",
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
-        );
-        assert!(!text.contains("panicked"), "{text}");
-        (o.status.success(), text)
+        (o.status.success(), output_text(&o))
     };
     let single = render("single.exr", &["--samples", "0..8"]);
     let a = render("a.exr", &["--samples", "0..3"]);

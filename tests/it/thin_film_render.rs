@@ -105,6 +105,42 @@ fn bubbles_pass_the_white_furnace() {
     common::assert_no_validation_errors();
 }
 
+/// Free-standing films `layers` as quads (size, centre x, centre z; in the z = const plane) seen
+/// from the origin `angle` degrees off −z with a 1° field of view, in a white environment.
+fn film_plates_toml(layers: &str, angle: f32, quads: &[(f32, f32, f32)]) -> String {
+    let (s, c) = (angle.to_radians().sin(), angle.to_radians().cos());
+    let mut text = format!(
+        r#"
+        [camera]
+        position = [0.0, 0.0, 0.0]
+        look_at = [{s}, 0.0, {mc}]
+        fov = 1.0
+        resolution = [8, 8]
+        [[material]]
+        name = "film"
+        type = "thin_film"
+        layers = {layers}
+        [[light]]
+        type = "environment"
+        radiance = 1.0
+        spectrum = "E"
+        "#,
+        mc = -c
+    );
+    for (size, x, z) in quads {
+        text += &format!(
+            r#"
+        [[shape]]
+        type = "quad"
+        size = [{size}, {size}]
+        material = "film"
+        transform = {{ translate = [{x}, 0.0, {z}] }}
+        "#
+        );
+    }
+    text
+}
+
 /// Two parallel free-standing films (n = 2.3) seen through at 0°, 60° and 75° in a white
 /// furnace: the light between them is polarized (T_s ≠ T_p), and each film must apply its s/p
 /// diattenuation about its plane of incidence for the image to stay 1 (it was 1.14 at 60° and
@@ -112,35 +148,8 @@ fn bubbles_pass_the_white_furnace() {
 #[test]
 fn parallel_films_pass_the_white_furnace() {
     for angle in [0.0f32, 60.0, 75.0] {
-        let (s, c) = (angle.to_radians().sin(), angle.to_radians().cos());
-        let text = format!(
-            r#"
-            [camera]
-            position = [0.0, 0.0, 0.0]
-            look_at = [{s}, 0.0, {mc}]
-            fov = 1.0
-            resolution = [8, 8]
-            [[material]]
-            name = "film"
-            type = "thin_film"
-            layers = [{{ thickness = 120.0, ior = 2.3 }}]
-            [[shape]]
-            type = "quad"
-            size = [40.0, 40.0]
-            material = "film"
-            transform = {{ translate = [0.0, 0.0, -1.0] }}
-            [[shape]]
-            type = "quad"
-            size = [40.0, 40.0]
-            material = "film"
-            transform = {{ translate = [0.0, 0.0, -1.5] }}
-            [[light]]
-            type = "environment"
-            radiance = 1.0
-            spectrum = "E"
-            "#,
-            mc = -c
-        );
+        let plates = [(40.0, 0.0, -1.0), (40.0, 0.0, -1.5)];
+        let text = film_plates_toml("[{ thickness = 120.0, ior = 2.3 }]", angle, &plates);
         assert_white(&text, &format!("two films at {angle}°"), 64, 24, 1);
     }
     common::assert_no_validation_errors();
@@ -156,31 +165,7 @@ fn free_standing_film_plates_pass_the_white_furnace() {
     ] {
         for angle in [0.0f32, 60.0, 89.0] {
             let (s, c) = (angle.to_radians().sin(), angle.to_radians().cos());
-            let text = format!(
-                r#"
-                [camera]
-                position = [0.0, 0.0, 0.0]
-                look_at = [{s}, 0.0, {mc}]
-                fov = 1.0
-                resolution = [8, 8]
-                [[material]]
-                name = "film"
-                type = "thin_film"
-                layers = {layers}
-                [[shape]]
-                type = "quad"
-                size = [4.0, 4.0]
-                material = "film"
-                transform = {{ translate = [{x}, 0.0, {z}] }}
-                [[light]]
-                type = "environment"
-                radiance = 1.0
-                spectrum = "E"
-                "#,
-                mc = -c,
-                x = 10.0 * s,
-                z = -10.0 * c
-            );
+            let text = film_plates_toml(layers, angle, &[(4.0, 10.0 * s, -10.0 * c)]);
             assert_white(&text, &format!("{layers} at {angle}°"), 32, 4, 1);
         }
     }
