@@ -2,8 +2,9 @@
 //!
 //! - `#include "x.glsl"` resolves against the including file's folder, then `glsl/`;
 //!   `#include "layout.glsl"` is the header generated from `src/layout.rs`.
-//! - Each `glsl/**/*.comp` is one kernel, compiled with `KERNEL_<NAME>` defined. A line
-//!   `// @variant SUFFIX DEF=VAL DEF2` adds a variant `<name>_<suffix>` with those defines.
+//! - Each `glsl/**/*.comp` is one kernel, compiled with `KERNEL_<NAME>` defined, once per
+//!   combination of the variant axes `src/layout.rs` declares for it (`KERNEL_AXES`): variant
+//!   `<name>_<suffix>…` with each value's defines.
 //! - A GLSL error fails the build with file:line and glslang's message.
 //! - `$OUT_DIR/kernels.rs` lists every kernel as `(name, &[u8])` for `include!`.
 
@@ -37,25 +38,31 @@ fn main() {
     // Every (kernel, variant) job; compiled on all cores, each reusing its cached SPIR-V when
     // neither its text, the files it may include, the layout header nor its defines changed.
     let mut jobs = Vec::new();
+    let mut kernels = Vec::new();
     for src in &sources {
         println!("cargo:rerun-if-changed={}", src.display());
         let text = std::fs::read_to_string(src).unwrap();
         let rel = src.strip_prefix(&glsl).unwrap().to_string_lossy().replace('\\', "/");
         let base = rel.trim_end_matches(".comp").replace('/', "_");
-        let mut variants = vec![(base.clone(), Vec::<(String, Option<String>)>::new())];
-        for line in text.lines() {
-            if let Some(rest) = line.trim().strip_prefix("// @variant ") {
-                let mut words = rest.split_whitespace();
-                let suffix = words.next().unwrap_or("v");
-                let defs = words
+        if text.lines().any(|l| l.trim().starts_with("// @variant")) {
+            fail(&format!(
+                "glsl/{rel}: kernel variants are declared in src/layout.rs KERNEL_AXES, not by // @variant lines"
+            ));
+        }
+        let variants: Vec<(String, Vec<(String, Option<String>)>)> = layout::kernel_variants(&base)
+            .into_iter()
+            .map(|(name, defs)| {
+                let defs = defs
+                    .iter()
                     .map(|w| match w.split_once('=') {
                         Some((k, v)) => (k.to_string(), Some(v.to_string())),
                         None => (w.to_string(), None),
                     })
                     .collect();
-                variants.push((format!("{base}_{suffix}"), defs));
-            }
-        }
+                (name, defs)
+            })
+            .collect();
+        kernels.push(base.clone());
         let deps = include_closure(&glsl, src);
         let debug_info = std::env::var_os("GLINT_SPIRV_DEBUG").is_some();
         for (name, defines) in variants {
@@ -69,6 +76,11 @@ fn main() {
                 defines,
                 key,
             });
+        }
+    }
+    for (kernel, _) in layout::KERNEL_AXES {
+        if !kernels.iter().any(|k| k == kernel) {
+            fail(&format!("src/layout.rs KERNEL_AXES: no kernel {kernel} under glsl/"));
         }
     }
     let cache = out.join("spv-cache");

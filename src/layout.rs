@@ -26,8 +26,8 @@ pub const QUEUE_COUNT: u32 = 6;
 pub const COUNTER_DROPPED: u32 = 6;
 /// Entries in `queue_counters`.
 pub const COUNTER_SLOTS: u32 = 8;
-/// vec4 fields per path vertex in `path_vertices` (glsl/common/queues.glsl VERTEX_*).
-pub const VERTEX_FIELDS: u32 = 6;
+/// vec4 fields per path vertex in `path_vertices` (the sections of [`PATH_VERTICES`]).
+pub const VERTEX_FIELDS: u32 = PATH_VERTICES.sections.len() as u32;
 /// Statistics channels per bounce in `queue_stats`: rays in, hits, shadow rays, solve
 /// connections, rays out.
 pub const STATS_PER_BOUNCE: u32 = 5;
@@ -76,10 +76,9 @@ pub const MATERIAL_FILM_FREE_STANDING: u32 = 8;
 /// Thin film on an absorbing substrate: reflection only.
 pub const MATERIAL_FILM_OPAQUE: u32 = 16;
 /// Grating under a smooth dielectric coat (glsl/bsdf/coated_grating.glsl); the coat's IOR
-/// spectrum is the 9th word of its packed parameters.
+/// spectrum is its record's COAT_IOR word (grating_record).
 pub const MATERIAL_GRATING_COATED: u32 = 32;
-/// Crossed (2D) grating: the second axis' period, height, profile, duty and (cos, sin) of its
-/// angle to the first follow the coat word (words 9..14; glsl/bsdf/grating_bsdf.glsl). Scenes
+/// Crossed (2D) grating: its record carries the second axis (grating_record CROSSED_*). Scenes
 /// with one run kernels specialized with SPEC_FEATURE_CROSSED_GRATING.
 pub const MATERIAL_GRATING_CROSSED: u32 = 128;
 /// Grating on a smooth dielectric interface that reflects and transmits orders
@@ -119,6 +118,79 @@ pub const PLANAR_TEX_ORIGIN: u32 = 2;
 pub const PLANAR_TEX_U: u32 = 5;
 pub const PLANAR_TEX_V: u32 = 8;
 pub const PLANAR_TEX_TEXELS: u32 = 11;
+/// The Harvey–Shack tables (src/bsdf_tables/harvey_shack.rs, glsl/bsdf/harvey_shack.glsl):
+/// blocks of HS_LAMBDA_COUNT wavelength rows (380, 390, …, 780 nm) × HS_MU_COUNT μ = |cos θ|
+/// nodes (1 … HS_MU_MIN, equally spaced); a conductor has the first block only.
+pub const HS_LAMBDA_COUNT: u32 = 41;
+pub const HS_MU_COUNT: u32 = 64;
+pub const HS_MU_MIN: f64 = 0.004;
+/// Floats per block.
+pub const HS_SECTION_LEN: u32 = HS_LAMBDA_COUNT * HS_MU_COUNT;
+/// The blocks: τ seen from the exterior and from the interior, N_T from each side.
+pub const HS_SECTION_TAU_EXTERIOR: u32 = 0;
+pub const HS_SECTION_TAU_INTERIOR: u32 = 1;
+pub const HS_SECTION_NT_EXTERIOR: u32 = 2;
+pub const HS_SECTION_NT_INTERIOR: u32 = 3;
+
+/// Word offsets of a packed parameter record in the float table, in packing order: a module
+/// of `u32` constants (each field's offset; `WORDS`, the record's length) and `FIELDS`, from
+/// which the GLSL header gets `#define <PREFIX>_<FIELD> <offset>u`.
+macro_rules! table_record {
+    ($(#[$m:meta])* $module:ident = $prefix:literal { $($(#[$fm:meta])* $field:ident : $words:expr,)* }) => {
+        $(#[$m])*
+        #[allow(non_upper_case_globals)]
+        pub mod $module {
+            table_record!(@offsets 0; $($(#[$fm])* $field : $words,)*);
+            /// The GLSL name prefix of the fields.
+            pub const PREFIX: &str = $prefix;
+            /// (field, offset) of every field.
+            pub const FIELDS: &[(&str, u32)] = &[$((stringify!($field), $field),)*];
+        }
+    };
+    (@offsets $off:expr; $(#[$fm:meta])* $field:ident : $words:expr, $($rest:tt)*) => {
+        $(#[$fm])*
+        pub const $field: u32 = $off;
+        table_record!(@offsets $off + $words; $($rest)*);
+    };
+    (@offsets $off:expr;) => {
+        /// Words of the whole record.
+        pub const WORDS: u32 = $off;
+    };
+}
+
+table_record! {
+    /// A grating's packed parameters at `table_offset` (src/scene/materials/grating.rs,
+    /// glsl/bsdf/grating_bsdf.glsl `grating_at`); u32 fields are stored as float bits.
+    grating_record = "GRATING" {
+        /// GratingProfile id (u32).
+        PROFILE: 1,
+        /// Period Λ (µm).
+        PERIOD: 1,
+        /// Profile height (µm).
+        HEIGHT: 1,
+        /// Duty cycle of a binary profile.
+        DUTY: 1,
+        /// 0: along a world direction, 1: radial about a world point (u32).
+        DIRECTION_MODE: 1,
+        /// The direction or the point (3 floats).
+        VECTOR: 3,
+        /// The coat's IOR spectrum index (u32; read only with MATERIAL_GRATING_COATED).
+        COAT_IOR: 1,
+        /// The second axis of a crossed grating (MATERIAL_GRATING_CROSSED only; the record of
+        /// a 1D grating ends here): period, height, profile (u32), duty, and the cosine and sine
+        /// of its angle to the first axis.
+        CROSSED_PERIOD: 1,
+        CROSSED_HEIGHT: 1,
+        CROSSED_PROFILE: 1,
+        CROSSED_DUTY: 1,
+        CROSSED_COS: 1,
+        CROSSED_SIN: 1,
+    }
+}
+
+/// Every packed table record, for the GLSL header.
+pub const TABLE_RECORDS: &[(&str, &[(&str, u32)])] = &[(grating_record::PREFIX, grating_record::FIELDS)];
+
 /// PSD families (`GpuMaterial::surface.y`).
 pub const PSD_ABC: u32 = 0;
 pub const PSD_GAUSSIAN: u32 = 1;
@@ -195,6 +267,286 @@ pub const TRAIT_CROSSED: u32 = 1 << 8;
 /// An unspecialized pipeline's features: the coherence bookkeeping, no crossed order loops
 /// (glsl/tests/grating.comp keeps them by defining GLINT_GRATING_CROSSED).
 pub const SPEC_DEFAULT_FEATURES: u32 = SPEC_FEATURE_COHERENCE;
+
+/// One value of a kernel variant axis: the suffix it adds to the kernel's name ("" for the
+/// default value) and the preprocessor symbols (`NAME` or `NAME=VALUE`) it compiles with.
+#[derive(Clone, Copy, Debug)]
+pub struct AxisValue {
+    pub suffix: &'static str,
+    pub defines: &'static [&'static str],
+}
+
+/// A build-time axis along which a kernel is compiled once per value: build.rs compiles every
+/// combination of a kernel's axes, and the host names the one it needs with [`variant_name`].
+#[derive(Clone, Copy, Debug)]
+pub struct VariantAxis {
+    pub name: &'static str,
+    pub values: &'static [AxisValue],
+}
+
+const DEFAULT_VALUE: AxisValue = AxisValue {
+    suffix: "",
+    defines: &[],
+};
+
+/// The BVH layout the traversal reads: compressed wide BVH (default) or binary BVH.
+pub const AXIS_BVH: VariantAxis = VariantAxis {
+    name: "bvh",
+    values: &[
+        DEFAULT_VALUE,
+        AxisValue {
+            suffix: "bvh2",
+            defines: &["BVH_LAYOUT_BVH2"],
+        },
+    ],
+};
+/// The material code the kernel carries: every kind (specialized at pipeline creation), or
+/// Lambertian only, fixed when glslang compiles it (glsl_header `GLINT_LAMBERTIAN_ONLY`).
+pub const AXIS_MATERIALS: VariantAxis = VariantAxis {
+    name: "materials",
+    values: &[
+        DEFAULT_VALUE,
+        AxisValue {
+            suffix: "lambertian",
+            defines: &["GLINT_LAMBERTIAN_ONLY"],
+        },
+    ],
+};
+/// Test kernels: Fresnel factors replaced by the identity (white-furnace checks).
+pub const AXIS_MICROFACET_FURNACE: VariantAxis = VariantAxis {
+    name: "furnace",
+    values: &[
+        DEFAULT_VALUE,
+        AxisValue {
+            suffix: "furnace",
+            defines: &["MF_WHITE_FURNACE"],
+        },
+    ],
+};
+pub const AXIS_HS_FURNACE: VariantAxis = VariantAxis {
+    name: "furnace",
+    values: &[
+        DEFAULT_VALUE,
+        AxisValue {
+            suffix: "furnace",
+            defines: &["HS_WHITE_FURNACE"],
+        },
+    ],
+};
+
+/// The variant axes of every kernel that has some, by kernel name (`glsl/stages/nee.comp` is
+/// `stages_nee`); every other kernel is compiled once.
+pub const KERNEL_AXES: &[(&str, &[VariantAxis])] = &[
+    ("stages_intersect", &[AXIS_BVH]),
+    ("stages_nee", &[AXIS_BVH]),
+    ("stages_manifold_nee", &[AXIS_BVH]),
+    ("stages_sample_bsdf", &[AXIS_MATERIALS]),
+    ("stages_solve", &[AXIS_MATERIALS]),
+    ("tests_bvh_trace", &[AXIS_BVH]),
+    ("tests_microfacet", &[AXIS_MICROFACET_FURNACE]),
+    ("tests_hs_eval", &[AXIS_HS_FURNACE]),
+    ("tests_hs_sample", &[AXIS_HS_FURNACE]),
+];
+
+/// The axes of `kernel` (none if it is not in [`KERNEL_AXES`]).
+pub fn kernel_axes(kernel: &str) -> &'static [VariantAxis] {
+    KERNEL_AXES.iter().find(|(k, _)| *k == kernel).map_or(&[], |(_, a)| a)
+}
+
+/// The name of `kernel`'s variant that has, on each of its axes, the value whose suffix
+/// `choose(axis)` returns ("" or an unknown suffix: the default value): the kernel's name,
+/// then each non-empty suffix, joined with '_'.
+pub fn variant_name(kernel: &str, choose: impl Fn(&VariantAxis) -> &'static str) -> String {
+    let mut name = kernel.to_string();
+    for axis in kernel_axes(kernel) {
+        let want = choose(axis);
+        if let Some(v) = axis.values.iter().find(|v| v.suffix == want && !v.suffix.is_empty()) {
+            name.push('_');
+            name.push_str(v.suffix);
+        }
+    }
+    name
+}
+
+/// Every variant of `kernel`: its name and the defines it compiles with (the product of its
+/// axes' values; one variant, without defines, for a kernel without axes).
+pub fn kernel_variants(kernel: &str) -> Vec<(String, Vec<&'static str>)> {
+    let mut out = vec![(kernel.to_string(), Vec::new())];
+    for axis in kernel_axes(kernel) {
+        out = out
+            .iter()
+            .flat_map(|(name, defs)| {
+                axis.values.iter().map(move |v| {
+                    let mut d = defs.clone();
+                    d.extend_from_slice(v.defines);
+                    if v.suffix.is_empty() {
+                        (name.clone(), d)
+                    } else {
+                        (format!("{name}_{}", v.suffix), d)
+                    }
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// A wave-sized buffer in structure-of-arrays form: `copies` × `sections` (× the path depth)
+/// blocks of `capacity` × wave_size elements, the binding's element type each. Element j of
+/// section s (copy c, depth d) is at ((c × sections + s) × depths + d) × capacity × wave + j.
+/// build.rs writes one `#define` per section (its index) and `count` (the number of sections);
+/// glsl/common/queues.glsl indexes with them and `WaveBuffers::new` sizes the buffers from them.
+#[derive(Clone, Copy, Debug)]
+pub struct SoaBuffer {
+    /// The binding ([`BINDINGS`]) that holds it.
+    pub binding: &'static str,
+    /// Copies of the section list (the ray queue's two halves), outermost.
+    pub copies: u32,
+    /// Elements per section, in wave sizes (the solve queue takes 3 entries per slot).
+    pub capacity: u32,
+    /// One block per path depth inside each section (the path-vertex record).
+    pub per_depth: bool,
+    /// The GLSL macro of each section's index, in memory order.
+    pub sections: &'static [&'static str],
+    /// The GLSL macro of the section count ("" for none).
+    pub count: &'static str,
+}
+
+impl SoaBuffer {
+    /// Bytes per path slot (and per depth, for a per-depth buffer), given the element stride.
+    pub const fn slot_bytes(&self, stride: u64) -> u64 {
+        self.copies as u64 * self.sections.len() as u64 * self.capacity as u64 * stride
+    }
+}
+
+/// The ray queue: two halves (read by this bounce, written for the next), each origin + tmin,
+/// direction + tmax.
+pub const RAY_DATA: SoaBuffer = SoaBuffer {
+    binding: "ray_data",
+    copies: 2,
+    capacity: 1,
+    per_depth: false,
+    sections: &["RAY_ORIGIN", "RAY_DIRECTION"],
+    count: "RAY_SECTIONS",
+};
+/// The ray queue's path slots, per half.
+pub const RAY_SLOT: SoaBuffer = SoaBuffer {
+    binding: "ray_slot",
+    copies: 2,
+    capacity: 1,
+    per_depth: false,
+    sections: &["RAY_SLOT"],
+    count: "",
+};
+/// The hit queue: t, barycentrics, triangle id bits.
+pub const HIT_DATA: SoaBuffer = SoaBuffer {
+    binding: "hit_data",
+    copies: 1,
+    capacity: 1,
+    per_depth: false,
+    sections: &["HIT_DATA"],
+    count: "",
+};
+/// The hit queue's ray indices, then the manifold NEE queue's anchor slots and path factors.
+pub const HIT_RAY: SoaBuffer = SoaBuffer {
+    binding: "hit_ray",
+    copies: 1,
+    capacity: 1,
+    per_depth: false,
+    sections: &["HIT_RAY", "MANIFOLD_SLOT", "MANIFOLD_FACTOR"],
+    count: "",
+};
+/// The shadow queue: origin + tmax, direction + path factor, the solve weights, the solve info.
+pub const SHADOW_DATA: SoaBuffer = SoaBuffer {
+    binding: "shadow_data",
+    copies: 1,
+    capacity: 1,
+    per_depth: false,
+    sections: &[
+        "SHADOW_ORIGIN",
+        "SHADOW_DIRECTION_FACTOR",
+        "SHADOW_WEIGHTS",
+        "SHADOW_INFO",
+    ],
+    count: "",
+};
+/// The solve queue: per bounce a slot makes at most one NEE, one manifold NEE and one
+/// hit-or-escape entry.
+pub const SOLVE_DATA: SoaBuffer = SoaBuffer {
+    binding: "solve_data",
+    copies: 1,
+    capacity: 3,
+    per_depth: false,
+    sections: &["SOLVE_DIRECTION_FACTOR", "SOLVE_WEIGHTS", "SOLVE_INFO"],
+    count: "",
+};
+/// Path state (rng, pixel, depth, chain state) and scalars (λ₀, path factor, pdf, RR throughput).
+pub const PATH_STATE: SoaBuffer = SoaBuffer {
+    binding: "path_state",
+    copies: 1,
+    capacity: 1,
+    per_depth: false,
+    sections: &["PATH_STATE"],
+    count: "",
+};
+pub const PATH_SCALARS: SoaBuffer = SoaBuffer {
+    binding: "path_scalars",
+    copies: 1,
+    capacity: 1,
+    per_depth: false,
+    sections: &["PATH_SCALARS"],
+    count: "",
+};
+/// Per-slot contributions: XYZ of emitter hits and escapes, XYZ of NEE, the luminance-weighted
+/// Stokes vectors of the same two (written only with FILM_STOKES), then XYZ and Stokes of
+/// manifold NEE. Each solve entry kind of one bounce has its own section, so no two threads of
+/// a solve dispatch add to the same element.
+pub const PATH_CONTRIBUTION: SoaBuffer = SoaBuffer {
+    binding: "path_contribution",
+    copies: 1,
+    capacity: 1,
+    per_depth: false,
+    sections: &[
+        "CONTRIBUTION_HIT",
+        "CONTRIBUTION_NEE",
+        "CONTRIBUTION_STOKES_HIT",
+        "CONTRIBUTION_STOKES_NEE",
+        "CONTRIBUTION_MANIFOLD",
+        "CONTRIBUTION_STOKES_MANIFOLD",
+    ],
+    count: "CONTRIBUTION_SECTIONS",
+};
+/// The path-vertex record [field][depth][slot] (docs/PHYSICS.md §4): position + material,
+/// shading normal + lobe, geometric normal + Lambertian prefix length, ω_o, ω_i + pdf, and the
+/// Lambertian prefix product Q_m at the four rotated wavelengths of λ₀ (§5.4).
+pub const PATH_VERTICES: SoaBuffer = SoaBuffer {
+    binding: "path_vertices",
+    copies: 1,
+    capacity: 1,
+    per_depth: true,
+    sections: &[
+        "VERTEX_POSITION",
+        "VERTEX_SHADING_NORMAL",
+        "VERTEX_GEOMETRIC_NORMAL",
+        "VERTEX_OUTGOING",
+        "VERTEX_INCIDENT",
+        "VERTEX_PREFIX",
+    ],
+    count: "VERTEX_FIELDS",
+};
+/// Every wave-sized SoA buffer.
+pub const SOA_BUFFERS: [SoaBuffer; 10] = [
+    RAY_DATA,
+    RAY_SLOT,
+    HIT_DATA,
+    HIT_RAY,
+    SHADOW_DATA,
+    SOLVE_DATA,
+    PATH_STATE,
+    PATH_SCALARS,
+    PATH_CONTRIBUTION,
+    PATH_VERTICES,
+];
 
 /// A GLSL type name for a field type.
 pub trait GlslType {
@@ -510,6 +862,11 @@ pub fn check_std430() -> Result<(), String> {
             BINDINGS.len()
         ));
     }
+    for b in SOA_BUFFERS {
+        if !BINDINGS.iter().any(|x| x.name == b.binding) {
+            return Err(format!("SoA buffer {}: no binding of that name", b.binding));
+        }
+    }
     for (name, _, offsets) in struct_decls() {
         for (field, rust, std430) in offsets {
             if rust != std430 {
@@ -536,7 +893,6 @@ pub fn glsl_header() -> String {
         ("QUEUE_COUNT", QUEUE_COUNT),
         ("COUNTER_DROPPED", COUNTER_DROPPED),
         ("STATS_PER_BOUNCE", STATS_PER_BOUNCE),
-        ("VERTEX_FIELDS", VERTEX_FIELDS),
         ("CONNECT_NEE", CONNECT_NEE),
         ("CONNECT_EMITTER_HIT", CONNECT_EMITTER_HIT),
         ("CONNECT_ESCAPE", CONNECT_ESCAPE),
@@ -582,6 +938,13 @@ pub fn glsl_header() -> String {
         ("MATERIAL_EMISSIVE", MATERIAL_EMISSIVE),
         ("MATERIAL_TWO_SIDED_EMISSION", MATERIAL_TWO_SIDED_EMISSION),
         ("MATERIAL_DISPERSIVE", MATERIAL_DISPERSIVE),
+        ("HS_LAMBDA_COUNT", HS_LAMBDA_COUNT),
+        ("HS_MU_COUNT", HS_MU_COUNT),
+        ("HS_SECTION_LEN", HS_SECTION_LEN),
+        ("HS_SECTION_TAU_EXTERIOR", HS_SECTION_TAU_EXTERIOR),
+        ("HS_SECTION_TAU_INTERIOR", HS_SECTION_TAU_INTERIOR),
+        ("HS_SECTION_NT_EXTERIOR", HS_SECTION_NT_EXTERIOR),
+        ("HS_SECTION_NT_INTERIOR", HS_SECTION_NT_INTERIOR),
         ("PSD_ABC", PSD_ABC),
         ("PSD_GAUSSIAN", PSD_GAUSSIAN),
         ("SPECTRUM_SAMPLES", SPECTRUM_SAMPLES),
@@ -608,6 +971,26 @@ pub fn glsl_header() -> String {
     ];
     for (n, v) in consts {
         s.push_str(&format!("#define {n} {v}u\n"));
+    }
+    s.push_str(&format!("#define HS_MU_MIN {HS_MU_MIN:?}\n"));
+    for (prefix, fields) in TABLE_RECORDS {
+        for (field, offset) in *fields {
+            s.push_str(&format!("#define {prefix}_{field} {offset}u\n"));
+        }
+    }
+    // The sections of every SoA buffer (SoaBuffer).
+    for b in SOA_BUFFERS {
+        for (i, name) in b.sections.iter().enumerate() {
+            s.push_str(&format!("#define {name} {i}u\n"));
+        }
+        if !b.count.is_empty() {
+            s.push_str(&format!("#define {} {}u\n", b.count, b.sections.len()));
+        }
+        s.push_str(&format!(
+            "#define {}_CAPACITY {}u\n",
+            b.binding.to_uppercase(),
+            b.capacity
+        ));
     }
     s.push_str(&format!(
         "#define LAMBDA_MIN {LAMBDA_MIN:.1}\n#define LAMBDA_MAX {LAMBDA_MAX:.1}\n"
@@ -664,6 +1047,53 @@ mod tests {
         assert_eq!(BIREF_PARAM_TEX_U, b + PLANAR_TEX_U);
         assert_eq!(BIREF_PARAM_TEX_V, b + PLANAR_TEX_V);
         assert_eq!(BIREF_PARAM_TEXELS, b + PLANAR_TEX_TEXELS);
+    }
+    #[test]
+    fn variants_are_the_product_of_the_axes() {
+        use super::*;
+        let names: Vec<String> = kernel_variants("stages_nee").into_iter().map(|(n, _)| n).collect();
+        assert_eq!(names, ["stages_nee", "stages_nee_bvh2"]);
+        assert_eq!(kernel_variants("stages_generate").len(), 1);
+        assert_eq!(
+            variant_name("stages_nee", |a| if a.name == "bvh" { "bvh2" } else { "" }),
+            "stages_nee_bvh2"
+        );
+        assert_eq!(variant_name("stages_generate", |_| "bvh2"), "stages_generate");
+        assert_eq!(
+            variant_name("stages_solve", |a| if a.name == "materials" {
+                "lambertian"
+            } else {
+                "bvh2"
+            }),
+            "stages_solve_lambertian"
+        );
+    }
+    #[test]
+    fn soa_sections_are_defined_once() {
+        let h = super::glsl_header();
+        for b in super::SOA_BUFFERS {
+            for name in b.sections {
+                assert_eq!(h.matches(&format!("#define {name} ")).count(), 1, "{name}");
+            }
+        }
+    }
+    #[test]
+    fn table_records_are_packed_in_field_order() {
+        use super::grating_record as g;
+        assert_eq!(
+            (
+                g::PROFILE,
+                g::VECTOR,
+                g::COAT_IOR,
+                g::CROSSED_PERIOD,
+                g::CROSSED_SIN,
+                g::WORDS
+            ),
+            (0, 5, 8, 9, 14, 15)
+        );
+        let h = super::glsl_header();
+        assert!(h.contains("#define GRATING_CROSSED_COS 13u\n"));
+        assert!(h.contains("#define HS_MU_MIN 0.004\n"));
     }
     #[test]
     fn header_declares_every_binding() {

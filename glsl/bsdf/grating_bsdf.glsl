@@ -9,11 +9,9 @@
 // pc-sampling: every order is a widened lobe under the global bound (bsdf/grating_pc.glsl).
 // MATERIAL_GRATING_COATED: the grating under a smooth dielectric coat (bsdf/coated_grating.glsl).
 //
-// Packed parameters at m.table_offset (src/render/gpu_scene.rs): profile (u32), period (µm),
-// height (µm), duty, direction mode (u32: 0 along a direction, 1 radial), vector (xyz), coat
-// IOR spectrum (u32; read only when coated), then for a crossed grating the second axis: period,
-// height, profile, duty, cos and sin of its angle to the first (MATERIAL_GRATING_CROSSED; the
-// crossed orders exist only in pipelines specialized with SPEC_FEATURE_CROSSED_GRATING).
+// Packed parameters at m.table_offset: the GRATING_* word offsets of src/layout.rs grating_record
+// (the crossed axis only with MATERIAL_GRATING_CROSSED; its orders exist only in pipelines
+// specialized with SPEC_FEATURE_CROSSED_GRATING).
 #ifndef GLINT_GRATING_BSDF_GLSL
 #define GLINT_GRATING_BSDF_GLSL
 #include "bsdf/grating.glsl"
@@ -23,7 +21,7 @@
 bool grating_coated(GpuMaterial m) { return (m.flags & MATERIAL_GRATING_COATED) != 0u; }
 // The coat's (real) index at λ.
 float grating_coat_index(GpuMaterial m, float lambda_nm) {
-    return spectrum_eval(floatBitsToUint(spectra[m.table_offset + 8u]), lambda_nm);
+    return spectrum_eval(floatBitsToUint(spectra[m.table_offset + GRATING_COAT_IOR]), lambda_nm);
 }
 
 // The index the order code runs with: the coat's, or 1 for a bare grating. The coated grating
@@ -34,19 +32,21 @@ float grating_coat_or_air(GpuMaterial m, float lambda_nm) { return grating_coate
 
 Grating grating_at(GpuMaterial m, vec3 p, vec3 t, vec3 b) {
     uint o = m.table_offset;
-    vec3 v = vec3(spectra[o + 5u], spectra[o + 6u], spectra[o + 7u]);
-    vec3 gw = floatBitsToUint(spectra[o + 4u]) == 1u ? p - v : v;
+    vec3 v = vec3(spectra[o + GRATING_VECTOR], spectra[o + GRATING_VECTOR + 1u], spectra[o + GRATING_VECTOR + 2u]);
+    vec3 gw = floatBitsToUint(spectra[o + GRATING_DIRECTION_MODE]) == 1u ? p - v : v;
     vec2 g = vec2(dot(gw, t), dot(gw, b));
     float l = length(g);
     g = l > 1e-12 ? g / l : vec2(1.0, 0.0);
     Grating gr;
-    gr.a1 = GratingAxis(g, spectra[o + 1u], spectra[o + 2u], floatBitsToUint(spectra[o]), spectra[o + 3u]);
+    gr.a1 = GratingAxis(g, spectra[o + GRATING_PERIOD], spectra[o + GRATING_HEIGHT], floatBitsToUint(spectra[o + GRATING_PROFILE]),
+                        spectra[o + GRATING_DUTY]);
     gr.a2 = GratingAxis(vec2(0.0, 1.0), 0.0, 0.0, 0u, 0.5);
     if ((m.flags & MATERIAL_GRATING_CROSSED) != 0u) {
         // ĝ₂ = ĝ₁ turned by the packed angle (layout.rs MATERIAL_GRATING_CROSSED).
-        vec2 cs = vec2(spectra[o + 13u], spectra[o + 14u]);
+        vec2 cs = vec2(spectra[o + GRATING_CROSSED_COS], spectra[o + GRATING_CROSSED_SIN]);
         vec2 g2 = vec2(cs.x * g.x - cs.y * g.y, cs.y * g.x + cs.x * g.y);
-        gr.a2 = GratingAxis(g2, spectra[o + 9u], spectra[o + 10u], floatBitsToUint(spectra[o + 11u]), spectra[o + 12u]);
+        gr.a2 = GratingAxis(g2, spectra[o + GRATING_CROSSED_PERIOD], spectra[o + GRATING_CROSSED_HEIGHT],
+                            floatBitsToUint(spectra[o + GRATING_CROSSED_PROFILE]), spectra[o + GRATING_CROSSED_DUTY]);
     }
     return gr;
 }

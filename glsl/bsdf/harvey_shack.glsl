@@ -47,14 +47,7 @@
 #include "common/math.glsl"
 #include "polar/fresnel.glsl"
 
-#define HS_MU_COUNT 64u
-#define HS_LAMBDA_COUNT 41u
-#define HS_SECTION_LEN 2624u
-#define HS_MU_MIN 0.004
-#define HS_SECTION_TAU_EXTERIOR 0u
-#define HS_SECTION_TAU_INTERIOR 1u
-#define HS_SECTION_NT_EXTERIOR 2u
-#define HS_SECTION_NT_INTERIOR 3u
+// The table layout (HS_MU_COUNT, HS_LAMBDA_COUNT, HS_SECTION_*, HS_MU_MIN): src/layout.rs.
 #define HS_LOBE_R 0u
 #define HS_LOBE_T 1u
 

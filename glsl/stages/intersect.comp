@@ -1,5 +1,5 @@
 #version 460
-// @variant bvh2 BVH_LAYOUT_BVH2
+// Variants: the bvh axis of src/layout.rs KERNEL_AXES.
 // Stage 2, intersect: closest hit of each queued ray through the BVH. Hits go to the hit
 // queue; escaped rays become environment/sun connections in the solve queue.
 #include "common/kernel.glsl"

@@ -1,5 +1,5 @@
 #version 460
-// @variant bvh2 BVH_LAYOUT_BVH2
+// Variants: the bvh axis of src/layout.rs KERNEL_AXES.
 // Stage 4b, manifold NEE (docs/manifold-nee.md): for each anchor the sample stage queued (a
 // non-delta vertex), connect a distant light through a smooth dielectric body: pick a light
 // and a direction in its disc, a caster triangle by its area projected toward the light, a

@@ -1,5 +1,5 @@
 #version 460
-// @variant bvh2 BVH_LAYOUT_BVH2
+// Variants: the bvh axis of src/layout.rs KERNEL_AXES.
 // Stage 4, NEE: any-hit occlusion of each shadow ray; visible ones become solve connections.
 #include "common/kernel.glsl"
 #include "common/queues.glsl"
@@ -12,8 +12,8 @@
 void main() {
     uint j = thread_index();
     if (j >= queue_counters[QUEUE_SHADOW]) return;
-    vec4 o = shadow_data[0u * WAVE + j];
-    vec4 dir_factor = shadow_data[1u * WAVE + j];
+    vec4 o = shadow_origin_at(j);
+    vec4 dir_factor = shadow_direction_factor_at(j);
     if (trace_any(o.xyz, dir_factor.xyz, 0.0, o.w)) return;
-    solve_push(shadow_info_at(j), dir_factor, shadow_data[2u * WAVE + j]);
+    solve_push(shadow_info_at(j), dir_factor, shadow_weights_at(j));
 }

@@ -1,5 +1,5 @@
 #version 460
-// @variant lambertian GLINT_LAMBERTIAN_ONLY
+// Variants: the materials axis of src/layout.rs KERNEL_AXES.
 // Stage 3, sample BSDF (the sample stage, docs/PHYSICS.md §4): at the hero wavelength with a
 // scalar throughput. For each hit: pushes an emitter-hit connection, records the path
 // vertex (with its lobe and delta flag), pushes an NEE shadow ray at non-delta materials,

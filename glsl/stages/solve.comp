@@ -1,5 +1,5 @@
 #version 460
-// @variant lambertian GLINT_LAMBERTIAN_ONLY
+// Variants: the materials axis of src/layout.rs KERNEL_AXES.
 // Stage 5, the PLT solve (docs/PHYSICS.md §5). For each light connection: source a ray bundle at the
 // light (unpolarized Stokes vector, diffusivity D_eff, §5.3), then walk the recorded vertices
 // forward, light → camera (§5.4): propagate (area bundles), rotate S and D into the interaction
@@ -395,8 +395,8 @@ void main() {
     uint k = thread_index();
     if (k >= queue_counters[QUEUE_SOLVE]) return;
     uvec4 info = solve_info_at(k);
-    vec4 dir_factor = solve_data[0u * SOLVE_CAPACITY + k];
-    vec4 w = solve_data[1u * SOLVE_CAPACITY + k];
+    vec4 dir_factor = solve_direction_factor_at(k);
+    vec4 w = solve_weights_at(k);
     uint slot = info.x, n = info.y, ref = info.z, kind = info.w;
     float lambda0 = path_scalars[slot].x;
     vec3 wl = dir_factor.xyz;

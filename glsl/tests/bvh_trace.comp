@@ -1,5 +1,5 @@
 #version 460
-// @variant bvh2 BVH_LAYOUT_BVH2
+// Variants: the bvh axis of src/layout.rs KERNEL_AXES.
 // Test kernel: closest-hit and any-hit traversal of test rays.
 // test_input[2i] = (origin, tmin), test_input[2i+1] = (direction, tmax);
 // test_output[i] = (t, triangle id bits, closest hit found, any hit found).

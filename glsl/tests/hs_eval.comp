@@ -1,5 +1,5 @@
 #version 460
-// @variant furnace HS_WHITE_FURNACE
+// Variants: the furnace axis of src/layout.rs KERNEL_AXES.
 // Test kernel: point evaluation of the Harvey–Shack BSDF (bsdf/harvey_shack.glsl).
 // Case i reads test_input[4i .. 4i+3]:
 //   in0 = (ω_o.xyz, λ nm), in1 = (ω_i.xyz, material index), in2 = (η.x, η.y, specular lobe, 0).

@@ -1,5 +1,5 @@
 #version 460
-// @variant furnace HS_WHITE_FURNACE
+// Variants: the furnace axis of src/layout.rs KERNEL_AXES.
 // Test kernel: sampling of the Harvey–Shack BSDF and of the Lambertian cosine sampler, for the
 // chi-square and white-furnace tests (tests/it/harvey_shack.rs). One configuration per dispatch:
 //   test_input[0] = (ω_o.xyz, λ nm)          (ω_o = the known direction)

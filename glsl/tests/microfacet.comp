@@ -1,5 +1,5 @@
 #version 460
-// @variant furnace MF_WHITE_FURNACE
+// Variants: the furnace axis of src/layout.rs KERNEL_AXES.
 // Test kernel: the Beckmann microfacet BSDF (bsdf/microfacet.glsl), for tests/it/microfacet.rs.
 //   test_input[0] = (ω_o.xyz, α)                 (ω_o = the known direction; modes 0, 1)
 //   test_input[1] = (η.x, η.y, material index, mode)

@@ -43,22 +43,24 @@
 // `!(x > 0.0)` is used on purpose: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use crate::layout;
 use crate::scene::{Psd, RoughSurface};
 use std::f64::consts::PI;
 
+// The table layout is defined once, in src/layout.rs (shared with the kernels).
 /// Wavelength nodes of every block: 380, 390, …, 780 nm.
-pub const HS_LAMBDA_COUNT: usize = 41;
+pub const HS_LAMBDA_COUNT: usize = layout::HS_LAMBDA_COUNT as usize;
 pub const HS_LAMBDA_MIN_NM: f64 = 380.0;
 pub const HS_LAMBDA_STEP_NM: f64 = 10.0;
-/// μ = |cos θ| nodes of every block: 1 … 0.004, equally spaced.
-pub const HS_MU_COUNT: usize = 64;
-pub const HS_MU_MIN: f64 = 0.004;
+/// μ = |cos θ| nodes of every block: 1 … HS_MU_MIN, equally spaced.
+pub const HS_MU_COUNT: usize = layout::HS_MU_COUNT as usize;
+pub const HS_MU_MIN: f64 = layout::HS_MU_MIN;
 /// Floats per block.
-pub const HS_SECTION_LEN: usize = HS_LAMBDA_COUNT * HS_MU_COUNT;
-pub const SECTION_TAU_EXTERIOR: usize = 0;
-pub const SECTION_TAU_INTERIOR: usize = 1;
-pub const SECTION_NT_EXTERIOR: usize = 2;
-pub const SECTION_NT_INTERIOR: usize = 3;
+pub const HS_SECTION_LEN: usize = layout::HS_SECTION_LEN as usize;
+pub const SECTION_TAU_EXTERIOR: usize = layout::HS_SECTION_TAU_EXTERIOR as usize;
+pub const SECTION_TAU_INTERIOR: usize = layout::HS_SECTION_TAU_INTERIOR as usize;
+pub const SECTION_NT_EXTERIOR: usize = layout::HS_SECTION_NT_EXTERIOR as usize;
+pub const SECTION_NT_INTERIOR: usize = layout::HS_SECTION_NT_INTERIOR as usize;
 
 /// PSD mass fractions at which every radial quadrature is split (§6.4).
 const MASS_BREAKS: [f64; 5] = [0.5, 0.9, 0.99, 0.999, 0.99999];

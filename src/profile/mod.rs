@@ -3,7 +3,7 @@
 
 use crate::render::RenderResult;
 use crate::scene::Scene;
-use crate::wavefront::{STAGE_COUNT, STAGE_LABELS};
+use crate::wavefront::{stage_index, STAGES, STAGE_COUNT};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -17,7 +17,7 @@ pub struct Profile {
     pub samples_per_s: f64,
     pub rays_per_s: f64,
     pub wave_size: u32,
-    /// [bounce][stage] milliseconds (STAGE_LABELS order).
+    /// [bounce][stage] milliseconds (wavefront::STAGES order).
     pub stage_ms: Vec<[f64; STAGE_COUNT]>,
     /// [bounce][rays in, hits, shadow, solve, rays out], summed over the run.
     pub queues: Vec<[u64; 5]>,
@@ -33,7 +33,7 @@ impl Profile {
         let mut stage_ms = vec![[0.0; STAGE_COUNT]; bounces];
         for (label, ms) in &r.stage_ms {
             if let Some((stage, b)) = label.split_once('@') {
-                if let (Some(si), Ok(b)) = (STAGE_LABELS.iter().position(|s| *s == stage), b.parse::<usize>()) {
+                if let (Some(si), Ok(b)) = (stage_index(stage), b.parse::<usize>()) {
                     if b < bounces {
                         stage_ms[b][si] += ms;
                     }
@@ -80,7 +80,7 @@ impl Profile {
         if n == 0 {
             return 0.0;
         }
-        let solve = STAGE_LABELS.iter().position(|s| *s == "solve").unwrap_or(0);
+        let solve = stage_index("solve").unwrap_or(0);
         self.stage_ms.get(b).map_or(0.0, |r| r[solve]) * 1e3 / n as f64
     }
 
@@ -93,7 +93,7 @@ impl Profile {
         );
         let _ = writeln!(s, "\nGPU time per stage and bounce (ms, summed over waves):");
         let _ = write!(s, "{:>6}", "bounce");
-        for l in STAGE_LABELS {
+        for l in STAGES.map(|st| st.label) {
             let _ = write!(s, " {l:>11}");
         }
         let _ = writeln!(
@@ -157,8 +157,8 @@ impl Profile {
             .map(|(b, row)| {
                 let mut m = serde_json::Map::new();
                 m.insert("bounce".into(), b.into());
-                for (i, l) in STAGE_LABELS.iter().enumerate() {
-                    m.insert(format!("{l}_ms"), row[i].into());
+                for (st, ms) in STAGES.iter().zip(row) {
+                    m.insert(format!("{}_ms", st.label), (*ms).into());
                 }
                 let q = self.queues.get(b).copied().unwrap_or_default();
                 m.insert("rays_in".into(), q[0].into());

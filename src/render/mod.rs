@@ -324,7 +324,14 @@ pub fn render(
         }
     }
     let mut ks = KernelSet::with_sets(ctx, films.bands.len() as u32)?;
-    let kernels = StageKernels::new(&mut ks, opts.bvh, models.specialization, lights.caster_count > 0)?;
+    let kernels = StageKernels::new(
+        &mut ks,
+        wavefront::StageChoice {
+            bvh: opts.bvh,
+            spec: models.specialization,
+            manifold: lights.caster_count > 0,
+        },
+    )?;
     let mut sets = Vec::with_capacity(films.bands.len());
     for band in &films.bands {
         let mut binds = gscene.bindings();

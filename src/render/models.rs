@@ -259,11 +259,6 @@ pub fn describe(models: &Models) -> String {
         s.push_str(&format!("  {l}: {w}\n"));
     }
     let spec = models.specialization;
-    let manifold = if models.manifold_nee {
-        ", stages_manifold_nee"
-    } else {
-        ""
-    };
     let mut features = Vec::new();
     if spec.features & SPEC_FEATURE_COHERENCE != 0 {
         features.push("coherence");
@@ -271,10 +266,23 @@ pub fn describe(models: &Models) -> String {
     if spec.features & SPEC_FEATURE_CROSSED_GRATING != 0 {
         features.push("crossed gratings");
     }
-    let (sample, solve) = crate::wavefront::material_kernels(spec);
+    // The stages whose kernel depends on the scene: the specialized ones and manifold NEE (the
+    // BVH layout, a render option, does not enter `glint info`).
+    let choice = crate::wavefront::StageChoice {
+        bvh: crate::scene::bvh::BvhLayout::Cwbvh,
+        spec,
+        manifold: models.manifold_nee,
+    };
+    let kernels: Vec<String> = crate::wavefront::STAGES
+        .iter()
+        .zip(choice.kernel_names())
+        .filter(|(st, _)| st.specialized || st.manifold_only)
+        .filter_map(|(_, name)| name)
+        .collect();
     s.push_str(&format!(
-        "kernels: {sample}{manifold}, {solve}\nspecialization: material kinds {} (constant {:#x}); \
+        "kernels: {}\nspecialization: material kinds {} (constant {:#x}); \
          features {} (constant {:#x}); traits {} (constant {:#x})\nwhy:\n",
+        kernels.join(", "),
         material_kind_names(spec.material_kinds).join(", "),
         spec.material_kinds,
         if features.is_empty() {

@@ -7,25 +7,214 @@ use crate::gpu::{vk, Buffer, Context, GpuError, Kernel, KernelSet, TimestampPool
 use crate::layout::{self, StagePush, B};
 
 /// Bytes of queue and path state per slot, excluding the path-vertex buffer.
-const SLOT_BYTES: u64 =
-    2 * (2 * 16 + 4) + (16 + 3 * 4) + (3 * 16 + 16) + (2 * 16 + 16) + 3 * 16 + 3 * 16 + 2 * 16 + 2 * 16;
-/// Bytes of path-vertex record per slot and depth (VERTEX_FIELDS vec4 fields).
-const VERTEX_BYTES: u64 = layout::VERTEX_FIELDS as u64 * 16;
+const SLOT_BYTES: u64 = {
+    let mut total = 0;
+    let mut i = 0;
+    while i < layout::SOA_BUFFERS.len() {
+        let b = &layout::SOA_BUFFERS[i];
+        if !b.per_depth {
+            total += b.slot_bytes(soa_stride(b));
+        }
+        i += 1;
+    }
+    total
+};
+/// Bytes of path-vertex record per slot and depth.
+const VERTEX_BYTES: u64 = layout::PATH_VERTICES.slot_bytes(soa_stride(&layout::PATH_VERTICES));
+
+/// The element stride of an SoA buffer's binding.
+const fn soa_stride(b: &layout::SoaBuffer) -> u64 {
+    let mut i = 0;
+    while i < layout::BINDINGS.len() {
+        if const_str_eq(layout::BINDINGS[i].name, b.binding) {
+            return layout::BINDINGS[i].stride as u64;
+        }
+        i += 1;
+    }
+    panic!("an SoA buffer without a binding")
+}
+
+const fn const_str_eq(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
 /// Default upper bound on the wave size.
 pub const DEFAULT_MAX_WAVE: u32 = 1 << 18;
 
-/// The stage kernels, by the names build.rs gives them.
-pub const STAGES: [&str; 7] = [
-    "stages_generate",
-    "stages_intersect",
-    "stages_sample_bsdf",
-    "stages_nee",
-    "stages_solve",
-    "stages_accumulate",
-    "stages_queue_args",
+/// When a stage runs in a wave, and on which queue its threads are launched.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Launch {
+    /// Once per wave before the first bounce, one thread per slot.
+    First,
+    /// Every bounce, by indirect dispatch on the size of one queue.
+    Bounce(Queue),
+    /// Once per wave after the last bounce, one thread per slot.
+    Last,
+}
+
+/// The queue a per-bounce stage reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Queue {
+    /// The ray queue half this bounce reads (QUEUE_RAY0 on even bounces, QUEUE_RAY1 on odd).
+    RaysIn,
+    /// A fixed queue (`layout::QUEUE_*`).
+    Fixed(u32),
+}
+
+impl Queue {
+    fn index(self, bounce: u32) -> u32 {
+        match self {
+            Queue::RaysIn if bounce & 1 == 0 => layout::QUEUE_RAY0,
+            Queue::RaysIn => layout::QUEUE_RAY1,
+            Queue::Fixed(q) => q,
+        }
+    }
+}
+
+/// One stage of the wavefront.
+#[derive(Clone, Copy, Debug)]
+pub struct Stage {
+    /// Timestamp label ("label@bounce") and profiler column.
+    pub label: &'static str,
+    /// The kernel, by the name build.rs gives it; its variants follow `layout::KERNEL_AXES`.
+    pub kernel: &'static str,
+    pub launch: Launch,
+    /// Its pipeline is specialized to the scene's material kinds, features and traits.
+    pub specialized: bool,
+    /// Recorded only when the scene has manifold NEE casters (render::models).
+    pub manifold_only: bool,
+}
+
+/// The wavefront's stages in the order they run (per bounce: intersect, sample BSDF, NEE,
+/// manifold NEE, solve). Recording, kernel lookup, `glint info` and the profiler read this table.
+pub const STAGES: [Stage; 7] = [
+    Stage {
+        label: "generate",
+        kernel: "stages_generate",
+        launch: Launch::First,
+        specialized: false,
+        manifold_only: false,
+    },
+    Stage {
+        label: "intersect",
+        kernel: "stages_intersect",
+        launch: Launch::Bounce(Queue::RaysIn),
+        specialized: false,
+        manifold_only: false,
+    },
+    Stage {
+        label: "sample_bsdf",
+        kernel: "stages_sample_bsdf",
+        launch: Launch::Bounce(Queue::Fixed(layout::QUEUE_HIT)),
+        specialized: true,
+        manifold_only: false,
+    },
+    Stage {
+        label: "nee",
+        kernel: "stages_nee",
+        launch: Launch::Bounce(Queue::Fixed(layout::QUEUE_SHADOW)),
+        specialized: false,
+        manifold_only: false,
+    },
+    Stage {
+        label: "manifold_nee",
+        kernel: "stages_manifold_nee",
+        launch: Launch::Bounce(Queue::Fixed(layout::QUEUE_MANIFOLD)),
+        specialized: false,
+        manifold_only: true,
+    },
+    Stage {
+        label: "solve",
+        kernel: "stages_solve",
+        launch: Launch::Bounce(Queue::Fixed(layout::QUEUE_SOLVE)),
+        specialized: true,
+        manifold_only: false,
+    },
+    Stage {
+        label: "accumulate",
+        kernel: "stages_accumulate",
+        launch: Launch::Last,
+        specialized: false,
+        manifold_only: false,
+    },
 ];
-/// The manifold NEE stage, built only for scenes that use it (render::models).
-pub const MANIFOLD_STAGE: &str = "stages_manifold_nee";
+pub const STAGE_COUNT: usize = STAGES.len();
+/// Writes the indirect dispatch arguments of every queue (and, on request, a bounce's queue
+/// statistics) before each per-bounce stage.
+pub const QUEUE_ARGS_KERNEL: &str = "stages_queue_args";
+
+/// The index in [`STAGES`] of the stage labelled `label`.
+pub fn stage_index(label: &str) -> Option<usize> {
+    STAGES.iter().position(|s| s.label == label)
+}
+
+/// What selects the stage kernels of one render: the BVH layout the traversals read, the
+/// specialization of the material stages, and whether manifold NEE runs.
+#[derive(Clone, Copy, Debug)]
+pub struct StageChoice {
+    pub bvh: crate::scene::bvh::BvhLayout,
+    pub spec: crate::gpu::Specialization,
+    pub manifold: bool,
+}
+
+impl StageChoice {
+    /// The value this render takes on a kernel variant axis (layout::KERNEL_AXES): the BVH
+    /// layout, and Lambertian-only material code when the scene has no other kind (a build-time
+    /// variant: src/layout.rs glsl_header); every other set specializes the general kernels.
+    fn axis_value(&self, axis: &layout::VariantAxis) -> &'static str {
+        match axis.name {
+            "bvh" => match self.bvh {
+                crate::scene::bvh::BvhLayout::Cwbvh => "",
+                crate::scene::bvh::BvhLayout::Bvh2 => "bvh2",
+            },
+            "materials" if self.spec.material_kinds == 1 << layout::MATERIAL_LAMBERTIAN => "lambertian",
+            _ => "",
+        }
+    }
+
+    /// The kernel (variant) name of each stage this render records, `None` for a stage it skips.
+    pub fn kernel_names(&self) -> [Option<String>; STAGE_COUNT] {
+        STAGES.map(|st| {
+            (!st.manifold_only || self.manifold).then(|| layout::variant_name(st.kernel, |a| self.axis_value(a)))
+        })
+    }
+}
+
+/// The pipelines of one render's stages ([`STAGES`] order; `None`: not recorded) and of the
+/// queue-arguments kernel.
+#[derive(Clone, Copy)]
+pub struct StageKernels {
+    pub stages: [Option<Kernel>; STAGE_COUNT],
+    pub queue_args: Kernel,
+}
+
+impl StageKernels {
+    pub fn new(ks: &mut KernelSet, choice: StageChoice) -> Result<Self, GpuError> {
+        let names = choice.kernel_names();
+        let mut keys: Vec<crate::gpu::KernelKey> = Vec::new();
+        for (st, name) in STAGES.iter().zip(&names) {
+            if let Some(n) = name {
+                keys.push((n.as_str(), st.specialized.then_some(choice.spec)));
+            }
+        }
+        keys.push((QUEUE_ARGS_KERNEL, None));
+        let mut got = ks.get_all(&keys)?.into_iter();
+        let stages = names.map(|n| n.and_then(|_| got.next()));
+        let queue_args = got.next().expect("the queue-arguments kernel");
+        Ok(StageKernels { stages, queue_args })
+    }
+}
 
 /// Chooses the wave size: at most `pixels`, `requested` (if any) and what a quarter of the
 /// device heap and the largest single storage buffer allow.
@@ -62,6 +251,10 @@ impl WaveBuffers {
         let w = wave_size as u64;
         let d = max_depth.max(1) as u64;
         let b = |name: &str, bytes: u64| Buffer::storage(ctx, name, bytes);
+        let soa = |sb: &layout::SoaBuffer| {
+            let depths = if sb.per_depth { d } else { 1 };
+            b(sb.binding, sb.slot_bytes(soa_stride(sb)) * depths * w)
+        };
         let wb = WaveBuffers {
             wave_size,
             max_depth,
@@ -71,17 +264,16 @@ impl WaveBuffers {
                 "queue_stats",
                 (max_depth as u64 + 1) * layout::STATS_PER_BOUNCE as u64 * 4,
             )?,
-            ray_data: b("ray_data", 2 * 2 * w * 16)?,
-            ray_slot: b("ray_slot", 2 * w * 4)?,
-            hit_data: b("hit_data", w * 16)?,
-            // The hit queue's ray indices, then the manifold queue's slots and path factors.
-            hit_ray: b("hit_ray", 3 * w * 4)?,
-            shadow_data: b("shadow_data", 4 * w * 16)?,
-            solve_data: b("solve_data", 3 * 3 * w * 16)?,
-            path_state: b("path_state", w * 16)?,
-            path_scalars: b("path_scalars", w * 16)?,
-            path_contribution: b("path_contribution", 6 * w * 16)?,
-            path_vertices: b("path_vertices", VERTEX_BYTES * d * w)?,
+            ray_data: soa(&layout::RAY_DATA)?,
+            ray_slot: soa(&layout::RAY_SLOT)?,
+            hit_data: soa(&layout::HIT_DATA)?,
+            hit_ray: soa(&layout::HIT_RAY)?,
+            shadow_data: soa(&layout::SHADOW_DATA)?,
+            solve_data: soa(&layout::SOLVE_DATA)?,
+            path_state: soa(&layout::PATH_STATE)?,
+            path_scalars: soa(&layout::PATH_SCALARS)?,
+            path_contribution: soa(&layout::PATH_CONTRIBUTION)?,
+            path_vertices: soa(&layout::PATH_VERTICES)?,
         };
         // gpu-allocator does not zero memory (docs/PLATFORM.md): clear everything once.
         ctx.run(|cb| {
@@ -164,87 +356,6 @@ impl WaveBuffers {
     }
 }
 
-/// The pipelines of the stage kernels.
-#[derive(Clone, Copy)]
-pub struct StageKernels {
-    pub generate: Kernel,
-    pub intersect: Kernel,
-    pub sample_bsdf: Kernel,
-    pub nee: Kernel,
-    pub solve: Kernel,
-    pub accumulate: Kernel,
-    pub queue_args: Kernel,
-    /// Manifold NEE (dispatched after NEE), when the scene has casters and distant lights.
-    pub manifold: Option<Kernel>,
-}
-
-/// The sample and solve kernels for `spec`: the Lambertian-only kinds have a build-time
-/// variant (src/layout.rs glsl_header), every other set specializes the general kernels.
-pub fn material_kernels(spec: crate::gpu::Specialization) -> (&'static str, &'static str) {
-    if spec.material_kinds == 1 << crate::layout::MATERIAL_LAMBERTIAN {
-        ("stages_sample_bsdf_lambertian", "stages_solve_lambertian")
-    } else {
-        (STAGES[2], STAGES[4])
-    }
-}
-
-impl StageKernels {
-    /// The stage pipelines: the traversal kernels in the variant of the BVH layout, and the
-    /// sample and solve kernels with specialization `spec` (render::models chooses it: the
-    /// scene's material kinds and features).
-    pub fn new(
-        ks: &mut KernelSet,
-        bvh: crate::scene::bvh::BvhLayout,
-        spec: crate::gpu::Specialization,
-        manifold: bool,
-    ) -> Result<Self, GpuError> {
-        let variant = |name: &str| match bvh {
-            crate::scene::bvh::BvhLayout::Cwbvh => name.to_string(),
-            crate::scene::bvh::BvhLayout::Bvh2 => format!("{name}_bvh2"),
-        };
-        let (sample, solve) = material_kernels(spec);
-        let names = [
-            STAGES[0].to_string(),
-            variant(STAGES[1]),
-            sample.to_string(),
-            variant(STAGES[3]),
-            solve.to_string(),
-            STAGES[5].to_string(),
-            STAGES[6].to_string(),
-            variant(MANIFOLD_STAGE),
-        ];
-        // Only the sample and solve kernels branch on material kinds.
-        let keys: Vec<crate::gpu::KernelKey> = names
-            .iter()
-            .enumerate()
-            .map(|(i, n)| (n.as_str(), (i == 2 || i == 4).then_some(spec)))
-            .collect();
-        let k = ks.get_all(&keys[..names.len() - 1 + manifold as usize])?;
-        Ok(StageKernels {
-            generate: k[0],
-            intersect: k[1],
-            sample_bsdf: k[2],
-            nee: k[3],
-            solve: k[4],
-            accumulate: k[5],
-            queue_args: k[6],
-            manifold: k.get(7).copied(),
-        })
-    }
-}
-
-/// Stage names used as timestamp labels: "stage@bounce".
-pub const STAGE_LABELS: [&str; STAGE_COUNT] = [
-    "generate",
-    "intersect",
-    "sample_bsdf",
-    "nee",
-    "manifold_nee",
-    "solve",
-    "accumulate",
-];
-pub const STAGE_COUNT: usize = 7;
-
 /// One wave of a pass: `count` slots starting at pixel `offset`, all inside the film band that
 /// starts at pixel `film_base`.
 #[derive(Clone, Copy, Debug)]
@@ -287,53 +398,49 @@ pub fn record_wave(
     wb.counters
         .cmd_fill_range(ctx, cb, 0, layout::QUEUE_COUNT as u64 * 4, 0);
     ctx.barrier(cb);
-    timed(&mut timestamps, "generate@0".into(), &mut || {
-        ks.cmd_dispatch(cb, k.generate, set, &push, count)
-    });
-    ctx.barrier(cb);
+    let recorded = || {
+        STAGES
+            .iter()
+            .zip(k.stages)
+            .filter_map(|(st, kernel)| kernel.map(|kn| (st, kn)))
+    };
+    for (st, kernel) in recorded().filter(|(st, _)| st.launch == Launch::First) {
+        timed(&mut timestamps, format!("{}@0", st.label), &mut || {
+            ks.cmd_dispatch(cb, kernel, set, &push, count)
+        });
+        ctx.barrier(cb);
+    }
     for bounce in 0..=wb.max_depth {
-        let parity = bounce & 1;
         push.bounce = bounce;
-        push.parity = parity;
+        push.parity = bounce & 1;
         push.record_stats = 0;
-        let ray_in = if parity == 0 {
-            layout::QUEUE_RAY0
-        } else {
-            layout::QUEUE_RAY1
-        };
-        let stages: [Option<(&str, Kernel, u32)>; 5] = [
-            Some(("intersect", k.intersect, ray_in)),
-            Some(("sample_bsdf", k.sample_bsdf, layout::QUEUE_HIT)),
-            Some(("nee", k.nee, layout::QUEUE_SHADOW)),
-            k.manifold.map(|m| ("manifold_nee", m, layout::QUEUE_MANIFOLD)),
-            Some(("solve", k.solve, layout::QUEUE_SOLVE)),
-        ];
-        for (name, kernel, queue) in stages.into_iter().flatten() {
+        for (st, kernel) in recorded() {
+            let Launch::Bounce(queue) = st.launch else { continue };
             ks.cmd_dispatch(cb, k.queue_args, set, &push, 1);
             ctx.barrier(cb);
-            timed(&mut timestamps, format!("{name}@{bounce}"), &mut || {
-                ks.cmd_dispatch_indirect(cb, kernel, set, &push, &wb.dispatch_args, args(queue))
+            timed(&mut timestamps, format!("{}@{bounce}", st.label), &mut || {
+                ks.cmd_dispatch_indirect(cb, kernel, set, &push, &wb.dispatch_args, args(queue.index(bounce)))
             });
             ctx.barrier(cb);
         }
-        // Record this bounce's queue sizes, then clear the consumed queues.
+        // Record this bounce's queue sizes, then clear the consumed queues (every bounce
+        // stage's, recorded or not).
         push.record_stats = 1;
         ks.cmd_dispatch(cb, k.queue_args, set, &push, 1);
         ctx.barrier(cb);
-        for q in [
-            ray_in,
-            layout::QUEUE_HIT,
-            layout::QUEUE_SHADOW,
-            layout::QUEUE_SOLVE,
-            layout::QUEUE_MANIFOLD,
-        ] {
-            wb.counters.cmd_fill_range(ctx, cb, q as u64 * 4, 4, 0);
+        for st in &STAGES {
+            if let Launch::Bounce(queue) = st.launch {
+                wb.counters
+                    .cmd_fill_range(ctx, cb, queue.index(bounce) as u64 * 4, 4, 0);
+            }
         }
         ctx.barrier(cb);
     }
     push.record_stats = 0;
-    timed(&mut timestamps, format!("accumulate@{}", wb.max_depth), &mut || {
-        ks.cmd_dispatch(cb, k.accumulate, set, &push, count)
-    });
-    ctx.barrier(cb);
+    for (st, kernel) in recorded().filter(|(st, _)| st.launch == Launch::Last) {
+        timed(&mut timestamps, format!("{}@{}", st.label, wb.max_depth), &mut || {
+            ks.cmd_dispatch(cb, kernel, set, &push, count)
+        });
+        ctx.barrier(cb);
+    }
 }

@@ -116,35 +116,36 @@ impl MaterialModel for Grating {
         }
         pack_ior(g, &self.ior);
     }
-    /// Profile, period, height, duty, direction mode and vector, coat n; then the crossed
-    /// axis (period, height, profile, duty, cos and sin of its angle).
+    /// The record of layout::grating_record (the crossed axis only for a crossed grating).
     fn tables(&self, _scene: &Scene) -> Vec<f32> {
+        use layout::grating_record as w;
         let s = &self.grating;
         let (mode, v) = match s.direction {
             GratingDirection::Along(d) => (0u32, d),
             GratingDirection::Radial(c) => (1u32, c),
         };
-        let mut t = vec![
-            f32::from_bits(s.profile.id()),
-            s.period_um,
-            s.height_um,
-            s.duty,
-            f32::from_bits(mode),
-            v.x,
-            v.y,
-            v.z,
-            f32::from_bits(s.coating.as_ref().map_or(0, |c| c.n)),
-        ];
+        let len = if s.crossed.is_some() {
+            w::WORDS
+        } else {
+            w::CROSSED_PERIOD
+        };
+        let mut t = vec![0.0f32; len as usize];
+        let mut put = |at: u32, values: &[f32]| t[at as usize..][..values.len()].copy_from_slice(values);
+        put(w::PROFILE, &[f32::from_bits(s.profile.id())]);
+        put(w::PERIOD, &[s.period_um]);
+        put(w::HEIGHT, &[s.height_um]);
+        put(w::DUTY, &[s.duty]);
+        put(w::DIRECTION_MODE, &[f32::from_bits(mode)]);
+        put(w::VECTOR, &[v.x, v.y, v.z]);
+        put(w::COAT_IOR, &[f32::from_bits(s.coating.as_ref().map_or(0, |c| c.n))]);
         if let Some(c) = &s.crossed {
             let a = c.angle_deg.to_radians();
-            t.extend([
-                c.period_um,
-                c.height_um,
-                f32::from_bits(c.profile.id()),
-                c.duty,
-                a.cos(),
-                a.sin(),
-            ]);
+            put(w::CROSSED_PERIOD, &[c.period_um]);
+            put(w::CROSSED_HEIGHT, &[c.height_um]);
+            put(w::CROSSED_PROFILE, &[f32::from_bits(c.profile.id())]);
+            put(w::CROSSED_DUTY, &[c.duty]);
+            put(w::CROSSED_COS, &[a.cos()]);
+            put(w::CROSSED_SIN, &[a.sin()]);
         }
         t
     }
