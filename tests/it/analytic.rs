@@ -81,7 +81,7 @@ fn same_seed_gives_bit_identical_images() {
     let ctx = common::context();
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/cornell.toml");
     let s = glint::scene::load(std::path::Path::new(path)).unwrap();
-    let mut o = glint::render::RenderOptions::from_scene(&s);
+    let mut o = common::options(&s);
     o.spp = 2;
     o.resolution = Some((40, 30));
     o.seed = 11;

@@ -12,7 +12,7 @@
 //! expectation (the plate's internal round trips, weight R² ≈ 0.2 %, retard by 3δ, 5δ, …, and
 //! the s-axis turns slightly across the image); p > 10⁻³ per mode.
 use crate::common;
-use glint::render::{render, Hooks, RenderOptions};
+use glint::render::{render, Hooks};
 use glint::scene::{RenderMode, SampledSpectrum, SPECTRUM_SAMPLES};
 use std::f64::consts::PI;
 
@@ -171,7 +171,7 @@ fn stressed_plate_between_crossed_polarizers() {
         (RenderMode::Coherent, 128),
         (RenderMode::PcSampling, 128),
     ] {
-        let mut o = RenderOptions::from_scene(&scene);
+        let mut o = common::options(&scene);
         o.spp = spp;
         o.max_depth = 4;
         o.seed = 7;
@@ -238,7 +238,7 @@ fn birefringent_box_vanishes_in_a_white_furnace() {
     );
     let ctx = common::context();
     for mode in RenderMode::ALL {
-        let mut o = RenderOptions::from_scene(&scene);
+        let mut o = common::options(&scene);
         o.spp = 16;
         o.max_depth = 32;
         o.seed = 3;

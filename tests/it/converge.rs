@@ -9,7 +9,7 @@
 use crate::common;
 use glint::analysis::converge::{self, Axis, ErrorSample, Reference, WHOLE_IMAGE};
 use glint::analysis::equal_error::{equal_error, tail_slope, CrossingKind};
-use glint::render::{render, Hooks, RenderOptions};
+use glint::render::{render, Hooks};
 use glint::scene::RenderMode;
 use std::path::Path;
 use std::time::Duration;
@@ -101,7 +101,7 @@ fn curve(s: &[ErrorSample], mode: RenderMode, region: &str) -> Vec<(f64, f64)> {
 fn error_falls_with_spp_and_pc_sampling_plateaus_on_a_sharp_lobe_slow() {
     let ctx = common::context();
     let scene = common::scene(SHARP_LOBE_SCENE);
-    let mut opts = RenderOptions::from_scene(&scene);
+    let mut opts = common::options(&scene);
     opts.spp = 128;
     opts.seed = 1000;
     let reference = render(&ctx, &scene, &opts, Hooks::default()).expect("reference");

@@ -14,7 +14,7 @@
 //!
 //! SLOW (statistical): about 25 s on two cores; kept in CI.
 use crate::common;
-use glint::render::{render, Hooks, RenderOptions, RenderResult};
+use glint::render::{render, Hooks, RenderResult};
 use glint::scene::RenderMode;
 
 const RESOLUTION: u32 = 32;
@@ -184,7 +184,7 @@ fn render_passes(text: &str, mode: RenderMode, passes: u32, spp: u32) -> Vec<Ren
     let ctx = common::context();
     (0..passes)
         .map(|p| {
-            let mut o = RenderOptions::from_scene(&s);
+            let mut o = common::options(&s);
             o.spp = spp;
             o.seed = 17 + 1000 * p as u64;
             o.max_depth = 1;

@@ -1,7 +1,7 @@
 //! White furnace per material: inside a uniform environment of radiance 1, a lossless
 //! material renders 1 everywhere (within statistical error), an absorbing one at most 1.
 use crate::common;
-use glint::render::{render, Hooks, RenderOptions, RenderResult};
+use glint::render::{render, Hooks, RenderResult};
 use glint::scene::{Ior, MaterialKind, SampledSpectrum, Scene, SPECTRUM_SAMPLES};
 use glint::scene::{RoughConductor, SmoothConductor, SmoothDielectric};
 
@@ -24,7 +24,7 @@ fn constant_ior(s: &mut Scene, n: f32, k: f32) -> Ior {
 
 fn run(s: &Scene, spp: u32, depth: u32) -> RenderResult {
     let ctx = common::context();
-    let mut o = RenderOptions::from_scene(s);
+    let mut o = common::options(s);
     o.spp = spp;
     o.max_depth = depth;
     o.seed = 5;

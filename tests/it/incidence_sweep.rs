@@ -8,7 +8,7 @@
 //! To give a new delta material the same sweep, add a `Case` to `CASES`.
 use crate::common;
 
-use glint::render::{render, Hooks, RenderOptions};
+use glint::render::{render, Hooks};
 use glint::scene::RenderMode;
 
 const MODES: [RenderMode; 4] = [
@@ -221,7 +221,7 @@ fn sweep(ctx: &glint::gpu::Context, c: &Case, angles: &[f64], mode: RenderMode) 
         .iter()
         .map(|&a| {
             let s = common::scene(&scene_text(c, a));
-            let mut o = RenderOptions::from_scene(&s);
+            let mut o = common::options(&s);
             o.spp = 16;
             o.max_depth = 1;
             o.seed = 3;

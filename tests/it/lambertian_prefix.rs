@@ -6,13 +6,13 @@
 //! (hero-wavelength MIS), an F11 lamp (emission-sampled wavelengths, which walk the whole path)
 //! and a polarizer.
 use crate::common;
-use glint::render::{render, Hooks, RenderOptions};
+use glint::render::{render, Hooks};
 
 /// XYZ then Stokes of a render with and without the prefix product.
 fn pair(s: &glint::scene::Scene, polarizer: Option<f32>) -> [Vec<[f32; 4]>; 2] {
     let ctx = common::context();
     let run = |whole: bool| {
-        let mut o = RenderOptions::from_scene(s);
+        let mut o = common::options(s);
         o.spp = 4;
         o.max_depth = 8;
         o.resolution = Some((32, 24));

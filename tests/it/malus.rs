@@ -2,7 +2,7 @@
 //! Brewster's angle is fully s-polarized; an ideal polarizer in front of the camera rotated
 //! by θ from the s axis transmits cos²θ of it (docs/PHYSICS.md §1.4, §3.2).
 use crate::common;
-use glint::render::{render, Hooks, RenderOptions};
+use glint::render::{render, Hooks};
 use glint::scene::SmoothDielectric;
 use glint::scene::{Ior, MaterialKind, SampledSpectrum, Scene};
 
@@ -61,7 +61,7 @@ fn brewster_reflection_follows_malus_law() {
     let ctx = common::context();
     let scene = brewster_scene();
     let mean_y = |polarizer: Option<f32>, stokes: bool| {
-        let mut o = RenderOptions::from_scene(&scene);
+        let mut o = common::options(&scene);
         o.spp = 64;
         o.max_depth = 2;
         o.seed = 3;

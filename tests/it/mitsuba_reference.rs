@@ -11,7 +11,7 @@
 //! microfacets (α = 0.06) in Mitsuba: different lobe shapes by design, so its region is checked
 //! only to 10 % (reported in the output).
 use crate::common;
-use glint::render::{render, Hooks, RenderOptions};
+use glint::render::{render, Hooks};
 
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/mitsuba_cornell");
 
@@ -73,7 +73,7 @@ fn cornell_box_matches_mitsuba_per_region() {
     let passes = 8;
     let mut means: Vec<Vec<[f64; 3]>> = Vec::new();
     for p in 0..passes {
-        let mut o = RenderOptions::from_scene(&scene);
+        let mut o = common::options(&scene);
         o.spp = 64;
         o.seed = 1000 + p;
         let r = render(&ctx, &scene, &o, Hooks::default()).unwrap();

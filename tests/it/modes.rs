@@ -8,7 +8,7 @@
 //!
 //! SLOW (statistical): about a minute on two cores; kept in CI.
 use crate::common;
-use glint::render::{render, Hooks, RenderOptions, RenderResult};
+use glint::render::{render, Hooks, RenderResult};
 use glint::scene::{RenderMode, Scene};
 
 /// Rough gold (Gaussian PSD) and aluminium (ABC PSD), a thin Lambertian post and a Lambertian
@@ -80,7 +80,7 @@ const AGREEMENT_SCENE: &str = r#"
 
 fn run(s: &Scene, mode: RenderMode, spp: u32, seed: u64) -> RenderResult {
     let ctx = common::context();
-    let mut o = RenderOptions::from_scene(s);
+    let mut o = common::options(s);
     o.spp = spp;
     o.seed = seed;
     o.max_depth = 5;

@@ -39,9 +39,24 @@ pub fn scene(text: &str) -> Scene {
     .unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// The suite's render options for `s`: the scene's own, with the general material kernels
+/// unless every material is Lambertian (whose build-time kernel variant costs nothing to create).
+/// The kind-specialized kernels are bit-identical to the general ones (tests/it/specialization.rs,
+/// over every kind) and tests/it/scenes.rs renders every shipped scene with them; but lavapipe
+/// takes 3–8 s per kernel to create each specialized pipeline (the suite's scenes would need
+/// about 40 distinct ones), while the general pair is created once per test process.
+pub fn options(s: &Scene) -> RenderOptions {
+    let mut o = RenderOptions::from_scene(s);
+    o.general_kernels = !s
+        .materials
+        .iter()
+        .all(|m| matches!(m.kind, glint::scene::MaterialKind::Lambertian(_)));
+    o
+}
+
 /// Renders with the given spp, max depth and seed.
 pub fn render_scene(ctx: &glint::gpu::Context, s: &Scene, spp: u32, max_depth: u32, seed: u64) -> RenderResult {
-    let mut o = RenderOptions::from_scene(s);
+    let mut o = options(s);
     o.spp = spp;
     o.max_depth = max_depth;
     o.seed = seed;
@@ -65,7 +80,7 @@ pub fn render_text_with(
 ) -> RenderResult {
     let ctx = context();
     let s = scene(text);
-    let mut o = RenderOptions::from_scene(&s);
+    let mut o = options(&s);
     o.spp = spp;
     o.max_depth = max_depth;
     o.seed = seed;
