@@ -27,9 +27,10 @@ struct Cli {
 
 #[derive(clap::Args, Clone)]
 struct RenderArgs {
-    /// Scene file (TOML, or Mitsuba 3 XML: `.xml`).
+    /// Scene file (TOML, Mitsuba 3 XML: `.xml`, or glTF 2.0: `.gltf`, `.glb`).
     scene: PathBuf,
-    /// Mitsuba XML scenes: override a `<default name=.. value=..>` (repeatable), e.g. -D spp=64.
+    /// Scene parameters (repeatable): for Mitsuba XML, override a `<default name=.. value=..>`,
+    /// e.g. -D spp=64; for glTF, -D camera=NAME picks a camera by its (or its node's) name.
     #[arg(short = 'D', long = "define", value_name = "NAME=VALUE", value_parser = parse_define)]
     defines: Vec<(String, String)>,
     /// Samples per pixel (default: the scene's [render] spp, else 16).
@@ -107,7 +108,7 @@ enum Command {
     Converge {
         /// Scene file (TOML); its [[region]] tables name the regions of interest.
         scene: PathBuf,
-        /// Mitsuba XML scenes: override a `<default>` (repeatable).
+        /// Scene parameters (repeatable): a Mitsuba XML `<default>`, or a glTF camera (-D camera=NAME).
         #[arg(short = 'D', long = "define", value_name = "NAME=VALUE", value_parser = parse_define)]
         defines: Vec<(String, String)>,
         /// Comma-separated render modes, e.g. sample-solve,coherent,pc-sampling.
@@ -159,7 +160,7 @@ enum Command {
         devices: bool,
         /// A scene to describe (for Mitsuba XML, the import report first).
         scene: Option<PathBuf>,
-        /// Mitsuba XML scenes: override a `<default>` (repeatable).
+        /// Scene parameters (repeatable): a Mitsuba XML `<default>`, or a glTF camera (-D camera=NAME).
         #[arg(short = 'D', long = "define", value_name = "NAME=VALUE", value_parser = parse_define)]
         defines: Vec<(String, String)>,
         /// The render mode whose models to describe (default: the scene's, else sample-solve).
@@ -552,6 +553,10 @@ fn run(cli: Cli) -> Result<(), String> {
             if let Some(path) = scene {
                 let s = if glint::scene::is_xml(&path) {
                     let i = glint::scene::import::mitsuba::import(&path, &defines).map_err(|e| e.to_string())?;
+                    println!("{}", i.report);
+                    i.scene
+                } else if glint::scene::import::gltf::is_gltf(&path) {
+                    let i = glint::scene::import::gltf::import(&path, &defines).map_err(|e| e.to_string())?;
                     println!("{}", i.report);
                     i.scene
                 } else {

@@ -7,7 +7,6 @@
 pub mod classical;
 pub mod harvey_shack;
 #[doc(hidden)]
-pub mod oracle_values;
 pub mod thickness_noise;
 pub mod thin_film;
 

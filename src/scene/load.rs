@@ -167,10 +167,14 @@ pub use super::error::SceneError;
 
 mod texture;
 
-/// Read and load the scene file at `path` (a `.xml` file is imported as Mitsuba XML).
+/// Read and load the scene file at `path` (a `.xml` file is imported as Mitsuba XML, a `.gltf`
+/// or `.glb` file as glTF 2.0).
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
     if super::is_xml(path) {
         return super::import::mitsuba::import(path, &[]).map(|i| i.scene);
+    }
+    if super::import::gltf::is_gltf(path) {
+        return super::import::gltf::import(path, &[]).map(|i| i.scene);
     }
     let text = std::fs::read_to_string(path).map_err(|e| SceneError {
         file: path.to_path_buf(),

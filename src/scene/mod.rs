@@ -26,11 +26,15 @@ pub mod transform;
 pub use load::{load, load_str, SceneError};
 
 /// Load the scene file at `path`: Mitsuba XML (`.xml`, through [`import::mitsuba`], with
-/// `defines` overriding its `<default>`s) or glint TOML (anything else; `defines` must be
-/// empty).
+/// `defines` overriding its `<default>`s), glTF 2.0 (`.gltf`, `.glb`, through
+/// [`import::gltf`], where `-D camera=NAME` picks the camera) or glint TOML (anything else,
+/// without defines).
 pub fn load_with_defines(path: &std::path::Path, defines: &[(String, String)]) -> Result<Scene, SceneError> {
     if is_xml(path) {
         return import::mitsuba::import(path, defines).map(|i| i.scene);
+    }
+    if import::gltf::is_gltf(path) {
+        return import::gltf::import(path, defines).map(|i| i.scene);
     }
     if let Some((n, _)) = defines.first() {
         return Err(SceneError {
@@ -38,7 +42,7 @@ pub fn load_with_defines(path: &std::path::Path, defines: &[(String, String)]) -
             line: 1,
             column: 1,
             field: "scene".into(),
-            message: format!("-D {n}=...: defines apply to Mitsuba XML scenes only"),
+            message: format!("-D {n}=...: defines apply to Mitsuba XML and glTF scenes only"),
         });
     }
     load::load(path)

@@ -931,3 +931,76 @@ fn device_is_chosen_by_uuid() {
         "{err}"
     );
 }
+
+/// A glTF file (a Lambertian quad under a directional light, one named camera) renders with
+/// `glint render`; `glint info` prints its import report; `-D camera=NAME` must name a camera.
+#[test]
+fn gltf_scene_renders_and_reports_its_import() {
+    let dir = temp_dir("gltf");
+    let mut bin = Vec::new();
+    for p in [
+        [-1.0f32, -1.0, 0.0],
+        [1.0, -1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [-1.0, 1.0, 0.0],
+    ] {
+        p.iter().for_each(|x| bin.extend(x.to_le_bytes()));
+    }
+    for i in [0u16, 1, 2, 0, 2, 3] {
+        bin.extend(i.to_le_bytes());
+    }
+    std::fs::write(dir.join("quad.bin"), &bin).unwrap();
+    let doc = serde_json::json!({
+        "asset": { "version": "2.0" },
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensions": { "KHR_lights_punctual": { "lights": [{ "type": "directional", "intensity": 2.0 }] } },
+        "buffers": [{ "byteLength": bin.len(), "uri": "quad.bin" }],
+        "bufferViews": [{ "buffer": 0, "byteLength": 48 }, { "buffer": 0, "byteOffset": 48, "byteLength": 12 }],
+        "accessors": [
+            { "bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 0] },
+            { "bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR" }
+        ],
+        "materials": [{ "name": "paper", "pbrMetallicRoughness": { "baseColorFactor": [0.8, 0.7, 0.6, 1.0], "metallicFactor": 0.0 } }],
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 }, "indices": 1, "material": 0 }] }],
+        "cameras": [{ "name": "front", "type": "perspective", "perspective": { "yfov": 0.8, "aspectRatio": 1.5, "znear": 0.1 } }],
+        "nodes": [{ "mesh": 0 }, { "camera": 0, "translation": [0.0, 0.0, 4.0] }, { "rotation": [-0.3826834, 0.0, 0.0, 0.9238795], "extensions": { "KHR_lights_punctual": { "light": 0 } } }],
+        "scenes": [{ "nodes": [0, 1, 2] }]
+    });
+    let scene = dir.join("quad.gltf");
+    std::fs::write(&scene, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
+    let info = glint().arg("info").arg(&scene).output().unwrap();
+    let text = output_text(&info);
+    assert!(info.status.success(), "{text}");
+    for want in [
+        "import report:",
+        "materials[0]: APPROXIMATED: dielectric base → Lambertian of albedo rgb [0.8, 0.7, 0.6]",
+        "directional light → distant delta light",
+        "0_paper: Lambertian",
+    ] {
+        assert!(text.contains(want), "missing {want:?} in\n{text}");
+    }
+    let out = dir.join("quad.exr");
+    let r = glint()
+        .args(["render", "--resolution", "12x8", "--spp", "2", "-o"])
+        .arg(&out)
+        .arg(&scene)
+        .args(["-D", "camera=front"])
+        .output()
+        .unwrap();
+    let text = output_text(&r);
+    assert!(
+        r.status.success() && out.exists() && dir.join("quad.png").exists(),
+        "{text}"
+    );
+    let bad = glint()
+        .arg("info")
+        .arg(&scene)
+        .args(["-D", "camera=back"])
+        .output()
+        .unwrap();
+    let text = output_text(&bad);
+    assert!(
+        !bad.status.success() && text.contains("-D camera=back") && text.contains("front"),
+        "{text}"
+    );
+}

@@ -6,9 +6,10 @@
 //! Test kernels: glsl/tests/hs_eval.comp, glsl/tests/hs_sample.comp (variant `furnace`: every
 //! Fresnel Mueller matrix replaced by the identity).
 use crate::common;
+use crate::common::hs_reference::HsReference;
 use crate::common::kernel::MaterialKernels;
 use common::chi_square::{self, SphereGrid};
-use glint::bsdf_tables::harvey_shack::{self as hs, HsReference, HsSurface, PsdModel};
+use glint::bsdf_tables::harvey_shack::{self as hs, HsSurface, PsdModel};
 use glint::layout::{self, GpuMaterial};
 use glint::scene::{Psd, RoughSurface};
 use std::f64::consts::PI;
@@ -266,7 +267,7 @@ fn gpu_values_match_oracle_and_cpu_reference() {
     let out = eval(&mut g, "tests_hs_eval_furnace", &cases);
     let mut worst = [0.0f64; 4];
     for (n, pair) in out.chunks(2).enumerate() {
-        let e = glint::bsdf_tables::oracle_values::V4_POINT_VALUES[n];
+        let e = common::oracle_values::V4_POINT_VALUES[n];
         let (a, b) = (&pair[0], &pair[1]);
         let ctx = format!(
             "oracle row {n}: α {} τ_i {} τ_o {} f {} pdf {} vs {e:?}",
@@ -992,4 +993,132 @@ fn finite_in_the_limits() {
         }
     }
     common::assert_no_validation_errors();
+}
+
+/// 550 nm, the oracle tables' wavelength.
+const LAM: f64 = 550.0;
+
+/// hs_normalisation.txt §6: V4 point values (F = 1, floored ξ, known direction ω_i).
+/// Columns: α_i, τ(μ_i), τ(μ_o), f_V4, pdf. Tolerance: τ rel 1e-3, f and pdf rel 2e-3
+/// (τ is interpolated from its 64-node table here; the oracle interpolates χ instead).
+#[test]
+fn cpu_reference_matches_the_oracle_v4_point_values() {
+    let rows = common::oracle_values::V4_POINT_VALUES;
+    let pairs = [
+        (0.0, 10.0, 0.0),
+        (30.0, 30.0, 180.0),
+        (30.0, 40.0, 180.0),
+        (60.0, 45.0, 90.0),
+    ];
+    for (si, rs) in oracle_surfaces().into_iter().enumerate() {
+        let tables = &cached_tables(rs, false, 1.0);
+        let s = &HsSurface::new(&rs);
+        // The f32 surface round trip changes T by ~1e-7 relative: negligible here.
+        let r = HsReference {
+            surface: *s,
+            tables,
+            dielectric: false,
+            eta: [1.0, 0.0],
+            unit_fresnel: true,
+        };
+        for (pi, &(ti, to, po)) in pairs.iter().enumerate() {
+            let e = rows[4 * si + pi];
+            let (wi, wo) = (dir(ti, 0.0), dir(to, po));
+            let ai = r.specular_fraction(LAM, wi[2]);
+            let tau_i = hs::table_lookup(tables, 0, LAM, wi[2]);
+            let tau_o = hs::table_lookup(tables, 0, LAM, wo[2]);
+            // known direction = the oracle's ω_i: pass it as ω_o of the sampler.
+            let f = r.scatter_eval(LAM, wo, wi);
+            let pdf = r.scatter_pdf(LAM, wi, wo);
+            let ctx = format!("surface {si} pair {pi}: {:?} vs {e:?}", (ai, tau_i, tau_o, f, pdf));
+            assert!((ai - e[0]).abs() < 1e-6, "{ctx}");
+            assert!(
+                (tau_i / e[1] - 1.0).abs() < 1e-3 && (tau_o / e[2] - 1.0).abs() < 1e-3,
+                "{ctx}"
+            );
+            assert!(
+                (f / e[3] - 1.0).abs() < 2e-3 && (pdf / e[4] - 1.0).abs() < 2e-3,
+                "{ctx}"
+            );
+            assert!(
+                (f - r.scatter_eval(LAM, wi, wo)).abs() <= 1e-12 * f,
+                "not reciprocal: {ctx}"
+            );
+        }
+    }
+}
+
+/// N_T from the table vs direct quadrature and vs an independent brute-force 2D integral;
+/// the transmission lobe is normalised: α_T + ∫ lobe cos θ_t dω_t = 1 for M_T = I.
+#[test]
+fn cpu_reference_transmission_lobe_is_normalised() {
+    let rs = RoughSurface {
+        sigma_h_um: 0.1,
+        psd: abc(0.05, 3.0),
+    };
+    let s = HsSurface::new(&rs);
+    let n = 1.5;
+    let tables = hs::harvey_shack_tables(&rs, |_| n as f32, true);
+    let kv = hs::vacuum_wavenumber(LAM);
+    // brute force: mass of p on a polar grid of the disk
+    for (ei, et, mu) in [(1.0, n, 0.7), (n, 1.0, 0.9), (n, 1.0, 0.6)] {
+        let sn = (1.0f64 - mu * mu).sqrt();
+        let (rc, rr) = (kv * ei * sn, kv * et);
+        let m = 1000;
+        let mut bf = 0.0;
+        for a in 0..m {
+            let r = rr * (a as f64 + 0.5) / m as f64;
+            for b in 0..m {
+                let ph = 2.0 * PI * (b as f64 + 0.5) / m as f64;
+                let (x, y) = (rc + r * ph.cos(), r * ph.sin());
+                bf += s.psd.density(x * x + y * y) * r * (rr / m as f64) * (2.0 * PI / m as f64);
+            }
+        }
+        let q = s.n_transmission(kv, ei, et, mu);
+        assert!((q / bf - 1.0).abs() < 1e-5, "N_T {q} vs brute force {bf}");
+    }
+    let r = HsReference {
+        surface: s,
+        tables: &tables,
+        dielectric: true,
+        eta: [n, 0.0],
+        unit_fresnel: true,
+    };
+    let mut worst_interp: f64 = 0.0;
+    for side in [1.0f64, -1.0] {
+        let (ei, et) = if side > 0.0 { (1.0, n) } else { (n, 1.0) };
+        for th in [0.0f64, 20.0, 40.0, 41.5, 42.0, 45.0, 60.0, 80.0, 88.0] {
+            let mu = th.to_radians().cos();
+            let sec = if side > 0.0 {
+                hs::SECTION_NT_EXTERIOR
+            } else {
+                hs::SECTION_NT_INTERIOR
+            };
+            let exact = s.n_transmission(kv, ei, et, mu);
+            let tab = hs::table_lookup(&tables, sec, LAM, mu);
+            worst_interp = worst_interp.max((tab / exact - 1.0).abs());
+            // ∫ lobe cos dω_t on a (cos θ_t, φ) grid of the other hemisphere
+            let wi = [th.to_radians().sin(), 0.0, side * mu];
+            let m = 400;
+            let mut integral = 0.0;
+            for a in 0..m {
+                let u = (a as f64 + 0.5) / m as f64; // c = 1 − u², dc = 2u du
+                let c = 1.0 - u * u;
+                let st = (1.0 - c * c).sqrt();
+                for b in 0..2 * m {
+                    let ph = PI * (b as f64 + 0.5) / m as f64;
+                    let wo = [st * ph.cos(), st * ph.sin(), -side * c];
+                    integral += r.scatter_eval(LAM, wo, wi) * c * 2.0 * u / m as f64 * (PI / m as f64);
+                }
+            }
+            let total = r.alpha_t(LAM, wi) + integral;
+            let expect = 1.0 + (1.0 - r.alpha_t(LAM, wi)) * (exact / tab - 1.0);
+            assert!(
+                (total - expect).abs() < 3e-3,
+                "side {side} θ {th}: α_T + ∫ = {total}, expected {expect} (N_T table {tab}, exact {exact})"
+            );
+        }
+    }
+    eprintln!("max relative N_T interpolation error at the test angles: {worst_interp:.2e}");
+    assert!(worst_interp < 2e-3, "N_T interpolation error {worst_interp}");
 }

@@ -17,6 +17,7 @@ mod double_slit;
 mod environment_light;
 mod environment_map;
 mod furnace;
+mod gltf;
 mod gpu_layer;
 mod grating;
 mod grating_pc;

@@ -6,25 +6,17 @@
 //! moved back to the XML element that produced the TOML table. The mapping is documented in
 //! docs/scene-format.md ("Mitsuba 3 XML").
 
-use super::{ImportReport, ReportEntry, ReportKind};
+pub use super::Imported;
+use super::{toml_number as tn, toml_string as ts, toml_vec as tv, ImportReport, ReportEntry, ReportKind};
 use crate::scene::load::{load_str_with_meshes, ExtraMesh};
 use crate::scene::obj::load_obj;
 use crate::scene::shapes::{tri_cross, Geometry};
-use crate::scene::{Scene, SceneError};
+use crate::scene::SceneError;
 use glam::{DMat3, DMat4, DQuat, DVec3, Vec3};
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 type R<T> = Result<T, SceneError>;
-
-/// A glint scene imported from Mitsuba XML, the report, and the TOML text it was loaded from.
-pub struct Imported {
-    pub scene: Scene,
-    pub report: ImportReport,
-    pub toml: String,
-    /// Number of Mitsuba shapes imported.
-    pub shapes: usize,
-}
 
 /// Import the Mitsuba XML scene at `path`; `defines` are `-D name=value` overrides of its
 /// `<default>`s.
@@ -132,17 +124,6 @@ fn nums(s: &str) -> Option<Vec<f64>> {
         .collect()
 }
 
-/// A TOML number.
-fn tn(x: f64) -> String {
-    let x = if x == 0.0 { 0.0 } else { x };
-    format!("{x:?}")
-}
-fn tv(v: DVec3) -> String {
-    format!("[{}, {}, {}]", tn(v.x), tn(v.y), tn(v.z))
-}
-fn ts(s: &str) -> String {
-    toml::Value::String(s.to_string()).to_string()
-}
 fn tlist(v: &[f64]) -> String {
     format!("[{}]", v.iter().map(|x| tn(*x)).collect::<Vec<_>>().join(", "))
 }

@@ -3,15 +3,41 @@
 //! every check and material builder of the TOML format applies; meshes the TOML format cannot
 //! name (binary formats) are handed to the loader as [`crate::scene::load::ExtraMesh`]es.
 //!
-//! Files: `mitsuba.rs` (Mitsuba 3 / 0.6 XML), `serialized.rs` (Mitsuba's binary mesh
-//! format), `ply.rs` (PLY meshes).
+//! Files: `mitsuba.rs` (Mitsuba 3 / 0.6 XML), `gltf.rs` (glTF 2.0), `serialized.rs`
+//! (Mitsuba's binary mesh format), `ply.rs` (PLY meshes).
 
+pub mod gltf;
 pub mod mitsuba;
 pub(crate) mod ply;
 pub(crate) mod serialized;
 
 use std::fmt;
 use std::path::PathBuf;
+
+/// A TOML number (−0 written as 0).
+pub(crate) fn toml_number(x: f64) -> String {
+    let x = if x == 0.0 { 0.0 } else { x };
+    format!("{x:?}")
+}
+
+/// A TOML array of three numbers.
+pub(crate) fn toml_vec(v: glam::DVec3) -> String {
+    format!("[{}, {}, {}]", toml_number(v.x), toml_number(v.y), toml_number(v.z))
+}
+
+/// A TOML string, quoted and escaped.
+pub(crate) fn toml_string(s: &str) -> String {
+    toml::Value::String(s.to_string()).to_string()
+}
+
+/// A glint scene imported from another format, the report, and the TOML text it was loaded from.
+pub struct Imported {
+    pub scene: crate::scene::Scene,
+    pub report: ImportReport,
+    pub toml: String,
+    /// Number of shapes (Mitsuba) or triangle primitives (glTF) imported.
+    pub shapes: usize,
+}
 
 /// What an import did, element by element, and every approximation it made.
 #[derive(Clone, Debug, Default, PartialEq)]

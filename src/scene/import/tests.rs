@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::scene::{Lambertian, RoughDielectric, SmoothConductor, SmoothDielectric};
-use crate::scene::{MaterialKind, Psd};
+use crate::scene::{MaterialKind, Psd, Scene};
 
 fn data(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/mitsuba").join(p)

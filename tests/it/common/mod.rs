@@ -2,7 +2,9 @@
 #![allow(dead_code)]
 
 pub mod chi_square;
+pub mod hs_reference;
 pub mod kernel;
+pub mod oracle_values;
 
 use glint::gpu::{Context, DeviceSelector};
 use std::sync::OnceLock;
