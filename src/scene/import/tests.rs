@@ -649,7 +649,7 @@ fn cbox_scenes_import() {
     // Dispatch by extension.
     assert!(crate::scene::load(&data("cbox/cbox.xml")).is_ok());
     let e = crate::scene::load_with_defines(Path::new("scenes/x.toml"), &[("a".into(), "1".into())]).unwrap_err();
-    assert!(e.message.contains("Mitsuba XML scenes only"));
+    assert!(e.message.contains("Mitsuba XML and glTF scenes only"));
 }
 
 #[test]
