@@ -95,6 +95,10 @@ enum Command {
         /// settings (which is otherwise continued).
         #[arg(long, conflicts_with = "resume")]
         fresh: bool,
+        /// Stream the image in progress to the tev viewer listening at HOST:PORT (tev's default
+        /// port is 14158): after the first pass, then at most once a second, and the final image.
+        #[arg(long, value_name = "HOST:PORT")]
+        display: Option<String>,
     },
     /// Per-stage GPU times per bounce, queue sizes, throughput and memory.
     Profile {
@@ -581,6 +585,7 @@ fn run(cli: Cli) -> Result<(), String> {
             checkpoint_every,
             resume,
             fresh,
+            display,
         } => {
             let scene = glint::scene::load_with_defines(&args.scene, &args.defines).map_err(|e| e.to_string())?;
             let mut opts = options(&scene, &args)?;
@@ -601,6 +606,13 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             check_output(&out, &args.scene, output::bytes_needed(w, h, opts.stokes))?;
             let ctx = render_context(&cli.device, &args)?;
+            let name = out
+                .file_name()
+                .map_or("glint".into(), |n| n.to_string_lossy().into_owned());
+            let mut display = match &display {
+                Some(addr) => Some(glint::film::tev::TevDisplay::connect(addr, &name, w, h)?),
+                None => None,
+            };
             let stop = Arc::new(AtomicBool::new(false));
             {
                 let stop = stop.clone();
@@ -632,6 +644,14 @@ fn run(cli: Cli) -> Result<(), String> {
                 ),
                 Err(e) => eprintln!("\nglint: the GPU failed, and writing the image so far failed too: {e}"),
             };
+            // The live preview: after the first pass, then at most once a second.
+            let live = display.is_some();
+            let last_frame = std::cell::Cell::new(None::<std::time::Instant>);
+            let due = |_pass: u32| last_frame.get().is_none_or(|t| t.elapsed() >= Duration::from_secs(1));
+            let mut send = |r: &RenderResult| {
+                last_frame.set(Some(std::time::Instant::now()));
+                show(&mut display, r);
+            };
             let hooks = Hooks {
                 stop: Some(&stop),
                 progress: Some(&mut progress),
@@ -640,10 +660,14 @@ fn run(cli: Cli) -> Result<(), String> {
                 } else {
                     None
                 },
-                snapshots: None,
+                snapshots: live.then(|| render::PassSnapshots {
+                    after: &due,
+                    take: &mut send,
+                }),
                 rescue: Some(&mut rescue),
             };
             let r = render::render(&ctx, &scene, &opts, hooks).map_err(|e| e.to_string())?;
+            show(&mut display, &r);
             eprintln!();
             output::write(&r, &out, &args.scene)?;
             println!("{}", summary(&r));
@@ -704,6 +728,17 @@ fn run(cli: Cli) -> Result<(), String> {
                 println!("wrote {}", j.display());
             }
             Ok(())
+        }
+    }
+}
+
+/// Sends `r` to the tev display, if any; a display that fails is dropped with a warning (the
+/// render goes on).
+fn show(display: &mut Option<glint::film::tev::TevDisplay>, r: &RenderResult) {
+    if let Some(d) = display.as_mut() {
+        if let Err(e) = d.update(&r.linear_srgb()) {
+            eprintln!("\nglint: warning: the tev display failed ({e}); rendering on without it");
+            *display = None;
         }
     }
 }

@@ -1004,3 +1004,155 @@ fn gltf_scene_renders_and_reports_its_import() {
         "{text}"
     );
 }
+
+/// One packet of tev's protocol, as a server reads it (src/film/tev.rs).
+struct TevPacket {
+    kind: u8,
+    body: Vec<u8>,
+}
+
+fn tev_packets(bytes: &[u8]) -> Vec<TevPacket> {
+    let mut out = Vec::new();
+    let mut at = 0;
+    while at + 5 <= bytes.len() {
+        let len = u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
+        assert!(len >= 5 && at + len <= bytes.len(), "a truncated packet at byte {at}");
+        out.push(TevPacket {
+            kind: bytes[at + 4],
+            body: bytes[at + 5..at + len].to_vec(),
+        });
+        at += len;
+    }
+    assert_eq!(at, bytes.len(), "trailing bytes");
+    out
+}
+
+/// A reader of a packet's fields.
+struct Fields<'a>(&'a [u8]);
+impl Fields<'_> {
+    fn take(&mut self, n: usize) -> &[u8] {
+        let (a, b) = self.0.split_at(n);
+        self.0 = b;
+        a
+    }
+    fn u8(&mut self) -> u8 {
+        self.take(1)[0]
+    }
+    fn i32(&mut self) -> i32 {
+        i32::from_le_bytes(self.take(4).try_into().unwrap())
+    }
+    fn i64(&mut self) -> i64 {
+        i64::from_le_bytes(self.take(8).try_into().unwrap())
+    }
+    fn f32(&mut self) -> f32 {
+        f32::from_le_bytes(self.take(4).try_into().unwrap())
+    }
+    fn string(&mut self) -> String {
+        let end = self.0.iter().position(|&c| c == 0).expect("a zero-terminated string");
+        let s = String::from_utf8(self.0[..end].to_vec()).unwrap();
+        self.0 = &self.0[end + 1..];
+        s
+    }
+}
+
+/// `glint render --display`: a TCP server speaking tev's protocol sees the image created once,
+/// then whole frames of 128 × 128 tiles (after the first pass, then at most once a second,
+/// and the final image), and the last frame is the EXR's image, bit for bit. An unreachable
+/// display is an error before the render starts.
+#[test]
+fn display_streams_the_render_to_a_tev_server() {
+    use std::io::Read;
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = listener.local_addr().unwrap().to_string();
+    let server = std::thread::spawn(move || {
+        let (mut s, _) = listener.accept().unwrap();
+        s.set_read_timeout(Some(std::time::Duration::from_secs(300))).unwrap();
+        let mut bytes = Vec::new();
+        s.read_to_end(&mut bytes).unwrap();
+        bytes
+    });
+    let dir = temp_dir("tev");
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, GOOD).unwrap();
+    let out = dir.join("live.exr");
+    let (w, h) = (200usize, 150usize);
+    let r = glint()
+        .args([
+            "render",
+            "--resolution",
+            "200x150",
+            "--spp",
+            "3",
+            "--display",
+            &addr,
+            "-o",
+        ])
+        .arg(&out)
+        .arg(&scene)
+        .output()
+        .unwrap();
+    let text = output_text(&r);
+    assert!(r.status.success(), "{text}");
+    let packets = tev_packets(&server.join().unwrap());
+    assert_eq!(packets[0].kind, 4, "the first packet creates the image");
+    let mut f = Fields(&packets[0].body);
+    let _grab = f.u8();
+    assert_eq!(f.string(), "live.exr");
+    assert_eq!((f.i32(), f.i32(), f.i32()), (w as i32, h as i32, 3));
+    assert_eq!([f.string(), f.string(), f.string()], ["R", "G", "B"]);
+    let mut image = vec![[f32::NAN; 3]; w * h];
+    let (mut painted, mut frames) = (0usize, 0usize);
+    for p in &packets[1..] {
+        assert_eq!(p.kind, 6, "updates (v3) only");
+        let mut f = Fields(&p.body);
+        let _grab = f.u8();
+        assert_eq!(f.string(), "live.exr");
+        assert_eq!(f.i32(), 3);
+        assert_eq!([f.string(), f.string(), f.string()], ["R", "G", "B"]);
+        let (x, y, tw, th) = (f.i32() as usize, f.i32() as usize, f.i32() as usize, f.i32() as usize);
+        assert!(
+            tw <= 128 && th <= 128 && x + tw <= w && y + th <= h,
+            "tile {x} {y} {tw} {th}"
+        );
+        let offsets = [f.i64(), f.i64(), f.i64()];
+        let strides = [f.i64(), f.i64(), f.i64()];
+        assert_eq!((offsets, strides), ([0, 1, 2], [3, 3, 3]));
+        for j in 0..th {
+            for i in 0..tw {
+                image[(y + j) * w + x + i] = [f.f32(), f.f32(), f.f32()];
+            }
+        }
+        assert!(f.0.is_empty(), "the tile's data fills its packet");
+        painted += tw * th;
+        if painted % (w * h) == 0 {
+            frames += 1;
+        }
+    }
+    assert_eq!(painted % (w * h), 0, "whole frames only");
+    assert!(
+        frames >= 2,
+        "{frames} frames: the first pass and the final image at least"
+    );
+    let (ew, eh, exr) = glint::film::read_exr_rgb(&out).unwrap();
+    assert_eq!((ew, eh), (w, h));
+    assert!(
+        image
+            .iter()
+            .zip(&exr)
+            .all(|(a, b)| a.map(f32::to_bits) == b.map(f32::to_bits)),
+        "the last frame is the EXR's image"
+    );
+
+    let closed = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let dead = closed.local_addr().unwrap().to_string();
+    drop(closed);
+    let r = glint()
+        .args(["render", "--spp", "1", "--display", &dead, "-o"])
+        .arg(dir.join("none.exr"))
+        .arg(&scene)
+        .output()
+        .unwrap();
+    let text = output_text(&r);
+    assert!(!r.status.success() && text.contains("cannot reach tev"), "{text}");
+    assert!(!dir.join("none.exr").exists());
+}
