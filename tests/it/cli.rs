@@ -937,35 +937,22 @@ fn device_is_chosen_by_uuid() {
 #[test]
 fn gltf_scene_renders_and_reports_its_import() {
     let dir = temp_dir("gltf");
-    let mut bin = Vec::new();
-    for p in [
-        [-1.0f32, -1.0, 0.0],
-        [1.0, -1.0, 0.0],
-        [1.0, 1.0, 0.0],
-        [-1.0, 1.0, 0.0],
-    ] {
-        p.iter().for_each(|x| bin.extend(x.to_le_bytes()));
-    }
-    for i in [0u16, 1, 2, 0, 2, 3] {
-        bin.extend(i.to_le_bytes());
-    }
-    std::fs::write(dir.join("quad.bin"), &bin).unwrap();
-    let doc = serde_json::json!({
-        "asset": { "version": "2.0" },
+    let mut doc = crate::common::gltf_quad(&dir);
+    let more = serde_json::json!({
         "extensionsUsed": ["KHR_lights_punctual"],
         "extensions": { "KHR_lights_punctual": { "lights": [{ "type": "directional", "intensity": 2.0 }] } },
-        "buffers": [{ "byteLength": bin.len(), "uri": "quad.bin" }],
-        "bufferViews": [{ "buffer": 0, "byteLength": 48 }, { "buffer": 0, "byteOffset": 48, "byteLength": 12 }],
-        "accessors": [
-            { "bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 0] },
-            { "bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR" }
-        ],
         "materials": [{ "name": "paper", "pbrMetallicRoughness": { "baseColorFactor": [0.8, 0.7, 0.6, 1.0], "metallicFactor": 0.0 } }],
-        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 }, "indices": 1, "material": 0 }] }],
         "cameras": [{ "name": "front", "type": "perspective", "perspective": { "yfov": 0.8, "aspectRatio": 1.5, "znear": 0.1 } }],
-        "nodes": [{ "mesh": 0 }, { "camera": 0, "translation": [0.0, 0.0, 4.0] }, { "rotation": [-0.3826834, 0.0, 0.0, 0.9238795], "extensions": { "KHR_lights_punctual": { "light": 0 } } }],
+        "nodes": [
+            { "mesh": 0 },
+            { "camera": 0, "translation": [0.0, 0.0, 4.0] },
+            { "rotation": [-0.3826834, 0.0, 0.0, 0.9238795], "extensions": { "KHR_lights_punctual": { "light": 0 } } }
+        ],
         "scenes": [{ "nodes": [0, 1, 2] }]
     });
+    for (k, v) in more.as_object().unwrap() {
+        doc[k] = v.clone();
+    }
     let scene = dir.join("quad.gltf");
     std::fs::write(&scene, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
     let info = glint().arg("info").arg(&scene).output().unwrap();

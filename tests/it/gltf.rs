@@ -11,30 +11,14 @@ use serde_json::json;
 fn iridescent_gold_plate_renders_the_transfer_matrix_colour() {
     let (film_n, film_nm) = (1.4f64, 250.0f64);
     let au = glint::scene::import::gltf::metal_f0("au");
-    // A 2 m plate (normal +z) and a camera 10 m away at 45°, turned about x by 45°.
-    let mut buf = Vec::new();
-    for p in [
-        [-1.0f32, -1.0, 0.0],
-        [1.0, -1.0, 0.0],
-        [1.0, 1.0, 0.0],
-        [-1.0, 1.0, 0.0],
-    ] {
-        p.iter().for_each(|x| buf.extend(x.to_le_bytes()));
-    }
-    for i in [0u16, 1, 2, 0, 2, 3] {
-        buf.extend(i.to_le_bytes());
-    }
+    // A 2 m plate (normal +z) and a camera 10 m away at 45°, turned about x by 45°; the
+    // plate's buffer is a file beside the .gltf.
+    let dir = common::TempDir::new("gltf_iridescent");
+    let mut doc = common::gltf_quad(&dir);
     let h = (22.5f64).to_radians();
     let d = 10.0 * std::f64::consts::FRAC_1_SQRT_2;
-    let doc = json!({
-        "asset": { "version": "2.0" },
+    let more = json!({
         "extensionsUsed": ["KHR_materials_iridescence"],
-        "buffers": [{ "byteLength": buf.len(), "uri": "plate.bin" }],
-        "bufferViews": [{ "buffer": 0, "byteLength": 48 }, { "buffer": 0, "byteOffset": 48, "byteLength": 12 }],
-        "accessors": [
-            { "bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 0] },
-            { "bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR" }
-        ],
         "materials": [{
             "name": "iridescent_gold",
             "pbrMetallicRoughness": { "baseColorFactor": [au[0], au[1], au[2], 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.0 },
@@ -42,7 +26,6 @@ fn iridescent_gold_plate_renders_the_transfer_matrix_colour() {
                 "iridescenceFactor": 1.0, "iridescenceIor": film_n, "iridescenceThicknessMaximum": film_nm
             } }
         }],
-        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 }, "indices": 1, "material": 0 }] }],
         "cameras": [{ "type": "perspective", "perspective": { "yfov": 0.02, "aspectRatio": 1.0, "znear": 0.1 } }],
         "nodes": [
             { "mesh": 0 },
@@ -50,9 +33,9 @@ fn iridescent_gold_plate_renders_the_transfer_matrix_colour() {
         ],
         "scenes": [{ "nodes": [0, 1] }]
     });
-    // An external buffer beside the .gltf file.
-    let dir = common::TempDir::new("gltf_iridescent");
-    std::fs::write(dir.join("plate.bin"), &buf).unwrap();
+    for (k, v) in more.as_object().unwrap() {
+        doc[k] = v.clone();
+    }
     let path = dir.join("iridescent.gltf");
     std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
     let i = glint::scene::import::gltf::import(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
