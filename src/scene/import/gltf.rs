@@ -359,8 +359,17 @@ impl Ctx {
         let m = node.transform().matrix();
         let local = DMat4::from_cols_array_2d(&m.map(|c| c.map(|x| x as f64)));
         let world = parent * local;
-        if !world.is_finite() || world.determinant() == 0.0 {
-            return Err(self.err(&field, "its transform is singular or not finite".into()));
+        if !world.is_finite() {
+            return Err(self.err(&field, "its transform is not finite".into()));
+        }
+        if world.determinant().abs() < 1e-30 {
+            // A zero scale is how exporters hide a node.
+            self.note(
+                ReportKind::Ignored,
+                &field,
+                "a singular (zero-scale) transform: the node and its children are hidden".into(),
+            );
+            return Ok(());
         }
         if let Some(mesh) = node.mesh() {
             self.mesh(&mesh, world, buffers)?;
@@ -1369,6 +1378,26 @@ mod tests {
             let c = crate::scene::shapes::tri_cross(&m.positions, t);
             assert!(c.z > 0.0, "a mirrored transform must keep the +z front face: {c:?}");
         }
+    }
+
+    #[test]
+    fn a_zero_scale_node_is_hidden() {
+        let mut d = doc(
+            None,
+            vec![json!({ "mesh": 0, "scale": [0.0, 0.0, 0.0] })],
+            json!({}),
+            embedded(),
+        );
+        d["scenes"][0]["nodes"] = json!([0, 1]);
+        let i = import_json(&d).unwrap();
+        assert_eq!(i.shapes, 1);
+        assert!(
+            i.report
+                .to_string()
+                .contains("nodes[1]: ignored: a singular (zero-scale) transform"),
+            "{}",
+            i.report
+        );
     }
 
     #[test]

@@ -48,6 +48,8 @@ pub fn import_str(text: &str, path: &Path, defines: &[(String, String)]) -> R<Im
         env_to_world: None,
         n_shapes: 0,
         camera_origin: None,
+        camera_position: None,
+        lamps: Vec::new(),
         used_materials: HashSet::new(),
     };
     let root = cx.parse(text, 0, None)?;
@@ -230,6 +232,10 @@ struct Ctx {
     env_to_world: Option<(DMat3, usize, usize, usize)>,
     n_shapes: usize,
     camera_origin: Option<Origin>,
+    /// The sensor's position (sizes the emissive spheres of point lights).
+    camera_position: Option<DVec3>,
+    /// Point and spot emitters: position, intensity (spectrum, scale), origin.
+    lamps: Vec<(DVec3, String, f64, Origin)>,
     /// Materials some shape uses (only these are written).
     used_materials: HashSet<usize>,
 }
@@ -256,7 +262,7 @@ impl<'a> P<'a> {
 
 const SHAPES: &str = "obj, ply, serialized, rectangle, cube, sphere, disk, cylinder";
 const BSDFS: &str = "diffuse, dielectric, thindielectric, roughdielectric, conductor, roughconductor, plastic, roughplastic, twosided, bumpmap, normalmap, mask";
-const EMITTERS: &str = "area, directional, constant, envmap";
+const EMITTERS: &str = "area, directional, constant, envmap, point, spot";
 
 impl Ctx {
     fn file(&self, i: usize) -> PathBuf {
@@ -1125,6 +1131,37 @@ impl Ctx {
     }
 
     fn assemble(mut self, root: &Elem) -> R<Imported> {
+        // Point and spot emitters as small emissive spheres: a uniformly bright sphere of
+        // radius r and radiance L has intensity L π r² in every direction.
+        for (i, (at, spec, scale, o)) in std::mem::take(&mut self.lamps).into_iter().enumerate() {
+            let r = self
+                .camera_position
+                .map_or(LAMP_RADIUS_M, |c| (LAMP_RADIUS_FRACTION * (c - at).length()).max(1e-6));
+            let name = format!("mitsuba_lamp_{i}");
+            self.used_materials.insert(self.materials.len());
+            self.materials.push((
+                name.clone(),
+                vec![
+                    "type = \"lambertian\"".into(),
+                    "albedo = 0.0".into(),
+                    format!(
+                        "emission = {{ spectrum = {spec}, scale = {} }}",
+                        tn(scale / (std::f64::consts::PI * r * r))
+                    ),
+                ],
+                o.clone(),
+            ));
+            self.out.tables.push((
+                "[[shape]]".into(),
+                format!(
+                    "type = \"sphere\"\nradius = {}\nsubdivisions = 3\nmaterial = {}\ntransform = {{ translate = {} }}",
+                    tn(r),
+                    ts(&name),
+                    tv(at)
+                ),
+                o,
+            ));
+        }
         let mut text = String::new();
         let mut origins: Vec<Origin> = Vec::new();
         let mut push = |text: &mut String, head: &str, body: &str, o: Origin| {
@@ -1316,6 +1353,7 @@ impl Ctx {
         // Mitsuba's camera looks along +z of to_world with +y up and +x to the image's left, so
         // glint's right = forward × up is the image's right too.
         let pos = to_world.transform_point3(DVec3::ZERO);
+        self.camera_position = Some(pos);
         let fwd = to_world.transform_vector3(DVec3::Z).normalize_or_zero();
         let up = to_world.transform_vector3(DVec3::Y).normalize_or_zero();
         let left = to_world.transform_vector3(DVec3::X);
@@ -2033,7 +2071,12 @@ impl Ctx {
             // Used through <ref> from shapes (unreferenced ones are reported at the end).
             "area" if e.attr("id").is_some() => return Ok(()),
             "area" => {
-                self.note(e, ReportKind::Ignored, e.label(), "an area emitter outside a shape without an id is never used");
+                self.note(
+                    e,
+                    ReportKind::Ignored,
+                    e.label(),
+                    "an area emitter outside a shape without an id is never used",
+                );
                 return Ok(());
             }
             "directional" => {
@@ -2047,7 +2090,11 @@ impl Ctx {
                 }
                 let irr = self.spectrum(&mut p, "irradiance")?.unwrap_or(Spec::Const(1.0));
                 let (spec, scale) = irr.light();
-                let body = format!("type = \"distant\"\ndirection = {}\nirradiance = {}\nspectrum = {spec}", tv(d.normalize()), tn(scale));
+                let body = format!(
+                    "type = \"distant\"\ndirection = {}\nirradiance = {}\nspectrum = {spec}",
+                    tv(d.normalize()),
+                    tn(scale)
+                );
                 self.note(e, ReportKind::Mapped, e.label(), "→ [[light]] distant");
                 self.out.tables.push(("[[light]]".into(), body, o));
             }
@@ -2064,7 +2111,12 @@ impl Ctx {
                     .ok_or_else(|| self.err(e, p.field("filename"), "an envmap needs `filename`"))?;
                 let path = self.resolve(&c, &a, &name, &p.field("filename"), "environment map")?;
                 if !path.extension().is_some_and(|x| x.eq_ignore_ascii_case("exr")) {
-                    return Err(self.err_attr(&c, &a, p.field("filename"), "glint reads environment maps from .exr files only"));
+                    return Err(self.err_attr(
+                        &c,
+                        &a,
+                        p.field("filename"),
+                        "glint reads environment maps from .exr files only",
+                    ));
                 }
                 let scale = self.float(&mut p, "scale")?.unwrap_or(1.0);
                 let m = self.transform(&mut p, "to_world")?.unwrap_or(DMat4::IDENTITY);
@@ -2073,15 +2125,59 @@ impl Ctx {
                     return Err(self.err(e, p.field("to_world"), "the transform is singular"));
                 }
                 self.env_to_world = Some((lin, e.file, e.line, e.col));
-                let body = format!("type = \"environment\"\nfile = {}\nscale = {}", ts(&self.toml_path(&path)), tn(scale));
-                self.note(e, ReportKind::Mapped, e.label(), format!("→ [[light]] environment map {name}"));
+                let body = format!(
+                    "type = \"environment\"\nfile = {}\nscale = {}",
+                    ts(&self.toml_path(&path)),
+                    tn(scale)
+                );
+                self.note(
+                    e,
+                    ReportKind::Mapped,
+                    e.label(),
+                    format!("→ [[light]] environment map {name}"),
+                );
                 self.out.tables.push(("[[light]]".into(), body, o));
             }
-            "point" | "spot" | "projector" => {
-                return Err(self.err(e, e.label(), format!("`{kind}` emitters are not supported: glint has no point lights (use an area emitter on a small sphere)")))
+            "point" | "spot" => {
+                let m = self.transform(&mut p, "to_world")?;
+                let at = match self.vector(&mut p, "position")? {
+                    Some(v) => v,
+                    None => m.unwrap_or(DMat4::IDENTITY).transform_point3(DVec3::ZERO),
+                };
+                let intensity = self.spectrum(&mut p, "intensity")?.unwrap_or(Spec::Const(1.0));
+                let (spec, scale) = intensity.light();
+                let cone = if kind == "spot" {
+                    "; the spot's cone (cutoff_angle, beam_width) is not modelled: it radiates in every direction"
+                } else {
+                    ""
+                };
+                self.note(
+                    e,
+                    ReportKind::Approximated,
+                    e.label(),
+                    format!(
+                        "glint has no point lights: an emissive sphere of the same intensity at {} (radius 0.5 % of its distance to the camera, radiance = intensity / (π r²)){cone}",
+                        tv(at)
+                    ),
+                );
+                for prop in ["cutoff_angle", "beam_width"] {
+                    let _ = self.float(&mut p, prop)?;
+                }
+                self.lamps.push((at, spec, scale, o));
+            }
+            "projector" => {
+                return Err(self.err(
+                    e,
+                    e.label(),
+                    "`projector` emitters are not supported: glint has no projector lights".to_string(),
+                ))
             }
             other => {
-                return Err(self.err(e, e.label(), format!("unsupported emitter type `{other}` (supported: {EMITTERS})")))
+                return Err(self.err(
+                    e,
+                    e.label(),
+                    format!("unsupported emitter type `{other}` (supported: {EMITTERS})"),
+                ))
             }
         }
         self.finish(p);
@@ -2090,6 +2186,11 @@ impl Ctx {
 }
 
 // ---- geometry helpers --------------------------------------------------------------------
+
+/// A point light's sphere radius, as a fraction of its distance to the camera (or in metres
+/// when the scene has no camera yet).
+const LAMP_RADIUS_FRACTION: f64 = 0.005;
+const LAMP_RADIUS_M: f64 = 1e-3;
 
 /// Whether a linear map is (numerically) singular.
 fn singular(m: DMat3) -> bool {

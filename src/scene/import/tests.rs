@@ -493,10 +493,34 @@ fn emitters_and_spectra() {
         ok("<emitter type=\"constant\"><float name=\"radiance\" value=\"0.5\"/></emitter><shape type=\"rectangle\"/>");
     assert_eq!(i.scene.environment.as_ref().unwrap().scale, 0.5);
     assert_err(
-        &xml("\n<emitter type=\"point\"/>"),
-        "t.xml:13:1: emitter(point): `point` emitters are not supported",
+        &xml("\n<emitter type=\"projector\"/>"),
+        "t.xml:13:1: emitter(projector): `projector` emitters are not supported",
         "",
     );
+    // Point and spot emitters: emissive spheres of the same intensity, 0.5 % of the distance to
+    // the camera (at z = 5) in radius.
+    let i = ok("<emitter type=\"point\"><point name=\"position\" x=\"0\" y=\"0\" z=\"1\"/><float name=\"intensity\" value=\"7\"/></emitter><shape type=\"rectangle\"/>");
+    let r = 0.005 * 4.0;
+    assert!(
+        i.toml.contains(&format!("radius = {r:?}")) && i.toml.contains("translate = [0.0, 0.0, 1.0]"),
+        "{}",
+        i.toml
+    );
+    assert!(
+        i.toml
+            .contains(&format!("scale = {:?}", 7.0 / (std::f64::consts::PI * r * r))),
+        "{}",
+        i.toml
+    );
+    assert!(has(
+        &i,
+        ReportKind::Approximated,
+        "emitter(point)",
+        "emissive sphere of the same intensity"
+    ));
+    let i = ok("<emitter type=\"spot\"><transform name=\"to_world\"><translate x=\"1\" y=\"2\" z=\"3\"/></transform><float name=\"cutoff_angle\" value=\"20\"/></emitter><shape type=\"rectangle\"/>");
+    assert!(i.toml.contains("translate = [1.0, 2.0, 3.0]"), "{}", i.toml);
+    assert!(has(&i, ReportKind::Approximated, "emitter(spot)", "cone"));
     // A loader error in the translation is reported at the XML element.
     assert_err(
         &xml("<shape type=\"rectangle\">\n<emitter type=\"area\"><rgb name=\"radiance\" value=\"-1, 0, 0\"/></emitter></shape>"),
