@@ -102,6 +102,9 @@ fn error_falls_with_spp_and_pc_sampling_plateaus_on_a_sharp_lobe_slow() {
     let ctx = common::context();
     let scene = common::scene(SHARP_LOBE_SCENE);
     let mut opts = common::options(&scene);
+    // A long render: the specialized kernels run it about 3x faster than the general ones
+    // (mitsuba_reference took 352 s with the general kernels), which outweighs their creation.
+    opts.general_kernels = false;
     opts.spp = 128;
     opts.seed = 1000;
     let reference = render(&ctx, &scene, &opts, Hooks::default()).expect("reference");

@@ -185,6 +185,9 @@ fn render_passes(text: &str, mode: RenderMode, passes: u32, spp: u32) -> Vec<Ren
     (0..passes)
         .map(|p| {
             let mut o = common::options(&s);
+            // A long render: the specialized kernels run it about 3x faster than the general ones
+            // (mitsuba_reference took 352 s with the general kernels), which outweighs their creation.
+            o.general_kernels = false;
             o.spp = spp;
             o.seed = 17 + 1000 * p as u64;
             o.max_depth = 1;

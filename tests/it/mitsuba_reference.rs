@@ -74,6 +74,9 @@ fn cornell_box_matches_mitsuba_per_region() {
     let mut means: Vec<Vec<[f64; 3]>> = Vec::new();
     for p in 0..passes {
         let mut o = common::options(&scene);
+        // A long render: the specialized kernels run it about 3x faster than the general ones
+        // (mitsuba_reference took 352 s with the general kernels), which outweighs their creation.
+        o.general_kernels = false;
         o.spp = 64;
         o.seed = 1000 + p;
         let r = render(&ctx, &scene, &o, Hooks::default()).unwrap();

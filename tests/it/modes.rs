@@ -81,6 +81,9 @@ const AGREEMENT_SCENE: &str = r#"
 fn run(s: &Scene, mode: RenderMode, spp: u32, seed: u64) -> RenderResult {
     let ctx = common::context();
     let mut o = common::options(s);
+    // A long render: the specialized kernels run it about 3x faster than the general ones
+    // (mitsuba_reference took 352 s with the general kernels), which outweighs their creation.
+    o.general_kernels = false;
     o.spp = spp;
     o.seed = seed;
     o.max_depth = 5;

@@ -61,6 +61,9 @@ const ROOM: &str = r#"
 fn roulette_leaves_hero_wavelength_mis_unbiased_slow() {
     let render = |rr_start: u32| {
         common::render_text_with(ROOM, RenderMode::SampleSolve, 128, 8, 11, |o| {
+            // A long render: the specialized kernels run it about 3x faster than the general ones
+            // (mitsuba_reference took 352 s with the general kernels), which outweighs their creation.
+            o.general_kernels = false;
             o.rr_start_depth = rr_start
         })
     };

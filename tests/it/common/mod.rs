@@ -46,7 +46,9 @@ pub fn scene(text: &str) -> Scene {
 /// The kind-specialized kernels are bit-identical to the general ones (tests/it/specialization.rs,
 /// over every kind) and tests/it/scenes.rs renders every shipped scene with them; but lavapipe
 /// takes 3–8 s per kernel to create each specialized pipeline (the suite's scenes would need
-/// about 40 distinct ones), while the general pair is created once per test process.
+/// about 40 distinct ones), while the general pair is created once per test process. Long
+/// renders set `general_kernels = false`: there the specialized kernels' speed (about 4× on
+/// the Mitsuba comparison: 87 s against 352 s) outweighs creating them.
 pub fn options(s: &Scene) -> RenderOptions {
     let mut o = RenderOptions::from_scene(s);
     o.general_kernels = !s
