@@ -18,9 +18,18 @@ pub fn context() -> &'static Context {
         let sel = std::env::var("GLINT_TEST_DEVICE")
             .map(|s| DeviceSelector::parse(&s))
             .unwrap_or_default();
-        Context::with_validation(&sel, true).expect("Vulkan context with validation")
+        let ctx = Context::with_validation(&sel, true).expect("Vulkan context with validation");
+        // The suite's tests share this context's queue, so on a loaded 2-core machine one
+        // submission can wait behind another test's for minutes: a longer limit than a render's
+        // 300 s keeps a slow machine from failing every later test (a fresh CI run once saw a
+        // 100 000-ray traversal pass 300 s). The CLI tests exercise the watchdog itself.
+        ctx.set_watchdog(std::time::Duration::from_secs(TEST_WATCHDOG_S));
+        ctx
     })
 }
+
+/// The shared test context's watchdog, seconds.
+pub const TEST_WATCHDOG_S: u64 = 1200;
 
 /// Fails the test if the validation layer reported any error in this process.
 pub fn assert_no_validation_errors() {
