@@ -555,12 +555,8 @@ fn run(cli: Cli) -> Result<(), String> {
                 }
             }
             if let Some(path) = scene {
-                let s = if glint::scene::is_xml(&path) {
-                    let i = glint::scene::import::mitsuba::import(&path, &defines).map_err(|e| e.to_string())?;
-                    println!("{}", i.report);
-                    i.scene
-                } else if glint::scene::import::gltf::is_gltf(&path) {
-                    let i = glint::scene::import::gltf::import(&path, &defines).map_err(|e| e.to_string())?;
+                let s = if let Some(imported) = glint::scene::import::import_by_extension(&path, &defines) {
+                    let i = imported.map_err(|e| e.to_string())?;
                     println!("{}", i.report);
                     i.scene
                 } else {

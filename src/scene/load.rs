@@ -170,11 +170,8 @@ mod texture;
 /// Read and load the scene file at `path` (a `.xml` file is imported as Mitsuba XML, a `.gltf`
 /// or `.glb` file as glTF 2.0).
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
-    if super::is_xml(path) {
-        return super::import::mitsuba::import(path, &[]).map(|i| i.scene);
-    }
-    if super::import::gltf::is_gltf(path) {
-        return super::import::gltf::import(path, &[]).map(|i| i.scene);
+    if let Some(imported) = super::import::import_by_extension(path, &[]) {
+        return imported.map(|i| i.scene);
     }
     let text = std::fs::read_to_string(path).map_err(|e| SceneError {
         file: path.to_path_buf(),

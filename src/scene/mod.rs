@@ -30,11 +30,8 @@ pub use load::{load, load_str, SceneError};
 /// [`import::gltf`], where `-D camera=NAME` picks the camera) or glint TOML (anything else,
 /// without defines).
 pub fn load_with_defines(path: &std::path::Path, defines: &[(String, String)]) -> Result<Scene, SceneError> {
-    if is_xml(path) {
-        return import::mitsuba::import(path, defines).map(|i| i.scene);
-    }
-    if import::gltf::is_gltf(path) {
-        return import::gltf::import(path, defines).map(|i| i.scene);
+    if let Some(imported) = import::import_by_extension(path, defines) {
+        return imported.map(|i| i.scene);
     }
     if let Some((n, _)) = defines.first() {
         return Err(SceneError {

@@ -6,47 +6,22 @@
 use crate::gpu::{vk, Buffer, Context, GpuError, Kernel, KernelSet, TimestampPool};
 use crate::layout::{self, StagePush, B};
 
-/// Bytes of queue and path state per slot, excluding the path-vertex buffer.
-const SLOT_BYTES: u64 = {
-    let mut total = 0;
-    let mut i = 0;
-    while i < layout::SOA_BUFFERS.len() {
-        let b = &layout::SOA_BUFFERS[i];
-        if !b.per_depth {
-            total += b.slot_bytes(soa_stride(b));
-        }
-        i += 1;
-    }
-    total
-};
-/// Bytes of path-vertex record per slot and depth.
-const VERTEX_BYTES: u64 = layout::PATH_VERTICES.slot_bytes(soa_stride(&layout::PATH_VERTICES));
-
-/// The element stride of an SoA buffer's binding.
-const fn soa_stride(b: &layout::SoaBuffer) -> u64 {
-    let mut i = 0;
-    while i < layout::BINDINGS.len() {
-        if const_str_eq(layout::BINDINGS[i].name, b.binding) {
-            return layout::BINDINGS[i].stride as u64;
-        }
-        i += 1;
-    }
-    panic!("an SoA buffer without a binding")
+/// Bytes of one slot's share of an SoA buffer (per depth for the path-vertex record).
+fn soa_slot_bytes(b: &layout::SoaBuffer) -> u64 {
+    let stride = layout::BINDINGS
+        .iter()
+        .find(|x| x.name == b.binding)
+        .map_or(0, |x| x.stride as u64);
+    b.slot_bytes(stride)
 }
 
-const fn const_str_eq(a: &str, b: &str) -> bool {
-    let (a, b) = (a.as_bytes(), b.as_bytes());
-    if a.len() != b.len() {
-        return false;
-    }
-    let mut i = 0;
-    while i < a.len() {
-        if a[i] != b[i] {
-            return false;
-        }
-        i += 1;
-    }
-    true
+/// Bytes of queue and path state per slot, excluding the path-vertex buffer.
+fn slot_bytes() -> u64 {
+    layout::SOA_BUFFERS
+        .iter()
+        .filter(|b| !b.per_depth)
+        .map(soa_slot_bytes)
+        .sum()
 }
 
 /// Default upper bound on the wave size.
@@ -219,9 +194,10 @@ impl StageKernels {
 /// Chooses the wave size: at most `pixels`, `requested` (if any) and what a quarter of the
 /// device heap and the largest single storage buffer allow.
 pub fn choose_wave_size(ctx: &Context, pixels: u32, max_depth: u32, requested: Option<u32>) -> u32 {
-    let per_slot = SLOT_BYTES + VERTEX_BYTES * max_depth.max(1) as u64;
+    let vertex_bytes = soa_slot_bytes(&layout::PATH_VERTICES);
+    let per_slot = slot_bytes() + vertex_bytes * max_depth.max(1) as u64;
     let by_heap = (ctx.info.heap_bytes / 4 / per_slot).max(1024);
-    let by_range = (ctx.info.max_storage_buffer_range / (VERTEX_BYTES * max_depth.max(1) as u64)).max(1024);
+    let by_range = (ctx.info.max_storage_buffer_range / (vertex_bytes * max_depth.max(1) as u64)).max(1024);
     let cap = requested.unwrap_or(DEFAULT_MAX_WAVE) as u64;
     let limit = (layout::GRID_ROW as u64) * 2 * layout::WORKGROUP_SIZE as u64;
     by_heap.min(by_range).min(cap).min(pixels as u64).min(limit).max(1) as u32
@@ -253,7 +229,7 @@ impl WaveBuffers {
         let b = |name: &str, bytes: u64| Buffer::storage(ctx, name, bytes);
         let soa = |sb: &layout::SoaBuffer| {
             let depths = if sb.per_depth { d } else { 1 };
-            b(sb.binding, sb.slot_bytes(soa_stride(sb)) * depths * w)
+            b(sb.binding, soa_slot_bytes(sb) * depths * w)
         };
         let wb = WaveBuffers {
             wave_size,
@@ -442,5 +418,16 @@ pub fn record_wave(
             ks.cmd_dispatch(cb, kernel, set, &push, count)
         });
         ctx.barrier(cb);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// Ray queue 2 × (2 vec4 + uint), hit 16 + 3 × 4, shadow 4 vec4, solve 3 × 3 vec4, path state,
+    /// scalars and 6 contribution sections; 6 vec4 per path vertex.
+    #[test]
+    fn slot_bytes_follow_the_soa_table() {
+        assert_eq!(super::slot_bytes(), 72 + 28 + 64 + 144 + 16 + 16 + 96);
+        assert_eq!(super::soa_slot_bytes(&crate::layout::PATH_VERTICES), 96);
     }
 }

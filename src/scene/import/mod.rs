@@ -30,6 +30,22 @@ pub(crate) fn toml_string(s: &str) -> String {
     toml::Value::String(s.to_string()).to_string()
 }
 
+/// Imports `path` when its extension names a format of another renderer (`.xml`: Mitsuba,
+/// `.gltf` / `.glb`: glTF 2.0), with the `-D` scene parameters `defines`; `None` for anything
+/// else (glint TOML).
+pub fn import_by_extension(
+    path: &std::path::Path,
+    defines: &[(String, String)],
+) -> Option<Result<Imported, crate::scene::SceneError>> {
+    if crate::scene::is_xml(path) {
+        Some(mitsuba::import(path, defines))
+    } else if gltf::is_gltf(path) {
+        Some(gltf::import(path, defines))
+    } else {
+        None
+    }
+}
+
 /// A glint scene imported from another format, the report, and the TOML text it was loaded from.
 pub struct Imported {
     pub scene: crate::scene::Scene,
