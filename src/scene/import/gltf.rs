@@ -58,10 +58,10 @@ pub fn import_slice_with(bytes: &[u8], path: &Path, defines: &[(String, String)]
     })?;
     let gltf = parsed.map_err(|e| parse_error(path, bytes, e))?;
     let mut cx = Ctx {
-        json: if bytes.starts_with(b"glTF") {
-            None
+        keys: if bytes.starts_with(b"glTF") {
+            Vec::new()
         } else {
-            Some(bytes.to_vec())
+            top_level_keys(bytes)
         },
         path: path.to_path_buf(),
         dir: path.parent().unwrap_or(Path::new("")).to_path_buf(),
@@ -224,13 +224,16 @@ fn check_indices(path: &Path, bytes: &[u8]) -> R<()> {
     Ok(())
 }
 
-/// Line and column of the top-level key that a glTF path starts with (`meshes[0]…` → the root
-/// object's `"meshes"` key) in a JSON text, if it has one.
-fn json_position(bytes: &[u8], gltf_path: &str) -> Option<(usize, usize)> {
-    let key = gltf_path.split(['.', '[']).next()?.as_bytes();
-    let (mut depth, mut i) = (0usize, 0usize);
+/// Line and column of each key of a JSON text's root object, in one pass.
+fn top_level_keys(bytes: &[u8]) -> Vec<(Vec<u8>, (usize, usize))> {
+    let mut out = Vec::new();
+    let (mut depth, mut i, mut line, mut line_start) = (0usize, 0usize, 1usize, 0usize);
     while i < bytes.len() {
         match bytes[i] {
+            b'\n' => {
+                line += 1;
+                line_start = i + 1;
+            }
             b'{' | b'[' => depth += 1,
             b'}' | b']' => depth = depth.saturating_sub(1),
             b'"' => {
@@ -239,27 +242,36 @@ fn json_position(bytes: &[u8], gltf_path: &str) -> Option<(usize, usize)> {
                 while i < bytes.len() && bytes[i] != b'"' {
                     i += if bytes[i] == b'\\' { 2 } else { 1 };
                 }
-                let name = &bytes[start + 1..i.min(bytes.len())];
                 let mut j = i + 1;
                 while j < bytes.len() && bytes[j].is_ascii_whitespace() {
                     j += 1;
                 }
-                if depth == 1 && name == key && bytes.get(j) == Some(&b':') {
-                    let line = bytes[..start].iter().filter(|&&c| c == b'\n').count() + 1;
-                    let column = start - bytes[..start].iter().rposition(|&c| c == b'\n').map_or(0, |p| p + 1) + 1;
-                    return Some((line, column));
+                if depth == 1 && bytes.get(j) == Some(&b':') {
+                    let name = bytes[start + 1..i.min(bytes.len())].to_vec();
+                    out.push((name, (line, start - line_start + 1)));
                 }
             }
             _ => {}
         }
         i += 1;
     }
-    None
+    out
+}
+
+/// Line and column of the root key that a glTF path starts with (`meshes[0]…` → `"meshes"`).
+fn key_position(keys: &[(Vec<u8>, (usize, usize))], gltf_path: &str) -> Option<(usize, usize)> {
+    let key = gltf_path.split(['.', '[']).next()?.as_bytes();
+    keys.iter().find(|(k, _)| k == key).map(|(_, at)| *at)
+}
+
+/// [`key_position`] in a JSON text.
+fn json_position(bytes: &[u8], gltf_path: &str) -> Option<(usize, usize)> {
+    key_position(&top_level_keys(bytes), gltf_path)
 }
 
 struct Ctx {
-    /// The JSON text of a `.gltf` file (for the line of an element's top-level key).
-    json: Option<Vec<u8>>,
+    /// The root keys of a `.gltf` file's JSON and their lines and columns (none for a `.glb`).
+    keys: Vec<(Vec<u8>, (usize, usize))>,
     path: PathBuf,
     dir: PathBuf,
     report: Vec<ReportEntry>,
@@ -307,10 +319,7 @@ impl Ctx {
 
     /// Line and column of the top-level key of a glTF path in a `.gltf` file (1:1 in a `.glb`).
     fn position(&self, gltf_path: &str) -> (usize, usize) {
-        self.json
-            .as_deref()
-            .and_then(|j| json_position(j, gltf_path))
-            .unwrap_or((1, 1))
+        key_position(&self.keys, gltf_path).unwrap_or((1, 1))
     }
 
     /// The bytes of every buffer: the GLB blob, a `data:` URI or a file beside the scene.
