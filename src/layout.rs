@@ -203,6 +203,46 @@ pub const LAMBDA_MAX: f32 = 780.0;
 /// Film flags (`Globals::film_flags`).
 pub const FILM_POLARIZER: u32 = 1;
 pub const FILM_STOKES: u32 = 2;
+/// Feature AOVs and second moments (docs/denoising.md).
+pub const FILM_AOV: u32 = 4;
+
+/// The film texel's sections (vec4s, in memory order) and the film flag that enables each (0:
+/// always there). A render's texel holds the sections its flags enable, `Globals::film_stride`
+/// of them; GLSL finds one with `film_index` (generated below), Rust with [`film_section_offset`].
+pub const FILM_SECTIONS: &[(&str, u32, &str)] = &[
+    ("FILM_XYZ", 0, "XYZ sum (xyz), sample count (w)"),
+    (
+        "FILM_STOKES_SUM",
+        FILM_STOKES,
+        "Stokes S0..S3 sum (luminance-weighted, Y)",
+    ),
+    ("FILM_MOMENT2", FILM_AOV, "sums of X², Y², Z² of the samples"),
+    (
+        "FILM_ALBEDO",
+        FILM_AOV,
+        "albedo XYZ sum (xyz), samples that hit something (w)",
+    ),
+    ("FILM_GEOMETRY", FILM_AOV, "shading normal sum (xyz), depth sum (w)"),
+];
+
+/// Whether `flags` enable film section `i` of [`FILM_SECTIONS`].
+pub const fn film_section_enabled(flags: u32, i: usize) -> bool {
+    let need = FILM_SECTIONS[i].1;
+    need == 0 || flags & need != 0
+}
+
+/// The vec4s per film texel under `flags`.
+pub fn film_stride(flags: u32) -> u32 {
+    (0..FILM_SECTIONS.len())
+        .filter(|&i| film_section_enabled(flags, i))
+        .count() as u32
+}
+
+/// The offset (in vec4s) of section `name` in a texel under `flags`, if enabled.
+pub fn film_section_offset(flags: u32, name: &str) -> Option<u32> {
+    let i = FILM_SECTIONS.iter().position(|s| s.0 == name)?;
+    film_section_enabled(flags, i).then(|| (0..i).filter(|&k| film_section_enabled(flags, k)).count() as u32)
+}
 
 /// Render modes (`Globals::mode`, `glint render --mode`), docs/render-modes.md.
 /// The paper's method: coherent sampling at λ₀, partially-coherent PLT solve (docs/PHYSICS.md §4–§5).
@@ -499,7 +539,8 @@ pub const PATH_SCALARS: SoaBuffer = SoaBuffer {
 };
 /// Per-slot contributions: XYZ of emitter hits and escapes, XYZ of NEE, the luminance-weighted
 /// Stokes vectors of the same two (written only with FILM_STOKES), then XYZ and Stokes of
-/// manifold NEE. Each solve entry kind of one bounce has its own section, so no two threads of
+/// manifold NEE, then (written only with FILM_AOV) the path's albedo estimate in XYZ (w = 1 once
+/// set) and its first hit's shading normal and distance (docs/denoising.md). Each solve entry kind of one bounce has its own section, so no two threads of
 /// a solve dispatch add to the same element.
 pub const PATH_CONTRIBUTION: SoaBuffer = SoaBuffer {
     binding: "path_contribution",
@@ -513,6 +554,8 @@ pub const PATH_CONTRIBUTION: SoaBuffer = SoaBuffer {
         "CONTRIBUTION_STOKES_NEE",
         "CONTRIBUTION_MANIFOLD",
         "CONTRIBUTION_STOKES_MANIFOLD",
+        "CONTRIBUTION_AOV_ALBEDO",
+        "CONTRIBUTION_AOV_GEOMETRY",
     ],
     count: "CONTRIBUTION_SECTIONS",
 };
@@ -671,7 +714,8 @@ gpu_struct! {
         /// after the emitters, with one CDF per distant light in `emitter_cdf` after the
         /// emitters' (render::gpu_scene::light_tables); 0: manifold NEE off.
         caster_count: u32,
-        pad1: u32,
+        /// vec4s per film texel (`film_stride(film_flags)`, FILM_SECTIONS).
+        film_stride: u32,
     }
 }
 
@@ -752,6 +796,31 @@ gpu_struct! {
     }
 }
 
+/// Denoiser methods (`DenoiseParams::method`, docs/denoising.md): variance-guided à-trous
+/// (SVGF's spatial filter) and edge-avoiding à-trous with fixed colour widths (Dammertz 2010).
+pub const DENOISE_SVGF: u32 = 0;
+pub const DENOISE_EAW: u32 = 1;
+
+gpu_struct! {
+    /// The denoiser's parameters (glsl/post/denoise.comp), one element of `denoise_params`.
+    struct DenoiseParams {
+        width: u32,
+        height: u32,
+        /// DENOISE_* method.
+        method: u32,
+        /// Pixels whose albedo luminance is below this are filtered without demodulation.
+        albedo_floor: f32,
+        /// Luminance edge-stopping width: in standard deviations of the pixel mean (SVGF) or
+        /// in demodulated luminance at the first iteration, halved at each (EAW).
+        sigma_luminance: f32,
+        /// Normal edge-stopping exponent on max(0, n_p · n_q).
+        sigma_normal: f32,
+        /// Depth edge-stopping width, in units of the depth's local change per pixel step.
+        sigma_depth: f32,
+        iterations: u32,
+    }
+}
+
 /// One storage-buffer binding of the single descriptor set every kernel uses.
 #[derive(Clone, Copy, Debug)]
 pub struct Binding {
@@ -807,14 +876,14 @@ bindings! {
     // --- path-vertex buffer (docs/PHYSICS.md §4) ---
     PathVertices = "path_vertices" : "vec4", 16, "[field][depth][slot]: position+material, shading normal, geometric normal+Lambertian prefix length, ω_o, ω_i+pdf, Lambertian prefix product";
     // --- film ---
-    Film = "film" : "vec4", 16, "XYZ sum per pixel (xyz), sample count (w)";
-    FilmStokes = "film_stokes" : "vec4", 16, "Stokes S0..S3 sum per pixel (luminance-weighted, Y)";
+    Film = "film" : "vec4", 16, "[texel][section]: the FILM_SECTIONS the film flags enable (film_index)";
     // --- environment map ---
     EnvTexels = "env_texels" : "vec4", 16, "environment map texels, linear sRGB (xyz)";
     EnvCdf = "env_cdf" : "float", 4, "environment map sampling CDFs (marginal rows, then conditional)";
-    // --- unit-test kernels ---
-    TestInput = "test_input" : "vec4", 16, "test kernels: inputs";
-    TestOutput = "test_output" : "vec4", 16, "test kernels: outputs";
+    // --- auxiliary kernels: unit-test kernels and the denoiser ---
+    AuxInput = "aux_input" : "vec4", 16, "auxiliary kernels: inputs";
+    AuxOutput = "aux_output" : "vec4", 16, "auxiliary kernels: outputs";
+    DenoiseParams = "denoise_params" : "DenoiseParams", core::mem::size_of::<DenoiseParams>(), "the denoiser's image size and edge-stopping parameters";
 }
 
 /// Bindings no kernel writes (declared `readonly`, which lets the compiler cache loads).
@@ -834,7 +903,8 @@ pub const READ_ONLY: &[&str] = &[
     "cmf",
     "env_texels",
     "env_cdf",
-    "test_input",
+    "aux_input",
+    "denoise_params",
 ];
 
 /// Every struct shared with GLSL.
@@ -847,6 +917,7 @@ pub fn struct_decls() -> Vec<(&'static str, String, Vec<(&'static str, usize, us
         one::<GpuMaterial>(),
         one::<GpuDistantLight>(),
         one::<StagePush>(),
+        one::<DenoiseParams>(),
     ]
 }
 
@@ -968,6 +1039,9 @@ pub fn glsl_header() -> String {
         ("TRAIT_CROSSED", TRAIT_CROSSED),
         ("FILM_POLARIZER", FILM_POLARIZER),
         ("FILM_STOKES", FILM_STOKES),
+        ("FILM_AOV", FILM_AOV),
+        ("DENOISE_SVGF", DENOISE_SVGF),
+        ("DENOISE_EAW", DENOISE_EAW),
     ];
     for (n, v) in consts {
         s.push_str(&format!("#define {n} {v}u\n"));
@@ -1028,6 +1102,20 @@ pub fn glsl_header() -> String {
             elem = b.glsl_element
         ));
     }
+    // The film texel's sections (FILM_SECTIONS): ids, and the index of one in the film.
+    for (i, (name, _, _)) in FILM_SECTIONS.iter().enumerate() {
+        s.push_str(&format!("#define {name} {i}u\n"));
+    }
+    s.push_str("uint film_index(uint texel, uint section) {\n    uint flags = globals[0].film_flags, o = 0u;\n");
+    for (i, (_, flag, _)) in FILM_SECTIONS.iter().enumerate() {
+        let on = if *flag == 0 {
+            "true".to_string()
+        } else {
+            format!("(flags & {flag}u) != 0u")
+        };
+        s.push_str(&format!("    if (section > {i}u && {on}) ++o;\n"));
+    }
+    s.push_str("    return texel * globals[0].film_stride + o;\n}\n");
     s.push_str("#endif\n");
     s
 }

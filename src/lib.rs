@@ -6,6 +6,7 @@
 
 pub mod analysis;
 pub mod bsdf_tables;
+pub mod denoise;
 pub mod film;
 pub mod gpu;
 pub mod kernels;

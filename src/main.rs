@@ -62,6 +62,10 @@ struct RenderArgs {
     /// Also write the Stokes vector S0..S3 (luminance-weighted) as EXR layers stokes.S0..S3.
     #[arg(long)]
     stokes: bool,
+    /// Also write the feature AOVs as EXR layers (docs/denoising.md): albedo.R/G/B, normal.X/Y/Z,
+    /// depth.Z and variance.X/Y/Z (the variance of each pixel's mean XYZ), with their sums.
+    #[arg(long)]
+    aov: bool,
     /// BVH layout: cwbvh (default, faster on lavapipe) or bvh2.
     #[arg(long, default_value = "cwbvh", value_parser = ["cwbvh", "bvh2"])]
     bvh: String,
@@ -99,6 +103,11 @@ enum Command {
         /// port is 14158): after the first pass, then at most once a second, and the final image.
         #[arg(long, value_name = "HOST:PORT")]
         display: Option<String>,
+        /// Denoise the image (implies --aov): the `denoised` EXR layer and the PNG preview (and the
+        /// live preview) are filtered; R, G, B, xyz and Stokes stay the raw estimate. svgf
+        /// (default): variance-guided à-trous; eaw: fixed-width edge-avoiding à-trous.
+        #[arg(long, value_name = "METHOD", num_args = 0..=1, default_missing_value = "svgf", value_parser = ["svgf", "eaw"])]
+        denoise: Option<String>,
     },
     /// Per-stage GPU times per bounce, queue sizes, throughput and memory.
     Profile {
@@ -139,6 +148,10 @@ enum Command {
         /// Output folder for converge.csv and the charts.
         #[arg(long, default_value = "converge")]
         out: PathBuf,
+        /// Comma-separated denoisers (svgf, eaw): each adds a curve per mode, the snapshots
+        /// denoised (docs/denoising.md).
+        #[arg(long, value_name = "METHODS")]
+        denoise: Option<String>,
     },
     /// Combine renders of disjoint sample ranges (`render --samples`) into one EXR.
     Merge {
@@ -336,6 +349,7 @@ fn resume_state(path: &Path, opts: &RenderOptions, w: u32, h: u32) -> Result<ren
             .stokes_sums
             .as_ref()
             .map(|s| (0..n).map(|i| [s[0][i], s[1][i], s[2][i], s[3][i]]).collect()),
+        aov: part.aov_sums.clone(),
         passes,
         pixels_done: done as u32,
         scene_hash: u64::from_str_radix(part.get("glint.scene_hash"), 16)
@@ -393,7 +407,7 @@ fn merge(parts: &[PathBuf], out: &Path, allow_gaps: bool) -> Result<(), String> 
         ("glint.sample_ranges".to_string(), list(&m.ranges)),
         ("glint.samples_end".to_string(), m.end.to_string()),
     ];
-    output::write_with(&m.result, out, Path::new(&m.scene), &extra)?;
+    output::write_with(&m.result, out, Path::new(&m.scene), &extra, None)?;
     println!(
         "merged {} renders (samples {}): {} samples in all; wrote {} and {}",
         parts.len(),
@@ -456,6 +470,7 @@ fn options(scene: &glint::scene::Scene, a: &RenderArgs) -> Result<RenderOptions,
         o.polarizer = Some(p.to_radians());
     }
     o.stokes = a.stokes;
+    o.aov = a.aov;
     if let Some(m) = &a.mode {
         o.mode = glint::scene::RenderMode::parse(m).ok_or_else(|| format!("unknown mode {m:?}"))?;
     }
@@ -582,9 +597,15 @@ fn run(cli: Cli) -> Result<(), String> {
             resume,
             fresh,
             display,
+            denoise,
         } => {
             let scene = glint::scene::load_with_defines(&args.scene, &args.defines).map_err(|e| e.to_string())?;
             let mut opts = options(&scene, &args)?;
+            let denoiser = denoise
+                .as_deref()
+                .and_then(glint::denoise::Method::parse)
+                .map(glint::denoise::Settings::new);
+            opts.aov |= denoiser.is_some();
             let out = output.unwrap_or_else(|| default_output(&args.scene));
             let (w, h) = opts.resolution.unwrap_or((scene.camera.width, scene.camera.height));
             if let Some(path) = &resume {
@@ -600,7 +621,7 @@ fn run(cli: Cli) -> Result<(), String> {
                     opts.resume = Some(Arc::new(state));
                 }
             }
-            check_output(&out, &args.scene, output::bytes_needed(w, h, opts.stokes))?;
+            check_output(&out, &args.scene, output::bytes_needed(w, h, opts.stokes, opts.aov))?;
             let ctx = render_context(&cli.device, &args)?;
             let name = out
                 .file_name()
@@ -646,7 +667,7 @@ fn run(cli: Cli) -> Result<(), String> {
             let due = |_pass: u32| last_frame.get().is_none_or(|t| t.elapsed() >= Duration::from_secs(1));
             let mut send = |r: &RenderResult| {
                 last_frame.set(Some(std::time::Instant::now()));
-                show(&mut display, r);
+                show(&mut display, r, denoiser.as_ref().map(|d| (&ctx, d)));
             };
             let hooks = Hooks {
                 stop: Some(&stop),
@@ -663,9 +684,41 @@ fn run(cli: Cli) -> Result<(), String> {
                 rescue: Some(&mut rescue),
             };
             let r = render::render(&ctx, &scene, &opts, hooks).map_err(|e| e.to_string())?;
-            show(&mut display, &r);
             eprintln!();
-            output::write(&r, &out, &args.scene)?;
+            let denoised = match &denoiser {
+                Some(d) => {
+                    let t0 = std::time::Instant::now();
+                    let image = denoised_image(&ctx, &r, d)?;
+                    eprintln!(
+                        "glint: denoised ({}, {} iterations) in {:.3} s",
+                        d.method.name(),
+                        d.iterations,
+                        t0.elapsed().as_secs_f64()
+                    );
+                    Some(image)
+                }
+                None => None,
+            };
+            if let Some(d) = display.as_mut() {
+                let rgb = denoised.clone().unwrap_or_else(|| r.linear_srgb());
+                if let Err(e) = d.update(&rgb) {
+                    eprintln!("glint: warning: the tev display failed ({e})");
+                }
+            }
+            let extra: Vec<(String, String)> = denoiser
+                .iter()
+                .map(|d| {
+                    (
+                        "glint.denoiser".to_string(),
+                        format!(
+                            "{} ({} iterations): layer denoised.R/G/B and the PNG preview",
+                            d.method.name(),
+                            d.iterations
+                        ),
+                    )
+                })
+                .collect();
+            output::write_with(&r, &out, &args.scene, &extra, denoised.as_deref())?;
             println!("{}", summary(&r));
             println!("wrote {} and {}", out.display(), output::preview_path(&out).display());
             if r.interrupted {
@@ -684,6 +737,7 @@ fn run(cli: Cli) -> Result<(), String> {
             seed,
             max_depth,
             out,
+            denoise,
         } => converge(
             &cli.device,
             &scene,
@@ -696,6 +750,7 @@ fn run(cli: Cli) -> Result<(), String> {
             seed,
             max_depth,
             &out,
+            denoise.as_deref(),
         ),
         Command::Merge {
             parts,
@@ -730,9 +785,34 @@ fn run(cli: Cli) -> Result<(), String> {
 
 /// Sends `r` to the tev display, if any; a display that fails is dropped with a warning (the
 /// render goes on).
-fn show(display: &mut Option<glint::film::tev::TevDisplay>, r: &RenderResult) {
+/// The denoised linear sRGB of a render with AOVs.
+fn denoised_image(
+    ctx: &glint::gpu::Context,
+    r: &RenderResult,
+    settings: &glint::denoise::Settings,
+) -> Result<Vec<[f32; 3]>, String> {
+    let aovs = r.aovs().ok_or("denoising needs the AOVs (--aov)")?;
+    glint::denoise::denoise(ctx, r.width, r.height, &r.linear_srgb(), &aovs, settings).map_err(|e| e.to_string())
+}
+
+/// Sends a frame to the live preview: the denoised image when a denoiser is given.
+fn show(
+    display: &mut Option<glint::film::tev::TevDisplay>,
+    r: &RenderResult,
+    denoiser: Option<(&glint::gpu::Context, &glint::denoise::Settings)>,
+) {
     if let Some(d) = display.as_mut() {
-        if let Err(e) = d.update(&r.linear_srgb()) {
+        let rgb = match denoiser {
+            Some((ctx, settings)) => match denoised_image(ctx, r, settings) {
+                Ok(image) => image,
+                Err(e) => {
+                    eprintln!("\nglint: warning: denoising the preview failed ({e}); sending the raw image");
+                    r.linear_srgb()
+                }
+            },
+            None => r.linear_srgb(),
+        };
+        if let Err(e) = d.update(&rgb) {
             eprintln!("\nglint: warning: the tev display failed ({e}); rendering on without it");
             *display = None;
         }
@@ -760,9 +840,21 @@ fn converge(
     seed: Option<u64>,
     max_depth: Option<u32>,
     out: &Path,
+    denoise: Option<&str>,
 ) -> Result<(), String> {
     use glint::analysis::converge;
     use glint::scene::RenderMode;
+    let denoisers: Vec<glint::denoise::Settings> = match denoise {
+        Some(list) => list
+            .split(',')
+            .map(|m| {
+                glint::denoise::Method::parse(m.trim())
+                    .map(glint::denoise::Settings::new)
+                    .ok_or_else(|| format!("--denoise: unknown denoiser {m:?} (svgf, eaw)"))
+            })
+            .collect::<Result<_, _>>()?,
+        None => Vec::new(),
+    };
     let modes: Vec<RenderMode> = modes
         .split(',')
         .map(|m| RenderMode::parse(m.trim()).ok_or_else(|| format!("--modes: unknown mode {m:?}")))
@@ -794,15 +886,28 @@ fn converge(
         eprintln!("glint: converge: {} for {budget} s on {}", mode.name(), ctx.info.name);
         let mut o = opts.clone();
         o.mode = mode;
-        let s = converge::run_mode(&ctx, &scene, &o, Duration::from_secs_f64(budget), &reference)?;
-        if let Some(last) = s.iter().rev().find(|e| e.region == converge::WHOLE_IMAGE) {
-            println!(
-                "{}: {:.1} spp in {:.2} s, relMSE {:.4e}",
-                mode.name(),
-                last.spp,
-                last.seconds,
-                last.rel_mse
-            );
+        let s = converge::run_mode(
+            &ctx,
+            &scene,
+            &o,
+            Duration::from_secs_f64(budget),
+            &reference,
+            &denoisers,
+        )?;
+        for d in std::iter::once(None).chain(denoisers.iter().map(|d| Some(d.method))) {
+            if let Some(last) = s
+                .iter()
+                .rev()
+                .find(|e| e.region == converge::WHOLE_IMAGE && e.denoiser == d)
+            {
+                println!(
+                    "{}: {:.1} spp in {:.2} s, relMSE {:.4e}",
+                    converge::curve_name(mode, d),
+                    last.spp,
+                    last.seconds,
+                    last.rel_mse
+                );
+            }
         }
         samples.extend(s);
     }

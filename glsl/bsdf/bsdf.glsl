@@ -74,6 +74,29 @@ vec2 material_eta(GpuMaterial m, float lambda) {
     return vec2(spectrum_eval(m.ior_n_spectrum, lambda), spectrum_eval(m.ior_k_spectrum, lambda));
 }
 
+// The albedo guide's spectrum (docs/denoising.md): a Lambertian's albedo, a conductor's (or a
+// coated base's) normal-incidence reflectance ((n−1)² + k²)/((n+1)² + k²), 1 for the rest.
+float bsdf_guide_albedo(GpuMaterial m, float lambda) {
+    if (material_is(m, MATERIAL_LAMBERTIAN)) return spectrum_eval(m.albedo_spectrum, lambda);
+    if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR) || material_is(m, MATERIAL_ROUGH_CONDUCTOR) ||
+        material_is(m, MATERIAL_COATED_ROUGH)) {
+        vec2 e = material_eta(m, lambda);
+        return ((e.x - 1.0) * (e.x - 1.0) + e.y * e.y) / ((e.x + 1.0) * (e.x + 1.0) + e.y * e.y);
+    }
+    return 1.0;
+}
+
+// The albedo guide in XYZ: its spectrum at the AOV wavelengths of λ₀ (spectral/spectrum.glsl).
+vec3 bsdf_guide_albedo_xyz(uint material, float lambda0) {
+    GpuMaterial m = materials[material];
+    vec3 xyz = vec3(0.0);
+    for (uint j = 0u; j < AOV_ALBEDO_WAVELENGTHS; ++j) {
+        float l = aov_albedo_wavelength(lambda0, j);
+        xyz += bsdf_guide_albedo(m, l) * cmf_eval(l);
+    }
+    return xyz * AOV_ALBEDO_STEP;
+}
+
 struct LocalFrame { vec3 t; vec3 b; vec3 n; };
 LocalFrame local_frame(vec3 ns) {
     LocalFrame f;

@@ -27,4 +27,12 @@ float sample_hero_wavelength(float u) { return LAMBDA_MIN + (LAMBDA_MAX - LAMBDA
 float rotated_wavelength(float lambda0, uint j) {
     return LAMBDA_MIN + mod(lambda0 - LAMBDA_MIN + 100.0 * float(j), LAMBDA_MAX - LAMBDA_MIN);
 }
+
+// The albedo guide's wavelengths (docs/denoising.md): AOV_ALBEDO_WAVELENGTHS stratified from λ₀,
+// each standing for AOV_ALBEDO_STEP nm.
+#define AOV_ALBEDO_WAVELENGTHS 16u
+#define AOV_ALBEDO_STEP ((LAMBDA_MAX - LAMBDA_MIN) / float(AOV_ALBEDO_WAVELENGTHS))
+float aov_albedo_wavelength(float lambda0, uint j) {
+    return LAMBDA_MIN + mod(lambda0 - LAMBDA_MIN + AOV_ALBEDO_STEP * float(j), LAMBDA_MAX - LAMBDA_MIN);
+}
 #endif

@@ -27,11 +27,20 @@ void main() {
         hit_data[k] = vec4(t, bary, uintBitsToFloat(tri));
         return;
     }
+    uint slot = ray_slot_at(push.parity, j);
+    vec4 sc = path_scalars[slot];
+    // An escape before any non-delta vertex: the albedo guide is white (docs/denoising.md).
+    if ((GLOBALS.film_flags & FILM_AOV) != 0u) {
+        uint ai = CONTRIBUTION_AOV_ALBEDO * WAVE + slot;
+        if (path_contribution[ai].w == 0.0) {
+            vec3 white = vec3(0.0);
+            for (uint k = 0u; k < AOV_ALBEDO_WAVELENGTHS; ++k) white += cmf_eval(aov_albedo_wavelength(sc.x, k));
+            path_contribution[ai] = vec4(white * AOV_ALBEDO_STEP, 1.0);
+        }
+    }
     bool finite_sun = false;
     for (uint i = 0u; i < GLOBALS.distant_count; ++i) finite_sun = finite_sun || distant_lights[i].to_light.w < 1.0;
     if (!has_environment() && !finite_sun) return;
-    uint slot = ray_slot_at(push.parity, j);
-    vec4 sc = path_scalars[slot];
     // Vertex count = bounce: the ray left vertex bounce-1 along d.
     // w.z = 1: manifold NEE covers the distant lights along this chain (solve.comp skips them).
     float covered = path_state[slot].w == PATH_CHAIN_COVERED ? 1.0 : 0.0;

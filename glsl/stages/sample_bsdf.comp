@@ -81,6 +81,15 @@ void main() {
         }
     }
 
+    // Feature AOVs (docs/denoising.md): the first hit's shading normal (toward ω_o) and distance;
+    // the albedo guide of the path's first vertex that is not delta-only.
+    if ((GLOBALS.film_flags & FILM_AOV) != 0u) {
+        if (b == 0u) path_contribution[CONTRIBUTION_AOV_GEOMETRY * WAVE + slot] = vec4(dot(s.ns, wo) < 0.0 ? -s.ns : s.ns, hd.x);
+        uint ai = CONTRIBUTION_AOV_ALBEDO * WAVE + slot;
+        if (path_contribution[ai].w == 0.0 && !material_is_delta_only(s.material))
+            path_contribution[ai] = vec4(bsdf_guide_albedo_xyz(s.material, lambda), 1.0);
+    }
+
     // Manifold NEE from this vertex (manifold_nee.comp) when the chain's two vertices fit in
     // max_depth, as they would for a BSDF-sampled path; and the chain state its escapes read.
     bool manifold = GLOBALS.caster_count > 0u && !material_is_delta_only(s.material) &&

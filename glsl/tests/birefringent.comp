@@ -1,6 +1,6 @@
 #version 460
 // Test kernel for glsl/bsdf/birefringent.glsl (tests/it/birefringent.rs). Case i reads
-// test_input[4i .. 4i+3] = (in0, in1, in2, in3) and writes test_output[16i .. 16i+15] (o[0..15]).
+// aux_input[4i .. 4i+3] = (in0, in1, in2, in3) and writes aux_output[16i .. 16i+15] (o[0..15]).
 // in0 = (op, λ nm, n, Δn), in1 = (d µm, lobe, 0, 0), in2.xyz = a direction, in3.xyz = the optic
 // axis (local, unit or 0); in2.w, in3.w unused. Matrices are written as their four GLSL columns
 // (element (row r, col c) = o[k + c][r]).
@@ -30,8 +30,8 @@ vec3 s_axis_of(vec3 d) {
 void main() {
     uint i = thread_index();
     if (i >= push.wave_count) return;
-    vec4 in0 = test_input[4u * i], in1 = test_input[4u * i + 1u];
-    vec4 in2 = test_input[4u * i + 2u], in3 = test_input[4u * i + 3u];
+    vec4 in0 = aux_input[4u * i], in1 = aux_input[4u * i + 1u];
+    vec4 in2 = aux_input[4u * i + 2u], in3 = aux_input[4u * i + 3u];
     for (uint k = 0u; k < 16u; k++) o[k] = vec4(0.0);
     int op = int(in0.x);
     float lambda = in0.y, n = in0.z, dn = in0.w;
@@ -60,5 +60,5 @@ void main() {
     } else if (op == 4) {
         o[0] = vec4(biref_reflection_pmf(in2.z, n), 0.0, 0.0, 0.0);
     }
-    for (uint k = 0u; k < 16u; k++) test_output[16u * i + k] = o[k];
+    for (uint k = 0u; k < 16u; k++) aux_output[16u * i + k] = o[k];
 }

@@ -1,12 +1,12 @@
 #version 460
 // Test kernel: the coated rough base (glsl/bsdf/coated_rough.glsl) and the thickness noise
 // (glsl/bsdf/thickness_noise.glsl), for tests/it/coated_rough.rs. One configuration per dispatch:
-//   test_input[0] = (ω_o.xyz, λ nm)
-//   test_input[1] = (material index, mode, seed (u32 bits), σ_iso (< 0: coherent))
-//   test_input[2] = (n_a, n_b, thickness scale, form: 0 coherent/pc, 1 classical, 2 bare HS base,
+//   aux_input[0] = (ω_o.xyz, λ nm)
+//   aux_input[1] = (material index, mode, seed (u32 bits), σ_iso (< 0: coherent))
+//   aux_input[2] = (n_a, n_b, thickness scale, form: 0 coherent/pc, 1 classical, 2 bare HS base,
 //                    3 bare Beckmann base (mode 0 only))
-//   test_input[4 + i] = (p.xyz, noise offset (u32 bits))   (mode 5 only)
-// Thread i writes test_output[2i], test_output[2i+1]:
+//   aux_input[4 + i] = (p.xyz, noise offset (u32 bits))   (mode 5 only)
+// Thread i writes aux_output[2i], aux_output[2i+1]:
 //   mode 0  sample with random u: (ω_i, code) and (pdf, weight M₀₀/pmf or f₀₀ cos/pdf, specular
 //           pmf at ω_o, 0); code 0 failed, 1 scatter lobe, 2 specular.
 //   mode 2  ∫ (non-delta pdf) dω over cell i of an n_a (cos θ) × n_b (φ) grid, 6 × 6 Gauss–Legendre.
@@ -35,7 +35,7 @@ float lobe_pdf(Coated c, uint form, float lambda, vec2 eta, vec3 wo, vec3 wi, fl
 void main() {
     uint i = thread_index();
     if (i >= push.wave_count) return;
-    vec4 c0 = test_input[0], c1 = test_input[1], c2 = test_input[2];
+    vec4 c0 = aux_input[0], c1 = aux_input[1], c2 = aux_input[2];
     vec3 wo = c0.xyz;
     float lambda = c0.w;
     GpuMaterial m = materials[uint(c1.x)];
@@ -103,9 +103,9 @@ void main() {
         }
         a = vec4(sum, 0.0, 0.0, 0.0);
     } else if (mode == 5u) {
-        vec4 q = test_input[4u + i];
+        vec4 q = aux_input[4u + i];
         a = vec4(thickness_noise_scale(floatBitsToUint(q.w), q.xyz), tn_fbm(q.xyz, 4u), tn_value(q.xyz, 0u), 0.0);
     }
-    test_output[2u * i] = a;
-    test_output[2u * i + 1u] = b;
+    aux_output[2u * i] = a;
+    aux_output[2u * i + 1u] = b;
 }

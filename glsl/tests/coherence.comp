@@ -1,6 +1,6 @@
 #version 460
 // Test kernel for the bundle coherence bookkeeping (plt/coherence.glsl, docs/PHYSICS.md §5).
-// Case i reads test_input[4i .. 4i+3] = (in0..in3), in0.x = op code; writes test_output[4i .. 4i+3].
+// Case i reads aux_input[4i .. 4i+3] = (in0..in3), in0.x = op code; writes aux_output[4i .. 4i+3].
 //   op 0  Frame rotation: dir = in0.yzw, D = in1.xyz, x_from = in2, x_to = in3.  o0 = D′.
 //   op 1  Interface: d_in = in1.xyz, d_out = in2.xyz, n = in3.xyz, D = (in1.w, in2.w, in3.w),
 //         λ_o/λ_i = in0.y; frame ŝ from interaction_s_axis with the bundle x̂ = (0.3, 0.9, 0.1).
@@ -17,8 +17,8 @@
 void main() {
     uint i = thread_index();
     if (i >= push.wave_count) return;
-    vec4 in0 = test_input[4u * i], in1 = test_input[4u * i + 1u];
-    vec4 in2 = test_input[4u * i + 2u], in3 = test_input[4u * i + 3u];
+    vec4 in0 = aux_input[4u * i], in1 = aux_input[4u * i + 1u];
+    vec4 in2 = aux_input[4u * i + 2u], in3 = aux_input[4u * i + 3u];
     vec4 o0 = vec4(0.0), o1 = vec4(0.0), o2 = vec4(0.0), o3 = vec4(0.0);
     int op = int(in0.x);
     if (op == 0) {
@@ -39,8 +39,8 @@ void main() {
     } else if (op == 3) {
         o0.x = coherence_mutual(in1.xyz, in2.z, in2.xy);
     }
-    test_output[4u * i] = o0;
-    test_output[4u * i + 1u] = o1;
-    test_output[4u * i + 2u] = o2;
-    test_output[4u * i + 3u] = o3;
+    aux_output[4u * i] = o0;
+    aux_output[4u * i + 1u] = o1;
+    aux_output[4u * i + 2u] = o2;
+    aux_output[4u * i + 3u] = o3;
 }

@@ -1,6 +1,6 @@
 #version 460
 // Test kernel for the grating building blocks (bsdf/grating.glsl). Case i reads
-// test_input[8i .. 8i+7] = in[0..7] and writes test_output[8i .. 8i+7] = o[0..7].
+// aux_input[8i .. 8i+7] = in[0..7] and writes aux_output[8i .. 8i+7] = o[0..7].
 //   in0 = (op, λ_nm, η_i, η_t)   in1 = (transmit, m, n, u)   in2 = (w.xyz, p0)
 //   in3 = (ĝ₁.xy, Λ₁, H₁)        in4 = (profile₁, duty₁, profile₂, duty₂)   in5 = (ĝ₂.xy, Λ₂, H₂)
 //   in6 = (Fresnel η.re, η.im, Ω, cos)   in7 = (x or a, lo, hi, 0)
@@ -26,7 +26,7 @@ void main() {
     uint i = thread_index();
     if (i >= push.wave_count) return;
     vec4 inp[8];
-    for (uint k = 0u; k < 8u; k++) inp[k] = test_input[8u * i + k];
+    for (uint k = 0u; k < 8u; k++) inp[k] = aux_input[8u * i + k];
     vec4 o[8];
     for (uint k = 0u; k < 8u; k++) o[k] = vec4(0.0);
 
@@ -120,5 +120,5 @@ void main() {
         for (int k = 0; k < 4; k++) o[k] = M[k];
         o[4] = vec4(coated_grating_albedo(gr, lam, nc, inp[6].xy, wi), 0.0, 0.0, 0.0);
     }
-    for (uint k = 0u; k < 8u; k++) test_output[8u * i + k] = o[k];
+    for (uint k = 0u; k < 8u; k++) aux_output[8u * i + k] = o[k];
 }

@@ -1,6 +1,6 @@
 #version 460
 // Test kernel for pc-sampling's widened grating orders (bsdf/grating_pc.glsl), 1D gratings. Case i
-// reads test_input[5i .. 5i+4] = in[0..4] and writes test_output[4i .. 4i+3] = o[0..3].
+// reads aux_input[5i .. 5i+4] = in[0..4] and writes aux_output[4i .. 4i+3] = o[0..3].
 //   in0 = (op, λ_nm, n_c (0: bare), σ²)   in1 = (ω_o.xyz, u)   in2 = (ĝ.xy, Λ, H)
 //   in3 = (profile, base η.re, η.im, 0)   in4 = (v.xy, 0, 0)
 //   op 0 sample: u picks the order, v the Gaussian offset; o0 = (ω_i, ok), o1 = (pdf(ω_i),
@@ -14,7 +14,7 @@ void main() {
     uint i = thread_index();
     if (i >= push.wave_count) return;
     vec4 inp[5];
-    for (uint k = 0u; k < 5u; k++) inp[k] = test_input[5u * i + k];
+    for (uint k = 0u; k < 5u; k++) inp[k] = aux_input[5u * i + k];
     vec4 o[4];
     for (uint k = 0u; k < 4u; k++) o[k] = vec4(0.0);
 
@@ -67,5 +67,5 @@ void main() {
         float f = grating_pc_mueller(gr, lam, nc, eta, wo, wi, interaction_s_axis(-wi, wo, vec3(1.0, 0.0, 0.0)), var)[0][0];
         o[0] = vec4(pdf, f, coated ? 0.0 : grating_pc_gain(gr, lam, wo, wi, var), 0.0);
     }
-    for (uint k = 0u; k < 4u; k++) test_output[4u * i + k] = o[k];
+    for (uint k = 0u; k < 4u; k++) aux_output[4u * i + k] = o[k];
 }

@@ -2,13 +2,13 @@
 // Variants: the furnace axis of src/layout.rs KERNEL_AXES.
 // Test kernel: sampling of the Harvey–Shack BSDF and of the Lambertian cosine sampler, for the
 // chi-square and white-furnace tests (tests/it/harvey_shack.rs). One configuration per dispatch:
-//   test_input[0] = (ω_o.xyz, λ nm)          (ω_o = the known direction)
-//   test_input[1] = (η.x, η.y, material index, mode)
-//   test_input[2] = (n_a, n_b, seed, lobe)   (grid sizes, RNG seed, lobe of mode 1)
-//   test_input[3] = (Lambertian shading normal xyz, mode 0: 1 = also evaluate the weights)
-// Thread i writes test_output[2i], test_output[2i+1]:
+//   aux_input[0] = (ω_o.xyz, λ nm)          (ω_o = the known direction)
+//   aux_input[1] = (η.x, η.y, material index, mode)
+//   aux_input[2] = (n_a, n_b, seed, lobe)   (grid sizes, RNG seed, lobe of mode 1)
+//   aux_input[3] = (Lambertian shading normal xyz, mode 0: 1 = also evaluate the weights)
+// Thread i writes aux_output[2i], aux_output[2i+1]:
 //   mode 0  hs_sample with random u: (ω_i, code) and (pdf, weight M₀₀ cos/pdf or M₀₀/pmf, f₀₀, 0)
-//           (weight and f₀₀ only if test_input[3].w = 1, else 0);
+//           (weight and f₀₀ only if aux_input[3].w = 1, else 0);
 //           code 0 failed, 1 scatter lobe, 2 specular R, 3 specular T.
 //   mode 1  stratified scatter-only quadrature of lobe `lobe`: cell (i mod n_a, i / n_a) of an
 //           n_a × n_b grid in u gives ω_s = hs_sample_lobe; (w_light, w_camera, ok, 0) with
@@ -33,7 +33,7 @@ const float GL6_W[6] = float[6](0.1713244923791704, 0.3607615730481386, 0.467913
 void main() {
     uint i = thread_index();
     if (i >= push.wave_count) return;
-    vec4 c0 = test_input[0], c1 = test_input[1], c2 = test_input[2], c3 = test_input[3];
+    vec4 c0 = aux_input[0], c1 = aux_input[1], c2 = aux_input[2], c3 = aux_input[3];
     vec3 wo = c0.xyz;
     float lambda = c0.w;
     vec2 eta = c1.xy;
@@ -108,6 +108,6 @@ void main() {
         }
         a = vec4(sum, 0.0, 0.0, 0.0);
     }
-    test_output[2u * i] = a;
-    test_output[2u * i + 1u] = b;
+    aux_output[2u * i] = a;
+    aux_output[2u * i + 1u] = b;
 }

@@ -1,19 +1,19 @@
 #version 460
 // Variants: the furnace axis of src/layout.rs KERNEL_AXES.
 // Test kernel: the Beckmann microfacet BSDF (bsdf/microfacet.glsl), for tests/it/microfacet.rs.
-//   test_input[0] = (ω_o.xyz, α)                 (ω_o = the known direction; modes 0, 1)
-//   test_input[1] = (η.x, η.y, material index, mode)
-//   test_input[2] = (n_a, n_b, seed, n_s)        (grid of mode 1 with n_s × n_s sub-cells, RNG seed of mode 0)
-// Thread i writes test_output[2i], test_output[2i+1]:
+//   aux_input[0] = (ω_o.xyz, α)                 (ω_o = the known direction; modes 0, 1)
+//   aux_input[1] = (η.x, η.y, material index, mode)
+//   aux_input[2] = (n_a, n_b, seed, n_s)        (grid of mode 1 with n_s × n_s sub-cells, RNG seed of mode 0)
+// Thread i writes aux_output[2i], aux_output[2i+1]:
 //   mode 0  mf_sample with random u: (ω_i, code) and (pdf, weight f₀₀ |cos θ_i|/pdf,
 //           mf_pdf(ω_o, ω_i), finite flag); code 0 failed, 1 reflection, 2 transmission.
 //   mode 1  pdf integral of cell i of an n_a (cos θ ∈ [−1, 1]) × n_b (φ ∈ [0, 2π)) grid, each
 //           cell split into n_s × n_s parts with 6 × 6 Gauss–Legendre nodes (the polar rows use
 //           c = ±(1 − Δ v²)): (∫ mf_pdf dω, 0, 0, 0).
-//   mode 2  point evaluation of case i: test_input[4 + 2i] = (ω_o.xyz, α),
-//           test_input[5 + 2i] = (ω_i.xyz, 0): (mf_eval, mf_pdf, M₀₀ of mf_lobe, finite flag) and
+//   mode 2  point evaluation of case i: aux_input[4 + 2i] = (ω_o.xyz, α),
+//           aux_input[5 + 2i] = (ω_i.xyz, 0): (mf_eval, mf_pdf, M₀₀ of mf_lobe, finite flag) and
 //           (lobe scale, lobe cos_i, lobe kind, M₁₁ of mf_lobe).
-//   mode 3  visible slopes: test_input[4 + i] = (tan θ, u.x, u.y, 0): (mf_visible_slopes, 0, 0).
+//   mode 3  visible slopes: aux_input[4 + i] = (tan θ, u.x, u.y, 0): (mf_visible_slopes, 0, 0).
 // The `furnace` variant defines MF_WHITE_FURNACE.
 #include "common/kernel.glsl"
 #include "common/math.glsl"
@@ -30,7 +30,7 @@ bool finite4(vec4 v) { return !any(isnan(v)) && !any(isinf(v)); }
 void main() {
     uint i = thread_index();
     if (i >= push.wave_count) return;
-    vec4 c0 = test_input[0], c1 = test_input[1], c2 = test_input[2];
+    vec4 c0 = aux_input[0], c1 = aux_input[1], c2 = aux_input[2];
     vec3 wo = c0.xyz;
     float alpha = c0.w;
     vec2 eta = c1.xy;
@@ -85,10 +85,10 @@ void main() {
         }
         a = vec4(sum, 0.0, 0.0, 0.0);
     } else if (mode == 3u) {
-        vec4 in0 = test_input[4u + i];
+        vec4 in0 = aux_input[4u + i];
         a = vec4(mf_visible_slopes(in0.x, in0.yz), 0.0, 0.0);
     } else {
-        vec4 in0 = test_input[4u + 2u * i], in1 = test_input[5u + 2u * i];
+        vec4 in0 = aux_input[4u + 2u * i], in1 = aux_input[5u + 2u * i];
         vec3 wo2 = in0.xyz, wi2 = in1.xyz;
         float al = in0.w;
         FresnelLobe l = mf_lobe(m, al, eta, wo2, wi2);
@@ -99,6 +99,6 @@ void main() {
         for (int k = 0; k < 4; k++) ok = ok && finite4(mm[k]);
         a.w = ok ? 1.0 : 0.0;
     }
-    test_output[2u * i] = a;
-    test_output[2u * i + 1u] = b;
+    aux_output[2u * i] = a;
+    aux_output[2u * i + 1u] = b;
 }

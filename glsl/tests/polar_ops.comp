@@ -1,7 +1,7 @@
 #version 460
 // Test kernel for the polarimetry building blocks (polar/*.glsl) and the smooth BSDFs.
-// Case i reads test_input[4i .. 4i+3] = (in0, in1, in2, in3), in0.x = op code, and writes
-// test_output[12i .. 12i+11] (o[0..11]); unused outputs are 0. Matrices are written as their
+// Case i reads aux_input[4i .. 4i+3] = (in0, in1, in2, in3), in0.x = op code, and writes
+// aux_output[12i .. 12i+11] (o[0..11]); unused outputs are 0. Matrices are written as their
 // four GLSL columns (column c = o[k + c], so element (row r, col c) = o[k + c][r]).
 //   op 0  Fresnel: cos_i = in0.y, η = in0.zw.
 //         o0 = (rs, rp), o1 = (ts, tp), o2 = (cos_t, fresnel_reflectance, 0),
@@ -36,8 +36,8 @@ void put(uint k, mat4 m) {
 void main() {
     uint i = thread_index();
     if (i >= push.wave_count) return;
-    vec4 in0 = test_input[4u * i], in1 = test_input[4u * i + 1u];
-    vec4 in2 = test_input[4u * i + 2u], in3 = test_input[4u * i + 3u];
+    vec4 in0 = aux_input[4u * i], in1 = aux_input[4u * i + 1u];
+    vec4 in2 = aux_input[4u * i + 2u], in3 = aux_input[4u * i + 3u];
     for (uint k = 0u; k < 12u; k++) o[k] = vec4(0.0);
     int op = int(in0.x);
     if (op == 0) {
@@ -83,5 +83,5 @@ void main() {
         o[1] = vec4(c_sqrt(a), c_conj(a));
         o[2] = vec4(c_abs2(a), c_exp_i(in0.y), c_arg(a));
     }
-    for (uint k = 0u; k < 12u; k++) test_output[12u * i + k] = o[k];
+    for (uint k = 0u; k < 12u; k++) aux_output[12u * i + k] = o[k];
 }

@@ -1,7 +1,7 @@
 #version 460
-// Test kernel: CIE XYZ of spectrum i (test_output[i].xyz) by the GPU's spectrum and CMF
+// Test kernel: CIE XYZ of spectrum i (aux_output[i].xyz) by the GPU's spectrum and CMF
 // interpolation, trapezoid rule on the 1 nm grid; and the hero-wavelength estimator's value
-// at λ = test_input[i].x (test_output[i].w = Y contribution S(λ) ȳ(λ) / p_u).
+// at λ = aux_input[i].x (aux_output[i].w = Y contribution S(λ) ȳ(λ) / p_u).
 #include "common/kernel.glsl"
 #include "spectral/spectrum.glsl"
 
@@ -14,6 +14,6 @@ void main() {
         float w = (k == 0u || k == SPECTRUM_SAMPLES - 1u) ? 0.5 : 1.0;
         xyz += w * spectrum_eval(i, l) * cmf_eval(l);
     }
-    float lambda = test_input[i].x;
-    test_output[i] = vec4(xyz, spectrum_eval(i, lambda) * cmf_eval(lambda).y / HERO_PDF);
+    float lambda = aux_input[i].x;
+    aux_output[i] = vec4(xyz, spectrum_eval(i, lambda) * cmf_eval(lambda).y / HERO_PDF);
 }

@@ -1,6 +1,6 @@
 #version 460
 // Test kernel for glsl/bsdf/thin_film_pc.glsl (tests/it/thin_film_pc.rs). Case i reads
-// test_input[4i .. 4i+3] = (in0, in1, in2, in3) and writes test_output[12i .. 12i+11] (o[0..11]).
+// aux_input[4i .. 4i+3] = (in0, in1, in2, in3) and writes aux_output[12i .. 12i+11] (o[0..11]).
 // Matrices are written as their four GLSL columns (element (row r, col c) = o[k + c][r]).
 //   op 0  in0 = (0, stack offset (u32 bits), λ nm, cos_i), in1 = (η_ambient, from_substrate, μ₁, d_scale):
 //         o0.x = the lateral shift Δ (µm), o4..7 = film_pc_stack_mueller reflection,
@@ -18,8 +18,8 @@ void put(uint k, mat4 m) {
 void main() {
     uint i = thread_index();
     if (i >= push.wave_count) return;
-    vec4 in0 = test_input[4u * i], in1 = test_input[4u * i + 1u];
-    vec4 in2 = test_input[4u * i + 2u], in3 = test_input[4u * i + 3u];
+    vec4 in0 = aux_input[4u * i], in1 = aux_input[4u * i + 1u];
+    vec4 in2 = aux_input[4u * i + 2u], in3 = aux_input[4u * i + 3u];
     for (uint k = 0u; k < 12u; k++) o[k] = vec4(0.0);
     int op = int(in0.x);
     uint off = floatBitsToUint(in0.y);
@@ -31,5 +31,5 @@ void main() {
     } else if (op == 1) {
         o[0].x = film_pc_mu1(in1.xyz, in2.xyz, in3.xyz, in1.w, in2.w);
     }
-    for (uint k = 0u; k < 12u; k++) test_output[12u * i + k] = o[k];
+    for (uint k = 0u; k < 12u; k++) aux_output[12u * i + k] = o[k];
 }

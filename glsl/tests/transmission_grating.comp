@@ -1,7 +1,7 @@
 #version 460
 // Test kernel for the transmissive grating (bsdf/transmission_grating.glsl and its coated and
 // widened forms). Case i reads
-// test_input[8i .. 8i+7] = in[0..7] and writes test_output[8i .. 8i+7] = o[0..7]. Local frame:
+// aux_input[8i .. 8i+7] = in[0..7] and writes aux_output[8i .. 8i+7] = o[0..7]. Local frame:
 // z = the front normal, exterior η = 1, interior η = n.
 //   in0 = (op, λ_nm, n, u.x)   in1 = (transmit, m, 0, u.y)   in2 = (w.xyz, 0)
 //   in3 = (ĝ.xy, Λ, H)         in4 = (profile, duty, σ², n_c) in5 = (w₂.xyz, 0)
@@ -32,7 +32,7 @@ void main() {
     uint i = thread_index();
     if (i >= push.wave_count) return;
     vec4 inp[8];
-    for (uint k = 0u; k < 8u; k++) inp[k] = test_input[8u * i + k];
+    for (uint k = 0u; k < 8u; k++) inp[k] = aux_input[8u * i + k];
     vec4 o[8];
     for (uint k = 0u; k < 8u; k++) o[k] = vec4(0.0);
 
@@ -139,5 +139,5 @@ void main() {
         o[1] = M[0];
         o[2] = vec4(M[1][1], M[2][2], M[3][3], M[1][0]);
     }
-    for (uint k = 0u; k < 8u; k++) test_output[8u * i + k] = o[k];
+    for (uint k = 0u; k < 8u; k++) aux_output[8u * i + k] = o[k];
 }

@@ -1,10 +1,13 @@
 //! `glint converge`: the error of each render mode against a reference image as the render
 //! progresses. Each mode renders once, progressively (`render::PassSnapshots`), and the image is
 //! read back after 1, 2, 3, 4, 6, 8, 12, ... passes until the time budget is spent. Every
-//! snapshot gives one relative MSE for the whole image and for each `[[region]]` of the scene.
+//! snapshot gives one relative MSE for the whole image and for each `[[region]]` of the scene,
+//! and, with denoisers, one more per denoiser for the snapshot denoised (its time is the render
+//! time plus the denoiser's).
 
 use super::chart::{write_chart, Chart, Series};
 use super::equal_error::{equal_error, CrossingKind, EqualError};
+use crate::denoise::{Method, Settings};
 use crate::gpu::Context;
 use crate::render::{render, Hooks, PassSnapshots, RenderOptions, RenderResult};
 use crate::scene::{RenderMode, Scene};
@@ -107,6 +110,8 @@ pub fn regions(scene: &Scene, width: u32, height: u32) -> Result<Vec<RegionPixel
 #[derive(Clone, Debug, PartialEq)]
 pub struct ErrorSample {
     pub mode: RenderMode,
+    /// The denoiser the image went through (None: the raw image).
+    pub denoiser: Option<Method>,
     pub spp: f64,
     pub seconds: f64,
     pub region: String,
@@ -123,19 +128,73 @@ pub fn is_snapshot_pass(passes: u32) -> bool {
     passes == octave || (octave >= 2 && passes == octave + octave / 2)
 }
 
-/// The errors of one snapshot, one per region.
-fn measure(r: &RenderResult, mode: RenderMode, reference: &Reference, regions: &[RegionPixels]) -> Vec<ErrorSample> {
-    let spp = r.total_samples() as f64 / r.samples.len().max(1) as f64;
-    regions
-        .iter()
-        .map(|g| ErrorSample {
-            mode,
-            spp,
-            seconds: r.elapsed.as_secs_f64(),
-            region: g.name.clone(),
-            rel_mse: rel_mse(&r.xyz, &reference.xyz, &g.pixels),
+/// The name of a curve: the mode, and `+METHOD` for a denoised one.
+pub fn curve_name(mode: RenderMode, denoiser: Option<Method>) -> String {
+    match denoiser {
+        Some(d) => format!("{}+{}", mode.name(), d.name()),
+        None => mode.name().to_string(),
+    }
+}
+
+/// CIE XYZ of linear sRGB (the inverse of `spectral::XYZ_TO_LINEAR_SRGB`).
+fn linear_srgb_to_xyz(rgb: &[[f32; 3]]) -> Vec<[f32; 3]> {
+    let m = crate::spectral::XYZ_TO_LINEAR_SRGB.map(|r| r.map(|v| v as f64));
+    let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    let c = |i: usize, j: usize| {
+        let (a, b) = ((j + 1) % 3, (j + 2) % 3);
+        let (x, y) = ((i + 1) % 3, (i + 2) % 3);
+        (m[a][x] * m[b][y] - m[a][y] * m[b][x]) / det
+    };
+    let inv = [
+        [c(0, 0), c(0, 1), c(0, 2)],
+        [c(1, 0), c(1, 1), c(1, 2)],
+        [c(2, 0), c(2, 1), c(2, 2)],
+    ];
+    rgb.iter()
+        .map(|p| {
+            let v = |r: usize| (inv[r][0] * p[0] as f64 + inv[r][1] * p[1] as f64 + inv[r][2] * p[2] as f64) as f32;
+            [v(0), v(1), v(2)]
         })
         .collect()
+}
+
+/// The errors of one snapshot, one per region, then per denoiser one per region of the
+/// snapshot denoised.
+fn measure(
+    ctx: &Context,
+    r: &RenderResult,
+    mode: RenderMode,
+    reference: &Reference,
+    regions: &[RegionPixels],
+    denoisers: &[Settings],
+) -> Result<Vec<ErrorSample>, String> {
+    let spp = r.total_samples() as f64 / r.samples.len().max(1) as f64;
+    let errors = |xyz: &[[f32; 3]], denoiser: Option<Method>, seconds: f64| {
+        regions
+            .iter()
+            .map(|g| ErrorSample {
+                mode,
+                denoiser,
+                spp,
+                seconds,
+                region: g.name.clone(),
+                rel_mse: rel_mse(xyz, &reference.xyz, &g.pixels),
+            })
+            .collect::<Vec<_>>()
+    };
+    let mut out = errors(&r.xyz, None, r.elapsed.as_secs_f64());
+    if !denoisers.is_empty() {
+        let aovs = r.aovs().ok_or("denoised curves need the AOVs")?;
+        let rgb = r.linear_srgb();
+        for d in denoisers {
+            let t0 = std::time::Instant::now();
+            let image = crate::denoise::denoise(ctx, r.width, r.height, &rgb, &aovs, d).map_err(|e| e.to_string())?;
+            let seconds = r.elapsed.as_secs_f64() + t0.elapsed().as_secs_f64();
+            out.extend(errors(&linear_srgb_to_xyz(&image), Some(d.method), seconds));
+        }
+    }
+    Ok(out)
 }
 
 /// Renders `scene` in `opts.mode` for `budget` seconds of render time (or `opts.spp` passes,
@@ -147,6 +206,7 @@ pub fn run_mode(
     opts: &RenderOptions,
     budget: Duration,
     reference: &Reference,
+    denoisers: &[Settings],
 ) -> Result<Vec<ErrorSample>, String> {
     let (w, h) = opts.resolution.unwrap_or((scene.camera.width, scene.camera.height));
     if (w, h) != (reference.width, reference.height) {
@@ -164,9 +224,14 @@ pub fn run_mode(
 
     let mut timed = opts.clone();
     timed.time_limit = Some(budget);
+    timed.aov |= !denoisers.is_empty();
     let mode = opts.mode;
     let mut samples = Vec::new();
-    let mut take = |r: &RenderResult| samples.extend(measure(r, mode, reference, &regions));
+    let mut failed = None;
+    let mut take = |r: &RenderResult| match measure(ctx, r, mode, reference, &regions, denoisers) {
+        Ok(s) => samples.extend(s),
+        Err(e) => failed = Some(e),
+    };
     let hooks = Hooks {
         snapshots: Some(PassSnapshots {
             after: &is_snapshot_pass,
@@ -175,6 +240,9 @@ pub fn run_mode(
         ..Hooks::default()
     };
     let last = render(ctx, scene, &timed, hooks).map_err(|e| e.to_string())?;
+    if let Some(e) = failed {
+        return Err(e);
+    }
     if last.dropped_samples > 0 {
         eprintln!(
             "glint: warning: {}: {} non-finite samples dropped",
@@ -183,7 +251,7 @@ pub fn run_mode(
         );
     }
     // The final image, unless it is the last snapshot already.
-    let final_errors = measure(&last, mode, reference, &regions);
+    let final_errors = measure(ctx, &last, mode, reference, &regions, denoisers)?;
     if samples.last().map(|e: &ErrorSample| e.spp) != Some(final_errors[0].spp) {
         samples.extend(final_errors);
     }
@@ -203,7 +271,7 @@ pub fn converge(
     for &mode in modes {
         let mut o = opts.clone();
         o.mode = mode;
-        all.extend(run_mode(ctx, scene, &o, budget, reference)?);
+        all.extend(run_mode(ctx, scene, &o, budget, reference, &[])?);
     }
     Ok(all)
 }
@@ -214,7 +282,7 @@ pub fn csv(samples: &[ErrorSample]) -> String {
     for e in samples {
         s += &format!(
             "{},{:.4},{:.6},{},{:.6e}\n",
-            e.mode.name(),
+            curve_name(e.mode, e.denoiser),
             e.spp,
             e.seconds,
             e.region,
@@ -231,11 +299,21 @@ pub enum Axis {
     Spp,
 }
 
-/// One mode's (x, relMSE) curve in one region, x increasing.
+/// One mode's raw (x, relMSE) curve in one region, x increasing.
 pub fn curve(samples: &[ErrorSample], mode: RenderMode, region: &str, axis: Axis) -> Vec<(f64, f64)> {
+    curve_of(samples, (mode, None), region, axis)
+}
+
+/// One curve (a mode, raw or denoised) in one region, x increasing.
+pub fn curve_of(
+    samples: &[ErrorSample],
+    key: (RenderMode, Option<Method>),
+    region: &str,
+    axis: Axis,
+) -> Vec<(f64, f64)> {
     let mut c: Vec<(f64, f64)> = samples
         .iter()
-        .filter(|e| e.mode == mode && e.region == region)
+        .filter(|e| (e.mode, e.denoiser) == key && e.region == region)
         .map(|e| {
             let x = match axis {
                 Axis::Seconds => e.seconds,
@@ -248,11 +326,12 @@ pub fn curve(samples: &[ErrorSample], mode: RenderMode, region: &str, axis: Axis
     c
 }
 
-fn modes_in(samples: &[ErrorSample]) -> Vec<RenderMode> {
-    let mut m: Vec<RenderMode> = Vec::new();
+/// Every curve (mode, denoiser) in the samples, in order of appearance.
+fn curves_in(samples: &[ErrorSample]) -> Vec<(RenderMode, Option<Method>)> {
+    let mut m = Vec::new();
     for e in samples {
-        if !m.contains(&e.mode) {
-            m.push(e.mode);
+        if !m.contains(&(e.mode, e.denoiser)) {
+            m.push((e.mode, e.denoiser));
         }
     }
     m
@@ -282,11 +361,11 @@ pub fn write_charts(samples: &[ErrorSample], dir: &Path, scene_name: &str) -> Re
                 x_label: x_label.into(),
                 y_label: "relative MSE".into(),
                 log_log: true,
-                series: modes_in(samples)
+                series: curves_in(samples)
                     .into_iter()
-                    .map(|m| Series {
-                        label: m.name().into(),
-                        points: curve(samples, m, &region, axis),
+                    .map(|k| Series {
+                        label: curve_name(k.0, k.1),
+                        points: curve_of(samples, k, &region, axis),
                     })
                     .collect(),
             };
@@ -296,18 +375,19 @@ pub fn write_charts(samples: &[ErrorSample], dir: &Path, scene_name: &str) -> Re
     Ok(files)
 }
 
-/// Equal-error comparisons of `mode` against every other mode, per region, by time and by spp.
+/// Equal-error comparisons of `mode`'s raw curve against every other curve (other modes, and
+/// denoised ones), per region, by time and by spp.
 pub fn equal_error_table(
     samples: &[ErrorSample],
     mode: RenderMode,
-) -> Vec<(String, RenderMode, Axis, Option<EqualError>)> {
+) -> Vec<(String, (RenderMode, Option<Method>), Axis, Option<EqualError>)> {
     let mut out = Vec::new();
     for region in regions_in(samples) {
-        for other in modes_in(samples).into_iter().filter(|&m| m != mode) {
+        for other in curves_in(samples).into_iter().filter(|&k| k != (mode, None)) {
             for axis in [Axis::Seconds, Axis::Spp] {
                 let r = equal_error(
                     &curve(samples, mode, &region, axis),
-                    &curve(samples, other, &region, axis),
+                    &curve_of(samples, other, &region, axis),
                 );
                 out.push((region.clone(), other, axis, r));
             }
@@ -332,7 +412,7 @@ pub fn equal_error_report(samples: &[ErrorSample], mode: RenderMode) -> Vec<Stri
                     format!(
                         "{region}: {} reaches {}'s final relMSE {:.3e} ({:.4} {unit}) {at} {:.4} {unit}: ratio {ratio}{:.2}",
                         mode.name(),
-                        other.name(),
+                        curve_name(other.0, other.1),
                         r.target_error,
                         r.other_x,
                         r.mode_x.x,
@@ -342,7 +422,7 @@ pub fn equal_error_report(samples: &[ErrorSample], mode: RenderMode) -> Vec<Stri
                 None => format!(
                     "{region}: {} does not reach {}'s final relMSE by {unit} (its curve flattens above it)",
                     mode.name(),
-                    other.name()
+                    curve_name(other.0, other.1)
                 ),
             }
         })
@@ -360,6 +440,21 @@ mod tests {
     }
 
     #[test]
+    fn denoised_images_return_to_xyz_exactly() {
+        let xyz = [[0.2f32, 0.5, 0.9], [1.0, 1.0, 1.0], [0.0, 0.3, 0.0]];
+        let rgb: Vec<[f32; 3]> = xyz.iter().map(|&p| crate::spectral::xyz_to_linear_srgb(p)).collect();
+        for (a, b) in linear_srgb_to_xyz(&rgb).iter().zip(&xyz) {
+            for k in 0..3 {
+                assert!((a[k] - b[k]).abs() < 1e-5, "{a:?} vs {b:?}");
+            }
+        }
+        assert_eq!(
+            curve_name(RenderMode::SampleSolve, Some(Method::Svgf)),
+            "sample-solve+svgf"
+        );
+    }
+
+    #[test]
     fn rel_mse_matches_its_definition() {
         let reference = [[1.0, 0.0, 2.0], [0.5, 0.5, 0.5]];
         let image = [[1.1, 0.1, 2.0], [0.5, 0.5, 0.0]];
@@ -373,6 +468,7 @@ mod tests {
     fn curves_and_csv() {
         let e = |mode, spp: f64, region: &str, err| ErrorSample {
             mode,
+            denoiser: None,
             spp,
             seconds: spp * 0.1,
             region: region.into(),
@@ -398,7 +494,7 @@ mod tests {
         // Sample-solve is below coherent's final 0.5 at its first point: ratio at least 2 / 1.
         let t = equal_error_table(&s, RenderMode::SampleSolve);
         let (_, other, axis, r) = &t[1];
-        assert_eq!((*other, *axis), (RenderMode::Coherent, Axis::Spp));
+        assert_eq!((*other, *axis), ((RenderMode::Coherent, None), Axis::Spp));
         let r = r.unwrap();
         assert_eq!(
             (r.mode_x.kind, r.mode_x.x, r.ratio),

@@ -3,6 +3,7 @@
 //! Both writers replace their target atomically (temporary file + rename) and report I/O errors
 //! as `Err(String)` naming the file; nothing here panics on bad input.
 
+pub mod aov;
 mod atomic;
 pub mod exr;
 pub mod png;

@@ -37,6 +37,8 @@ pub struct Part {
     pub sums: [Vec<f32>; 3],
     pub counts: Vec<f32>,
     pub stokes_sums: Option<[Vec<f32>; 4]>,
+    /// The AOV sums (film::aov), when the render kept them.
+    pub aov_sums: Option<Vec<crate::film::aov::AovTexel>>,
 }
 
 impl Part {
@@ -86,6 +88,7 @@ pub fn read_part(path: &Path) -> Result<Part, String> {
     get("glint.scene_hash")?;
     get("glint.options")?;
     let (width, height, mut channels) = read_exr_channels(path)?;
+    let aov_sums = crate::film::aov::sums_from_channels(&channels, width * height);
     let mut take = |name: &str| -> Result<Vec<f32>, String> {
         let i = channels.iter().position(|(n, _)| n == name).ok_or_else(|| {
             format!(
@@ -126,6 +129,7 @@ pub fn read_part(path: &Path) -> Result<Part, String> {
         sums,
         counts,
         stokes_sums,
+        aov_sums,
     })
 }
 
@@ -226,12 +230,23 @@ pub fn merge(mut parts: Vec<Part>, allow_gaps: bool) -> Result<Merged, String> {
     let mut counts = vec![0f64; n];
     let stokes = parts.iter().all(|p| p.stokes_sums.is_some());
     let mut stokes_sums = vec![[0f64; 4]; if stokes { n } else { 0 }];
+    let aov = parts.iter().all(|p| p.aov_sums.is_some());
+    let mut aov_sums = vec![[[0f64; 4]; 3]; if aov { n } else { 0 }];
     for p in &parts {
         for i in 0..n {
             for c in 0..3 {
                 sums[i][c] += p.sums[c][i] as f64;
             }
             counts[i] += p.counts[i] as f64;
+        }
+        if let (true, Some(a)) = (aov, &p.aov_sums) {
+            for (m, t) in aov_sums.iter_mut().zip(a) {
+                for (ms, ts) in m.iter_mut().zip(t) {
+                    for (x, &y) in ms.iter_mut().zip(ts) {
+                        *x += y as f64;
+                    }
+                }
+            }
         }
         if let (true, Some(st)) = (stokes, &p.stokes_sums) {
             for i in 0..n {
@@ -265,6 +280,7 @@ pub fn merge(mut parts: Vec<Part>, allow_gaps: bool) -> Result<Merged, String> {
                 .collect()
         }),
         stokes_sum: stokes.then(|| stokes_sums.iter().map(|s| s.map(|v| v as f32)).collect()),
+        aov_sum: aov.then(|| aov_sums.iter().map(|t| t.map(|s| s.map(|v| v as f32))).collect()),
         first_sample: first.first as u32,
         scene_hash: u64::from_str_radix(first.get("glint.scene_hash"), 16).unwrap_or(0),
         sample_key: first.get("glint.options").to_string(),

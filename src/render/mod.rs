@@ -41,6 +41,9 @@ pub struct RenderOptions {
     pub polarizer: Option<f32>,
     /// Accumulate the Stokes vector S0..S3 (luminance-weighted) per pixel.
     pub stokes: bool,
+    /// Accumulate the feature AOVs and second moments (film::aov): albedo, normal, depth and the
+    /// variance of each pixel's mean. They change no sample of the image.
+    pub aov: bool,
     /// Use the general material kernels even where a specialised variant applies (tests).
     pub general_kernels: bool,
     /// The render mode (docs/render-modes.md).
@@ -103,6 +106,7 @@ impl RenderOptions {
             bvh: BvhLayout::Cwbvh,
             polarizer: None,
             stokes: false,
+            aov: false,
             general_kernels: false,
             mode: scene.render.mode.unwrap_or_default(),
             track_all_coherence: false,
@@ -127,6 +131,8 @@ pub struct Resume {
     pub film: Vec<[f32; 4]>,
     /// Per pixel: the Stokes sums S0..S3 (when the checkpoint has them).
     pub stokes: Option<Vec<[f32; 4]>>,
+    /// Per pixel: the AOV sums (when the checkpoint has them).
+    pub aov: Option<Vec<crate::film::aov::AovTexel>>,
     /// Complete passes of the checkpoint.
     pub passes: u32,
     /// Pixels of the next pass already sampled.
@@ -161,6 +167,8 @@ pub struct RenderResult {
     pub stokes: Option<Vec<[f32; 4]>>,
     /// The Stokes film's per-pixel sums.
     pub stokes_sum: Option<Vec<[f32; 4]>>,
+    /// The AOV sums per pixel (with `RenderOptions::aov`; film::aov).
+    pub aov_sum: Option<Vec<crate::film::aov::AovTexel>>,
     /// The first sample index rendered; complete passes cover `first_sample .. first_sample +
     /// passes` (an interrupted pass adds one more sample to some pixels: see `samples`).
     pub first_sample: u32,
@@ -198,6 +206,11 @@ impl RenderResult {
         self.queue_stats.iter().map(|b| b[0] + b[2]).sum()
     }
     /// Linear sRGB per pixel (docs/PHYSICS.md §2.3).
+    /// The feature AOV layers (with `RenderOptions::aov`).
+    pub fn aovs(&self) -> Option<crate::film::aov::Aovs> {
+        let sums = self.aov_sum.as_ref()?;
+        Some(crate::film::aov::Aovs::from_sums(&self.xyz_sum, &self.samples, sums))
+    }
     pub fn linear_srgb(&self) -> Vec<[f32; 3]> {
         self.xyz
             .iter()
@@ -274,6 +287,11 @@ pub fn render(
     if opts.stokes {
         globals.film_flags |= crate::layout::FILM_STOKES;
     }
+    if opts.aov {
+        globals.film_flags |= crate::layout::FILM_AOV;
+    }
+    globals.film_stride = crate::layout::film_stride(globals.film_flags);
+    let film_flags = globals.film_flags;
     globals.mode = opts.mode.gpu();
     if models.coherence_solve || (opts.track_all_coherence && opts.mode == RenderMode::SampleSolve) {
         globals.coherence_flags |= crate::layout::COHERENCE_SOLVE;
@@ -285,11 +303,11 @@ pub fn render(
         globals.coherence_flags |= crate::layout::SOLVE_WHOLE_PATH;
     }
     let gscene = GpuScene::upload(ctx, scene, globals, &lights, opts.bvh)?;
-    film_bands::check_memory(ctx, pixels, opts.stokes, &format!("resolution {width}x{height}"))?;
+    film_bands::check_memory(ctx, pixels, film_flags, &format!("resolution {width}x{height}"))?;
     let films = FilmBands::new(
         ctx,
         pixels,
-        opts.stokes,
+        film_flags,
         opts.film_band_pixels,
         &format!("resolution {width}x{height}"),
     )?;
@@ -301,12 +319,20 @@ pub fn render(
     if let Some(r) = &opts.resume {
         if r.film.len() != pixels as usize
             || (opts.stokes && r.stokes.as_ref().is_none_or(|s| s.len() != pixels as usize))
+            || (opts.aov && r.aov.as_ref().is_none_or(|s| s.len() != pixels as usize))
         {
+            let with = |stokes: bool, aov: bool| {
+                format!(
+                    "{}{}",
+                    if stokes { " with Stokes" } else { "" },
+                    if aov { " with AOVs" } else { "" }
+                )
+            };
             return Err(GpuError(format!(
                 "the checkpoint holds {} pixels{}, this render {width}x{height}{}",
                 r.film.len(),
-                if r.stokes.is_some() { " with Stokes" } else { "" },
-                if opts.stokes { " with Stokes" } else { "" }
+                with(r.stokes.is_some(), r.aov.is_some()),
+                with(opts.stokes, opts.aov)
             )));
         }
         if r.scene_hash != gscene.content_hash {
@@ -315,13 +341,14 @@ pub fn render(
                 r.scene_hash, gscene.content_hash
             )));
         }
-        for b in &films.bands {
-            let range = b.start as usize..(b.start + b.len) as usize;
-            b.film.upload(ctx, 0, bytemuck::cast_slice(&r.film[range.clone()]))?;
-            if let (true, Some(st)) = (opts.stokes, &r.stokes) {
-                b.stokes.upload(ctx, 0, bytemuck::cast_slice(&st[range]))?;
-            }
-        }
+        films.upload(
+            ctx,
+            &film_bands::FilmSums {
+                xyz: r.film.clone(),
+                stokes: r.stokes.clone().filter(|_| opts.stokes),
+                aov: r.aov.clone().filter(|_| opts.aov),
+            },
+        )?;
     }
     let mut ks = KernelSet::with_sets(ctx, films.bands.len() as u32)?;
     let kernels = StageKernels::new(
@@ -337,7 +364,6 @@ pub fn render(
         let mut binds = gscene.bindings();
         binds.extend(wb.bindings());
         binds.push((crate::layout::B::Film, &band.film));
-        binds.push((crate::layout::B::FilmStokes, &band.stokes));
         sets.push(ks.bind(&binds)?);
     }
     let mut ts = if opts.timestamps {
@@ -399,7 +425,7 @@ pub fn render(
     let mut last_rescue = Instant::now();
     let memory = format!(
         "film {:.1} MiB in {} band(s), wave buffers {:.1} MiB, scene {:.1} MiB",
-        (pixels as u64 * film_bands::TEXEL_BYTES * if opts.stokes { 2 } else { 1 }) as f64 / MIB,
+        (pixels as u64 * film_bands::texel_bytes(film_flags)) as f64 / MIB,
         films.bands.len(),
         wb.memory_by_stage().iter().map(|(_, b)| *b).sum::<u64>() as f64 / MIB,
         gscene.memory() as f64 / MIB
@@ -571,7 +597,8 @@ impl Snapshot<'_> {
             ref sample_key,
         } = *self;
         let (wave_size, max_depth) = (wb.wave_size, wb.max_depth);
-        let (raw, film_stokes) = films.read(ctx)?;
+        let sums = films.read(ctx)?;
+        let (raw, film_stokes) = (sums.xyz, sums.stokes);
         let xyz = raw
             .iter()
             .map(|p| {
@@ -598,6 +625,7 @@ impl Snapshot<'_> {
             samples,
             stokes,
             stokes_sum: film_stokes,
+            aov_sum: sums.aov,
             first_sample,
             scene_hash: gscene.content_hash,
             sample_key: sample_key.clone(),

@@ -12,8 +12,9 @@ pub fn preview_path(exr: &Path) -> PathBuf {
 /// Most bytes `write` needs for a `width` × `height` image: the EXR's float channels
 /// uncompressed (RGB, XYZ, sample count, XYZ sums, Stokes S0..S3 and their sums) and the PNG's 8-bit RGB, plus 64 KiB of
 /// headers. ZIP-compressed noise is rarely much smaller, so this is what is checked for.
-pub fn bytes_needed(width: u32, height: u32, stokes: bool) -> u64 {
-    let channels = 3 + 3 + 1 + 3 + if stokes { 8 } else { 0 };
+pub fn bytes_needed(width: u32, height: u32, stokes: bool, aov: bool) -> u64 {
+    let channels =
+        3 + 3 + 1 + 3 + if stokes { 8 } else { 0 } + if aov { film::aov::CHANNELS as u64 + 11 + 3 } else { 0 };
     width as u64 * height as u64 * (channels * 4 + 3) + (64 << 10)
 }
 
@@ -54,11 +55,18 @@ pub fn metadata(r: &RenderResult, scene: &Path) -> Vec<(String, String)> {
 
 /// Writes `exr` and its PNG preview.
 pub fn write(r: &RenderResult, exr: &Path, scene: &Path) -> Result<(), String> {
-    write_with(r, exr, scene, &[])
+    write_with(r, exr, scene, &[], None)
 }
 
-/// `write`, with `extra` metadata replacing (or adding to) the entries of `metadata`.
-pub fn write_with(r: &RenderResult, exr: &Path, scene: &Path, extra: &[(String, String)]) -> Result<(), String> {
+/// `write`, with `extra` metadata replacing (or adding to) the entries of `metadata`, and a
+/// denoised linear sRGB image (docs/denoising.md) as the `denoised` layer and the PNG preview.
+pub fn write_with(
+    r: &RenderResult,
+    exr: &Path,
+    scene: &Path,
+    extra: &[(String, String)],
+    denoised: Option<&[[f32; 3]]>,
+) -> Result<(), String> {
     let mut meta = metadata(r, scene);
     for (k, v) in extra {
         match meta.iter_mut().find(|(mk, _)| mk == k) {
@@ -106,6 +114,17 @@ pub fn write_with(r: &RenderResult, exr: &Path, scene: &Path, extra: &[(String, 
                 .collect(),
         });
     }
+    if let Some(sums) = &r.aov_sum {
+        layers.extend(film::aov::exr_layers(&r.aovs().expect("AOV sums"), sums));
+    }
+    if let Some(d) = denoised {
+        layers.push(ExrLayer {
+            name: Some("denoised".into()),
+            channels: (0..3)
+                .map(|k| (["R", "G", "B"][k].to_string(), d.iter().map(|p| p[k]).collect()))
+                .collect(),
+        });
+    }
     film::write_exr(exr, w, h, &layers, &meta)?;
-    film::write_png_preview(&preview_path(exr), w, h, &rgb, 0.0)
+    film::write_png_preview(&preview_path(exr), w, h, denoised.unwrap_or(&rgb), 0.0)
 }

@@ -424,10 +424,10 @@ pub fn record_wave(
 #[cfg(test)]
 mod tests {
     /// Ray queue 2 × (2 vec4 + uint), hit 16 + 3 × 4, shadow 4 vec4, solve 3 × 3 vec4, path state,
-    /// scalars and 6 contribution sections; 6 vec4 per path vertex.
+    /// scalars and 8 contribution sections; 6 vec4 per path vertex.
     #[test]
     fn slot_bytes_follow_the_soa_table() {
-        assert_eq!(super::slot_bytes(), 72 + 28 + 64 + 144 + 16 + 16 + 96);
+        assert_eq!(super::slot_bytes(), 72 + 28 + 64 + 144 + 16 + 16 + 128);
         assert_eq!(super::soa_slot_bytes(&crate::layout::PATH_VERTICES), 96);
     }
 }

@@ -88,8 +88,8 @@ fn traversal_matches(layout: BvhLayout, kernel: &str) {
         .bind(&[
             (B::BvhNodes, &nodes),
             (B::BvhTriangles, &tris),
-            (B::TestInput, &input),
-            (B::TestOutput, &output),
+            (B::AuxInput, &input),
+            (B::AuxOutput, &output),
         ])
         .unwrap();
     let k = ks.get(kernel).unwrap();

@@ -45,8 +45,8 @@ fn run_gpu(ctx: &Context, s: &EnvMapSampler, us: &[[f32; 2]], queries: &[Vec3]) 
         .bind(&[
             (B::EnvTexels, &texels),
             (B::EnvCdf, &cdf),
-            (B::TestInput, &inbuf),
-            (B::TestOutput, &outbuf),
+            (B::AuxInput, &inbuf),
+            (B::AuxOutput, &outbuf),
         ])
         .unwrap();
     let k = ks.get("tests_environment_map").unwrap();

@@ -12,7 +12,7 @@ fn test_kernel_round_trip_with_timestamps() {
     let inb = Buffer::with_data(&ctx, "in", bytemuck::cast_slice(&input)).unwrap();
     let outb = Buffer::storage(&ctx, "out", n as u64 * 16).unwrap();
     eprintln!("step bind");
-    let set = ks.bind(&[(B::TestInput, &inb), (B::TestOutput, &outb)]).unwrap();
+    let set = ks.bind(&[(B::AuxInput, &inb), (B::AuxOutput, &outb)]).unwrap();
     let k = ks.get("tests_layout_echo").unwrap();
     let mut ts = TimestampPool::new(&ctx, 4).unwrap();
     let push = StagePush {

@@ -22,7 +22,7 @@ fn run(cases: &[Case]) -> Vec<Out> {
     let n = cases.len();
     let input = Buffer::with_data(&ctx, "polar in", bytemuck::cast_slice(cases)).unwrap();
     let output = Buffer::storage(&ctx, "polar out", (n * 12 * 16) as u64).unwrap();
-    let set = ks.bind(&[(B::TestInput, &input), (B::TestOutput, &output)]).unwrap();
+    let set = ks.bind(&[(B::AuxInput, &input), (B::AuxOutput, &output)]).unwrap();
     let k = ks.get("tests_polar_ops").unwrap();
     let push = StagePush {
         wave_count: n as u32,

@@ -79,8 +79,8 @@ fn gpu_uplift_equals_host() {
     .unwrap();
     let set = ks
         .bind(&[
-            (B::TestInput, &inbuf),
-            (B::TestOutput, &outbuf),
+            (B::AuxInput, &inbuf),
+            (B::AuxOutput, &outbuf),
             (B::Spectra, &spectra),
             (B::Globals, &globals),
         ])

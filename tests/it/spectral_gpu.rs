@@ -67,8 +67,8 @@ fn gpu_xyz_of_test_spectra_matches_oracle() {
         .bind(&[
             (B::Spectra, &sb),
             (B::Cmf, &cmf),
-            (B::TestInput, &input),
-            (B::TestOutput, &out),
+            (B::AuxInput, &input),
+            (B::AuxOutput, &out),
         ])
         .unwrap();
     let k = ks.get("tests_spectrum_xyz").unwrap();
@@ -146,7 +146,7 @@ fn emission_wavelength_sampling_matches_its_pdf() {
     let ib = Buffer::with_data(&ctx, "in", bytemuck::cast_slice(&input)).unwrap();
     let ob = Buffer::storage(&ctx, "out", (n * 16) as u64).unwrap();
     let set = ks
-        .bind(&[(B::Spectra, &sb), (B::TestInput, &ib), (B::TestOutput, &ob)])
+        .bind(&[(B::Spectra, &sb), (B::AuxInput, &ib), (B::AuxOutput, &ob)])
         .unwrap();
     let k = ks.get("tests_emission_sampling").unwrap();
     let push = StagePush {

@@ -2,8 +2,8 @@
 use glint::gpu::{Buffer, Context, KernelSet};
 use glint::layout::{StagePush, B};
 
-/// Runs test kernel `name` on `threads` threads with `input` bound to `test_input` and the
-/// `extra` bindings (materials, spectra, …); returns the first `outputs` vec4s of `test_output`.
+/// Runs test kernel `name` on `threads` threads with `input` bound to `aux_input` and the
+/// `extra` bindings (materials, spectra, …); returns the first `outputs` vec4s of `aux_output`.
 pub fn run_kernel<T: bytemuck::Pod>(
     ctx: &Context,
     ks: &mut KernelSet,
@@ -16,8 +16,8 @@ pub fn run_kernel<T: bytemuck::Pod>(
     let input = Buffer::with_data(ctx, "test input", bytemuck::cast_slice(input)).unwrap();
     let output = Buffer::storage(ctx, "test output", outputs.max(1) as u64 * 16).unwrap();
     let mut binds = extra.to_vec();
-    binds.push((B::TestInput, &input));
-    binds.push((B::TestOutput, &output));
+    binds.push((B::AuxInput, &input));
+    binds.push((B::AuxOutput, &output));
     let set = ks.bind(&binds).unwrap();
     let k = ks.get(name).unwrap();
     let push = StagePush {

@@ -1,0 +1,180 @@
+//! The denoiser (docs/denoising.md): an edge-avoiding à-trous wavelet filter in a compute
+//! kernel (glsl/post/denoise.comp), guided by the feature AOVs (film::aov), so it runs on every
+//! Vulkan device glint runs on.
+//!
+//! The colour is divided by the albedo before filtering and multiplied back after (texture and
+//! material colour are not blurred); five iterations widen the 5 × 5 kernel's taps to 1, 2, 4,
+//! 8 and 16 pixels. Two edge-stopping rules on the luminance are offered:
+//! - [`Method::Svgf`]: in units of the pixel estimate's own standard deviation, from the
+//!   variance AOV (Schied et al. 2017, §4.4–4.5); smooth regions are averaged widely, edges and
+//!   features brighter than the noise survive.
+//! - [`Method::Eaw`]: a fixed colour width, halved per iteration (Dammertz et al. 2010); the
+//!   width is a multiple of the image's mean demodulated luminance.
+//!
+//! Only linear sRGB is filtered. The raw image, XYZ and Stokes layers are never changed.
+
+use crate::film::aov::Aovs;
+use crate::gpu::{Buffer, Context, GpuError, KernelSet};
+use crate::layout::{self, DenoiseParams, StagePush, B};
+
+/// Which luminance edge-stopping rule the filter uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    Svgf,
+    Eaw,
+}
+
+impl Method {
+    pub fn parse(s: &str) -> Option<Method> {
+        match s {
+            "svgf" => Some(Method::Svgf),
+            "eaw" => Some(Method::Eaw),
+            _ => None,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Svgf => "svgf",
+            Method::Eaw => "eaw",
+        }
+    }
+}
+
+/// The filter's parameters.
+#[derive(Clone, Copy, Debug)]
+pub struct Settings {
+    pub method: Method,
+    pub iterations: u32,
+    /// SVGF: standard deviations; EAW: multiples of the mean demodulated luminance.
+    pub sigma_luminance: f32,
+    pub sigma_normal: f32,
+    pub sigma_depth: f32,
+    pub albedo_floor: f32,
+}
+
+impl Settings {
+    /// The published defaults: SVGF σ_l = 4, σ_n = 128, σ_z = 1; EAW's colour width 1 × the
+    /// mean luminance with the same normal and depth rules.
+    pub fn new(method: Method) -> Settings {
+        Settings {
+            method,
+            iterations: 5,
+            sigma_luminance: match method {
+                Method::Svgf => 4.0,
+                Method::Eaw => 1.0,
+            },
+            sigma_normal: 128.0,
+            sigma_depth: 1.0,
+            albedo_floor: 0.02,
+        }
+    }
+}
+
+fn luminance(c: [f32; 3]) -> f32 {
+    0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+}
+
+/// The denoised linear sRGB of `rgb` (`width` × `height`, row-major) under the guides `aovs`.
+pub fn denoise(
+    ctx: &Context,
+    width: u32,
+    height: u32,
+    rgb: &[[f32; 3]],
+    aovs: &Aovs,
+    settings: &Settings,
+) -> Result<Vec<[f32; 3]>, GpuError> {
+    let n = (width as usize) * (height as usize);
+    if rgb.len() != n || aovs.albedo.len() != n {
+        return Err(GpuError(format!(
+            "denoise: {} pixels and {} AOV pixels for a {width}x{height} image",
+            rgb.len(),
+            aovs.albedo.len()
+        )));
+    }
+    // Demodulation by the albedo where it is not black (docs/denoising.md).
+    let factor: Vec<[f32; 3]> = aovs
+        .albedo
+        .iter()
+        .map(|a| {
+            if luminance(*a) >= settings.albedo_floor {
+                a.map(|c| c.max(settings.albedo_floor))
+            } else {
+                [1.0; 3]
+            }
+        })
+        .collect();
+    let mut colour = Vec::with_capacity(2 * n);
+    let mut mean_luminance = 0.0f64;
+    for i in 0..n {
+        let f = factor[i];
+        let c = [rgb[i][0] / f[0], rgb[i][1] / f[1], rgb[i][2] / f[2]];
+        let fl = luminance(f);
+        let var = aovs.variance[i][1] / (fl * fl);
+        let c = if c.iter().all(|v| v.is_finite()) { c } else { [0.0; 3] };
+        mean_luminance += luminance(c) as f64;
+        colour.push([c[0], c[1], c[2], if var.is_finite() { var } else { 0.0 }]);
+    }
+    mean_luminance /= n.max(1) as f64;
+    colour.resize(2 * n, [0.0; 4]);
+    let features: Vec<[f32; 4]> = (0..n)
+        .flat_map(|i| {
+            let (a, nrm) = (aovs.albedo[i], aovs.normal[i]);
+            [[a[0], a[1], a[2], 0.0], [nrm[0], nrm[1], nrm[2], aovs.depth[i]]]
+        })
+        .collect();
+    let params = DenoiseParams {
+        width,
+        height,
+        method: match settings.method {
+            Method::Svgf => layout::DENOISE_SVGF,
+            Method::Eaw => layout::DENOISE_EAW,
+        },
+        albedo_floor: settings.albedo_floor,
+        sigma_luminance: match settings.method {
+            Method::Svgf => settings.sigma_luminance,
+            Method::Eaw => settings.sigma_luminance * (mean_luminance as f32).max(1e-8),
+        },
+        sigma_normal: settings.sigma_normal,
+        sigma_depth: settings.sigma_depth,
+        iterations: settings.iterations,
+    };
+    // SAFETY: DenoiseParams is #[repr(C)] plain old data (layout.rs checks its std430 offsets).
+    let param_bytes = unsafe {
+        std::slice::from_raw_parts(
+            &params as *const DenoiseParams as *const u8,
+            std::mem::size_of::<DenoiseParams>(),
+        )
+    };
+    let params_buf = Buffer::with_data(ctx, "denoise params", param_bytes)?;
+    let features_buf = Buffer::with_data(ctx, "denoise guides", bytemuck::cast_slice(&features))?;
+    let colour_buf = Buffer::with_data(ctx, "denoise colour", bytemuck::cast_slice(&colour))?;
+    let mut ks = KernelSet::new(ctx)?;
+    let kernel = ks.get("post_denoise")?;
+    let set = ks.bind(&[
+        (B::DenoiseParams, &params_buf),
+        (B::AuxInput, &features_buf),
+        (B::AuxOutput, &colour_buf),
+    ])?;
+    let result = ctx.run(|cb| {
+        for i in 0..settings.iterations {
+            let push = StagePush {
+                wave_count: n as u32,
+                bounce: i,
+                parity: i & 1,
+                ..Default::default()
+            };
+            ks.cmd_dispatch(cb, kernel, set, &push, n as u32);
+            ctx.barrier(cb);
+        }
+    });
+    ks.unbind(set);
+    result?;
+    let half = (settings.iterations & 1) as usize;
+    let all: Vec<[f32; 4]> = colour_buf.read_as(ctx, 2 * n)?;
+    let out = &all[half * n..(half + 1) * n];
+    Ok(out
+        .iter()
+        .zip(&factor)
+        .map(|(c, f)| [c[0] * f[0], c[1] * f[1], c[2] * f[2]])
+        .collect())
+}
