@@ -53,15 +53,16 @@ pub struct Settings {
 }
 
 impl Settings {
-    /// The published defaults: SVGF σ_l = 4, σ_n = 128, σ_z = 1; EAW's colour width 1 × the
-    /// mean luminance with the same normal and depth rules.
+    /// The published defaults: SVGF σ_l = 4, σ_n = 128, σ_z = 1; EAW's colour width 3 × the
+    /// mean luminance (the best of 0.5–16 on the Cornell box at 4 spp, docs/denoising.md) with
+    /// the same normal and depth rules.
     pub fn new(method: Method) -> Settings {
         Settings {
             method,
             iterations: 5,
             sigma_luminance: match method {
                 Method::Svgf => 4.0,
-                Method::Eaw => 1.0,
+                Method::Eaw => 3.0,
             },
             sigma_normal: 128.0,
             sigma_depth: 1.0,

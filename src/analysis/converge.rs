@@ -137,7 +137,7 @@ pub fn curve_name(mode: RenderMode, denoiser: Option<Method>) -> String {
 }
 
 /// CIE XYZ of linear sRGB (the inverse of `spectral::XYZ_TO_LINEAR_SRGB`).
-fn linear_srgb_to_xyz(rgb: &[[f32; 3]]) -> Vec<[f32; 3]> {
+pub fn linear_srgb_to_xyz(rgb: &[[f32; 3]]) -> Vec<[f32; 3]> {
     let m = crate::spectral::XYZ_TO_LINEAR_SRGB.map(|r| r.map(|v| v as f64));
     let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);

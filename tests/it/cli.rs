@@ -645,6 +645,65 @@ fn converge_writes_csv_charts_and_equal_error() {
     );
 }
 
+/// Renders with AOVs merge with their AOV sums: 0..2 + 2..5 against 0..5, the `aov_sum` layer
+/// to within f32 rounding, and the AOV layers made from it.
+#[test]
+fn aov_sums_merge_into_the_single_render() {
+    let d = temp_dir("merge-aov");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, GOOD).unwrap();
+    let render = |name: &str, range: &str| -> PathBuf {
+        let exr = d.join(name);
+        let out = glint()
+            .args(["render", "--aov", "--samples", range, "-o"])
+            .arg(&exr)
+            .arg(&scene)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", output_text(&out));
+        exr
+    };
+    let single = render("single.exr", "0..5");
+    let (a, b) = (render("a.exr", "0..2"), render("b.exr", "2..5"));
+    let o = glint()
+        .arg("merge")
+        .arg(&a)
+        .arg(&b)
+        .arg("-o")
+        .arg(d.join("m.exr"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", output_text(&o));
+    let channels = |p: &Path| glint::film::read_exr_channels(p).unwrap().2;
+    let (s, m) = (channels(&single), channels(&d.join("m.exr")));
+    for prefix in ["aov_sum.", "albedo.", "normal.", "depth.", "variance."] {
+        let names: Vec<&String> = s.iter().map(|(n, _)| n).filter(|n| n.starts_with(prefix)).collect();
+        assert!(!names.is_empty(), "{prefix}");
+        for name in names {
+            let sv = &s.iter().find(|(n, _)| n == name).unwrap().1;
+            let mv = &m
+                .iter()
+                .find(|(n, _)| n == name)
+                .unwrap_or_else(|| panic!("merged {name}"))
+                .1;
+            let get = |n: &str| &s.iter().find(|(k, _)| k == n).unwrap().1;
+            let count = get("samples.count");
+            for (i, (x, y)) in sv.iter().zip(mv.iter()).enumerate() {
+                // The variance is a difference of sums: its rounding is relative to the second
+                // moment's share, Σc² / (n (n − 1)).
+                let scale = match name.strip_prefix("variance.") {
+                    Some(c) => get(&format!("aov_sum.{c}{c}"))[i] / (count[i] * (count[i] - 1.0)),
+                    None => x.abs(),
+                };
+                assert!(
+                    (x - y).abs() <= 1e-5 * scale.max(1e-6),
+                    "{name}[{i}]: single {x}, merged {y}"
+                );
+            }
+        }
+    }
+}
+
 /// Sample ranges and `glint merge`: renders of 0..3 and 3..8 (one of them with another wave
 /// size) merge into the render of 0..8 to within f32 rounding, layer by layer, Stokes too; the
 /// merge refuses overlaps, gaps (unless --allow-gaps), other settings, other scenes, and
@@ -1042,12 +1101,10 @@ impl Fields<'_> {
     }
 }
 
-/// `glint render --display`: a TCP server speaking tev's protocol sees the image created once,
-/// then whole frames of 128 × 128 tiles (after the first pass, then at most once a second,
-/// and the final image), and the last frame is the EXR's image, bit for bit. An unreachable
-/// display is an error before the render starts.
-#[test]
-fn display_streams_the_render_to_a_tev_server() {
+/// Renders GOOD at 200 × 150 with `extra` arguments to a tev server in the test, checks every
+/// packet (lengths, names, tile bounds, offsets and strides) and returns the EXR path and the
+/// last whole frame, reassembled from its tiles.
+fn render_to_tev(dir: &std::path::Path, extra: &[&str]) -> (std::path::PathBuf, Vec<[f32; 3]>) {
     use std::io::Read;
     let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
     let addr = listener.local_addr().unwrap().to_string();
@@ -1058,22 +1115,14 @@ fn display_streams_the_render_to_a_tev_server() {
         s.read_to_end(&mut bytes).unwrap();
         bytes
     });
-    let dir = temp_dir("tev");
     let scene = dir.join("scene.toml");
     std::fs::write(&scene, GOOD).unwrap();
     let out = dir.join("live.exr");
     let (w, h) = (200usize, 150usize);
     let r = glint()
-        .args([
-            "render",
-            "--resolution",
-            "200x150",
-            "--spp",
-            "3",
-            "--display",
-            &addr,
-            "-o",
-        ])
+        .args(["render", "--resolution", "200x150", "--spp", "3", "--display", &addr])
+        .args(extra)
+        .arg("-o")
         .arg(&out)
         .arg(&scene)
         .output()
@@ -1120,15 +1169,27 @@ fn display_streams_the_render_to_a_tev_server() {
         frames >= 2,
         "{frames} frames: the first pass and the final image at least"
     );
+    (out, image)
+}
+
+/// Whether two images are equal bit for bit.
+fn same_bits(a: &[[f32; 3]], b: &[[f32; 3]]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits))
+}
+
+/// `glint render --display`: a TCP server speaking tev's protocol sees the image created once,
+/// then whole frames of 128 × 128 tiles (after the first pass, then at most once a second,
+/// and the final image), and the last frame is the EXR's image, bit for bit. An unreachable
+/// display is an error before the render starts.
+#[test]
+fn display_streams_the_render_to_a_tev_server() {
+    let dir = temp_dir("tev");
+    let (out, image) = render_to_tev(&dir, &[]);
+    let (w, h) = (200usize, 150usize);
     let (ew, eh, exr) = glint::film::read_exr_rgb(&out).unwrap();
     assert_eq!((ew, eh), (w, h));
-    assert!(
-        image
-            .iter()
-            .zip(&exr)
-            .all(|(a, b)| a.map(f32::to_bits) == b.map(f32::to_bits)),
-        "the last frame is the EXR's image"
-    );
+    assert!(same_bits(&image, &exr), "the last frame is the EXR's image");
+    let scene = dir.join("scene.toml");
 
     let closed = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
     let dead = closed.local_addr().unwrap().to_string();
@@ -1142,4 +1203,47 @@ fn display_streams_the_render_to_a_tev_server() {
     let text = output_text(&r);
     assert!(!r.status.success() && text.contains("cannot reach tev"), "{text}");
     assert!(!dir.join("none.exr").exists());
+}
+
+/// With `--denoise` the live preview's last frame and the PNG are the `denoised` layer, while
+/// R, G, B stay the raw estimate (the same bits as without denoising) beside the AOV layers.
+#[test]
+fn denoise_writes_its_layer_and_previews_it() {
+    let dir = temp_dir("tev-denoise");
+    let (out, image) = render_to_tev(&dir, &["--denoise"]);
+    let (_, _, channels) = glint::film::read_exr_channels(&out).unwrap();
+    let layer = |prefix: &str| -> Vec<[f32; 3]> {
+        let get = |c: &str| &channels.iter().find(|(n, _)| n == &format!("{prefix}{c}")).unwrap().1;
+        let (r, g, b) = (get("R"), get("G"), get("B"));
+        (0..r.len()).map(|i| [r[i], g[i], b[i]]).collect()
+    };
+    let (raw, denoised) = (layer(""), layer("denoised."));
+    assert!(same_bits(&image, &denoised), "the last frame is the denoised layer");
+    assert!(
+        !same_bits(&raw, &denoised),
+        "the denoised layer differs from the raw one"
+    );
+    for name in ["albedo.R", "normal.Y", "depth.Z", "variance.Y", "aov_sum.XX"] {
+        assert!(channels.iter().any(|(n, _)| n == name), "{name}");
+    }
+    let meta = glint::film::read_exr_metadata(&out).unwrap();
+    assert!(
+        meta.iter().any(|(k, v)| k == "glint.denoiser" && v.starts_with("svgf")),
+        "{meta:?}"
+    );
+    // The raw layers are those of the same render without a denoiser.
+    let plain = dir.join("plain.exr");
+    let r = glint()
+        .args(["render", "--resolution", "200x150", "--spp", "3", "-o"])
+        .arg(&plain)
+        .arg(dir.join("scene.toml"))
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", output_text(&r));
+    let (_, _, plain_rgb) = glint::film::read_exr_rgb(&plain).unwrap();
+    assert!(same_bits(&raw, &plain_rgb), "R, G, B are the raw estimate");
+    // The PNG preview shows the denoised image: its pixels are the denoised layer's encoding.
+    let png = std::fs::read(dir.join("live.png")).unwrap();
+    let plain_png = std::fs::read(dir.join("plain.png")).unwrap();
+    assert_ne!(png, plain_png, "the preview is not the raw image's");
 }

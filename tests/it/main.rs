@@ -12,6 +12,7 @@ mod coherence;
 mod common;
 mod converge;
 mod crossed_grating;
+mod denoise;
 mod disk_source;
 mod double_slit;
 mod environment_light;
