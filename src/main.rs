@@ -911,6 +911,16 @@ fn converge(
         }
         samples.extend(s);
     }
+    if let Ok(regions) = converge::regions(&scene, reference.width, reference.height) {
+        for g in &regions {
+            if let Some(floor) = reference.noise_floor(&g.pixels) {
+                println!(
+                    "{}: the reference's own noise adds {floor:.4e} to every relMSE (from its variance layer)",
+                    g.name
+                );
+            }
+        }
+    }
     let csv = out.join("converge.csv");
     std::fs::write(&csv, converge::csv(&samples)).map_err(|e| format!("{}: {e}", csv.display()))?;
     let name = scene_path

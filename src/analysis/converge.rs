@@ -25,6 +25,9 @@ pub struct Reference {
     pub width: u32,
     pub height: u32,
     pub xyz: Vec<[f32; 3]>,
+    /// The variance of each pixel's mean X, Y, Z (its `variance` layer, from `glint render
+    /// --aov`), when it has one.
+    pub variance: Option<Vec<[f32; 3]>>,
 }
 
 impl Reference {
@@ -46,11 +49,33 @@ impl Reference {
         if let Some(i) = (0..w * h).find(|&i| ![x[i], y[i], z[i]].iter().all(|v| v.is_finite())) {
             return Err(format!("{}: pixel {i} is not finite", path.display()));
         }
+        let variance = match (find("variance.X"), find("variance.Y"), find("variance.Z")) {
+            (Ok(a), Ok(b), Ok(c)) if a.len() == w * h && b.len() == w * h && c.len() == w * h => {
+                Some((0..w * h).map(|i| [a[i], b[i], c[i]]).collect())
+            }
+            _ => None,
+        };
         Ok(Reference {
             width: w as u32,
             height: h as u32,
             xyz: (0..w * h).map(|i| [x[i], y[i], z[i]]).collect(),
+            variance,
         })
+    }
+
+    /// The reference's own expected contribution to every relative MSE over `pixels`:
+    /// the mean of var / (r² + ε), from its variance layer. An image independent of the
+    /// reference measures its true relMSE plus this (the cross term has zero mean).
+    pub fn noise_floor(&self, pixels: &[usize]) -> Option<f64> {
+        let v = self.variance.as_ref()?;
+        let mut sum = 0.0;
+        for &i in pixels {
+            for c in 0..3 {
+                let r = self.xyz[i][c] as f64;
+                sum += v[i][c] as f64 / (r * r + REL_MSE_EPSILON);
+            }
+        }
+        Some(sum / (3 * pixels.len().max(1)) as f64)
     }
 
     pub fn from_result(r: &RenderResult) -> Reference {
@@ -58,6 +83,7 @@ impl Reference {
             width: r.width,
             height: r.height,
             xyz: r.xyz.clone(),
+            variance: r.aovs().map(|a| a.variance),
         }
     }
 }

@@ -32,6 +32,8 @@ pub struct Aovs {
     pub depth: Vec<f32>,
     /// Variance of the pixel's mean X, Y, Z.
     pub variance: Vec<[f32; 3]>,
+    /// Samples per pixel (empty: not known, e.g. guides made by hand).
+    pub samples: Vec<u32>,
 }
 
 /// Linear sRGB of the equal-energy white in glint's XYZ convention (the albedo's white point).
@@ -78,6 +80,7 @@ impl Aovs {
             out.normal.push(normal);
             out.depth.push(depth);
             out.variance.push(variance);
+            out.samples.push(n);
         }
         out
     }
