@@ -66,6 +66,9 @@ pub const MATERIAL_BIREFRINGENT: u32 = 7;
 /// `table_offset` points at its Harvey–Shack tables, followed by its packed film
 /// (glsl/bsdf/coated_rough.glsl).
 pub const MATERIAL_COATED_ROUGH: u32 = 8;
+/// Lambertian base under a smooth dielectric coat (§6.9, glsl/bsdf/plastic.glsl);
+/// `classical.y` holds the coat's mean internal reflectance.
+pub const MATERIAL_PLASTIC: u32 = 9;
 /// Material flags (`GpuMaterial::flags`).
 pub const MATERIAL_EMISSIVE: u32 = 1;
 pub const MATERIAL_TWO_SIDED_EMISSION: u32 = 2;
@@ -993,6 +996,7 @@ pub fn glsl_header() -> String {
         ("BIREF_PARAM_TEX_V", BIREF_PARAM_TEX_V),
         ("BIREF_PARAM_TEXELS", BIREF_PARAM_TEXELS),
         ("MATERIAL_COATED_ROUGH", MATERIAL_COATED_ROUGH),
+        ("MATERIAL_PLASTIC", MATERIAL_PLASTIC),
         ("MATERIAL_FILM_THICKNESS_NOISE", MATERIAL_FILM_THICKNESS_NOISE),
         ("MATERIAL_FILM_THICKNESS_TEXTURE", MATERIAL_FILM_THICKNESS_TEXTURE),
         ("PLANAR_TEX_WIDTH", PLANAR_TEX_WIDTH),

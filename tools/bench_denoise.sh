@@ -7,8 +7,8 @@
 # cornell 1024 spp, ore and cd 256 spp, seed 1000, with --aov for their noise floors)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release -q
-G=target/release/glint
+if [ -z "${GLINT:-}" ]; then cargo build --release -q; fi
+G=${GLINT:-target/release/glint}   # GLINT=path: a prebuilt binary
 out=${1:-/tmp/glint-denoise}
 mkdir -p "$out/ref"
 declare -A REF_SPP=([cornell]=1024 [ore]=256 [cd]=256)

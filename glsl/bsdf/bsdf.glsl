@@ -25,6 +25,7 @@
 #include "bsdf/thin_film_pc.glsl"
 #include "bsdf/birefringent.glsl"
 #include "bsdf/coated_rough.glsl"
+#include "bsdf/plastic.glsl"
 #include "bsdf/grating_bsdf.glsl"
 #include "bsdf/transmission_grating_bsdf.glsl"
 
@@ -74,10 +75,10 @@ vec2 material_eta(GpuMaterial m, float lambda) {
     return vec2(spectrum_eval(m.ior_n_spectrum, lambda), spectrum_eval(m.ior_k_spectrum, lambda));
 }
 
-// The albedo guide's spectrum (docs/denoising.md): a Lambertian's albedo, a conductor's (or a
+// The albedo guide's spectrum (docs/denoising.md): a Lambertian's or a plastic base's albedo, a conductor's (or a
 // coated base's) normal-incidence reflectance ((n−1)² + k²)/((n+1)² + k²), 1 for the rest.
 float bsdf_guide_albedo(GpuMaterial m, float lambda) {
-    if (material_is(m, MATERIAL_LAMBERTIAN)) return spectrum_eval(m.albedo_spectrum, lambda);
+    if (material_is(m, MATERIAL_LAMBERTIAN) || material_is(m, MATERIAL_PLASTIC)) return spectrum_eval(m.albedo_spectrum, lambda);
     if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR) || material_is(m, MATERIAL_ROUGH_CONDUCTOR) ||
         material_is(m, MATERIAL_COATED_ROUGH)) {
         vec2 e = material_eta(m, lambda);
@@ -155,6 +156,13 @@ bool bsdf_needs_d(uint material) {
     return material_has(materials[material], TRAIT_NEEDS_D) && !mode_ray_optics();
 }
 
+// Whether the recorded lobe depolarizes and resets the bundle's coherence to an area source at
+// the next receiver (docs/PHYSICS.md §5.5): a Lambertian, and a plastic's diffuse lobe.
+bool bsdf_resets_coherence(uint material, uint lobe_bits) {
+    GpuMaterial m = materials[material];
+    return material_is(m, MATERIAL_LAMBERTIAN) || (material_is(m, MATERIAL_PLASTIC) && (lobe_bits & LOBE_DELTA_BIT) == 0u);
+}
+
 // A coated rough material without a film is its rough conductor base, bit for bit
 // (coated_rough.glsl); callers then take the rough conductor's branches (so a pipeline that
 // carries MATERIAL_COATED_ROUGH carries MATERIAL_ROUGH_CONDUCTOR too: render/models.rs).
@@ -176,6 +184,12 @@ float bsdf_eval(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, 
     GpuMaterial m = materials[material];
     if (material_is(m, MATERIAL_LAMBERTIAN)) {
         return lambertian_eval(spectrum_eval(m.albedo_spectrum, lambda), ns, ng, wo, wi);
+    }
+    if (material_is(m, MATERIAL_PLASTIC)) {
+        if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION)) return 0.0;
+        LocalFrame f = local_frame(ns);
+        return plastic_diffuse_eval(spectrum_eval(m.albedo_spectrum, lambda), spectrum_eval(m.ior_n_spectrum, lambda),
+                                    m.classical.y, to_local(f, wo), to_local(f, wi));
     }
     m = coated_or_bare(m);
     if (grating_pc_widened(m) && tgrating_transmissive(m)) {
@@ -231,6 +245,11 @@ float bsdf_eval(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, 
 float bsdf_pdf(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
     GpuMaterial m = materials[material];
     if (material_is(m, MATERIAL_LAMBERTIAN)) return lambertian_pdf(ns, ng, wi);
+    if (material_is(m, MATERIAL_PLASTIC)) {
+        if (dot(ng, wi) <= 0.0) return 0.0;
+        LocalFrame f = local_frame(ns);
+        return plastic_diffuse_pdf(to_local(f, wo), spectrum_eval(m.ior_n_spectrum, lambda), m.classical.z, to_local(f, wi));
+    }
     m = coated_or_bare(m);
     if (grating_pc_widened(m) && tgrating_transmissive(m)) {
         uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
@@ -373,6 +392,13 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
         s.lobe = lobe | LOBE_DELTA_BIT;
         s.pdf = pmf;
         s.weight = film_mueller(m, lambda, wo_l, wi_l, lobe, mode_ray_optics(), film_thickness_scale(m, m.table_offset, p))[0][0] / pmf;
+    } else if (material_is(m, MATERIAL_PLASTIC)) {
+        bool spec;
+        float pdf;
+        if (!plastic_sample(wo_l, eta.x, m.classical.z, u.xyz, wi_l, pdf, spec)) return false;
+        s.pdf = pdf;
+        s.lobe = LOBE_REFLECTION | (spec ? LOBE_DELTA_BIT : 0u);
+        if (spec) s.weight = plastic_fresnel(wo_l.z, eta.x) / pdf;
     } else if (material_is(m, MATERIAL_COATED_ROUGH)) {
         Coated c = coated_at(m, lambda, coated_scale_at(m, p));
         bool spec;
@@ -445,6 +471,10 @@ FresnelLobe bsdf_lobe(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, ve
     vec2 eta = material_eta(m, lambda);
     if (material_is(m, MATERIAL_SMOOTH_DIELECTRIC)) return smooth_dielectric_lobe(wo_l, wi_l, eta.x, lobe);
     if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR)) return smooth_conductor_lobe(wo_l, eta);
+    if (material_is(m, MATERIAL_PLASTIC)) {
+        if (lobe != LOBE_REFLECTION) return fresnel_lobe_zero();
+        return plastic_lobe(spectrum_eval(m.albedo_spectrum, lambda), eta.x, m.classical.y, wo_l, wi_l, delta);
+    }
     // The rest are the rough kinds (bsdf_mueller handles films, gratings and slabs).
     if (!material_is_rough(m)) return fresnel_lobe_zero();
     if (material_is(m, MATERIAL_ROUGH_CONDUCTOR) && lobe == LOBE_TRANSMISSION) return fresnel_lobe_zero();
@@ -531,6 +561,7 @@ float bsdf_lobe_density(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, v
     }
     if (material_is(m, MATERIAL_SMOOTH_DIELECTRIC)) return smooth_dielectric_pmf(wo_l, eta.x, lobe);
     if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR)) return 1.0;
+    if (material_is(m, MATERIAL_PLASTIC)) return plastic_specular_pmf(wo_l, eta.x, m.classical.z);
     if (material_is(m, MATERIAL_GRATING) && tgrating_transmissive(m)) {
         return tgrating_bsdf_pmf(grating_at(m, p, f.t, f.b), lambda, eta.x, grating_coat_or_air(m, lambda), wo_l,
                                  lobe_bits, mode_ray_optics());

@@ -287,9 +287,9 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
         mat4 M = bsdf_mueller(mi, lambda, pos.xyz, ns_lobe.xyz, ng, wo, wi, lobe, d_in, s_axis);
         S = M * stokes_to_frame(S, x, s_axis, -wi);
         if ((lobe & LOBE_DELTA_BIT) == 0u) S *= abs(dot(ns_lobe.xyz, wi));
-        // 4. Transform D into the outgoing frame (§5.5): P for every lobe but the Lambertian reset.
+        // 4. Transform D into the outgoing frame (§5.5): P for every lobe but a diffuse reset.
         if (track) {
-            if (material_is(materials[mi], MATERIAL_LAMBERTIAN)) {
+            if (bsdf_resets_coherence(mi, lobe)) {
                 pending = true;
             } else {
                 mat2 P = coherence_transfer(-wi, wo, s_axis, ns_lobe.xyz);

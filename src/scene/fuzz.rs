@@ -95,6 +95,7 @@ const STRINGS: &[&str] = &[
     "\"rough_dielectric\"",
     "\"thin_film\"",
     "\"coated_rough\"",
+    "\"plastic\"",
     "\"grating\"",
     "\"birefringent\"",
     "\"quad\"",

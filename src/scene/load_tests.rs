@@ -385,11 +385,11 @@ fn unknown_type_is_reported_before_its_fields() {
         "t.toml:",
         "light[1].type: unknown light type `spot`",
     );
-    let rest = REST.replace("type = \"lambertian\"", "type = \"plastic\"\nroughness = 0.1");
+    let rest = REST.replace("type = \"lambertian\"", "type = \"velvet\"\nroughness = 0.1");
     assert_err(
         &scene_text(CAMERA, &rest),
         "t.toml:",
-        "material[0].type: unknown material type `plastic`",
+        "material[0].type: unknown material type `velvet`",
     );
     let rest = REST.replace("type = \"sphere\"", "type = \"torus\"\nminor_radius = 0.1");
     assert_err(
@@ -1034,6 +1034,7 @@ fn ior_of(kind: &MaterialKind) -> Ior {
         MaterialKind::CoatedRough(CoatedRough { ior, .. }) => ior.clone(),
         MaterialKind::ThinFilm(ThinFilm { substrate, .. }) => substrate.clone(),
         MaterialKind::Lambertian(_) => panic!("lambertian has no IOR"),
+        MaterialKind::Plastic(_) => panic!("plastic's coat index is a number, not an Ior"),
     }
 }
 
@@ -1759,4 +1760,27 @@ fn extra_meshes_are_appended_like_shapes() {
     assert_eq!(s.mesh.material.len(), s.mesh.indices.len());
     let e = load_str_with_meshes(&text, Path::new("t.toml"), &[quad("white"), quad("nope")]).unwrap_err();
     assert_eq!(e.to_string(), "t.toml:1:1: mesh[1].material: unknown material `nope`");
+}
+
+#[test]
+fn plastic_parses_its_albedo_and_coat_index() {
+    let (s, k) = material_of("type = \"plastic\"\nalbedo = { rgb = [0.7, 0.1, 0.1] }\nior = 1.6");
+    let MaterialKind::Plastic(p) = k else { panic!("{k:?}") };
+    assert_eq!(p.n, 1.6);
+    assert_eq!(s.spectra[p.ior as usize].0[0], 1.6);
+    let (_, k) = material_of("type = \"plastic\"\nalbedo = 0.5");
+    let MaterialKind::Plastic(p) = k else { panic!("{k:?}") };
+    assert_eq!(p.n, crate::scene::materials::plastic::DEFAULT_IOR);
+    for (body, what) in [
+        (
+            "type = \"plastic\"\nalbedo = 0.5\nior = 0.8",
+            "must be a number in [1, 3]",
+        ),
+        ("type = \"plastic\"\nalbedo = 0.5\nior = \"bk7\"", "ior"),
+        ("type = \"plastic\"\nior = 1.5", "albedo"),
+        ("type = \"plastic\"\nalbedo = 0.5\nroughness = 0.1", "roughness"),
+    ] {
+        let e = err(&with_material(body));
+        assert!(e.contains(what), "{body}: {e}");
+    }
 }

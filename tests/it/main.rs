@@ -32,6 +32,7 @@ mod manifold_nee;
 mod microfacet;
 mod mitsuba_reference;
 mod modes;
+mod plastic;
 mod polarimetry;
 mod rgb_uplift;
 mod russian_roulette;

@@ -651,11 +651,25 @@ impl Ctx {
                 "the dielectric base's specular layer is not modelled (below)".into(),
             );
         }
+        // A glossy dielectric base is a coat over its colour (plastic); a rough one's highlight
+        // spreads over the hemisphere, which a Lambertian of its colour matches better than a
+        // smooth coat's mirror would.
+        if roughness <= PLASTIC_MAX_ROUGHNESS {
+            let n = ior.clamp(1.0, 3.0);
+            self.note(
+                ReportKind::Approximated,
+                field,
+                format!(
+                    "dielectric base → plastic: Lambertian of albedo rgb {color:?} under a smooth coat of index {n} (roughness {roughness} rendered smooth)"
+                ),
+            );
+            return Ok(format!("type = \"plastic\"\nalbedo = {}\nior = {n}", rgb(color)));
+        }
         self.note(
             ReportKind::Approximated,
             field,
             format!(
-                "dielectric base → Lambertian of albedo rgb {color:?}: the base's specular reflection (IOR {ior}, roughness {roughness}) is not modelled"
+                "dielectric base → Lambertian of albedo rgb {color:?}: the base's specular reflection (IOR {ior}, roughness {roughness} > {PLASTIC_MAX_ROUGHNESS}) is not modelled"
             ),
         );
         Ok(format!("type = \"lambertian\"\nalbedo = {}", rgb(color)))
@@ -1019,6 +1033,9 @@ pub fn metal_f0(name: &str) -> [f32; 3] {
     crate::spectral::xyz_to_linear_srgb(xyz)
 }
 /// Largest RGB distance of a base colour from a known metal's F0 that selects its table.
+/// The largest roughnessFactor of a dielectric base rendered as a plastic (a smooth coat over
+/// its colour); rougher bases are Lambertian of their colour.
+const PLASTIC_MAX_ROUGHNESS: f64 = 0.3;
 const METAL_MATCH: f32 = 0.08;
 /// GGX α below which a surface renders smooth.
 const SMOOTH_ALPHA: f64 = 1e-3;

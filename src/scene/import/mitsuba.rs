@@ -2026,9 +2026,32 @@ impl Ctx {
             "plastic" | "roughplastic" => {
                 let mut r = self.spectrum(&mut p, "diffuse_reflectance")?.unwrap_or(Spec::Const(0.5));
                 r.clamp01();
-                self.note(b, ReportKind::Approximated, b.label(), "→ lambertian with the diffuse_reflectance; the specular coating is dropped (glint has no plastic)");
+                let int = self.ior(&mut p, "int_ior", "polypropylene")?.value();
+                let ext = self.ior(&mut p, "ext_ior", "air")?.value();
+                // As for dielectrics, an exterior within 10⁻³ of 1 (Mitsuba's "air") is vacuum.
+                let n = if (ext - 1.0).abs() < 1e-3 { int } else { int / ext }.clamp(1.0, 3.0);
+                if (ext - 1.0).abs() > 1e-3 {
+                    self.note(b, ReportKind::Approximated, p.field("ext_ior"), format!("exterior index {ext}: coat index {n:.5} relative to it"));
+                }
+                self.note(b, ReportKind::Mapped, b.label(), format!("→ plastic (Lambertian base under a smooth coat of index {n:.4})"));
+                if self.boolean(&mut p, "nonlinear")? != Some(true) {
+                    self.note(
+                        b,
+                        ReportKind::Approximated,
+                        p.field("nonlinear"),
+                        "internal reflections summed as the series 1/(1 − ρ F̄ᵢ), as Mitsuba's nonlinear = true; its default divides by 1 − F̄ᵢ (brighter for a coloured base)",
+                    );
+                }
+                if kind == "roughplastic" {
+                    self.note(b, ReportKind::Approximated, b.label(), "the rough coat (alpha, distribution) is rendered smooth");
+                }
+                for ignored in ["specular_reflectance", "alpha", "distribution", "sample_visible"] {
+                    if self.prop(&mut p, ignored).is_some() && !(kind == "roughplastic" && ignored != "specular_reflectance") {
+                        self.note(b, ReportKind::Ignored, p.field(ignored), format!("`{ignored}` is not modelled"));
+                    }
+                }
                 p.used.iter_mut().for_each(|u| *u = true);
-                vec!["type = \"lambertian\"".into(), format!("albedo = {}", r.toml())]
+                vec!["type = \"plastic\"".into(), format!("albedo = {}", r.toml()), format!("ior = {}", tn(n))]
             }
             "twosided" | "bumpmap" | "normalmap" | "mask" => {
                 let inner = self

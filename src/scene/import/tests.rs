@@ -445,13 +445,21 @@ fn bsdfs() {
     assert!(has(&i, ReportKind::Approximated, "bumpmap", "dropped"));
     let (k, i) =
         kind_of("<bsdf type=\"roughplastic\"><rgb name=\"diffuse_reflectance\" value=\"0.1 0.2 0.3\"/></bsdf>");
-    assert!(matches!(k, MaterialKind::Lambertian(_)));
-    assert!(has(
-        &i,
-        ReportKind::Approximated,
-        "roughplastic",
-        "specular coating is dropped"
-    ));
+    assert!(
+        matches!(k, MaterialKind::Plastic(ref p) if (p.n - 1.49).abs() < 1e-6),
+        "{k:?}"
+    );
+    assert!(has(&i, ReportKind::Mapped, "roughplastic", "smooth coat of index 1.49"));
+    assert!(has(&i, ReportKind::Approximated, "roughplastic", "rendered smooth"));
+    assert!(has(&i, ReportKind::Approximated, "nonlinear", "1 − ρ F̄ᵢ"));
+    let (k, i) = kind_of(
+        "<bsdf type=\"plastic\"><float name=\"int_ior\" value=\"1.6\"/><boolean name=\"nonlinear\" value=\"true\"/></bsdf>",
+    );
+    assert!(
+        matches!(k, MaterialKind::Plastic(ref p) if (p.n - 1.6).abs() < 1e-6),
+        "{k:?}"
+    );
+    assert!(!has(&i, ReportKind::Approximated, "nonlinear", "1 − ρ F̄ᵢ"));
     assert_err(
         &xml("<shape type=\"rectangle\">\n<bsdf type=\"polarizer\"/></shape>"),
         "t.xml:13:1: bsdf(polarizer): the `polarizer` bsdf is not supported",
@@ -686,7 +694,7 @@ fn matpreview_imports_serialized_meshes_and_envmap() {
         .environment
         .as_ref()
         .is_some_and(|e| e.map.is_some() && e.scale == 3.0));
-    assert!(has(&i, ReportKind::Approximated, "bsdf(plastic)", "lambertian"));
+    assert!(has(&i, ReportKind::Mapped, "bsdf(plastic)", "→ plastic"));
     assert!(has(&i, ReportKind::Approximated, "reflectance", "checkerboard"));
     assert_eq!(i.scene.render.max_depth, Some(64));
     // The material-preview object sits on the plane, around the origin.

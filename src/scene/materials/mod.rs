@@ -11,6 +11,7 @@ pub mod film;
 pub mod grating;
 pub mod lambertian;
 pub(crate) mod parse;
+pub mod plastic;
 pub mod rough;
 pub mod surface;
 pub mod thin_film;
@@ -22,6 +23,7 @@ pub use dielectric::SmoothDielectric;
 pub use film::{FilmLayer, ThicknessNoise, ThicknessTexture};
 pub use grating::{CrossedAxis, Grating, GratingDirection, GratingProfile, GratingSpec};
 pub use lambertian::Lambertian;
+pub use plastic::Plastic;
 pub use rough::{Rough, RoughConductor, RoughDielectric};
 pub use surface::{Psd, RoughSurface};
 pub use thin_film::ThinFilm;
@@ -163,6 +165,7 @@ material_kinds! {
     CoatedRough(CoatedRough) = "coated_rough", layout::MATERIAL_COATED_ROUGH;
     Grating(Grating) = "grating", layout::MATERIAL_GRATING;
     Birefringent(Birefringent) = "birefringent", layout::MATERIAL_BIREFRINGENT;
+    Plastic(Plastic) = "plastic", layout::MATERIAL_PLASTIC;
 }
 
 impl MaterialKind {

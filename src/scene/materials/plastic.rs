@@ -1,0 +1,144 @@
+//! `plastic`: a Lambertian base under a smooth dielectric coat (docs/PHYSICS.md §6.9): the coat's
+//! mirror reflection (Fresnel Mueller) and the base's diffuse light refracted in and out,
+//! summed over its internal reflections. Mitsuba's `plastic` and glTF's dielectric base.
+//!
+//! ```toml
+//! [[material]]
+//! name = "red plastic"
+//! type = "plastic"
+//! albedo = { rgb = [0.7, 0.1, 0.1] }   # the base's reflectance spectrum in [0, 1]
+//! ior = 1.5                  # the coat's index, a number in [1, 3] (optional, default 1.5)
+//! ```
+//! Device side: glsl/bsdf/plastic.glsl.
+
+use super::parse::{KindCx, ParseMaterial};
+use super::{MaterialModel, Traits, TRAIT_POLARIZING};
+use crate::layout::GpuMaterial;
+use crate::scene::load::{Builder, SpectrumUse, R};
+use crate::scene::raw::{RawSpectrum, S};
+use crate::scene::{RenderMode, Scene};
+
+/// The coat's default index (polymers: PMMA 1.49, polycarbonate 1.59).
+pub const DEFAULT_IOR: f32 = 1.5;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plastic {
+    /// Index into `Scene::spectra` of the base's albedo.
+    pub albedo: u32,
+    /// Index into `Scene::spectra` of the coat's (constant) index.
+    pub ior: u32,
+    pub n: f32,
+}
+
+/// Unpolarized Fresnel reflectance at cos θ_i for a real relative index η = n_t / n_i (1 under
+/// total internal reflection), f64.
+pub fn fresnel_unpolarized(cos_i: f64, eta: f64) -> f64 {
+    let ci = cos_i.clamp(0.0, 1.0);
+    let st2 = (1.0 - ci * ci) / (eta * eta);
+    if st2 >= 1.0 {
+        return 1.0;
+    }
+    let ct = (1.0 - st2).sqrt();
+    let rs = (ci - eta * ct) / (ci + eta * ct);
+    let rp = (eta * ci - ct) / (eta * ci + ct);
+    0.5 * (rs * rs + rp * rp)
+}
+
+/// The mean internal reflectance F̄ᵢ = ∫ F(μ; 1/n) 2μ dμ of light diffusing inside a coat of
+/// index n toward air (total internal reflection included), by the midpoint rule.
+pub fn mean_internal_reflectance(n: f64) -> f64 {
+    let steps = 1 << 14;
+    let h = 1.0 / steps as f64;
+    (0..steps)
+        .map(|i| {
+            let mu = (i as f64 + 0.5) * h;
+            fresnel_unpolarized(mu, 1.0 / n) * 2.0 * mu * h
+        })
+        .sum()
+}
+
+impl MaterialModel for Plastic {
+    fn pack(&self, scene: &Scene, g: &mut GpuMaterial) {
+        g.albedo_spectrum = self.albedo;
+        g.ior_n_spectrum = self.ior;
+        let fi = mean_internal_reflectance(self.n as f64);
+        g.classical[1] = fi as f32;
+        // The diffuse lobe's albedo at the base's largest ρ: the lobe choice's weight.
+        let rho = scene.spectra[self.albedo as usize].max_value().clamp(0.0, 1.0) as f64;
+        g.classical[2] = (rho * (1.0 - fi) / (1.0 - rho * fi).max(1e-9)) as f32;
+    }
+    fn describe(&self, _mode: RenderMode) -> String {
+        format!(
+            "plastic: Lambertian base under a smooth coat (n = {}), Fresnel Mueller mirror + depolarized diffuse",
+            self.n
+        )
+    }
+    fn summary(&self) -> &'static str {
+        "plastic"
+    }
+    fn traits(&self, _scene: &Scene) -> Traits {
+        Traits(TRAIT_POLARIZING)
+    }
+}
+
+/// The `plastic` table's fields.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Raw {
+    albedo: Option<S<RawSpectrum>>,
+    ior: Option<S<f64>>,
+}
+
+impl ParseMaterial for Plastic {
+    type Raw = Raw;
+    fn parse(b: &mut Builder, raw: Raw, cx: &KindCx) -> R<Self> {
+        let albedo = cx.need(b, &raw.albedo, "albedo", "the base's reflectance spectrum in [0, 1]")?;
+        let albedo = b.spectrum(albedo, &cx.field("albedo"), SpectrumUse::Reflectance)?;
+        let n = match &raw.ior {
+            Some(v) => {
+                let n = b.num(v, &cx.field("ior"))?;
+                if !(1.0..=3.0).contains(&n) {
+                    return b.err(
+                        v.span(),
+                        &cx.field("ior"),
+                        format!("the coat's index must be a number in [1, 3], got {n}"),
+                    );
+                }
+                n
+            }
+            None => DEFAULT_IOR,
+        };
+        let ior = b.add_spectrum(crate::spectral::constant(n));
+        Ok(Plastic { albedo, ior, n })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 1 − F̄ₑ = n² (1 − F̄ᵢ): the external and internal hemispherical transmittances agree, which
+    /// makes a white plastic's albedo exactly 1; and F̄ᵢ against Egan & Hilgeman's fit.
+    #[test]
+    fn mean_reflectances_obey_reciprocity() {
+        for n in [1.0f64, 1.33, 1.5, 2.0, 2.5] {
+            let steps = 1 << 14;
+            let h = 1.0 / steps as f64;
+            let external: f64 = (0..steps)
+                .map(|i| {
+                    let mu = (i as f64 + 0.5) * h;
+                    fresnel_unpolarized(mu, n) * 2.0 * mu * h
+                })
+                .sum();
+            let internal = mean_internal_reflectance(n);
+            assert!(
+                ((1.0 - external) - n * n * (1.0 - internal)).abs() < 1e-4,
+                "n = {n}: 1 − F̄ₑ = {}, n²(1 − F̄ᵢ) = {}",
+                1.0 - external,
+                n * n * (1.0 - internal)
+            );
+        }
+        // n = 1.5: F̄ₑ = 0.0918, F̄ᵢ = 1 − (1 − 0.0918)/2.25 = 0.5963.
+        assert!((mean_internal_reflectance(1.5) - 0.5963).abs() < 2e-3);
+    }
+}
