@@ -12,6 +12,9 @@ G=${GLINT:-target/release/glint}   # GLINT=path: a prebuilt binary
 out=${1:-/tmp/glint-denoise}
 mkdir -p "$out/ref"
 declare -A REF_SPP=([cornell]=1024 [ore]=256 [cd]=256)
+# The crops of docs/denoising.md (fractions of the image): the box's edges and shadows, the rough
+# ore and the iridescent bubble, the disc's diffraction arcs and the jewel cases.
+declare -A CROP=([cornell]=0.25,0.45,0.95,1.0 [ore]=0.15,0.3,0.85,0.8 [cd]=0.05,0.15,0.95,0.8)
 for s in cornell ore cd; do
   ref="$out/ref/$s.exr"
   [ -f "$ref" ] || $G render scenes/$s.toml --spp ${REF_SPP[$s]} --seed 1000 --aov --checkpoint-every 0 -o "$ref" | tail -1
@@ -22,7 +25,7 @@ for s in cornell ore cd; do
     $G render scenes/$s.toml --spp $spp --seed 7 --denoise --checkpoint-every 0 -o "$out/$s-$spp.exr" | grep -i "denoised\|rendered"
   done
   if python3 -c "import OpenEXR, numpy" 2>/dev/null; then
-    python3 tools/denoise_crops.py "$out/$s-4.exr" "$out/$s-64.exr" "$ref" "$out/$s-crops.png"
+    python3 tools/denoise_crops.py "$out/$s-4.exr" "$out/$s-64.exr" "$ref" "$out/$s-crops.png" ${CROP[$s]}
   fi
 done
 echo "== the denoiser's cost per frame (cd.toml, 1 spp)"

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Side-by-side crops for docs/denoising.md: raw 4 spp | denoised 4 spp | raw 64 spp | reference,
 one row per [[region]]-sized crop (the whole image when the EXR is small), tone-mapped with the
-sRGB curve. Usage: denoise_crops.py LOW.exr HIGH.exr REF.exr OUT.png (LOW with --denoise).
+sRGB curve. Usage: denoise_crops.py LOW.exr HIGH.exr REF.exr OUT.png [X0,Y0,X1,Y1] (LOW with --denoise;
+the crop as fractions of the image, default all of it).
 Needs python3 with numpy and OpenEXR."""
 import struct, sys, zlib
 import numpy as np
@@ -28,6 +29,10 @@ def write_png(path, a):
 
 low, high, ref, out = sys.argv[1:5]
 images = [rgb(low), rgb(low, "denoised."), rgb(high), rgb(ref)]
+if len(sys.argv) > 5:
+    x0, y0, x1, y1 = (float(v) for v in sys.argv[5].split(","))
+    h, w = images[0].shape[:2]
+    images = [i[int(y0 * h):int(y1 * h), int(x0 * w):int(x1 * w)] for i in images]
 gap = np.full((images[0].shape[0], 4, 3), 255, np.uint8)
 row = np.concatenate(sum(([srgb(i), gap] for i in images), [])[:-1], 1)
 write_png(out, row)

@@ -126,6 +126,12 @@ thickness = 500.0
 delta_n = 2e-3
 direction = [1, 0, 0]"#,
     ),
+    (
+        "plastic",
+        r#"type = "plastic"
+albedo = 0.9
+ior = 1.5"#,
+    ),
 ];
 
 /// The unit D65 environment (Y = 1) and a camera; `body` adds materials, shapes and lights.
