@@ -205,12 +205,12 @@ impl RenderResult {
     pub fn total_rays(&self) -> u64 {
         self.queue_stats.iter().map(|b| b[0] + b[2]).sum()
     }
-    /// Linear sRGB per pixel (docs/PHYSICS.md §2.3).
     /// The feature AOV layers (with `RenderOptions::aov`).
     pub fn aovs(&self) -> Option<crate::film::aov::Aovs> {
         let sums = self.aov_sum.as_ref()?;
         Some(crate::film::aov::Aovs::from_sums(&self.xyz_sum, &self.samples, sums))
     }
+    /// Linear sRGB per pixel (docs/PHYSICS.md §2.3).
     pub fn linear_srgb(&self) -> Vec<[f32; 3]> {
         self.xyz
             .iter()
@@ -329,7 +329,7 @@ pub fn render(
                 )
             };
             return Err(GpuError(format!(
-                "the checkpoint holds {} pixels{}, this render {width}x{height}{}",
+                "the checkpoint holds {} pixels{}, this render {width}x{height}{} (`--fresh` starts over)",
                 r.film.len(),
                 with(r.stokes.is_some(), r.aov.is_some()),
                 with(opts.stokes, opts.aov)
