@@ -400,6 +400,13 @@ fn merge(parts: &[PathBuf], out: &Path, allow_gaps: bool) -> Result<(), String> 
         .collect::<Result<_, _>>()?;
     let m = render::merge::merge(read, allow_gaps)?;
     let list = |r: &[(u64, u64)]| r.iter().map(|(a, b)| format!("{a}..{b}")).collect::<Vec<_>>().join(",");
+    if !m.without_aovs.is_empty() {
+        let names: Vec<String> = m.without_aovs.iter().map(|p| p.display().to_string()).collect();
+        eprintln!(
+            "glint: warning: {} rendered without --aov: the merge has no AOV layers",
+            names.join(", ")
+        );
+    }
     if !m.gaps.is_empty() {
         eprintln!("glint: warning: samples {} are missing (--allow-gaps)", list(&m.gaps));
     }
@@ -685,17 +692,25 @@ fn run(cli: Cli) -> Result<(), String> {
             };
             let r = render::render(&ctx, &scene, &opts, hooks).map_err(|e| e.to_string())?;
             eprintln!();
+            // A failed denoise never costs the render: the raw image is written either way.
             let denoised = match &denoiser {
                 Some(d) => {
                     let t0 = std::time::Instant::now();
-                    let image = denoised_image(&ctx, &r, d)?;
-                    eprintln!(
-                        "glint: denoised ({}, {} iterations) in {:.3} s",
-                        d.method.name(),
-                        d.iterations,
-                        t0.elapsed().as_secs_f64()
-                    );
-                    Some(image)
+                    match denoised_image(&ctx, &r, d) {
+                        Ok(image) => {
+                            eprintln!(
+                                "glint: denoised ({}, {} iterations) in {:.3} s",
+                                d.method.name(),
+                                d.iterations,
+                                t0.elapsed().as_secs_f64()
+                            );
+                            Some(image)
+                        }
+                        Err(e) => {
+                            eprintln!("glint: warning: denoising failed ({e}); writing the raw image only");
+                            None
+                        }
+                    }
                 }
                 None => None,
             };
@@ -707,6 +722,7 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             let extra: Vec<(String, String)> = denoiser
                 .iter()
+                .filter(|_| denoised.is_some())
                 .map(|d| {
                     (
                         "glint.denoiser".to_string(),

@@ -5,7 +5,8 @@
 # stage shares of GPU time from the same run (`glint profile`, timestamp queries around every
 # dispatch). The paper's PLTFalcor renders its CD scene at 1080p in 42 ms on an RTX 3090.
 # Usage: tools/gpu_bench.sh   (GPU_BENCH_RES=WxH, GPU_BENCH_FRAMES, GPU_BENCH_WARMUP, GLINT=path
-# to a built glint to skip the build, GPU_BENCH_SCENE for another scene)
+# to a built glint to skip the build, GPU_BENCH_SCENE for another scene). Last, the denoiser's
+# time for one frame at the same resolution.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 res=${GPU_BENCH_RES:-1920x1080}
@@ -43,3 +44,7 @@ total = sum(stages.values())
 print("GPU time by stage: " + ", ".join(f"{k} {100 * v / total:.1f} %" for k, v in
                                         sorted(stages.items(), key=lambda kv: -kv[1]) if v > 0))
 PY
+# The denoiser's cost per frame at the same resolution (docs/denoising.md): glint's own timing of
+# the filter (AOV reduction, transfers, five dispatches, readback) after a 1-spp render.
+"$GLINT" "${args[@]}" render "$scene" --resolution "$res" --spp 1 --denoise --checkpoint-every 0 \
+    -o "$out/denoised.exr" 2>&1 | grep -E "denoised \(|^rendered" || true

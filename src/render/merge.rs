@@ -155,6 +155,8 @@ pub struct Merged {
     /// End of the last part's complete passes ("glint.samples_end" of the merge).
     pub end: u64,
     pub scene: String,
+    /// The parts without AOV sums, when others have them (the merge then has no AOVs).
+    pub without_aovs: Vec<PathBuf>,
 }
 
 pub fn merge(mut parts: Vec<Part>, allow_gaps: bool) -> Result<Merged, String> {
@@ -305,6 +307,15 @@ pub fn merge(mut parts: Vec<Part>, allow_gaps: bool) -> Result<Merged, String> {
         gaps,
         end: parts.iter().map(|p| p.end).max().unwrap_or(0),
         scene: first.get("glint.scene").to_string(),
+        without_aovs: if parts.iter().any(|p| p.aov_sums.is_some()) {
+            parts
+                .iter()
+                .filter(|p| p.aov_sums.is_none())
+                .map(|p| p.path.clone())
+                .collect()
+        } else {
+            Vec::new()
+        },
     })
 }
 

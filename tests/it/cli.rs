@@ -652,10 +652,12 @@ fn aov_sums_merge_into_the_single_render() {
     let d = temp_dir("merge-aov");
     let scene = d.join("scene.toml");
     std::fs::write(&scene, GOOD).unwrap();
-    let render = |name: &str, range: &str| -> PathBuf {
+    let render_with = |name: &str, range: &str, aov: bool| -> PathBuf {
         let exr = d.join(name);
         let out = glint()
-            .args(["render", "--aov", "--samples", range, "-o"])
+            .arg("render")
+            .args(aov.then_some("--aov"))
+            .args(["--samples", range, "-o"])
             .arg(&exr)
             .arg(&scene)
             .output()
@@ -663,6 +665,7 @@ fn aov_sums_merge_into_the_single_render() {
         assert!(out.status.success(), "{}", output_text(&out));
         exr
     };
+    let render = |name: &str, range: &str| render_with(name, range, true);
     let single = render("single.exr", "0..5");
     let (a, b) = (render("a.exr", "0..2"), render("b.exr", "2..5"));
     let o = glint()
@@ -702,6 +705,27 @@ fn aov_sums_merge_into_the_single_render() {
             }
         }
     }
+    // A part without AOV sums: the merge keeps the image, drops the AOV layers and says so.
+    let plain = render_with("plain.exr", "2..5", false);
+    let o = glint()
+        .arg("merge")
+        .arg(&a)
+        .arg(&plain)
+        .arg("-o")
+        .arg(d.join("mixed.exr"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", output_text(&o));
+    assert!(
+        output_text(&o).contains("rendered without --aov"),
+        "{}",
+        output_text(&o)
+    );
+    let mixed = channels(&d.join("mixed.exr"));
+    assert!(mixed.iter().any(|(n, _)| n == "R"));
+    assert!(!mixed
+        .iter()
+        .any(|(n, _)| n.starts_with("albedo.") || n.starts_with("aov_sum.")));
 }
 
 /// Sample ranges and `glint merge`: renders of 0..3 and 3..8 (one of them with another wave
