@@ -46,7 +46,15 @@ pub const MANIFOLD_CHAIN: u32 = 2;
 pub const LIGHT_KIND_TRIANGLE: u32 = 0;
 pub const LIGHT_KIND_DISTANT: u32 = 1;
 pub const LIGHT_KIND_ENVIRONMENT: u32 = 2;
+/// A point or spot light; its index is into `lights`, after the distant lights.
+pub const LIGHT_KIND_POINT: u32 = 3;
 pub const LIGHT_KIND_SHIFT: u32 = 30;
+
+/// `GpuLight::spot_falloff`: none (a point light, or a distant light), linear in angle
+/// (Mitsuba's spot), t² with t linear in cos θ (glTF's spot); scene::Spot::factor.
+pub const SPOT_NONE: u32 = 0;
+pub const SPOT_FALLOFF_ANGLE: u32 = 1;
+pub const SPOT_FALLOFF_COSINE: u32 = 2;
 
 /// Material kinds (`GpuMaterial::kind`), docs/PHYSICS.md §6.1–§6.4.
 pub const MATERIAL_LAMBERTIAN: u32 = 0;
@@ -111,6 +119,14 @@ pub const MATERIAL_FILM_THICKNESS_NOISE: u32 = 256;
 /// the stack (and the noise, if any) come min, max, then a planar texture block (PLANAR_TEX_*);
 /// the factor min + (max − min) × value multiplies the noise's (glsl/bsdf/thin_film_bsdf.glsl).
 pub const MATERIAL_FILM_THICKNESS_TEXTURE: u32 = 512;
+/// The albedo (a Lambertian's, a plastic base's) is multiplied by an RGB texture on the mesh's
+/// texture coordinates (glsl/scene/texture.glsl), the material's table (UV_TEX_*).
+pub const MATERIAL_ALBEDO_TEXTURE: u32 = 4096;
+/// An RGB texture on texture coordinates, offsets from its block's start: width, height, then
+/// the width × height texels as linear sRGB triples (row-major, top row first).
+pub const UV_TEX_WIDTH: u32 = 0;
+pub const UV_TEX_HEIGHT: u32 = 1;
+pub const UV_TEX_TEXELS: u32 = 2;
 /// A grayscale texture on a planar projection (glsl/bsdf/planar_texture.glsl), offsets from its
 /// block's start: width and height (0: none), origin (3), u′ = u/|u|² (3), v′ = v/|v|² (3),
 /// then the width × height texels (row-major, top row first). A birefringent slab's Δn texture
@@ -563,8 +579,9 @@ pub const PATH_CONTRIBUTION: SoaBuffer = SoaBuffer {
     count: "CONTRIBUTION_SECTIONS",
 };
 /// The path-vertex record [field][depth][slot] (docs/PHYSICS.md §4): position + material,
-/// shading normal + lobe, geometric normal + Lambertian prefix length, ω_o, ω_i + pdf, and the
-/// Lambertian prefix product Q_m at the four rotated wavelengths of λ₀ (§5.4).
+/// shading normal + lobe, geometric normal + Lambertian prefix length, ω_o + texture coordinates
+/// (packUnorm2x16 of the wrapped uv, glsl/scene/texture.glsl), ω_i + pdf, and the Lambertian
+/// prefix product Q_m at the four rotated wavelengths of λ₀ (§5.4).
 pub const PATH_VERTICES: SoaBuffer = SoaBuffer {
     binding: "path_vertices",
     copies: 1,
@@ -680,13 +697,16 @@ gpu_struct! {
         triangle_count: u32,
         emitter_count: u32,
         distant_count: u32,
+        /// Point and spot lights, in `lights` after the distant ones.
+        point_count: u32,
         /// Environment spectrum index, or 0xffffffff for none.
         environment_spectrum: u32,
         environment_scale: f32,
         /// Light-category selection probabilities for NEE (docs/PHYSICS.md §4):
-        /// emissive triangles, each distant light, environment.
+        /// emissive triangles, each distant light, each point light, environment.
         select_emitters: f32,
         select_distant: f32,
+        select_point: f32,
         select_environment: f32,
         /// Russian roulette starts at this depth.
         rr_start_depth: u32,
@@ -754,12 +774,16 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// One distant light (the `distant_lights` buffer).
-    struct GpuDistantLight {
-        /// Unit direction toward the light (xyz), cos of the half angle (w; 1 = delta light).
+    /// One light of the `lights` buffer: the distant lights, then the point and spot lights.
+    struct GpuLight {
+        /// Distant: unit direction toward the light (xyz), cos of the half angle (w; 1 = delta
+        /// light). Point and spot: the position (xyz), w = 1.
         to_light: [f32; 4],
+        /// Spot: the cone's unit axis, the direction it shines (xyz), cos of the cutoff (w).
+        spot_axis: [f32; 4],
         spectrum: u32,
-        /// Irradiance on a facing surface (scale of the spectrum).
+        /// Distant: irradiance on a facing surface; point and spot: radiant intensity on the
+        /// axis (the scale of the spectrum).
         irradiance: f32,
         /// Radiance inside the disc = irradiance / (π sin²θ_h); 0 for a delta light.
         radiance: f32,
@@ -767,12 +791,14 @@ gpu_struct! {
         solid_angle: f32,
         /// Offset in `spectra` of the spectrum's sampling table (CDF), or 0xffffffff.
         emission_cdf: u32,
-        /// The material's traits (TRAIT_*, src/scene/materials).
-        traits: u32,
-        /// Harvey–Shack surfaces: the largest distant-light disk (angular radius, as the sine of
-        /// its half angle) that the solve integrates analytically at this material (Gaussian
-        /// stand-in within DISK_STAND_IN_ERROR, docs/PHYSICS.md §5.3); 0 for other materials.
-        disk_radius_max: f32,
+        /// SPOT_NONE, SPOT_FALLOFF_ANGLE or SPOT_FALLOFF_COSINE.
+        spot_falloff: u32,
+        /// Spot: the cutoff and core half angles (radians) and the core's cosine.
+        spot_cutoff: f32,
+        spot_beam: f32,
+        spot_cos_beam: f32,
+        pad0: u32,
+        pad1: u32,
         pad2: u32,
     }
 }
@@ -852,14 +878,14 @@ bindings! {
     Globals = "globals" : "Globals", core::mem::size_of::<Globals>(), "per-render constants";
     BvhNodes = "bvh_nodes" : "uvec4", 16, "BVH nodes (scene::bvh packing)";
     BvhTriangles = "bvh_triangles" : "vec4", 16, "BVH-order triangles: v0|id, e1, e2";
-    VertexPositions = "vertex_positions" : "vec4", 16, "world-space vertex positions";
-    VertexNormals = "vertex_normals" : "vec4", 16, "per-vertex shading normals (w = 0: none)";
+    VertexPositions = "vertex_positions" : "vec4", 16, "world-space vertex positions (xyz), texture coordinate u (w)";
+    VertexNormals = "vertex_normals" : "vec4", 16, "per-vertex shading normals (xyz; 0: none), texture coordinate v (w)";
     TriangleVertices = "triangle_vertices" : "uvec4", 16, "vertex indices (xyz), material (w)";
     TriangleLightPdf = "triangle_light_pdf" : "float", 4, "emitter selection pmf / area, 0 if not emissive";
     EmitterTriangles = "emitter_triangles" : "uint", 4, "triangle id of each emitter, then of each manifold NEE caster";
     EmitterCdf = "emitter_cdf" : "float", 4, "CDF over emitters by power (emitter_count + 1 entries), then per distant light a CDF over casters (caster_count + 1 each)";
     Materials = "materials" : "GpuMaterial", core::mem::size_of::<GpuMaterial>(), "materials";
-    DistantLights = "distant_lights" : "GpuDistantLight", core::mem::size_of::<GpuDistantLight>(), "distant lights";
+    Lights = "lights" : "GpuLight", core::mem::size_of::<GpuLight>(), "distant lights, then point and spot lights";
     Spectra = "spectra" : "float", 4, "spectra (SPECTRUM_SAMPLES each), then per-material tables";
     Cmf = "cmf" : "vec4", 16, "CIE 1931 x̄ȳz̄ / ∫ȳ per nm (xyz)";
     // --- queues: SoA, one section of `wave_size` elements per field (see glsl/common/queues.glsl) ---
@@ -877,7 +903,7 @@ bindings! {
     PathScalars = "path_scalars" : "vec4", 16, "λ₀ (nm), path factor Π 1/(pdf rr), last bsdf pdf, RR throughput";
     PathContribution = "path_contribution" : "vec4", 16, "[XYZ hits+escapes | XYZ NEE | Stokes hits | Stokes NEE | XYZ manifold NEE | Stokes manifold NEE][wave]";
     // --- path-vertex buffer (docs/PHYSICS.md §4) ---
-    PathVertices = "path_vertices" : "vec4", 16, "[field][depth][slot]: position+material, shading normal, geometric normal+Lambertian prefix length, ω_o, ω_i+pdf, Lambertian prefix product";
+    PathVertices = "path_vertices" : "vec4", 16, "[field][depth][slot]: position+material, shading normal, geometric normal+Lambertian prefix length, ω_o+uv bits, ω_i+pdf, Lambertian prefix product";
     // --- film ---
     Film = "film" : "vec4", 16, "[texel][section]: the FILM_SECTIONS the film flags enable (film_index)";
     // --- environment map ---
@@ -901,7 +927,7 @@ pub const READ_ONLY: &[&str] = &[
     "emitter_triangles",
     "emitter_cdf",
     "materials",
-    "distant_lights",
+    "lights",
     "spectra",
     "cmf",
     "env_texels",
@@ -918,7 +944,7 @@ pub fn struct_decls() -> Vec<(&'static str, String, Vec<(&'static str, usize, us
     vec![
         one::<Globals>(),
         one::<GpuMaterial>(),
-        one::<GpuDistantLight>(),
+        one::<GpuLight>(),
         one::<StagePush>(),
         one::<DenoiseParams>(),
     ]
@@ -975,7 +1001,11 @@ pub fn glsl_header() -> String {
         ("LIGHT_KIND_TRIANGLE", LIGHT_KIND_TRIANGLE),
         ("LIGHT_KIND_DISTANT", LIGHT_KIND_DISTANT),
         ("LIGHT_KIND_ENVIRONMENT", LIGHT_KIND_ENVIRONMENT),
+        ("LIGHT_KIND_POINT", LIGHT_KIND_POINT),
         ("LIGHT_KIND_SHIFT", LIGHT_KIND_SHIFT),
+        ("SPOT_NONE", SPOT_NONE),
+        ("SPOT_FALLOFF_ANGLE", SPOT_FALLOFF_ANGLE),
+        ("SPOT_FALLOFF_COSINE", SPOT_FALLOFF_COSINE),
         ("MATERIAL_LAMBERTIAN", MATERIAL_LAMBERTIAN),
         ("MATERIAL_SMOOTH_DIELECTRIC", MATERIAL_SMOOTH_DIELECTRIC),
         ("MATERIAL_SMOOTH_CONDUCTOR", MATERIAL_SMOOTH_CONDUCTOR),
@@ -1005,6 +1035,10 @@ pub fn glsl_header() -> String {
         ("PLANAR_TEX_U", PLANAR_TEX_U),
         ("PLANAR_TEX_V", PLANAR_TEX_V),
         ("PLANAR_TEX_TEXELS", PLANAR_TEX_TEXELS),
+        ("MATERIAL_ALBEDO_TEXTURE", MATERIAL_ALBEDO_TEXTURE),
+        ("UV_TEX_WIDTH", UV_TEX_WIDTH),
+        ("UV_TEX_HEIGHT", UV_TEX_HEIGHT),
+        ("UV_TEX_TEXELS", UV_TEX_TEXELS),
         ("MATERIAL_FILM_FREE_STANDING", MATERIAL_FILM_FREE_STANDING),
         ("MATERIAL_FILM_OPAQUE", MATERIAL_FILM_OPAQUE),
         ("MATERIAL_GRATING_COATED", MATERIAL_GRATING_COATED),

@@ -16,6 +16,7 @@
 #include "polar/fresnel.glsl"
 #include "polar/stokes.glsl"
 #include "plt/coherence.glsl"
+#include "scene/texture.glsl"
 #include "bsdf/lambertian.glsl"
 #include "bsdf/smooth_dielectric.glsl"
 #include "bsdf/smooth_conductor.glsl"
@@ -78,7 +79,7 @@ vec2 material_eta(GpuMaterial m, float lambda) {
 // The albedo guide's spectrum (docs/denoising.md): a Lambertian's or a plastic base's albedo, a conductor's (or a
 // coated base's) normal-incidence reflectance ((n−1)² + k²)/((n+1)² + k²), 1 for the rest.
 float bsdf_guide_albedo(GpuMaterial m, float lambda) {
-    if (material_is(m, MATERIAL_LAMBERTIAN) || material_is(m, MATERIAL_PLASTIC)) return spectrum_eval(m.albedo_spectrum, lambda);
+    if (material_is(m, MATERIAL_LAMBERTIAN) || material_is(m, MATERIAL_PLASTIC)) return material_albedo(m, lambda);
     if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR) || material_is(m, MATERIAL_ROUGH_CONDUCTOR) ||
         material_is(m, MATERIAL_COATED_ROUGH)) {
         vec2 e = material_eta(m, lambda);
@@ -183,12 +184,12 @@ vec3 rough_surface_sigma(vec2 eta, float lambda, vec3 wi, float wi_z, vec3 d_in,
 float bsdf_eval(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
     GpuMaterial m = materials[material];
     if (material_is(m, MATERIAL_LAMBERTIAN)) {
-        return lambertian_eval(spectrum_eval(m.albedo_spectrum, lambda), ns, ng, wo, wi);
+        return lambertian_eval(material_albedo(m, lambda), ns, ng, wo, wi);
     }
     if (material_is(m, MATERIAL_PLASTIC)) {
         if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION)) return 0.0;
         LocalFrame f = local_frame(ns);
-        return plastic_diffuse_eval(spectrum_eval(m.albedo_spectrum, lambda), spectrum_eval(m.ior_n_spectrum, lambda),
+        return plastic_diffuse_eval(material_albedo(m, lambda), spectrum_eval(m.ior_n_spectrum, lambda),
                                     m.classical.y, to_local(f, wo), to_local(f, wi));
     }
     m = coated_or_bare(m);
@@ -462,7 +463,7 @@ FresnelLobe bsdf_lobe(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, ve
     if (!geometric_side_ok(ng, wo, wi, lobe)) return fresnel_lobe_zero();
     if (material_is(m, MATERIAL_LAMBERTIAN)) {
         // Depolarizer: only M₀₀ (§6.3).
-        float f = lambertian_eval(spectrum_eval(m.albedo_spectrum, lambda), ns, ng, wo, wi);
+        float f = lambertian_eval(material_albedo(m, lambda), ns, ng, wo, wi);
         return fresnel_lobe(FRESNEL_LOBE_DEPOLARIZE, f, 1.0, 1.0, vec2(1.0, 0.0));
     }
     m = coated_or_bare(m);
@@ -473,7 +474,7 @@ FresnelLobe bsdf_lobe(uint material, float lambda, vec3 ns, vec3 ng, vec3 wo, ve
     if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR)) return smooth_conductor_lobe(wo_l, eta);
     if (material_is(m, MATERIAL_PLASTIC)) {
         if (lobe != LOBE_REFLECTION) return fresnel_lobe_zero();
-        return plastic_lobe(spectrum_eval(m.albedo_spectrum, lambda), eta.x, m.classical.y, wo_l, wi_l, delta);
+        return plastic_lobe(material_albedo(m, lambda), eta.x, m.classical.y, wo_l, wi_l, delta);
     }
     // The rest are the rough kinds (bsdf_mueller handles films, gratings and slabs).
     if (!material_is_rough(m)) return fresnel_lobe_zero();

@@ -1,6 +1,6 @@
 // Light sampling for NEE and light pdfs for MIS (docs/PHYSICS.md §4): one light category is
 // chosen with the probabilities in Globals (emissive triangles by power, each distant
-// light, the environment), then a direction on it.
+// light, each point or spot light, the environment), then a direction on it.
 #ifndef GLINT_LIGHTS_GLSL
 #define GLINT_LIGHTS_GLSL
 #include "spectral/spectrum.glsl"
@@ -52,6 +52,20 @@ bool emits_toward(uint material, vec3 ng, vec3 wi) {
     return dot(ng, -wi) > 0.0;
 }
 
+// A spot light's falloff toward unit direction w (from the light), scene::Spot::factor; 1 for
+// a point light (§4.1).
+float spot_factor(GpuLight l, vec3 w) {
+    if (l.spot_falloff == SPOT_NONE) return 1.0;
+    float c = dot(w, l.spot_axis.xyz);
+    if (c <= l.spot_axis.w) return 0.0;
+    if (l.spot_falloff == SPOT_FALLOFF_COSINE) {
+        float t = clamp((c - l.spot_axis.w) / max(l.spot_cos_beam - l.spot_axis.w, 1e-7), 0.0, 1.0);
+        return t * t;
+    }
+    float theta = acos(clamp(c, -1.0, 1.0));
+    return theta <= l.spot_beam ? 1.0 : clamp((l.spot_cutoff - theta) / max(l.spot_cutoff - l.spot_beam, 1e-7), 0.0, 1.0);
+}
+
 bool sample_light(vec3 p, vec3 u, out LightSample ls) {
     ls.delta = false;
     ls.distance = 1e30;
@@ -82,7 +96,7 @@ bool sample_light(vec3 p, vec3 u, out LightSample ls) {
     // Distant lights, each with probability select_distant.
     for (uint i = 0u; i < GLOBALS.distant_count; ++i) {
         if (x < GLOBALS.select_distant) {
-            GpuDistantLight l = distant_lights[i];
+            GpuLight l = lights[i];
             ls.light_ref = light_ref(LIGHT_KIND_DISTANT, i);
             if (l.to_light.w >= 1.0) {
                 ls.wi = l.to_light.xyz;
@@ -95,6 +109,23 @@ bool sample_light(vec3 p, vec3 u, out LightSample ls) {
             return true;
         }
         x -= GLOBALS.select_distant;
+    }
+    // Point and spot lights, each with probability select_point: delta lights (§4.1).
+    for (uint i = 0u; i < GLOBALS.point_count; ++i) {
+        if (x < GLOBALS.select_point) {
+            uint li = GLOBALS.distant_count + i;
+            GpuLight l = lights[li];
+            vec3 v = l.to_light.xyz - p;
+            float d = length(v);
+            if (!(d > 0.0)) return false;
+            ls.wi = v / d;
+            ls.distance = d;
+            ls.pdf = GLOBALS.select_point;
+            ls.delta = true;
+            ls.light_ref = light_ref(LIGHT_KIND_POINT, li);
+            return spot_factor(l, -ls.wi) > 0.0;
+        }
+        x -= GLOBALS.select_point;
     }
     // Environment: the map by luminance, or the uniform sphere.
     if (has_environment()) {
@@ -112,15 +143,22 @@ bool sample_light(vec3 p, vec3 u, out LightSample ls) {
     return false;
 }
 
-// Radiance of light `ref` toward -wi at λ (for delta distant lights: the irradiance).
-float light_emission(uint ref, vec3 wi, float lambda) {
+// Radiance of light `ref` toward -wi at λ, seen from distance `dist` (for delta distant lights:
+// the irradiance; for point and spot lights: the irradiance I(λ, −wi) / dist² on a surface
+// facing them, §4.1).
+float light_emission(uint ref, vec3 wi, float lambda, float dist) {
     uint kind = light_kind(ref);
     if (kind == LIGHT_KIND_TRIANGLE) {
         GpuMaterial m = materials[triangle_vertices[light_index(ref)].w];
         return m.emission_scale * spectrum_eval(m.emission_spectrum, lambda);
     }
+    if (kind == LIGHT_KIND_POINT) {
+        GpuLight l = lights[light_index(ref)];
+        // d² floored where it would underflow (a light touching a surface): finite, never NaN.
+        return l.irradiance * spectrum_eval(l.spectrum, lambda) * spot_factor(l, -wi) / max(dist * dist, 1e-30);
+    }
     if (kind == LIGHT_KIND_DISTANT) {
-        GpuDistantLight l = distant_lights[light_index(ref)];
+        GpuLight l = lights[light_index(ref)];
         if (l.to_light.w >= 1.0) return l.irradiance * spectrum_eval(l.spectrum, lambda);
         if (dot(wi, l.to_light.xyz) < l.to_light.w) return 0.0;
         return l.radiance * spectrum_eval(l.spectrum, lambda);

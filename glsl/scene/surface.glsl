@@ -9,6 +9,7 @@ struct Surface {
     vec3 ns;       // shading normal on the same side as ng
     uint material;
     uint triangle;
+    vec2 uv;       // texture coordinates (model::UvTexture)
 };
 
 Surface surface_at(uint tri, vec2 bary) {
@@ -22,7 +23,9 @@ Surface surface_at(uint tri, vec2 bary) {
     vec4 n0 = vertex_normals[tv.x], n1 = vertex_normals[tv.y], n2 = vertex_normals[tv.z];
     vec3 ns = b0 * n0.xyz + bary.x * n1.xyz + bary.y * n2.xyz;
     float nl = length(ns);
-    s.ns = (n0.w != 0.0 && nl > 1e-8) ? ns / nl : s.ng;
+    s.ns = nl > 1e-8 ? ns / nl : s.ng;
+    s.uv = b0 * vec2(vertex_positions[tv.x].w, n0.w) + bary.x * vec2(vertex_positions[tv.y].w, n1.w) +
+           bary.y * vec2(vertex_positions[tv.z].w, n2.w);
     if (dot(s.ns, s.ng) < 0.0) s.ns = -s.ns;
     s.material = tv.w;
     s.triangle = tri;

@@ -39,7 +39,7 @@ void main() {
         }
     }
     bool finite_sun = false;
-    for (uint i = 0u; i < GLOBALS.distant_count; ++i) finite_sun = finite_sun || distant_lights[i].to_light.w < 1.0;
+    for (uint i = 0u; i < GLOBALS.distant_count; ++i) finite_sun = finite_sun || lights[i].to_light.w < 1.0;
     if (!has_environment() && !finite_sun) return;
     // Vertex count = bounce: the ray left vertex bounce-1 along d.
     // w.z = 1: manifold NEE covers the distant lights along this chain (solve.comp skips them).

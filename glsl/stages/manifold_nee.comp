@@ -60,7 +60,7 @@ void main() {
 
     // A distant light, uniformly, then a direction in its disc.
     uint li = min(uint(u_light * float(GLOBALS.distant_count)), GLOBALS.distant_count - 1u);
-    GpuDistantLight l = distant_lights[li];
+    GpuLight l = lights[li];
     vec3 to_light = l.to_light.xyz;
     float p_dir = 1.0 / float(GLOBALS.distant_count);
     if (l.to_light.w < 1.0) {

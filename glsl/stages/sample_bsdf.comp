@@ -30,6 +30,9 @@ void main() {
     float lambda = sc.x;
     uint b = push.bounce;
     vec3 wo = -d;
+    // The hit's texture coordinates as the path vertex stores them (scene/texture.glsl).
+    uint uv_bits = uv_pack(s.uv);
+    shading_uv = uv_unpack(uv_bits);
 
     // Emitter hit: connection with the vertices recorded so far (count b). sc.z = 0 after a
     // delta lobe or at the camera: MIS weight 1.
@@ -117,7 +120,7 @@ void main() {
     path_vertices[vertex_index(VERTEX_POSITION, b, slot)] = vec4(s.position, uintBitsToFloat(s.material));
     path_vertices[vertex_index(VERTEX_SHADING_NORMAL, b, slot)] = vec4(ns, uintBitsToFloat(bs.lobe));
     path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)] = vec4(ng, uintBitsToFloat(prefix_len));
-    path_vertices[vertex_index(VERTEX_OUTGOING, b, slot)] = vec4(wo, 0.0);
+    path_vertices[vertex_index(VERTEX_OUTGOING, b, slot)] = vec4(wo, uintBitsToFloat(uv_bits));
     path_vertices[vertex_index(VERTEX_INCIDENT, b, slot)] = vec4(bs.wi, ok ? bs.pdf : 0.0);
     path_state[slot] = uvec4(rng, st.y, b + 1u, chain);
     if (!ok) return;
@@ -130,7 +133,7 @@ void main() {
             float cos_i = abs(dot(ns, bs.wi));
             for (uint j = 0u; j < 4u; ++j) {
                 float lj = j == 0u ? lambda : rotated_wavelength(lambda, j);
-                prefix[j] *= lambertian_eval(spectrum_eval(m.albedo_spectrum, lj), ns, ng, wo, bs.wi) * cos_i;
+                prefix[j] *= lambertian_eval(material_albedo(m, lj), ns, ng, wo, bs.wi) * cos_i;
             }
             prefix_len = b + 1u;
         }

@@ -154,7 +154,7 @@ struct Bundle {
 // light is a delta light there: NEE weight 1, BSDF-sampled escapes do not add it (§4) [A].
 bool distant_integrated(uint ref, PathModels pm) {
     if (!pm.last_sensitive || light_kind(ref) != LIGHT_KIND_DISTANT) return false;
-    GpuDistantLight l = distant_lights[light_index(ref)];
+    GpuLight l = lights[light_index(ref)];
     float radius = sqrt(max(0.0, 1.0 - l.to_light.w * l.to_light.w));
     return l.to_light.w < 1.0 && l.solid_angle <= GLOBALS.omega_max && radius <= pm.last_disk_max;
 }
@@ -164,7 +164,7 @@ bool distant_integrated(uint ref, PathModels pm) {
 float light_pdf_of(uint kind, uint ref, vec3 wl, vec4 w) {
     if (kind != CONNECT_ESCAPE) return w.y;
     if (light_kind(ref) == LIGHT_KIND_ENVIRONMENT) return environment_light_pdf(wl);
-    return GLOBALS.select_distant / distant_lights[light_index(ref)].solid_angle;
+    return GLOBALS.select_distant / lights[light_index(ref)].solid_angle;
 }
 
 // The connection's MIS weight (power heuristic, §4), the same at every wavelength: 1 for an
@@ -190,11 +190,13 @@ Bundle source_bundle(uint ref, vec3 wl, vec4 w, PathModels pm) {
         b.area = true;
         b.r = w.w;
         b.d = coherence_source_area(GLOBALS.source_area, w.w, GLOBALS.c_src, GLOBALS.omega_max);
+    } else if (lk == LIGHT_KIND_POINT) {
+        // A point source is spatially coherent at every distance (§4.1): D = 0.
     } else if (lk == LIGHT_KIND_DISTANT) {
         // The sample stage's disk sample already spreads a distant light over its cone, so a
         // bundle along it carries no extra spread (D = 0, §5.3 "avoid double counting"), unless
         // the disk is integrated analytically (distant_integrated).
-        GpuDistantLight l = distant_lights[light_index(ref)];
+        GpuLight l = lights[light_index(ref)];
         if (distant_integrated(ref, pm)) {
             b.dir = l.to_light.xyz;
             b.d = coherence_source_distant(l.solid_angle, GLOBALS.c_src, GLOBALS.omega_max);
@@ -240,7 +242,9 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
         vec4 pos = path_vertices[vertex_index(VERTEX_POSITION, dv, slot)];
         vec4 ns_lobe = path_vertices[vertex_index(VERTEX_SHADING_NORMAL, dv, slot)];
         vec3 ng = path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, dv, slot)].xyz;
-        vec3 wo = path_vertices[vertex_index(VERTEX_OUTGOING, dv, slot)].xyz;
+        vec4 wo_uv = path_vertices[vertex_index(VERTEX_OUTGOING, dv, slot)];
+        vec3 wo = wo_uv.xyz;
+        shading_uv = uv_unpack(floatBitsToUint(wo_uv.w));
         bool last = dv + 1u == n;
         vec3 wi = last ? bun.dir
                 : (dv == anchor ? anchor_wi(slot, dv, kind, wl) : path_vertices[vertex_index(VERTEX_INCIDENT, dv, slot)].xyz);
@@ -249,7 +253,7 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
         if (scene_lambertian_only()) {
             // Depolarizers only: S stays (S₀, 0, 0, 0), which frame rotations leave unchanged,
             // and M = diag(f, 0, 0, 0): the same arithmetic on S₀ as the general kernel.
-            float f = lambertian_eval(spectrum_eval(materials[mi].albedo_spectrum, lambda), ns_lobe.xyz, ng, wo, wi);
+            float f = lambertian_eval(material_albedo(materials[mi], lambda), ns_lobe.xyz, ng, wo, wi);
             S = vec4(f * S.x, 0.0, 0.0, 0.0) * abs(dot(ns_lobe.xyz, wi));
             prev = pos.xyz;
             travel = wo;
@@ -319,7 +323,7 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
 uint source_emission_cdf(uint ref) {
     uint lk = light_kind(ref);
     if (lk == LIGHT_KIND_TRIANGLE) return materials[triangle_vertices[light_index(ref)].w].emission_cdf;
-    if (lk == LIGHT_KIND_DISTANT) return distant_lights[light_index(ref)].emission_cdf;
+    if (lk == LIGHT_KIND_DISTANT || lk == LIGHT_KIND_POINT) return lights[light_index(ref)].emission_cdf;
     return EMISSION_CDF_NONE;
 }
 
@@ -355,7 +359,7 @@ void contribute(uint slot, uint n, uint kind, uint ref, vec3 wl, vec4 dir_factor
                      : (cdf != EMISSION_CDF_NONE ? sample_emission_wavelength(cdf, u) : rotated_wavelength(lambda0, j));
         float weight = cdf != EMISSION_CDF_NONE ? 1.0 / (HERO_PDF + 3.0 * emission_wavelength_pdf(cdf, lambda))
                                                 : 1.0 / (float(count) * HERO_PDF);
-        float value = mis * light_emission(ref, wl, lambda) * dir_factor.w;
+        float value = mis * light_emission(ref, wl, lambda, w.w) * dir_factor.w;
         if (pm.hero_mis) {
             weight = 1.0 / HERO_PDF;  // the MIS weight replaces the ¼ (§2.2)
         } else if (!(value != 0.0)) {
@@ -421,7 +425,7 @@ void main() {
         if (escape && s < env) {
             src = light_ref(LIGHT_KIND_ENVIRONMENT, 0u);
         } else if (escape) {
-            vec4 tl = distant_lights[s - env].to_light;
+            vec4 tl = lights[s - env].to_light;
             src = light_ref(LIGHT_KIND_DISTANT, s - env);
             // w.z = 1: manifold NEE already connects this chain to the distant lights.
             seen = tl.w < 1.0 && dot(wl, tl.xyz) >= tl.w && w.z == 0.0;

@@ -215,8 +215,9 @@ pub fn describe_scene(s: &Scene, opts: &crate::render::RenderOptions) -> String 
     }
     let _ = writeln!(
         o,
-        "  lights: {} distant, environment: {}",
+        "  lights: {} distant, {} point/spot, environment: {}",
         s.distant_lights.len(),
+        s.point_lights.len(),
         if s.environment.is_some() { "constant" } else { "none" }
     );
     let models = crate::render::models::plan(s, opts);

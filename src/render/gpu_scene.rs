@@ -2,14 +2,15 @@
 //! packed into the layouts of `layout.rs`, plus the light-selection tables.
 
 use crate::gpu::{Buffer, Context, GpuError};
-use crate::layout::{self, Globals, GpuDistantLight, GpuMaterial, B};
+use crate::layout::{self, Globals, GpuLight, GpuMaterial, B};
 use crate::scene::bvh::{self, BvhLayout, GpuBvh};
 use crate::scene::environment_map::EnvMapSampler;
 use crate::scene::{Projection, Scene};
 use std::time::Duration;
 
 /// Light-selection probabilities of NEE: each non-empty category (the emissive triangles
-/// together, each distant light, the environment) is chosen with equal probability; an
+/// together, each distant light, each point light, the environment) is chosen with equal
+/// probability; an
 /// emissive triangle then by its power (area × scale × mean spectrum) (docs/PHYSICS.md §4 [A]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LightTables {
@@ -25,6 +26,7 @@ pub struct LightTables {
     pub triangle_light_pdf: Vec<f32>,
     pub select_emitters: f32,
     pub select_distant: f32,
+    pub select_point: f32,
     pub select_environment: f32,
 }
 
@@ -118,8 +120,10 @@ pub fn light_tables(scene: &Scene, manifold: bool) -> LightTables {
     for (i, &t) in emitter_triangles.iter().enumerate() {
         triangle_light_pdf[t as usize] = (power[i] / total) as f32 / triangle_area(scene, t as usize);
     }
-    let categories =
-        (!emitter_triangles.is_empty()) as usize + scene.distant_lights.len() + scene.environment.is_some() as usize;
+    let categories = (!emitter_triangles.is_empty()) as usize
+        + scene.distant_lights.len()
+        + scene.point_lights.len()
+        + scene.environment.is_some() as usize;
     let p = if categories > 0 { 1.0 / categories as f32 } else { 0.0 };
     let emitter_count = emitter_triangles.len();
     let casters: Vec<u32> = if manifold && manifold_applies(scene) {
@@ -136,6 +140,7 @@ pub fn light_tables(scene: &Scene, manifold: bool) -> LightTables {
         caster_count: casters.len(),
         select_emitters: if emitter_count == 0 { 0.0 } else { p },
         select_distant: p,
+        select_point: p,
         select_environment: if scene.environment.is_some() { p } else { 0.0 },
         emitter_triangles,
         emitter_cdf,
@@ -195,6 +200,7 @@ pub fn globals(
         emitter_count: lights.emitter_count as u32,
         caster_count: lights.caster_count as u32,
         distant_count: scene.distant_lights.len() as u32,
+        point_count: scene.point_lights.len() as u32,
         // With a map, the environment's spectrum is the emission white appended after the
         // scene's spectra by `GpuScene::upload`.
         environment_spectrum: match &scene.environment {
@@ -216,6 +222,7 @@ pub fn globals(
         environment_scale: scene.environment.as_ref().map(|e| e.scale).unwrap_or(0.0),
         select_emitters: lights.select_emitters,
         select_distant: lights.select_distant,
+        select_point: lights.select_point,
         select_environment: lights.select_environment,
         rr_start_depth: RR_START_DEPTH,
         c_src: scene.coherence.c_src,
@@ -256,7 +263,7 @@ pub struct GpuScene {
     pub emitter_triangles: Buffer,
     pub emitter_cdf: Buffer,
     pub materials: Buffer,
-    pub distant_lights: Buffer,
+    pub lights: Buffer,
     pub spectra: Buffer,
     pub cmf: Buffer,
     pub env_texels: Buffer,
@@ -307,36 +314,58 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
         .collect()
 }
 
-/// Packs a scene's distant lights: radiance inside the disc L = E / (π sin²θ_h), so a
-/// facing surface receives E (∫ L cosθ dω over the cone = π L sin²θ_h).
-pub fn distant_lights(scene: &Scene) -> Vec<GpuDistantLight> {
-    scene
-        .distant_lights
-        .iter()
-        .map(|l| {
-            let to = -l.direction.normalize();
-            let half = 0.5 * l.angular_diameter;
-            let (cos_max, radiance, solid_angle) = if half > 0.0 {
-                let s = half.sin();
-                (
-                    half.cos(),
-                    l.irradiance / (std::f32::consts::PI * s * s),
-                    std::f32::consts::TAU * (1.0 - half.cos()),
-                )
-            } else {
-                (1.0, 0.0, 0.0)
+/// Packs a scene's lights: the distant ones, radiance inside the disc L = E / (π sin²θ_h), so
+/// a facing surface receives E (∫ L cosθ dω over the cone = π L sin²θ_h); then the point and
+/// spot lights.
+pub fn pack_lights(scene: &Scene) -> Vec<GpuLight> {
+    let distant = scene.distant_lights.iter().map(|l| {
+        let to = -l.direction.normalize();
+        let half = 0.5 * l.angular_diameter;
+        let (cos_max, radiance, solid_angle) = if half > 0.0 {
+            let s = half.sin();
+            (
+                half.cos(),
+                l.irradiance / (std::f32::consts::PI * s * s),
+                std::f32::consts::TAU * (1.0 - half.cos()),
+            )
+        } else {
+            (1.0, 0.0, 0.0)
+        };
+        GpuLight {
+            to_light: [to.x, to.y, to.z, cos_max],
+            spectrum: l.spectrum,
+            irradiance: l.irradiance,
+            radiance,
+            solid_angle,
+            emission_cdf: u32::MAX,
+            ..Default::default()
+        }
+    });
+    let points = scene.point_lights.iter().map(|l| {
+        let p = l.position;
+        let mut g = GpuLight {
+            to_light: [p.x, p.y, p.z, 1.0],
+            spot_axis: [0.0, 0.0, 0.0, -1.0],
+            spectrum: l.spectrum,
+            irradiance: l.intensity,
+            emission_cdf: u32::MAX,
+            spot_falloff: layout::SPOT_NONE,
+            ..Default::default()
+        };
+        if let Some(spot) = &l.spot {
+            let a = spot.direction.normalize();
+            g.spot_axis = [a.x, a.y, a.z, spot.cutoff.cos()];
+            g.spot_falloff = match spot.falloff {
+                crate::scene::SpotFalloff::Angle => layout::SPOT_FALLOFF_ANGLE,
+                crate::scene::SpotFalloff::Cosine => layout::SPOT_FALLOFF_COSINE,
             };
-            GpuDistantLight {
-                to_light: [to.x, to.y, to.z, cos_max],
-                spectrum: l.spectrum,
-                irradiance: l.irradiance,
-                radiance,
-                solid_angle,
-                emission_cdf: u32::MAX,
-                ..Default::default()
-            }
-        })
-        .collect()
+            g.spot_cutoff = spot.cutoff;
+            g.spot_beam = spot.beam_width;
+            g.spot_cos_beam = spot.beam_width.cos();
+        }
+        g
+    });
+    distant.chain(points).collect()
 }
 
 /// CIE 1931 x̄ȳz̄ on the grid divided by ∫ȳ (trapezoid, as spectral::spectrum_to_xyz).
@@ -381,12 +410,22 @@ impl GpuScene {
             )));
         }
         let bvh: GpuBvh = bvh::build(&scene.mesh, layout);
-        let positions: Vec<[f32; 4]> = scene.mesh.positions.iter().map(|p| [p.x, p.y, p.z, 1.0]).collect();
-        let normals: Vec<[f32; 4]> = if scene.mesh.normals.len() == scene.mesh.positions.len() {
-            scene.mesh.normals.iter().map(|n| [n.x, n.y, n.z, 1.0]).collect()
-        } else {
-            vec![[0.0; 4]; scene.mesh.positions.len()]
-        };
+        // Texture coordinate u in the positions' w, v in the normals' (layout.rs bindings).
+        let uv = |i: usize| scene.mesh.uvs.get(i).copied().unwrap_or(glam::Vec2::ZERO);
+        let positions: Vec<[f32; 4]> = (scene.mesh.positions.iter().enumerate())
+            .map(|(i, p)| [p.x, p.y, p.z, uv(i).x])
+            .collect();
+        let has_normals = scene.mesh.normals.len() == scene.mesh.positions.len();
+        let normals: Vec<[f32; 4]> = (0..scene.mesh.positions.len())
+            .map(|i| {
+                let n = if has_normals {
+                    scene.mesh.normals[i]
+                } else {
+                    glam::Vec3::ZERO
+                };
+                [n.x, n.y, n.z, uv(i).y]
+            })
+            .collect();
         let tris: Vec<[u32; 4]> = scene
             .mesh
             .indices
@@ -411,7 +450,7 @@ impl GpuScene {
         let mut packed_materials = materials_with_tables(scene, spectra.len(), &mut tables);
         spectra.extend(tables);
         // Emission-sampling tables for the solve's extra wavelengths (docs/PHYSICS.md §2.2).
-        let mut packed_distant = distant_lights(scene);
+        let mut packed_lights = pack_lights(scene);
         let cdf_of = |spectra: &mut Vec<f32>, index: u32| -> u32 {
             if !crate::spectral::emission_cdf::worth_sampling(&scene.spectra[index as usize].0) {
                 return u32::MAX;
@@ -430,8 +469,12 @@ impl GpuScene {
                 g.emission_cdf = cdf_of(&mut spectra, e.spectrum);
             }
         }
-        for (g, l) in packed_distant.iter_mut().zip(&scene.distant_lights) {
-            g.emission_cdf = cdf_of(&mut spectra, l.spectrum);
+        let light_spectra = scene.distant_lights.iter().map(|l| l.spectrum);
+        for (g, spectrum) in packed_lights
+            .iter_mut()
+            .zip(light_spectra.chain(scene.point_lights.iter().map(|l| l.spectrum)))
+        {
+            g.emission_cdf = cdf_of(&mut spectra, spectrum);
         }
         let (env_texels, env_cdf) = match &sampler {
             Some(s) => (bytes(&s.texels).to_vec(), bytes(&s.cdf).to_vec()),
@@ -460,7 +503,7 @@ impl GpuScene {
             bytes(&lights.emitter_triangles),
             bytes(&lights.emitter_cdf),
             bytes(&packed_materials),
-            bytes(&packed_distant),
+            bytes(&packed_lights),
             bytes(&spectra),
             &env_texels,
             &env_cdf,
@@ -477,7 +520,7 @@ impl GpuScene {
             emitter_triangles: up("emitter_triangles", bytes(&lights.emitter_triangles))?,
             emitter_cdf: up("emitter_cdf", bytes(&lights.emitter_cdf))?,
             materials: up("materials", bytes(&packed_materials))?,
-            distant_lights: up("distant_lights", bytes(&packed_distant))?,
+            lights: up("lights", bytes(&packed_lights))?,
             spectra: up("spectra", bytes(&spectra))?,
             cmf: up("cmf", bytes(&cmf_table()))?,
             env_texels: up("env_texels", &env_texels)?,
@@ -500,7 +543,7 @@ impl GpuScene {
             (B::EmitterTriangles, &self.emitter_triangles),
             (B::EmitterCdf, &self.emitter_cdf),
             (B::Materials, &self.materials),
-            (B::DistantLights, &self.distant_lights),
+            (B::Lights, &self.lights),
             (B::Spectra, &self.spectra),
             (B::Cmf, &self.cmf),
             (B::EnvTexels, &self.env_texels),

@@ -208,6 +208,10 @@ pub fn plan(scene: &Scene, opts: &RenderOptions) -> Models {
     for (i, l) in scene.distant_lights.iter().enumerate() {
         wavelengths.push((format!("distant light {i}"), rule(peaked(l.spectrum))));
     }
+    for (i, l) in scene.point_lights.iter().enumerate() {
+        let kind = if l.spot.is_some() { "spot" } else { "point" };
+        wavelengths.push((format!("{kind} light {i}"), rule(peaked(l.spectrum))));
+    }
     if scene.environment.is_some() {
         wavelengths.push(("environment".into(), rule(false)));
     }

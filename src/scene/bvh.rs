@@ -764,6 +764,7 @@ mod tests {
         TriangleMesh {
             positions,
             normals: Vec::new(),
+            uvs: Vec::new(),
             indices,
             material,
         }

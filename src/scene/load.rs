@@ -99,6 +99,27 @@
 //! spectrum = "D65"                # optional, default "D65"
 //!
 //! [[light]]
+//! type = "point"                  # an isotropic point light (no size; NEE only, §4.1)
+//! position = [0.0, 2.0, 0.0]      # within MAX_COORDINATE of the origin
+//! intensity = 1.0                 # radiant intensity in [0, 1e20]: I(λ) = intensity ·
+//!                                 #   spectrum(λ) per steradian; E = I cosθ / r² at distance r
+//! spectrum = "D65"                # optional, default "D65"
+//!
+//! [[light]]
+//! type = "spot"                   # a point light that shines into a cone
+//! position = [0.0, 2.0, 0.0]
+//! direction = [0.0, -1.0, 0.0]    # the cone's axis (the direction it shines); normalised
+//! intensity = 1.0                 # radiant intensity on the axis, as for "point"
+//! cutoff_angle = 20.0             # optional: the cone's half angle, degrees in (0, 180],
+//!                                 #   default 20; no light beyond it
+//! beam_width = 15.0               # optional: half angle of the fully lit core, degrees in
+//!                                 #   [0, cutoff_angle], default 3/4 of cutoff_angle
+//! falloff = "angle"               # optional, between core and cutoff: "angle" (default,
+//!                                 #   linear in θ: Mitsuba 3's spot) or "cosine" (t², t linear
+//!                                 #   in cos θ: glTF's KHR_lights_punctual spot)
+//! spectrum = "D65"                # optional, default "D65"
+//!
+//! [[light]]
 //! type = "environment"            # at most one; exactly one of the two forms:
 //! radiance = 1.0                  # constant: >= 0, radiance from every direction
 //! spectrum = "D65"                #   optional, default "D65"
@@ -200,6 +221,17 @@ pub struct ExtraMesh {
 /// [`load_str`] plus `meshes` appended to the scene's geometry. A mesh naming an unknown
 /// material is an error at the start of the text, field `mesh[i].material`.
 pub fn load_str_with_meshes(text: &str, source: &Path, meshes: &[ExtraMesh]) -> Result<Scene, SceneError> {
+    load_str_with_extras(text, source, meshes, &[])
+}
+
+/// [`load_str_with_meshes`] plus images decoded by an importer (a glTF file's embedded PNGs),
+/// which `albedo_texture = { embedded = NAME }` names.
+pub fn load_str_with_extras(
+    text: &str,
+    source: &Path,
+    meshes: &[ExtraMesh],
+    images: &[(String, UvTexture)],
+) -> Result<Scene, SceneError> {
     let cx = ErrCtx { file: source, text };
     let tree: Node = toml::from_str(text).map_err(|e| cx.syntax(&e))?;
     check_types(&cx, text)?;
@@ -210,12 +242,13 @@ pub fn load_str_with_meshes(text: &str, source: &Path, meshes: &[ExtraMesh]) -> 
         tree: &tree,
         source,
         spectra: Vec::new(),
+        images,
     }
     .build(raw, tables, meshes)
 }
 
 const SHAPE_TYPES: &str = "obj, quad, disk, box, sphere, cylinder, rock";
-const LIGHT_TYPES: &str = "distant, environment, sky";
+const LIGHT_TYPES: &str = "distant, point, spot, environment, sky";
 
 /// Checks every `type` of a material, shape and light before the schema: a table whose type is
 /// unknown reports the type, not the first field that type would not take.
@@ -277,6 +310,8 @@ pub(crate) struct Builder<'a> {
     tree: &'a Node,
     source: &'a Path,
     pub(crate) spectra: Vec<SampledSpectrum>,
+    /// Images an importer decoded (load_str_with_extras).
+    images: &'a [(String, UvTexture)],
 }
 
 pub(crate) type R<T> = Result<T, SceneError>;
@@ -520,13 +555,13 @@ impl Builder<'_> {
             };
             append(&mut mesh, &m.geometry, id).map_err(|e| self.cx.at_start(format!("mesh[{i}]"), e))?;
         }
-        let (distant_lights, environment) = self.lights(&raw.light)?;
+        let (distant_lights, point_lights, environment) = self.lights(&raw.light)?;
         let regions = self.regions(&raw.region)?;
         let emissive = mesh
             .material
             .iter()
             .any(|&m| materials[m as usize].emission.as_ref().is_some_and(|e| e.scale > 0.0));
-        if distant_lights.is_empty() && environment.is_none() && !emissive {
+        if distant_lights.is_empty() && point_lights.is_empty() && environment.is_none() && !emissive {
             return Err(self.cx.at_start(
                 "light",
                 "scene has no light (add a [[light]], or an emissive material with a positive scale on a shape)",
@@ -541,6 +576,7 @@ impl Builder<'_> {
             materials,
             mesh,
             distant_lights,
+            point_lights,
             environment,
             regions,
         })
@@ -1361,8 +1397,13 @@ impl Builder<'_> {
         }
     }
 
-    pub(crate) fn lights(&mut self, raw: &[S<RawLight>]) -> R<(Vec<DistantLight>, Option<Environment>)> {
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn lights(
+        &mut self,
+        raw: &[S<RawLight>],
+    ) -> R<(Vec<DistantLight>, Vec<PointLight>, Option<Environment>)> {
         let mut distant = Vec::new();
+        let mut points = Vec::new();
         let mut env: Option<(usize, Environment)> = None;
         for (i, l) in raw.iter().enumerate() {
             let l = l.get_ref();
@@ -1370,6 +1411,16 @@ impl Builder<'_> {
             let kind = l.kind.get_ref().as_str();
             let allowed: &[&str] = match kind {
                 "distant" => &["direction", "angular_diameter", "irradiance", "spectrum"],
+                "point" => &["position", "intensity", "spectrum"],
+                "spot" => &[
+                    "position",
+                    "direction",
+                    "intensity",
+                    "cutoff_angle",
+                    "beam_width",
+                    "falloff",
+                    "spectrum",
+                ],
                 "environment" => &["radiance", "spectrum", "file", "scale"],
                 "sky" => &["direction", "turbidity", "scale", "ground_albedo", "resolution", "sun"],
                 other => {
@@ -1380,7 +1431,12 @@ impl Builder<'_> {
                     )
                 }
             };
-            let present: [(&str, Option<Range<usize>>); 11] = [
+            let present: [(&str, Option<Range<usize>>); 16] = [
+                ("position", l.position.as_ref().map(|v| v.span())),
+                ("intensity", l.intensity.as_ref().map(|v| v.span())),
+                ("cutoff_angle", l.cutoff_angle.as_ref().map(|v| v.span())),
+                ("beam_width", l.beam_width.as_ref().map(|v| v.span())),
+                ("falloff", l.falloff.as_ref().map(|v| v.span())),
                 ("direction", l.direction.as_ref().map(|v| v.span())),
                 ("turbidity", l.turbidity.as_ref().map(|v| v.span())),
                 ("ground_albedo", l.ground_albedo.as_ref().map(|v| v.span())),
@@ -1467,7 +1523,9 @@ impl Builder<'_> {
                 Some(s) => self.spectrum(s, &f("spectrum"), SpectrumUse::Emission)?,
                 None => self.default_d65(),
             };
-            if kind == "distant" {
+            if kind == "point" || kind == "spot" {
+                points.push(self.point_light(l, i, spectrum)?);
+            } else if kind == "distant" {
                 let Some(d) = &l.direction else {
                     return self.err(l.kind.span(), &f("direction"), "a `distant` light needs `direction`");
                 };
@@ -1512,7 +1570,96 @@ impl Builder<'_> {
                 ));
             }
         }
-        Ok((distant, env.map(|(_, e)| e)))
+        Ok((distant, points, env.map(|(_, e)| e)))
+    }
+
+    /// A `point` or `spot` light (light[i]) with its spectrum already read.
+    fn point_light(&self, l: &RawLight, i: usize, spectrum: u32) -> R<PointLight> {
+        let f = |name: &str| format!("light[{i}].{name}");
+        let kind = l.kind.get_ref().as_str();
+        let Some(p) = &l.position else {
+            return self.err(
+                l.kind.span(),
+                &f("position"),
+                format!("a `{kind}` light needs `position`"),
+            );
+        };
+        let position = self.vec3(p, &f("position"))?;
+        if position.as_dvec3().length() > MAX_COORDINATE {
+            return self.err(
+                p.span(),
+                &f("position"),
+                format!("must lie within {} m of the origin", fmt_num(MAX_COORDINATE)),
+            );
+        }
+        let intensity = self.light_amount(l, i, "intensity", l.intensity.as_ref())?;
+        let spot = if kind == "spot" {
+            let Some(d) = &l.direction else {
+                return self.err(
+                    l.kind.span(),
+                    &f("direction"),
+                    "a `spot` light needs `direction` (its axis)",
+                );
+            };
+            let direction = self.direction(d, &f("direction"))?;
+            let cutoff = match &l.cutoff_angle {
+                Some(a) => {
+                    let x = *a.get_ref();
+                    if !(x > 0.0 && x <= 180.0) {
+                        return self.err(
+                            a.span(),
+                            &f("cutoff_angle"),
+                            format!("must be in (0, 180] degrees, got {}", fmt_num(x)),
+                        );
+                    }
+                    x
+                }
+                None => 20.0,
+            };
+            let beam = match &l.beam_width {
+                Some(a) => {
+                    let x = *a.get_ref();
+                    if !(0.0..=cutoff).contains(&x) {
+                        return self.err(
+                            a.span(),
+                            &f("beam_width"),
+                            format!(
+                                "must be in [0, cutoff_angle] = [0, {}] degrees, got {}",
+                                fmt_num(cutoff),
+                                fmt_num(x)
+                            ),
+                        );
+                    }
+                    x
+                }
+                None => 0.75 * cutoff,
+            };
+            let falloff = match l.falloff.as_ref().map(|v| (v.get_ref().as_str(), v.span())) {
+                None | Some(("angle", _)) => SpotFalloff::Angle,
+                Some(("cosine", _)) => SpotFalloff::Cosine,
+                Some((other, span)) => {
+                    return self.err(
+                        span,
+                        &f("falloff"),
+                        format!("unknown falloff `{other}`; expected \"angle\" or \"cosine\""),
+                    )
+                }
+            };
+            Some(Spot {
+                direction,
+                cutoff: (cutoff as f32).to_radians(),
+                beam_width: (beam as f32).to_radians(),
+                falloff,
+            })
+        } else {
+            None
+        };
+        Ok(PointLight {
+            position,
+            spectrum,
+            intensity,
+            spot,
+        })
     }
 }
 
@@ -1569,6 +1716,7 @@ fn append(mesh: &mut TriangleMesh, g: &Geometry, m: u32) -> Result<(), String> {
                 let n = g.normals.get(i).copied().unwrap_or(Vec3::ZERO);
                 mesh.normals
                     .push(if n.is_finite() && n != Vec3::ZERO { n } else { face });
+                mesh.uvs.push(g.uvs.get(i).copied().unwrap_or(glam::Vec2::ZERO));
             }
             *o = remap[i];
         }

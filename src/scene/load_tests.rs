@@ -85,7 +85,7 @@ fn minimal_scene_loads() {
     assert_eq!(env.scale, 1.0);
     // Default spectrum D65, normalised to Y = 1.
     assert_eq!(s.spectra[env.spectrum as usize], spectral::named("D65").unwrap());
-    let MaterialKind::Lambertian(Lambertian { albedo }) = s.materials[0].kind else {
+    let MaterialKind::Lambertian(Lambertian { albedo, .. }) = s.materials[0].kind else {
         panic!("not lambertian")
     };
     assert_eq!(s.spectra[albedo as usize], spectral::constant(0.5));
@@ -154,7 +154,7 @@ spectrum = \"f11\"
     );
     // a and b share the constant 0.5 albedo; b's emission defaults to D65.
     let albedo = |i: usize| match s.materials[i].kind {
-        MaterialKind::Lambertian(Lambertian { albedo }) => albedo,
+        MaterialKind::Lambertian(Lambertian { albedo, .. }) => albedo,
         _ => panic!("not lambertian"),
     };
     assert_eq!(albedo(0), albedo(1));
@@ -379,11 +379,11 @@ fn render_semantic_errors() {
 /// type takes.
 #[test]
 fn unknown_type_is_reported_before_its_fields() {
-    let rest = format!("{REST}\n[[light]]\ntype = \"spot\"\ncone = 30.0\n");
+    let rest = format!("{REST}\n[[light]]\ntype = \"projector\"\ncone = 30.0\n");
     assert_err(
         &scene_text(CAMERA, &rest),
         "t.toml:",
-        "light[1].type: unknown light type `spot`",
+        "light[1].type: unknown light type `projector`",
     );
     let rest = REST.replace("type = \"lambertian\"", "type = \"velvet\"\nroughness = 0.1");
     assert_err(
@@ -599,12 +599,54 @@ fn light_errors() {
         "t.toml:20:13: light[0].direction: `direction` is not a field of a `environment` light",
         "",
     );
-    let rest = REST.replace("\"environment\"", "\"spot\"");
+    let rest = REST.replace("\"environment\"", "\"projector\"");
     assert_err(
         &scene_text(CAMERA, &rest),
-        "t.toml:18:8: light[0].type: unknown light type `spot`",
-        "distant, environment",
+        "t.toml:18:8: light[0].type: unknown light type `projector`",
+        "distant, point, spot, environment",
     );
+    // Point and spot lights: required fields, ranges, fields of the other kind.
+    let light = |body: &str| REST.replace("type = \"environment\"\nradiance = 1.0", body);
+    for (body, prefix) in [
+        (
+            "type = \"point\"\nintensity = 1",
+            "t.toml:18:8: light[0].position: a `point` light needs `position`",
+        ),
+        (
+            "type = \"point\"\nposition = [0, 2, 0]",
+            "t.toml:18:8: light[0].intensity: a `point` light needs `intensity`",
+        ),
+        (
+            "type = \"point\"\nposition = [0, 2, 0]\nintensity = -1",
+            "t.toml:20:13: light[0].intensity: must not be negative",
+        ),
+        (
+            "type = \"point\"\nposition = [0, 2e13, 0]\nintensity = 1",
+            "t.toml:19:12: light[0].position: must lie within 1e12 m of the origin",
+        ),
+        (
+            "type = \"point\"\nposition = [0, 2, 0]\nintensity = 1\ncutoff_angle = 10",
+            "t.toml:21:16: light[0].cutoff_angle: `cutoff_angle` is not a field of a `point` light",
+        ),
+        (
+            "type = \"spot\"\nposition = [0, 2, 0]\nintensity = 1",
+            "t.toml:18:8: light[0].direction: a `spot` light needs `direction` (its axis)",
+        ),
+        (
+            "type = \"spot\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\nintensity = 1\ncutoff_angle = 0",
+            "t.toml:22:16: light[0].cutoff_angle: must be in (0, 180] degrees, got 0",
+        ),
+        (
+            "type = \"spot\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\nintensity = 1\ncutoff_angle = 10\nbeam_width = 12",
+            "t.toml:23:14: light[0].beam_width: must be in [0, cutoff_angle] = [0, 10] degrees, got 12",
+        ),
+        (
+            "type = \"spot\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\nintensity = 1\nfalloff = \"linear\"",
+            "t.toml:22:11: light[0].falloff: unknown falloff `linear`; expected \"angle\" or \"cosine\"",
+        ),
+    ] {
+        assert_err(&scene_text(CAMERA, &light(body)), prefix, "");
+    }
     let rest = format!("{REST}\n[[light]]\ntype = \"environment\"\nradiance = 2.0\n");
     assert_err(
         &scene_text(CAMERA, &rest),
@@ -617,6 +659,31 @@ fn light_errors() {
         "t.toml:19:12: light[0].radiance: must not be negative",
         "",
     );
+}
+
+#[test]
+fn point_and_spot_lights_parse_with_their_defaults() {
+    let rest = REST.replace(
+        "type = \"environment\"\nradiance = 1.0",
+        "type = \"point\"\nposition = [0, 2, 0]\nintensity = 3\n\n[[light]]\ntype = \"spot\"\nposition = [1, 2, 0]\ndirection = [0, -2, 0]\nintensity = 5\nspectrum = \"A\"",
+    );
+    let s = ok(&scene_text(CAMERA, &rest));
+    let p = &s.point_lights[0];
+    assert_eq!((p.position, p.intensity, p.spot), (Vec3::new(0.0, 2.0, 0.0), 3.0, None));
+    let spot = s.point_lights[1].spot.unwrap();
+    assert_eq!(spot.direction, -Vec3::Y);
+    assert!((spot.cutoff - 20f32.to_radians()).abs() < 1e-7 && (spot.beam_width - 15f32.to_radians()).abs() < 1e-7);
+    assert_eq!(spot.falloff, SpotFalloff::Angle);
+    // The falloff: 1 in the core, 0 beyond the cutoff, linear in angle or t² between.
+    let at = |deg: f32| deg.to_radians().cos();
+    assert_eq!((spot.factor(at(10.0)), spot.factor(at(20.5))), (1.0, 0.0));
+    assert!((spot.factor(at(17.5)) - 0.5).abs() < 1e-4);
+    let smooth = Spot {
+        falloff: SpotFalloff::Cosine,
+        ..spot
+    };
+    let t = (at(17.5) - at(20.0)) / (at(15.0) - at(20.0));
+    assert!((smooth.factor(at(17.5)) - t * t).abs() < 1e-5);
 }
 
 #[test]
@@ -994,7 +1061,7 @@ fn example_furnace() {
     let env = s.environment.as_ref().unwrap();
     assert_eq!(env.scale, 1.0);
     assert_eq!(s.spectra[env.spectrum as usize], spectral::named("D65").unwrap());
-    let MaterialKind::Lambertian(Lambertian { albedo }) = s.materials[0].kind else {
+    let MaterialKind::Lambertian(Lambertian { albedo, .. }) = s.materials[0].kind else {
         panic!("not lambertian")
     };
     assert_eq!(s.spectra[albedo as usize], spectral::constant(1.0));
@@ -1271,7 +1338,7 @@ fn conductor_and_rough_materials() {
 #[test]
 fn rgb_albedo_and_emission() {
     let (s, k) = material_of("type = \"lambertian\"\nalbedo = { rgb = [0.8, 0.3, 0.1] }");
-    let MaterialKind::Lambertian(Lambertian { albedo }) = k else {
+    let MaterialKind::Lambertian(Lambertian { albedo, .. }) = k else {
         panic!("{k:?}")
     };
     assert_eq!(s.spectra[albedo as usize], spectral::rgb_to_spectrum([0.8, 0.3, 0.1]));
@@ -1388,7 +1455,7 @@ fn ior_errors() {
     );
     assert_err(
         &t("type = \"lambertian\"\nalbedo = 0.5\nior = 1.5"),
-        "t.toml:11:7: material[0].ior: `ior` is not a field of a `lambertian` material (it takes: name, type, albedo, emission)",
+        "t.toml:11:7: material[0].ior: `ior` is not a field of a `lambertian` material (it takes: name, type, albedo, albedo_texture, emission)",
         "",
     );
     assert_err(
@@ -1783,4 +1850,64 @@ fn plastic_parses_its_albedo_and_coat_index() {
         let e = err(&with_material(body));
         assert!(e.contains(what), "{body}: {e}");
     }
+}
+
+#[test]
+fn albedo_textures_and_texture_coordinates() {
+    let d = temp_dir("albedo-texture");
+    // A 2 × 1 RGB PNG: red, then mid grey (sRGB 188 ≈ linear 0.5).
+    let png = d.join("t.png");
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(std::fs::File::create(&png).unwrap()), 2, 1);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.write_header()
+        .unwrap()
+        .write_image_data(&[255, 0, 0, 188, 188, 188])
+        .unwrap();
+    let obj = d.join("tri.obj");
+    std::fs::write(
+        &obj,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0.5 1\nf 1/1 2/2 3/3\n",
+    )
+    .unwrap();
+    let scene = |texture: &str| {
+        format!(
+            "{CAMERA}\n[[material]]\nname = \"m\"\ntype = \"lambertian\"\nalbedo = 1.0\nalbedo_texture = {texture}\n\n\
+             [[shape]]\ntype = \"obj\"\nfile = \"{}\"\nmaterial = \"m\"\n\n[[light]]\ntype = \"environment\"\nradiance = 1.0\n",
+            obj.display()
+        )
+    };
+    let s = ok(&scene(&format!("{{ path = \"{}\" }}", png.display())));
+    assert_eq!(
+        s.mesh.uvs,
+        vec![glam::Vec2::ZERO, glam::Vec2::new(1.0, 0.0), glam::Vec2::new(0.5, 1.0)]
+    );
+    let MaterialKind::Lambertian(Lambertian { texture: Some(t), .. }) = &s.materials[0].kind else {
+        panic!("{:?}", s.materials[0].kind)
+    };
+    assert_eq!((t.width, t.height), (2, 1));
+    assert_eq!(t.rgb[0], [1.0, 0.0, 0.0]);
+    assert!((t.rgb[1][0] - 0.5029).abs() < 1e-3, "sRGB-decoded: {:?}", t.rgb[1]);
+    // Texel centres at u = ¼ and ¾, bilinear between, repeating: u = 0 is their mean.
+    assert_eq!(t.value(glam::Vec2::new(0.25, 0.5)), t.rgb[0]);
+    assert_eq!(t.value(glam::Vec2::new(1.75, -3.5)), t.rgb[1]);
+    let mid = t.value(glam::Vec2::new(0.0, 0.5));
+    assert!((mid[0] - 0.5 * (1.0 + t.rgb[1][0])).abs() < 1e-6, "{mid:?}");
+    let raw = ok(&scene(&format!("{{ path = \"{}\", srgb = false }}", png.display())));
+    let MaterialKind::Lambertian(Lambertian { texture: Some(t), .. }) = &raw.materials[0].kind else {
+        panic!()
+    };
+    assert!((t.rgb[1][0] - 188.0 / 255.0).abs() < 1e-6);
+    // Bad input: a missing file, an unknown field, sRGB on an EXR.
+    let e = err(&scene(&format!("{{ path = \"{}\" }}", d.join("nope.png").display())));
+    assert!(
+        e.contains("material[0].albedo_texture.path: ") && e.contains("nope.png"),
+        "{e}"
+    );
+    let e = err(&scene(&format!("{{ path = \"{}\", wrap = true }}", png.display())));
+    assert!(e.contains("unknown field `wrap`"), "{e}");
+    let exr = d.join("t.exr");
+    crate::film::write_exr(&exr, 1, 1, &[crate::film::ExrLayer::rgb(&[[0.5, 0.5, 0.5]])], &[]).unwrap();
+    let e = err(&scene(&format!("{{ path = \"{}\", srgb = true }}", exr.display())));
+    assert!(e.contains("applies to PNG files only"), "{e}");
 }

@@ -82,6 +82,48 @@ impl PlanarTexture {
     }
 }
 
+/// An RGB image on the mesh's texture coordinates that multiplies a material's albedo
+/// (glsl/scene/texture.glsl, [`UvTexture::value`]): uv = (0, 0) is the image's bottom-left
+/// corner and (1, 1) its top right (OBJ's and Mitsuba's convention; the glTF importer flips v);
+/// it repeats outside [0, 1]², bilinear between texel centres.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UvTexture {
+    pub path: PathBuf,
+    pub width: u32,
+    pub height: u32,
+    /// Linear sRGB, row-major, top row first.
+    pub rgb: Vec<[f32; 3]>,
+}
+
+impl UvTexture {
+    /// The texture at uv: the CPU reference of the kernels' `uv_texture_rgb`.
+    pub fn value(&self, uv: glam::Vec2) -> [f32; 3] {
+        let (w, h) = (self.width as usize, self.height as usize);
+        let x = uv.x.rem_euclid(1.0) * w as f32 - 0.5;
+        let y = (1.0 - uv.y.rem_euclid(1.0)) * h as f32 - 0.5;
+        let (xf, yf) = (x.floor(), y.floor());
+        let (fx, fy) = (x - xf, y - yf);
+        let wrap = |i: f32, n: usize| (i as i64).rem_euclid(n as i64) as usize;
+        let (x0, x1) = (wrap(xf, w), wrap(xf + 1.0, w));
+        let (y0, y1) = (wrap(yf, h), wrap(yf + 1.0, h));
+        let t = |x: usize, y: usize| self.rgb[y * w + x];
+        let mut out = [0.0; 3];
+        for (c, o) in out.iter_mut().enumerate() {
+            let top = t(x0, y0)[c] * (1.0 - fx) + t(x1, y0)[c] * fx;
+            let bottom = t(x0, y1)[c] * (1.0 - fx) + t(x1, y1)[c] * fx;
+            *o = top * (1.0 - fy) + bottom * fy;
+        }
+        out
+    }
+
+    /// The texture block of layout.rs UV_TEX_* (a material's table).
+    pub fn block(&self) -> Vec<f32> {
+        let mut t = vec![self.width as f32, self.height as f32];
+        t.extend(self.rgb.iter().flatten());
+        t
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Emission {
     /// Index into `Scene::spectra`.
@@ -104,6 +146,8 @@ pub struct TriangleMesh {
     pub positions: Vec<Vec3>,
     /// Per-vertex shading normals, same length as `positions`, or empty (flat shading).
     pub normals: Vec<Vec3>,
+    /// Per-vertex texture coordinates (UvTexture), same length as `positions`, or empty (all 0).
+    pub uvs: Vec<glam::Vec2>,
     pub indices: Vec<[u32; 3]>,
     /// Material index per triangle (same length as `indices`).
     pub material: Vec<u32>,
@@ -119,6 +163,67 @@ pub struct DistantLight {
     pub spectrum: u32,
     /// Irradiance on a surface facing the light: E(λ) = irradiance · spectrum(λ).
     pub irradiance: f32,
+}
+
+/// A point light, or a spot light with `spot` (docs/PHYSICS.md §4.1): radiant intensity
+/// I(λ, ω) = intensity · spectrum(λ) · falloff(ω) from `position`, so a surface at distance r
+/// facing it receives E = I / r².
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointLight {
+    pub position: Vec3,
+    /// Index into `Scene::spectra`: relative spectral intensity shape.
+    pub spectrum: u32,
+    /// Radiant intensity on the axis (W sr⁻¹ per unit of the spectrum).
+    pub intensity: f32,
+    pub spot: Option<Spot>,
+}
+
+/// A spot light's cone about `direction`: full intensity within `beam_width` of the axis, none
+/// beyond `cutoff`, and `falloff` between.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spot {
+    /// Unit axis of the cone (the direction the light shines).
+    pub direction: Vec3,
+    /// Half angle of the cone, radians, in (0, π].
+    pub cutoff: f32,
+    /// Half angle of the fully lit core, radians, in [0, cutoff].
+    pub beam_width: f32,
+    pub falloff: SpotFalloff,
+}
+
+/// How a spot light's intensity falls from its core to its cutoff (θ from the axis).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpotFalloff {
+    /// Linear in angle: (cutoff − θ) / (cutoff − beam_width) (Mitsuba 3's `spot`).
+    Angle,
+    /// Smooth in cosine: t², t = (cos θ − cos cutoff) / (cos beam_width − cos cutoff)
+    /// (the glTF KHR_lights_punctual spot).
+    Cosine,
+}
+
+impl Spot {
+    /// The falloff factor at angle θ from the axis, given as cos θ (layout.rs SPOT_*; the GLSL
+    /// is glsl/lights/lights.glsl `spot_factor`).
+    pub fn factor(&self, cos_theta: f32) -> f32 {
+        let cos_cut = self.cutoff.cos();
+        if cos_theta <= cos_cut {
+            return 0.0;
+        }
+        match self.falloff {
+            SpotFalloff::Angle => {
+                let theta = cos_theta.clamp(-1.0, 1.0).acos();
+                if theta <= self.beam_width {
+                    1.0
+                } else {
+                    ((self.cutoff - theta) / (self.cutoff - self.beam_width).max(1e-7)).clamp(0.0, 1.0)
+                }
+            }
+            SpotFalloff::Cosine => {
+                let t = ((cos_theta - cos_cut) / (self.beam_width.cos() - cos_cut).max(1e-7)).clamp(0.0, 1.0);
+                t * t
+            }
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -235,6 +340,7 @@ pub struct Scene {
     pub materials: Vec<Material>,
     pub mesh: TriangleMesh,
     pub distant_lights: Vec<DistantLight>,
+    pub point_lights: Vec<PointLight>,
     pub environment: Option<Environment>,
     /// Named regions of interest for convergence measurements (`glint converge`).
     pub regions: Vec<Region>,

@@ -1,4 +1,5 @@
-//! Wavefront OBJ meshes (via `tobj`): triangulated, vertex normals used when present.
+//! Wavefront OBJ meshes (via `tobj`): triangulated, vertex normals and texture coordinates
+//! used when present.
 
 use super::shapes::{tri_cross, Geometry};
 use glam::Vec3;
@@ -48,6 +49,22 @@ pub fn load_obj(path: &Path) -> Result<Geometry, String> {
         } else {
             Vec::new()
         };
+        let uv: Vec<glam::Vec2> = if mesh.texcoords.len() == 2 * np {
+            mesh.texcoords
+                .chunks_exact(2)
+                .map(|c| glam::Vec2::new(c[0], c[1]))
+                .collect()
+        } else {
+            vec![glam::Vec2::ZERO; np]
+        };
+        if let Some(i) = uv.iter().position(|t| !t.is_finite()) {
+            return Err(format!(
+                "cannot load OBJ file {}: texture coordinate {} of object `{}` is not finite",
+                path.display(),
+                i + 1,
+                m.name
+            ));
+        }
         let mut tris = Vec::with_capacity(mesh.indices.len() / 3);
         for t in mesh.indices.chunks_exact(3) {
             if t.iter().any(|&i| i as usize >= np) {
@@ -63,6 +80,7 @@ pub fn load_obj(path: &Path) -> Result<Geometry, String> {
             let base = g.positions.len() as u32;
             g.positions.extend_from_slice(&pos);
             g.normals.extend_from_slice(&nrm);
+            g.uvs.extend_from_slice(&uv);
             for mut t in tris {
                 let ng = tri_cross(&pos, &t);
                 let ns: Vec3 = t.iter().map(|&i| nrm[i as usize]).sum();
@@ -78,6 +96,7 @@ pub fn load_obj(path: &Path) -> Result<Geometry, String> {
                 for &i in &t {
                     g.positions.push(pos[i as usize]);
                     g.normals.push(n);
+                    g.uvs.push(uv[i as usize]);
                 }
                 g.indices.push([base, base + 1, base + 2]);
             }

@@ -161,6 +161,16 @@ pub(crate) struct RawThicknessTexture {
     pub max: S<f64>,
 }
 
+/// `albedo_texture = { path = "floor.png", srgb = true }` (or `{ embedded = NAME }`: an image
+/// an importer decoded).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawUvTexture {
+    pub path: Option<S<String>>,
+    pub srgb: Option<S<bool>>,
+    pub embedded: Option<S<String>>,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawLayer {
@@ -320,6 +330,16 @@ pub(crate) struct RawLight {
     pub resolution: Option<S<Exact<i64, 2>>>,
     /// Preetham sky: add the sun as a distant light (default true).
     pub sun: Option<S<bool>>,
+    /// Point and spot lights: where the light is.
+    pub position: Option<S<Exact<f64, 3>>>,
+    /// Point and spot lights: radiant intensity (on the spot's axis).
+    pub intensity: Option<S<f64>>,
+    /// Spot light: half angle of the cone, degrees.
+    pub cutoff_angle: Option<S<f64>>,
+    /// Spot light: half angle of the fully lit core, degrees.
+    pub beam_width: Option<S<f64>>,
+    /// Spot light: "angle" or "cosine".
+    pub falloff: Option<S<String>>,
 }
 
 /// A spectrum value: a number, a name, `{ blackbody = K }`, `{ nm = [..], values = [..] }` or

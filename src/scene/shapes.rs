@@ -11,6 +11,8 @@ pub struct Geometry {
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
     pub indices: Vec<[u32; 3]>,
+    /// Texture coordinates per vertex, or empty (model::UvTexture).
+    pub uvs: Vec<glam::Vec2>,
 }
 
 impl Geometry {
@@ -61,7 +63,8 @@ pub fn tri_cross(p: &[Vec3], t: &[u32; 3]) -> Vec3 {
     (b - a).cross(c - a)
 }
 
-/// A `w` × `h` rectangle centred at the origin in the XY plane, normal +Z.
+/// A `w` × `h` rectangle centred at the origin in the XY plane, normal +Z; texture coordinates
+/// (0, 0) at (−w/2, −h/2) to (1, 1) at (w/2, h/2) (Mitsuba's `rectangle`).
 pub fn quad(w: f32, h: f32) -> Geometry {
     let (x, y) = (0.5 * w, 0.5 * h);
     let mut g = Geometry::default();
@@ -74,6 +77,11 @@ pub fn quad(w: f32, h: f32) -> Geometry {
         ],
         Vec3::Z,
     );
+    g.uvs = g
+        .positions
+        .iter()
+        .map(|p| glam::Vec2::new(if p.x > 0.0 { 1.0 } else { 0.0 }, if p.y > 0.0 { 1.0 } else { 0.0 }))
+        .collect();
     g
 }
 
@@ -200,6 +208,7 @@ pub fn icosphere(radius: f32, level: u32) -> Geometry {
         normals: pos.clone(),
         positions: pos.iter().map(|p| *p * radius).collect(),
         indices: tris,
+        uvs: Vec::new(),
     }
 }
 

@@ -227,6 +227,26 @@ fn cases() -> Vec<Case> {
         ),
         furnace: false,
     });
+    // Point lights at their singularity: one 1 µm above a rough aluminium floor (E ~ 1e12 under it),
+    // a spot inside a closed glass sphere (no path reaches it but through its refraction).
+    out.push(Case {
+        name: "point light touching a floor, spot inside glass".into(),
+        scene: scene(
+            "position = [0, 1, 2]\nlook_at = [0, 0, 0]\nfov = 60",
+            &format!(
+                "{}{}[[shape]]\ntype = \"quad\"\nsize = [4.0, 4.0]\nmaterial = \"floor\"\n\
+                 transform = {{ rotate = [-90, 0, 0] }}\n[[shape]]\ntype = \"sphere\"\nradius = 0.3\nsubdivisions = 3\n\
+                 material = \"glass\"\ntransform = {{ translate = [0.5, 0.5, 0] }}\n\
+                 [[light]]\ntype = \"point\"\nposition = [-0.3, 1e-6, 0.2]\nintensity = 1.0\n\
+                 [[light]]\ntype = \"spot\"\nposition = [0.5, 0.5, 0]\ndirection = [0, -1, 0]\nintensity = 5.0\n\
+                 cutoff_angle = 40\nbeam_width = 0\n",
+                material("floor", MATERIALS[3].1),
+                material("glass", MATERIALS[1].1),
+            ),
+            "",
+        ),
+        furnace: false,
+    });
     // Near-singular coherence: Ω_max and the sourcing area at their smallest (Θ huge) and at
     // their largest (Θ → 0), over every coherence-sensitive material, under a 1° sun.
     let sensitive = format!(

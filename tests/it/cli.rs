@@ -878,7 +878,10 @@ fn resume_after_sigkill_equals_the_uninterrupted_render() {
     };
     let reference = bits(&whole);
     let mut resumed = 0;
-    for (k, fraction) in [0.3, 0.55, 0.8].into_iter().enumerate() {
+    // Three moments: as soon as the first checkpoint is on disk, and 5 % and 15 % of the whole
+    // render's time later (waiting for the checkpoint, not a fixed time, keeps a slow start
+    // under a loaded machine from killing the render before it has anything to resume).
+    for (k, fraction) in [0.0, 0.05, 0.15].into_iter().enumerate() {
         let out = d.join(format!("killed{k}.exr"));
         let mut child = glint()
             .arg("render")
@@ -891,6 +894,10 @@ fn resume_after_sigkill_equals_the_uninterrupted_render() {
             .stderr(std::process::Stdio::null())
             .spawn()
             .unwrap();
+        let started = std::time::Instant::now();
+        while !out.exists() && started.elapsed().as_secs_f64() < 60.0 && child.try_wait().unwrap().is_none() {
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
         std::thread::sleep(std::time::Duration::from_secs_f64(full_time * fraction));
         child.kill().unwrap();
         let status = child.wait().unwrap();
@@ -898,7 +905,7 @@ fn resume_after_sigkill_equals_the_uninterrupted_render() {
             // The render ended before the kill, or before its first checkpoint: nothing to resume.
             println!(
                 "kill {k} at {:.2} s: success={} checkpoint={}",
-                full_time * fraction,
+                started.elapsed().as_secs_f64(),
                 status.success(),
                 out.exists()
             );
@@ -908,7 +915,7 @@ fn resume_after_sigkill_equals_the_uninterrupted_render() {
         let get = |key: &str| meta.iter().find(|(n, _)| n == key).unwrap().1.clone();
         println!(
             "kill {k} at {:.2} s after start: checkpoint of {} complete passes after {} s of rendering, interrupted {}",
-            full_time * fraction,
+            started.elapsed().as_secs_f64(),
             get("glint.spp"),
             get("glint.time_s"),
             get("glint.interrupted")

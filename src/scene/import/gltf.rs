@@ -7,9 +7,10 @@
 //! material property is documented in docs/scene-format.md ("glTF 2.0").
 
 use super::{toml_number as tn, toml_string as ts, toml_vec as tv, ImportReport, Imported, ReportEntry, ReportKind};
-use crate::scene::load::{load_str_with_meshes, ExtraMesh};
+use crate::scene::load::{load_str_with_extras, ExtraMesh};
 use crate::scene::shapes::Geometry;
 use crate::scene::SceneError;
+use crate::scene::UvTexture;
 use glam::{DMat4, DVec3, Vec3};
 use std::path::{Path, PathBuf};
 
@@ -69,7 +70,7 @@ pub fn import_slice_with(bytes: &[u8], path: &Path, defines: &[(String, String)]
         materials: Vec::new(),
         meshes: Vec::new(),
         lights: Vec::new(),
-        lamps: Vec::new(),
+        images: Vec::new(),
         camera: None,
         camera_name,
         cameras_seen: Vec::new(),
@@ -280,8 +281,8 @@ struct Ctx {
     meshes: Vec<ExtraMesh>,
     /// TOML `[[light]]` tables.
     lights: Vec<String>,
-    /// Point and spot lights: position, intensity, colour.
-    lamps: Vec<(DVec3, f64, [f32; 3])>,
+    /// Decoded base-colour images (`albedo_texture = { embedded = NAME }`), by glTF image index.
+    images: Vec<(String, UvTexture)>,
     camera: Option<String>,
     /// The camera `-D camera=NAME` asks for, and the names of the cameras met.
     camera_name: Option<String>,
@@ -456,6 +457,23 @@ impl Ctx {
                     format!("has {} entries for {} positions", normals.len(), positions.len()),
                 ));
             }
+            // glTF's uv (0, 0) is the image's top-left corner, glint's its bottom-left: v flips.
+            let uvs: Vec<glam::Vec2> = match reader.read_tex_coords(0) {
+                Some(t) => t.into_f32().map(|[u, v]| glam::Vec2::new(u, 1.0 - v)).collect(),
+                None => Vec::new(),
+            };
+            if !uvs.is_empty() && uvs.len() != positions.len() {
+                return Err(self.err(
+                    &(field.clone() + ".attributes.TEXCOORD_0"),
+                    format!("has {} entries for {} positions", uvs.len(), positions.len()),
+                ));
+            }
+            if uvs.iter().any(|t| !t.is_finite()) {
+                return Err(self.err(
+                    &(field.clone() + ".attributes.TEXCOORD_0"),
+                    "texture coordinates must be finite".to_string(),
+                ));
+            }
             let flat: Vec<u32> = match reader.read_indices() {
                 Some(i) => i.into_u32().collect(),
                 None => (0..positions.len() as u32).collect(),
@@ -491,13 +509,14 @@ impl Ctx {
                 let d = p.as_dvec3();
                 self.bounds = (self.bounds.0.min(d), self.bounds.1.max(d));
             }
-            let material = self.material(&prim.material())?;
+            let material = self.material(&prim.material(), buffers)?;
             self.meshes.push(ExtraMesh {
                 material,
                 geometry: Geometry {
                     positions,
                     normals,
                     indices,
+                    uvs,
                 },
             });
             self.primitives += 1;
@@ -506,7 +525,7 @@ impl Ctx {
     }
 
     /// The glint material of a glTF material (translated once), by name.
-    fn material(&mut self, m: &gltf::Material) -> R<String> {
+    fn material(&mut self, m: &gltf::Material, buffers: &[Vec<u8>]) -> R<String> {
         if let Some((_, name, _)) = self.materials.iter().find(|(i, _, _)| *i == m.index()) {
             return Ok(name.clone());
         }
@@ -519,7 +538,23 @@ impl Ctx {
             (Some(i), None) => format!("material_{i}"),
             (None, _) => "gltf_default".to_string(),
         };
-        let body = self.material_body(m, &field)?;
+        let mut body = self.material_body(m, &field)?;
+        // The base colour's texture multiplies the albedo of a Lambertian or plastic base.
+        if let Some(info) = m.pbr_metallic_roughness().base_color_texture() {
+            let tex_field = format!("{field}.pbrMetallicRoughness.baseColorTexture");
+            let albedo = body.starts_with("type = \"lambertian\"") || body.starts_with("type = \"plastic\"");
+            if !albedo || body.contains("emission") {
+                self.note(
+                    ReportKind::Ignored,
+                    &tex_field,
+                    "a base-colour texture applies to glint's Lambertian and plastic bases only: the factor alone is used"
+                        .into(),
+                );
+            } else if let Some(line) = self.base_color_texture(&info, buffers, &tex_field)? {
+                body.push('\n');
+                body.push_str(&line);
+            }
+        }
         self.materials.push((m.index(), name.clone(), body));
         Ok(name)
     }
@@ -532,7 +567,6 @@ impl Ctx {
         let roughness = dec(pbr.roughness_factor());
         let ior = dec(m.ior().unwrap_or(1.5));
         for (tex, what) in [
-            (pbr.base_color_texture().is_some(), "baseColorTexture"),
             (pbr.metallic_roughness_texture().is_some(), "metallicRoughnessTexture"),
             (m.normal_texture().is_some(), "normalTexture"),
             (m.occlusion_texture().is_some(), "occlusionTexture"),
@@ -890,22 +924,156 @@ impl Ctx {
                     rgb(color)
                 ));
             }
-            kind @ (Kind::Point | Kind::Spot { .. }) => {
+            Kind::Point => {
                 let at = world.transform_point3(DVec3::ZERO);
-                let what = if matches!(kind, Kind::Spot { .. }) {
-                    "spot light → a small emissive sphere radiating in every direction (glint has no point or spot lights; the cone is not modelled)"
-                } else {
-                    "point light → a small emissive sphere of the same intensity (glint has no point lights)"
-                };
                 self.note(
-                    ReportKind::Approximated,
+                    ReportKind::Mapped,
                     field,
-                    format!("{what}, intensity {intensity} (cd as relative units), rgb {color:?}"),
+                    format!("point light → point light, intensity {intensity} (cd as relative units), rgb {color:?}"),
                 );
-                self.lamps.push((at, intensity, color));
+                self.lights.push(format!(
+                    "[[light]]\ntype = \"point\"\nposition = {}\nintensity = {}\nspectrum = {}\n",
+                    tv(at),
+                    tn(intensity),
+                    rgb(color)
+                ));
+            }
+            Kind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            } => {
+                // A spot shines along −z of its node; glTF's recommended falloff is smooth in cos θ.
+                let at = world.transform_point3(DVec3::ZERO);
+                let axis = world.transform_vector3(DVec3::NEG_Z).normalize_or_zero();
+                let outer = (outer_cone_angle as f64).to_degrees();
+                let inner = (inner_cone_angle as f64).to_degrees();
+                if axis == DVec3::ZERO || !(outer > 0.0 && outer <= 90.0) || !(0.0..=outer).contains(&inner) {
+                    return Err(self.err(
+                        field,
+                        format!(
+                            "spot cone angles inner {inner}° and outer {outer}° must satisfy 0 ≤ inner ≤ outer ≤ 90°, outer > 0, on a non-degenerate node transform"
+                        ),
+                    ));
+                }
+                self.note(
+                    ReportKind::Mapped,
+                    field,
+                    format!(
+                        "spot light → spot light (falloff \"cosine\"), intensity {intensity} (cd as relative units), rgb {color:?}"
+                    ),
+                );
+                self.lights.push(format!(
+                    "[[light]]\ntype = \"spot\"\nposition = {}\ndirection = {}\nintensity = {}\ncutoff_angle = {}\nbeam_width = {}\nfalloff = \"cosine\"\nspectrum = {}\n",
+                    tv(at),
+                    tv(axis),
+                    tn(intensity),
+                    tn(outer),
+                    tn(inner),
+                    rgb(color)
+                ));
             }
         }
+        if light.range().is_some() {
+            self.note(
+                ReportKind::Ignored,
+                field,
+                "range: glint's lights fall off as 1/r² everywhere (the range cut-off is not modelled)".into(),
+            );
+        }
         Ok(())
+    }
+
+    /// The `albedo_texture` line of a base-colour texture: a PNG file beside the scene, or a PNG in
+    /// a buffer view or a `data:` URI (decoded here, sRGB); None (reported) for other formats and
+    /// for texture coordinates other than TEXCOORD_0.
+    fn base_color_texture(
+        &mut self,
+        info: &gltf::texture::Info,
+        buffers: &[Vec<u8>],
+        field: &str,
+    ) -> R<Option<String>> {
+        if info.tex_coord() != 0 {
+            self.note(
+                ReportKind::Ignored,
+                field,
+                format!(
+                    "texCoord {}: glint reads TEXCOORD_0 only; the factor alone is used",
+                    info.tex_coord()
+                ),
+            );
+            return Ok(None);
+        }
+        self.note(
+            ReportKind::Approximated,
+            field,
+            "sampled bilinearly and repeating (the sampler's filters and wrap modes, and any KHR_texture_transform, are not read)".into(),
+        );
+        let image = info.texture().source();
+        let name = format!("gltf_image_{}", image.index());
+        if self.images.iter().any(|(n, _)| *n == name) {
+            return Ok(Some(format!("albedo_texture = {{ embedded = {} }}", ts(&name))));
+        }
+        let bytes = match image.source() {
+            gltf::image::Source::Uri { uri, mime_type } => {
+                let lower = uri.to_ascii_lowercase();
+                let png = match uri.strip_prefix("data:") {
+                    Some(rest) => rest.starts_with("image/png"),
+                    None => mime_type.map_or(lower.ends_with(".png"), |m| m == "image/png"),
+                };
+                if !png {
+                    self.note(
+                        ReportKind::Ignored,
+                        field,
+                        "not a PNG image: glint reads PNG textures only; the factor alone is used".into(),
+                    );
+                    return Ok(None);
+                }
+                let Some(rest) = uri.strip_prefix("data:") else {
+                    let file = self.dir.join(percent_decode(uri));
+                    return Ok(Some(format!(
+                        "albedo_texture = {{ path = {} }}",
+                        ts(&file.display().to_string())
+                    )));
+                };
+                let (_, payload) = rest
+                    .split_once(";base64,")
+                    .ok_or_else(|| self.err(field, "a data: URI must be base64-encoded".into()))?;
+                base64_decode(payload).map_err(|m| self.err(field, format!("bad base64 data: {m}")))?
+            }
+            gltf::image::Source::View { view, mime_type } => {
+                if mime_type != "image/png" {
+                    self.note(
+                        ReportKind::Ignored,
+                        field,
+                        format!("a {mime_type} image: glint reads PNG textures only; the factor alone is used"),
+                    );
+                    return Ok(None);
+                }
+                let data = &buffers[view.buffer().index()];
+                let (a, b) = (view.offset(), view.offset() + view.length());
+                data.get(a..b)
+                    .ok_or_else(|| {
+                        self.err(
+                            field,
+                            format!("image {}'s buffer view lies outside its buffer", image.index()),
+                        )
+                    })?
+                    .to_vec()
+            }
+        };
+        let what = format!("{} image {}", self.path.display(), image.index());
+        let (width, height, rgb) =
+            crate::scene::texture::decode_png_rgb(&bytes, &what, true).map_err(|m| self.err(field, m))?;
+        self.images.push((
+            name.clone(),
+            UvTexture {
+                path: PathBuf::from(&name),
+                width,
+                height,
+                rgb,
+            },
+        ));
+        Ok(Some(format!("albedo_texture = {{ embedded = {} }}", ts(&name))))
     }
 
     /// The TOML text and the loaded scene.
@@ -924,7 +1092,6 @@ impl Ctx {
             ));
         }
         let (lo, hi) = self.bounds;
-        let size = (hi - lo).max_element().max(1e-6);
         let mut toml = String::from("# Imported from glTF by glint (src/scene/import/gltf.rs).\n[camera]\n");
         match self.camera.take() {
             Some(c) => toml.push_str(&c),
@@ -951,29 +1118,6 @@ impl Ctx {
             }
         }
         toml.push('\n');
-        // Point lights as spheres of radius LAMP_RADIUS × the scene size: a uniformly bright
-        // sphere of radius r and radiance L has intensity L π r² in every direction.
-        let mut lamp_shapes = String::new();
-        for (i, (at, intensity, color)) in std::mem::take(&mut self.lamps).into_iter().enumerate() {
-            let r = LAMP_RADIUS * size;
-            let radiance = intensity / (std::f64::consts::PI * r * r);
-            let name = format!("gltf_lamp_{i}");
-            self.materials.push((
-                None,
-                name.clone(),
-                format!(
-                    "type = \"lambertian\"\nalbedo = 0.0\nemission = {{ spectrum = {}, scale = {} }}",
-                    rgb(color),
-                    tn(radiance)
-                ),
-            ));
-            lamp_shapes.push_str(&format!(
-                "\n[[shape]]\ntype = \"sphere\"\nradius = {}\nsubdivisions = 3\nmaterial = {}\ntransform = {{ translate = {} }}\n",
-                tn(r),
-                ts(&name),
-                tv(at)
-            ));
-        }
         let emissive = self.materials.iter().any(|(_, _, b)| b.contains("emission"));
         if self.lights.is_empty() && !emissive {
             self.note(
@@ -987,12 +1131,11 @@ impl Ctx {
         for (_, name, body) in &self.materials {
             toml.push_str(&format!("\n[[material]]\nname = {}\n{body}\n", ts(name)));
         }
-        toml.push_str(&lamp_shapes);
         for l in &self.lights {
             toml.push('\n');
             toml.push_str(l);
         }
-        let scene = load_str_with_meshes(&toml, &self.path, &self.meshes).map_err(|mut e| {
+        let scene = load_str_with_extras(&toml, &self.path, &self.meshes, &self.images).map_err(|mut e| {
             e.message = format!("{} (in the TOML translation, field {}: {})", e.message, e.field, e.line);
             e.field = "glTF import".into();
             e.line = 1;
@@ -1045,8 +1188,6 @@ const ROUGH_MATCH_UM: f64 = 0.55;
 /// Image size when the camera gives only an aspect ratio (or there is no camera).
 const DEFAULT_HEIGHT: u32 = 480;
 const DEFAULT_ASPECT: f64 = 4.0 / 3.0;
-/// Radius of a point light's emissive sphere, as a fraction of the scene's largest extent.
-const LAMP_RADIUS: f64 = 0.005;
 
 /// Decodes `%XX` escapes of a relative URI.
 fn percent_decode(uri: &str) -> String {
@@ -1188,6 +1329,80 @@ mod tests {
 
     fn material_toml(m: Value) -> String {
         import_json(&doc(Some(m), vec![], json!({}), embedded())).unwrap().toml
+    }
+
+    /// A base-colour texture in a buffer view (as in a .glb) on a quad with TEXCOORD_0: the
+    /// plastic base's albedo_texture is the decoded image, v flipped; a JPEG is reported ignored.
+    #[test]
+    fn base_color_textures_become_albedo_textures() {
+        let mut png_bytes = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut png_bytes, 2, 1);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            enc.write_header()
+                .unwrap()
+                .write_image_data(&[255, 0, 0, 0, 0, 255])
+                .unwrap();
+        }
+        let mut b = quad_bytes();
+        for uv in [[0.0f32, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]] {
+            uv.iter().for_each(|x| b.extend(x.to_le_bytes()));
+        }
+        let png_at = b.len();
+        b.extend(&png_bytes);
+        let material = json!({ "pbrMetallicRoughness": {
+            "baseColorFactor": [0.5, 0.5, 0.5, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.1,
+            "baseColorTexture": { "index": 0 } } });
+        let mut d = doc(
+            Some(material),
+            vec![],
+            json!({}),
+            json!({ "byteLength": b.len(), "uri": format!("data:application/octet-stream;base64,{}", b64(&b)) }),
+        );
+        d["bufferViews"].as_array_mut().unwrap().extend([
+            json!({ "buffer": 0, "byteOffset": 108, "byteLength": 32 }),
+            json!({ "buffer": 0, "byteOffset": png_at, "byteLength": png_bytes.len() }),
+        ]);
+        d["accessors"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({ "bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC2" }));
+        d["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = json!(3);
+        d["textures"] = json!([{ "source": 0 }]);
+        d["images"] = json!([{ "bufferView": 4, "mimeType": "image/png" }]);
+        let i = import_json(&d).unwrap();
+        assert!(
+            i.toml.contains("albedo_texture = { embedded = \"gltf_image_0\" }"),
+            "{}",
+            i.toml
+        );
+        let crate::scene::MaterialKind::Plastic(p) = &i.scene.materials[0].kind else {
+            panic!("{:?}", i.scene.materials[0].kind)
+        };
+        let t = p.texture.as_ref().expect("a texture");
+        assert_eq!(
+            (t.width, t.height, t.rgb.clone()),
+            (2, 1, vec![[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+        );
+        // glTF's v = 1 − glint's: the first vertex (glTF uv (0, 1)) has glint uv (0, 0).
+        let first = i
+            .scene
+            .mesh
+            .positions
+            .iter()
+            .position(|q| q.x < 0.0 && q.y < 0.0)
+            .unwrap();
+        assert_eq!(i.scene.mesh.uvs[first], glam::Vec2::ZERO);
+        // The same image as a JPEG file: ignored, reported.
+        d["images"] = json!([{ "uri": "wood.jpg" }]);
+        let i = import_json(&d).unwrap();
+        assert!(!i.toml.contains("albedo_texture"), "{}", i.toml);
+        assert!(
+            i.report.to_string().contains("glint reads PNG textures only"),
+            "{}",
+            i.report
+        );
     }
 
     #[test]
@@ -1350,40 +1565,41 @@ mod tests {
     }
 
     #[test]
-    fn punctual_lights_become_distant_lights_and_lamp_spheres() {
+    fn punctual_lights_become_distant_point_and_spot_lights() {
         let top = json!({
             "extensionsUsed": ["KHR_lights_punctual"],
             "extensions": { "KHR_lights_punctual": { "lights": [
                 { "type": "directional", "intensity": 3.0 },
-                { "type": "point", "intensity": 10.0, "color": [1.0, 0.5, 0.5] }
+                { "type": "point", "intensity": 10.0, "color": [1.0, 0.5, 0.5] },
+                { "type": "spot", "intensity": 4.0, "range": 9.0,
+                  "spot": { "innerConeAngle": 0.2, "outerConeAngle": 0.5 } }
             ] } }
         });
-        // The directional light turned to shine along −y; the point light at (0, 2, 1).
+        // The directional light and the spot turned to shine along −y; the point light at (0, 2, 1).
         let s = std::f64::consts::FRAC_1_SQRT_2;
         let nodes = vec![
             json!({ "rotation": [-s, 0.0, 0.0, s], "extensions": { "KHR_lights_punctual": { "light": 0 } } }),
             json!({ "translation": [0.0, 2.0, 1.0], "extensions": { "KHR_lights_punctual": { "light": 1 } } }),
+            json!({ "translation": [1.0, 3.0, 0.0], "rotation": [-s, 0.0, 0.0, s],
+                    "extensions": { "KHR_lights_punctual": { "light": 2 } } }),
         ];
         let i = import_json(&doc(None, nodes, top, embedded())).unwrap();
         assert!(i.toml.contains("type = \"distant\""), "{}", i.toml);
         assert!(i.toml.contains("irradiance = 3.0"), "{}", i.toml);
         let l = &i.scene.distant_lights[0];
         assert!((l.direction.y + 1.0).abs() < 1e-5, "{:?}", l.direction);
-        // The lamp: radius 0.005 × the largest extent (2 m), intensity = L π r².
-        let r = 0.005 * 2.0;
-        assert!(i.toml.contains(&format!("radius = {r:?}")), "{}", i.toml);
-        assert!(
-            i.toml
-                .contains(&format!("scale = {:?}", 10.0 / (std::f64::consts::PI * r * r))),
-            "{}",
-            i.toml
-        );
-        assert!(i.toml.contains("translate = [0.0, 2.0, 1.0]"), "{}", i.toml);
-        assert!(
-            i.report.to_string().contains("point light → a small emissive sphere"),
-            "{}",
-            i.report
-        );
+        let p = &i.scene.point_lights[0];
+        assert!(p.position.abs_diff_eq(glam::Vec3::new(0.0, 2.0, 1.0), 1e-6) && p.intensity == 10.0);
+        assert!(p.spot.is_none());
+        let sp = &i.scene.point_lights[1];
+        let cone = sp.spot.expect("a spot");
+        assert!(sp.position.abs_diff_eq(glam::Vec3::new(1.0, 3.0, 0.0), 1e-6) && sp.intensity == 4.0);
+        assert!((cone.direction.y + 1.0).abs() < 1e-5, "{:?}", cone.direction);
+        assert!((cone.cutoff - 0.5).abs() < 1e-6 && (cone.beam_width - 0.2).abs() < 1e-6);
+        assert_eq!(cone.falloff, crate::scene::SpotFalloff::Cosine);
+        let report = i.report.to_string();
+        assert!(report.contains("point light → point light"), "{report}");
+        assert!(report.contains("range: glint's lights fall off"), "{report}");
     }
 
     #[test]

@@ -48,8 +48,6 @@ pub fn import_str(text: &str, path: &Path, defines: &[(String, String)]) -> R<Im
         env_to_world: None,
         n_shapes: 0,
         camera_origin: None,
-        camera_position: None,
-        lamps: Vec::new(),
         used_materials: HashSet::new(),
     };
     let root = cx.parse(text, 0, None)?;
@@ -232,12 +230,18 @@ struct Ctx {
     env_to_world: Option<(DMat3, usize, usize, usize)>,
     n_shapes: usize,
     camera_origin: Option<Origin>,
-    /// The sensor's position (sizes the emissive spheres of point lights).
-    camera_position: Option<DVec3>,
-    /// Point and spot emitters: position, intensity (spectrum, scale), origin.
-    lamps: Vec<(DVec3, String, f64, Origin)>,
     /// Materials some shape uses (only these are written).
     used_materials: HashSet<usize>,
+}
+
+/// A `bitmap` texture's file (Ctx::bitmap), with the element and attribute that named it.
+struct Bitmap {
+    name: String,
+    path: PathBuf,
+    raw: bool,
+    png: bool,
+    elem: Elem,
+    attr: Attr,
 }
 
 /// A plugin element being read: which of its children were consumed.
@@ -937,57 +941,119 @@ impl Ctx {
         Ok(Spec::Table(nm, v))
     }
 
+    /// A Lambertian or plastic albedo property: a `bitmap` texture (directly or by `<ref>`)
+    /// becomes glint's `albedo_texture` line with albedo 1; anything else is a spectrum.
+    fn albedo(&mut self, p: &mut P, name: &str, default: f64) -> R<(Spec, Option<String>)> {
+        let field = p.field(name);
+        let Some(c) = self.prop(p, name) else {
+            return Ok((Spec::Const(default), None));
+        };
+        let c = c.clone();
+        let t = match c.tag.as_str() {
+            "texture" => c.clone(),
+            "ref" => self.deref(&c)?,
+            _ => return Ok((self.spectrum_elem(&c, &field)?, None)),
+        };
+        if t.tag != "texture" || t.attr("type").map(|a| a.value.as_str()) != Some("bitmap") {
+            return Ok((self.spectrum_elem(&c, &field)?, None));
+        }
+        let mut tp = P::new(&t);
+        let bitmap = self.bitmap(&t, &mut tp, &field)?;
+        let srgb = if bitmap.png {
+            format!(", srgb = {}", !bitmap.raw)
+        } else {
+            String::new()
+        };
+        let (file, path) = (bitmap.name, bitmap.path);
+        tp.used.iter_mut().for_each(|u| *u = true);
+        self.note(
+            &t,
+            ReportKind::Mapped,
+            &field,
+            format!("bitmap {file} → albedo_texture on the mesh's uv (bilinear, repeating: filter_type, wrap_mode and to_uv are not read)"),
+        );
+        Ok((
+            Spec::Const(1.0),
+            Some(format!(
+                "albedo_texture = {{ path = {}{srgb} }}",
+                ts(&self.toml_path(&path))
+            )),
+        ))
+    }
+
+    /// A `bitmap` texture's file: its `filename` resolved, `raw`, and whether it is a PNG (else
+    /// an EXR; other formats are an error naming the attribute).
+    fn bitmap(&mut self, t: &Elem, p: &mut P, field: &str) -> R<Bitmap> {
+        let Some((name, elem, attr)) = self.string(p, "filename")? else {
+            return Err(self.err(t, format!("{field}.filename"), "a bitmap texture needs `filename`"));
+        };
+        let path = self.resolve(&elem, &attr, &name, &format!("{field}.filename"), "texture")?;
+        let raw = self.boolean(p, "raw")?.unwrap_or(false);
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase());
+        let png = match ext.as_deref() {
+            Some("png") => true,
+            Some("exr") => false,
+            _ => {
+                return Err(self.err_attr(
+                    &elem,
+                    &attr,
+                    field,
+                    format!(
+                        "unsupported texture format {} (glint reads .exr and .png)",
+                        path.display()
+                    ),
+                ))
+            }
+        };
+        Ok(Bitmap {
+            name,
+            path,
+            raw,
+            png,
+            elem,
+            attr,
+        })
+    }
+
     /// A texture as its mean colour (glint materials take spectra, not textures).
     fn texture_mean(&mut self, t: &Elem, field: &str) -> R<Spec> {
         let kind = t.attr("type").map(|a| a.value.clone()).unwrap_or_default();
         let mut p = P::new(t);
         let spec = match kind.as_str() {
             "bitmap" => {
-                let Some((name, c, a)) = self.string(&mut p, "filename")? else {
-                    return Err(self.err(t, format!("{field}.filename"), "a bitmap texture needs `filename`"));
-                };
-                let path = self.resolve(&c, &a, &name, &format!("{field}.filename"), "texture")?;
-                let raw = self.boolean(&mut p, "raw")?.unwrap_or(false);
-                let ext = path
-                    .extension()
-                    .and_then(|e| e.to_str())
-                    .map(|e| e.to_ascii_lowercase());
-                let rgb = match ext.as_deref() {
-                    Some("exr") => {
-                        let (w, h, px) = crate::film::exr::read_exr_rgb(&path)
-                            .map_err(|e| self.err_attr(&c, &a, field, format!("cannot read texture: {e}")))?;
-                        let n = (w * h).max(1) as f64;
-                        let mut s = [0.0f64; 3];
-                        for q in &px {
-                            for k in 0..3 {
-                                s[k] += q[k] as f64;
-                            }
+                let Bitmap {
+                    name,
+                    path,
+                    raw,
+                    png,
+                    elem: c,
+                    attr: a,
+                } = self.bitmap(t, &mut p, field)?;
+                let rgb = if png {
+                    let (_, _, px) = crate::scene::texture::read_gray_texture(&path)
+                        .map_err(|e| self.err_attr(&c, &a, field, format!("cannot read texture: {e}")))?;
+                    let m = px.iter().map(|&x| x as f64).sum::<f64>() / px.len().max(1) as f64;
+                    [if raw { m } else { srgb_to_linear(m) }; 3]
+                } else {
+                    let (w, h, px) = crate::film::exr::read_exr_rgb(&path)
+                        .map_err(|e| self.err_attr(&c, &a, field, format!("cannot read texture: {e}")))?;
+                    let n = (w * h).max(1) as f64;
+                    let mut s = [0.0f64; 3];
+                    for q in &px {
+                        for k in 0..3 {
+                            s[k] += q[k] as f64;
                         }
-                        s.map(|x| x / n)
                     }
-                    Some("png") => {
-                        let (_, _, px) = crate::scene::texture::read_gray_texture(&path)
-                            .map_err(|e| self.err_attr(&c, &a, field, format!("cannot read texture: {e}")))?;
-                        let m = px.iter().map(|&x| x as f64).sum::<f64>() / px.len().max(1) as f64;
-                        [if raw { m } else { srgb_to_linear(m) }; 3]
-                    }
-                    _ => {
-                        return Err(self.err_attr(
-                            &c,
-                            &a,
-                            field,
-                            format!(
-                                "unsupported texture format {} (glint reads .exr and .png)",
-                                path.display()
-                            ),
-                        ))
-                    }
+                    s.map(|x| x / n)
                 };
                 self.note(
                     t,
                     ReportKind::Approximated,
                     field,
-                    format!("bitmap {name} replaced by its mean colour {rgb:.3?} (glint has no colour textures)"),
+                    format!("bitmap {name} replaced by its mean colour {rgb:.3?} (glint takes a spectrum here; diffuse and plastic albedos take the image)"),
                 );
                 Spec::Rgb(rgb)
             }
@@ -1131,37 +1197,6 @@ impl Ctx {
     }
 
     fn assemble(mut self, root: &Elem) -> R<Imported> {
-        // Point and spot emitters as small emissive spheres: a uniformly bright sphere of
-        // radius r and radiance L has intensity L π r² in every direction.
-        for (i, (at, spec, scale, o)) in std::mem::take(&mut self.lamps).into_iter().enumerate() {
-            let r = self
-                .camera_position
-                .map_or(LAMP_RADIUS_M, |c| (LAMP_RADIUS_FRACTION * (c - at).length()).max(1e-6));
-            let name = format!("mitsuba_lamp_{i}");
-            self.used_materials.insert(self.materials.len());
-            self.materials.push((
-                name.clone(),
-                vec![
-                    "type = \"lambertian\"".into(),
-                    "albedo = 0.0".into(),
-                    format!(
-                        "emission = {{ spectrum = {spec}, scale = {} }}",
-                        tn(scale / (std::f64::consts::PI * r * r))
-                    ),
-                ],
-                o.clone(),
-            ));
-            self.out.tables.push((
-                "[[shape]]".into(),
-                format!(
-                    "type = \"sphere\"\nradius = {}\nsubdivisions = 3\nmaterial = {}\ntransform = {{ translate = {} }}",
-                    tn(r),
-                    ts(&name),
-                    tv(at)
-                ),
-                o,
-            ));
-        }
         let mut text = String::new();
         let mut origins: Vec<Origin> = Vec::new();
         let mut push = |text: &mut String, head: &str, body: &str, o: Origin| {
@@ -1353,7 +1388,6 @@ impl Ctx {
         // Mitsuba's camera looks along +z of to_world with +y up and +x to the image's left, so
         // glint's right = forward × up is the image's right too.
         let pos = to_world.transform_point3(DVec3::ZERO);
-        self.camera_position = Some(pos);
         let fwd = to_world.transform_vector3(DVec3::Z).normalize_or_zero();
         let up = to_world.transform_vector3(DVec3::Y).normalize_or_zero();
         let left = to_world.transform_vector3(DVec3::X);
@@ -1994,11 +2028,13 @@ impl Ctx {
         let mut p = P::new(b);
         let body = match kind.as_str() {
             "diffuse" => {
-                let mut r = self.spectrum(&mut p, "reflectance")?.unwrap_or(Spec::Const(0.5));
+                let (mut r, texture) = self.albedo(&mut p, "reflectance", 0.5)?;
                 if r.clamp01() {
                     self.note(b, ReportKind::Approximated, p.field("reflectance"), "clamped into [0, 1]");
                 }
-                vec!["type = \"lambertian\"".into(), format!("albedo = {}", r.toml())]
+                let mut v = vec!["type = \"lambertian\"".into(), format!("albedo = {}", r.toml())];
+                v.extend(texture);
+                v
             }
             "dielectric" => vec!["type = \"dielectric\"".into(), self.dielectric_ior(b, &mut p, true)?],
             "thindielectric" => {
@@ -2024,7 +2060,7 @@ impl Ctx {
                 v
             }
             "plastic" | "roughplastic" => {
-                let mut r = self.spectrum(&mut p, "diffuse_reflectance")?.unwrap_or(Spec::Const(0.5));
+                let (mut r, texture) = self.albedo(&mut p, "diffuse_reflectance", 0.5)?;
                 r.clamp01();
                 let int = self.ior(&mut p, "int_ior", "polypropylene")?.value();
                 let ext = self.ior(&mut p, "ext_ior", "air")?.value();
@@ -2051,7 +2087,9 @@ impl Ctx {
                     }
                 }
                 p.used.iter_mut().for_each(|u| *u = true);
-                vec!["type = \"plastic\"".into(), format!("albedo = {}", r.toml()), format!("ior = {}", tn(n))]
+                let mut v = vec!["type = \"plastic\"".into(), format!("albedo = {}", r.toml()), format!("ior = {}", tn(n))];
+                v.extend(texture);
+                v
             }
             "twosided" | "bumpmap" | "normalmap" | "mask" => {
                 let inner = self
@@ -2162,31 +2200,35 @@ impl Ctx {
                 self.out.tables.push(("[[light]]".into(), body, o));
             }
             "point" | "spot" => {
-                let m = self.transform(&mut p, "to_world")?;
+                let m = self.transform(&mut p, "to_world")?.unwrap_or(DMat4::IDENTITY);
                 let at = match self.vector(&mut p, "position")? {
                     Some(v) => v,
-                    None => m.unwrap_or(DMat4::IDENTITY).transform_point3(DVec3::ZERO),
+                    None => m.transform_point3(DVec3::ZERO),
                 };
                 let intensity = self.spectrum(&mut p, "intensity")?.unwrap_or(Spec::Const(1.0));
                 let (spec, scale) = intensity.light();
-                let cone = if kind == "spot" {
-                    "; the spot's cone (cutoff_angle, beam_width) is not modelled: it radiates in every direction"
-                } else {
-                    ""
-                };
-                self.note(
-                    e,
-                    ReportKind::Approximated,
-                    e.label(),
-                    format!(
-                        "glint has no point lights: an emissive sphere of the same intensity at {} (radius 0.5 % of its distance to the camera, radiance = intensity / (π r²)){cone}",
-                        tv(at)
-                    ),
+                let mut body = format!(
+                    "type = \"{kind}\"\nposition = {}\nintensity = {}\nspectrum = {spec}",
+                    tv(at),
+                    tn(scale)
                 );
-                for prop in ["cutoff_angle", "beam_width"] {
-                    let _ = self.float(&mut p, prop)?;
+                if kind == "spot" {
+                    // Mitsuba's spot shines along +z of to_world; its falloff is linear in angle.
+                    let axis = m.transform_vector3(DVec3::Z);
+                    if axis.length() == 0.0 || !axis.is_finite() {
+                        return Err(self.err(e, p.field("to_world"), "the spot's to_world maps +z to zero"));
+                    }
+                    let cutoff = self.float(&mut p, "cutoff_angle")?.unwrap_or(20.0);
+                    let beam = self.float(&mut p, "beam_width")?.unwrap_or(0.75 * cutoff);
+                    body.push_str(&format!(
+                        "\ndirection = {}\ncutoff_angle = {}\nbeam_width = {}\nfalloff = \"angle\"",
+                        tv(axis.normalize()),
+                        tn(cutoff),
+                        tn(beam)
+                    ));
                 }
-                self.lamps.push((at, spec, scale, o));
+                self.note(e, ReportKind::Mapped, e.label(), format!("→ [[light]] {kind}"));
+                self.out.tables.push(("[[light]]".into(), body, o));
             }
             "projector" => {
                 return Err(self.err(
@@ -2210,11 +2252,6 @@ impl Ctx {
 
 // ---- geometry helpers --------------------------------------------------------------------
 
-/// A point light's sphere radius, as a fraction of its distance to the camera (or in metres
-/// when the scene has no camera yet).
-const LAMP_RADIUS_FRACTION: f64 = 0.005;
-const LAMP_RADIUS_M: f64 = 1e-3;
-
 /// Whether a linear map is (numerically) singular.
 fn singular(m: DMat3) -> bool {
     let d = m.determinant().abs();
@@ -2230,6 +2267,9 @@ pub(super) fn flat(g: &Geometry) -> Geometry {
         for &i in t {
             out.positions.push(g.positions[i as usize]);
             out.normals.push(n);
+            if let Some(&uv) = g.uvs.get(i as usize) {
+                out.uvs.push(uv);
+            }
         }
         out.indices.push([base, base + 1, base + 2]);
     }

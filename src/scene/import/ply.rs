@@ -73,6 +73,12 @@ impl Body<'_> {
     }
 }
 
+/// The names PLY writers give the texture coordinates u and v.
+const UV_NAMES: [&[&str]; 2] = [
+    &["u", "s", "texture_u", "texture_s"],
+    &["v", "t", "texture_v", "texture_t"],
+];
+
 pub fn read_ply(path: &Path) -> Result<Geometry, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     read_ply_bytes(&bytes).map_err(|e| format!("{}: invalid PLY file: {e}", path.display()))
@@ -148,7 +154,7 @@ fn read_ply_bytes(bytes: &[u8]) -> Result<Geometry, String> {
     let mut faces: Vec<Vec<usize>> = Vec::new();
     for e in &elems {
         for _ in 0..e.count {
-            let mut v = [0.0f64; 6];
+            let mut v = [0.0f64; 8];
             let mut idx = Vec::new();
             for p in &e.props {
                 match p {
@@ -156,6 +162,8 @@ fn read_ply_bytes(bytes: &[u8]) -> Result<Geometry, String> {
                         let x = r.value(t)?;
                         if let Some(k) = ["x", "y", "z", "nx", "ny", "nz"].iter().position(|n| n == name) {
                             v[k] = x;
+                        } else if let Some(k) = UV_NAMES.iter().position(|n| n.contains(&name.as_str())) {
+                            v[6 + k] = x;
                         }
                     }
                     Prop::List(name, ct, it) => {
@@ -175,6 +183,7 @@ fn read_ply_bytes(bytes: &[u8]) -> Result<Geometry, String> {
             if e.name == "vertex" {
                 g.positions.push(Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32));
                 normals.push(Vec3::new(v[3] as f32, v[4] as f32, v[5] as f32).normalize_or_zero());
+                g.uvs.push(glam::Vec2::new(v[6] as f32, v[7] as f32));
             } else if e.name == "face" {
                 faces.push(idx.iter().map(|&x| x as usize).collect());
             }
@@ -197,6 +206,9 @@ fn read_ply_bytes(bytes: &[u8]) -> Result<Geometry, String> {
     }
     if g.positions.iter().any(|p| !p.is_finite()) {
         return Err("a vertex is not finite".into());
+    }
+    if g.uvs.iter().any(|t| !t.is_finite()) {
+        return Err("a texture coordinate is not finite".into());
     }
     if g.indices.is_empty() {
         return Err("no faces".into());

@@ -123,7 +123,15 @@ fn parse_mesh(d: &[u8], version: u16) -> Result<Geometry, String> {
         normals = vec3s(o, nv).ok_or_else(short)?;
         o += nv * 3 * fsize;
     }
+    let mut uvs = Vec::new();
     if flags & HAS_UVS != 0 {
+        uvs = (0..nv)
+            .map(|i| {
+                let b = o + i * 2 * fsize;
+                Some(glam::Vec2::new(read_f(b)?, read_f(b + fsize)?))
+            })
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(short)?;
         o += nv * 2 * fsize;
     }
     if flags & HAS_COLORS != 0 {
@@ -149,6 +157,9 @@ fn parse_mesh(d: &[u8], version: u16) -> Result<Geometry, String> {
     if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
         return Err(format!("vertex {i} is not finite"));
     }
+    if let Some(i) = uvs.iter().position(|t| !t.is_finite()) {
+        return Err(format!("texture coordinate {i} is not finite"));
+    }
     if flags & FACE_NORMALS != 0 {
         normals.clear();
     }
@@ -156,6 +167,7 @@ fn parse_mesh(d: &[u8], version: u16) -> Result<Geometry, String> {
         positions,
         normals: normals.iter().map(|n| n.normalize_or_zero()).collect(),
         indices,
+        uvs,
     };
     if g.normals.is_empty() {
         g = super::mitsuba::flat(&g);

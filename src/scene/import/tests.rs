@@ -197,7 +197,7 @@ fn defaults_substitution_defines_and_includes() {
     let i = imp_at(&text, &main, &[]).unwrap();
     assert_eq!(i.scene.render.spp, Some(8));
     let m = i.scene.materials.iter().find(|m| m.name == "m").unwrap();
-    let MaterialKind::Lambertian(Lambertian { albedo }) = m.kind else {
+    let MaterialKind::Lambertian(Lambertian { albedo, .. }) = m.kind else {
         panic!()
     };
     let mean = i.scene.spectra[albedo as usize].0.iter().sum::<f32>() / 401.0;
@@ -205,7 +205,7 @@ fn defaults_substitution_defines_and_includes() {
     let i = imp_at(&text, &main, &[("spp", "3"), ("r", "0.5")]).unwrap();
     assert_eq!(i.scene.render.spp, Some(3));
     let m = i.scene.materials.iter().find(|m| m.name == "m").unwrap();
-    let MaterialKind::Lambertian(Lambertian { albedo }) = m.kind else {
+    let MaterialKind::Lambertian(Lambertian { albedo, .. }) = m.kind else {
         panic!()
     };
     let mean = i.scene.spectra[albedo as usize].0.iter().sum::<f32>() / 401.0;
@@ -385,7 +385,7 @@ fn kind_of(body: &str) -> (MaterialKind, Imported) {
 #[test]
 fn bsdfs() {
     let (k, i) = kind_of("<bsdf type=\"diffuse\"><spectrum name=\"reflectance\" value=\"400:0.2, 700:0.6\"/></bsdf>");
-    let MaterialKind::Lambertian(Lambertian { albedo }) = k else {
+    let MaterialKind::Lambertian(Lambertian { albedo, .. }) = k else {
         panic!("{k:?}")
     };
     let s = &i.scene.spectra[albedo as usize].0;
@@ -505,30 +505,22 @@ fn emitters_and_spectra() {
         "t.xml:13:1: emitter(projector): `projector` emitters are not supported",
         "",
     );
-    // Point and spot emitters: emissive spheres of the same intensity, 0.5 % of the distance to
-    // the camera (at z = 5) in radius.
+    // Point and spot emitters: glint's point and spot lights (intensity per steradian).
     let i = ok("<emitter type=\"point\"><point name=\"position\" x=\"0\" y=\"0\" z=\"1\"/><float name=\"intensity\" value=\"7\"/></emitter><shape type=\"rectangle\"/>");
-    let r = 0.005 * 4.0;
+    let l = &i.scene.point_lights[0];
+    assert!(l.position.abs_diff_eq(Vec3::Z, 1e-6) && l.intensity == 7.0 && l.spot.is_none());
+    assert!(has(&i, ReportKind::Mapped, "emitter(point)", "[[light]] point"));
+    let i = ok("<emitter type=\"spot\"><transform name=\"to_world\"><lookat origin=\"1, 2, 3\" target=\"1, 0, 3\" up=\"0, 0, 1\"/></transform><float name=\"cutoff_angle\" value=\"30\"/></emitter><shape type=\"rectangle\"/>");
+    let l = &i.scene.point_lights[0];
+    let spot = l.spot.expect("a spot");
     assert!(
-        i.toml.contains(&format!("radius = {r:?}")) && i.toml.contains("translate = [0.0, 0.0, 1.0]"),
-        "{}",
-        i.toml
+        l.position.abs_diff_eq(Vec3::new(1.0, 2.0, 3.0), 1e-6),
+        "{:?}",
+        l.position
     );
-    assert!(
-        i.toml
-            .contains(&format!("scale = {:?}", 7.0 / (std::f64::consts::PI * r * r))),
-        "{}",
-        i.toml
-    );
-    assert!(has(
-        &i,
-        ReportKind::Approximated,
-        "emitter(point)",
-        "emissive sphere of the same intensity"
-    ));
-    let i = ok("<emitter type=\"spot\"><transform name=\"to_world\"><translate x=\"1\" y=\"2\" z=\"3\"/></transform><float name=\"cutoff_angle\" value=\"20\"/></emitter><shape type=\"rectangle\"/>");
-    assert!(i.toml.contains("translate = [1.0, 2.0, 3.0]"), "{}", i.toml);
-    assert!(has(&i, ReportKind::Approximated, "emitter(spot)", "cone"));
+    assert!(spot.direction.abs_diff_eq(-Vec3::Y, 1e-6), "{:?}", spot.direction);
+    assert!((spot.cutoff.to_degrees() - 30.0).abs() < 1e-4 && (spot.beam_width.to_degrees() - 22.5).abs() < 1e-4);
+    assert_eq!(spot.falloff, crate::scene::SpotFalloff::Angle);
     // A loader error in the translation is reported at the XML element.
     assert_err(
         &xml("<shape type=\"rectangle\">\n<emitter type=\"area\"><rgb name=\"radiance\" value=\"-1, 0, 0\"/></emitter></shape>"),
@@ -724,4 +716,42 @@ fn version_0_6_camel_case_names() {
     assert!((i.scene.camera.fov_y.to_degrees() - 30.0).abs() < 1e-4);
     assert!(i.toml.contains("ior = 1.33"), "{}", i.toml);
     assert!(!has(&i, ReportKind::Ignored, "", "intIOR"));
+}
+
+/// A `bitmap` reflectance of a diffuse or plastic bsdf becomes glint's albedo texture on the
+/// shape's texture coordinates (a rectangle's: (0, 0) at (−1, −1) to (1, 1) at (1, 1)).
+#[test]
+fn bitmap_albedos_become_albedo_textures() {
+    let dir = crate::test_dir::TempDir::new("mitsuba-bitmap");
+    let png_path = dir.join("checker.png");
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(std::fs::File::create(&png_path).unwrap()), 2, 2);
+    enc.set_color(png::ColorType::Grayscale);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.write_header().unwrap().write_image_data(&[255, 0, 0, 255]).unwrap();
+    let run = |bsdf: &str| {
+        let text = xml(&format!("{LIGHT}<shape type=\"rectangle\">{bsdf}</shape>"));
+        imp_at(&text, &dir.join("t.xml"), &[]).unwrap()
+    };
+    let tex = "<texture type=\"bitmap\" name=\"reflectance\"><string name=\"filename\" value=\"checker.png\"/><boolean name=\"raw\" value=\"true\"/></texture>";
+    let i = run(&format!("<bsdf type=\"diffuse\">{tex}</bsdf>"));
+    let MaterialKind::Lambertian(Lambertian { texture: Some(t), .. }) = &i.scene.materials[0].kind else {
+        panic!("{:?}", i.scene.materials[0].kind)
+    };
+    assert_eq!(
+        t.rgb,
+        vec![[1.0; 3], [0.0; 3], [0.0; 3], [1.0; 3]],
+        "raw: not sRGB-decoded"
+    );
+    assert!(has(&i, ReportKind::Mapped, "reflectance", "albedo_texture"));
+    let m = &i.scene.mesh;
+    let corner = m.positions.iter().position(|p| p.x > 0.0 && p.y > 0.0).unwrap();
+    assert_eq!(m.uvs[corner], glam::Vec2::ONE);
+    let i = run(&format!(
+        "<bsdf type=\"plastic\">{}</bsdf>",
+        tex.replace("name=\"reflectance\"", "name=\"diffuse_reflectance\"")
+    ));
+    let MaterialKind::Plastic(p) = &i.scene.materials[0].kind else {
+        panic!()
+    };
+    assert!(p.texture.is_some());
 }

@@ -11,9 +11,49 @@
 //! #   the two factors multiply
 //! ```
 use super::*;
-use crate::scene::texture::read_gray_texture;
+use crate::scene::texture::{read_gray_texture, read_rgb_texture};
 
 impl Builder<'_> {
+    /// `albedo_texture = { path, srgb }`: an RGB image on the mesh's texture coordinates
+    /// (model::UvTexture), PNG (sRGB-decoded unless `srgb = false`) or EXR (linear), relative to
+    /// the scene file.
+    pub(crate) fn uv_texture(&self, t: &S<RawUvTexture>, field: &str) -> R<UvTexture> {
+        let r = t.get_ref();
+        let path = match (&r.path, &r.embedded) {
+            (Some(p), None) => p,
+            (None, Some(name)) => {
+                return match self.images.iter().find(|(n, _)| n == name.get_ref()) {
+                    Some((_, image)) => Ok(image.clone()),
+                    None => self.err(
+                        name.span(),
+                        &format!("{field}.embedded"),
+                        format!(
+                            "no embedded image `{}` (embedded images come from imported glTF files; use `path`)",
+                            name.get_ref()
+                        ),
+                    ),
+                };
+            }
+            _ => {
+                return self.err(
+                    t.span(),
+                    field,
+                    "an albedo texture needs exactly one of `path` (an image file) and `embedded`",
+                )
+            }
+        };
+        let file = self.source.parent().unwrap_or(Path::new(".")).join(path.get_ref());
+        let srgb = r.srgb.as_ref().map(|v| *v.get_ref());
+        let (width, height, rgb) =
+            read_rgb_texture(&file, srgb).map_err(|e| self.cx.at(path.span(), format!("{field}.path"), e))?;
+        Ok(UvTexture {
+            path: file,
+            width,
+            height,
+            rgb,
+        })
+    }
+
     /// Reads the image at `path` (relative to the scene file) and checks its projection.
     pub(crate) fn planar_texture(
         &self,

@@ -8,15 +8,17 @@
 //! type = "plastic"
 //! albedo = { rgb = [0.7, 0.1, 0.1] }   # the base's reflectance spectrum in [0, 1]
 //! ior = 1.5                  # the coat's index, a number in [1, 3] (optional, default 1.5)
+//! albedo_texture = { path = "label.png" }   # optional: the base's albedo × the texture, as
+//!                            #   for `lambertian`
 //! ```
 //! Device side: glsl/bsdf/plastic.glsl.
 
 use super::parse::{KindCx, ParseMaterial};
 use super::{MaterialModel, Traits, TRAIT_POLARIZING};
-use crate::layout::GpuMaterial;
+use crate::layout::{self, GpuMaterial};
 use crate::scene::load::{Builder, SpectrumUse, R};
-use crate::scene::raw::{RawSpectrum, S};
-use crate::scene::{RenderMode, Scene};
+use crate::scene::raw::{RawSpectrum, RawUvTexture, S};
+use crate::scene::{RenderMode, Scene, UvTexture};
 
 /// The coat's default index (polymers: PMMA 1.49, polycarbonate 1.59).
 pub const DEFAULT_IOR: f32 = 1.5;
@@ -28,6 +30,8 @@ pub struct Plastic {
     /// Index into `Scene::spectra` of the coat's (constant) index.
     pub ior: u32,
     pub n: f32,
+    /// Multiplies the base's albedo at the hit's texture coordinates.
+    pub texture: Option<UvTexture>,
 }
 
 /// Unpolarized Fresnel reflectance at cos θ_i for a real relative index η = n_t / n_i (1 under
@@ -64,12 +68,22 @@ impl MaterialModel for Plastic {
         let fi = mean_internal_reflectance(self.n as f64);
         g.classical[1] = fi as f32;
         // The diffuse lobe's albedo at the base's largest ρ: the lobe choice's weight.
+        // A texture only scales ρ by a reflectance in [0, 1]: ρ_max bounds the textured albedo too.
         let rho = scene.spectra[self.albedo as usize].max_value().clamp(0.0, 1.0) as f64;
+        if self.texture.is_some() {
+            g.flags |= layout::MATERIAL_ALBEDO_TEXTURE;
+        }
         g.classical[2] = (rho * (1.0 - fi) / (1.0 - rho * fi).max(1e-9)) as f32;
     }
+    fn tables(&self, _scene: &Scene) -> Vec<f32> {
+        self.texture.as_ref().map_or(Vec::new(), UvTexture::block)
+    }
     fn describe(&self, _mode: RenderMode) -> String {
+        let texture = self.texture.as_ref().map_or(String::new(), |t| {
+            format!(", base albedo × texture {}", t.path.display())
+        });
         format!(
-            "plastic: Lambertian base under a smooth coat (n = {}), Fresnel Mueller mirror + depolarized diffuse",
+            "plastic: Lambertian base under a smooth coat (n = {}), Fresnel Mueller mirror + depolarized diffuse{texture}",
             self.n
         )
     }
@@ -87,6 +101,7 @@ impl MaterialModel for Plastic {
 pub(crate) struct Raw {
     albedo: Option<S<RawSpectrum>>,
     ior: Option<S<f64>>,
+    albedo_texture: Option<S<RawUvTexture>>,
 }
 
 impl ParseMaterial for Plastic {
@@ -109,7 +124,16 @@ impl ParseMaterial for Plastic {
             None => DEFAULT_IOR,
         };
         let ior = b.add_spectrum(crate::spectral::constant(n));
-        Ok(Plastic { albedo, ior, n })
+        let texture = match &raw.albedo_texture {
+            Some(t) => Some(b.uv_texture(t, &cx.field("albedo_texture"))?),
+            None => None,
+        };
+        Ok(Plastic {
+            albedo,
+            ior,
+            n,
+            texture,
+        })
     }
 }
 
