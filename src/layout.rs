@@ -580,7 +580,7 @@ pub const PATH_CONTRIBUTION: SoaBuffer = SoaBuffer {
 };
 /// The path-vertex record [field][depth][slot] (docs/PHYSICS.md §4): position + material,
 /// shading normal + lobe, geometric normal + Lambertian prefix length, ω_o + texture coordinates
-/// (packUnorm2x16 of the wrapped uv, glsl/scene/texture.glsl), ω_i + pdf, and the Lambertian
+/// (the wrapped uv in 15 + 15 bits, glsl/scene/texture.glsl uv_pack), ω_i + pdf, and the Lambertian
 /// prefix product Q_m at the four rotated wavelengths of λ₀ (§5.4).
 pub const PATH_VERTICES: SoaBuffer = SoaBuffer {
     binding: "path_vertices",

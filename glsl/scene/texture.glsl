@@ -1,7 +1,7 @@
 // Albedo textures on texture coordinates (model::UvTexture, layout.rs UV_TEX_*): a material's
 // table holds width, height and the linear-sRGB texels (row-major, top row first); uv (0, 0) is
 // the image's bottom-left corner, the image repeats, bilinear between texel centres. The path
-// vertex keeps the hit's uv wrapped to [0, 1) in 16 bits each (VERTEX_OUTGOING.w), and both
+// vertex keeps the hit's uv wrapped to [0, 1) in 15 bits each (VERTEX_OUTGOING.w), and both
 // the sample stage and the solve shade with that rounded uv, so they see the same texel.
 #ifndef GLINT_TEXTURE_GLSL
 #define GLINT_TEXTURE_GLSL
@@ -13,9 +13,13 @@ vec2 shading_uv = vec2(0.0);
 
 bool material_textured(GpuMaterial m) { return (m.flags & MATERIAL_ALBEDO_TEXTURE) != 0u; }
 
-// uv wrapped to [0, 1) in the 16 + 16 bits a path vertex stores; uv_unpack gives it back.
-uint uv_pack(vec2 uv) { return packUnorm2x16(fract(uv)); }
-vec2 uv_unpack(uint bits) { return unpackUnorm2x16(bits); }
+// uv wrapped to [0, 1) in the 15 + 15 bits a path vertex stores in a float's place: the two top
+// bits stay 0, so the word is never a NaN or infinity pattern; uv_unpack gives it back.
+uint uv_pack(vec2 uv) {
+    uvec2 q = uvec2(round(fract(uv) * 32767.0));
+    return (q.x << 15) | q.y;
+}
+vec2 uv_unpack(uint bits) { return vec2(float(bits >> 15), float(bits & 32767u)) * (1.0 / 32767.0); }
 
 // The texture block at `o` at uv (CPU reference: UvTexture::value).
 vec3 uv_texture_rgb(uint o, vec2 uv) {

@@ -1394,6 +1394,18 @@ mod tests {
             .position(|q| q.x < 0.0 && q.y < 0.0)
             .unwrap();
         assert_eq!(i.scene.mesh.uvs[first], glam::Vec2::ZERO);
+        // The same image as a PNG file beside the scene: its path.
+        let dir = crate::test_dir::TempDir::new("gltf-texture-file");
+        std::fs::write(dir.join("wood grain.png"), &png_bytes).unwrap();
+        d["images"] = json!([{ "uri": "wood%20grain.png" }]);
+        let i = import_slice(serde_json::to_string(&d).unwrap().as_bytes(), &dir.join("t.gltf")).unwrap();
+        let crate::scene::MaterialKind::Plastic(p) = &i.scene.materials[0].kind else {
+            panic!()
+        };
+        assert_eq!(
+            p.texture.as_ref().map(|t| t.path.clone()),
+            Some(dir.join("wood grain.png"))
+        );
         // The same image as a JPEG file: ignored, reported.
         d["images"] = json!([{ "uri": "wood.jpg" }]);
         let i = import_json(&d).unwrap();

@@ -8,7 +8,7 @@
 
 pub use super::Imported;
 use super::{toml_number as tn, toml_string as ts, toml_vec as tv, ImportReport, ReportEntry, ReportKind};
-use crate::scene::load::{load_str_with_meshes, ExtraMesh};
+use crate::scene::load::{load_str_with_extras, ExtraMesh};
 use crate::scene::obj::load_obj;
 use crate::scene::shapes::{tri_cross, Geometry};
 use crate::scene::SceneError;
@@ -49,6 +49,7 @@ pub fn import_str(text: &str, path: &Path, defines: &[(String, String)]) -> R<Im
         n_shapes: 0,
         camera_origin: None,
         used_materials: HashSet::new(),
+        images: Vec::new(),
     };
     let root = cx.parse(text, 0, None)?;
     cx.scene(root)
@@ -232,6 +233,8 @@ struct Ctx {
     camera_origin: Option<Origin>,
     /// Materials some shape uses (only these are written).
     used_materials: HashSet<usize>,
+    /// Textures baked here (checkerboards), named by `albedo_texture = { embedded = NAME }`.
+    images: Vec<(String, crate::scene::UvTexture)>,
 }
 
 /// A `bitmap` texture's file (Ctx::bitmap), with the element and attribute that named it.
@@ -954,7 +957,11 @@ impl Ctx {
             "ref" => self.deref(&c)?,
             _ => return Ok((self.spectrum_elem(&c, &field)?, None)),
         };
-        if t.tag != "texture" || t.attr("type").map(|a| a.value.as_str()) != Some("bitmap") {
+        let kind = t.attr("type").map(|a| a.value.clone());
+        if t.tag == "texture" && kind.as_deref() == Some("checkerboard") {
+            return self.checkerboard(&t, &field).map(|line| (Spec::Const(1.0), Some(line)));
+        }
+        if t.tag != "texture" || kind.as_deref() != Some("bitmap") {
             return Ok((self.spectrum_elem(&c, &field)?, None));
         }
         let mut tp = P::new(&t);
@@ -979,6 +986,64 @@ impl Ctx {
                 ts(&self.toml_path(&path))
             )),
         ))
+    }
+
+    /// A `checkerboard` albedo baked into a texture over the mesh's uv square: Mitsuba's pattern,
+    /// color0 where frac(u′) > ½ equals frac(v′) > ½ and color1 elsewhere, at (u′, v′) = to_uv ·
+    /// (u, v), with 16 texels per check (at most 2048 a side), so bilinear filtering softens
+    /// each edge over 1/16 of a check. Returns the `albedo_texture` line.
+    fn checkerboard(&mut self, t: &Elem, field: &str) -> R<String> {
+        let mut p = P::new(t);
+        let mut colour = |cx: &mut Self, name: &str, default: f64| -> R<[f32; 3]> {
+            Ok(match cx.spectrum(&mut p, name)?.unwrap_or(Spec::Const(default)) {
+                Spec::Const(c) => [c as f32; 3],
+                Spec::Rgb(c) => c.map(|x| x as f32),
+                other => {
+                    cx.note(
+                        t,
+                        ReportKind::Approximated,
+                        format!("{field}.{name}"),
+                        "a spectrum in a checkerboard: its mean as grey",
+                    );
+                    [other.mean() as f32; 3]
+                }
+            })
+        };
+        let c0 = colour(self, "color0", 0.4)?;
+        let c1 = colour(self, "color1", 0.2)?;
+        let m = self.transform(&mut p, "to_uv")?.unwrap_or(DMat4::IDENTITY);
+        self.finish(p);
+        // Checks per unit of u and v: twice the lengths of to_uv's u and v axes.
+        let checks = |axis: DVec3| 2.0 * DVec3::new(axis.x, axis.y, 0.0).length();
+        let size = |n: f64| ((16.0 * n).ceil() as u32).clamp(16, 2048);
+        let (w, h) = (size(checks(m.x_axis.truncate())), size(checks(m.y_axis.truncate())));
+        let mut rgb = Vec::with_capacity((w * h) as usize);
+        for j in 0..h {
+            for i in 0..w {
+                // Texel centres; row 0 is the top (v near 1).
+                let uv = DVec3::new((i as f64 + 0.5) / w as f64, 1.0 - (j as f64 + 0.5) / h as f64, 0.0);
+                let q = m.transform_point3(uv);
+                let (a, b) = (q.x - q.x.floor() > 0.5, q.y - q.y.floor() > 0.5);
+                rgb.push(if a == b { c0 } else { c1 });
+            }
+        }
+        let name = format!("mitsuba_checkerboard_{}", self.images.len());
+        self.images.push((
+            name.clone(),
+            crate::scene::UvTexture {
+                path: PathBuf::from(&name),
+                width: w,
+                height: h,
+                rgb,
+            },
+        ));
+        self.note(
+            t,
+            ReportKind::Mapped,
+            field,
+            format!("checkerboard → albedo_texture on the mesh's uv, baked to {w}×{h} texels (edges softened over 1/16 of a check)"),
+        );
+        Ok(format!("albedo_texture = {{ embedded = {} }}", ts(&name)))
     }
 
     /// A `bitmap` texture's file: its `filename` resolved, `raw`, and whether it is a PNG (else
@@ -1226,7 +1291,7 @@ impl Ctx {
             push(&mut text, &head, &body, o);
         }
         let main = self.file(0);
-        let mut scene = match load_str_with_meshes(&text, &main, &self.meshes) {
+        let mut scene = match load_str_with_extras(&text, &main, &self.meshes, &self.images) {
             Ok(s) => s,
             Err(e) => return Err(self.map_error(e, &origins, root)),
         };

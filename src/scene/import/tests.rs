@@ -392,8 +392,24 @@ fn bsdfs() {
     assert!((s[20] - 0.2).abs() < 1e-5 && (s[320] - 0.6).abs() < 1e-5);
     let (k, _) = kind_of("<bsdf type=\"diffuse\"><float name=\"reflectance\" value=\"0.3\"/></bsdf>");
     assert!(matches!(k, MaterialKind::Lambertian(_)));
-    let (_, i) = kind_of("<bsdf type=\"diffuse\"><texture type=\"checkerboard\" name=\"reflectance\"/></bsdf>");
-    assert!(has(&i, ReportKind::Approximated, "reflectance", "checkerboard"));
+    // A checkerboard albedo: baked into a texture on the rectangle's uv (to_uv scales it to 2 × 3
+    // checks, 16 texels per check).
+    let (k, i) = kind_of("<bsdf type=\"diffuse\"><texture type=\"checkerboard\" name=\"reflectance\"><rgb name=\"color0\" value=\"0.8, 0.1, 0.1\"/><float name=\"color1\" value=\"0.25\"/><transform name=\"to_uv\"><scale x=\"1\" y=\"1.5\"/></transform></texture></bsdf>");
+    assert!(has(
+        &i,
+        ReportKind::Mapped,
+        "reflectance",
+        "checkerboard → albedo_texture"
+    ));
+    let MaterialKind::Lambertian(Lambertian { texture: Some(t), .. }) = &k else {
+        panic!("{k:?}")
+    };
+    assert_eq!((t.width, t.height), (32, 48));
+    let (red, grey) = ([0.8f32, 0.1, 0.1], [0.25f32; 3]);
+    // Mitsuba: color0 where frac(u′) > ½ equals frac(v′) > ½ (u′ = u, v′ = 1.5 v).
+    for (u, v, want) in [(0.25, 0.1, red), (0.75, 0.1, grey), (0.25, 0.5, grey), (0.75, 0.5, red)] {
+        assert_eq!(t.value(glam::Vec2::new(u, v)), want, "uv ({u}, {v})");
+    }
     let (_, i) = kind_of("<bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"1.5, 0.2, 0.2\"/></bsdf>");
     assert!(has(&i, ReportKind::Approximated, "reflectance", "clamped"));
     // Dielectrics: a named preset with a glint table, a number, a relative index.
@@ -687,7 +703,14 @@ fn matpreview_imports_serialized_meshes_and_envmap() {
         .as_ref()
         .is_some_and(|e| e.map.is_some() && e.scale == 3.0));
     assert!(has(&i, ReportKind::Mapped, "bsdf(plastic)", "→ plastic"));
-    assert!(has(&i, ReportKind::Approximated, "reflectance", "checkerboard"));
+    // The floor's checkerboard (to_uv scale 8: 16 checks a side) as a texture on the plane's uv.
+    assert!(has(&i, ReportKind::Mapped, "reflectance", "checkerboard → albedo_texture"));
+    let textured = i.scene.materials.iter().find_map(|m| match &m.kind {
+        MaterialKind::Lambertian(Lambertian { texture: Some(t), .. }) => Some(t),
+        _ => None,
+    });
+    assert_eq!(textured.map(|t| (t.width, t.height)), Some((256, 256)));
+    assert!(i.scene.mesh.uvs.iter().any(|t| t.x > 0.5) && i.scene.mesh.uvs.iter().any(|t| t.y > 0.5));
     assert_eq!(i.scene.render.max_depth, Some(64));
     // The material-preview object sits on the plane, around the origin.
     let (lo, hi) = bounds(&i.scene);
