@@ -175,3 +175,32 @@ fn read_png(path: &Path) -> Result<(usize, usize, Vec<f32>), String> {
         .collect();
     Ok((w, h, texels))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn png(path: &Path, w: u32, colour: png::ColorType, bytes: &[u8]) {
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(std::fs::File::create(path).unwrap()), w, 1);
+        enc.set_color(colour);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.write_header().unwrap().write_image_data(bytes).unwrap();
+    }
+
+    /// Grey + alpha: the grey values (alpha ignored); RGBA: the mean of R, G, B; the colour reader
+    /// repeats grey and decodes sRGB unless told not to.
+    #[test]
+    fn channels_are_read_per_pixel() {
+        let d = crate::test_dir::TempDir::new("texture-channels");
+        let ga = d.join("ga.png");
+        png(&ga, 2, png::ColorType::GrayscaleAlpha, &[51, 255, 204, 0]);
+        assert_eq!(read_gray_texture(&ga).unwrap(), (2, 1, vec![0.2, 0.8]));
+        let rgba = d.join("rgba.png");
+        png(&rgba, 1, png::ColorType::Rgba, &[255, 0, 0, 7]);
+        assert_eq!(read_gray_texture(&rgba).unwrap().2, vec![1.0 / 3.0]);
+        let (_, _, rgb) = read_rgb_texture(&ga, Some(false)).unwrap();
+        assert_eq!(rgb, vec![[0.2; 3], [0.8; 3]]);
+        let (_, _, rgb) = read_rgb_texture(&ga, None).unwrap();
+        assert!((rgb[0][0] - 0.033105).abs() < 1e-5, "sRGB 0.2 → linear 0.0331: {rgb:?}");
+    }
+}

@@ -704,7 +704,12 @@ fn matpreview_imports_serialized_meshes_and_envmap() {
         .is_some_and(|e| e.map.is_some() && e.scale == 3.0));
     assert!(has(&i, ReportKind::Mapped, "bsdf(plastic)", "→ plastic"));
     // The floor's checkerboard (to_uv scale 8: 16 checks a side) as a texture on the plane's uv.
-    assert!(has(&i, ReportKind::Mapped, "reflectance", "checkerboard → albedo_texture"));
+    assert!(has(
+        &i,
+        ReportKind::Mapped,
+        "reflectance",
+        "checkerboard → albedo_texture"
+    ));
     let textured = i.scene.materials.iter().find_map(|m| match &m.kind {
         MaterialKind::Lambertian(Lambertian { texture: Some(t), .. }) => Some(t),
         _ => None,
