@@ -17,6 +17,7 @@
 use crate::film::aov::Aovs;
 use crate::gpu::{Buffer, Context, GpuError, KernelSet};
 use crate::layout::{self, DenoiseParams, StagePush, B};
+use crate::render::gpu_scene::bytes;
 
 /// Which luminance edge-stopping rule the filter uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -178,23 +179,14 @@ pub fn denoise(
             Method::Svgf => layout::DENOISE_SVGF,
             Method::Eaw => layout::DENOISE_EAW,
         },
-        albedo_floor: settings.albedo_floor,
         sigma_luminance: match settings.method {
             Method::Svgf => settings.sigma_luminance,
             Method::Eaw => settings.sigma_luminance * (mean_luminance as f32).max(1e-8),
         },
         sigma_normal: settings.sigma_normal,
         sigma_depth: settings.sigma_depth,
-        iterations: settings.iterations,
     };
-    // SAFETY: DenoiseParams is #[repr(C)] plain old data (layout.rs checks its std430 offsets).
-    let param_bytes = unsafe {
-        std::slice::from_raw_parts(
-            &params as *const DenoiseParams as *const u8,
-            std::mem::size_of::<DenoiseParams>(),
-        )
-    };
-    let params_buf = Buffer::with_data(ctx, "denoise params", param_bytes)?;
+    let params_buf = Buffer::with_data(ctx, "denoise params", bytes(std::slice::from_ref(&params)))?;
     let features_buf = Buffer::with_data(ctx, "denoise guides", bytemuck::cast_slice(&features))?;
     let colour_buf = Buffer::with_data(ctx, "denoise colour", bytemuck::cast_slice(&colour))?;
     let mut ks = KernelSet::new(ctx)?;

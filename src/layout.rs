@@ -837,8 +837,6 @@ gpu_struct! {
         height: u32,
         /// DENOISE_* method.
         method: u32,
-        /// Pixels whose albedo luminance is below this are filtered without demodulation.
-        albedo_floor: f32,
         /// Luminance edge-stopping width: in standard deviations of the pixel mean (SVGF) or
         /// in demodulated luminance at the first iteration, halved at each (EAW).
         sigma_luminance: f32,
@@ -846,7 +844,6 @@ gpu_struct! {
         sigma_normal: f32,
         /// Depth edge-stopping width, in units of the depth's local change per pixel step.
         sigma_depth: f32,
-        iterations: u32,
     }
 }
 

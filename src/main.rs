@@ -714,26 +714,22 @@ fn run(cli: Cli) -> Result<(), String> {
                 }
                 None => None,
             };
-            if let Some(d) = display.as_mut() {
-                let rgb = denoised.clone().unwrap_or_else(|| r.linear_srgb());
-                if let Err(e) = d.update(&rgb) {
-                    eprintln!("glint: warning: the tev display failed ({e})");
-                }
+            match &denoised {
+                Some(image) => send_frame(&mut display, image),
+                None if display.is_some() => send_frame(&mut display, &r.linear_srgb()),
+                None => {}
             }
-            let extra: Vec<(String, String)> = denoiser
-                .iter()
-                .filter(|_| denoised.is_some())
-                .map(|d| {
-                    (
-                        "glint.denoiser".to_string(),
-                        format!(
-                            "{} ({} iterations): layer denoised.R/G/B and the PNG preview",
-                            d.method.name(),
-                            d.iterations
-                        ),
-                    )
-                })
-                .collect();
+            let extra: Vec<(String, String)> = match (&denoiser, &denoised) {
+                (Some(d), Some(_)) => vec![(
+                    "glint.denoiser".to_string(),
+                    format!(
+                        "{} ({} iterations): layer denoised.R/G/B and the PNG preview",
+                        d.method.name(),
+                        d.iterations
+                    ),
+                )],
+                _ => Vec::new(),
+            };
             output::write_with(&r, &out, &args.scene, &extra, denoised.as_deref())?;
             println!("{}", summary(&r));
             println!("wrote {} and {}", out.display(), output::preview_path(&out).display());
@@ -799,8 +795,6 @@ fn run(cli: Cli) -> Result<(), String> {
     }
 }
 
-/// Sends `r` to the tev display, if any; a display that fails is dropped with a warning (the
-/// render goes on).
 /// The denoised linear sRGB of a render with AOVs.
 fn denoised_image(
     ctx: &glint::gpu::Context,
@@ -811,25 +805,34 @@ fn denoised_image(
     glint::denoise::denoise(ctx, r.width, r.height, &r.linear_srgb(), &aovs, settings).map_err(|e| e.to_string())
 }
 
-/// Sends a frame to the live preview: the denoised image when a denoiser is given.
+/// Sends `r` to the tev display, if any (the denoised image when a denoiser is given).
 fn show(
     display: &mut Option<glint::film::tev::TevDisplay>,
     r: &RenderResult,
     denoiser: Option<(&glint::gpu::Context, &glint::denoise::Settings)>,
 ) {
+    if display.is_none() {
+        return;
+    }
+    let rgb = match denoiser {
+        Some((ctx, settings)) => match denoised_image(ctx, r, settings) {
+            Ok(image) => image,
+            Err(e) => {
+                eprintln!("\nglint: warning: denoising the preview failed ({e}); sending the raw image");
+                r.linear_srgb()
+            }
+        },
+        None => r.linear_srgb(),
+    };
+    send_frame(display, &rgb);
+}
+
+/// Sends one frame to the tev display, if any; a display that fails is dropped with a warning
+/// (the render goes on).
+fn send_frame(display: &mut Option<glint::film::tev::TevDisplay>, rgb: &[[f32; 3]]) {
     if let Some(d) = display.as_mut() {
-        let rgb = match denoiser {
-            Some((ctx, settings)) => match denoised_image(ctx, r, settings) {
-                Ok(image) => image,
-                Err(e) => {
-                    eprintln!("\nglint: warning: denoising the preview failed ({e}); sending the raw image");
-                    r.linear_srgb()
-                }
-            },
-            None => r.linear_srgb(),
-        };
-        if let Err(e) = d.update(&rgb) {
-            eprintln!("\nglint: warning: the tev display failed ({e}); rendering on without it");
+        if let Err(e) = d.update(rgb) {
+            eprintln!("\nglint: warning: the tev display failed ({e}); going on without it");
             *display = None;
         }
     }

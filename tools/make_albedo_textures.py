@@ -4,9 +4,11 @@ woods in a checker of planks, with a faint grain), for `albedo_texture` (docs/sc
 "Albedo textures"). Standard library only. Developer tool: the PNG is committed under
 scenes/textures/."""
 import math
-import struct
-import zlib
+import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from make_stress_textures import write_png  # noqa: E402
 
 
 def png_rgb8(path, w, h, f):
@@ -17,14 +19,7 @@ def png_rgb8(path, w, h, f):
         for x in range(w):
             c = f((x + 0.5) / w, (y + 0.5) / h)
             raw += bytes(int(round(max(0.0, min(1.0, v)) * 255)) for v in c)
-
-    def chunk(t, d):
-        c = struct.pack(">I", len(d)) + t + d
-        return c + struct.pack(">I", zlib.crc32(t + d) & 0xFFFFFFFF)
-
-    data = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
-    data += chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b"")
-    Path(path).write_bytes(data)
+    write_png(path, w, h, 8, 2, raw)
 
 
 def parquet(s, t):

@@ -8,21 +8,28 @@ import zlib
 from pathlib import Path
 
 
+def write_png(path, w, h, depth, colour_type, raw):
+    """A PNG of filtered scanlines `raw` (each row a 0 filter byte, then its samples), bit depth
+    `depth`, colour type `colour_type` (0 grey, 2 RGB)."""
+
+    def chunk(t, d):
+        c = struct.pack(">I", len(d)) + t + d
+        return c + struct.pack(">I", zlib.crc32(t + d) & 0xFFFFFFFF)
+
+    data = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, depth, colour_type, 0, 0, 0))
+    data += chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b"")
+    Path(path).write_bytes(data)
+
+
 def png16(path, w, h, f):
+    """A 16-bit grey PNG of f(s, t) in [0, 1], s right, t down."""
     raw = b""
     for y in range(h):
         raw += b"\x00"
         for x in range(w):
             v = max(0.0, min(1.0, f((x + 0.5) / w, (y + 0.5) / h)))
             raw += struct.pack(">H", int(round(v * 65535)))
-
-    def chunk(t, d):
-        c = struct.pack(">I", len(d)) + t + d
-        return c + struct.pack(">I", zlib.crc32(t + d) & 0xFFFFFFFF)
-
-    data = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, 0, 0, 0, 0))
-    data += chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b"")
-    Path(path).write_bytes(data)
+    write_png(path, w, h, 16, 0, raw)
 
 
 def reflector(s, t):

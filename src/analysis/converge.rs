@@ -162,29 +162,6 @@ pub fn curve_name(mode: RenderMode, denoiser: Option<Method>) -> String {
     }
 }
 
-/// CIE XYZ of linear sRGB (the inverse of `spectral::XYZ_TO_LINEAR_SRGB`).
-pub fn linear_srgb_to_xyz(rgb: &[[f32; 3]]) -> Vec<[f32; 3]> {
-    let m = crate::spectral::XYZ_TO_LINEAR_SRGB.map(|r| r.map(|v| v as f64));
-    let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-    let c = |i: usize, j: usize| {
-        let (a, b) = ((j + 1) % 3, (j + 2) % 3);
-        let (x, y) = ((i + 1) % 3, (i + 2) % 3);
-        (m[a][x] * m[b][y] - m[a][y] * m[b][x]) / det
-    };
-    let inv = [
-        [c(0, 0), c(0, 1), c(0, 2)],
-        [c(1, 0), c(1, 1), c(1, 2)],
-        [c(2, 0), c(2, 1), c(2, 2)],
-    ];
-    rgb.iter()
-        .map(|p| {
-            let v = |r: usize| (inv[r][0] * p[0] as f64 + inv[r][1] * p[1] as f64 + inv[r][2] * p[2] as f64) as f32;
-            [v(0), v(1), v(2)]
-        })
-        .collect()
-}
-
 /// The errors of one snapshot, one per region, then per denoiser one per region of the
 /// snapshot denoised.
 fn measure(
@@ -217,7 +194,8 @@ fn measure(
             let t0 = std::time::Instant::now();
             let image = crate::denoise::denoise(ctx, r.width, r.height, &rgb, &aovs, d).map_err(|e| e.to_string())?;
             let seconds = r.elapsed.as_secs_f64() + t0.elapsed().as_secs_f64();
-            out.extend(errors(&linear_srgb_to_xyz(&image), Some(d.method), seconds));
+            let xyz: Vec<[f32; 3]> = image.iter().map(|&p| crate::spectral::linear_srgb_to_xyz(p)).collect();
+            out.extend(errors(&xyz, Some(d.method), seconds));
         }
     }
     Ok(out)
@@ -466,14 +444,7 @@ mod tests {
     }
 
     #[test]
-    fn denoised_images_return_to_xyz_exactly() {
-        let xyz = [[0.2f32, 0.5, 0.9], [1.0, 1.0, 1.0], [0.0, 0.3, 0.0]];
-        let rgb: Vec<[f32; 3]> = xyz.iter().map(|&p| crate::spectral::xyz_to_linear_srgb(p)).collect();
-        for (a, b) in linear_srgb_to_xyz(&rgb).iter().zip(&xyz) {
-            for k in 0..3 {
-                assert!((a[k] - b[k]).abs() < 1e-5, "{a:?} vs {b:?}");
-            }
-        }
+    fn denoised_curves_are_named_mode_plus_method() {
         assert_eq!(
             curve_name(RenderMode::SampleSolve, Some(Method::Svgf)),
             "sample-solve+svgf"

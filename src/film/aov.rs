@@ -104,29 +104,16 @@ pub const SUM_CHANNELS: [(&str, usize, usize); 11] = [
 
 /// The EXR layers of `aovs` (`albedo`, `normal`, `depth`, `variance`) and of the sums.
 pub fn exr_layers(aovs: &Aovs, sums: &[AovTexel]) -> Vec<super::ExrLayer> {
-    let rgb = |v: &[[f32; 3]], names: [&str; 3]| -> Vec<(String, Vec<f32>)> {
-        (0..3)
-            .map(|k| (names[k].to_string(), v.iter().map(|p| p[k]).collect()))
-            .collect()
-    };
+    use super::ExrLayer;
     vec![
-        super::ExrLayer {
-            name: Some("albedo".into()),
-            channels: rgb(&aovs.albedo, ["R", "G", "B"]),
-        },
-        super::ExrLayer {
-            name: Some("normal".into()),
-            channels: rgb(&aovs.normal, ["X", "Y", "Z"]),
-        },
-        super::ExrLayer {
+        ExrLayer::triples(Some("albedo"), ["R", "G", "B"], &aovs.albedo),
+        ExrLayer::triples(Some("normal"), ["X", "Y", "Z"], &aovs.normal),
+        ExrLayer {
             name: Some("depth".into()),
             channels: vec![("Z".into(), aovs.depth.clone())],
         },
-        super::ExrLayer {
-            name: Some("variance".into()),
-            channels: rgb(&aovs.variance, ["X", "Y", "Z"]),
-        },
-        super::ExrLayer {
+        ExrLayer::triples(Some("variance"), ["X", "Y", "Z"], &aovs.variance),
+        ExrLayer {
             name: Some("aov_sum".into()),
             channels: SUM_CHANNELS
                 .iter()

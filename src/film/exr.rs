@@ -35,14 +35,16 @@ pub struct ExrLayer {
 impl ExrLayer {
     /// The unnamed layer with channels `R`, `G`, `B` taken from interleaved pixels.
     pub fn rgb(pixels: &[[f32; 3]]) -> ExrLayer {
-        let channel = |i: usize| pixels.iter().map(|p| p[i]).collect::<Vec<f32>>();
+        ExrLayer::triples(None, ["R", "G", "B"], pixels)
+    }
+
+    /// The layer `name` with three channels `names` taken from interleaved pixels.
+    pub fn triples(name: Option<&str>, names: [&str; 3], pixels: &[[f32; 3]]) -> ExrLayer {
         ExrLayer {
-            name: None,
-            channels: vec![
-                ("R".into(), channel(0)),
-                ("G".into(), channel(1)),
-                ("B".into(), channel(2)),
-            ],
+            name: name.map(str::to_string),
+            channels: (0..3)
+                .map(|k| (names[k].to_string(), pixels.iter().map(|p| p[k]).collect()))
+                .collect(),
         }
     }
 }

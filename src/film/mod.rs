@@ -11,4 +11,4 @@ pub mod tev;
 
 pub use self::atomic::{check_free_space, check_writable, remove_stale_temporaries, write_atomically};
 pub use self::exr::{read_exr_channels, read_exr_metadata, read_exr_rgb, write_exr, ExrLayer};
-pub use self::png::{preview_pixel, srgb_oetf, write_png_preview};
+pub use self::png::{preview_pixel, srgb_oetf, srgb_to_linear, write_png_preview};

@@ -24,6 +24,16 @@ pub fn srgb_oetf(linear: f32) -> f32 {
     }
 }
 
+/// The inverse of [`srgb_oetf`] (IEC 61966-2-1's decoding of an encoded value in [0, 1]):
+/// `v/12.92` up to 0.04045, then `((v + 0.055)/1.055)^2.4`.
+pub fn srgb_to_linear(encoded: f64) -> f64 {
+    if encoded <= 0.04045 {
+        encoded / 12.92
+    } else {
+        ((encoded + 0.055) / 1.055).powf(2.4)
+    }
+}
+
 /// One preview pixel: exposure scale, clamp tone map, OETF, 8-bit quantisation (round to
 /// nearest). Non-finite input (in any channel, or after scaling) gives black.
 pub fn preview_pixel(linear_srgb: [f32; 3], scale: f32) -> [u8; 3] {

@@ -242,7 +242,8 @@ fn uplift_basis_index(scene: &Scene) -> u32 {
     scene.spectra.len() as u32 + map as u32
 }
 
-fn bytes<T: Copy>(v: &[T]) -> &[u8] {
+/// The bytes of plain-old-data values (layout.rs structs, primitive arrays) for an upload.
+pub(crate) fn bytes<T: Copy>(v: &[T]) -> &[u8] {
     // SAFETY: T is plain old data from layout.rs or a primitive array; any bit pattern is valid.
     unsafe { std::slice::from_raw_parts(v.as_ptr() as *const u8, std::mem::size_of_val(v)) }
 }

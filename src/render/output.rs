@@ -13,8 +13,9 @@ pub fn preview_path(exr: &Path) -> PathBuf {
 /// uncompressed (RGB, XYZ, sample count, XYZ sums, Stokes S0..S3 and their sums) and the PNG's 8-bit RGB, plus 64 KiB of
 /// headers. ZIP-compressed noise is rarely much smaller, so this is what is checked for.
 pub fn bytes_needed(width: u32, height: u32, stokes: bool, aov: bool) -> u64 {
-    let channels =
-        3 + 3 + 1 + 3 + if stokes { 8 } else { 0 } + if aov { film::aov::CHANNELS as u64 + 11 + 3 } else { 0 };
+    // With AOVs: their layers, their sums and the denoised R, G, B.
+    let aov_channels = film::aov::CHANNELS + film::aov::SUM_CHANNELS.len() + 3;
+    let channels = 3 + 3 + 1 + 3 + if stokes { 8 } else { 0 } + if aov { aov_channels as u64 } else { 0 };
     width as u64 * height as u64 * (channels * 4 + 3) + (64 << 10)
 }
 
@@ -77,14 +78,7 @@ pub fn write_with(
     let rgb = r.linear_srgb();
     let (w, h) = (r.width as usize, r.height as usize);
     let mut layers = vec![ExrLayer::rgb(&rgb)];
-    layers.push(ExrLayer {
-        name: Some("xyz".into()),
-        channels: vec![
-            ("X".into(), r.xyz.iter().map(|p| p[0]).collect()),
-            ("Y".into(), r.xyz.iter().map(|p| p[1]).collect()),
-            ("Z".into(), r.xyz.iter().map(|p| p[2]).collect()),
-        ],
-    });
+    layers.push(ExrLayer::triples(Some("xyz"), ["X", "Y", "Z"], &r.xyz));
     // Samples accumulated per pixel: 0 marks a pixel never sampled (an interrupted first
     // pass), which the image alone cannot tell from black.
     layers.push(ExrLayer {
@@ -92,12 +86,7 @@ pub fn write_with(
         channels: vec![("count".into(), r.samples.iter().map(|&n| n as f32).collect())],
     });
     // The film's own sums, so that partial renders merge without re-rounding the means.
-    layers.push(ExrLayer {
-        name: Some("xyz_sum".into()),
-        channels: (0..3)
-            .map(|i| (["X", "Y", "Z"][i].to_string(), r.xyz_sum.iter().map(|p| p[i]).collect()))
-            .collect(),
-    });
+    layers.push(ExrLayer::triples(Some("xyz_sum"), ["X", "Y", "Z"], &r.xyz_sum));
     if let Some(st) = &r.stokes {
         layers.push(ExrLayer {
             name: Some("stokes".into()),
@@ -114,16 +103,11 @@ pub fn write_with(
                 .collect(),
         });
     }
-    if let Some(sums) = &r.aov_sum {
-        layers.extend(film::aov::exr_layers(&r.aovs().expect("AOV sums"), sums));
+    if let (Some(sums), Some(aovs)) = (&r.aov_sum, r.aovs()) {
+        layers.extend(film::aov::exr_layers(&aovs, sums));
     }
     if let Some(d) = denoised {
-        layers.push(ExrLayer {
-            name: Some("denoised".into()),
-            channels: (0..3)
-                .map(|k| (["R", "G", "B"][k].to_string(), d.iter().map(|p| p[k]).collect()))
-                .collect(),
-        });
+        layers.push(ExrLayer::triples(Some("denoised"), ["R", "G", "B"], d));
     }
     film::write_exr(exr, w, h, &layers, &meta)?;
     film::write_png_preview(&preview_path(exr), w, h, denoised.unwrap_or(&rgb), 0.0)

@@ -92,13 +92,9 @@ pub fn decode_png_rgb(bytes: &[u8], what: &str, srgb: bool) -> Result<(u32, u32,
     Ok((w as u32, h as u32, rgb))
 }
 
-/// The sRGB transfer curve's inverse (IEC 61966-2-1).
+/// An sRGB-encoded texel value decoded to linear (film::srgb_to_linear).
 fn srgb_eotf(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
+    crate::film::srgb_to_linear(c as f64) as f32
 }
 
 fn rgb_of(w: usize, h: usize, channels: usize, values: &[f32]) -> Vec<[f32; 3]> {

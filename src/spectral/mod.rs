@@ -36,7 +36,7 @@ pub use cmf::cie_cmf;
 pub use grid::{eval, wavelength_nm};
 pub use illuminant::{named, NAMED_SPECTRA};
 pub use ior::{cauchy, named_ior, sellmeier, IOR_NAMES};
-pub use srgb::{xyz_to_linear_srgb, XYZ_TO_LINEAR_SRGB};
+pub use srgb::{linear_srgb_to_xyz, xyz_to_linear_srgb, XYZ_TO_LINEAR_SRGB};
 pub use table::{constant, from_table};
 pub use uplift::{emission_white, rgb_to_emission_spectrum, rgb_to_spectrum, rgb_uplift};
 pub use xyz::{luminance, normalised_to_unit_luminance, spectrum_to_xyz};

@@ -15,10 +15,34 @@ pub fn xyz_to_linear_srgb(xyz: [f32; 3]) -> [f32; 3] {
     [0, 1, 2].map(|r| m[r][0] * xyz[0] + m[r][1] * xyz[1] + m[r][2] * xyz[2])
 }
 
+/// CIE XYZ of a linear sRGB triple: the inverse of [`XYZ_TO_LINEAR_SRGB`], in f64.
+pub fn linear_srgb_to_xyz(rgb: [f32; 3]) -> [f32; 3] {
+    use std::sync::OnceLock;
+    static INVERSE: OnceLock<glam::DMat3> = OnceLock::new();
+    // glam's matrices are column-major: the row-major table is the transpose of its columns.
+    let inv = INVERSE.get_or_init(|| {
+        glam::DMat3::from_cols_array_2d(&XYZ_TO_LINEAR_SRGB.map(|r| r.map(|v| v as f64)))
+            .transpose()
+            .inverse()
+    });
+    let v = *inv * glam::DVec3::new(rgb[0] as f64, rgb[1] as f64, rgb[2] as f64);
+    [v.x as f32, v.y as f32, v.z as f32]
+}
+
 #[cfg(test)]
 #[allow(clippy::excessive_precision, clippy::needless_range_loop)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn linear_srgb_returns_to_xyz_exactly() {
+        for xyz in [[0.2f32, 0.5, 0.9], [1.0, 1.0, 1.0], [0.0, 0.3, 0.0]] {
+            let back = linear_srgb_to_xyz(xyz_to_linear_srgb(xyz));
+            for k in 0..3 {
+                assert!((back[k] - xyz[k]).abs() < 1e-5, "{back:?} vs {xyz:?}");
+            }
+        }
+    }
     use crate::spectral::{named, spectrum_to_xyz};
 
     fn rgb_of(name: &str) -> [f32; 3] {

@@ -268,7 +268,7 @@ fn denoised_cornell_box_is_closer_to_a_long_render() {
             &Settings::new(method),
         )
         .unwrap();
-        let xyz = glint::analysis::converge::linear_srgb_to_xyz(&rgb);
+        let xyz: Vec<[f32; 3]> = rgb.iter().map(|&p| glint::spectral::linear_srgb_to_xyz(p)).collect();
         let den = rel(&xyz);
         println!("cornell 96², 4 spp: relMSE raw {raw:.4}, {method:?} {den:.4} (against 512 spp)");
         // Measured: SVGF 0.018, EAW 0.046 against 0.127 raw (docs/denoising.md).

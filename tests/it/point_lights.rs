@@ -197,14 +197,7 @@ fn far_point_light_is_the_distant_light_of_the_same_irradiance_in_every_mode() {
     ] {
         let a = common::mean_xyz(&common::render_text(&point, mode, 8, 2, 5));
         let b = common::mean_xyz(&common::render_text(&distant, mode, 8, 2, 5));
-        for k in 0..3 {
-            assert!(
-                b[k] > 0.01 && (a[k] - b[k]).abs() <= 1e-3 * b[k],
-                "{mode:?}: XYZ[{k}] point {} vs distant {}",
-                a[k],
-                b[k]
-            );
-        }
+        common::assert_means_agree(a, b, 1e-3, 0.01, &format!("{mode:?}: point vs distant"));
     }
     common::assert_no_validation_errors();
 }

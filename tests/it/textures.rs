@@ -61,10 +61,7 @@ fn uniform_texture_renders_as_the_same_rgb_albedo() {
     let c = [204u8, 77, 26];
     let png = write_rgb_png(&dir, "c.png", 2, 2, &[c; 4]);
     let rgb = c.map(decode);
-    for (kind, mode) in [
-        ("lambertian", RenderMode::SampleSolve),
-        ("plastic", RenderMode::SampleSolve),
-    ] {
+    for kind in ["lambertian", "plastic"] {
         let textured = floor(&format!(
             "type = \"{kind}\"\nalbedo = 1.0\nalbedo_texture = {{ path = \"{}\" }}",
             png.display()
@@ -73,16 +70,9 @@ fn uniform_texture_renders_as_the_same_rgb_albedo() {
             "type = \"{kind}\"\nalbedo = {{ rgb = [{}, {}, {}] }}",
             rgb[0], rgb[1], rgb[2]
         ));
-        let a = common::mean_xyz(&common::render_text(&textured, mode, 8, 3, 9));
-        let b = common::mean_xyz(&common::render_text(&plain, mode, 8, 3, 9));
-        for k in 0..3 {
-            assert!(
-                b[k] > 0.005 && (a[k] - b[k]).abs() <= 1e-4 * b[k],
-                "{kind}: XYZ[{k}] textured {} vs rgb albedo {}",
-                a[k],
-                b[k]
-            );
-        }
+        let a = common::mean_xyz(&common::render_text(&textured, RenderMode::SampleSolve, 8, 3, 9));
+        let b = common::mean_xyz(&common::render_text(&plain, RenderMode::SampleSolve, 8, 3, 9));
+        common::assert_means_agree(a, b, 1e-4, 0.005, &format!("{kind}: textured vs rgb albedo"));
     }
     common::assert_no_validation_errors();
 }

@@ -8,6 +8,7 @@
 
 pub use super::Imported;
 use super::{toml_number as tn, toml_string as ts, toml_vec as tv, ImportReport, ReportEntry, ReportKind};
+use crate::film::srgb_to_linear;
 use crate::scene::load::{load_str_with_extras, ExtraMesh};
 use crate::scene::obj::load_obj;
 use crate::scene::shapes::{tri_cross, Geometry};
@@ -180,14 +181,6 @@ impl Spec {
             Spec::Blackbody(..) => {}
         }
         changed
-    }
-}
-
-fn srgb_to_linear(c: f64) -> f64 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
     }
 }
 

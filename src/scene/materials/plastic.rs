@@ -15,6 +15,7 @@
 
 use super::parse::{KindCx, ParseMaterial};
 use super::{MaterialModel, Traits, TRAIT_POLARIZING};
+use crate::bsdf_tables::harvey_shack::fresnel_reflectance;
 use crate::layout::{self, GpuMaterial};
 use crate::scene::load::{Builder, SpectrumUse, R};
 use crate::scene::raw::{RawSpectrum, RawUvTexture, S};
@@ -34,20 +35,6 @@ pub struct Plastic {
     pub texture: Option<UvTexture>,
 }
 
-/// Unpolarized Fresnel reflectance at cos θ_i for a real relative index η = n_t / n_i (1 under
-/// total internal reflection), f64.
-pub fn fresnel_unpolarized(cos_i: f64, eta: f64) -> f64 {
-    let ci = cos_i.clamp(0.0, 1.0);
-    let st2 = (1.0 - ci * ci) / (eta * eta);
-    if st2 >= 1.0 {
-        return 1.0;
-    }
-    let ct = (1.0 - st2).sqrt();
-    let rs = (ci - eta * ct) / (ci + eta * ct);
-    let rp = (eta * ci - ct) / (eta * ci + ct);
-    0.5 * (rs * rs + rp * rp)
-}
-
 /// The mean internal reflectance F̄ᵢ = ∫ F(μ; 1/n) 2μ dμ of light diffusing inside a coat of
 /// index n toward air (total internal reflection included), by the midpoint rule.
 pub fn mean_internal_reflectance(n: f64) -> f64 {
@@ -56,7 +43,7 @@ pub fn mean_internal_reflectance(n: f64) -> f64 {
     (0..steps)
         .map(|i| {
             let mu = (i as f64 + 0.5) * h;
-            fresnel_unpolarized(mu, 1.0 / n) * 2.0 * mu * h
+            fresnel_reflectance(mu, [1.0 / n, 0.0]) * 2.0 * mu * h
         })
         .sum()
 }
@@ -151,7 +138,7 @@ mod tests {
             let external: f64 = (0..steps)
                 .map(|i| {
                     let mu = (i as f64 + 0.5) * h;
-                    fresnel_unpolarized(mu, n) * 2.0 * mu * h
+                    fresnel_reflectance(mu, [n, 0.0]) * 2.0 * mu * h
                 })
                 .sum();
             let internal = mean_internal_reflectance(n);

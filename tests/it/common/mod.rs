@@ -195,6 +195,19 @@ pub fn mean_xyz(r: &RenderResult) -> [f64; 3] {
     m
 }
 
+/// Asserts that image means `a` and `b` (CIE XYZ) agree within `rel` of `b` per channel, each
+/// of `b`'s channels above `floor` (so the comparison is not of near-zeros).
+pub fn assert_means_agree(a: [f64; 3], b: [f64; 3], rel: f64, floor: f64, what: &str) {
+    for k in 0..3 {
+        assert!(
+            b[k] > floor && (a[k] - b[k]).abs() <= rel * b[k],
+            "{what}: XYZ[{k}] {} vs {}",
+            a[k],
+            b[k]
+        );
+    }
+}
+
 // The library's unit-test TempDir, compiled into this crate too (one source for both).
 #[path = "../../../src/test_dir.rs"]
 mod test_dir;
