@@ -41,6 +41,12 @@ pub const CONNECT_ESCAPE: u32 = 2;
 pub const CONNECT_MANIFOLD: u32 = 3;
 /// Refractions in a manifold NEE chain: into and out of one smooth dielectric body.
 pub const MANIFOLD_CHAIN: u32 = 2;
+/// A manifold NEE reflection connection: the anchor vertex, then one delta reflection on a
+/// mirror caster, then an emissive triangle or a point light (glsl/lights/mirror_chain.glsl).
+pub const CONNECT_MANIFOLD_REFLECTION: u32 = 4;
+/// Floats per mirror caster group in `emitter_cdf` (render::gpu_scene::mirror_tables): first
+/// caster and caster count (uint bits), the group's selection CDF interval, bounding sphere.
+pub const MIRROR_GROUP_FLOATS: u32 = 8;
 
 /// Light references in NEE solve entries (`solve_info.z`): kind in the top 2 bits.
 pub const LIGHT_KIND_TRIANGLE: u32 = 0;
@@ -323,6 +329,9 @@ pub const TRAIT_DELTA_ONLY: u32 = 1 << 6;
 pub const TRAIT_MANIFOLD_CASTER: u32 = 1 << 7;
 /// Needs the crossed-grating 2D order loops (SPEC_FEATURE_CROSSED_GRATING).
 pub const TRAIT_CROSSED: u32 = 1 << 8;
+/// A delta reflection about the shading normal (a mirror, a Harvey–Shack specular part, a
+/// plastic's coat) that manifold NEE reflects lamps in (glsl/lights/mirror_chain.glsl).
+pub const TRAIT_MIRROR_CASTER: u32 = 1 << 9;
 /// An unspecialized pipeline's features: the coherence bookkeeping, no crossed order loops
 /// (glsl/tests/grating.comp keeps them by defining GLINT_GRATING_CROSSED).
 pub const SPEC_DEFAULT_FEATURES: u32 = SPEC_FEATURE_COHERENCE;
@@ -737,6 +746,11 @@ gpu_struct! {
         /// after the emitters, with one CDF per distant light in `emitter_cdf` after the
         /// emitters' (render::gpu_scene::light_tables); 0: manifold NEE off.
         caster_count: u32,
+        /// Manifold NEE mirror casters (render::gpu_scene::mirror_tables), listed in
+        /// `emitter_triangles` after the refraction casters, grouped; their group table and
+        /// per-group CDFs follow the refraction casters' CDFs in `emitter_cdf`; 0: none.
+        mirror_count: u32,
+        mirror_group_count: u32,
         /// vec4s per film texel (`film_stride(film_flags)`, FILM_SECTIONS).
         film_stride: u32,
     }
@@ -878,9 +892,9 @@ bindings! {
     VertexPositions = "vertex_positions" : "vec4", 16, "world-space vertex positions (xyz), texture coordinate u (w)";
     VertexNormals = "vertex_normals" : "vec4", 16, "per-vertex shading normals (xyz; 0: none), texture coordinate v (w)";
     TriangleVertices = "triangle_vertices" : "uvec4", 16, "vertex indices (xyz), material (w)";
-    TriangleLightPdf = "triangle_light_pdf" : "float", 4, "emitter selection pmf / area, 0 if not emissive";
-    EmitterTriangles = "emitter_triangles" : "uint", 4, "triangle id of each emitter, then of each manifold NEE caster";
-    EmitterCdf = "emitter_cdf" : "float", 4, "CDF over emitters by power (emitter_count + 1 entries), then per distant light a CDF over casters (caster_count + 1 each)";
+    TriangleLightPdf = "triangle_light_pdf" : "float", 4, "emitter selection pmf / area; −(1 + group) for a manifold NEE mirror caster; 0 otherwise";
+    EmitterTriangles = "emitter_triangles" : "uint", 4, "triangle id of each emitter, then of each manifold NEE refraction caster, then of each mirror caster (by group)";
+    EmitterCdf = "emitter_cdf" : "float", 4, "CDF over emitters by power (emitter_count + 1 entries), then per distant light a CDF over casters (caster_count + 1 each), then the mirror groups (MIRROR_GROUP_FLOATS each) and each group's CDF over its casters (count + 1 each)";
     Materials = "materials" : "GpuMaterial", core::mem::size_of::<GpuMaterial>(), "materials";
     Lights = "lights" : "GpuLight", core::mem::size_of::<GpuLight>(), "distant lights, then point and spot lights";
     Spectra = "spectra" : "float", 4, "spectra (SPECTRUM_SAMPLES each), then per-material tables";
@@ -995,6 +1009,8 @@ pub fn glsl_header() -> String {
         ("CONNECT_ESCAPE", CONNECT_ESCAPE),
         ("CONNECT_MANIFOLD", CONNECT_MANIFOLD),
         ("MANIFOLD_CHAIN", MANIFOLD_CHAIN),
+        ("CONNECT_MANIFOLD_REFLECTION", CONNECT_MANIFOLD_REFLECTION),
+        ("MIRROR_GROUP_FLOATS", MIRROR_GROUP_FLOATS),
         ("LIGHT_KIND_TRIANGLE", LIGHT_KIND_TRIANGLE),
         ("LIGHT_KIND_DISTANT", LIGHT_KIND_DISTANT),
         ("LIGHT_KIND_ENVIRONMENT", LIGHT_KIND_ENVIRONMENT),
@@ -1072,6 +1088,7 @@ pub fn glsl_header() -> String {
         ("TRAIT_DELTA_ONLY", TRAIT_DELTA_ONLY),
         ("TRAIT_MANIFOLD_CASTER", TRAIT_MANIFOLD_CASTER),
         ("TRAIT_CROSSED", TRAIT_CROSSED),
+        ("TRAIT_MIRROR_CASTER", TRAIT_MIRROR_CASTER),
         ("FILM_POLARIZER", FILM_POLARIZER),
         ("FILM_STOKES", FILM_STOKES),
         ("FILM_AOV", FILM_AOV),

@@ -38,14 +38,20 @@ void manifold_write(uint j, uint slot, float factor) {
 uint manifold_slot_at(uint j) { return hit_ray[MANIFOLD_SLOT * WAVE + j]; }
 float manifold_factor_at(uint j) { return uintBitsToFloat(hit_ray[MANIFOLD_FACTOR * WAVE + j]); }
 
-// Path chain state (path_state.w), which tells an escape whether manifold NEE already covers the
-// distant lights along it: PATH_CHAIN_ANCHOR after a non-delta draw at a vertex that ran manifold
-// NEE, then one step per smooth-dielectric refraction of the kind the chain solver builds (light
-// leaving the body, then entering it), PATH_CHAIN_COVERED after MANIFOLD_CHAIN of them; anything
-// else resets it to PATH_CHAIN_NONE.
+// Path chain state (path_state.w), which tells an escape or an emitter hit whether manifold NEE
+// already covers its light. Low bits (PATH_CHAIN_REFRACTION), the distant lights along a
+// refraction chain: PATH_CHAIN_ANCHOR after a non-delta draw at a vertex that ran the refraction
+// chain, then one step per smooth-dielectric refraction of the kind the chain solver builds
+// (light leaving the body, then entering it), PATH_CHAIN_COVERED after MANIFOLD_CHAIN of them;
+// anything else resets them to PATH_CHAIN_NONE. PATH_MIRROR_ANCHOR after a non-delta draw at a
+// vertex that ran the reflection chain, PATH_MIRROR_COVERED after a delta reflection on a mirror
+// caster right after it: the next hit's emitter is not counted.
 #define PATH_CHAIN_NONE 0u
 #define PATH_CHAIN_ANCHOR 1u
 #define PATH_CHAIN_COVERED (PATH_CHAIN_ANCHOR + MANIFOLD_CHAIN)
+#define PATH_CHAIN_REFRACTION 3u
+#define PATH_MIRROR_ANCHOR 4u
+#define PATH_MIRROR_COVERED 8u
 
 // Solve queue: info = (slot, vertex count, light ref, kind);
 // dir_factor = (ω_i at the last vertex, path factor with the last 1/pdf);

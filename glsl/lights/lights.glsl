@@ -44,6 +44,13 @@ float triangle_light_pdf_solid_angle(uint tri, float d, float cos_l) {
     return GLOBALS.select_emitters * triangle_light_pdf[tri] * d * d / cos_l;
 }
 
+// The manifold NEE mirror group of triangle `tri` (lights/mirror_chain.glsl), or −1 if it is no
+// mirror caster: its triangle_light_pdf holds −(1 + group).
+int mirror_group_of(uint tri) {
+    float v = triangle_light_pdf[tri];
+    return v < 0.0 ? int(-v + 0.5) - 1 : -1;
+}
+
 // Whether the emissive triangle emits toward -wi (front face unless two-sided).
 bool emits_toward(uint material, vec3 ng, vec3 wi) {
     GpuMaterial m = materials[material];

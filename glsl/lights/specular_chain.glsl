@@ -51,16 +51,6 @@ CasterPlane caster_plane(uint tri) {
     return c;
 }
 
-// Barycentrics (weights of vertices 1 and 2, surface_at's convention) of a point on the plane.
-vec2 caster_barycentric(uint tri, vec3 p) {
-    uvec4 tv = triangle_vertices[tri];
-    vec3 p0 = vertex_positions[tv.x].xyz;
-    vec3 a = vertex_positions[tv.y].xyz - p0, b = vertex_positions[tv.z].xyz - p0, q = p - p0;
-    float aa = dot(a, a), ab = dot(a, b), bb = dot(b, b), qa = dot(q, a), qb = dot(q, b);
-    float den = aa * bb - ab * ab;
-    return vec2(bb * qa - ab * qb, aa * qb - ab * qa) / den;
-}
-
 float dielectric_index(uint material, float lambda) {
     return max(spectrum_eval(materials[material].ior_n_spectrum, lambda), 1e-4);
 }
@@ -73,7 +63,7 @@ ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec3 to_light, float la
     ChainPoint c;
     c.ok = false;
     vec3 p1 = cp.o + u.x * cp.e1 + u.y * cp.e2;
-    c.s1 = surface_at(tri, caster_barycentric(tri, p1));
+    c.s1 = surface_at(tri, triangle_barycentric(tri, p1));
     c.s1.position = p1;
     if (dot(cp.ng, to_light) <= 0.0 || dot(c.s1.ns, to_light) <= 0.0) return c;
     c.d1 = refract(-to_light, c.s1.ns, 1.0 / dielectric_index(c.s1.material, lambda));
@@ -128,7 +118,7 @@ bool solve_chain(uint tri, CasterPlane cp, vec2 u, vec3 x, vec3 to_light, float 
         det_j = abs(determinant(J));
         float dist = distance(x, c.s2.position);
         if (length(m0) <= CHAIN_TOLERANCE * dist) {
-            vec2 b = caster_barycentric(tri, c.s1.position);
+            vec2 b = triangle_barycentric(tri, c.s1.position);
             return b.x >= 0.0 && b.y >= 0.0 && b.x + b.y <= 1.0 && det_j > 0.0;
         }
         if (it == CHAIN_MAX_ITERATIONS || !(det_j > 1e-12)) return false;

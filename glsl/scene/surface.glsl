@@ -33,6 +33,17 @@ Surface surface_at(uint tri, vec2 bary) {
 }
 
 // Area of triangle `tri`.
+// Barycentrics (weights of vertices 1 and 2, surface_at's convention) of a point on the
+// triangle's plane; outside the triangle they extend linearly.
+vec2 triangle_barycentric(uint tri, vec3 p) {
+    uvec4 tv = triangle_vertices[tri];
+    vec3 p0 = vertex_positions[tv.x].xyz;
+    vec3 a = vertex_positions[tv.y].xyz - p0, b = vertex_positions[tv.z].xyz - p0, q = p - p0;
+    float aa = dot(a, a), ab = dot(a, b), bb = dot(b, b), qa = dot(q, a), qb = dot(q, b);
+    float den = aa * bb - ab * ab;
+    return vec2(bb * qa - ab * qb, aa * qb - ab * qa) / den;
+}
+
 float triangle_area(uint tri) {
     uvec4 tv = triangle_vertices[tri];
     vec3 p0 = vertex_positions[tv.x].xyz, p1 = vertex_positions[tv.y].xyz, p2 = vertex_positions[tv.z].xyz;

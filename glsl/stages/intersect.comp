@@ -43,6 +43,6 @@ void main() {
     if (!has_environment() && !finite_sun) return;
     // Vertex count = bounce: the ray left vertex bounce-1 along d.
     // w.z = 1: manifold NEE covers the distant lights along this chain (solve.comp skips them).
-    float covered = path_state[slot].w == PATH_CHAIN_COVERED ? 1.0 : 0.0;
+    float covered = (path_state[slot].w & PATH_CHAIN_REFRACTION) == PATH_CHAIN_COVERED ? 1.0 : 0.0;
     solve_push(uvec4(slot, push.bounce, 0u, CONNECT_ESCAPE), vec4(d.xyz, sc.y), vec4(sc.z, 0.0, covered, 0.0));
 }

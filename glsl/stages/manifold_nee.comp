@@ -1,14 +1,20 @@
 #version 460
 // Variants: the bvh axis of src/layout.rs KERNEL_AXES.
 // Stage 4b, manifold NEE (docs/manifold-nee.md): for each anchor the sample stage queued (a
-// non-delta vertex), connect a distant light through a smooth dielectric body: pick a light
-// and a direction in its disc, a caster triangle by its area projected toward the light, a
-// seed point on it, solve the specular chain (lights/specular_chain.glsl), test both free
-// segments, record the chain's two refraction vertices after the anchor and push a solve
-// connection (CONNECT_MANIFOLD). The solve evaluates the anchor's BSDF toward p₂ and the
-// refractions' Mueller matrices; this stage supplies the path factor
-// |n_g₁·ω_l| / (|det J| p(ω_l) p(caster)). Escapes along such chains skip the distant lights
-// (solve.comp), so each path is counted once (MIS weight 1) [A].
+// non-delta vertex), one of two specular chains, each chosen with probability ½ where both
+// apply:
+// - Refraction: connect a distant light through a smooth dielectric body: pick a light and a
+//   direction in its disc, a caster triangle by its area projected toward the light, a seed
+//   point on it, solve the chain (lights/specular_chain.glsl), test both free segments, record
+//   the chain's two refraction vertices after the anchor and push a CONNECT_MANIFOLD solve
+//   connection with the path factor |n_g₁·ω_l| / (|det J| p(ω_l) p(caster)).
+// - Reflection: connect a point on an emissive triangle, or a point light, through one delta
+//   reflection on a mirror caster group (lights/mirror_chain.glsl): record the reflection vertex
+//   and push a CONNECT_MANIFOLD_REFLECTION connection with |n_y·d| / (|det J| p(y) p(group))
+//   (a point light: r² / (|det J| p(light)), as light_emission divides by r²).
+// The solve evaluates the anchor's BSDF toward the chain and the chain's Mueller matrices.
+// BSDF-sampled paths of the same shapes skip those lights (solve.comp for escapes,
+// sample_bsdf.comp for emitter hits), so each path is counted once (MIS weight 1) [A].
 #include "common/kernel.glsl"
 #include "common/math.glsl"
 #include "common/rng.glsl"
@@ -20,6 +26,8 @@
 #endif
 #include "lights/lights.glsl"
 #include "lights/specular_chain.glsl"
+#include "lights/mirror_chain.glsl"
+#include "scene/texture.glsl"
 #include "bsdf/lobe.glsl"
 
 // Index k of the caster whose CDF interval (light `light`) contains u.
@@ -34,13 +42,86 @@ uint caster_search(uint light, float u, out float pmf) {
     return lo;
 }
 
-void write_vertex(uint v, uint slot, Surface s, vec3 wo, vec3 wi) {
+void write_vertex(uint v, uint slot, Surface s, vec3 wo, vec3 wi, uint lobe) {
     path_vertices[vertex_index(VERTEX_POSITION, v, slot)] = vec4(s.position, uintBitsToFloat(s.material));
-    path_vertices[vertex_index(VERTEX_SHADING_NORMAL, v, slot)] = vec4(s.ns, uintBitsToFloat(LOBE_TRANSMISSION | LOBE_DELTA_BIT));
+    path_vertices[vertex_index(VERTEX_SHADING_NORMAL, v, slot)] = vec4(s.ns, uintBitsToFloat(lobe | LOBE_DELTA_BIT));
     // .w: the Lambertian prefix length that the sample stage wrote ahead (sample_bsdf.comp).
     path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, v, slot)].xyz = s.ng;
-    path_vertices[vertex_index(VERTEX_OUTGOING, v, slot)] = vec4(wo, 0.0);
+    path_vertices[vertex_index(VERTEX_OUTGOING, v, slot)] = vec4(wo, uintBitsToFloat(uv_pack(s.uv)));
     path_vertices[vertex_index(VERTEX_INCIDENT, v, slot)] = vec4(wi, 0.0);
+}
+
+// The reflection chain from anchor x (geometric normal ng_x) at bounce b, with the path factor
+// `factor` (already divided by the technique's probability) and three uniform numbers.
+void reflection_chain(uint slot, uint b, vec3 x, vec3 ng_x, float factor, float u_light, vec2 u_point,
+                      float u_group) {
+    // A lamp: the emissive triangles together, or one point light, uniformly.
+    uint lamps = (GLOBALS.emitter_count > 0u ? 1u : 0u) + GLOBALS.point_count;
+    if (lamps == 0u) return;
+    float ul = u_light * float(lamps);
+    uint li = min(uint(ul), lamps - 1u);
+    ul = fract(ul);
+    float p = 1.0 / float(lamps);
+    vec3 y, ng_y = vec3(0.0);
+    uint ref;
+    if (GLOBALS.emitter_count > 0u && li == 0u) {
+        uint tri = emitter_triangles[emitter_search(ul)];
+        uvec4 tv = triangle_vertices[tri];
+        vec3 p0 = vertex_positions[tv.x].xyz, p1 = vertex_positions[tv.y].xyz, p2 = vertex_positions[tv.z].xyz;
+        float su = sqrt(u_point.x);
+        y = (1.0 - su) * p0 + (u_point.y * su) * p1 + ((1.0 - u_point.y) * su) * p2;
+        ng_y = triangle_normal(p0, p1, p2);
+        p *= triangle_light_pdf[tri];  // area density of y
+        ref = light_ref(LIGHT_KIND_TRIANGLE, tri);
+    } else {
+        uint l = GLOBALS.distant_count + li - (GLOBALS.emitter_count > 0u ? 1u : 0u);
+        y = lights[l].to_light.xyz;
+        ref = light_ref(LIGHT_KIND_POINT, l);
+    }
+    if (!(p > 0.0)) return;
+    // A group by area, a caster in it by area, then seeds: the reflection point of the group's
+    // bounding sphere (close on a sphere; a ray toward it that misses the group fails at once),
+    // then the point where the caster's plane reflects y toward x (exact on flat pieces).
+    MirrorGroup m;
+    float u_tri;
+    uint g = mirror_group_search(u_group, m, u_tri);
+    p *= m.cdf_hi - m.cdf_lo;
+    if (!(p > 0.0) || m.count == 0u) return;
+    // A one-sided lamp lights nothing behind its plane.
+    if (light_kind(ref) == LIGHT_KIND_TRIANGLE &&
+        (materials[triangle_vertices[light_index(ref)].w].flags & MATERIAL_TWO_SIDED_EMISSION) == 0u &&
+        dot(m.centre - y, ng_y) <= -m.radius)
+        return;
+    uint tri = mirror_caster_search(g, m, u_tri);
+    MirrorChain c;
+    float det_j;
+    bool found = false;
+    for (uint k = m.count == 1u ? 1u : 0u; k < 2u && !found; ++k) {
+        vec3 q = k == 0u ? sphere_reflection_point(x, y, m.centre, m.radius) : plane_reflection_point(tri, x, y);
+        vec3 w0 = q - x;
+        if (!(dot(w0, w0) > 0.0)) continue;
+        found = solve_mirror_chain(x, ng_x, normalize(w0), int(g), y, c, det_j);
+    }
+    if (!found) return;
+
+    // The lamp's side and the free segment p → y (x → p is the chain's closest hit).
+    vec3 to_y = y - c.s.position;
+    float dist = length(to_y);
+    if (!(dist > 0.0)) return;
+    float cos_y = 1.0;
+    if (light_kind(ref) == LIGHT_KIND_TRIANGLE) {
+        uint tri_y = light_index(ref);
+        if (!emits_toward(triangle_vertices[tri_y].w, ng_y, c.d)) return;
+        cos_y = abs(dot(ng_y, c.d));
+    } else {
+        cos_y = dist * dist;  // light_emission divides the intensity by r²
+    }
+    float eps = GLOBALS.ray_epsilon;
+    if (trace_any(offset_origin(c.s.position, c.s.ng, c.d, eps), c.d, 0.0, dist * (1.0 - 1e-4))) return;
+    float w = factor * cos_y / (det_j * p);
+    if (!(w > 0.0) || isinf(w)) return;
+    write_vertex(b + 1u, slot, c.s, -c.w, c.d, LOBE_REFLECTION);
+    solve_push(uvec4(slot, b + 2u, ref, CONNECT_MANIFOLD_REFLECTION), vec4(c.d, w), vec4(0.0, 0.0, 1.0, dist));
 }
 
 void main() {
@@ -57,6 +138,22 @@ void main() {
     vec2 u_disc = rng_next2(rng);
     float u_caster = rng_next(rng);
     vec2 u_seed = rng_next2(rng);
+    float u_technique = rng_next(rng);
+
+    // The techniques that fit this anchor's depth (sample_bsdf.comp queued it for either).
+    bool refraction = GLOBALS.caster_count > 0u && GLOBALS.distant_count > 0u && b + 1u + MANIFOLD_CHAIN <= GLOBALS.max_depth;
+    bool reflection = GLOBALS.mirror_count > 0u && b + 2u <= GLOBALS.max_depth;
+    if (refraction && reflection) {
+        factor *= 2.0;
+        if (u_technique >= 0.5) refraction = false; else reflection = false;
+    }
+    if (reflection) {
+        vec3 xr = path_vertices[vertex_index(VERTEX_POSITION, b, slot)].xyz;
+        vec3 ng_r = path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)].xyz;
+        reflection_chain(slot, b, xr, ng_r, factor, u_light, u_disc, u_caster);
+        return;
+    }
+    if (!refraction) return;
 
     // A distant light, uniformly, then a direction in its disc.
     uint li = min(uint(u_light * float(GLOBALS.distant_count)), GLOBALS.distant_count - 1u);
@@ -112,8 +209,8 @@ void main() {
     if (!(w > 0.0) || isinf(w)) return;
     // The chain's vertices after the anchor: p₂ (light leaving the body toward x), p₁ (light
     // entering from the light).
-    write_vertex(b + 1u, slot, c.s2, -wi_x, -c.d1);
-    write_vertex(b + 2u, slot, c.s1, c.d1, to_light);
+    write_vertex(b + 1u, slot, c.s2, -wi_x, -c.d1, LOBE_TRANSMISSION);
+    write_vertex(b + 2u, slot, c.s1, c.d1, to_light, LOBE_TRANSMISSION);
     solve_push(uvec4(slot, b + 1u + MANIFOLD_CHAIN, light_ref(LIGHT_KIND_DISTANT, li), CONNECT_MANIFOLD),
                vec4(to_light, w), vec4(0.0, p_dir, 1.0, 1e30));
 }

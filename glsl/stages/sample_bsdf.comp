@@ -35,8 +35,9 @@ void main() {
     shading_uv = uv_unpack(uv_bits);
 
     // Emitter hit: connection with the vertices recorded so far (count b). sc.z = 0 after a
-    // delta lobe or at the camera: MIS weight 1.
-    if (emits_toward(s.material, s.ng, d)) {
+    // delta lobe or at the camera: MIS weight 1. Skipped where manifold NEE's reflection
+    // chain generates the path (PATH_MIRROR_COVERED).
+    if (emits_toward(s.material, s.ng, d) && (st.w & PATH_MIRROR_COVERED) == 0u) {
         float pdf_light = sc.z > 0.0 ? triangle_light_pdf_solid_angle(tri, hd.x, abs(dot(s.ng, d))) : 0.0;
         solve_push(uvec4(slot, b, light_ref(LIGHT_KIND_TRIANGLE, tri), CONNECT_EMITTER_HIT),
                    vec4(d, sc.y), vec4(sc.z, pdf_light, 0.0, hd.x));
@@ -93,20 +94,32 @@ void main() {
             path_contribution[ai] = vec4(bsdf_guide_albedo_xyz(s.material, lambda), 1.0);
     }
 
-    // Manifold NEE from this vertex (manifold_nee.comp) when the chain's two vertices fit in
-    // max_depth, as they would for a BSDF-sampled path; and the chain state its escapes read.
-    bool manifold = GLOBALS.caster_count > 0u && !material_is_delta_only(s.material) &&
-                    b + 1u + MANIFOLD_CHAIN <= GLOBALS.max_depth;
-    if (manifold) manifold_write(atomicAdd(queue_counters[QUEUE_MANIFOLD], 1u), slot, sc.y);
+    // Manifold NEE from this vertex (manifold_nee.comp) when a chain's vertices fit in
+    // max_depth, as they would for a BSDF-sampled path; and the chain state its escapes and
+    // emitter hits read (common/queues.glsl PATH_CHAIN_*, PATH_MIRROR_*).
+    bool anchor = !material_is_delta_only(s.material);
+    bool refraction = anchor && GLOBALS.caster_count > 0u && b + 1u + MANIFOLD_CHAIN <= GLOBALS.max_depth;
+    bool reflection = anchor && GLOBALS.mirror_count > 0u && b + 2u <= GLOBALS.max_depth;
+    if (refraction || reflection) manifold_write(atomicAdd(queue_counters[QUEUE_MANIFOLD], 1u), slot, sc.y);
     uint chain = PATH_CHAIN_NONE;
-    if (manifold && ok && !delta) {
+    uint refraction_state = st.w & PATH_CHAIN_REFRACTION;
+    if (refraction && ok && !delta) {
         chain = PATH_CHAIN_ANCHOR;
     } else if (ok && delta && material_is(materials[s.material], MATERIAL_SMOOTH_DIELECTRIC) &&
                (bs.lobe & 255u) == LOBE_TRANSMISSION) {
         // The solver's chain seen backward: first the light leaving the body (ω_o outside),
         // then entering it (ω_o inside).
         bool outside = dot(s.ng, wo) > 0.0;
-        if ((st.w == PATH_CHAIN_ANCHOR && outside) || (st.w == PATH_CHAIN_ANCHOR + 1u && !outside)) chain = st.w + 1u;
+        if ((refraction_state == PATH_CHAIN_ANCHOR && outside) || (refraction_state == PATH_CHAIN_ANCHOR + 1u && !outside))
+            chain = refraction_state + 1u;
+    }
+    if (reflection && ok && !delta) {
+        chain |= PATH_MIRROR_ANCHOR;
+    } else if (ok && delta && (bs.lobe & 255u) == LOBE_REFLECTION && (st.w & PATH_MIRROR_ANCHOR) != 0u &&
+               mirror_group_of(tri) >= 0) {
+        // The reflection chain seen backward: a delta reflection on a mirror caster right after
+        // its anchor; the next hit's emitter is manifold NEE's.
+        chain |= PATH_MIRROR_COVERED;
     }
 
     // The Lambertian prefix of vertex b (docs/PHYSICS.md §5.4), written ahead by bounce b−1;

@@ -29,18 +29,22 @@
 #define SOLVE_COHERENCE ((SPEC_FEATURES & SPEC_FEATURE_COHERENCE) != 0u && !scene_lambertian_only() && \
                          (GLOBALS.coherence_flags & COHERENCE_SOLVE) != 0u)
 
+// Manifold NEE's connections (the refraction and the reflection chain) and their chains' lengths.
+bool is_manifold(uint kind) { return kind == CONNECT_MANIFOLD || kind == CONNECT_MANIFOLD_REFLECTION; }
+uint manifold_chain(uint kind) { return kind == CONNECT_MANIFOLD ? MANIFOLD_CHAIN : 1u; }
+
 // The vertex where a light connection leaves the sampled path (its lobe is chosen by the
 // connection, not recorded): the last one for NEE, the one before the chain for manifold NEE;
 // none (n) for hits and escapes.
 uint connection_anchor(uint n, uint kind) {
     if (kind == CONNECT_NEE) return n - 1u;
-    if (kind == CONNECT_MANIFOLD) return n - 1u - MANIFOLD_CHAIN;
+    if (is_manifold(kind)) return n - 1u - manifold_chain(kind);
     return n;
 }
 
 // ω_i at the anchor: toward the light (NEE), toward the chain's first vertex (manifold NEE).
 vec3 anchor_wi(uint slot, uint v, uint kind, vec3 wl) {
-    if (kind != CONNECT_MANIFOLD) return wl;
+    if (!is_manifold(kind)) return wl;
     vec3 p = path_vertices[vertex_index(VERTEX_POSITION, v, slot)].xyz;
     return normalize(path_vertices[vertex_index(VERTEX_POSITION, v + 1u, slot)].xyz - p);
 }
@@ -86,7 +90,7 @@ Prefix connection_prefix(uint slot, uint n, uint kind) {
     p.m = 0u;
     p.q = vec4(1.0);
     if (n == 0u || (GLOBALS.coherence_flags & SOLVE_WHOLE_PATH) != 0u) return p;
-    uint a = kind == CONNECT_MANIFOLD ? connection_anchor(n, kind) : n - 1u;
+    uint a = is_manifold(kind) ? connection_anchor(n, kind) : n - 1u;
     p.m = floatBitsToUint(path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, a, slot)].w);
     p.q = path_vertices[vertex_index(VERTEX_PREFIX, a, slot)];
     return p;
@@ -172,7 +176,7 @@ float light_pdf_of(uint kind, uint ref, vec3 wl, vec4 w) {
 // (pdf_bsdf = w.x = 0).
 float source_mis(uint kind, float p_light, vec4 w, bool integrated) {
     // Manifold NEE: its escapes are skipped (main), so it alone generates its paths.
-    if (integrated || kind == CONNECT_MANIFOLD) return 1.0;
+    if (integrated || is_manifold(kind)) return 1.0;
     if (kind == CONNECT_NEE) return w.z != 0.0 ? 1.0 : power_heuristic(p_light, w.x);
     return w.x > 0.0 ? power_heuristic(w.x, p_light) : 1.0;
 }
@@ -236,7 +240,7 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
     uint anchor = connection_anchor(n, kind);
     // Hero-wavelength MIS densities: the sampled vertices before the anchor (manifold NEE's
     // chain is solved, not sampled), else all before the last.
-    uint prefix_end = kind == CONNECT_MANIFOLD ? anchor : n - 1u;
+    uint prefix_end = is_manifold(kind) ? anchor : n - 1u;
     for (int v = int(n) - 1; v >= int(first) && (S.x != 0.0 || densities); --v) {
         uint dv = uint(v);
         vec4 pos = path_vertices[vertex_index(VERTEX_POSITION, dv, slot)];
@@ -374,15 +378,16 @@ void contribute(uint slot, uint n, uint kind, uint ref, vec3 wl, vec4 dir_factor
         if (pm.hero_mis) {
             if (j == 0u) {
                 log_prefix0 = lp;
-                p_technique = kind == CONNECT_MANIFOLD ? 1.0 : (kind == CONNECT_NEE ? p_light : pl);
+                p_technique = is_manifold(kind) ? 1.0 : (kind == CONNECT_NEE ? p_light : pl);
             }
             // Techniques of the last segment: NEE (p_light) unless the last lobe is a delta, and
             // BSDF sampling (pl) unless the light is a delta light.
             bool last_delta = kind != CONNECT_NEE && w.x == 0.0;
             float pk = last_delta ? pl : p_light + (light_delta ? 0.0 : pl);
             // Manifold NEE alone generates its last segments, with a density that does not
-            // depend on λ for the non-dispersive bodies it shares wavelengths through.
-            if (kind == CONNECT_MANIFOLD) pk = 1.0;
+            // depend on λ for the non-dispersive bodies and the mirrors it shares wavelengths
+            // through.
+            if (is_manifold(kind)) pk = 1.0;
             denominator += exp(min(lp - log_prefix0, 80.0)) * pk;
         }
         vec3 cmf_l = cmf_eval(lambda);
@@ -432,9 +437,9 @@ void main() {
         }
         if (seen) contribute(slot, n, kind, src, wl, dir_factor, w, pm, pre, lambda0, rng);
     }
-    uint section = kind == CONNECT_NEE ? CONTRIBUTION_NEE : (kind == CONNECT_MANIFOLD ? CONTRIBUTION_MANIFOLD : CONTRIBUTION_HIT);
+    uint section = kind == CONNECT_NEE ? CONTRIBUTION_NEE : (is_manifold(kind) ? CONTRIBUTION_MANIFOLD : CONTRIBUTION_HIT);
     uint stokes_section = kind == CONNECT_NEE ? CONTRIBUTION_STOKES_NEE
-                        : (kind == CONNECT_MANIFOLD ? CONTRIBUTION_STOKES_MANIFOLD : CONTRIBUTION_STOKES_HIT);
+                        : (is_manifold(kind) ? CONTRIBUTION_STOKES_MANIFOLD : CONTRIBUTION_STOKES_HIT);
     path_contribution[section * WAVE + slot] += vec4(xyz_sum, 0.0);
     if ((GLOBALS.film_flags & FILM_STOKES) != 0u) path_contribution[stokes_section * WAVE + slot] += stokes_sum;
 }

@@ -5,7 +5,7 @@ use crate::gpu::{Buffer, Context, GpuError};
 use crate::layout::{self, Globals, GpuLight, GpuMaterial, B};
 use crate::scene::bvh::{self, BvhLayout, GpuBvh};
 use crate::scene::environment_map::EnvMapSampler;
-use crate::scene::{Projection, Scene};
+use crate::scene::{Projection, RenderMode, Scene};
 use std::time::Duration;
 
 /// Light-selection probabilities of NEE: each non-empty category (the emissive triangles
@@ -22,6 +22,9 @@ pub struct LightTables {
     pub emitter_count: usize,
     /// Smooth-dielectric triangles that manifold NEE refracts a distant light through (0: off).
     pub caster_count: usize,
+    /// Mirror casters that manifold NEE reflects lamps in, and their groups (0: off).
+    pub mirror_count: usize,
+    pub mirror_group_count: usize,
     /// Per triangle: emitter pmf / area (0 for non-emissive triangles).
     pub triangle_light_pdf: Vec<f32>,
     pub select_emitters: f32,
@@ -97,8 +100,127 @@ fn caster_cdfs(scene: &Scene, casters: &[u32]) -> Vec<f32> {
     out
 }
 
-/// The light tables; with `manifold`, the casters of manifold NEE too (where it applies).
-pub fn light_tables(scene: &Scene, manifold: bool) -> LightTables {
+/// Per material, whether manifold NEE reflects lamps in it in `mode` (Traits::mirror_caster).
+fn mirror_materials(scene: &Scene, mode: RenderMode) -> Vec<bool> {
+    scene
+        .materials
+        .iter()
+        .map(|m| m.kind.model().traits(scene).mirror_caster(mode) && m.emission.is_none())
+        .collect()
+}
+
+/// Whether manifold NEE's reflection chains have work in `scene`: some mirror caster, and some
+/// emissive triangle or point light to reflect.
+pub fn reflection_applies(scene: &Scene, mode: RenderMode) -> bool {
+    let mirrors = mirror_materials(scene, mode);
+    let lamps = !scene.point_lights.is_empty()
+        || scene
+            .materials
+            .iter()
+            .any(|m| m.emission.as_ref().is_some_and(|e| e.scale > 0.0));
+    lamps && scene.mesh.material.iter().any(|&m| mirrors[m as usize])
+}
+
+/// The mirror casters in groups whose chains have one solution each for two points outside a
+/// convex piece (glsl/lights/mirror_chain.glsl): the connected pieces of smoothly shaded
+/// triangles (triangles that share vertices share their shading normals, so the normal field is
+/// continuous over the piece), and each flat-shaded triangle alone (a facet reflects a point
+/// into a point at most once). Ordered by first triangle.
+fn mirror_groups(scene: &Scene, mode: RenderMode) -> Vec<Vec<u32>> {
+    let mirrors = mirror_materials(scene, mode);
+    let tris: Vec<u32> = (0..scene.mesh.indices.len() as u32)
+        .filter(|&t| mirrors[scene.mesh.material[t as usize] as usize])
+        .collect();
+    let smooth = |t: u32| {
+        !scene.mesh.normals.is_empty()
+            && scene.mesh.indices[t as usize]
+                .iter()
+                .all(|&v| scene.mesh.normals[v as usize].length_squared() > 0.0)
+    };
+    // Union–find over the smooth triangles' vertex indices; a flat triangle keeps its own root.
+    let mut parent: Vec<u32> = (0..scene.mesh.positions.len() as u32).collect();
+    fn root(parent: &mut [u32], mut v: u32) -> u32 {
+        while parent[v as usize] != v {
+            parent[v as usize] = parent[parent[v as usize] as usize];
+            v = parent[v as usize];
+        }
+        v
+    }
+    for &t in tris.iter().filter(|&&t| smooth(t)) {
+        let [a, b, c] = scene.mesh.indices[t as usize];
+        let ra = root(&mut parent, a);
+        for v in [b, c] {
+            let rv = root(&mut parent, v);
+            parent[rv as usize] = ra;
+        }
+    }
+    let mut groups: Vec<Vec<u32>> = Vec::new();
+    let mut index = std::collections::HashMap::new();
+    for &t in &tris {
+        let key = if smooth(t) {
+            root(&mut parent, scene.mesh.indices[t as usize][0]) as u64
+        } else {
+            (1u64 << 32) | t as u64
+        };
+        let g = *index.entry(key).or_insert_with(|| {
+            groups.push(Vec::new());
+            groups.len() - 1
+        });
+        groups[g].push(t);
+    }
+    groups
+}
+
+/// Manifold NEE's mirror tables: the casters by group (appended to `emitter_triangles`), and
+/// the floats appended to `emitter_cdf`: per group MIRROR_GROUP_FLOATS (first caster and count
+/// as uint bits, the group's CDF interval by area, its bounding sphere's centre and radius),
+/// then per group the CDF over its casters by area (count + 1 entries, at the group's first
+/// caster + its index). Also marks each caster's `triangle_light_pdf` as −(1 + group).
+fn mirror_tables(scene: &Scene, mode: RenderMode, triangle_light_pdf: &mut [f32]) -> (Vec<u32>, Vec<f32>, usize) {
+    let groups = mirror_groups(scene, mode);
+    let areas: Vec<Vec<f64>> = groups
+        .iter()
+        .map(|g| g.iter().map(|&t| triangle_area(scene, t as usize) as f64).collect())
+        .collect();
+    let group_cdf = cumulative_cdf(&areas.iter().map(|a| a.iter().sum()).collect::<Vec<f64>>());
+    let mut triangles = Vec::new();
+    let mut table = Vec::new();
+    let mut cdfs = Vec::new();
+    for (g, tris) in groups.iter().enumerate() {
+        let points = || {
+            tris.iter()
+                .flat_map(|&t| scene.mesh.indices[t as usize])
+                .map(|v| scene.mesh.positions[v as usize])
+        };
+        let (lo, hi) = points().fold(
+            (glam::Vec3::splat(f32::MAX), glam::Vec3::splat(f32::MIN)),
+            |(lo, hi), p| (lo.min(p), hi.max(p)),
+        );
+        let centre = 0.5 * (lo + hi);
+        let radius = points().map(|p| p.distance(centre)).fold(0.0f32, f32::max);
+        table.extend([
+            f32::from_bits(triangles.len() as u32),
+            f32::from_bits(tris.len() as u32),
+            group_cdf[g],
+            group_cdf[g + 1],
+            centre.x,
+            centre.y,
+            centre.z,
+            radius,
+        ]);
+        cdfs.extend(cumulative_cdf(&areas[g]));
+        for &t in tris {
+            triangle_light_pdf[t as usize] = -(1.0 + g as f32);
+        }
+        triangles.extend(tris);
+    }
+    table.extend(cdfs);
+    (triangles, table, groups.len())
+}
+
+/// The light tables; with `manifold`, the casters of manifold NEE too (where they apply in
+/// `mode`).
+pub fn light_tables(scene: &Scene, manifold: bool, mode: RenderMode) -> LightTables {
     let ntri = scene.mesh.indices.len();
     let mut emitter_triangles = Vec::new();
     let mut power = Vec::new();
@@ -135,9 +257,18 @@ pub fn light_tables(scene: &Scene, manifold: bool) -> LightTables {
         emitter_cdf.extend(caster_cdfs(scene, &casters));
         emitter_triangles.extend(&casters);
     }
+    let (mirrors, mirror_table, mirror_group_count) = if manifold && reflection_applies(scene, mode) {
+        mirror_tables(scene, mode, &mut triangle_light_pdf)
+    } else {
+        (Vec::new(), Vec::new(), 0)
+    };
+    emitter_triangles.extend(&mirrors);
+    emitter_cdf.extend(mirror_table);
     LightTables {
         emitter_count,
         caster_count: casters.len(),
+        mirror_count: mirrors.len(),
+        mirror_group_count,
         select_emitters: if emitter_count == 0 { 0.0 } else { p },
         select_distant: p,
         select_point: p,
@@ -199,6 +330,8 @@ pub fn globals(
         triangle_count: scene.mesh.indices.len() as u32,
         emitter_count: lights.emitter_count as u32,
         caster_count: lights.caster_count as u32,
+        mirror_count: lights.mirror_count as u32,
+        mirror_group_count: lights.mirror_group_count as u32,
         distant_count: scene.distant_lights.len() as u32,
         point_count: scene.point_lights.len() as u32,
         // With a map, the environment's spectrum is the emission white appended after the
@@ -585,5 +718,97 @@ mod cdf_tests {
         assert_eq!(cumulative_cdf(&[]), vec![0.0]);
         assert_eq!(cumulative_cdf(&[1.0, 3.0]), vec![0.0, 0.25, 1.0]);
         assert_eq!(cumulative_cdf(&[0.0, 0.0]), vec![0.0, 0.0, 0.0]);
+    }
+}
+
+#[cfg(test)]
+mod mirror_tests {
+    use super::*;
+
+    /// Two gold spheres, a plastic quad and a Lambertian floor under a lamp: each sphere and the
+    /// quad is one mirror group (its shading normals are continuous), the floor and the lamp are
+    /// none; the group table's CDF is by area and every caster carries its group; ray-optics
+    /// keeps the quad only (the spheres' rough gold has no specular part there).
+    #[test]
+    fn mirror_groups_are_the_connected_smooth_pieces() {
+        let s = crate::scene::load_str(
+            r#"
+            [camera]
+            position = [0, 1, 3]
+            look_at = [0, 0, 0]
+            fov = 40
+            resolution = [8, 8]
+            [[material]]
+            name = "gold"
+            type = "rough_conductor"
+            ior = "au"
+            sigma_h = 0.02
+            psd = { type = "gaussian", correlation_length = 1.0 }
+            [[material]]
+            name = "shiny"
+            type = "plastic"
+            albedo = 0.5
+            [[material]]
+            name = "floor"
+            type = "lambertian"
+            albedo = 0.5
+            [[material]]
+            name = "lamp"
+            type = "lambertian"
+            albedo = 0.0
+            emission = { spectrum = "D65", scale = 1.0 }
+            [[shape]]
+            type = "sphere"
+            radius = 0.2
+            subdivisions = 1
+            material = "gold"
+            [[shape]]
+            type = "sphere"
+            radius = 0.4
+            subdivisions = 1
+            material = "gold"
+            transform = { translate = [1.0, 0.0, 0.0] }
+            [[shape]]
+            type = "quad"
+            size = [1.0, 1.0]
+            material = "shiny"
+            transform = { translate = [0.0, 0.0, -1.0] }
+            [[shape]]
+            type = "quad"
+            size = [4.0, 4.0]
+            material = "floor"
+            transform = { rotate = [-90, 0, 0], translate = [0.0, -0.5, 0.0] }
+            [[shape]]
+            type = "quad"
+            size = [0.5, 0.5]
+            material = "lamp"
+            transform = { rotate = [90, 0, 0], translate = [0.0, 2.0, 0.0] }
+            "#,
+            std::path::Path::new("mirrors.toml"),
+        )
+        .unwrap();
+        let groups = mirror_groups(&s, RenderMode::SampleSolve);
+        let sizes: Vec<usize> = groups.iter().map(Vec::len).collect();
+        assert_eq!(sizes, vec![80, 80, 2]);
+        let t = light_tables(&s, true, RenderMode::SampleSolve);
+        assert_eq!((t.mirror_count, t.mirror_group_count), (162, 3));
+        let base = t.emitter_count + 1;
+        let table = &t.emitter_cdf[base..base + 3 * layout::MIRROR_GROUP_FLOATS as usize];
+        let area = |g: &[u32]| g.iter().map(|&x| triangle_area(&s, x as usize) as f64).sum::<f64>();
+        let total: f64 = groups.iter().map(|g| area(g)).sum();
+        for (g, tris) in groups.iter().enumerate() {
+            let rec = &table[g * 8..g * 8 + 8];
+            assert_eq!(rec[1].to_bits() as usize, tris.len());
+            assert!((((rec[3] - rec[2]) as f64) - area(tris) / total).abs() < 1e-6);
+            for &x in tris {
+                assert_eq!(t.triangle_light_pdf[x as usize], -(1.0 + g as f32));
+            }
+        }
+        let rays = mirror_groups(&s, RenderMode::RayOptics);
+        assert_eq!(rays.iter().map(Vec::len).collect::<Vec<_>>(), vec![2]);
+        // Switched off, no caster is marked.
+        let off = light_tables(&s, false, RenderMode::SampleSolve);
+        assert_eq!(off.mirror_count, 0);
+        assert!(off.triangle_light_pdf.iter().all(|&p| p >= 0.0));
     }
 }

@@ -276,7 +276,7 @@ pub fn render(
     let max_depth = opts.max_depth.clamp(1, 64);
     let wave_size = wavefront::choose_wave_size(ctx, pixels, max_depth, opts.wave_size);
     let models = models::plan(scene, opts);
-    let lights: LightTables = gpu_scene::light_tables(scene, models.manifold_nee);
+    let lights: LightTables = gpu_scene::light_tables(scene, models.manifold_nee, opts.mode);
     let seed32 = (opts.seed ^ (opts.seed >> 32)) as u32;
     let mut globals = gpu_scene::globals(scene, &lights, width, height, max_depth, seed32, wave_size);
     globals.rr_start_depth = opts.rr_start_depth;
@@ -356,7 +356,7 @@ pub fn render(
         wavefront::StageChoice {
             bvh: opts.bvh,
             spec: models.specialization,
-            manifold: lights.caster_count > 0,
+            manifold: lights.caster_count > 0 || lights.mirror_count > 0,
         },
     )?;
     let mut sets = Vec::with_capacity(films.bands.len());

@@ -27,8 +27,9 @@ pub struct Models {
     /// Some grating is crossed: the kernels carry the 2D order loops
     /// (SPEC_FEATURE_CROSSED_GRATING).
     pub crossed_gratings: bool,
-    /// The manifold NEE stage runs: the scene has smooth dielectrics and distant lights,
-    /// `RenderOptions::manifold_nee` is on and paths are deep enough for a chain.
+    /// The manifold NEE stage runs: the scene has smooth dielectrics and distant lights, or
+    /// mirror casters and lamps; `RenderOptions::manifold_nee` is on and paths are deep enough
+    /// for a chain.
     pub manifold_nee: bool,
     /// The sample and solve kernels' specialization constants.
     pub specialization: Specialization,
@@ -149,7 +150,36 @@ pub fn plan(scene: &Scene, opts: &RenderOptions) -> Models {
     }
     let manifold_applies = crate::render::gpu_scene::manifold_applies(scene);
     let deep_enough = opts.max_depth.clamp(1, 64) > layout::MANIFOLD_CHAIN;
-    let manifold_nee = manifold_applies && opts.manifold_nee && deep_enough;
+    let reflection_applies = crate::render::gpu_scene::reflection_applies(scene, mode);
+    // A reflection chain is one vertex: it fits from depth 2.
+    let reflection = reflection_applies && opts.manifold_nee && opts.max_depth.clamp(1, 64) > 1;
+    let manifold_nee = (manifold_applies && opts.manifold_nee && deep_enough) || reflection;
+    if reflection_applies {
+        let mirrors = named(&|t| t.mirror_caster(mode));
+        reasons.push(if reflection {
+            let lamps = match (
+                scene.point_lights.is_empty(),
+                scene.materials.iter().any(|m| m.emission.is_some()),
+            ) {
+                (true, _) => "the emissive triangles reach",
+                (false, true) => "the emissive triangles and the point lights reach",
+                (false, false) => "the point lights reach",
+            };
+            format!(
+                "manifold NEE reflections on: {lamps} non-delta surfaces through one specular reflection on {} \
+                 (docs/manifold-nee.md)",
+                mirrors.join(", ")
+            )
+        } else if !opts.manifold_nee {
+            "manifold NEE reflections off (manifold_nee = false): lamps seen in mirrors are left to BSDF sampling"
+                .into()
+        } else {
+            format!(
+                "manifold NEE reflections off: max depth {} leaves no room for a reflection",
+                opts.max_depth
+            )
+        });
+    }
     if manifold_applies {
         reasons.push(if manifold_nee {
             "manifold NEE on: distant lights reach non-delta surfaces through the smooth dielectrics \
@@ -358,7 +388,7 @@ mod tests {
             let m = plan(&s, &o);
             assert_eq!(m.manifold_nee, on, "depth {depth}, switch {switch}");
             assert_eq!(describe(&m).contains("stages_manifold_nee"), on);
-            let lights = crate::render::gpu_scene::light_tables(&s, m.manifold_nee);
+            let lights = crate::render::gpu_scene::light_tables(&s, m.manifold_nee, o.mode);
             assert_eq!(lights.caster_count > 0, on);
         }
     }

@@ -498,10 +498,11 @@ fn info_prints_the_models_and_why() {
         "mode: sample-solve",
         "polarization: on",
         "coherence solve: on",
-        "kernels: stages_sample_bsdf, stages_solve",
+        // The lamp reflected in the metals' specular parts: manifold NEE's reflection chain.
+        "kernels: stages_sample_bsdf, stages_manifold_nee, stages_solve",
         "specialization: material kinds lambertian, rough_conductor (constant 0x9)",
         "features coherence (constant 0x1)",
-        "traits polarizing, coherence-sensitive (constant 0x5)",
+        "traits polarizing, coherence-sensitive, mirror caster (constant 0x205)",
         "hero-wavelength MIS",
         "why:",
     ] {
@@ -513,7 +514,11 @@ fn info_prints_the_models_and_why() {
         "{coherent}"
     );
     let rays = info("rough_metals.toml", Some("ray-optics"));
-    assert!(rays.contains("Beckmann microfacet"), "{rays}");
+    // Ray-optics' microfacet lobes have no specular part to reflect the lamp in.
+    assert!(
+        rays.contains("Beckmann microfacet") && rays.contains("kernels: stages_sample_bsdf, stages_solve\n"),
+        "{rays}"
+    );
     let cornell = info("cornell.toml", None);
     assert!(
         cornell.contains("polarization: off")

@@ -349,3 +349,200 @@ fn dispersive_prism_caustic_is_red_and_blue_at_its_edges() {
     }
     common::assert_no_validation_errors();
 }
+
+/// Unpolarized Fresnel reflectance ½(|r_s|² + |r_p|²) of a conductor of complex index n + ik at
+/// cos θ_i (f64, complex arithmetic as (re, im) pairs).
+fn conductor_reflectance(ci: f64, n: f64, k: f64) -> f64 {
+    type C = (f64, f64);
+    let mul = |a: C, b: C| (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0);
+    let div = |a: C, b: C| {
+        let d = b.0 * b.0 + b.1 * b.1;
+        ((a.0 * b.0 + a.1 * b.1) / d, (a.1 * b.0 - a.0 * b.1) / d)
+    };
+    let sqrt = |a: C| {
+        let r = (a.0 * a.0 + a.1 * a.1).sqrt();
+        let re = (0.5 * (r + a.0)).sqrt();
+        let im = (0.5 * (r - a.0)).sqrt().copysign(a.1);
+        (re, im)
+    };
+    let eta = (n, k);
+    let eta2 = mul(eta, eta);
+    let st2 = div((1.0 - ci * ci, 0.0), eta2);
+    let ct = sqrt((1.0 - st2.0, -st2.1));
+    let e_ct = mul(eta, ct);
+    let rs = div((ci - e_ct.0, -e_ct.1), (ci + e_ct.0, e_ct.1));
+    let e_ci = (eta.0 * ci, eta.1 * ci);
+    let rp = div((e_ci.0 - ct.0, e_ci.1 - ct.1), (e_ci.0 + ct.0, e_ci.1 + ct.1));
+    0.5 * (rs.0 * rs.0 + rs.1 * rs.1 + rp.0 * rp.0 + rp.1 * rp.1)
+}
+
+/// A floor (albedo 0.5) seen straight down at P = (0.5, 0, 0) through a 1° camera, a conductor
+/// mirror in the plane x = 1, and a spot light at L = (0, 1, 0) aimed at the mirror point M =
+/// (1, ⅓, 0) that reflects L onto P; P lies 30° off the spot's axis, beyond its 15° cutoff, so
+/// only the reflection lights it.
+fn mirror_spot_scene(mirror: bool) -> String {
+    let mirror = if mirror {
+        r#"
+        [[shape]]
+        type = "quad"
+        size = [2.0, 2.0]
+        material = "mirror"
+        transform = { rotate = [0, -90, 0], translate = [1.0, 1.0, 0.0] }
+        "#
+    } else {
+        ""
+    };
+    format!(
+        r#"
+        [camera]
+        position = [0.5, 2.0, 0.0]
+        up = [0, 0, -1]
+        look_at = [0.5, 0.0, 0.0]
+        fov = 1.0
+        resolution = [8, 8]
+        [[material]]
+        name = "floor"
+        type = "lambertian"
+        albedo = 0.5
+        [[material]]
+        name = "mirror"
+        type = "conductor"
+        ior = {{ n = 0.2, k = 3.0 }}
+        [[shape]]
+        type = "quad"
+        size = [6.0, 6.0]
+        material = "floor"
+        transform = {{ rotate = [-90, 0, 0] }}
+        {mirror}
+        [[light]]
+        type = "spot"
+        position = [0.0, 1.0, 0.0]
+        direction = [1.0, -0.6666667, 0.0]
+        intensity = 2.0
+        cutoff_angle = 15.0
+        beam_width = 14.0
+        "#
+    )
+}
+
+#[test]
+fn mirror_reflects_a_spot_light_onto_the_floor_as_the_closed_form() {
+    // The mirror image of L is L' = (2, 1, 0): P receives R(θ_M) I cos θ_P / |L' − P|², with
+    // θ_M the incidence at M (cos = (L→M)·x̂) and cos θ_P = 1 / |L' − P|.
+    let d2 = 1.5f64 * 1.5 + 1.0;
+    let cos_m = 1.0 / (1.0f64 + (2.0f64 / 3.0).powi(2)).sqrt();
+    let r = conductor_reflectance(cos_m, 0.2, 3.0);
+    let expected = 0.5 / std::f64::consts::PI * r * 2.0 * (1.0 / d2.sqrt()) / d2;
+    for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::RayOptics] {
+        let on = render_opts(&mirror_spot_scene(true), 16, 3, true, mode);
+        let (y, sem) = mean_y(&on);
+        eprintln!("{mode:?}: floor via the mirror {y:.6} ± {sem:.6}, closed form {expected:.6} (R = {r:.5})");
+        // The spectral estimate's noise (one wavelength per path in coherent mode) and 0.1 % for
+        // the closed form's variation over the 3.5 cm patch.
+        assert!(
+            (y - expected).abs() < 4.0 * sem + 1e-3 * expected,
+            "{mode:?}: {y} ± {sem} against {expected}"
+        );
+        // BSDF sampling cannot reach a point light through a mirror; without the mirror the
+        // floor there is dark as well (beyond the cutoff).
+        for (mirror, manifold) in [(true, false), (false, true)] {
+            let r = render_opts(&mirror_spot_scene(mirror), 4, 3, manifold, mode);
+            assert_eq!(mean_y(&r).0, 0.0, "{mode:?}, mirror {mirror}, manifold NEE {manifold}");
+        }
+    }
+}
+
+/// A room's corner lit by a small ceiling lamp, with a rough gold sphere (Harvey–Shack,
+/// σ_h = 20 nm: about 80 % of it a mirror in the visible) that reflects the lamp onto the
+/// walls and the floor, seen at 16 × 16.
+const GOLD_CORNER: &str = r#"
+    [camera]
+    position = [0.0, 1.0, 3.0]
+    look_at = [0.3, 0.5, 0.0]
+    fov = 40.0
+    resolution = [16, 16]
+    [[material]]
+    name = "white"
+    type = "lambertian"
+    albedo = 0.7
+    [[material]]
+    name = "lamp"
+    type = "lambertian"
+    albedo = 0.0
+    emission = { spectrum = "D65", scale = 20.0 }
+    [[material]]
+    name = "gold"
+    type = "rough_conductor"
+    ior = "au"
+    sigma_h = 0.02
+    psd = { type = "gaussian", correlation_length = 1.0 }
+    [[shape]]
+    type = "quad"
+    size = [4.0, 4.0]
+    material = "white"
+    transform = { rotate = [-90, 0, 0] }
+    [[shape]]
+    type = "quad"
+    size = [4.0, 4.0]
+    material = "white"
+    transform = { rotate = [0, -90, 0], translate = [1.0, 1.0, 0.0] }
+    [[shape]]
+    type = "quad"
+    size = [0.5, 0.5]
+    material = "lamp"
+    transform = { rotate = [90, 0, 0], translate = [0.0, 2.0, 0.0] }
+    [[shape]]
+    type = "sphere"
+    radius = 0.35
+    subdivisions = 4
+    material = "gold"
+    transform = { translate = [0.5, 0.35, -0.2] }
+"#;
+
+/// Per-block mean Y of `passes` independent renders at `spp`, and the standard error of each
+/// block's mean from the spread between passes.
+fn block_means(text: &str, mode: RenderMode, manifold: bool, spp: u32, passes: u64) -> Vec<(f64, f64)> {
+    let runs: Vec<Vec<(f64, f64)>> = (0..passes)
+        .map(|p| {
+            common::region_stats(
+                &render_opts(text, spp, 100 + p + 50 * manifold as u64, manifold, mode),
+                1,
+                4,
+            )
+        })
+        .collect();
+    let n = passes as f64;
+    (0..runs[0].len())
+        .map(|b| {
+            let m = runs.iter().map(|r| r[b].0).sum::<f64>() / n;
+            let var = runs.iter().map(|r| (r[b].0 - m).powi(2)).sum::<f64>() / (n - 1.0);
+            (m, (var / n).sqrt())
+        })
+        .collect()
+}
+
+/// Manifold NEE's reflection chains and BSDF sampling estimate the same image: each lit block of
+/// 4 × 4 agrees within 3.5 standard errors of the difference (Šidák over 16 blocks and 2 modes
+/// at a family-wise 1 %: 3.4), the errors from 8 independent passes of each.
+/// Slow statistical test (~60 s): the BSDF-sampled side needs 8× the samples.
+#[test]
+fn reflection_chains_agree_with_bsdf_sampling_on_a_gold_sphere() {
+    for mode in [RenderMode::SampleSolve, RenderMode::Coherent] {
+        let on = block_means(GOLD_CORNER, mode, true, 16, 8);
+        let off = block_means(GOLD_CORNER, mode, false, 128, 8);
+        let mut worst: f64 = 0.0;
+        for (i, (a, b)) in on.iter().zip(&off).enumerate() {
+            let se = (a.1 * a.1 + b.1 * b.1).sqrt();
+            let z = if se > 0.0 { (a.0 - b.0) / se } else { 0.0 };
+            eprintln!(
+                "{mode:?} block {i:2}: manifold {:.5} ± {:.5}  BSDF {:.5} ± {:.5}  z {z:+.2}",
+                a.0, a.1, b.0, b.1
+            );
+            if se == 0.0 {
+                assert_eq!(a.0, b.0, "{mode:?} block {i}: dark in one estimate only");
+            }
+            worst = worst.max(z.abs());
+        }
+        assert!(worst < 3.5, "{mode:?}: a block differs by {worst:.2} standard errors");
+    }
+}

@@ -111,15 +111,14 @@ fn cornell_box_matches_mitsuba_per_region() {
                 100.0 * rel
             );
             // The gold sphere's model differs by design (Harvey–Shack vs Beckmann). Every other
-            // region must agree statistically, or within 2 %: the red wall's R sits 1.5–1.8 % below
-            // Mitsuba at this test's 8 × 64 spp because the lamp's light reflected onto it by the
-            // near-specular gold arrives in rare, very bright samples that these passes usually
-            // miss and their spread cannot show (a heavy tail, not a bias: docs/how-it-works.md
-            // "Validated against Mitsuba 3").
+            // region must agree statistically. (The lamp's light that the near-specular gold
+            // reflects onto the walls is manifold NEE's reflection chain, docs/manifold-nee.md;
+            // left to BSDF sampling it arrived in rare, very bright samples, and the red wall's R
+            // sat 1.5–1.8 % below Mitsuba with z ≈ −5 at these 8 × 64 spp.)
             let ok = if name == "gold sphere" {
                 rel.abs() < 0.10
             } else {
-                z.abs() < 3.6 || rel.abs() < 0.02
+                z.abs() < 3.6
             };
             if !ok {
                 failures.push(format!("{name} {}", ["R", "G", "B"][c]));

@@ -10,7 +10,7 @@
 //! Device side: glsl/bsdf/smooth_conductor.glsl.
 
 use super::parse::{KindCx, ParseMaterial};
-use super::{pack_ior, MaterialModel, Traits, TRAIT_DELTA_ONLY, TRAIT_POLARIZING};
+use super::{pack_ior, MaterialModel, Traits, TRAIT_DELTA_ONLY, TRAIT_MIRROR_CASTER, TRAIT_POLARIZING};
 use crate::layout::GpuMaterial;
 use crate::scene::load::{Builder, R};
 use crate::scene::raw::{RawIor, S};
@@ -32,7 +32,7 @@ impl MaterialModel for SmoothConductor {
         "smooth conductor"
     }
     fn traits(&self, _scene: &Scene) -> Traits {
-        Traits(TRAIT_POLARIZING | TRAIT_DELTA_ONLY)
+        Traits(TRAIT_POLARIZING | TRAIT_DELTA_ONLY | TRAIT_MIRROR_CASTER)
     }
 }
 

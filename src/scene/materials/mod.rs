@@ -39,11 +39,11 @@ pub struct Traits(pub u32);
 
 pub use crate::layout::{
     TRAIT_COHERENCE_SENSITIVE, TRAIT_CROSSED, TRAIT_DELTA_ONLY, TRAIT_DIFFRACTIVE, TRAIT_DISPERSIVE,
-    TRAIT_MANIFOLD_CASTER, TRAIT_NEEDS_D, TRAIT_POLARIZING, TRAIT_RETARDER,
+    TRAIT_MANIFOLD_CASTER, TRAIT_MIRROR_CASTER, TRAIT_NEEDS_D, TRAIT_POLARIZING, TRAIT_RETARDER,
 };
 
 /// Each trait's name (`glint info`).
-pub const TRAIT_NAMES: [(u32, &str); 9] = [
+pub const TRAIT_NAMES: [(u32, &str); 10] = [
     (TRAIT_POLARIZING, "polarizing"),
     (TRAIT_RETARDER, "retarder"),
     (TRAIT_COHERENCE_SENSITIVE, "coherence-sensitive"),
@@ -53,6 +53,7 @@ pub const TRAIT_NAMES: [(u32, &str); 9] = [
     (TRAIT_DELTA_ONLY, "delta-only"),
     (TRAIT_MANIFOLD_CASTER, "manifold caster"),
     (TRAIT_CROSSED, "crossed"),
+    (TRAIT_MIRROR_CASTER, "mirror caster"),
 ];
 
 /// The names of the traits in `bits`.
@@ -79,6 +80,12 @@ impl Traits {
     /// A λ-dependent lobe shape in `mode` (hero-wavelength MIS over four wavelengths).
     pub fn lambda_lobe(self, mode: RenderMode) -> bool {
         self.coherence_sensitive(mode)
+    }
+    /// A delta reflection about the shading normal in `mode` that manifold NEE reflects lamps
+    /// in: a Harvey–Shack surface's specular part exists outside ray-optics only (ray-optics
+    /// replaces the lobe by classical microfacets).
+    pub fn mirror_caster(self, mode: RenderMode) -> bool {
+        self.has(TRAIT_MIRROR_CASTER) && !(mode == RenderMode::RayOptics && self.has(TRAIT_COHERENCE_SENSITIVE))
     }
     /// Dispersive deltas in `mode` (λ₀ only through them).
     pub fn dispersive(self, mode: RenderMode) -> bool {

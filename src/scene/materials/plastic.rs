@@ -14,7 +14,7 @@
 //! Device side: glsl/bsdf/plastic.glsl.
 
 use super::parse::{KindCx, ParseMaterial};
-use super::{MaterialModel, Traits, TRAIT_POLARIZING};
+use super::{MaterialModel, Traits, TRAIT_MIRROR_CASTER, TRAIT_POLARIZING};
 use crate::bsdf_tables::harvey_shack::fresnel_reflectance;
 use crate::layout::{self, GpuMaterial};
 use crate::scene::load::{Builder, SpectrumUse, R};
@@ -78,7 +78,7 @@ impl MaterialModel for Plastic {
         "plastic"
     }
     fn traits(&self, _scene: &Scene) -> Traits {
-        Traits(TRAIT_POLARIZING)
+        Traits(TRAIT_POLARIZING | TRAIT_MIRROR_CASTER)
     }
 }
 

@@ -15,7 +15,7 @@
 
 use super::parse::{KindCx, ParseMaterial};
 use super::surface::{describe_rough, RawSurface, RoughSurface};
-use super::{pack_ior, MaterialModel, Traits, TRAIT_COHERENCE_SENSITIVE, TRAIT_POLARIZING};
+use super::{pack_ior, MaterialModel, Traits, TRAIT_COHERENCE_SENSITIVE, TRAIT_MIRROR_CASTER, TRAIT_POLARIZING};
 use crate::layout::GpuMaterial;
 use crate::scene::load::{Builder, R};
 use crate::scene::raw::{RawIor, RawPsd, S};
@@ -58,7 +58,10 @@ impl<const TRANSMITS: bool> MaterialModel for Rough<TRANSMITS> {
         }
     }
     fn traits(&self, _scene: &Scene) -> Traits {
-        Traits(TRAIT_POLARIZING | TRAIT_COHERENCE_SENSITIVE)
+        // The conductor's specular part is a mirror; the dielectric's would need its
+        // transmission in the chain too.
+        let mirror = if TRANSMITS { 0 } else { TRAIT_MIRROR_CASTER };
+        Traits(TRAIT_POLARIZING | TRAIT_COHERENCE_SENSITIVE | mirror)
     }
 }
 
