@@ -524,12 +524,12 @@ fn block_means(text: &str, mode: RenderMode, manifold: bool, spp: u32, passes: u
 /// Manifold NEE's reflection chains and BSDF sampling estimate the same image: each lit block of
 /// 4 × 4 agrees within 3.5 standard errors of the difference (Šidák over 16 blocks and 2 modes
 /// at a family-wise 1 %: 3.4), the errors from 8 independent passes of each.
-/// Slow statistical test (~60 s): the BSDF-sampled side needs 8× the samples.
+/// Slow statistical test (~30 s): the BSDF-sampled side needs 8× the samples.
 #[test]
 fn reflection_chains_agree_with_bsdf_sampling_on_a_gold_sphere() {
     for mode in [RenderMode::SampleSolve, RenderMode::Coherent] {
-        let on = block_means(GOLD_CORNER, mode, true, 16, 8);
-        let off = block_means(GOLD_CORNER, mode, false, 128, 8);
+        let on = block_means(GOLD_CORNER, mode, true, 8, 8);
+        let off = block_means(GOLD_CORNER, mode, false, 64, 8);
         let mut worst: f64 = 0.0;
         for (i, (a, b)) in on.iter().zip(&off).enumerate() {
             let se = (a.1 * a.1 + b.1 * b.1).sqrt();

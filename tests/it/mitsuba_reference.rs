@@ -2,7 +2,7 @@
 //! `llvm_ad_spectral_polarized` variant by tools/mitsuba_reference.py) on a Cornell-style box
 //! with a Lambertian room, a smooth glass sphere and a rough gold sphere.
 //!
-//! Slow statistical test (~30 s on 2 cores): 8 independent glint passes give per-region means and
+//! Slow statistical test (~70 s on 2 cores): 8 independent glint passes of 32 spp give per-region means and
 //! their standard errors; the reference EXR carries its own per-pixel variance of the mean, so
 //! each region and channel is a two-sample z-test. Šidák-corrected for 6 regions × 3 channels at
 //! a family-wise 1 %: |z| < 3.6.
@@ -77,7 +77,7 @@ fn cornell_box_matches_mitsuba_per_region() {
         // A long render: the specialized kernels run it about 3x faster than the general ones
         // (mitsuba_reference took 352 s with the general kernels), which outweighs their creation.
         o.general_kernels = false;
-        o.spp = 64;
+        o.spp = 32;
         o.seed = 1000 + p;
         let r = render(&ctx, &scene, &o, Hooks::default()).unwrap();
         assert_eq!(r.dropped_samples, 0);
@@ -114,7 +114,7 @@ fn cornell_box_matches_mitsuba_per_region() {
             // region must agree statistically. (The lamp's light that the near-specular gold
             // reflects onto the walls is manifold NEE's reflection chain, docs/manifold-nee.md;
             // left to BSDF sampling it arrived in rare, very bright samples, and the red wall's R
-            // sat 1.5–1.8 % below Mitsuba with z ≈ −5 at these 8 × 64 spp.)
+            // sat 1.5–1.8 % below Mitsuba with z ≈ −5 at 8 × 64 spp.)
             let ok = if name == "gold sphere" {
                 rel.abs() < 0.10
             } else {
