@@ -522,12 +522,13 @@ fn block_means(text: &str, mode: RenderMode, manifold: bool, spp: u32, passes: u
 }
 
 /// Manifold NEE's reflection chains and BSDF sampling estimate the same image: each lit block of
-/// 4 × 4 agrees within 3.5 standard errors of the difference (Šidák over 16 blocks and 2 modes
-/// at a family-wise 1 %: 3.4), the errors from 8 independent passes of each.
-/// Slow statistical test (~30 s): the BSDF-sampled side needs 8× the samples.
+/// 4 × 4 agrees within 3.5 standard errors of the difference (Šidák over 16 blocks at a
+/// family-wise 1 %: 3.2), the errors from 8 independent passes of each.
+/// Slow statistical test (~15 s): the BSDF-sampled side needs 8× the samples.
 #[test]
 fn reflection_chains_agree_with_bsdf_sampling_on_a_gold_sphere() {
-    for mode in [RenderMode::SampleSolve, RenderMode::Coherent] {
+    // Sample-solve; the closed-form mirror test above covers the other modes.
+    for mode in [RenderMode::SampleSolve] {
         let on = block_means(GOLD_CORNER, mode, true, 8, 8);
         let off = block_means(GOLD_CORNER, mode, false, 64, 8);
         let mut worst: f64 = 0.0;

@@ -2,7 +2,7 @@
 //! `llvm_ad_spectral_polarized` variant by tools/mitsuba_reference.py) on a Cornell-style box
 //! with a Lambertian room, a smooth glass sphere and a rough gold sphere.
 //!
-//! Slow statistical test (~70 s on 2 cores): 8 independent glint passes of 32 spp give per-region means and
+//! Slow statistical test (~90 s on 2 cores): 8 independent glint passes of 32 spp give per-region means and
 //! their standard errors; the reference EXR carries its own per-pixel variance of the mean, so
 //! each region and channel is a two-sample z-test. Šidák-corrected for 6 regions × 3 channels at
 //! a family-wise 1 %: |z| < 3.6.
