@@ -105,4 +105,18 @@ vec3 offset_origin(vec3 p, vec3 ng, vec3 d, float eps) {
 float refracted_cos(float cos_from, float n) {
     return sqrt(max(0.0, (n - 1.0) * (n + 1.0) + cos_from * cos_from)) / n;
 }
+// Miss of the ray o + t d (t > 0) at target x, in the plane through x ⊥ d_ref with in-plane axes
+// a1, a2: the specular chains' Newton constraint (lights/specular_chain.glsl,
+// lights/mirror_chain.glsl), with d_ref fixed during one step. False if the ray does not reach
+// that plane ahead of o.
+bool ray_miss(vec3 o, vec3 d, vec3 x, vec3 d_ref, vec3 a1, vec3 a2, out vec2 miss) {
+    miss = vec2(0.0);
+    float den = dot(d, d_ref);
+    if (den <= 1e-4) return false;
+    float t = dot(x - o, d_ref) / den;
+    if (t <= 0.0) return false;
+    vec3 y = o + t * d - x;
+    miss = vec2(dot(y, a1), dot(y, a2));
+    return true;
+}
 #endif

@@ -152,17 +152,9 @@ vec3 plane_reflection_point(uint tri, vec3 x, vec3 y) {
     return x + (dx / (dx - dy)) * (y_image - x);
 }
 
-// Miss of the chain's reflected ray at y, in the plane through y ⊥ d_ref with axes a1, a2
-// (fixed during one Newton step). False if the ray does not reach that plane beyond p.
+// Miss of the chain's reflected ray at y (common/math.glsl ray_miss).
 bool mirror_miss(MirrorChain c, vec3 y, vec3 d_ref, vec3 a1, vec3 a2, out vec2 miss) {
-    miss = vec2(0.0);
-    float den = dot(c.d, d_ref);
-    if (den <= 1e-4) return false;
-    float t = dot(y - c.s.position, d_ref) / den;
-    if (t <= 0.0) return false;
-    vec3 q = c.s.position + t * c.d - y;
-    miss = vec2(dot(q, a1), dot(q, a2));
-    return true;
+    return ray_miss(c.s.position, c.d, y, d_ref, a1, a2, miss);
 }
 
 // Solves the chain from anchor x (ray origin o, geometric normal ng_x) to y on group g, from

@@ -83,17 +83,9 @@ ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec3 to_light, float la
     return c;
 }
 
-// Miss distance of the chain's exit ray at x, in the plane through x ⊥ d_ref with axes a1, a2
-// (fixed during one Newton step). False if the ray does not reach that plane ahead of p₂.
+// Miss distance of the chain's exit ray at x (common/math.glsl ray_miss).
 bool chain_miss(ChainPoint c, vec3 x, vec3 d_ref, vec3 a1, vec3 a2, out vec2 miss) {
-    miss = vec2(0.0);
-    float den = dot(c.d2, d_ref);
-    if (den <= 1e-4) return false;
-    float t = dot(x - c.s2.position, d_ref) / den;
-    if (t <= 0.0) return false;
-    vec3 y = c.s2.position + t * c.d2 - x;
-    miss = vec2(dot(y, a1), dot(y, a2));
-    return true;
+    return ray_miss(c.s2.position, c.d2, x, d_ref, a1, a2, miss);
 }
 
 // Solves the chain to anchor x from the seed u (coordinates on plane cp of caster `tri`). On
