@@ -113,12 +113,16 @@ fn mirror_materials(scene: &Scene, mode: RenderMode) -> Vec<bool> {
 /// emissive triangle or point light to reflect.
 pub fn reflection_applies(scene: &Scene, mode: RenderMode) -> bool {
     let mirrors = mirror_materials(scene, mode);
-    let lamps = !scene.point_lights.is_empty()
-        || scene
-            .materials
-            .iter()
-            .any(|m| m.emission.as_ref().is_some_and(|e| e.scale > 0.0));
+    let lamps = !scene.point_lights.is_empty() || has_emissive_material(scene);
     lamps && scene.mesh.material.iter().any(|&m| mirrors[m as usize])
+}
+
+/// Whether some material emits (a positive emission scale).
+pub fn has_emissive_material(scene: &Scene) -> bool {
+    scene
+        .materials
+        .iter()
+        .any(|m| m.emission.as_ref().is_some_and(|e| e.scale > 0.0))
 }
 
 /// The mirror casters in groups whose chains have one solution each for two points outside a

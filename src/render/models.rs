@@ -159,7 +159,7 @@ pub fn plan(scene: &Scene, opts: &RenderOptions) -> Models {
         reasons.push(if reflection {
             let lamps = match (
                 scene.point_lights.is_empty(),
-                scene.materials.iter().any(|m| m.emission.is_some()),
+                crate::render::gpu_scene::has_emissive_material(scene),
             ) {
                 (true, _) => "the emissive triangles reach",
                 (false, true) => "the emissive triangles and the point lights reach",
