@@ -39,8 +39,8 @@ uint manifold_slot_at(uint j) { return hit_ray[MANIFOLD_SLOT * WAVE + j]; }
 float manifold_factor_at(uint j) { return uintBitsToFloat(hit_ray[MANIFOLD_FACTOR * WAVE + j]); }
 
 // Path chain state (path_state.w), which tells an escape or an emitter hit whether manifold NEE
-// already covers its light. Low bits (PATH_CHAIN_REFRACTION), the distant lights along a
-// refraction chain: PATH_CHAIN_ANCHOR after a non-delta draw at a vertex that ran the refraction
+// already covers its light. Low bits (PATH_CHAIN_REFRACTION), the lights along a refraction
+// chain (distant lights for escapes, lamps for emitter hits): PATH_CHAIN_ANCHOR after a non-delta draw at a vertex that ran the refraction
 // chain, then one step per smooth-dielectric refraction of the kind the chain solver builds
 // (light leaving the body, then entering it), PATH_CHAIN_COVERED after MANIFOLD_CHAIN of them;
 // anything else resets them to PATH_CHAIN_NONE. PATH_MIRROR_ANCHOR after a non-delta draw at a

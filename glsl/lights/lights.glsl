@@ -51,6 +51,35 @@ int mirror_group_of(uint tri) {
     return v < 0.0 ? int(-v + 0.5) - 1 : -1;
 }
 
+// A uniform point on triangle `tri` (√u barycentrics) and the triangle's front normal ng.
+vec3 triangle_point(uint tri, vec2 u, out vec3 ng) {
+    uvec4 tv = triangle_vertices[tri];
+    vec3 p0 = vertex_positions[tv.x].xyz, p1 = vertex_positions[tv.y].xyz, p2 = vertex_positions[tv.z].xyz;
+    float su = sqrt(u.x);
+    ng = triangle_normal(p0, p1, p2);
+    return (1.0 - su) * p0 + (u.y * su) * p1 + ((1.0 - u.y) * su) * p2;
+}
+
+// Whether `tri` is a refraction caster of manifold NEE (a flat smooth-dielectric triangle): the
+// casters follow the emitters in emitter_triangles, in increasing order.
+bool is_refraction_caster(uint tri) {
+    uint lo = GLOBALS.emitter_count, hi = GLOBALS.emitter_count + GLOBALS.caster_count;
+    while (lo < hi) {
+        uint mid = (lo + hi) >> 1u;
+        uint t = emitter_triangles[mid];
+        if (t == tri) return true;
+        if (t < tri) lo = mid + 1u; else hi = mid;
+    }
+    return false;
+}
+
+// The lamps that manifold NEE's chains end on besides distant lights: the emissive triangles
+// together (one lamp), then each point or spot light.
+uint chain_lamp_count() { return (GLOBALS.emitter_count > 0u ? 1u : 0u) + GLOBALS.point_count; }
+
+// The lights of the refraction chain (distant lights, then the lamps); each has a caster CDF.
+uint refraction_light_count() { return GLOBALS.distant_count + chain_lamp_count(); }
+
 // Whether the emissive triangle emits toward -wi (front face unless two-sided).
 bool emits_toward(uint material, vec3 ng, vec3 wi) {
     GpuMaterial m = materials[material];
@@ -83,17 +112,14 @@ bool sample_light(vec3 p, vec3 u, out LightSample ls) {
             float ue = x / GLOBALS.select_emitters;
             uint k = emitter_search(ue);
             uint tri = emitter_triangles[k];
-            uvec4 tv = triangle_vertices[tri];
-            vec3 p0 = vertex_positions[tv.x].xyz, p1 = vertex_positions[tv.y].xyz, p2 = vertex_positions[tv.z].xyz;
-            float su = sqrt(u.y);
-            vec3 q = (1.0 - su) * p0 + (u.z * su) * p1 + ((1.0 - u.z) * su) * p2;
-            vec3 ng = triangle_normal(p0, p1, p2);
+            vec3 ng;
+            vec3 q = triangle_point(tri, u.yz, ng);
             vec3 v = q - p;
             float d = length(v);
             if (d <= 0.0) return false;
             ls.wi = v / d;
             ls.distance = d;
-            if (!emits_toward(tv.w, ng, ls.wi)) return false;
+            if (!emits_toward(triangle_vertices[tri].w, ng, ls.wi)) return false;
             ls.pdf = triangle_light_pdf_solid_angle(tri, d, abs(dot(ng, ls.wi)));
             ls.light_ref = light_ref(LIGHT_KIND_TRIANGLE, tri);
             return ls.pdf > 0.0;

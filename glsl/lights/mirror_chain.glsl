@@ -36,9 +36,9 @@ struct MirrorGroup {
 };
 
 // Where the mirror tables start in emitter_cdf: after the emitters' CDF and, when there are
-// refraction casters, one caster CDF per distant light.
+// refraction casters, one caster CDF per light of the refraction chain.
 uint mirror_table_base() {
-    uint refraction = GLOBALS.caster_count > 0u ? GLOBALS.distant_count * (GLOBALS.caster_count + 1u) : 0u;
+    uint refraction = GLOBALS.caster_count > 0u ? refraction_light_count() * (GLOBALS.caster_count + 1u) : 0u;
     return GLOBALS.emitter_count + 1u + refraction;
 }
 uint mirror_first() { return GLOBALS.emitter_count + GLOBALS.caster_count; }

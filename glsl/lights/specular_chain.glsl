@@ -1,21 +1,27 @@
 // Manifold NEE's specular chain (Hanika et al. 2015, Zeltner et al. 2020 in the light-side
-// form): a distant light's ray refracts into a smooth dielectric body at p₁ (on a caster
-// triangle), crosses it to p₂, refracts out and must pass through the anchor x. The unknown is
-// p₁ on the caster's plane (2 coordinates); the constraint is the 2D miss distance of the exit
-// ray at x; Newton steps with a finite-difference Jacobian solve it. For flat faces the map is
-// affine, so one step converges; interpolated normals curve it, and the iteration continues.
+// form): a light's ray — a distant light's direction, or the ray from a fixed point y on a lamp
+// — refracts into a smooth dielectric body at p₁ (on a caster triangle), crosses it to p₂,
+// refracts out and must pass through the anchor x. The unknown is p₁ on the caster's plane (2
+// coordinates); the constraint is the 2D miss distance of the exit ray at x; Newton steps with
+// a finite-difference Jacobian solve it. For flat faces under a distant light the map is affine,
+// so one step converges; a lamp point or interpolated normals curve it, and the iteration
+// continues.
 //
 // The solution's weight (derivation in docs/manifold-nee.md [D]): a collimated beam of
 // perpendicular irradiance E puts E |n_g₁·ω_l| dA₁ through dA₁ at p₁; the chain carries it onto
 // dA_⊥ = |det J| dA₁ at x, J = ∂c/∂u the constraint's Jacobian in the plane ⊥ the exit ray at x.
 // So the anchor's irradiance from the chain is E T |n_g₁·ω_l| |cos θ_x| / |det J|, with T the
 // chain's Fresnel transmission (the solve's Mueller matrices). With no body in the way the same
-// construction gives |det J| = |n_g₁·ω_l| and the plain NEE estimate.
+// construction gives |det J| = |n_g₁·ω_l| and the plain NEE estimate. From a lamp point y
+// (radiance L, area element dA_y) the flux through dA₁ is L |n_y·ω| |n_g₁·ω| dA_y dA₁ / r₁²
+// (ω = (y − p₁)/r₁, J taken with y fixed), so E = L |n_y·ω| / r₁² per unit lamp area; a point
+// light's intensity I gives E = I / r₁².
 #ifndef GLINT_SPECULAR_CHAIN_GLSL
 #define GLINT_SPECULAR_CHAIN_GLSL
 #include "common/math.glsl"
 #include "scene/surface.glsl"
 #include "spectral/spectrum.glsl"
+#include "lights/lights.glsl"
 
 // Newton iterations before giving up, and the miss distance (relative to |x − p₂|) that counts
 // as a solution: 1e-5 rad, far below any disc's size.
@@ -24,6 +30,7 @@
 
 struct ChainPoint {
     bool ok;
+    vec3 to_light;  // at p₁, toward the light
     Surface s1;  // entry surface, at p₁ on the caster's plane
     vec3 d1;   // propagation direction inside the body
     Surface s2;  // exit surface
@@ -55,14 +62,23 @@ float dielectric_index(uint material, float lambda) {
     return max(spectrum_eval(materials[material].ior_n_spectrum, lambda), 1e-4);
 }
 
-// The chain from plane coordinates u on caster `tri` for light arriving along −to_light at λ:
-// refraction in (air → body), the closest hit inside, refraction out (body → air). Fails
-// unless the light meets the caster's front, the exit is a smooth dielectric hit from inside
-// and does not reflect totally.
-ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec3 to_light, float lambda) {
+// The chain from plane coordinates u on caster `tri` at λ for `light`: a direction toward a
+// distant light (w = 0) or a lamp point (w = 1). Refraction in (air → body), the closest hit
+// inside, refraction out (body → air). Fails unless the light meets the caster's front, the
+// exit is a refraction caster (a flat smooth-dielectric triangle) hit from inside and does not
+// reflect totally.
+ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec4 light, float lambda) {
     ChainPoint c;
     c.ok = false;
     vec3 p1 = cp.o + u.x * cp.e1 + u.y * cp.e2;
+    vec3 to_light = light.xyz;
+    if (light.w != 0.0) {
+        to_light -= p1;
+        float r = length(to_light);
+        if (!(r > 0.0)) return c;
+        to_light /= r;
+    }
+    c.to_light = to_light;
     c.s1 = surface_at(tri, triangle_barycentric(tri, p1));
     c.s1.position = p1;
     if (dot(cp.ng, to_light) <= 0.0 || dot(c.s1.ns, to_light) <= 0.0) return c;
@@ -74,7 +90,7 @@ ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec3 to_light, float la
     vec3 o = offset_origin(p1, cp.ng, c.d1, GLOBALS.ray_epsilon);
     if (!trace_closest(o, c.d1, 0.0, 1e30, t, tri2, bary2)) return c;
     c.s2 = surface_at(tri2, bary2);
-    if (materials[c.s2.material].kind != MATERIAL_SMOOTH_DIELECTRIC) return c;
+    if (!is_refraction_caster(tri2)) return c;
     if (dot(c.d1, c.s2.ng) <= 0.0 || dot(c.d1, c.s2.ns) <= 0.0) return c;
     c.d2 = refract(c.d1, -c.s2.ns, dielectric_index(c.s2.material, lambda));
     if (dot(c.d2, c.d2) == 0.0 || dot(c.d2, c.s2.ng) <= 0.0) return c;
@@ -90,20 +106,20 @@ bool chain_miss(ChainPoint c, vec3 x, vec3 d_ref, vec3 a1, vec3 a2, out vec2 mis
 
 // Solves the chain to anchor x from the seed u (coordinates on plane cp of caster `tri`). On
 // success returns the chain at the solution (p₁ inside the triangle) and |det J| (m² per m²).
-bool solve_chain(uint tri, CasterPlane cp, vec2 u, vec3 x, vec3 to_light, float lambda, out ChainPoint c,
+bool solve_chain(uint tri, CasterPlane cp, vec2 u, vec3 x, vec4 light, float lambda, out ChainPoint c,
                  out float det_j) {
     float h = 1e-3 * cp.scale;
     det_j = 0.0;
     for (int it = 0; it <= CHAIN_MAX_ITERATIONS; ++it) {
-        c = trace_chain(tri, cp, u, to_light, lambda);
+        c = trace_chain(tri, cp, u, light, lambda);
         if (!c.ok) return false;
         vec3 a1, a2;
         make_frame(c.d2, a1, a2);
         vec2 m0, mx, my;
         if (!chain_miss(c, x, c.d2, a1, a2, m0)) return false;
         // Forward differences along the plane axes, in the same miss plane.
-        ChainPoint cx = trace_chain(tri, cp, u + vec2(h, 0.0), to_light, lambda);
-        ChainPoint cy = trace_chain(tri, cp, u + vec2(0.0, h), to_light, lambda);
+        ChainPoint cx = trace_chain(tri, cp, u + vec2(h, 0.0), light, lambda);
+        ChainPoint cy = trace_chain(tri, cp, u + vec2(0.0, h), light, lambda);
         if (!cx.ok || !cy.ok) return false;
         if (!chain_miss(cx, x, c.d2, a1, a2, mx) || !chain_miss(cy, x, c.d2, a1, a2, my)) return false;
         mat2 J = mat2((mx - m0) / h, (my - m0) / h);

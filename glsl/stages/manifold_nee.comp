@@ -3,11 +3,13 @@
 // Stage 4b, manifold NEE (docs/manifold-nee.md): for each anchor the sample stage queued (a
 // non-delta vertex), one of two specular chains, each chosen with probability ½ where both
 // apply:
-// - Refraction: connect a distant light through a smooth dielectric body: pick a light and a
-//   direction in its disc, a caster triangle by its area projected toward the light, a seed
-//   point on it, solve the chain (lights/specular_chain.glsl), test both free segments, record
-//   the chain's two refraction vertices after the anchor and push a CONNECT_MANIFOLD solve
-//   connection with the path factor |n_g₁·ω_l| / (|det J| p(ω_l) p(caster)).
+// - Refraction: connect a light through a smooth dielectric body: pick a light (a distant
+//   light and a direction in its disc, or a point y on an emissive triangle, or a point light),
+//   a caster triangle by its area projected toward the light, a seed point on it, solve the
+//   chain (lights/specular_chain.glsl), test both free segments, record the chain's two
+//   refraction vertices after the anchor and push a CONNECT_MANIFOLD solve connection with the
+//   path factor |n_g₁·ω_l| / (|det J| p(ω_l) p(caster)) (a lamp point: × |n_y·ω| / r₁² over
+//   the area density p(y) instead of p(ω_l); a point light: over its selection probability).
 // - Reflection: connect a point on an emissive triangle, or a point light, through one delta
 //   reflection on a mirror caster group (lights/mirror_chain.glsl): record the reflection vertex
 //   and push a CONNECT_MANIFOLD_REFLECTION connection with |n_y·d| / (|det J| p(y) p(group))
@@ -56,7 +58,7 @@ void write_vertex(uint v, uint slot, Surface s, vec3 wo, vec3 wi, uint lobe) {
 void reflection_chain(uint slot, uint b, vec3 x, vec3 ng_x, float factor, float u_light, vec2 u_point,
                       float u_group) {
     // A lamp: the emissive triangles together, or one point light, uniformly.
-    uint lamps = (GLOBALS.emitter_count > 0u ? 1u : 0u) + GLOBALS.point_count;
+    uint lamps = chain_lamp_count();
     if (lamps == 0u) return;
     float ul = u_light * float(lamps);
     uint li = min(uint(ul), lamps - 1u);
@@ -66,11 +68,7 @@ void reflection_chain(uint slot, uint b, vec3 x, vec3 ng_x, float factor, float 
     uint ref;
     if (GLOBALS.emitter_count > 0u && li == 0u) {
         uint tri = emitter_triangles[emitter_search(ul)];
-        uvec4 tv = triangle_vertices[tri];
-        vec3 p0 = vertex_positions[tv.x].xyz, p1 = vertex_positions[tv.y].xyz, p2 = vertex_positions[tv.z].xyz;
-        float su = sqrt(u_point.x);
-        y = (1.0 - su) * p0 + (u_point.y * su) * p1 + ((1.0 - u_point.y) * su) * p2;
-        ng_y = triangle_normal(p0, p1, p2);
+        y = triangle_point(tri, u_point, ng_y);
         p *= triangle_light_pdf[tri];  // area density of y
         ref = light_ref(LIGHT_KIND_TRIANGLE, tri);
     } else {
@@ -141,7 +139,7 @@ void main() {
     float u_technique = rng_next(rng);
 
     // The techniques that fit this anchor's depth (sample_bsdf.comp queued it for either).
-    bool refraction = GLOBALS.caster_count > 0u && GLOBALS.distant_count > 0u && b + 1u + MANIFOLD_CHAIN <= GLOBALS.max_depth;
+    bool refraction = GLOBALS.caster_count > 0u && refraction_light_count() > 0u && b + 1u + MANIFOLD_CHAIN <= GLOBALS.max_depth;
     bool reflection = GLOBALS.mirror_count > 0u && b + 2u <= GLOBALS.max_depth;
     if (refraction && reflection) {
         factor *= 2.0;
@@ -155,16 +153,36 @@ void main() {
     }
     if (!refraction) return;
 
-    // A distant light, uniformly, then a direction in its disc.
-    uint li = min(uint(u_light * float(GLOBALS.distant_count)), GLOBALS.distant_count - 1u);
-    GpuLight l = lights[li];
-    vec3 to_light = l.to_light.xyz;
-    float p_dir = 1.0 / float(GLOBALS.distant_count);
-    if (l.to_light.w < 1.0) {
-        to_light = to_world(sample_uniform_cone(u_disc, l.to_light.w), l.to_light.xyz);
-        p_dir /= l.solid_angle;
+    // A light of the chain uniformly (each distant light, the emissive triangles together, each
+    // point light), then a direction in a distant light's disc or a point y on the lamp.
+    uint lights_n = refraction_light_count();
+    float ul = u_light * float(lights_n);
+    uint li = min(uint(ul), lights_n - 1u);
+    ul = fract(ul);
+    float p_light = 1.0 / float(lights_n);  // × the direction's or y's density below
+    vec4 light;
+    uint ref;
+    vec3 ng_y = vec3(0.0);
+    if (li < GLOBALS.distant_count) {
+        GpuLight l = lights[li];
+        light = vec4(l.to_light.xyz, 0.0);
+        if (l.to_light.w < 1.0) {
+            light.xyz = to_world(sample_uniform_cone(u_disc, l.to_light.w), l.to_light.xyz);
+            p_light /= l.solid_angle;
+        }
+        ref = light_ref(LIGHT_KIND_DISTANT, li);
+    } else if (GLOBALS.emitter_count > 0u && li == GLOBALS.distant_count) {
+        uint tri_y = emitter_triangles[emitter_search(ul)];
+        light = vec4(triangle_point(tri_y, u_disc, ng_y), 1.0);
+        p_light *= triangle_light_pdf[tri_y];  // area density of y
+        ref = light_ref(LIGHT_KIND_TRIANGLE, tri_y);
+    } else {
+        uint l = GLOBALS.distant_count + GLOBALS.point_count + li - refraction_light_count();
+        light = vec4(lights[l].to_light.xyz, 1.0);
+        ref = light_ref(LIGHT_KIND_POINT, l);
     }
-    // A caster, then a uniform seed point on it.
+    if (!(p_light > 0.0)) return;
+    // A caster by the light's CDF, then a uniform seed point on it.
     float p_caster;
     uint k = caster_search(li, u_caster, p_caster);
     if (!(p_caster > 0.0)) return;
@@ -174,24 +192,31 @@ void main() {
     vec3 v0 = vertex_positions[tv.x].xyz, v1 = vertex_positions[tv.y].xyz, v2 = vertex_positions[tv.z].xyz;
     vec3 x = path_vertices[vertex_index(VERTEX_POSITION, b, slot)].xyz;
     vec3 ng_x = path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)].xyz;
-    // Seeds: a uniform point, then the centroid (mid_point) and the points halfway to each vertex. Newton
-    // needs a seed whose own chain is valid (enters, exits, no TIR); on flat faces every valid
-    // seed reaches the triangle's solution, so trying a few more only fills in where the random
-    // one fell on a part of the face that reflects totally or exits elsewhere. The first
-    // solution inside the triangle is taken [A: several solutions in one triangle, through
-    // different exit faces, are not summed].
+    // Seeds: where the straight line from x toward the light crosses the caster's plane (close to
+    // the solution through thin or flat bodies; from a lamp, the chains of far seeds diverge from
+    // x and fail at once), a uniform point, then the centroid (mid_point) and the points halfway
+    // to each vertex. Newton needs a seed whose own chain is valid (enters, exits, no TIR); on
+    // flat faces under a distant light every valid seed reaches the triangle's solution, so
+    // trying a few more only fills in where one fell on a part of the face that reflects totally
+    // or exits elsewhere. The first solution inside the triangle is taken [A: several solutions
+    // in one triangle, through different exit faces, are not summed].
     ChainPoint c;
     float det_j;
     bool found = false;
     vec3 mid_point = (v0 + v1 + v2) / 3.0;
     float su = sqrt(u_seed.x);
-    for (uint k = 0u; k < 5u && !found; ++k) {
-        vec3 q = k == 0u ? (1.0 - su) * v0 + (u_seed.y * su) * v1 + ((1.0 - u_seed.y) * su) * v2
-               : (k == 1u ? mid_point : 0.5 * (mid_point + (k == 2u ? v0 : (k == 3u ? v1 : v2))));
+    vec3 line = light.w != 0.0 ? light.xyz - x : light.xyz;
+    float den = dot(line, cp.ng), t_line = dot(cp.o - x, cp.ng) / den;
+    bool line_seed = abs(den) > 1e-12 && t_line > 0.0 && (light.w == 0.0 || t_line < 1.0);
+    for (uint k = line_seed ? 0u : 1u; k < 6u && !found; ++k) {
+        vec3 q = k == 0u ? x + t_line * line
+               : (k == 1u ? (1.0 - su) * v0 + (u_seed.y * su) * v1 + ((1.0 - u_seed.y) * su) * v2
+               : (k == 2u ? mid_point : 0.5 * (mid_point + (k == 3u ? v0 : (k == 4u ? v1 : v2)))));
         vec2 u = vec2(dot(q - cp.o, cp.e1), dot(q - cp.o, cp.e2));
-        found = solve_chain(tri, cp, u, x, to_light, lambda, c, det_j);
+        found = solve_chain(tri, cp, u, x, light, lambda, c, det_j);
     }
     if (!found) return;
+    vec3 to_light = c.to_light;
 
     // The two free segments: anchor → p₂ and p₁ → the light.
     float eps = GLOBALS.ray_epsilon;
@@ -203,14 +228,26 @@ void main() {
     vec3 oe = offset_origin(c.s2.position, c.s2.ng, -wi_x, eps) - o;
     float l_oe = length(oe);
     if (dot(oe, wi_x) <= 0.0 || trace_any(o, oe / l_oe, 0.0, l_oe)) return;
-    if (trace_any(offset_origin(c.s1.position, cp.ng, to_light, eps), to_light, 0.0, 1e30)) return;
+    // p₁ → the light, and the lamp's factor: |n_y·ω| / r₁² for a point on an emissive triangle
+    // (which must face p₁), 1 for a point light (light_emission divides by r₁², passed as the
+    // connection's distance), 1 for a distant light.
+    float dist_light = 1e30, g_light = 1.0;
+    if (light.w != 0.0) {
+        dist_light = distance(light.xyz, c.s1.position);
+        if (light_kind(ref) == LIGHT_KIND_TRIANGLE) {
+            if (!emits_toward(triangle_vertices[light_index(ref)].w, ng_y, to_light)) return;
+            g_light = abs(dot(ng_y, to_light)) / (dist_light * dist_light);
+        }
+    }
+    float t_light = light.w != 0.0 ? dist_light * (1.0 - 1e-4) : 1e30;
+    if (trace_any(offset_origin(c.s1.position, cp.ng, to_light, eps), to_light, 0.0, t_light)) return;
 
-    float w = factor * abs(dot(cp.ng, to_light)) / (det_j * p_dir * p_caster);
+    float w = factor * abs(dot(cp.ng, to_light)) * g_light / (det_j * p_light * p_caster);
     if (!(w > 0.0) || isinf(w)) return;
     // The chain's vertices after the anchor: p₂ (light leaving the body toward x), p₁ (light
     // entering from the light).
     write_vertex(b + 1u, slot, c.s2, -wi_x, -c.d1, LOBE_TRANSMISSION);
     write_vertex(b + 2u, slot, c.s1, c.d1, to_light, LOBE_TRANSMISSION);
-    solve_push(uvec4(slot, b + 1u + MANIFOLD_CHAIN, light_ref(LIGHT_KIND_DISTANT, li), CONNECT_MANIFOLD),
-               vec4(to_light, w), vec4(0.0, p_dir, 1.0, 1e30));
+    solve_push(uvec4(slot, b + 1u + MANIFOLD_CHAIN, ref, CONNECT_MANIFOLD), vec4(to_light, w),
+               vec4(0.0, p_light, 1.0, dist_light));
 }

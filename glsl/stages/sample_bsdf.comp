@@ -35,9 +35,10 @@ void main() {
     shading_uv = uv_unpack(uv_bits);
 
     // Emitter hit: connection with the vertices recorded so far (count b). sc.z = 0 after a
-    // delta lobe or at the camera: MIS weight 1. Skipped where manifold NEE's reflection
-    // chain generates the path (PATH_MIRROR_COVERED).
-    if (emits_toward(s.material, s.ng, d) && (st.w & PATH_MIRROR_COVERED) == 0u) {
+    // delta lobe or at the camera: MIS weight 1. Skipped where manifold NEE's reflection or
+    // refraction chain generates the path (PATH_MIRROR_COVERED, PATH_CHAIN_COVERED).
+    if (emits_toward(s.material, s.ng, d) && (st.w & PATH_MIRROR_COVERED) == 0u &&
+        (st.w & PATH_CHAIN_REFRACTION) != PATH_CHAIN_COVERED) {
         float pdf_light = sc.z > 0.0 ? triangle_light_pdf_solid_angle(tri, hd.x, abs(dot(s.ng, d))) : 0.0;
         solve_push(uvec4(slot, b, light_ref(LIGHT_KIND_TRIANGLE, tri), CONNECT_EMITTER_HIT),
                    vec4(d, sc.y), vec4(sc.z, pdf_light, 0.0, hd.x));
@@ -105,10 +106,10 @@ void main() {
     uint refraction_state = st.w & PATH_CHAIN_REFRACTION;
     if (refraction && ok && !delta) {
         chain = PATH_CHAIN_ANCHOR;
-    } else if (ok && delta && material_is(materials[s.material], MATERIAL_SMOOTH_DIELECTRIC) &&
-               (bs.lobe & 255u) == LOBE_TRANSMISSION) {
-        // The solver's chain seen backward: first the light leaving the body (ω_o outside),
-        // then entering it (ω_o inside).
+    } else if (ok && delta && refraction_state != PATH_CHAIN_NONE && (bs.lobe & 255u) == LOBE_TRANSMISSION &&
+               material_is(materials[s.material], MATERIAL_SMOOTH_DIELECTRIC) && is_refraction_caster(tri)) {
+        // The solver's chain seen backward, through caster triangles only: first the light
+        // leaving the body (ω_o outside), then entering it (ω_o inside).
         bool outside = dot(s.ng, wo) > 0.0;
         if ((refraction_state == PATH_CHAIN_ANCHOR && outside) || (refraction_state == PATH_CHAIN_ANCHOR + 1u && !outside))
             chain = refraction_state + 1u;

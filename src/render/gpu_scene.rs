@@ -16,11 +16,11 @@ use std::time::Duration;
 pub struct LightTables {
     /// The emitters' triangles, then the manifold NEE casters'.
     pub emitter_triangles: Vec<u32>,
-    /// The emitters' CDF (emitter_count + 1 entries), then per distant light the casters' CDF
-    /// (caster_count + 1 entries each).
+    /// The emitters' CDF (emitter_count + 1 entries), then per light of the refraction chain
+    /// the casters' CDF (caster_count + 1 entries each; `caster_cdfs`), then the mirror tables.
     pub emitter_cdf: Vec<f32>,
     pub emitter_count: usize,
-    /// Smooth-dielectric triangles that manifold NEE refracts a distant light through (0: off).
+    /// Smooth-dielectric triangles that manifold NEE refracts a light through (0: off).
     pub caster_count: usize,
     /// Mirror casters that manifold NEE reflects lamps in, and their groups (0: off).
     pub mirror_count: usize,
@@ -68,22 +68,57 @@ fn caster_materials(scene: &Scene) -> Vec<bool> {
         .collect()
 }
 
-/// The caster triangles of `scene`.
+/// Whether triangle `t` is flat: its shading normal is its face normal everywhere (no vertex
+/// normals, zero ones — surface_at then uses the face normal — or all three along the face).
+fn flat_triangle(scene: &Scene, t: usize) -> bool {
+    if scene.mesh.normals.is_empty() {
+        return true;
+    }
+    let face = triangle_cross(scene, t).normalize_or_zero();
+    scene.mesh.indices[t].iter().all(|&v| {
+        let n = scene.mesh.normals[v as usize].as_dvec3();
+        n.length_squared() <= 1e-16 || n.normalize().dot(face) >= 1.0 - 1e-6
+    })
+}
+
+/// The caster triangles of `scene`: the flat triangles of manifold NEE's caster materials, in
+/// increasing order (lights.glsl `is_refraction_caster` searches them). Curved (smoothly shaded)
+/// pieces are left to BSDF sampling: near a caustic's focus Newton from the chain's seeds misses
+/// solutions, and the BSDF-sampled paths that the chain stands for would be lost with them
+/// (docs/manifold-nee.md [A]).
 fn caster_triangles(scene: &Scene) -> impl Iterator<Item = u32> + '_ {
     let casters = caster_materials(scene);
-    (0..scene.mesh.indices.len() as u32).filter(move |&t| casters[scene.mesh.material[t as usize] as usize])
+    (0..scene.mesh.indices.len() as u32)
+        .filter(move |&t| casters[scene.mesh.material[t as usize] as usize] && flat_triangle(scene, t as usize))
 }
 
-/// Whether manifold NEE has work in `scene`: some caster and some distant light.
+/// Whether manifold NEE's refraction chains have work in `scene`: some caster and some light
+/// to chain (a distant light, an emissive material or a point light).
 pub fn manifold_applies(scene: &Scene) -> bool {
-    !scene.distant_lights.is_empty() && caster_triangles(scene).next().is_some()
+    let lights = !scene.distant_lights.is_empty() || !scene.point_lights.is_empty() || has_emissive_material(scene);
+    lights && caster_triangles(scene).next().is_some()
 }
 
-/// Per distant light, the casters' selection CDF: each caster by its area projected toward the
-/// light's axis, widened so that every face some direction of the disc lights keeps a chance:
-/// area × max(0, n_g·ω_l + 2 sin(θ_h/2)), since |ω − ω_l| ≤ 2 sin(θ_h/2) inside the disc [A].
+/// A sphere around `points`: the centre of their bounding box and the largest distance to it.
+fn bounding_sphere(points: impl Iterator<Item = glam::Vec3> + Clone) -> (glam::Vec3, f32) {
+    let (lo, hi) = points.clone().fold(
+        (glam::Vec3::splat(f32::MAX), glam::Vec3::splat(f32::MIN)),
+        |(lo, hi), p| (lo.min(p), hi.max(p)),
+    );
+    let centre = 0.5 * (lo + hi);
+    (centre, points.map(|p| p.distance(centre)).fold(0.0f32, f32::max))
+}
+
+/// Per light of the refraction chain, the casters' selection CDF (glsl/stages/manifold_nee.comp
+/// orders them: each distant light, the emissive triangles `emitters` together, each point
+/// light). A distant light: each caster by its area projected toward the light's axis, widened
+/// so that every face some direction of the disc lights keeps a chance: area × max(0, n_g·ω_l +
+/// 2 sin(θ_h/2)), since |ω − ω_l| ≤ 2 sin(θ_h/2) inside the disc [A]. A lamp inside the sphere
+/// (c, r) (a point light: r = 0): area × max(0, n_g·(c − p₀) + r) / (|c − p̄| + r), p₀ a vertex
+/// and p̄ the centroid — positive exactly when some lamp point lies in front of the caster's
+/// plane (the chain's entry needs n_g·ω > 0), and about the projected area for a small lamp.
 /// A light that lights no caster gets an all-zero CDF (manifold NEE then finds nothing for it).
-fn caster_cdfs(scene: &Scene, casters: &[u32]) -> Vec<f32> {
+fn caster_cdfs(scene: &Scene, casters: &[u32], emitters: &[u32]) -> Vec<f32> {
     let mut out = Vec::new();
     for l in &scene.distant_lights {
         let to_light = -l.direction.normalize();
@@ -93,6 +128,28 @@ fn caster_cdfs(scene: &Scene, casters: &[u32]) -> Vec<f32> {
             .map(|&t| {
                 let cr = triangle_cross(scene, t as usize);
                 0.5 * cr.length() * (cr.normalize_or_zero().dot(to_light.as_dvec3()) + sin_h as f64).max(0.0)
+            })
+            .collect();
+        out.extend(cumulative_cdf(&w));
+    }
+    let mut lamps = Vec::new();
+    if !emitters.is_empty() {
+        let points = emitters
+            .iter()
+            .flat_map(|&t| scene.mesh.indices[t as usize])
+            .map(|v| scene.mesh.positions[v as usize]);
+        lamps.push(bounding_sphere(points));
+    }
+    lamps.extend(scene.point_lights.iter().map(|l| (l.position, 0.0)));
+    for (c, r) in lamps {
+        let (c, r) = (c.as_dvec3(), r as f64);
+        let w: Vec<f64> = casters
+            .iter()
+            .map(|&t| {
+                let cr = triangle_cross(scene, t as usize);
+                let [a, b, d] = scene.mesh.indices[t as usize].map(|v| scene.mesh.positions[v as usize].as_dvec3());
+                let front = cr.normalize_or_zero().dot(c - a) + r;
+                0.5 * cr.length() * front.max(0.0) / (c.distance((a + b + d) / 3.0) + r).max(1e-30)
             })
             .collect();
         out.extend(cumulative_cdf(&w));
@@ -117,12 +174,14 @@ pub fn reflection_applies(scene: &Scene, mode: RenderMode) -> bool {
     lamps && scene.mesh.material.iter().any(|&m| mirrors[m as usize])
 }
 
-/// Whether some material emits (a positive emission scale).
+/// Whether some triangle's material emits (a positive emission scale).
 pub fn has_emissive_material(scene: &Scene) -> bool {
-    scene
+    let emits: Vec<bool> = scene
         .materials
         .iter()
-        .any(|m| m.emission.as_ref().is_some_and(|e| e.scale > 0.0))
+        .map(|m| m.emission.as_ref().is_some_and(|e| e.scale > 0.0))
+        .collect();
+    scene.mesh.material.iter().any(|&m| emits[m as usize])
 }
 
 /// The mirror casters in groups whose chains have one solution each for two points outside a
@@ -191,17 +250,11 @@ fn mirror_tables(scene: &Scene, mode: RenderMode, triangle_light_pdf: &mut [f32]
     let mut table = Vec::new();
     let mut cdfs = Vec::new();
     for (g, tris) in groups.iter().enumerate() {
-        let points = || {
+        let (centre, radius) = bounding_sphere(
             tris.iter()
                 .flat_map(|&t| scene.mesh.indices[t as usize])
-                .map(|v| scene.mesh.positions[v as usize])
-        };
-        let (lo, hi) = points().fold(
-            (glam::Vec3::splat(f32::MAX), glam::Vec3::splat(f32::MIN)),
-            |(lo, hi), p| (lo.min(p), hi.max(p)),
+                .map(|v| scene.mesh.positions[v as usize]),
         );
-        let centre = 0.5 * (lo + hi);
-        let radius = points().map(|p| p.distance(centre)).fold(0.0f32, f32::max);
         table.extend([
             f32::from_bits(triangles.len() as u32),
             f32::from_bits(tris.len() as u32),
@@ -258,7 +311,7 @@ pub fn light_tables(scene: &Scene, manifold: bool, mode: RenderMode) -> LightTab
         Vec::new()
     };
     if !casters.is_empty() {
-        emitter_cdf.extend(caster_cdfs(scene, &casters));
+        emitter_cdf.extend(caster_cdfs(scene, &casters, &emitter_triangles));
         emitter_triangles.extend(&casters);
     }
     let (mirrors, mirror_table, mirror_group_count) = if manifold && reflection_applies(scene, mode) {
@@ -814,5 +867,111 @@ mod mirror_tests {
         let off = light_tables(&s, false, RenderMode::SampleSolve);
         assert_eq!(off.mirror_count, 0);
         assert!(off.triangle_light_pdf.iter().all(|&p| p >= 0.0));
+    }
+}
+
+#[cfg(test)]
+mod caster_tests {
+    use super::*;
+
+    /// A glass box under a lamp quad and a point light, with a distant light, and a smooth glass
+    /// sphere: the box's flat triangles are the casters (the curved sphere is left to BSDF
+    /// sampling); one caster CDF per light (distant, the emitters, the point light); from the
+    /// lamps above, only the box's top face can be entered, so its two triangles share the CDF.
+    #[test]
+    fn refraction_casters_get_a_cdf_per_light_and_lamps_see_the_faces_they_front() {
+        let s = crate::scene::load_str(
+            r#"
+            [camera]
+            position = [0, 1, 3]
+            look_at = [0, 0, 0]
+            fov = 40
+            resolution = [8, 8]
+            [[material]]
+            name = "glass"
+            type = "dielectric"
+            ior = 1.5
+            [[material]]
+            name = "lamp"
+            type = "lambertian"
+            albedo = 0.0
+            emission = { spectrum = "D65", scale = 1.0 }
+            [[shape]]
+            type = "box"
+            size = [2.0, 0.2, 2.0]
+            material = "glass"
+            [[shape]]
+            type = "quad"
+            size = [0.3, 0.3]
+            material = "lamp"
+            transform = { rotate = [90, 0, 0], translate = [0.0, 1.0, 0.0] }
+            [[shape]]
+            type = "sphere"
+            radius = 0.2
+            subdivisions = 2
+            material = "glass"
+            transform = { translate = [0.0, 0.5, 0.0] }
+            [[light]]
+            type = "point"
+            position = [0.0, 1.0, 0.0]
+            intensity = 1.0
+            [[light]]
+            type = "distant"
+            direction = [1.0, -1.0, 0.0]
+            irradiance = 1.0
+            "#,
+            std::path::Path::new("casters.toml"),
+        )
+        .unwrap();
+        assert!(manifold_applies(&s));
+        let t = light_tables(&s, true, RenderMode::SampleSolve);
+        assert_eq!((t.emitter_count, t.caster_count), (2, 12));
+        let casters = &t.emitter_triangles[2..14];
+        let cdfs: Vec<&[f32]> = t.emitter_cdf[3..3 + 3 * 13].chunks(13).collect();
+        let top = |k: usize| triangle_cross(&s, casters[k] as usize).normalize().y > 0.99;
+        for (light, cdf) in cdfs.iter().enumerate() {
+            assert_eq!(cdf[12], 1.0, "light {light}");
+            for k in 0..12 {
+                let p = cdf[k + 1] - cdf[k];
+                let facing = triangle_cross(&s, casters[k] as usize).normalize();
+                if light == 0 {
+                    // The distant light travels along (1, −1, 0): the top and the −x side.
+                    assert_eq!(
+                        p > 0.0,
+                        facing.y > 0.99 || facing.x < -0.99,
+                        "distant light, caster {k}"
+                    );
+                } else {
+                    assert_eq!(p > 0.0, top(k), "lamp {light}, caster {k}");
+                    if top(k) {
+                        assert!((p - 0.5).abs() < 1e-6, "lamp {light}, caster {k}: {p}");
+                    }
+                }
+            }
+        }
+        // An environment is no chain endpoint: glass under the sky alone is not chained.
+        let sky = crate::scene::load_str(
+            r#"
+            [camera]
+            position = [0, 1, 3]
+            look_at = [0, 0, 0]
+            fov = 40
+            resolution = [8, 8]
+            [[material]]
+            name = "glass"
+            type = "dielectric"
+            ior = 1.5
+            [[shape]]
+            type = "box"
+            size = [2.0, 0.2, 2.0]
+            material = "glass"
+            [[light]]
+            type = "environment"
+            radiance = 1.0
+            "#,
+            std::path::Path::new("sky.toml"),
+        )
+        .unwrap();
+        assert!(!manifold_applies(&sky));
     }
 }

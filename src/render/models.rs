@@ -182,9 +182,22 @@ pub fn plan(scene: &Scene, opts: &RenderOptions) -> Models {
     }
     if manifold_applies {
         reasons.push(if manifold_nee {
-            "manifold NEE on: distant lights reach non-delta surfaces through the smooth dielectrics \
-             (the manifold_nee stage runs; docs/manifold-nee.md)"
-                .into()
+            let lights: Vec<&str> = [
+                (!scene.distant_lights.is_empty(), "the distant lights"),
+                (
+                    crate::render::gpu_scene::has_emissive_material(scene),
+                    "the emissive triangles",
+                ),
+                (!scene.point_lights.is_empty(), "the point lights"),
+            ]
+            .into_iter()
+            .filter_map(|(on, name)| on.then_some(name))
+            .collect();
+            format!(
+                "manifold NEE on: {} reach non-delta surfaces through the smooth dielectrics \
+                 (the manifold_nee stage runs; docs/manifold-nee.md)",
+                lights.join(" and ")
+            )
         } else if !opts.manifold_nee {
             "manifold NEE off (manifold_nee = false): light through the smooth dielectrics is left to BSDF \
              sampling"
@@ -365,8 +378,8 @@ mod tests {
             type = "lambertian"
             albedo = 0.5
             [[shape]]
-            type = "sphere"
-            radius = 0.5
+            type = "box"
+            size = [1.0, 0.5, 1.0]
             material = "glass"
             [[shape]]
             type = "quad"

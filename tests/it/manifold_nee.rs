@@ -452,6 +452,165 @@ fn mirror_reflects_a_spot_light_onto_the_floor_as_the_closed_form() {
     }
 }
 
+/// A Lambertian floor (albedo 0.5, 1.6 m square) under a 2 × 2 m glass slab (y ∈ [0.4, 0.6],
+/// `slab`) and `light` at y = 1, seen from below the slab at 8 × 8 pixels around the point
+/// P = (0, 0, 0) right below the light; the floor ends inside the slab's shadow, so every path
+/// that lights it crosses the slab's two faces.
+fn lamp_slab_scene(slab: bool, light: &str) -> String {
+    let slab = if slab {
+        r#"
+        [[shape]]
+        type = "box"
+        size = [2.0, 0.2, 2.0]
+        material = "glass"
+        transform = { translate = [0.0, 0.5, 0.0] }
+        "#
+    } else {
+        ""
+    };
+    format!(
+        r#"
+        [camera]
+        position = [0.0, 0.25, 1.0]
+        look_at = [0.0, 0.0, 0.0]
+        fov = 0.5
+        resolution = [8, 8]
+        [[material]]
+        name = "floor"
+        type = "lambertian"
+        albedo = 0.5
+        [[material]]
+        name = "glass"
+        type = "dielectric"
+        ior = {N_GLASS}
+        [[material]]
+        name = "lamp"
+        type = "lambertian"
+        albedo = 0.0
+        emission = {{ spectrum = "E", scale = 10.0 }}
+        [[shape]]
+        type = "quad"
+        size = [1.6, 1.6]
+        material = "floor"
+        transform = {{ rotate = [-90, 0, 0] }}
+        {slab}
+        {light}
+        "#
+    )
+}
+
+/// The emissive square of side `a` at y = 1, facing down.
+fn lamp_quad(a: f64) -> String {
+    format!(
+        r#"
+        [[shape]]
+        type = "quad"
+        size = [{a}, {a}]
+        material = "lamp"
+        transform = {{ rotate = [90, 0, 0], translate = [0.0, 1.0, 0.0] }}
+        "#
+    )
+}
+
+/// ∫ T(θ) cos θ (dω/dA) dA over a horizontal lamp square of side `a` centred at height `h`
+/// above a floor point, through a horizontal slab of thickness `t` and index `n` between them
+/// (t = 0: none): the floor's irradiance per unit lamp radiance, by the midpoint rule on k × k
+/// cells. The ray leaving the floor at θ reaches the lamp's plane ρ(θ) = (h − t) tan θ + t tan θ_g
+/// off the axis (sin θ_g = sin θ / n), so dω/dA = sin θ / (ρ ρ′(θ)); T = ½((1 − R_s)² + (1 − R_p)²)
+/// at the two interfaces (the same angles, so the same Fresnel factors).
+fn lamp_through_slab(a: f64, h: f64, t: f64, n: f64, k: usize) -> f64 {
+    let rho_of = |th: f64| {
+        let tg = (th.sin() / n).asin();
+        let drho = (h - t) / th.cos().powi(2) + t / tg.cos().powi(2) * th.cos() / (n * tg.cos());
+        ((h - t) * th.tan() + t * tg.tan(), drho)
+    };
+    let mut sum = 0.0;
+    for i in 0..k {
+        for j in 0..k {
+            let (x, z) = ((i as f64 + 0.5) / k as f64 - 0.5, (j as f64 + 0.5) / k as f64 - 0.5);
+            let rho = a * (x * x + z * z).sqrt();
+            let mut th = (rho / h).atan();
+            for _ in 0..50 {
+                let (r, dr) = rho_of(th);
+                th -= (r - rho) / dr;
+            }
+            let (rs, rp) = if t > 0.0 { fresnel_sp(th.cos(), n) } else { (0.0, 0.0) };
+            let transmission = 0.5 * ((1.0 - rs).powi(2) + (1.0 - rp).powi(2));
+            sum += transmission * th.cos() * th.sin() / (rho * rho_of(th).1);
+        }
+    }
+    sum * (a / k as f64).powi(2)
+}
+
+/// Renders at max depth 3: the floor point, the slab's two faces and the light. (From depth 4
+/// on, the slab's side faces add images of the lamp by total internal reflection — floor →
+/// bottom → side (TIR) → top → lamp, about 3 % each — which the closed form leaves out.)
+fn render_depth3(text: &str, spp: u32, seed: u64, manifold: bool, mode: RenderMode) -> (f64, f64) {
+    mean_y(&common::render_text_with(text, mode, spp, 3, seed, |o| {
+        o.manifold_nee = manifold
+    }))
+}
+
+/// Manifold NEE from a lamp through a glass slab: the floor's irradiance is the closed form
+/// (Fresnel transmittance × radiance × the solid angle the slab's refraction widens the lamp
+/// to); BSDF sampling alone agrees; a point light, which BSDF sampling cannot reach through
+/// glass, gives T(0) I / (h − t + t/n)².
+#[test]
+fn slab_under_a_lamp_passes_the_closed_form_irradiance() {
+    let (h, t, n) = (1.0, 0.2, N_GLASS);
+    let expected = lamp_through_slab(0.3, h, t, n, 400) / lamp_through_slab(0.3, h, 0.0, 1.0, 400);
+    let bare = render_depth3(
+        &lamp_slab_scene(false, &lamp_quad(0.3)),
+        64,
+        5,
+        true,
+        RenderMode::SampleSolve,
+    );
+    let check = |what: &str, (y, sem): (f64, f64), bare: (f64, f64), expected: f64, floor: f64| {
+        let ratio = y / bare.0;
+        let se = ratio * ((sem / y).powi(2) + (bare.1 / bare.0).powi(2)).sqrt();
+        eprintln!(
+            "{what}: floor Y {y:.6} ± {sem:.6}, bare {:.6}: ratio {ratio:.5} ± {se:.5}, closed form {expected:.5}",
+            bare.0
+        );
+        assert!(
+            (ratio - expected).abs() < 4.0 * se + floor * expected,
+            "{what}: {ratio} ± {se} against {expected}"
+        );
+    };
+    let text = lamp_slab_scene(true, &lamp_quad(0.3));
+    for mode in [RenderMode::SampleSolve, RenderMode::RayOptics, RenderMode::Coherent] {
+        let on = render_depth3(&text, 256, 6, true, mode);
+        check(&format!("lamp, manifold NEE, {mode:?}"), on, bare, expected, 2e-3);
+    }
+    // BSDF sampling alone (about 3 % of the floor's paths reach the lamp through the slab).
+    let off = render_depth3(&text, 4096, 7, false, RenderMode::SampleSolve);
+    check("lamp, BSDF sampling", off, bare, expected, 2e-3);
+
+    let point = r#"
+        [[light]]
+        type = "point"
+        position = [0.0, 1.0, 0.0]
+        intensity = 2.0
+        "#;
+    let (rs, _) = fresnel_sp(1.0, n);
+    let expected = (1.0 - rs).powi(2) * h * h / (h - t + t / n).powi(2);
+    let bare = render_depth3(&lamp_slab_scene(false, point), 4, 5, true, RenderMode::SampleSolve);
+    for mode in [RenderMode::SampleSolve, RenderMode::RayOptics, RenderMode::Coherent] {
+        let on = render_depth3(&lamp_slab_scene(true, point), 512, 6, true, mode);
+        check(
+            &format!("point light, manifold NEE, {mode:?}"),
+            on,
+            bare,
+            expected,
+            1e-3,
+        );
+        let off = render_depth3(&lamp_slab_scene(true, point), 4, 6, false, mode);
+        assert_eq!(off.0, 0.0, "{mode:?}: a point light through glass without manifold NEE");
+    }
+    common::assert_no_validation_errors();
+}
+
 /// A room's corner lit by a small ceiling lamp, with a rough gold sphere (Harvey–Shack,
 /// σ_h = 20 nm: about 80 % of it a mirror in the visible) that reflects the lamp onto the
 /// walls and the floor, seen at 16 × 16.
