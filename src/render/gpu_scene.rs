@@ -83,13 +83,19 @@ fn flat_triangle(scene: &Scene, t: usize) -> bool {
 
 /// The caster triangles of `scene`: the flat triangles of manifold NEE's caster materials, in
 /// increasing order (lights.glsl `is_refraction_caster` searches them). Curved (smoothly shaded)
-/// pieces are left to BSDF sampling: near a caustic's focus Newton from the chain's seeds misses
-/// solutions, and the BSDF-sampled paths that the chain stands for would be lost with them
-/// (docs/manifold-nee.md [A]).
+/// pieces are left to BSDF sampling: near a caustic's focus the chain's weight 1/|det J| has
+/// unbounded variance, and BSDF sampling, which the chain's paths skip, is the technique that
+/// finds a focus (docs/manifold-nee.md "Flat pieces only").
 fn caster_triangles(scene: &Scene) -> impl Iterator<Item = u32> + '_ {
     let casters = caster_materials(scene);
     (0..scene.mesh.indices.len() as u32)
         .filter(move |&t| casters[scene.mesh.material[t as usize] as usize] && flat_triangle(scene, t as usize))
+}
+
+/// Whether some shape is of a caster material (a smooth dielectric), flat or not.
+pub fn has_caster_material(scene: &Scene) -> bool {
+    let casters = caster_materials(scene);
+    scene.mesh.material.iter().any(|&m| casters[m as usize])
 }
 
 /// Whether manifold NEE's refraction chains have work in `scene`: some caster and some light

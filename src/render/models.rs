@@ -210,6 +210,16 @@ pub fn plan(scene: &Scene, opts: &RenderOptions) -> Models {
             )
         });
     }
+    let chain_lights = !scene.distant_lights.is_empty()
+        || !scene.point_lights.is_empty()
+        || crate::render::gpu_scene::has_emissive_material(scene);
+    if !manifold_applies && chain_lights && crate::render::gpu_scene::has_caster_material(scene) {
+        reasons.push(
+            "manifold NEE refraction off: the smooth dielectrics are curved (smoothly shaded); light through \
+             them is left to BSDF sampling (docs/manifold-nee.md \"Flat pieces only\")"
+                .into(),
+        );
+    }
     let dispersive = named(&|t| t.dispersive(mode));
     let lambda_lobes = named(&|t| t.lambda_lobe(mode));
     let bsdfs = scene
