@@ -3,9 +3,9 @@
 // — refracts into a smooth dielectric body at p₁ (on a caster triangle), crosses it to p₂,
 // refracts out and must pass through the anchor x. The unknown is p₁ on the caster's plane (2
 // coordinates); the constraint is the 2D miss distance of the exit ray at x; Newton steps with
-// a finite-difference Jacobian solve it. For flat faces under a distant light the map is affine,
-// so one step converges; a lamp point or interpolated normals curve it, and the iteration
-// continues.
+// a finite-difference Jacobian solve it. Casters are flat (gpu_scene.rs caster_triangles), so
+// under a distant light the map is affine and one step converges; from a lamp point it curves
+// gently, and the iteration continues.
 //
 // The solution's weight (derivation in docs/manifold-nee.md [D]): a collimated beam of
 // perpendicular irradiance E puts E |n_g₁·ω_l| dA₁ through dA₁ at p₁; the chain carries it onto
