@@ -40,9 +40,10 @@ float manifold_factor_at(uint j) { return uintBitsToFloat(hit_ray[MANIFOLD_FACTO
 
 // Path chain state (path_state.w), which tells an escape or an emitter hit whether manifold NEE
 // already covers its light. Low bits (PATH_CHAIN_REFRACTION), the lights along a refraction
-// chain (distant lights for escapes, lamps for emitter hits): PATH_CHAIN_ANCHOR after a non-delta draw at a vertex that ran the refraction
-// chain, then one step per smooth-dielectric refraction of the kind the chain solver builds
-// (light leaving the body, then entering it), PATH_CHAIN_COVERED after MANIFOLD_CHAIN of them;
+// chain (distant lights for escapes, lamps for emitter hits): PATH_CHAIN_ANCHOR after a
+// non-delta draw at a vertex that ran the refraction chain, then one step per refraction
+// through a caster triangle of the kind the chain solver builds (light leaving the body, then
+// entering it), PATH_CHAIN_COVERED after MANIFOLD_CHAIN of them;
 // anything else resets them to PATH_CHAIN_NONE. PATH_MIRROR_ANCHOR after a non-delta draw at a
 // vertex that ran the reflection chain, PATH_MIRROR_COVERED after a delta reflection on a mirror
 // caster right after it: the next hit's emitter is not counted.

@@ -80,6 +80,24 @@ uint chain_lamp_count() { return (GLOBALS.emitter_count > 0u ? 1u : 0u) + GLOBAL
 // The lights of the refraction chain (distant lights, then the lamps); each has a caster CDF.
 uint refraction_light_count() { return GLOBALS.distant_count + chain_lamp_count(); }
 
+// Lamp `lamp` of chain_lamp_count()'s list as a chain endpoint: a point y on the emissive
+// triangles (one by power from u_tri, then uniform from u_point; its front normal ng_y) or the
+// point light's position. Returns y's area density for the emissive triangles, 1 for a point
+// light, and the light's ref.
+vec3 chain_lamp_point(uint lamp, float u_tri, vec2 u_point, out vec3 ng_y, out float density, out uint ref) {
+    ng_y = vec3(0.0);
+    density = 1.0;
+    if (GLOBALS.emitter_count > 0u && lamp == 0u) {
+        uint tri = emitter_triangles[emitter_search(u_tri)];
+        density = triangle_light_pdf[tri];
+        ref = light_ref(LIGHT_KIND_TRIANGLE, tri);
+        return triangle_point(tri, u_point, ng_y);
+    }
+    uint l = GLOBALS.distant_count + lamp - (GLOBALS.emitter_count > 0u ? 1u : 0u);
+    ref = light_ref(LIGHT_KIND_POINT, l);
+    return lights[l].to_light.xyz;
+}
+
 // Whether the emissive triangle emits toward -wi (front face unless two-sided).
 bool emits_toward(uint material, vec3 ng, vec3 wi) {
     GpuMaterial m = materials[material];

@@ -63,19 +63,11 @@ void reflection_chain(uint slot, uint b, vec3 x, vec3 ng_x, float factor, float 
     float ul = u_light * float(lamps);
     uint li = min(uint(ul), lamps - 1u);
     ul = fract(ul);
-    float p = 1.0 / float(lamps);
-    vec3 y, ng_y = vec3(0.0);
+    float p = 1.0 / float(lamps), density;
+    vec3 ng_y;
     uint ref;
-    if (GLOBALS.emitter_count > 0u && li == 0u) {
-        uint tri = emitter_triangles[emitter_search(ul)];
-        y = triangle_point(tri, u_point, ng_y);
-        p *= triangle_light_pdf[tri];  // area density of y
-        ref = light_ref(LIGHT_KIND_TRIANGLE, tri);
-    } else {
-        uint l = GLOBALS.distant_count + li - (GLOBALS.emitter_count > 0u ? 1u : 0u);
-        y = lights[l].to_light.xyz;
-        ref = light_ref(LIGHT_KIND_POINT, l);
-    }
+    vec3 y = chain_lamp_point(li, ul, u_point, ng_y, density, ref);
+    p *= density;
     if (!(p > 0.0)) return;
     // A group by area, a caster in it by area, then seeds: the reflection point of the group's
     // bounding sphere (close on a sphere; a ray toward it that misses the group fails at once),
@@ -171,15 +163,10 @@ void main() {
             p_light /= l.solid_angle;
         }
         ref = light_ref(LIGHT_KIND_DISTANT, li);
-    } else if (GLOBALS.emitter_count > 0u && li == GLOBALS.distant_count) {
-        uint tri_y = emitter_triangles[emitter_search(ul)];
-        light = vec4(triangle_point(tri_y, u_disc, ng_y), 1.0);
-        p_light *= triangle_light_pdf[tri_y];  // area density of y
-        ref = light_ref(LIGHT_KIND_TRIANGLE, tri_y);
     } else {
-        uint l = GLOBALS.distant_count + GLOBALS.point_count + li - refraction_light_count();
-        light = vec4(lights[l].to_light.xyz, 1.0);
-        ref = light_ref(LIGHT_KIND_POINT, l);
+        float density;
+        light = vec4(chain_lamp_point(li - GLOBALS.distant_count, ul, u_disc, ng_y, density, ref), 1.0);
+        p_light *= density;
     }
     if (!(p_light > 0.0)) return;
     // A caster by the light's CDF, then a uniform seed point on it.
@@ -203,14 +190,13 @@ void main() {
     ChainPoint c;
     float det_j;
     bool found = false;
-    vec3 mid_point = (v0 + v1 + v2) / 3.0;
-    float su = sqrt(u_seed.x);
+    vec3 mid_point = (v0 + v1 + v2) / 3.0, ng_seed;
     vec3 line = light.w != 0.0 ? light.xyz - x : light.xyz;
     float den = dot(line, cp.ng), t_line = dot(cp.o - x, cp.ng) / den;
     bool line_seed = abs(den) > 1e-12 && t_line > 0.0 && (light.w == 0.0 || t_line < 1.0);
     for (uint k = line_seed ? 0u : 1u; k < 6u && !found; ++k) {
         vec3 q = k == 0u ? x + t_line * line
-               : (k == 1u ? (1.0 - su) * v0 + (u_seed.y * su) * v1 + ((1.0 - u_seed.y) * su) * v2
+               : (k == 1u ? triangle_point(tri, u_seed, ng_seed)
                : (k == 2u ? mid_point : 0.5 * (mid_point + (k == 3u ? v0 : (k == 4u ? v1 : v2)))));
         vec2 u = vec2(dot(q - cp.o, cp.e1), dot(q - cp.o, cp.e2));
         found = solve_chain(tri, cp, u, x, light, lambda, c, det_j);

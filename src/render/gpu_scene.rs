@@ -98,11 +98,16 @@ pub fn has_caster_material(scene: &Scene) -> bool {
     scene.mesh.material.iter().any(|&m| casters[m as usize])
 }
 
+/// Whether `scene` has a light that the refraction chain can end on: a distant light, an
+/// emissive triangle or a point light.
+pub fn has_refraction_light(scene: &Scene) -> bool {
+    !scene.distant_lights.is_empty() || !scene.point_lights.is_empty() || has_emissive_material(scene)
+}
+
 /// Whether manifold NEE's refraction chains have work in `scene`: some caster and some light
-/// to chain (a distant light, an emissive material or a point light).
+/// to chain.
 pub fn manifold_applies(scene: &Scene) -> bool {
-    let lights = !scene.distant_lights.is_empty() || !scene.point_lights.is_empty() || has_emissive_material(scene);
-    lights && caster_triangles(scene).next().is_some()
+    has_refraction_light(scene) && caster_triangles(scene).next().is_some()
 }
 
 /// A sphere around `points`: the centre of their bounding box and the largest distance to it.
@@ -880,13 +885,9 @@ mod mirror_tests {
 mod caster_tests {
     use super::*;
 
-    /// A glass box under a lamp quad and a point light, with a distant light, and a smooth glass
-    /// sphere: the box's flat triangles are the casters (the curved sphere is left to BSDF
-    /// sampling); one caster CDF per light (distant, the emitters, the point light); from the
-    /// lamps above, only the box's top face can be entered, so its two triangles share the CDF.
-    #[test]
-    fn refraction_casters_get_a_cdf_per_light_and_lamps_see_the_faces_they_front() {
-        let s = crate::scene::load_str(
+    /// A glass box 2 × 0.2 × 2 m at the origin, seen from above, with `extra` shapes and lights.
+    fn glass_box(extra: &str) -> Scene {
+        let text = format!(
             r#"
             [camera]
             position = [0, 1, 3]
@@ -897,15 +898,29 @@ mod caster_tests {
             name = "glass"
             type = "dielectric"
             ior = 1.5
+            [[shape]]
+            type = "box"
+            size = [2.0, 0.2, 2.0]
+            material = "glass"
+            {extra}
+            "#
+        );
+        crate::scene::load_str(&text, std::path::Path::new("casters.toml")).unwrap()
+    }
+
+    /// A glass box under a lamp quad and a point light, with a distant light, and a smooth glass
+    /// sphere: the box's flat triangles are the casters (the curved sphere is left to BSDF
+    /// sampling); one caster CDF per light (distant, the emitters, the point light); from the
+    /// lamps above, only the box's top face can be entered, so its two triangles share the CDF.
+    #[test]
+    fn refraction_casters_get_a_cdf_per_light_and_lamps_see_the_faces_they_front() {
+        let s = glass_box(
+            r#"
             [[material]]
             name = "lamp"
             type = "lambertian"
             albedo = 0.0
             emission = { spectrum = "D65", scale = 1.0 }
-            [[shape]]
-            type = "box"
-            size = [2.0, 0.2, 2.0]
-            material = "glass"
             [[shape]]
             type = "quad"
             size = [0.3, 0.3]
@@ -926,9 +941,7 @@ mod caster_tests {
             direction = [1.0, -1.0, 0.0]
             irradiance = 1.0
             "#,
-            std::path::Path::new("casters.toml"),
-        )
-        .unwrap();
+        );
         assert!(manifold_applies(&s));
         let t = light_tables(&s, true, RenderMode::SampleSolve);
         assert_eq!((t.emitter_count, t.caster_count), (2, 12));
@@ -956,28 +969,13 @@ mod caster_tests {
             }
         }
         // An environment is no chain endpoint: glass under the sky alone is not chained.
-        let sky = crate::scene::load_str(
+        let sky = glass_box(
             r#"
-            [camera]
-            position = [0, 1, 3]
-            look_at = [0, 0, 0]
-            fov = 40
-            resolution = [8, 8]
-            [[material]]
-            name = "glass"
-            type = "dielectric"
-            ior = 1.5
-            [[shape]]
-            type = "box"
-            size = [2.0, 0.2, 2.0]
-            material = "glass"
             [[light]]
             type = "environment"
             radiance = 1.0
             "#,
-            std::path::Path::new("sky.toml"),
-        )
-        .unwrap();
+        );
         assert!(!manifold_applies(&sky));
     }
 }

@@ -154,20 +154,27 @@ pub fn plan(scene: &Scene, opts: &RenderOptions) -> Models {
     // A reflection chain is one vertex: it fits from depth 2.
     let reflection = reflection_applies && opts.manifold_nee && opts.max_depth.clamp(1, 64) > 1;
     let manifold_nee = (manifold_applies && opts.manifold_nee && deep_enough) || reflection;
+    // The chains' light kinds that the scene has, by name ("the emissive triangles and the
+    // point lights"), with or without the distant lights.
+    let emissive = crate::render::gpu_scene::has_emissive_material(scene);
+    let chain_light_names = |distant: bool| {
+        [
+            (distant && !scene.distant_lights.is_empty(), "the distant lights"),
+            (emissive, "the emissive triangles"),
+            (!scene.point_lights.is_empty(), "the point lights"),
+        ]
+        .into_iter()
+        .filter_map(|(on, name)| on.then_some(name))
+        .collect::<Vec<&str>>()
+        .join(" and ")
+    };
     if reflection_applies {
         let mirrors = named(&|t| t.mirror_caster(mode));
         reasons.push(if reflection {
-            let lamps = match (
-                scene.point_lights.is_empty(),
-                crate::render::gpu_scene::has_emissive_material(scene),
-            ) {
-                (true, _) => "the emissive triangles reach",
-                (false, true) => "the emissive triangles and the point lights reach",
-                (false, false) => "the point lights reach",
-            };
             format!(
-                "manifold NEE reflections on: {lamps} non-delta surfaces through one specular reflection on {} \
+                "manifold NEE reflections on: {} reach non-delta surfaces through one specular reflection on {} \
                  (docs/manifold-nee.md)",
+                chain_light_names(false),
                 mirrors.join(", ")
             )
         } else if !opts.manifold_nee {
@@ -182,21 +189,10 @@ pub fn plan(scene: &Scene, opts: &RenderOptions) -> Models {
     }
     if manifold_applies {
         reasons.push(if manifold_nee {
-            let lights: Vec<&str> = [
-                (!scene.distant_lights.is_empty(), "the distant lights"),
-                (
-                    crate::render::gpu_scene::has_emissive_material(scene),
-                    "the emissive triangles",
-                ),
-                (!scene.point_lights.is_empty(), "the point lights"),
-            ]
-            .into_iter()
-            .filter_map(|(on, name)| on.then_some(name))
-            .collect();
             format!(
                 "manifold NEE on: {} reach non-delta surfaces through the smooth dielectrics \
                  (the manifold_nee stage runs; docs/manifold-nee.md)",
-                lights.join(" and ")
+                chain_light_names(true)
             )
         } else if !opts.manifold_nee {
             "manifold NEE off (manifold_nee = false): light through the smooth dielectrics is left to BSDF \
@@ -210,10 +206,10 @@ pub fn plan(scene: &Scene, opts: &RenderOptions) -> Models {
             )
         });
     }
-    let chain_lights = !scene.distant_lights.is_empty()
-        || !scene.point_lights.is_empty()
-        || crate::render::gpu_scene::has_emissive_material(scene);
-    if !manifold_applies && chain_lights && crate::render::gpu_scene::has_caster_material(scene) {
+    if !manifold_applies
+        && crate::render::gpu_scene::has_refraction_light(scene)
+        && crate::render::gpu_scene::has_caster_material(scene)
+    {
         reasons.push(
             "manifold NEE refraction off: the smooth dielectrics are curved (smoothly shaded); light through \
              them is left to BSDF sampling (docs/manifold-nee.md \"Flat pieces only\")"

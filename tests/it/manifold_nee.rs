@@ -44,9 +44,14 @@ fn mean_y(r: &RenderResult) -> (f64, f64) {
     common::region_stats(r, 1, 1)[0]
 }
 
-/// A Lambertian floor (albedo 0.5, y = 0) seen by `camera`, with `body` shapes of material
-/// "glass" (index `ior`) and one `light`.
+/// A Lambertian floor (albedo 0.5, y = 0, 6 m square) seen by `camera`, with `body` shapes of
+/// material "glass" (index `ior`) and one `light`.
 fn floor_scene(camera: &str, ior: &str, body: &str, light: &str) -> String {
+    floor_scene_sized(camera, ior, body, light, 6.0)
+}
+
+/// `floor_scene` with a floor of side `floor` (m).
+fn floor_scene_sized(camera: &str, ior: &str, body: &str, light: &str, floor: f64) -> String {
     format!(
         r#"
         {camera}
@@ -60,7 +65,7 @@ fn floor_scene(camera: &str, ior: &str, body: &str, light: &str) -> String {
         ior = {ior}
         [[shape]]
         type = "quad"
-        size = [6.0, 6.0]
+        size = [{floor:?}, {floor:?}]
         material = "floor"
         transform = {{ rotate = [-90, 0, 0] }}
         {body}
@@ -468,41 +473,25 @@ fn lamp_slab_scene(slab: bool, light: &str) -> String {
     } else {
         ""
     };
-    format!(
-        r#"
+    let camera = r#"
         [camera]
         position = [0.0, 0.25, 1.0]
         look_at = [0.0, 0.0, 0.0]
         fov = 0.5
         resolution = [8, 8]
-        [[material]]
-        name = "floor"
-        type = "lambertian"
-        albedo = 0.5
-        [[material]]
-        name = "glass"
-        type = "dielectric"
-        ior = {N_GLASS}
+        "#;
+    floor_scene_sized(camera, &N_GLASS.to_string(), slab, light, 1.6)
+}
+
+/// The emissive square of side `a` at y = 1, facing down, and its material.
+fn lamp_quad(a: f64) -> String {
+    format!(
+        r#"
         [[material]]
         name = "lamp"
         type = "lambertian"
         albedo = 0.0
         emission = {{ spectrum = "E", scale = 10.0 }}
-        [[shape]]
-        type = "quad"
-        size = [1.6, 1.6]
-        material = "floor"
-        transform = {{ rotate = [-90, 0, 0] }}
-        {slab}
-        {light}
-        "#
-    )
-}
-
-/// The emissive square of side `a` at y = 1, facing down.
-fn lamp_quad(a: f64) -> String {
-    format!(
-        r#"
         [[shape]]
         type = "quad"
         size = [{a}, {a}]
