@@ -83,6 +83,9 @@ pub const MATERIAL_COATED_ROUGH: u32 = 8;
 /// Lambertian base under a smooth dielectric coat (§6.9, glsl/bsdf/plastic.glsl);
 /// `classical.y` holds the coat's mean internal reflectance.
 pub const MATERIAL_PLASTIC: u32 = 9;
+/// Ideal thin polarizing sheet (§6.10, glsl/bsdf/polarizer.glsl); `table_offset` points at its
+/// polarizer_record.
+pub const MATERIAL_POLARIZER: u32 = 10;
 /// Material flags (`GpuMaterial::flags`).
 pub const MATERIAL_EMISSIVE: u32 = 1;
 pub const MATERIAL_TWO_SIDED_EMISSION: u32 = 2;
@@ -213,8 +216,26 @@ table_record! {
     }
 }
 
+table_record! {
+    /// A polarizing sheet's parameters at `table_offset` (src/scene/materials/polarizer.rs,
+    /// glsl/bsdf/polarizer.glsl).
+    polarizer_record = "POLARIZER" {
+        /// The transmission (fast) axis, a world direction (3 floats).
+        AXIS: 3,
+        /// Intensity transmittance along the axis.
+        TRANSMITTANCE: 1,
+        /// Intensity transmittance across the axis.
+        CROSS_TRANSMITTANCE: 1,
+        /// Phase lag of the across component (radians).
+        RETARDANCE: 1,
+    }
+}
+
 /// Every packed table record, for the GLSL header.
-pub const TABLE_RECORDS: &[(&str, &[(&str, u32)])] = &[(grating_record::PREFIX, grating_record::FIELDS)];
+pub const TABLE_RECORDS: &[(&str, &[(&str, u32)])] = &[
+    (grating_record::PREFIX, grating_record::FIELDS),
+    (polarizer_record::PREFIX, polarizer_record::FIELDS),
+];
 
 /// PSD families (`GpuMaterial::surface.y`).
 pub const PSD_ABC: u32 = 0;
@@ -1040,6 +1061,7 @@ pub fn glsl_header() -> String {
         ("BIREF_PARAM_TEXELS", BIREF_PARAM_TEXELS),
         ("MATERIAL_COATED_ROUGH", MATERIAL_COATED_ROUGH),
         ("MATERIAL_PLASTIC", MATERIAL_PLASTIC),
+        ("MATERIAL_POLARIZER", MATERIAL_POLARIZER),
         ("MATERIAL_FILM_THICKNESS_NOISE", MATERIAL_FILM_THICKNESS_NOISE),
         ("MATERIAL_FILM_THICKNESS_TEXTURE", MATERIAL_FILM_THICKNESS_TEXTURE),
         ("PLANAR_TEX_WIDTH", PLANAR_TEX_WIDTH),

@@ -25,6 +25,7 @@
 #include "bsdf/thin_film_bsdf.glsl"
 #include "bsdf/thin_film_pc.glsl"
 #include "bsdf/birefringent.glsl"
+#include "bsdf/polarizer.glsl"
 #include "bsdf/coated_rough.glsl"
 #include "bsdf/plastic.glsl"
 #include "bsdf/grating_bsdf.glsl"
@@ -68,7 +69,8 @@ bool material_is_delta_only(uint material) {
     // pc-sampling widens a grating's orders into lobes NEE can reach (bsdf/grating_pc.glsl).
     if (material_is(m, MATERIAL_GRATING)) return !grating_pc_widened(m);
     return material_is(m, MATERIAL_SMOOTH_DIELECTRIC) || material_is(m, MATERIAL_SMOOTH_CONDUCTOR) ||
-           material_is(m, MATERIAL_THIN_FILM) || material_is(m, MATERIAL_BIREFRINGENT);
+           material_is(m, MATERIAL_THIN_FILM) || material_is(m, MATERIAL_BIREFRINGENT) ||
+           material_is(m, MATERIAL_POLARIZER);
 }
 
 // Complex IOR of the interior relative to the exterior at λ.
@@ -386,6 +388,12 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
         s.lobe = lobe | LOBE_DELTA_BIT;
         s.pdf = pmf;
         s.weight = biref_mueller(m, lambda, p, f, wo_l, wi_l, vec3(0.0), lobe)[0][0] / pmf;
+    } else if (material_is(m, MATERIAL_POLARIZER)) {
+        // Straight through (bsdf/polarizer.glsl).
+        wi_l = -wo_l;
+        s.lobe = LOBE_TRANSMISSION | LOBE_DELTA_BIT;
+        s.pdf = 1.0;
+        s.weight = polarizer_unpolarized_transmittance(m);
     } else if (material_is(m, MATERIAL_THIN_FILM)) {
         uint lobe;
         float pmf;
@@ -516,6 +524,11 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
         LocalFrame f = local_frame(ns);
         return biref_mueller(m, lambda, p, f, to_local(f, wo), to_local(f, wi), to_local(f, e1), lobe_bits & 255u);
     }
+    if (material_is(m, MATERIAL_POLARIZER)) {
+        if (!geometric_side_ok(ng, wo, wi, lobe_bits & 255u)) return mat4(0.0);
+        LocalFrame f = local_frame(ns);
+        return polarizer_mueller(m, to_local(f, -wi), to_local(f, e1), polarizer_axis(m, f.t, f.b));
+    }
     if (material_is(m, MATERIAL_THIN_FILM)) {
         uint lobe = lobe_bits & 255u;
         if (!geometric_side_ok(ng, wo, wi, lobe)) return mat4(0.0);
@@ -561,7 +574,7 @@ float bsdf_lobe_density(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, v
         return mode_ray_optics() ? coated_classical_delta_pmf(c, lambda, wo_l) : 1.0 - coated_xi(c, lambda, wo_l);
     }
     if (material_is(m, MATERIAL_SMOOTH_DIELECTRIC)) return smooth_dielectric_pmf(wo_l, eta.x, lobe);
-    if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR)) return 1.0;
+    if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR) || material_is(m, MATERIAL_POLARIZER)) return 1.0;
     if (material_is(m, MATERIAL_PLASTIC)) return plastic_specular_pmf(wo_l, eta.x, m.classical.z);
     if (material_is(m, MATERIAL_GRATING) && tgrating_transmissive(m)) {
         return tgrating_bsdf_pmf(grating_at(m, p, f.t, f.b), lambda, eta.x, grating_coat_or_air(m, lambda), wo_l,
@@ -587,7 +600,8 @@ float bsdf_medium_ratio(uint material, float lambda, vec3 ng, vec3 wo, vec3 wi) 
     if (dot(ng, wo) * dot(ng, wi) > 0.0) return 1.0;
     GpuMaterial m = materials[material];
     if (material_is(m, MATERIAL_THIN_FILM) && (m.flags & MATERIAL_FILM_FREE_STANDING) != 0u) return 1.0;
-    if (material_is(m, MATERIAL_BIREFRINGENT)) return 1.0;  // air on both sides of the plate
+    // Air on both sides of the plate and the sheet.
+    if (material_is(m, MATERIAL_BIREFRINGENT) || material_is(m, MATERIAL_POLARIZER)) return 1.0;
     float n = spectrum_eval(m.ior_n_spectrum, lambda);
     // Dielectrics keep their front normal: ω on the front side lies in the exterior (η = 1).
     return dot(ng, wi) > 0.0 ? 1.0 / n : n;

@@ -1100,7 +1100,7 @@ fn ior_of(kind: &MaterialKind) -> Ior {
         | MaterialKind::Birefringent(Birefringent { ior, .. }) => ior.clone(),
         MaterialKind::CoatedRough(CoatedRough { ior, .. }) => ior.clone(),
         MaterialKind::ThinFilm(ThinFilm { substrate, .. }) => substrate.clone(),
-        MaterialKind::Lambertian(_) => panic!("lambertian has no IOR"),
+        MaterialKind::Lambertian(_) | MaterialKind::Polarizer(_) => panic!("{kind:?} has no IOR"),
         MaterialKind::Plastic(_) => panic!("plastic's coat index is a number, not an Ior"),
     }
 }

@@ -34,6 +34,7 @@ mod mitsuba_reference;
 mod modes;
 mod plastic;
 mod point_lights;
+mod polarizer;
 mod polarimetry;
 mod rgb_uplift;
 mod russian_roulette;

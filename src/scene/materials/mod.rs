@@ -12,6 +12,7 @@ pub mod grating;
 pub mod lambertian;
 pub(crate) mod parse;
 pub mod plastic;
+pub mod polarizer;
 pub mod rough;
 pub mod surface;
 pub mod thin_film;
@@ -24,6 +25,7 @@ pub use film::{FilmLayer, ThicknessNoise, ThicknessTexture};
 pub use grating::{CrossedAxis, Grating, GratingDirection, GratingProfile, GratingSpec};
 pub use lambertian::Lambertian;
 pub use plastic::Plastic;
+pub use polarizer::Polarizer;
 pub use rough::{Rough, RoughConductor, RoughDielectric};
 pub use surface::{Psd, RoughSurface};
 pub use thin_film::ThinFilm;
@@ -173,6 +175,7 @@ material_kinds! {
     Grating(Grating) = "grating", layout::MATERIAL_GRATING;
     Birefringent(Birefringent) = "birefringent", layout::MATERIAL_BIREFRINGENT;
     Plastic(Plastic) = "plastic", layout::MATERIAL_PLASTIC;
+    Polarizer(Polarizer) = "polarizer", layout::MATERIAL_POLARIZER;
 }
 
 impl MaterialKind {
