@@ -313,9 +313,10 @@ vec4 transport(uint slot, uint n, uint kind, vec3 wl, Bundle bun, float value, f
         // Through the Lambertian prefix: S₀ only, which no frame rotation changes.
         S = vec4(S.x * q, 0.0, 0.0, 0.0);
     } else if (!scene_lambertian_only()) {
-        // Sensor frame: x̂ = the image's right axis (ŷ = travel × x̂ is the image's up).
-        vec3 right = GLOBALS.camera_right.xyz;
-        vec3 x_cam = right - dot(right, travel) * travel;
+        // Sensor frame (docs/PHYSICS.md §1.4): ŷ = the image's up projected onto the plane ⟂ the
+        // ray, x̂ = up × travel (the image's right on the axis): the frame of an ideal analyzer
+        // sheet on the sensor plane under Korger's tilted-incidence rule (§6.10), and Mitsuba's.
+        vec3 x_cam = cross(GLOBALS.camera_up.xyz, travel);
         x_cam = dot(x_cam, x_cam) > 1e-12 ? normalize(x_cam) : perpendicular_axis(travel);
         S = stokes_to_frame(S, x, x_cam, travel);
     }
