@@ -67,29 +67,6 @@ impl Rng {
 // ---------------------------------------------------------------------------------------------
 // f64 reference of the same formulas
 
-/// erfc(x) in f64: erf's positive series e^{−x²} Σ 2ⁿ x^{2n+1}/(2n+1)!! for |x| < 2, the
-/// continued fraction beyond (both ≲ 1e-14 relative here).
-fn erfc(x: f64) -> f64 {
-    if x < 0.0 {
-        return 2.0 - erfc(-x);
-    }
-    if x < 2.0 {
-        let (mut term, mut sum, mut n) = (x, x, 0.0);
-        while term > 1e-17 * sum {
-            n += 1.0;
-            term *= 2.0 * x * x / (2.0 * n + 1.0);
-            sum += term;
-        }
-        return 1.0 - 2.0 / PI.sqrt() * (-x * x).exp() * sum;
-    }
-    // erfc = e^{−x²}/√π · 1/(x + (1/2)/(x + (2/2)/(x + (3/2)/(x + …))))
-    let mut k = x;
-    for n in (1..200).rev() {
-        k = x + 0.5 * n as f64 / k;
-    }
-    (-x * x).exp() / PI.sqrt() / k
-}
-
 fn reference(mat: usize, eta: [f32; 2], alpha: f32) -> Reference {
     Reference {
         dielectric: mat == DIELECTRIC,
@@ -134,7 +111,7 @@ impl Reference {
             return 0.0;
         }
         let a = w[2].abs() / (self.alpha * s);
-        0.5 * ((-a * a).exp() / (a * PI.sqrt()) - erfc(a))
+        0.5 * ((-a * a).exp() / (a * PI.sqrt()) - common::erfc(a))
     }
     fn g1(&self, w: [f64; 3]) -> f64 {
         1.0 / (1.0 + self.lambda(w))
@@ -423,7 +400,7 @@ fn chi_square_visible_normal_sampler() {
 #[test]
 fn visible_slope_inversion() {
     let mut g = Gpu::new();
-    let cdf = |s: f64, tan_t: f64| (2.0 - erfc(s)) + tan_t / PI.sqrt() * (-s * s).exp();
+    let cdf = |s: f64, tan_t: f64| (2.0 - common::erfc(s)) + tan_t / PI.sqrt() * (-s * s).exp();
     let invert = |u: f64, tan_t: f64| {
         let top = if tan_t > 1e-7 { 1.0 / tan_t } else { 1e7 };
         let total = cdf(top.min(30.0), tan_t);

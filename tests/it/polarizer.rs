@@ -76,16 +76,32 @@ fn sheets_follow_malus_law_and_make_circular_light() {
         assert_stokes(got, [t, t, 0.0, 0.0], &format!("crossed at {delta}°"));
     }
     // Crossed polarizers pass nothing; a third at 45° between them passes 1/8.
-    assert_stokes(render(&[(90.0, ""), (45.0, ""), (0.0, "")], false), [0.125, -0.125, 0.0, 0.0], "0/45/90");
+    assert_stokes(
+        render(&[(90.0, ""), (45.0, ""), (0.0, "")], false),
+        [0.125, -0.125, 0.0, 0.0],
+        "0/45/90",
+    );
     // Turned over, each sheet keeps its axis: the same light.
-    assert_stokes(render(&[(90.0, ""), (45.0, ""), (0.0, "")], true), [0.125, -0.125, 0.0, 0.0], "0/45/90 flipped");
+    assert_stokes(
+        render(&[(90.0, ""), (45.0, ""), (0.0, "")], true),
+        [0.125, -0.125, 0.0, 0.0],
+        "0/45/90 flipped",
+    );
     // x-linear light through a quarter-wave plate with its fast axis at 45°: (1, 0, 0, −1)/2
     // (polar/retarder.glsl's convention; S₃ = 2 Im(E_x* E_y)).
     let qwp = "cross_transmittance = 1.0\nretardance = 90";
-    assert_stokes(render(&[(45.0, qwp), (0.0, "")], false), [0.5, 0.0, 0.0, -0.5], "quarter-wave plate");
+    assert_stokes(
+        render(&[(45.0, qwp), (0.0, "")], false),
+        [0.5, 0.0, 0.0, -0.5],
+        "quarter-wave plate",
+    );
     // A half-wave plate at 22.5° turns x-linear light by 45°.
     let hwp = "cross_transmittance = 1.0\nretardance = 180";
-    assert_stokes(render(&[(22.5, hwp), (0.0, "")], false), [0.5, 0.0, 0.5, 0.0], "half-wave plate");
+    assert_stokes(
+        render(&[(22.5, hwp), (0.0, "")], false),
+        [0.5, 0.0, 0.5, 0.0],
+        "half-wave plate",
+    );
     // A partial polarizer: T∥ = 0.8, T⊥ = 0.2 passes ½(0.8 + 0.2) with S₁ = ½(0.8 − 0.2).
     assert_stokes(
         render(&[(0.0, "transmittance = 0.8\ncross_transmittance = 0.2")], false),

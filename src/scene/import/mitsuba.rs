@@ -261,7 +261,11 @@ impl<'a> P<'a> {
 }
 
 const SHAPES: &str = "obj, ply, serialized, rectangle, cube, sphere, disk, cylinder";
-const BSDFS: &str = "diffuse, dielectric, thindielectric, roughdielectric, conductor, roughconductor, plastic, roughplastic, twosided, bumpmap, normalmap, mask";
+const BSDFS: &str = "diffuse, dielectric, thindielectric, roughdielectric, conductor, roughconductor, plastic, roughplastic, polarizer, retarder, twosided, bumpmap, normalmap, mask";
+
+/// Marks a polarizing sheet's body line that holds its axis angle in the shape's (u, v) frame
+/// (radians, from u toward v); each shape replaces it with the world `axis` (`Ctx::sheet_on`).
+const SHEET_ANGLE: &str = "\u{0}sheet_angle=";
 const EMITTERS: &str = "area, directional, constant, envmap, point, spot";
 
 impl Ctx {
@@ -1370,6 +1374,22 @@ impl Ctx {
                 }
             }
             self.note(&f, ReportKind::Mapped, f.label(), format!("resolution {w}x{h}"));
+            // glint averages uniform samples over each pixel: Mitsuba's box filter. Mitsuba's
+            // default is a Gaussian (stddev 0.5 px), which blurs edges by about a pixel.
+            let filter = self.child(&mut q, "rfilter")?;
+            let ty = filter.as_ref().and_then(|r| r.attr("type")).map(|a| a.value.clone());
+            let at = filter.as_ref().unwrap_or(&f).clone();
+            if ty.as_deref() == Some("box") {
+                self.note(&at, ReportKind::Mapped, at.label(), "box: glint's pixel filter");
+            } else {
+                let name = ty.unwrap_or_else(|| "gaussian (the default)".into());
+                self.note(
+                    &at,
+                    ReportKind::Approximated,
+                    format!("{}.rfilter", f.label()),
+                    format!("{name} rendered with glint's box pixel filter"),
+                );
+            }
             self.finish(q);
         }
         if let Some(s) = self.child(&mut p, "sampler")? {
@@ -1671,6 +1691,10 @@ impl Ctx {
             Some(em) => self.emissive(base, em)?,
             None => base,
         };
+        let material = match (&g, kind.as_str()) {
+            (G::Toml(_, mm), "rectangle") => self.sheet_on(material, Some(*mm), e)?,
+            _ => self.sheet_on(material, None, e)?,
+        };
         self.n_shapes += 1;
         self.used_materials.insert(material);
         let mat_name = self.materials[material].0.clone();
@@ -1725,6 +1749,49 @@ impl Ctx {
         }
         self.finish(p);
         Ok(())
+    }
+
+    /// Material `material` on shape `e`, whose (u, v) frame is the matrix `uv` applied to x̂, ŷ
+    /// (None: unknown): a polarizing sheet gets a copy with its world `axis`.
+    fn sheet_on(&mut self, material: usize, uv: Option<DMat4>, e: &Elem) -> R<usize> {
+        let (name, body, o) = self.materials[material].clone();
+        let Some(i) = body.iter().position(|l| l.starts_with(SHEET_ANGLE)) else {
+            return Ok(material);
+        };
+        let Some(m) = uv else {
+            return Err(self.err(
+                e,
+                e.label(),
+                "a `polarizer` or `retarder` bsdf needs a `rectangle` shape: glint's sheet axis is a world direction, and only there does the importer know Mitsuba's u, v directions",
+            ));
+        };
+        let angle: f64 = body[i][SHEET_ANGLE.len()..].parse().unwrap_or(0.0);
+        let (u, v) = (
+            m.transform_vector3(DVec3::X).normalize(),
+            m.transform_vector3(DVec3::Y).normalize(),
+        );
+        let axis = angle.cos() * u + angle.sin() * v;
+        let mut body = body;
+        body[i] = format!("axis = {}", tv(axis));
+        let n = self
+            .materials
+            .iter()
+            .filter(|m| m.0.starts_with(&format!("{name}@")))
+            .count();
+        let new = format!("{name}@{}", n + 1);
+        self.note(
+            e,
+            ReportKind::Mapped,
+            e.label(),
+            format!(
+                "→ polarizer material {} (a copy of {} with the sheet's world axis {})",
+                ts(&new),
+                ts(&name),
+                tv(axis)
+            ),
+        );
+        self.materials.push((new, body, o));
+        Ok(self.materials.len() - 1)
     }
 
     fn default_material(&mut self, e: &Elem) -> usize {
@@ -2167,8 +2234,55 @@ impl Ctx {
                 }
                 self.bsdf(&inner)?
             }
-            "polarizer" | "retarder" | "circular" => {
-                return Err(self.err(b, b.label(), format!("the `{kind}` bsdf is not supported (glint has no ideal polarizing surfaces; `glint render --polarizer` puts a polarizer in front of the camera)")))
+            "polarizer" | "retarder" => {
+                let theta = self.float(&mut p, "theta")?.unwrap_or(0.0);
+                let at = b.children.iter().find(|c| c.prop_name() == Some("transmittance")).unwrap_or(b).clone();
+                let t = match self.spectrum(&mut p, "transmittance")? {
+                    None => 1.0,
+                    Some(Spec::Const(c)) => c,
+                    Some(other) => {
+                        self.note(b, ReportKind::Approximated, p.field("transmittance"), "a spectral transmittance replaced by its mean");
+                        other.mean()
+                    }
+                };
+                if !(0.0..=1.0).contains(&t) {
+                    return Err(self.err(&at, p.field("transmittance"), format!("must be in [0, 1], got {t}")));
+                }
+                // Measured against Mitsuba 3.9 (scalar_spectral_polarized, a rectangle in front
+                // of the camera): its polarizer's transmission axis lies at θ from u toward −v,
+                // its retarder's fast axis at θ from u toward +v.
+                let (tp, tc, delta, angle) = if kind == "polarizer" {
+                    if self.boolean(&mut p, "polarizing")? == Some(false) {
+                        (0.5 * t, 0.5 * t, 0.0, 0.0)
+                    } else {
+                        (t, 0.0, 0.0, -theta.to_radians())
+                    }
+                } else {
+                    let delta = self.float(&mut p, "delta")?.unwrap_or(90.0);
+                    self.note(
+                        b,
+                        ReportKind::Approximated,
+                        p.field("delta"),
+                        "circular light's sign: for the same fast axis and δ, Mitsuba's S3 is the negative of glint's (S3 = 2 Im(E_x* E_y), PHYSICS.md §1.4)",
+                    );
+                    (t, t, delta, theta.to_radians())
+                };
+                self.note(
+                    b,
+                    ReportKind::Mapped,
+                    b.label(),
+                    format!("→ polarizer (T∥ = {tp}, T⊥ = {tc}, δ = {delta}°), its axis at {theta}° in the shape's (u, v) frame"),
+                );
+                vec![
+                    "type = \"polarizer\"".into(),
+                    format!("transmittance = {}", tn(tp)),
+                    format!("cross_transmittance = {}", tn(tc)),
+                    format!("retardance = {}", tn(delta)),
+                    format!("{SHEET_ANGLE}{angle}"),
+                ]
+            }
+            "circular" => {
+                return Err(self.err(b, b.label(), "the `circular` bsdf is not supported (glint's sheets are linear elements: a `polarizer` with a `retarder` makes a circular polarizer)"))
             }
             other => {
                 return Err(self.err(b, b.label(), format!("unsupported bsdf type `{other}` (supported: {BSDFS})")))

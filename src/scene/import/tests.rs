@@ -476,9 +476,49 @@ fn bsdfs() {
         "{k:?}"
     );
     assert!(!has(&i, ReportKind::Approximated, "nonlinear", "1 − ρ F̄ᵢ"));
+    // Polarizing sheets: the axis in the rectangle's (u, v) frame as Mitsuba 3.9 renders it
+    // (polarizer: θ toward −v; retarder: θ toward +v), turned by the shape's to_world.
+    let sky = "<emitter type=\"constant\"/>";
+    let sheet = |bsdf: &str| -> crate::scene::Polarizer {
+        let i = ok(&format!(
+            "{sky}<shape type=\"rectangle\"><transform name=\"to_world\"><rotate z=\"1\" angle=\"90\"/></transform>{bsdf}</shape>"
+        ));
+        match &i.scene.materials[0].kind {
+            MaterialKind::Polarizer(p) => p.clone(),
+            k => panic!("{k:?}"),
+        }
+    };
+    // u = +y, v = −x after the rotation.
+    let p = sheet("<bsdf type=\"polarizer\"><float name=\"theta\" value=\"30\"/><float name=\"transmittance\" value=\"0.8\"/></bsdf>");
+    let (c, s30) = (30f32.to_radians().cos(), 30f32.to_radians().sin());
+    assert!(p.axis.abs_diff_eq(Vec3::new(s30, c, 0.0), 1e-5), "{:?}", p.axis);
+    assert_eq!((p.transmittance, p.cross_transmittance, p.retardance), (0.8, 0.0, 0.0));
+    let r = sheet("<bsdf type=\"retarder\"><float name=\"theta\" value=\"30\"/></bsdf>");
+    assert!(r.axis.abs_diff_eq(Vec3::new(-s30, c, 0.0), 1e-5), "{:?}", r.axis);
+    assert_eq!((r.transmittance, r.cross_transmittance), (1.0, 1.0));
+    assert!(
+        (r.retardance - std::f32::consts::FRAC_PI_2).abs() < 1e-6,
+        "Mitsuba's default δ is 90°"
+    );
+    let n = sheet("<bsdf type=\"polarizer\"><boolean name=\"polarizing\" value=\"false\"/></bsdf>");
+    assert_eq!((n.transmittance, n.cross_transmittance), (0.5, 0.5));
     assert_err(
-        &xml("<shape type=\"rectangle\">\n<bsdf type=\"polarizer\"/></shape>"),
-        "t.xml:13:1: bsdf(polarizer): the `polarizer` bsdf is not supported",
+        &xml(&format!(
+            "{sky}<shape type=\"sphere\">\n<bsdf type=\"polarizer\"/></shape>"
+        )),
+        "t.xml:12:27: shape(sphere)",
+        "needs a `rectangle` shape",
+    );
+    assert_err(
+        &xml(&format!("{sky}<shape type=\"rectangle\"><bsdf type=\"polarizer\">\n<float name=\"transmittance\" value=\"2\"/></bsdf></shape>")),
+        "t.xml:13:",
+        "[0, 1]",
+    );
+    assert_err(
+        &xml(&format!(
+            "{sky}<shape type=\"rectangle\">\n<bsdf type=\"circular\"/></shape>"
+        )),
+        "t.xml:13:1: bsdf(circular): the `circular` bsdf is not supported",
         "",
     );
     assert_err(

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod chi_square;
+pub mod cross_renderer;
 pub mod hs_reference;
 pub mod kernel;
 pub mod oracle_values;
@@ -292,4 +293,27 @@ pub fn gltf_quad(dir: &Path) -> serde_json::Value {
         ],
         "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 }, "indices": 1, "material": 0 }] }]
     })
+}
+
+/// erfc(x) in f64: erf's positive series e^{−x²} Σ 2ⁿ x^{2n+1}/(2n+1)!! for |x| < 2, the
+/// continued fraction beyond (both ≲ 1e-14 relative here).
+pub fn erfc(x: f64) -> f64 {
+    if x < 0.0 {
+        return 2.0 - erfc(-x);
+    }
+    if x < 2.0 {
+        let (mut term, mut sum, mut n) = (x, x, 0.0);
+        while term > 1e-17 * sum {
+            n += 1.0;
+            term *= 2.0 * x * x / (2.0 * n + 1.0);
+            sum += term;
+        }
+        return 1.0 - 2.0 / std::f64::consts::PI.sqrt() * (-x * x).exp() * sum;
+    }
+    // erfc = e^{−x²}/√π · 1/(x + (1/2)/(x + (2/2)/(x + (3/2)/(x + …))))
+    let mut k = x;
+    for n in (1..200).rev() {
+        k = x + 0.5 * n as f64 / k;
+    }
+    (-x * x).exp() / std::f64::consts::PI.sqrt() / k
 }
