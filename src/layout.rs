@@ -128,6 +128,10 @@ pub const MATERIAL_FILM_THICKNESS_NOISE: u32 = 256;
 /// the stack (and the noise, if any) come min, max, then a planar texture block (PLANAR_TEX_*);
 /// the factor min + (max − min) × value multiplies the noise's (glsl/bsdf/thin_film_bsdf.glsl).
 pub const MATERIAL_FILM_THICKNESS_TEXTURE: u32 = 512;
+/// With MATERIAL_FILM_THICKNESS_TEXTURE: the map is one channel of an RGB texture on the mesh's
+/// texture coordinates: after min and max come the channel (0 = R, 1 = G, 2 = B) and a UV_TEX_*
+/// block (glsl/scene/texture.glsl) instead of the planar block.
+pub const MATERIAL_FILM_THICKNESS_UV: u32 = 8192;
 /// The albedo (a Lambertian's, a plastic base's) is multiplied by an RGB texture on the mesh's
 /// texture coordinates (glsl/scene/texture.glsl), the material's table (UV_TEX_*).
 pub const MATERIAL_ALBEDO_TEXTURE: u32 = 4096;
@@ -1061,6 +1065,7 @@ pub fn glsl_header() -> String {
         ("BIREF_PARAM_TEXELS", BIREF_PARAM_TEXELS),
         ("MATERIAL_COATED_ROUGH", MATERIAL_COATED_ROUGH),
         ("MATERIAL_PLASTIC", MATERIAL_PLASTIC),
+        ("MATERIAL_FILM_THICKNESS_UV", MATERIAL_FILM_THICKNESS_UV),
         ("MATERIAL_POLARIZER", MATERIAL_POLARIZER),
         ("MATERIAL_FILM_THICKNESS_NOISE", MATERIAL_FILM_THICKNESS_NOISE),
         ("MATERIAL_FILM_THICKNESS_TEXTURE", MATERIAL_FILM_THICKNESS_TEXTURE),

@@ -9,6 +9,7 @@
 #include "bsdf/thin_film.glsl"
 #include "bsdf/thickness_noise.glsl"
 #include "bsdf/planar_texture.glsl"
+#include "scene/texture.glsl"
 
 bool film_opaque(GpuMaterial m) { return (m.flags & MATERIAL_FILM_OPAQUE) != 0u; }
 
@@ -61,10 +62,10 @@ bool film_sample(GpuMaterial m, float lambda_nm, vec3 wo, float u, bool classica
     return wo.z != 0.0 && pmf > 0.0 && film_direction(m, lambda_nm, wo, lobe, wi);
 }
 
-// Thickness scale of the film packed at `stack` at the world point p: the product of the
-// material's thickness noise (MATERIAL_FILM_THICKNESS_NOISE, 3 floats after the stack) and its
-// thickness texture (MATERIAL_FILM_THICKNESS_TEXTURE: min, max, a planar texture block after
-// those; min + (max − min) × value), exactly 1 without either (§6.5 [A]). Both the sample and
+// Thickness scale of the film packed at `stack` at the world point p (texture coordinates
+// shading_uv): the product of the material's thickness noise (MATERIAL_FILM_THICKNESS_NOISE, 3
+// floats after the stack) and its thickness texture (MATERIAL_FILM_THICKNESS_TEXTURE: min, max,
+// then a planar texture block or a channel and a UV block; min + (max − min) × value), exactly 1 without either (§6.5 [A]). Both the sample and
 // the solve stage call this at the hit's position, so they see the same film.
 float film_thickness_scale(GpuMaterial m, uint stack, vec3 p) {
     uint o = stack + 3u * film_layer_count(stack) + 3u;
@@ -75,7 +76,12 @@ float film_thickness_scale(GpuMaterial m, uint stack, vec3 p) {
     }
     if ((m.flags & MATERIAL_FILM_THICKNESS_TEXTURE) != 0u) {
         float lo = spectra[o], hi = spectra[o + 1u];
-        s *= lo + (hi - lo) * planar_texture_value(o + 2u, p);
+        // A planar map at o + 2, or (MATERIAL_FILM_THICKNESS_UV) the channel at o + 2 of the
+        // texture block at o + 3 on the vertex's texture coordinates (scene/texture.glsl).
+        float v = (m.flags & MATERIAL_FILM_THICKNESS_UV) != 0u
+                      ? uv_texture_rgb(o + 3u, shading_uv)[uint(spectra[o + 2u])]
+                      : planar_texture_value(o + 2u, p);
+        s *= lo + (hi - lo) * v;
     }
     return s;
 }

@@ -153,10 +153,17 @@ pub(crate) struct RawDnTexture {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawThicknessTexture {
-    pub path: S<String>,
-    pub origin: S<Exact<f64, 3>>,
-    pub u: S<Exact<f64, 3>>,
-    pub v: S<Exact<f64, 3>>,
+    pub path: Option<S<String>>,
+    /// An image an importer decoded (on texture coordinates only).
+    pub embedded: Option<S<String>>,
+    /// origin, u, v: a planar projection; none of them: the mesh's texture coordinates.
+    pub origin: Option<S<Exact<f64, 3>>>,
+    pub u: Option<S<Exact<f64, 3>>>,
+    pub v: Option<S<Exact<f64, 3>>>,
+    /// On texture coordinates: "r", "g" or "b" (default "r").
+    pub channel: Option<S<String>>,
+    /// On texture coordinates: decode a PNG's sRGB curve (default false: the values are data).
+    pub srgb: Option<S<bool>>,
     pub min: S<f64>,
     pub max: S<f64>,
 }

@@ -71,6 +71,7 @@ pub fn import_slice_with(bytes: &[u8], path: &Path, defines: &[(String, String)]
         meshes: Vec::new(),
         lights: Vec::new(),
         images: Vec::new(),
+        doc: None,
         camera: None,
         camera_name,
         cameras_seen: Vec::new(),
@@ -79,6 +80,7 @@ pub fn import_slice_with(bytes: &[u8], path: &Path, defines: &[(String, String)]
     };
     let buffers = cx.buffers(&gltf)?;
     let doc = &gltf.document;
+    cx.doc = Some(doc.clone());
     for ext in doc.extensions_used() {
         if !SUPPORTED_EXTENSIONS.contains(&ext) {
             let kind = if doc.extensions_required().any(|r| r == ext) {
@@ -281,8 +283,11 @@ struct Ctx {
     meshes: Vec<ExtraMesh>,
     /// TOML `[[light]]` tables.
     lights: Vec<String>,
-    /// Decoded base-colour images (`albedo_texture = { embedded = NAME }`), by glTF image index.
+    /// Decoded images (`albedo_texture = { embedded = NAME }`), by glTF image index (and
+    /// whether sRGB-decoded).
     images: Vec<(String, UvTexture)>,
+    /// The document, for textures named by index in extensions the gltf crate does not parse.
+    doc: Option<gltf::Document>,
     camera: Option<String>,
     /// The camera `-D camera=NAME` asks for, and the names of the cameras met.
     camera_name: Option<String>,
@@ -538,7 +543,7 @@ impl Ctx {
             (Some(i), None) => format!("material_{i}"),
             (None, _) => "gltf_default".to_string(),
         };
-        let mut body = self.material_body(m, &field)?;
+        let mut body = self.material_body(m, &field, buffers)?;
         // The base colour's texture multiplies the albedo of a Lambertian or plastic base.
         if let Some(info) = m.pbr_metallic_roughness().base_color_texture() {
             let tex_field = format!("{field}.pbrMetallicRoughness.baseColorTexture");
@@ -559,7 +564,7 @@ impl Ctx {
         Ok(name)
     }
 
-    fn material_body(&mut self, m: &gltf::Material, field: &str) -> R<String> {
+    fn material_body(&mut self, m: &gltf::Material, field: &str, buffers: &[Vec<u8>]) -> R<String> {
         let pbr = m.pbr_metallic_roughness();
         let base = pbr.base_color_factor();
         let color = [base[0], base[1], base[2]];
@@ -615,6 +620,7 @@ impl Ctx {
                     m,
                     ext,
                     field,
+                    buffers,
                     factor,
                     num("iridescenceIor", 1.3),
                     num("iridescenceThicknessMaximum", 400.0),
@@ -717,6 +723,7 @@ impl Ctx {
         m: &gltf::Material,
         ext: &serde_json::Value,
         field: &str,
+        buffers: &[Vec<u8>],
         factor: f64,
         film_ior: f64,
         thickness_nm: f64,
@@ -744,13 +751,49 @@ impl Ctx {
                 format!("iridescenceFactor {factor} rendered as a full film (glint does not blend the film with the bare base)"),
             );
         }
-        for tex in ["iridescenceTexture", "iridescenceThicknessTexture"] {
-            if ext.get(tex).is_some() {
-                self.note(
-                    ReportKind::Ignored,
-                    &format!("{f}.{tex}"),
-                    format!("glint has no UV-mapped textures: the film is {thickness_nm} nm thick everywhere (iridescenceThicknessMaximum)"),
-                );
+        if ext.get("iridescenceTexture").is_some() {
+            self.note(
+                ReportKind::Ignored,
+                &format!("{f}.iridescenceTexture"),
+                "the factor texture (R): glint does not blend the film with the bare base, the film covers the whole surface".into(),
+            );
+        }
+        // The thickness texture's G channel: thickness = min + (max − min) G (nm), a film of
+        // `max` nm scaled by min/max + (1 − min/max) G.
+        let mut thickness_line = None;
+        if let Some(t) = ext.get("iridescenceThicknessTexture") {
+            let tf = format!("{f}.iridescenceThicknessTexture");
+            let t_min = ext
+                .get("iridescenceThicknessMinimum")
+                .and_then(|v| v.as_f64())
+                .unwrap_or(100.0);
+            if !(t_min >= 0.0 && t_min <= thickness_nm) {
+                return Err(self.err(
+                    &(f.clone() + ".iridescenceThicknessMinimum"),
+                    format!("must lie in [0, iridescenceThicknessMaximum = {thickness_nm}], got {t_min}"),
+                ));
+            }
+            let index = t.get("index").and_then(|v| v.as_u64());
+            let doc = self.doc.clone();
+            let texture = index.and_then(|i| doc.as_ref().and_then(|d| d.textures().nth(i as usize)));
+            let Some(texture) = texture else {
+                return Err(self.err(&(tf.clone() + ".index"), "names no texture of the file".into()));
+            };
+            let tex_coord = t.get("texCoord").and_then(|v| v.as_u64()).unwrap_or(0) as u32;
+            if thickness_nm > 0.0 {
+                if let Some(src) = self.image_source(&texture.source(), tex_coord, buffers, &tf, false)? {
+                    self.note(
+                        ReportKind::Mapped,
+                        &tf,
+                        format!(
+                            "film thickness {t_min} + ({thickness_nm} − {t_min}) × G nm on the texture coordinates"
+                        ),
+                    );
+                    thickness_line = Some(format!(
+                        "thickness_texture = {{ {src}, channel = \"g\", min = {}, max = 1.0 }}",
+                        tn(t_min / thickness_nm)
+                    ));
+                }
             }
         }
         let roughness = m.pbr_metallic_roughness().roughness_factor();
@@ -778,11 +821,16 @@ impl Ctx {
             &f,
             format!("thin film of {thickness_nm} nm, IOR {film_ior}, on substrate {substrate} (exact transfer matrix)"),
         );
-        Ok(format!(
+        let mut body = format!(
             "type = \"thin_film\"\nlayers = [{{ thickness = {}, ior = {} }}]\nsubstrate = {substrate}",
             tn(thickness_nm),
             tn(film_ior)
-        ))
+        );
+        if let Some(line) = thickness_line {
+            body.push('\n');
+            body.push_str(&line);
+        }
+        Ok(body)
     }
 
     /// The complex IOR of a metal of base colour (F0) `color`: a measured table where the
@@ -992,14 +1040,29 @@ impl Ctx {
         buffers: &[Vec<u8>],
         field: &str,
     ) -> R<Option<String>> {
-        if info.tex_coord() != 0 {
+        let image = info.texture().source();
+        Ok(self
+            .image_source(&image, info.tex_coord(), buffers, field, true)?
+            .map(|src| format!("albedo_texture = {{ {src} }}")))
+    }
+
+    /// Where a texture's image comes from, as TOML fields: `path = ..` for a PNG file beside the
+    /// scene, `embedded = NAME` for a PNG in a buffer view or a `data:` URI (decoded here, with
+    /// the sRGB curve when `srgb`); None (reported) for other formats and for texture
+    /// coordinates other than TEXCOORD_0. The sampler is not read (reported).
+    fn image_source(
+        &mut self,
+        image: &gltf::Image,
+        tex_coord: u32,
+        buffers: &[Vec<u8>],
+        field: &str,
+        srgb: bool,
+    ) -> R<Option<String>> {
+        if tex_coord != 0 {
             self.note(
                 ReportKind::Ignored,
                 field,
-                format!(
-                    "texCoord {}: glint reads TEXCOORD_0 only; the factor alone is used",
-                    info.tex_coord()
-                ),
+                format!("texCoord {tex_coord}: glint reads TEXCOORD_0 only; the factor alone is used"),
             );
             return Ok(None);
         }
@@ -1008,10 +1071,13 @@ impl Ctx {
             field,
             "sampled bilinearly and repeating (the sampler's filters and wrap modes, and any KHR_texture_transform, are not read)".into(),
         );
-        let image = info.texture().source();
-        let name = format!("gltf_image_{}", image.index());
+        let name = if srgb {
+            format!("gltf_image_{}", image.index())
+        } else {
+            format!("gltf_image_{}_linear", image.index())
+        };
         if self.images.iter().any(|(n, _)| *n == name) {
-            return Ok(Some(format!("albedo_texture = {{ embedded = {} }}", ts(&name))));
+            return Ok(Some(format!("embedded = {}", ts(&name))));
         }
         let bytes = match image.source() {
             gltf::image::Source::Uri { uri, mime_type } => {
@@ -1030,10 +1096,8 @@ impl Ctx {
                 }
                 let Some(rest) = uri.strip_prefix("data:") else {
                     let file = self.dir.join(percent_decode(uri));
-                    return Ok(Some(format!(
-                        "albedo_texture = {{ path = {} }}",
-                        ts(&file.display().to_string())
-                    )));
+                    let decode = if srgb { "" } else { ", srgb = false" };
+                    return Ok(Some(format!("path = {}{decode}", ts(&file.display().to_string()))));
                 };
                 let (_, payload) = rest
                     .split_once(";base64,")
@@ -1063,7 +1127,7 @@ impl Ctx {
         };
         let what = format!("{} image {}", self.path.display(), image.index());
         let (width, height, rgb) =
-            crate::scene::texture::decode_png_rgb(&bytes, &what, true).map_err(|m| self.err(field, m))?;
+            crate::scene::texture::decode_png_rgb(&bytes, &what, srgb).map_err(|m| self.err(field, m))?;
         self.images.push((
             name.clone(),
             UvTexture {
@@ -1073,7 +1137,7 @@ impl Ctx {
                 rgb,
             },
         ));
-        Ok(Some(format!("albedo_texture = {{ embedded = {} }}", ts(&name))))
+        Ok(Some(format!("embedded = {}", ts(&name))))
     }
 
     /// The TOML text and the loaded scene.

@@ -9,9 +9,14 @@
 //! #   not parallel), bilinear between texel centres, clamped at the edges (no wrap); every layer
 //! #   thickness × (min + (max − min) × value), 0 <= min <= max, max > 0; with thickness_noise
 //! #   the two factors multiply
+//! thickness_texture = { path = "film.png", channel = "g", min = 0.5, max = 1.0 }
+//! #   without origin, u, v: one channel ("r", "g", "b"; default "r") of an RGB image on the
+//! #   mesh's texture coordinates (as albedo_texture: repeating, bilinear), PNG read as data
+//! #   unless srgb = true, or EXR; or { embedded = NAME, .. } for an image an importer decoded
 //! ```
 use super::*;
 use crate::scene::texture::{read_gray_texture, read_rgb_texture};
+use crate::scene::ThicknessMap;
 
 impl Builder<'_> {
     /// `albedo_texture = { path, srgb }`: an RGB image on the mesh's texture coordinates
@@ -19,7 +24,27 @@ impl Builder<'_> {
     /// the scene file.
     pub(crate) fn uv_texture(&self, t: &S<RawUvTexture>, field: &str) -> R<UvTexture> {
         let r = t.get_ref();
-        let path = match (&r.path, &r.embedded) {
+        self.uv_image(
+            &r.path,
+            &r.embedded,
+            r.srgb.as_ref().map(|v| *v.get_ref()),
+            t.span(),
+            field,
+        )
+    }
+
+    /// An RGB image on texture coordinates from exactly one of `path` (relative to the scene
+    /// file; PNG sRGB-decoded unless `srgb` is false, EXR linear) and `embedded` (an image an
+    /// importer decoded).
+    fn uv_image(
+        &self,
+        path: &Option<S<String>>,
+        embedded: &Option<S<String>>,
+        srgb: Option<bool>,
+        span: std::ops::Range<usize>,
+        field: &str,
+    ) -> R<UvTexture> {
+        let path = match (path, embedded) {
             (Some(p), None) => p,
             (None, Some(name)) => {
                 return match self.images.iter().find(|(n, _)| n == name.get_ref()) {
@@ -36,14 +61,13 @@ impl Builder<'_> {
             }
             _ => {
                 return self.err(
-                    t.span(),
+                    span,
                     field,
-                    "an albedo texture needs exactly one of `path` (an image file) and `embedded`",
+                    "a texture on texture coordinates needs exactly one of `path` (an image file) and `embedded`",
                 )
             }
         };
         let file = self.source.parent().unwrap_or(Path::new(".")).join(path.get_ref());
-        let srgb = r.srgb.as_ref().map(|v| *v.get_ref());
         let (width, height, rgb) =
             read_rgb_texture(&file, srgb).map_err(|e| self.cx.at(path.span(), format!("{field}.path"), e))?;
         Ok(UvTexture {
@@ -99,17 +123,83 @@ impl Builder<'_> {
                 ),
             );
         }
-        let map = self.planar_texture(&r.path, &r.origin, &r.u, &r.v, field)?;
-        if let Some(x) = map.texels.iter().find(|x| !(0.0..=1.0).contains(*x)) {
-            return self.err(
-                r.path.span(),
-                &sub("path"),
-                format!(
-                    "{}: thickness texture values must lie in [0, 1] (min at 0, max at 1), found {x}",
-                    map.path.display()
-                ),
-            );
-        }
+        let out_of_range = |x: f32| !(0.0..=1.0).contains(&x);
+        let map = match (&r.origin, &r.u, &r.v) {
+            (Some(origin), Some(u), Some(v)) => {
+                for (name, given) in [
+                    ("channel", r.channel.as_ref().map(|c| c.span())),
+                    ("srgb", r.srgb.as_ref().map(|c| c.span())),
+                    ("embedded", r.embedded.as_ref().map(|c| c.span())),
+                ] {
+                    if let Some(at) = given {
+                        return self.err(
+                            at,
+                            &sub(name),
+                            format!("`{name}` is for a thickness texture on texture coordinates (without `origin`, `u`, `v`)"),
+                        );
+                    }
+                }
+                let Some(path) = &r.path else {
+                    return self.err(
+                        t.span(),
+                        &sub("path"),
+                        "a planar thickness texture needs `path` (a grayscale image)",
+                    );
+                };
+                let map = self.planar_texture(path, origin, u, v, field)?;
+                if let Some(x) = map.texels.iter().find(|x| out_of_range(**x)) {
+                    return self.err(
+                        path.span(),
+                        &sub("path"),
+                        format!(
+                            "{}: thickness texture values must lie in [0, 1] (min at 0, max at 1), found {x}",
+                            map.path.display()
+                        ),
+                    );
+                }
+                ThicknessMap::Planar(map)
+            }
+            (None, None, None) => {
+                let channel = match &r.channel {
+                    None => 0,
+                    Some(c) => match c.get_ref().as_str() {
+                        "r" => 0,
+                        "g" => 1,
+                        "b" => 2,
+                        other => {
+                            return self.err(
+                                c.span(),
+                                &sub("channel"),
+                                format!("must be \"r\", \"g\" or \"b\", got \"{other}\""),
+                            )
+                        }
+                    },
+                };
+                let srgb = Some(r.srgb.as_ref().is_some_and(|v| *v.get_ref()));
+                let texture = self.uv_image(&r.path, &r.embedded, srgb, t.span(), field)?;
+                if let Some(x) = texture
+                    .rgb
+                    .iter()
+                    .map(|p| p[channel as usize])
+                    .find(|x| out_of_range(*x))
+                {
+                    return self.err(
+                        t.span(),
+                        field,
+                        format!(
+                            "{}: thickness texture values must lie in [0, 1] (min at 0, max at 1), found {x}",
+                            texture.path.display()
+                        ),
+                    );
+                }
+                ThicknessMap::Uv { texture, channel }
+            }
+            _ => return self.err(
+                t.span(),
+                field,
+                "give all of `origin`, `u`, `v` (a planar projection) or none of them (the mesh's texture coordinates)",
+            ),
+        };
         Ok(ThicknessTexture { map, min, max })
     }
 }
@@ -117,8 +207,10 @@ impl Builder<'_> {
 #[cfg(test)]
 mod tests {
     use crate::layout::*;
-    use crate::scene::{load_str, CoatedRough, MaterialKind, Scene, ThicknessNoise, ThicknessTexture, ThinFilm};
-    use glam::Vec3;
+    use crate::scene::{
+        load_str, CoatedRough, MaterialKind, Scene, ThicknessMap, ThicknessNoise, ThicknessTexture, ThinFilm,
+    };
+    use glam::{Vec2, Vec3};
     use std::path::Path;
 
     /// A folder with an 8-bit grayscale `w` × `h` PNG `name` holding `texels`.
@@ -177,22 +269,32 @@ mod tests {
                 let s = load(&format!("{base}\n{TEX}{noise}"), &file).unwrap_or_else(|e| panic!("{e}"));
                 let (t, n) = texture_of(&s);
                 assert_eq!(n.is_some(), !noise.is_empty());
-                assert_eq!((t.min, t.max, t.map.width, t.map.height), (0.5, 1.5, 4, 2));
-                assert_eq!(t.map.texels, [0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.0, 1.0]);
-                assert_eq!(t.map.path, dir.join("d.png"));
+                let ThicknessMap::Planar(map) = &t.map else {
+                    panic!("{:?}", t.map)
+                };
+                assert_eq!((t.min, t.max, map.width, map.height), (0.5, 1.5, 4, 2));
+                assert_eq!(map.texels, [0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.0, 1.0]);
+                assert_eq!(map.path, dir.join("d.png"));
                 assert_eq!(
-                    (t.map.origin, t.map.u),
+                    (map.origin, map.u),
                     (Vec3::new(-1.0, 1.0, 0.0), Vec3::new(4.0, 0.0, 0.0))
                 );
                 // Texel (0, 0)'s centre is 1/8 of u and 1/4 of v from the origin; beyond the
                 // image's edges the edge texels hold (clamped, no wrap).
                 let centre = |i: f32, j: f32| Vec3::new(-1.0 + 4.0 * (i + 0.5) / 4.0, 1.0 - 2.0 * (j + 0.5) / 2.0, 0.0);
-                assert_eq!(t.scale_at(centre(0.0, 0.0)), 0.5);
-                assert!((t.scale_at(centre(1.0, 0.0)) - 0.7).abs() < 1e-6);
-                assert!((t.scale_at(centre(0.5, 0.0)) - 0.6).abs() < 1e-6, "bilinear");
-                assert_eq!(t.scale_at(Vec3::new(-5.0, 5.0, 0.0)), 0.5, "clamped, not wrapped");
-                assert_eq!(t.scale_at(Vec3::new(9.0, -9.0, 0.0)), 1.5);
-                assert!((t.scale_at(Vec3::new(9.0, 5.0, 3.0)) - 1.1).abs() < 1e-6);
+                assert_eq!(t.scale_at(centre(0.0, 0.0), Vec2::ZERO), 0.5);
+                assert!((t.scale_at(centre(1.0, 0.0), Vec2::ZERO) - 0.7).abs() < 1e-6);
+                assert!(
+                    (t.scale_at(centre(0.5, 0.0), Vec2::ZERO) - 0.6).abs() < 1e-6,
+                    "bilinear"
+                );
+                assert_eq!(
+                    t.scale_at(Vec3::new(-5.0, 5.0, 0.0), Vec2::ZERO),
+                    0.5,
+                    "clamped, not wrapped"
+                );
+                assert_eq!(t.scale_at(Vec3::new(9.0, -9.0, 0.0), Vec2::ZERO), 1.5);
+                assert!((t.scale_at(Vec3::new(9.0, 5.0, 3.0), Vec2::ZERO) - 1.1).abs() < 1e-6);
 
                 // Packing: the flag, and min, max and a planar texture block after the stack
                 // (and after the noise's 3 floats).
@@ -213,6 +315,37 @@ mod tests {
                 assert_eq!(tables[b + PLANAR_TEX_TEXELS as usize + 5], 1.0);
             }
         }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// One channel of an RGB image on texture coordinates: read as data (no sRGB curve), the
+    /// channel packed before a UV texture block.
+    #[test]
+    fn reads_a_channel_on_texture_coordinates() {
+        let dir = crate::test_dir::TempDir::new("thickness-tex-uv");
+        let file = std::fs::File::create(dir.join("t.png")).unwrap();
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(file), 2, 1);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.write_header()
+            .unwrap()
+            .write_image_data(&[255, 51, 0, 0, 204, 255])
+            .unwrap();
+        let body = format!("{THIN}\nthickness_texture = {{ path = \"t.png\", channel = \"g\", min = 0.5, max = 1.0 }}");
+        let s = load(&body, &dir.join("s.toml")).unwrap_or_else(|e| panic!("{e}"));
+        let (t, _) = texture_of(&s);
+        let ThicknessMap::Uv { texture, channel } = &t.map else {
+            panic!("{:?}", t.map)
+        };
+        assert_eq!((*channel, texture.width, texture.height), (1, 2, 1));
+        // Texel centres at u = 1/4 and 3/4: G = 0.2 and 0.8 as stored.
+        assert!((t.scale_at(Vec3::ZERO, Vec2::new(0.25, 0.5)) - 0.6).abs() < 1e-6);
+        assert!((t.scale_at(Vec3::ZERO, Vec2::new(0.75, 0.5)) - 0.9).abs() < 1e-6);
+        let mut tables = Vec::new();
+        let g = crate::render::gpu_scene::materials_with_tables(&s, 0, &mut tables);
+        assert_ne!(g[0].flags & MATERIAL_FILM_THICKNESS_UV, 0);
+        let o = tables.len() - 6 - 2 - 3;
+        assert_eq!(&tables[o..o + 5], &[0.5, 1.0, 1.0, 2.0, 1.0]);
         let _ = std::fs::remove_dir_all(&dir);
     }
 
@@ -272,6 +405,26 @@ mod tests {
                 tex(&format!("path = \"d.png\", {ok_proj}, min = 0.5, max = 1.5, scale = 1.0")),
                 "material[0].thickness_texture",
                 "scale",
+            ),
+            (
+                tex("path = \"d.png\", origin = [0, 0, 0], min = 0.5, max = 1.5"),
+                "material[0].thickness_texture",
+                "all of `origin`, `u`, `v`",
+            ),
+            (
+                tex(&format!("path = \"d.png\", {ok_proj}, channel = \"g\", min = 0.5, max = 1.5")),
+                "material[0].thickness_texture.channel",
+                "texture coordinates",
+            ),
+            (
+                tex("path = \"d.png\", channel = \"a\", min = 0.5, max = 1.5"),
+                "material[0].thickness_texture.channel",
+                "\"r\", \"g\" or \"b\"",
+            ),
+            (
+                tex("min = 0.5, max = 1.5"),
+                "material[0].thickness_texture",
+                "exactly one of `path`",
             ),
             (
                 format!("{THIN}\nthickness_texture = \"d.png\""),

@@ -10,8 +10,8 @@
 use super::parse::KindCx;
 use crate::scene::load::{Builder, R};
 use crate::scene::raw::{RawLayer, RawThicknessNoise, RawThicknessTexture, S};
-use crate::scene::{Ior, PlanarTexture};
-use glam::Vec3;
+use crate::scene::{Ior, PlanarTexture, UvTexture};
+use glam::{Vec2, Vec3};
 
 /// One layer of a thin-film stack: thickness (nm) and IOR.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,20 +29,35 @@ pub struct ThicknessNoise {
     pub octaves: u32,
 }
 
+/// Where a film thickness map's values come from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ThicknessMap {
+    /// A grayscale image projected onto a plane in world space.
+    Planar(PlanarTexture),
+    /// One channel (0 = R, 1 = G, 2 = B) of an image on the mesh's texture coordinates (glTF's
+    /// iridescence thickness texture reads G).
+    Uv { texture: UvTexture, channel: u32 },
+}
+
 /// A film thickness map (§6.5 [A]): every layer thickness is scaled by
 /// min + (max − min) × the texture's value at the hit point (after any thickness noise: the
 /// two factors multiply).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ThicknessTexture {
-    pub map: PlanarTexture,
+    pub map: ThicknessMap,
     pub min: f32,
     pub max: f32,
 }
 
 impl ThicknessTexture {
-    /// The thickness factor at the world point p (GLSL `film_thickness_scale`).
-    pub fn scale_at(&self, p: Vec3) -> f32 {
-        self.min + (self.max - self.min) * self.map.value(p)
+    /// The thickness factor at the world point p with texture coordinates uv (GLSL
+    /// `film_thickness_scale`).
+    pub fn scale_at(&self, p: Vec3, uv: Vec2) -> f32 {
+        let v = match &self.map {
+            ThicknessMap::Planar(t) => t.value(p),
+            ThicknessMap::Uv { texture, channel } => texture.value(uv)[*channel as usize],
+        };
+        self.min + (self.max - self.min) * v
     }
 }
 
@@ -52,15 +67,18 @@ pub(crate) fn variation_flags(noise: Option<&ThicknessNoise>, texture: Option<&T
     if noise.is_some() {
         f |= crate::layout::MATERIAL_FILM_THICKNESS_NOISE;
     }
-    if texture.is_some() {
+    if let Some(t) = texture {
         f |= crate::layout::MATERIAL_FILM_THICKNESS_TEXTURE;
+        if matches!(t.map, ThicknessMap::Uv { .. }) {
+            f |= crate::layout::MATERIAL_FILM_THICKNESS_UV;
+        }
     }
     f
 }
 
 /// A film's packed stack (bsdf_tables::thin_film), followed by its thickness noise if any,
-/// then its thickness texture if any (min, max, a planar texture block; layout.rs
-/// MATERIAL_FILM_THICKNESS_TEXTURE).
+/// then its thickness texture if any (min, max, then a planar texture block, or the channel and
+/// a texture block on texture coordinates; layout.rs MATERIAL_FILM_THICKNESS_TEXTURE, _UV).
 pub(crate) fn pack_film(
     layers: &[FilmLayer],
     substrate: &Ior,
@@ -85,7 +103,13 @@ pub(crate) fn pack_film(
     }
     if let Some(t) = texture {
         v.extend([t.min, t.max]);
-        v.extend(super::planar_texture_block(&t.map));
+        match &t.map {
+            ThicknessMap::Planar(p) => v.extend(super::planar_texture_block(p)),
+            ThicknessMap::Uv { texture, channel } => {
+                v.push(*channel as f32);
+                v.extend(texture.block());
+            }
+        }
     }
     v
 }
