@@ -266,7 +266,13 @@ const BSDFS: &str = "diffuse, dielectric, thindielectric, roughdielectric, condu
 /// Marks a polarizing sheet's body line that holds its axis angle in the shape's (u, v) frame
 /// (radians, from u toward v); each shape replaces it with the world `axis` (`Ctx::sheet_on`).
 const SHEET_ANGLE: &str = "\u{0}sheet_angle=";
-const EMITTERS: &str = "area, directional, constant, envmap, point, spot";
+const EMITTERS: &str = "area, directional, constant, envmap, sunsky, point, spot";
+
+/// Mitsuba's `sunsky` radiance is physical (W m⁻² sr⁻¹ nm⁻¹) and its film's Y is
+/// ∫ L ȳ dλ / ∫ ȳ dλ (∫ ȳ dλ = 106.857 nm); glint's Preetham sky is in kcd/m² (sun: klux) times
+/// `scale`, and 1 cd/m² = ∫ L ȳ dλ · 683 lm/W. So Mitsuba's Y of 1 kcd/m² is
+/// 1000 / (683 · 106.857) = 0.013702: glint's `scale` for Mitsuba's sky_scale = 1.
+const MITSUBA_SUNSKY_SCALE: f64 = 1000.0 / (683.0 * 106.857);
 
 impl Ctx {
     fn file(&self, i: usize) -> PathBuf {
@@ -2329,6 +2335,112 @@ impl Ctx {
                     tn(scale)
                 );
                 self.note(e, ReportKind::Mapped, e.label(), "→ [[light]] distant");
+                self.out.tables.push(("[[light]]".into(), body, o));
+            }
+            "sunsky" => {
+                let m = self.transform(&mut p, "to_world")?.unwrap_or(DMat4::IDENTITY);
+                // The model's local +z is up; glint's sky has +y up.
+                let up = m.transform_vector3(DVec3::Z).normalize_or_zero();
+                if (up - DVec3::Y).length() > 1e-6 {
+                    return Err(self.err(
+                        e,
+                        p.field("to_world"),
+                        format!("glint's sky has +y up: a sunsky needs a to_world that turns its local +z (up) onto world +y, which this one turns onto {}", tv(up)),
+                    ));
+                }
+                for t in [
+                    "latitude",
+                    "longitude",
+                    "timezone",
+                    "year",
+                    "month",
+                    "day",
+                    "hour",
+                    "minute",
+                    "second",
+                ] {
+                    if let Some(c) = self.prop(&mut p, t) {
+                        let c = c.clone();
+                        return Err(self.err(
+                            &c,
+                            p.field(t),
+                            "glint does not compute the sun's position from a place and time: give `sun_direction` instead",
+                        ));
+                    }
+                }
+                let sun = self.vector(&mut p, "sun_direction")?.ok_or_else(|| {
+                    self.err(e, p.field("sun_direction"), "a sunsky needs `sun_direction` here (glint does not compute the sun's position from Mitsuba's default place and time)")
+                })?;
+                let sun = sun.normalize_or_zero();
+                if !(sun.y > 0.0) {
+                    return Err(self.err(
+                        e,
+                        p.field("sun_direction"),
+                        "the sun must be above the horizon (sun_direction with y > 0)",
+                    ));
+                }
+                let turbidity = self.float(&mut p, "turbidity")?.unwrap_or(3.0);
+                if !(1.0..=10.0).contains(&turbidity) {
+                    return Err(self.err(e, p.field("turbidity"), format!("must be in [1, 10], got {turbidity}")));
+                }
+                if turbidity < 2.0 {
+                    self.note(
+                        e,
+                        ReportKind::Approximated,
+                        p.field("turbidity"),
+                        format!("turbidity {turbidity} rendered at 2, the lower end of Preetham's fits"),
+                    );
+                }
+                let albedo = match self.spectrum(&mut p, "albedo")? {
+                    None => 0.3,
+                    Some(Spec::Const(c)) => c,
+                    Some(other) => {
+                        self.note(
+                            e,
+                            ReportKind::Approximated,
+                            p.field("albedo"),
+                            "a spectral ground albedo replaced by its mean",
+                        );
+                        other.mean()
+                    }
+                };
+                let sky_scale = self.float(&mut p, "sky_scale")?.unwrap_or(1.0);
+                let sun_scale = self.float(&mut p, "sun_scale")?.unwrap_or(1.0);
+                if sky_scale < 0.0 || sun_scale < 0.0 {
+                    return Err(self.err(e, e.label(), "sky_scale and sun_scale must not be negative"));
+                }
+                if sun_scale != 0.0 && sun_scale != sky_scale {
+                    self.note(
+                        e,
+                        ReportKind::Approximated,
+                        p.field("sun_scale"),
+                        format!("sun_scale {sun_scale}: glint's sky and sun share one scale, sky_scale {sky_scale}"),
+                    );
+                }
+                if let Some(a) = self.float(&mut p, "sun_aperture")? {
+                    if (a - 0.5338).abs() > 1e-3 {
+                        self.note(
+                            e,
+                            ReportKind::Approximated,
+                            p.field("sun_aperture"),
+                            format!("sun aperture {a}°: glint's sun is 0.53° across"),
+                        );
+                    }
+                }
+                self.note(
+                    e,
+                    ReportKind::Approximated,
+                    e.label(),
+                    "Hošek–Wilkie sky and sun → glint's Preetham 1999 sky and sun of the same sun direction, turbidity and ground albedo, in Mitsuba's absolute units (the two models differ in the sky's brightness distribution and colour)",
+                );
+                let body = format!(
+                    "type = \"sky\"\ndirection = {}\nturbidity = {}\nscale = {}\nground_albedo = {}\nsun = {}",
+                    tv(-sun),
+                    tn(turbidity.max(2.0)),
+                    tn(MITSUBA_SUNSKY_SCALE * sky_scale),
+                    tn(albedo.clamp(0.0, 1.0)),
+                    sun_scale != 0.0
+                );
                 self.out.tables.push(("[[light]]".into(), body, o));
             }
             "constant" => {

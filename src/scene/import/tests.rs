@@ -823,3 +823,40 @@ fn bitmap_albedos_become_albedo_textures() {
     };
     assert!(p.texture.is_some());
 }
+
+/// `sunsky` → glint's Preetham sky and sun: the sun direction (travel = −sun_direction), the
+/// turbidity, the ground albedo and Mitsuba's absolute scale; reported as an approximation.
+#[test]
+fn sunsky_becomes_a_preetham_sky() {
+    let y_up = "<transform name=\"to_world\"><rotate x=\"1\" angle=\"-90\"/></transform>";
+    let sky = |inner: &str| format!("<emitter type=\"sunsky\">{inner}</emitter><shape type=\"rectangle\"/>");
+    let i = ok(&sky(&format!(
+        "{y_up}<vector name=\"sun_direction\" x=\"0\" y=\"1\" z=\"1\"/><float name=\"turbidity\" value=\"4\"/><float name=\"sun_scale\" value=\"0\"/>"
+    )));
+    assert!(i.toml.contains("type = \"sky\""), "{}", i.toml);
+    assert!(i.toml.contains("turbidity = 4"), "{}", i.toml);
+    assert!(
+        i.toml.contains("ground_albedo = 0.3") && i.toml.contains("sun = false"),
+        "{}",
+        i.toml
+    );
+    let scale = 1000.0 / (683.0 * 106.857);
+    assert!(
+        i.toml
+            .contains(&format!("scale = {}", crate::scene::import::toml_number(scale))),
+        "{}",
+        i.toml
+    );
+    assert!(has(&i, ReportKind::Approximated, "sunsky", "Preetham"));
+    let dir = i.toml.lines().find(|l| l.starts_with("direction")).unwrap().to_string();
+    assert!(dir.contains("-0.7071067811865") && !dir.contains("[0.7"), "{dir}");
+    for (inner, what) in [
+        ("<vector name=\"sun_direction\" x=\"0\" y=\"1\" z=\"1\"/>".to_string(), "+y up"),
+        (format!("{y_up}<float name=\"hour\" value=\"12\"/>"), "place and time"),
+        (y_up.to_string(), "needs `sun_direction`"),
+        (format!("{y_up}<vector name=\"sun_direction\" x=\"0\" y=\"-1\" z=\"1\"/>"), "above the horizon"),
+        (format!("{y_up}<vector name=\"sun_direction\" x=\"0\" y=\"1\" z=\"0\"/><float name=\"turbidity\" value=\"12\"/>"), "[1, 10]"),
+    ] {
+        assert_err(&xml(&sky(&inner)), "t.xml:", what);
+    }
+}
