@@ -132,6 +132,10 @@ pub const MATERIAL_FILM_THICKNESS_TEXTURE: u32 = 512;
 /// texture coordinates: after min and max come the channel (0 = R, 1 = G, 2 = B) and a UV_TEX_*
 /// block (glsl/scene/texture.glsl) instead of the planar block.
 pub const MATERIAL_FILM_THICKNESS_UV: u32 = 8192;
+/// Thin film of partial coverage F (glTF's iridescence factor): the lobe is F M_film + (1 − F)
+/// M_bare. After the stack and the noise come F's factor, the channel (0 = R, 1 = G, 2 = B) and
+/// the length of a UV_TEX_* block that multiplies it (0: none), then that block.
+pub const MATERIAL_FILM_COVERAGE: u32 = 16384;
 /// The albedo (a Lambertian's, a plastic base's) is multiplied by an RGB texture on the mesh's
 /// texture coordinates (glsl/scene/texture.glsl), the material's table (UV_TEX_*).
 pub const MATERIAL_ALBEDO_TEXTURE: u32 = 4096;
@@ -1066,6 +1070,7 @@ pub fn glsl_header() -> String {
         ("MATERIAL_COATED_ROUGH", MATERIAL_COATED_ROUGH),
         ("MATERIAL_PLASTIC", MATERIAL_PLASTIC),
         ("MATERIAL_FILM_THICKNESS_UV", MATERIAL_FILM_THICKNESS_UV),
+        ("MATERIAL_FILM_COVERAGE", MATERIAL_FILM_COVERAGE),
         ("MATERIAL_POLARIZER", MATERIAL_POLARIZER),
         ("MATERIAL_FILM_THICKNESS_NOISE", MATERIAL_FILM_THICKNESS_NOISE),
         ("MATERIAL_FILM_THICKNESS_TEXTURE", MATERIAL_FILM_THICKNESS_TEXTURE),

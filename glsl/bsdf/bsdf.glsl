@@ -400,7 +400,7 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
         if (!film_sample(m, lambda, wo_l, u.x, mode_ray_optics(), wi_l, pmf, lobe)) return false;
         s.lobe = lobe | LOBE_DELTA_BIT;
         s.pdf = pmf;
-        s.weight = film_mueller(m, lambda, wo_l, wi_l, lobe, mode_ray_optics(), film_thickness_scale(m, m.table_offset, p))[0][0] / pmf;
+        s.weight = film_mueller_covered(m, lambda, wo_l, wi_l, lobe, mode_ray_optics(), film_thickness_scale(m, m.table_offset, p))[0][0] / pmf;
     } else if (material_is(m, MATERIAL_PLASTIC)) {
         bool spec;
         float pdf;
@@ -536,11 +536,12 @@ mat4 bsdf_mueller(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo
         // A single film under a bundle of known D (sample-solve; pc-sampling's global bound)
         // takes the partially-coherent form (thin_film_pc.glsl).
         if (d_in != vec3(0.0) && !mode_ray_optics() && film_pc_single(m)) {
-            return film_pc_mueller(m, lambda, to_local(f, wo), to_local(f, wi), lobe,
-                                   film_thickness_scale(m, m.table_offset, p), d_in, to_local(f, e1));
+            return film_cover(m, film_pc_mueller(m, lambda, to_local(f, wo), to_local(f, wi), lobe,
+                                                 film_thickness_scale(m, m.table_offset, p), d_in, to_local(f, e1)),
+                              lambda, to_local(f, wo), to_local(f, wi), lobe, false);
         }
-        return film_mueller(m, lambda, to_local(f, wo), to_local(f, wi), lobe, mode_ray_optics(),
-                            film_thickness_scale(m, m.table_offset, p));
+        return film_mueller_covered(m, lambda, to_local(f, wo), to_local(f, wi), lobe, mode_ray_optics(),
+                                    film_thickness_scale(m, m.table_offset, p));
     }
     if (material_is(m, MATERIAL_COATED_ROUGH) && !coated_bare(m)) {
         if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION) || (lobe_bits & 255u) != LOBE_REFLECTION) return mat4(0.0);

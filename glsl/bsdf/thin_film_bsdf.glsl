@@ -74,6 +74,7 @@ float film_thickness_scale(GpuMaterial m, uint stack, vec3 p) {
         s = thickness_noise_scale(o, p);
         o += 3u;
     }
+    if ((m.flags & MATERIAL_FILM_COVERAGE) != 0u) o += 3u + uint(spectra[o + 2u]);
     if ((m.flags & MATERIAL_FILM_THICKNESS_TEXTURE) != 0u) {
         float lo = spectra[o], hi = spectra[o + 1u];
         // A planar map at o + 2, or (MATERIAL_FILM_THICKNESS_UV) the channel at o + 2 of the
@@ -102,5 +103,30 @@ mat4 film_mueller(GpuMaterial m, float lambda_nm, vec3 wo, vec3 wi, uint lobe, b
     }
     FilmAmplitudes a = film_amplitudes_ext(m.table_offset, lambda_nm, abs(wi.z), 1.0, back, d_scale, false, 0.0);
     return reflect_lobe ? film_reflection_mueller(a) : film_transmission_mueller(a);
+}
+
+// The film's coverage F at the shaded vertex (MATERIAL_FILM_COVERAGE: factor, channel, block
+// length, then an optional UV texture block after the stack and the noise; 1 without).
+float film_coverage(GpuMaterial m) {
+    if ((m.flags & MATERIAL_FILM_COVERAGE) == 0u) return 1.0;
+    uint stack = m.table_offset;
+    uint o = stack + 3u * film_layer_count(stack) + 3u;
+    if ((m.flags & MATERIAL_FILM_THICKNESS_NOISE) != 0u) o += 3u;
+    float f = spectra[o];
+    if (spectra[o + 2u] > 0.0) f *= uv_texture_rgb(o + 3u, shading_uv)[uint(spectra[o + 1u])];
+    return clamp(f, 0.0, 1.0);
+}
+
+// A partly covering film's lobe (§6.5 [A], glTF's iridescence factor): F M_film + (1 − F) M_bare,
+// M_bare the zero-thickness film (the bare substrate) for the same directions and lobe.
+mat4 film_cover(GpuMaterial m, mat4 M_film, float lambda_nm, vec3 wo, vec3 wi, uint lobe, bool classical) {
+    float f = film_coverage(m);
+    if (f >= 1.0) return M_film;
+    return f * M_film + (1.0 - f) * film_mueller(m, lambda_nm, wo, wi, lobe, classical, 0.0);
+}
+
+// film_mueller with the film's coverage.
+mat4 film_mueller_covered(GpuMaterial m, float lambda_nm, vec3 wo, vec3 wi, uint lobe, bool classical, float d_scale) {
+    return film_cover(m, film_mueller(m, lambda_nm, wo, wi, lobe, classical, d_scale), lambda_nm, wo, wi, lobe, classical);
 }
 #endif

@@ -1116,12 +1116,14 @@ fn thin_film_layers_and_substrate() {
         free_standing,
         thickness_noise,
         thickness_texture,
+        coverage,
     }) = k
     else {
         panic!("{k:?}")
     };
     assert_eq!(thickness_noise, None);
     assert_eq!(thickness_texture, None);
+    assert_eq!(coverage, None);
     assert_eq!(layers.len(), 2);
     assert_eq!(layers[0].thickness_nm, 120.0);
     assert_eq!(layers[1].thickness_nm, 0.0);

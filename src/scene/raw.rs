@@ -168,6 +168,17 @@ pub(crate) struct RawThicknessTexture {
     pub max: S<f64>,
 }
 
+/// `coverage = { factor, path | embedded, channel, srgb }` (thin_film): the film's coverage.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawCoverage {
+    pub factor: Option<S<f64>>,
+    pub path: Option<S<String>>,
+    pub embedded: Option<S<String>>,
+    pub channel: Option<S<String>>,
+    pub srgb: Option<S<bool>>,
+}
+
 /// `albedo_texture = { path = "floor.png", srgb = true }` (or `{ embedded = NAME }`: an image
 /// an importer decoded).
 #[derive(Debug, Deserialize)]

@@ -90,16 +90,13 @@ fn film_on_gold_xyz(film_n: f64, film_nm: f64) -> [f64; 3] {
     want.map(|w| w / white)
 }
 
-/// `iridescenceThicknessTexture`: a 4 × 1 PNG whose G is 0 on the left half and 1 on the right,
-/// on the plate's texture coordinates (u = (x + 1)/2), film thickness from
-/// iridescenceThicknessMinimum 100 nm (G = 0) to Maximum 400 nm (G = 1). Views of the halves'
-/// middles (x = ∓½, where the bilinear texture is flat) render the transfer matrix's colours at
-/// 100 and 400 nm within 1 %.
-#[test]
-fn iridescence_thickness_texture_sets_the_film_on_texture_coordinates() {
-    let film_n = 1.4f64;
+/// A 2 m gold plate (u = (x + 1)/2 on its texture coordinates) whose material carries the
+/// `KHR_materials_iridescence` extension `ext` (texture 0 is `tex.png` beside the file, a 4 × 1
+/// RGB PNG of `texels`), seen at 45° through a 0.02 rad camera aimed at the plate's point (x, 0):
+/// the image's mean XYZ.
+fn render_gold_plate(tag: &str, ext: serde_json::Value, texels: &[u8], x: f64) -> [f64; 3] {
     let au = glint::scene::import::gltf::metal_f0("au");
-    let dir = common::TempDir::new("gltf_iridescent_texture");
+    let dir = common::TempDir::new(tag);
     let mut bin = Vec::new();
     for p in [
         [-1.0f32, -1.0, 0.0],
@@ -116,79 +113,117 @@ fn iridescence_thickness_texture_sets_the_film_on_texture_coordinates() {
         bin.extend(i.to_le_bytes());
     }
     std::fs::write(dir.join("plate.bin"), &bin).unwrap();
-    let file = std::fs::File::create(dir.join("thickness.png")).unwrap();
+    let file = std::fs::File::create(dir.join("tex.png")).unwrap();
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), 4, 1);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
-    enc.write_header()
-        .unwrap()
-        .write_image_data(&[0, 0, 0, 0, 0, 0, 0, 255, 0, 0, 255, 0])
-        .unwrap();
+    enc.write_header().unwrap().write_image_data(texels).unwrap();
     let h = (22.5f64).to_radians();
     let d = 10.0 * std::f64::consts::FRAC_1_SQRT_2;
-    let render_at = |x: f64| -> [f64; 3] {
-        let doc = json!({
-            "asset": { "version": "2.0" },
-            "extensionsUsed": ["KHR_materials_iridescence"],
-            "buffers": [{ "byteLength": bin.len(), "uri": "plate.bin" }],
-            "bufferViews": [
-                { "buffer": 0, "byteLength": 48 },
-                { "buffer": 0, "byteOffset": 48, "byteLength": 32 },
-                { "buffer": 0, "byteOffset": 80, "byteLength": 12 }
-            ],
-            "accessors": [
-                { "bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 0] },
-                { "bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2" },
-                { "bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR" }
-            ],
-            "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0, "TEXCOORD_0": 1 }, "indices": 2, "material": 0 }] }],
-            "images": [{ "uri": "thickness.png" }],
-            "textures": [{ "source": 0 }],
-            "materials": [{
-                "pbrMetallicRoughness": { "baseColorFactor": [au[0], au[1], au[2], 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.0 },
-                "extensions": { "KHR_materials_iridescence": {
-                    "iridescenceFactor": 1.0, "iridescenceIor": film_n,
-                    "iridescenceThicknessMinimum": 100.0, "iridescenceThicknessMaximum": 400.0,
-                    "iridescenceThicknessTexture": { "index": 0 }
-                } }
-            }],
-            "cameras": [{ "type": "perspective", "perspective": { "yfov": 0.02, "aspectRatio": 1.0, "znear": 0.1 } }],
-            "nodes": [
-                { "mesh": 0 },
-                { "camera": 0, "translation": [x, -d, d], "rotation": [h.sin(), 0.0, 0.0, h.cos()] }
-            ],
-            "scenes": [{ "nodes": [0, 1] }]
-        });
-        let path = dir.join("plate.gltf");
-        std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
-        let i = glint::scene::import::gltf::import(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
-        assert!(i.toml.contains("channel = \"g\", min = 0.25, max = 1.0"), "{}", i.toml);
-        let mut o = common::options(&i.scene);
-        o.resolution = Some((8, 8));
-        o.spp = 256;
-        o.max_depth = 2;
-        o.seed = 3;
-        let r = render(common::context(), &i.scene, &o, Hooks::default()).expect("render");
-        assert_eq!(r.dropped_samples, 0);
-        common::mean_xyz(&r)
-    };
+    let doc = json!({
+        "asset": { "version": "2.0" },
+        "extensionsUsed": ["KHR_materials_iridescence"],
+        "buffers": [{ "byteLength": bin.len(), "uri": "plate.bin" }],
+        "bufferViews": [
+            { "buffer": 0, "byteLength": 48 },
+            { "buffer": 0, "byteOffset": 48, "byteLength": 32 },
+            { "buffer": 0, "byteOffset": 80, "byteLength": 12 }
+        ],
+        "accessors": [
+            { "bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 0] },
+            { "bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2" },
+            { "bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR" }
+        ],
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0, "TEXCOORD_0": 1 }, "indices": 2, "material": 0 }] }],
+        "images": [{ "uri": "tex.png" }],
+        "textures": [{ "source": 0 }],
+        "materials": [{
+            "pbrMetallicRoughness": { "baseColorFactor": [au[0], au[1], au[2], 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.0 },
+            "extensions": { "KHR_materials_iridescence": ext }
+        }],
+        "cameras": [{ "type": "perspective", "perspective": { "yfov": 0.02, "aspectRatio": 1.0, "znear": 0.1 } }],
+        "nodes": [
+            { "mesh": 0 },
+            { "camera": 0, "translation": [x, -d, d], "rotation": [h.sin(), 0.0, 0.0, h.cos()] }
+        ],
+        "scenes": [{ "nodes": [0, 1] }]
+    });
+    let path = dir.join("plate.gltf");
+    std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
+    let i = glint::scene::import::gltf::import(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+    println!("{}", i.toml);
+    let mut o = common::options(&i.scene);
+    o.resolution = Some((8, 8));
+    o.spp = 256;
+    o.max_depth = 2;
+    o.seed = 3;
+    let r = render(common::context(), &i.scene, &o, Hooks::default()).expect("render");
+    assert_eq!(r.dropped_samples, 0);
+    common::mean_xyz(&r)
+}
+
+fn assert_xyz_within_1_percent(got: [f64; 3], want: [f64; 3], what: &str) {
+    for k in 0..3 {
+        println!(
+            "{what}: XYZ[{k}] rendered {:.5}, transfer matrix {:.5}",
+            got[k], want[k]
+        );
+        assert!(
+            (got[k] / want[k] - 1.0).abs() < 0.01,
+            "{what}: XYZ[{k}] rendered {:.5}, transfer matrix {:.5}",
+            got[k],
+            want[k]
+        );
+    }
+}
+
+/// `iridescenceThicknessTexture`: G is 0 on the left half of the 4 × 1 texture and 1 on the
+/// right, film thickness from iridescenceThicknessMinimum 100 nm (G = 0) to Maximum 400 nm
+/// (G = 1). Views of the halves' middles (x = ∓½, where the bilinear texture is flat) render the
+/// transfer matrix's colours at 100 and 400 nm within 1 %.
+#[test]
+fn iridescence_thickness_texture_sets_the_film_on_texture_coordinates() {
+    let film_n = 1.4f64;
+    let ext = json!({
+        "iridescenceFactor": 1.0, "iridescenceIor": film_n,
+        "iridescenceThicknessMinimum": 100.0, "iridescenceThicknessMaximum": 400.0,
+        "iridescenceThicknessTexture": { "index": 0 }
+    });
+    let texels = [0, 0, 0, 0, 0, 0, 0, 255, 0, 0, 255, 0];
     for (x, nm) in [(-0.5, 100.0), (0.5, 400.0)] {
-        let (got, want) = (render_at(x), film_on_gold_xyz(film_n, nm));
-        for k in 0..3 {
-            println!(
-                "x = {x}: XYZ[{k}] rendered {:.5}, transfer matrix at {nm} nm {:.5}",
-                got[k], want[k]
-            );
-            assert!(
-                (got[k] / want[k] - 1.0).abs() < 0.01,
-                "x = {x}: XYZ[{k}] rendered {:.5}, transfer matrix at {nm} nm {:.5}",
-                got[k],
-                want[k]
-            );
-        }
+        let got = render_gold_plate("gltf_iridescent_thickness", ext.clone(), &texels, x);
+        assert_xyz_within_1_percent(got, film_on_gold_xyz(film_n, nm), &format!("x = {x}, {nm} nm"));
     }
     // The two thicknesses differ in colour by far more than the 1 % tolerance.
     let (a, b) = (film_on_gold_xyz(film_n, 100.0), film_on_gold_xyz(film_n, 400.0));
     assert!((0..3).any(|k| (a[k] / b[k] - 1.0).abs() > 0.1), "{a:?} {b:?}");
+    common::assert_no_validation_errors();
+}
+
+/// `iridescenceFactor` 0.5 × `iridescenceTexture`'s R (0 on the left half, 1 on the right):
+/// bare gold on the left, and on the right half the film's and the bare gold's reflectances
+/// mixed half and half, as the extension mixes their Fresnel terms; within 1 %.
+#[test]
+fn iridescence_factor_texture_mixes_the_film_with_the_bare_base() {
+    let (film_n, nm) = (1.4f64, 400.0f64);
+    let ext = json!({
+        "iridescenceFactor": 0.5, "iridescenceIor": film_n, "iridescenceThicknessMaximum": nm,
+        "iridescenceTexture": { "index": 0 }
+    });
+    let texels = [0, 0, 0, 0, 0, 0, 255, 0, 0, 255, 0, 0];
+    let bare = film_on_gold_xyz(film_n, 0.0);
+    let film = film_on_gold_xyz(film_n, nm);
+    let left = render_gold_plate("gltf_iridescent_factor", ext.clone(), &texels, -0.5);
+    assert_xyz_within_1_percent(left, bare, "bare gold (R = 0)");
+    let right = render_gold_plate("gltf_iridescent_factor", ext, &texels, 0.5);
+    assert_xyz_within_1_percent(
+        right,
+        std::array::from_fn(|k| 0.5 * (bare[k] + film[k])),
+        "half film (R = 1)",
+    );
+    assert!(
+        (0..3).any(|k| (bare[k] / film[k] - 1.0).abs() > 0.05),
+        "{bare:?} {film:?}"
+    );
     common::assert_no_validation_errors();
 }

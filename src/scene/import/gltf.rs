@@ -744,18 +744,32 @@ impl Ctx {
                 format!("must be a non-negative thickness in nm, got {thickness_nm}"),
             ));
         }
-        if factor < 1.0 {
+        // The factor (× the factor texture's R) mixes the film's Fresnel with the bare base's:
+        // glint's film coverage F, F M_film + (1 − F) M_bare.
+        let mut coverage = None;
+        let factor_texture = match ext.get("iridescenceTexture") {
+            Some(t) => {
+                let tf = format!("{f}.iridescenceTexture");
+                let doc = self.doc.clone();
+                let index = t.get("index").and_then(|v| v.as_u64());
+                let Some(texture) = index.and_then(|i| doc.as_ref().and_then(|d| d.textures().nth(i as usize))) else {
+                    return Err(self.err(&(tf.clone() + ".index"), "names no texture of the file".into()));
+                };
+                let tex_coord = t.get("texCoord").and_then(|v| v.as_u64()).unwrap_or(0) as u32;
+                self.image_source(&texture.source(), tex_coord, buffers, &tf, false)?
+            }
+            None => None,
+        };
+        if factor < 1.0 || factor_texture.is_some() {
+            let tex = factor_texture.map_or(String::new(), |src| format!(", {src}, channel = \"r\""));
+            coverage = Some(format!("coverage = {{ factor = {}{tex} }}", tn(factor.min(1.0))));
             self.note(
-                ReportKind::Approximated,
+                ReportKind::Mapped,
                 &(f.clone() + ".iridescenceFactor"),
-                format!("iridescenceFactor {factor} rendered as a full film (glint does not blend the film with the bare base)"),
-            );
-        }
-        if ext.get("iridescenceTexture").is_some() {
-            self.note(
-                ReportKind::Ignored,
-                &format!("{f}.iridescenceTexture"),
-                "the factor texture (R): glint does not blend the film with the bare base, the film covers the whole surface".into(),
+                format!(
+                    "film coverage {factor}{}: the film's and the bare base's Mueller matrices mixed, as the extension mixes their Fresnel terms",
+                    if tex.is_empty() { "" } else { " × the factor texture's R" }
+                ),
             );
         }
         // The thickness texture's G channel: thickness = min + (max − min) G (nm), a film of
@@ -826,7 +840,7 @@ impl Ctx {
             tn(thickness_nm),
             tn(film_ior)
         );
-        if let Some(line) = thickness_line {
+        for line in [thickness_line, coverage].into_iter().flatten() {
             body.push('\n');
             body.push_str(&line);
         }
@@ -1625,6 +1639,8 @@ mod tests {
             t.contains("layers = [{ thickness = 400.0, ior = 1.3 }]\nsubstrate = 1.6"),
             "{t}"
         );
+        // A factor below 1: the film covers that fraction (the bare base elsewhere).
+        assert!(t.contains("coverage = { factor = 0.5 }"), "{t}");
         let bad = doc(
             Some(
                 json!({ "extensions": { "KHR_materials_iridescence": { "iridescenceFactor": 1.0, "iridescenceIor": 0.5 } } }),

@@ -15,8 +15,9 @@
 //! #   unless srgb = true, or EXR; or { embedded = NAME, .. } for an image an importer decoded
 //! ```
 use super::*;
+use crate::scene::raw::RawCoverage;
 use crate::scene::texture::{read_gray_texture, read_rgb_texture};
-use crate::scene::ThicknessMap;
+use crate::scene::{FilmCoverage, ThicknessMap};
 
 impl Builder<'_> {
     /// `albedo_texture = { path, srgb }`: an RGB image on the mesh's texture coordinates
@@ -106,6 +107,77 @@ impl Builder<'_> {
         })
     }
 
+    /// A texture channel: "r", "g" or "b" (0, 1, 2), default "r".
+    fn channel(&self, c: &Option<S<String>>, field: &str) -> R<u32> {
+        match c {
+            None => Ok(0),
+            Some(c) => match c.get_ref().as_str() {
+                "r" => Ok(0),
+                "g" => Ok(1),
+                "b" => Ok(2),
+                other => self.err(
+                    c.span(),
+                    field,
+                    format!("must be \"r\", \"g\" or \"b\", got \"{other}\""),
+                ),
+            },
+        }
+    }
+
+    /// `coverage = { factor, path | embedded, channel, srgb }` (thin_film): the film's coverage
+    /// F = factor × the texture's channel, each in [0, 1].
+    pub(crate) fn film_coverage(&self, c: &S<RawCoverage>, field: &str) -> R<FilmCoverage> {
+        let r = c.get_ref();
+        let sub = |n: &str| format!("{field}.{n}");
+        let factor = match &r.factor {
+            Some(f) => {
+                let x = self.num(f, &sub("factor"))?;
+                if !(0.0..=1.0).contains(&x) {
+                    return self.err(
+                        f.span(),
+                        &sub("factor"),
+                        format!("must be in [0, 1], got {}", fmt_num(x as f64)),
+                    );
+                }
+                x
+            }
+            None => 1.0,
+        };
+        let texture = if r.path.is_some() || r.embedded.is_some() {
+            let channel = self.channel(&r.channel, &sub("channel"))?;
+            let srgb = Some(r.srgb.as_ref().is_some_and(|v| *v.get_ref()));
+            let t = self.uv_image(&r.path, &r.embedded, srgb, c.span(), field)?;
+            if let Some(x) = t
+                .rgb
+                .iter()
+                .map(|p| p[channel as usize])
+                .find(|x| !(0.0..=1.0).contains(x))
+            {
+                return self.err(
+                    c.span(),
+                    field,
+                    format!("{}: coverage values must lie in [0, 1], found {x}", t.path.display()),
+                );
+            }
+            Some((t, channel))
+        } else {
+            for (name, given) in [
+                ("channel", r.channel.as_ref().map(|v| v.span())),
+                ("srgb", r.srgb.as_ref().map(|v| v.span())),
+            ] {
+                if let Some(at) = given {
+                    return self.err(
+                        at,
+                        &sub(name),
+                        format!("`{name}` needs a texture (`path` or `embedded`)"),
+                    );
+                }
+            }
+            None
+        };
+        Ok(FilmCoverage { factor, texture })
+    }
+
     /// `thickness_texture = { path, origin, u, v, min, max }` (module docs).
     pub(crate) fn thickness_texture(&self, t: &S<RawThicknessTexture>, field: &str) -> R<ThicknessTexture> {
         let r = t.get_ref();
@@ -160,21 +232,7 @@ impl Builder<'_> {
                 ThicknessMap::Planar(map)
             }
             (None, None, None) => {
-                let channel = match &r.channel {
-                    None => 0,
-                    Some(c) => match c.get_ref().as_str() {
-                        "r" => 0,
-                        "g" => 1,
-                        "b" => 2,
-                        other => {
-                            return self.err(
-                                c.span(),
-                                &sub("channel"),
-                                format!("must be \"r\", \"g\" or \"b\", got \"{other}\""),
-                            )
-                        }
-                    },
-                };
+                let channel = self.channel(&r.channel, &sub("channel"))?;
                 let srgb = Some(r.srgb.as_ref().is_some_and(|v| *v.get_ref()));
                 let texture = self.uv_image(&r.path, &r.embedded, srgb, t.span(), field)?;
                 if let Some(x) = texture
@@ -346,6 +404,62 @@ mod tests {
         assert_ne!(g[0].flags & MATERIAL_FILM_THICKNESS_UV, 0);
         let o = tables.len() - 6 - 2 - 3;
         assert_eq!(&tables[o..o + 5], &[0.5, 1.0, 1.0, 2.0, 1.0]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// `coverage`: a factor alone or × a texture channel, packed after the stack (and noise),
+    /// before the thickness texture; out-of-range values and stray fields are errors.
+    #[test]
+    fn film_coverage_reads_and_packs() {
+        let dir = texture_dir("coverage", "d.png", 4, 2, &[0, 51, 102, 153, 204, 255, 255, 255]);
+        let file = dir.join("s.toml");
+        let s = load(&format!("{THIN}\ncoverage = {{ factor = 0.25 }}"), &file).unwrap_or_else(|e| panic!("{e}"));
+        let MaterialKind::ThinFilm(ThinFilm { coverage: Some(c), .. }) = &s.materials[0].kind else {
+            panic!()
+        };
+        assert_eq!((c.factor, c.texture.is_none(), c.at(Vec2::ZERO)), (0.25, true, 0.25));
+        let mut tables = Vec::new();
+        let g = crate::render::gpu_scene::materials_with_tables(&s, 0, &mut tables);
+        assert_ne!(g[0].flags & MATERIAL_FILM_COVERAGE, 0);
+        assert_eq!(&tables[tables.len() - 3..], &[0.25, 0.0, 0.0]);
+        // With a texture (grayscale PNG: R = G = B) and a thickness texture after it.
+        let s = load(
+            &format!("{THIN}\ncoverage = {{ factor = 1.0, path = \"d.png\" }}\n{TEX}"),
+            &file,
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        let MaterialKind::ThinFilm(ThinFilm {
+            coverage: Some(c),
+            thickness_texture: Some(_),
+            ..
+        }) = &s.materials[0].kind
+        else {
+            panic!()
+        };
+        assert!(
+            (c.at(Vec2::new(0.375, 0.75)) - 0.2).abs() < 1e-6,
+            "{}",
+            c.at(Vec2::new(0.375, 0.75))
+        );
+        for (body, field, what) in [
+            ("coverage = { factor = 1.5 }", "material[0].coverage.factor", "[0, 1]"),
+            (
+                "coverage = { channel = \"g\" }",
+                "material[0].coverage.channel",
+                "needs a texture",
+            ),
+            (
+                "coverage = { factor = 0.5, path = \"d.png\", channel = \"x\" }",
+                "material[0].coverage.channel",
+                "\"r\", \"g\" or \"b\"",
+            ),
+            ("coverage = { size = 1 }", "material[0].coverage", "size"),
+        ] {
+            let e = load(&format!("{THIN}\n{body}"), &file)
+                .err()
+                .unwrap_or_else(|| panic!("accepted {body}"));
+            assert!(e.contains(field) && e.contains(what), "{body}: {e}");
+        }
         let _ = std::fs::remove_dir_all(&dir);
     }
 

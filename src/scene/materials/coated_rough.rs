@@ -64,6 +64,7 @@ impl MaterialModel for CoatedRough {
             &self.ior,
             self.thickness_noise.as_ref(),
             self.thickness_texture.as_ref(),
+            None,
         ));
         t
     }

@@ -61,6 +61,31 @@ impl ThicknessTexture {
     }
 }
 
+/// A film's coverage F ∈ [0, 1] (glTF's iridescence factor and texture): the lobe is
+/// F M_film + (1 − F) M_bare, the bare substrate being the film at zero thickness (§6.5 [A]).
+/// F = factor × the texture's channel at the hit's texture coordinates, if any.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FilmCoverage {
+    pub factor: f32,
+    pub texture: Option<(UvTexture, u32)>,
+}
+
+impl FilmCoverage {
+    /// F at texture coordinates uv (GLSL `film_coverage`).
+    pub fn at(&self, uv: Vec2) -> f32 {
+        let t = self.texture.as_ref().map_or(1.0, |(t, c)| t.value(uv)[*c as usize]);
+        (self.factor * t).clamp(0.0, 1.0)
+    }
+    /// Its record (layout.rs MATERIAL_FILM_COVERAGE).
+    fn record(&self) -> Vec<f32> {
+        let block = self.texture.as_ref().map_or(Vec::new(), |(t, _)| t.block());
+        let channel = self.texture.as_ref().map_or(0, |(_, c)| *c);
+        let mut v = vec![self.factor, channel as f32, block.len() as f32];
+        v.extend(block);
+        v
+    }
+}
+
 /// The record flags of a film's thickness variation (layout.rs MATERIAL_FILM_THICKNESS_*).
 pub(crate) fn variation_flags(noise: Option<&ThicknessNoise>, texture: Option<&ThicknessTexture>) -> u32 {
     let mut f = 0;
@@ -77,13 +102,14 @@ pub(crate) fn variation_flags(noise: Option<&ThicknessNoise>, texture: Option<&T
 }
 
 /// A film's packed stack (bsdf_tables::thin_film), followed by its thickness noise if any,
-/// then its thickness texture if any (min, max, then a planar texture block, or the channel and
+/// its coverage if any (MATERIAL_FILM_COVERAGE), then its thickness texture if any (min, max, then a planar texture block, or the channel and
 /// a texture block on texture coordinates; layout.rs MATERIAL_FILM_THICKNESS_TEXTURE, _UV).
 pub(crate) fn pack_film(
     layers: &[FilmLayer],
     substrate: &Ior,
     noise: Option<&ThicknessNoise>,
     texture: Option<&ThicknessTexture>,
+    coverage: Option<&FilmCoverage>,
 ) -> Vec<f32> {
     use crate::bsdf_tables::thin_film::{pack_stack, FilmStack};
     let mut v = pack_stack(&FilmStack {
@@ -100,6 +126,9 @@ pub(crate) fn pack_film(
     });
     if let Some(n) = noise {
         v.extend(crate::bsdf_tables::thickness_noise::pack_noise(n));
+    }
+    if let Some(c) = coverage {
+        v.extend(c.record());
     }
     if let Some(t) = texture {
         v.extend([t.min, t.max]);

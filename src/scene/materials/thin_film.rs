@@ -19,17 +19,23 @@
 //!                             # optional (thin_film, coated_rough): every layer thickness ×
 //!                             # (min + (max − min) × texel value) on a planar projection, see
 //!                             # load/texture.rs; times the noise's factor when both are given
+//! coverage = { factor = 0.5, path = "mask.png", channel = "r" }
+//!                             # optional: the film covers a fraction F = factor (in [0, 1]) ×
+//!                             # the texture's channel on texture coordinates (path or embedded,
+//!                             # optional; read as data unless srgb = true): the lobe is
+//!                             # F M_film + (1 − F) M_bare substrate (glTF's iridescence factor)
 //! ```
 //! Device side: glsl/bsdf/thin_film*.glsl.
 
 use super::film::{
-    pack_film, thickness_variation, variation_flags, Film, FilmLayer, RawFilm, ThicknessNoise, ThicknessTexture,
+    pack_film, thickness_variation, variation_flags, Film, FilmCoverage, FilmLayer, RawFilm, ThicknessNoise,
+    ThicknessTexture,
 };
 use super::parse::{KindCx, ParseMaterial};
 use super::{pack_ior, MaterialModel, Traits, TRAIT_DELTA_ONLY, TRAIT_DISPERSIVE, TRAIT_NEEDS_D, TRAIT_POLARIZING};
 use crate::layout::{self, GpuMaterial};
 use crate::scene::load::{Builder, R};
-use crate::scene::raw::{RawIor, RawLayer, RawThicknessNoise, RawThicknessTexture, S};
+use crate::scene::raw::{RawCoverage, RawIor, RawLayer, RawThicknessNoise, RawThicknessTexture, S};
 use crate::scene::{Ior, RenderMode, Scene};
 
 #[derive(Clone, Debug, PartialEq)]
@@ -39,11 +45,15 @@ pub struct ThinFilm {
     pub free_standing: bool,
     pub thickness_noise: Option<ThicknessNoise>,
     pub thickness_texture: Option<ThicknessTexture>,
+    pub coverage: Option<FilmCoverage>,
 }
 
 impl MaterialModel for ThinFilm {
     fn pack(&self, scene: &Scene, g: &mut GpuMaterial) {
         g.flags |= variation_flags(self.thickness_noise.as_ref(), self.thickness_texture.as_ref());
+        if self.coverage.is_some() {
+            g.flags |= layout::MATERIAL_FILM_COVERAGE;
+        }
         if self.free_standing {
             g.flags |= layout::MATERIAL_FILM_FREE_STANDING;
         } else if scene.absorbs(&self.substrate) {
@@ -57,10 +67,19 @@ impl MaterialModel for ThinFilm {
             &self.substrate,
             self.thickness_noise.as_ref(),
             self.thickness_texture.as_ref(),
+            self.coverage.as_ref(),
         )
     }
     fn describe(&self, mode: RenderMode) -> String {
-        let noise = thickness_variation(self.thickness_noise.is_some(), self.thickness_texture.is_some());
+        let mut noise =
+            thickness_variation(self.thickness_noise.is_some(), self.thickness_texture.is_some()).to_string();
+        if let Some(c) = &self.coverage {
+            let tex = if c.texture.is_some() { " × a texture" } else { "" };
+            noise += &format!(
+                ", covering {}{tex} of the surface (the bare substrate elsewhere)",
+                c.factor
+            );
+        }
         let what = if self.free_standing {
             "free-standing film"
         } else {
@@ -104,6 +123,7 @@ pub(crate) struct Raw {
     substrate: Option<S<RawIor>>,
     thickness_noise: Option<S<RawThicknessNoise>>,
     thickness_texture: Option<S<RawThicknessTexture>>,
+    coverage: Option<S<RawCoverage>>,
 }
 
 impl ParseMaterial for ThinFilm {
@@ -137,12 +157,17 @@ impl ParseMaterial for ThinFilm {
                 )
             }
         };
+        let coverage = match &raw.coverage {
+            Some(c) => Some(b.film_coverage(c, &cx.field("coverage"))?),
+            None => None,
+        };
         Ok(ThinFilm {
             layers,
             substrate,
             free_standing,
             thickness_noise,
             thickness_texture,
+            coverage,
         })
     }
 }
