@@ -4,7 +4,8 @@
 //! per-pixel variances included). Per region and layer a two-sample z-test, Šidák-corrected to
 //! a family-wise 1 % per scene.
 //!
-//! Slow statistical tests (~20–40 s each on 2 cores): 8 glint passes per scene give glint's
+//! Slow statistical tests (on 2 cores: the Brewster and material-preview scenes ~15 s each, the
+//! Cornell box ~85 s with its specialized kernels): 8 glint passes per scene give glint's
 //! standard errors; small images (48 pixels wide).
 use crate::common;
 use crate::common::cross_renderer::{compare, pass_layers, rect, report, z_bound, Cell, Rect, Reference};
