@@ -1,7 +1,8 @@
 //! glTF import end to end: a plate of `KHR_materials_iridescence` over a gold base, seen at 45°
 //! in the importer's default environment (radiance 1, D65), renders the colour of the f64
 //! transfer matrix of its film on gold (src/bsdf_tables/thin_film.rs) within 1 %: the
-//! extension's film, rendered exactly (from a .gltf file with an external buffer).
+//! extension's film, rendered exactly (from a .gltf file with an external buffer), with its
+//! thickness texture and its factor and factor texture.
 use crate::common;
 use glint::bsdf_tables::thin_film::{stack_rt_cos, Pol, C64};
 use glint::render::{render, Hooks};
@@ -10,55 +11,9 @@ use serde_json::json;
 #[test]
 fn iridescent_gold_plate_renders_the_transfer_matrix_colour() {
     let (film_n, film_nm) = (1.4f64, 250.0f64);
-    let au = glint::scene::import::gltf::metal_f0("au");
-    // A 2 m plate (normal +z) and a camera 10 m away at 45°, turned about x by 45°; the
-    // plate's buffer is a file beside the .gltf.
-    let dir = common::TempDir::new("gltf_iridescent");
-    let mut doc = common::gltf_quad(&dir);
-    let h = (22.5f64).to_radians();
-    let d = 10.0 * std::f64::consts::FRAC_1_SQRT_2;
-    let more = json!({
-        "extensionsUsed": ["KHR_materials_iridescence"],
-        "materials": [{
-            "name": "iridescent_gold",
-            "pbrMetallicRoughness": { "baseColorFactor": [au[0], au[1], au[2], 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.0 },
-            "extensions": { "KHR_materials_iridescence": {
-                "iridescenceFactor": 1.0, "iridescenceIor": film_n, "iridescenceThicknessMaximum": film_nm
-            } }
-        }],
-        "cameras": [{ "type": "perspective", "perspective": { "yfov": 0.02, "aspectRatio": 1.0, "znear": 0.1 } }],
-        "nodes": [
-            { "mesh": 0 },
-            { "camera": 0, "translation": [0.0, -d, d], "rotation": [h.sin(), 0.0, 0.0, h.cos()] }
-        ],
-        "scenes": [{ "nodes": [0, 1] }]
-    });
-    for (k, v) in more.as_object().unwrap() {
-        doc[k] = v.clone();
-    }
-    let path = dir.join("iridescent.gltf");
-    std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
-    let i = glint::scene::import::gltf::import(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
-    println!("{}", i.report);
-    assert!(i.toml.contains("substrate = \"au\""), "{}", i.toml);
-    let mut o = common::options(&i.scene);
-    o.resolution = Some((8, 8));
-    o.spp = 256;
-    o.max_depth = 2;
-    o.seed = 3;
-    let r = render(common::context(), &i.scene, &o, Hooks::default()).expect("render");
-    assert_eq!(r.dropped_samples, 0);
-    let want = film_on_gold_xyz(film_n, film_nm);
-    let got = common::mean_xyz(&r);
-    for k in 0..3 {
-        let w = want[k];
-        println!("XYZ[{k}]: rendered {:.5}, transfer matrix {w:.5}", got[k]);
-        assert!(
-            (got[k] / w - 1.0).abs() < 0.01,
-            "XYZ[{k}]: rendered {:.5}, transfer matrix {w:.5}",
-            got[k]
-        );
-    }
+    let ext = json!({ "iridescenceFactor": 1.0, "iridescenceIor": film_n, "iridescenceThicknessMaximum": film_nm });
+    let got = render_gold_plate("gltf_iridescent", ext, None, 0.0);
+    assert_xyz_within_1_percent(got, film_on_gold_xyz(film_n, film_nm), "250 nm film on gold");
     common::assert_no_validation_errors();
 }
 
@@ -90,54 +45,30 @@ fn film_on_gold_xyz(film_n: f64, film_nm: f64) -> [f64; 3] {
     want.map(|w| w / white)
 }
 
-/// A 2 m gold plate (u = (x + 1)/2 on its texture coordinates) whose material carries the
-/// `KHR_materials_iridescence` extension `ext` (texture 0 is `tex.png` beside the file, a 4 × 1
-/// RGB PNG of `texels`), seen at 45° through a 0.02 rad camera aimed at the plate's point (x, 0):
-/// the image's mean XYZ.
-fn render_gold_plate(tag: &str, ext: serde_json::Value, texels: &[u8], x: f64) -> [f64; 3] {
+/// common::gltf_quad as a gold plate (u = (x + 1)/2 on its texture coordinates) whose material
+/// carries the `KHR_materials_iridescence` extension `ext` (texture 0, if `texels`, is `tex.png`
+/// beside the file, a 4 × 1 RGB PNG of them), from a .gltf file with an external buffer, seen at
+/// 45° in the importer's default environment (radiance 1, D65) through a 0.02 rad camera 10 m
+/// away aimed at the plate's point (x, 0): the image's mean XYZ.
+fn render_gold_plate(tag: &str, ext: serde_json::Value, texels: Option<&[u8]>, x: f64) -> [f64; 3] {
     let au = glint::scene::import::gltf::metal_f0("au");
     let dir = common::TempDir::new(tag);
-    let mut bin = Vec::new();
-    for p in [
-        [-1.0f32, -1.0, 0.0],
-        [1.0, -1.0, 0.0],
-        [1.0, 1.0, 0.0],
-        [-1.0, 1.0, 0.0],
-    ] {
-        p.iter().for_each(|x| bin.extend(x.to_le_bytes()));
+    let mut doc = common::gltf_quad(&dir);
+    if let Some(texels) = texels {
+        let file = std::fs::File::create(dir.join("tex.png")).unwrap();
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(file), 4, 1);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.write_header().unwrap().write_image_data(texels).unwrap();
+        doc["images"] = json!([{ "uri": "tex.png" }]);
+        doc["textures"] = json!([{ "source": 0 }]);
     }
-    for uv in [[0.0f32, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]] {
-        uv.iter().for_each(|x| bin.extend(x.to_le_bytes()));
-    }
-    for i in [0u16, 1, 2, 0, 2, 3] {
-        bin.extend(i.to_le_bytes());
-    }
-    std::fs::write(dir.join("plate.bin"), &bin).unwrap();
-    let file = std::fs::File::create(dir.join("tex.png")).unwrap();
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), 4, 1);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    enc.write_header().unwrap().write_image_data(texels).unwrap();
     let h = (22.5f64).to_radians();
     let d = 10.0 * std::f64::consts::FRAC_1_SQRT_2;
-    let doc = json!({
-        "asset": { "version": "2.0" },
+    let more = json!({
         "extensionsUsed": ["KHR_materials_iridescence"],
-        "buffers": [{ "byteLength": bin.len(), "uri": "plate.bin" }],
-        "bufferViews": [
-            { "buffer": 0, "byteLength": 48 },
-            { "buffer": 0, "byteOffset": 48, "byteLength": 32 },
-            { "buffer": 0, "byteOffset": 80, "byteLength": 12 }
-        ],
-        "accessors": [
-            { "bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 0] },
-            { "bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2" },
-            { "bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR" }
-        ],
-        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0, "TEXCOORD_0": 1 }, "indices": 2, "material": 0 }] }],
-        "images": [{ "uri": "tex.png" }],
-        "textures": [{ "source": 0 }],
         "materials": [{
+            "name": "iridescent_gold",
             "pbrMetallicRoughness": { "baseColorFactor": [au[0], au[1], au[2], 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.0 },
             "extensions": { "KHR_materials_iridescence": ext }
         }],
@@ -148,10 +79,14 @@ fn render_gold_plate(tag: &str, ext: serde_json::Value, texels: &[u8], x: f64) -
         ],
         "scenes": [{ "nodes": [0, 1] }]
     });
+    for (k, v) in more.as_object().unwrap() {
+        doc[k] = v.clone();
+    }
     let path = dir.join("plate.gltf");
     std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
     let i = glint::scene::import::gltf::import(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
-    println!("{}", i.toml);
+    println!("{}\n{}", i.report, i.toml);
+    assert!(i.toml.contains("substrate = \"au\""), "{}", i.toml);
     let mut o = common::options(&i.scene);
     o.resolution = Some((8, 8));
     o.spp = 256;
@@ -191,7 +126,7 @@ fn iridescence_thickness_texture_sets_the_film_on_texture_coordinates() {
     });
     let texels = [0, 0, 0, 0, 0, 0, 0, 255, 0, 0, 255, 0];
     for (x, nm) in [(-0.5, 100.0), (0.5, 400.0)] {
-        let got = render_gold_plate("gltf_iridescent_thickness", ext.clone(), &texels, x);
+        let got = render_gold_plate("gltf_iridescent_thickness", ext.clone(), Some(&texels), x);
         assert_xyz_within_1_percent(got, film_on_gold_xyz(film_n, nm), &format!("x = {x}, {nm} nm"));
     }
     // The two thicknesses differ in colour by far more than the 1 % tolerance.
@@ -213,9 +148,9 @@ fn iridescence_factor_texture_mixes_the_film_with_the_bare_base() {
     let texels = [0, 0, 0, 0, 0, 0, 255, 0, 0, 255, 0, 0];
     let bare = film_on_gold_xyz(film_n, 0.0);
     let film = film_on_gold_xyz(film_n, nm);
-    let left = render_gold_plate("gltf_iridescent_factor", ext.clone(), &texels, -0.5);
+    let left = render_gold_plate("gltf_iridescent_factor", ext.clone(), Some(&texels), -0.5);
     assert_xyz_within_1_percent(left, bare, "bare gold (R = 0)");
-    let right = render_gold_plate("gltf_iridescent_factor", ext, &texels, 0.5);
+    let right = render_gold_plate("gltf_iridescent_factor", ext, Some(&texels), 0.5);
     assert_xyz_within_1_percent(
         right,
         std::array::from_fn(|k| 0.5 * (bare[k] + film[k])),

@@ -266,9 +266,9 @@ pub fn compare_merged(single: &Path, merged: &Path, rel: f32) -> MergeComparison
     c
 }
 
-/// A glTF document of one 2 m quad (±1 m in x and y, normal +z; mesh 0, whose primitive uses
-/// material 0), its buffer written to `dir/quad.bin`; the caller adds materials, cameras,
-/// nodes and scenes.
+/// A glTF document of one 2 m quad (±1 m in x and y, normal +z, TEXCOORD_0 u = (x + 1)/2 and
+/// v = (1 − y)/2, glTF's v down the image; mesh 0, whose primitive uses material 0), its buffer
+/// written to `dir/quad.bin`; the caller adds materials, cameras, nodes and scenes.
 pub fn gltf_quad(dir: &Path) -> serde_json::Value {
     let mut bin = Vec::new();
     for p in [
@@ -279,6 +279,9 @@ pub fn gltf_quad(dir: &Path) -> serde_json::Value {
     ] {
         p.iter().for_each(|x| bin.extend(x.to_le_bytes()));
     }
+    for uv in [[0.0f32, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]] {
+        uv.iter().for_each(|x| bin.extend(x.to_le_bytes()));
+    }
     for i in [0u16, 1, 2, 0, 2, 3] {
         bin.extend(i.to_le_bytes());
     }
@@ -286,12 +289,17 @@ pub fn gltf_quad(dir: &Path) -> serde_json::Value {
     serde_json::json!({
         "asset": { "version": "2.0" },
         "buffers": [{ "byteLength": bin.len(), "uri": "quad.bin" }],
-        "bufferViews": [{ "buffer": 0, "byteLength": 48 }, { "buffer": 0, "byteOffset": 48, "byteLength": 12 }],
+        "bufferViews": [
+            { "buffer": 0, "byteLength": 48 },
+            { "buffer": 0, "byteOffset": 48, "byteLength": 32 },
+            { "buffer": 0, "byteOffset": 80, "byteLength": 12 }
+        ],
         "accessors": [
             { "bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 0] },
-            { "bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR" }
+            { "bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2" },
+            { "bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR" }
         ],
-        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 }, "indices": 1, "material": 0 }] }]
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0, "TEXCOORD_0": 1 }, "indices": 2, "material": 0 }] }]
     })
 }
 
