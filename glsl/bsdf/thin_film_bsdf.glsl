@@ -62,13 +62,17 @@ bool film_sample(GpuMaterial m, float lambda_nm, vec3 wo, float u, bool classica
     return wo.z != 0.0 && pmf > 0.0 && film_direction(m, lambda_nm, wo, lobe, wi);
 }
 
+// Where the film packed at `stack` is followed by its variation records (noise, coverage,
+// thickness texture; src/scene/materials/film.rs pack_film).
+uint film_variation_offset(uint stack) { return stack + 3u * film_layer_count(stack) + 3u; }
+
 // Thickness scale of the film packed at `stack` at the world point p (texture coordinates
 // shading_uv): the product of the material's thickness noise (MATERIAL_FILM_THICKNESS_NOISE, 3
 // floats after the stack) and its thickness texture (MATERIAL_FILM_THICKNESS_TEXTURE: min, max,
 // then a planar texture block or a channel and a UV block; min + (max − min) × value), exactly 1 without either (§6.5 [A]). Both the sample and
 // the solve stage call this at the hit's position, so they see the same film.
 float film_thickness_scale(GpuMaterial m, uint stack, vec3 p) {
-    uint o = stack + 3u * film_layer_count(stack) + 3u;
+    uint o = film_variation_offset(stack);
     float s = 1.0;
     if ((m.flags & MATERIAL_FILM_THICKNESS_NOISE) != 0u) {
         s = thickness_noise_scale(o, p);
@@ -109,8 +113,7 @@ mat4 film_mueller(GpuMaterial m, float lambda_nm, vec3 wo, vec3 wi, uint lobe, b
 // length, then an optional UV texture block after the stack and the noise; 1 without).
 float film_coverage(GpuMaterial m) {
     if ((m.flags & MATERIAL_FILM_COVERAGE) == 0u) return 1.0;
-    uint stack = m.table_offset;
-    uint o = stack + 3u * film_layer_count(stack) + 3u;
+    uint o = film_variation_offset(m.table_offset);
     if ((m.flags & MATERIAL_FILM_THICKNESS_NOISE) != 0u) o += 3u;
     float f = spectra[o];
     if (spectra[o + 2u] > 0.0) f *= uv_texture_rgb(o + 3u, shading_uv)[uint(spectra[o + 1u])];

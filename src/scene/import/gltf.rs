@@ -80,7 +80,10 @@ pub fn import_slice_with(bytes: &[u8], path: &Path, defines: &[(String, String)]
     };
     let buffers = cx.buffers(&gltf)?;
     let doc = &gltf.document;
-    cx.doc = Some(doc.clone());
+    // Only the iridescence extension names textures by JSON index (Ctx::extension_texture).
+    if doc.extensions_used().any(|e| e == "KHR_materials_iridescence") {
+        cx.doc = Some(doc.clone());
+    }
     for ext in doc.extensions_used() {
         if !SUPPORTED_EXTENSIONS.contains(&ext) {
             let kind = if doc.extensions_required().any(|r| r == ext) {
@@ -283,8 +286,8 @@ struct Ctx {
     meshes: Vec<ExtraMesh>,
     /// TOML `[[light]]` tables.
     lights: Vec<String>,
-    /// Decoded images (`albedo_texture = { embedded = NAME }`), by glTF image index (and
-    /// whether sRGB-decoded).
+    /// Decoded images (`albedo_texture = { embedded = NAME }`), named by glTF image index
+    /// (`_linear` for those read as data).
     images: Vec<(String, UvTexture)>,
     /// The document, for textures named by index in extensions the gltf crate does not parse.
     doc: Option<gltf::Document>,
@@ -748,16 +751,7 @@ impl Ctx {
         // glint's film coverage F, F M_film + (1 − F) M_bare.
         let mut coverage = None;
         let factor_texture = match ext.get("iridescenceTexture") {
-            Some(t) => {
-                let tf = format!("{f}.iridescenceTexture");
-                let doc = self.doc.clone();
-                let index = t.get("index").and_then(|v| v.as_u64());
-                let Some(texture) = index.and_then(|i| doc.as_ref().and_then(|d| d.textures().nth(i as usize))) else {
-                    return Err(self.err(&(tf.clone() + ".index"), "names no texture of the file".into()));
-                };
-                let tex_coord = t.get("texCoord").and_then(|v| v.as_u64()).unwrap_or(0) as u32;
-                self.image_source(&texture.source(), tex_coord, buffers, &tf, false)?
-            }
+            Some(t) => self.extension_texture(t, buffers, &format!("{f}.iridescenceTexture"))?,
             None => None,
         };
         if factor < 1.0 || factor_texture.is_some() {
@@ -787,15 +781,8 @@ impl Ctx {
                     format!("must lie in [0, iridescenceThicknessMaximum = {thickness_nm}], got {t_min}"),
                 ));
             }
-            let index = t.get("index").and_then(|v| v.as_u64());
-            let doc = self.doc.clone();
-            let texture = index.and_then(|i| doc.as_ref().and_then(|d| d.textures().nth(i as usize)));
-            let Some(texture) = texture else {
-                return Err(self.err(&(tf.clone() + ".index"), "names no texture of the file".into()));
-            };
-            let tex_coord = t.get("texCoord").and_then(|v| v.as_u64()).unwrap_or(0) as u32;
             if thickness_nm > 0.0 {
-                if let Some(src) = self.image_source(&texture.source(), tex_coord, buffers, &tf, false)? {
+                if let Some(src) = self.extension_texture(t, buffers, &tf)? {
                     self.note(
                         ReportKind::Mapped,
                         &tf,
@@ -1058,6 +1045,23 @@ impl Ctx {
         Ok(self
             .image_source(&image, info.tex_coord(), buffers, field, true)?
             .map(|src| format!("albedo_texture = {{ {src} }}")))
+    }
+
+    /// `image_source` (read as data) of a texture an extension names by JSON
+    /// (`{ "index", "texCoord" }`, which the gltf crate does not parse for every extension).
+    fn extension_texture(&mut self, t: &serde_json::Value, buffers: &[Vec<u8>], field: &str) -> R<Option<String>> {
+        // Taken out for the borrow of its image (and put back whatever happens): no copy.
+        let doc = self.doc.take();
+        let index = t.get("index").and_then(|v| v.as_u64());
+        let out = match index.and_then(|i| doc.as_ref().and_then(|d| d.textures().nth(i as usize))) {
+            Some(texture) => {
+                let tex_coord = t.get("texCoord").and_then(|v| v.as_u64()).unwrap_or(0) as u32;
+                self.image_source(&texture.source(), tex_coord, buffers, field, false)
+            }
+            None => Err(self.err(&format!("{field}.index"), "names no texture of the file".into())),
+        };
+        self.doc = doc;
+        out
     }
 
     /// Where a texture's image comes from, as TOML fields: `path = ..` for a PNG file beside the

@@ -1760,10 +1760,14 @@ impl Ctx {
     /// Material `material` on shape `e`, whose (u, v) frame is the matrix `uv` applied to x̂, ŷ
     /// (None: unknown): a polarizing sheet gets a copy with its world `axis`.
     fn sheet_on(&mut self, material: usize, uv: Option<DMat4>, e: &Elem) -> R<usize> {
-        let (name, body, o) = self.materials[material].clone();
-        let Some(i) = body.iter().position(|l| l.starts_with(SHEET_ANGLE)) else {
+        let Some(i) = self.materials[material]
+            .1
+            .iter()
+            .position(|l| l.starts_with(SHEET_ANGLE))
+        else {
             return Ok(material);
         };
+        let (name, body, o) = self.materials[material].clone();
         let Some(m) = uv else {
             return Err(self.err(
                 e,

@@ -17,7 +17,7 @@
 use super::*;
 use crate::scene::raw::RawCoverage;
 use crate::scene::texture::{read_gray_texture, read_rgb_texture};
-use crate::scene::{FilmCoverage, ThicknessMap};
+use crate::scene::{FilmCoverage, ThicknessMap, UvChannel};
 
 impl Builder<'_> {
     /// `albedo_texture = { path, srgb }`: an RGB image on the mesh's texture coordinates
@@ -124,6 +124,36 @@ impl Builder<'_> {
         }
     }
 
+    /// One channel of an RGB image on texture coordinates (`path` or `embedded`, read as data
+    /// unless `srgb`), whose values must lie in [0, 1] (`what` names them in the error).
+    fn uv_channel(
+        &self,
+        path: &Option<S<String>>,
+        embedded: &Option<S<String>>,
+        channel: &Option<S<String>>,
+        srgb: &Option<S<bool>>,
+        span: std::ops::Range<usize>,
+        field: &str,
+        what: &str,
+    ) -> R<UvChannel> {
+        let channel = self.channel(channel, &format!("{field}.channel"))?;
+        let srgb = Some(srgb.as_ref().is_some_and(|v| *v.get_ref()));
+        let texture = self.uv_image(path, embedded, srgb, span.clone(), field)?;
+        if let Some(x) = texture
+            .rgb
+            .iter()
+            .map(|p| p[channel as usize])
+            .find(|x| !(0.0..=1.0).contains(x))
+        {
+            return self.err(
+                span,
+                field,
+                format!("{}: {what} must lie in [0, 1], found {x}", texture.path.display()),
+            );
+        }
+        Ok(UvChannel { texture, channel })
+    }
+
     /// `coverage = { factor, path | embedded, channel, srgb }` (thin_film): the film's coverage
     /// F = factor × the texture's channel, each in [0, 1].
     pub(crate) fn film_coverage(&self, c: &S<RawCoverage>, field: &str) -> R<FilmCoverage> {
@@ -144,22 +174,15 @@ impl Builder<'_> {
             None => 1.0,
         };
         let texture = if r.path.is_some() || r.embedded.is_some() {
-            let channel = self.channel(&r.channel, &sub("channel"))?;
-            let srgb = Some(r.srgb.as_ref().is_some_and(|v| *v.get_ref()));
-            let t = self.uv_image(&r.path, &r.embedded, srgb, c.span(), field)?;
-            if let Some(x) = t
-                .rgb
-                .iter()
-                .map(|p| p[channel as usize])
-                .find(|x| !(0.0..=1.0).contains(x))
-            {
-                return self.err(
-                    c.span(),
-                    field,
-                    format!("{}: coverage values must lie in [0, 1], found {x}", t.path.display()),
-                );
-            }
-            Some((t, channel))
+            Some(self.uv_channel(
+                &r.path,
+                &r.embedded,
+                &r.channel,
+                &r.srgb,
+                c.span(),
+                field,
+                "coverage values",
+            )?)
         } else {
             for (name, given) in [
                 ("channel", r.channel.as_ref().map(|v| v.span())),
@@ -195,7 +218,6 @@ impl Builder<'_> {
                 ),
             );
         }
-        let out_of_range = |x: f32| !(0.0..=1.0).contains(&x);
         let map = match (&r.origin, &r.u, &r.v) {
             (Some(origin), Some(u), Some(v)) => {
                 for (name, given) in [
@@ -219,7 +241,7 @@ impl Builder<'_> {
                     );
                 };
                 let map = self.planar_texture(path, origin, u, v, field)?;
-                if let Some(x) = map.texels.iter().find(|x| out_of_range(**x)) {
+                if let Some(x) = map.texels.iter().find(|x| !(0.0..=1.0).contains(*x)) {
                     return self.err(
                         path.span(),
                         &sub("path"),
@@ -231,27 +253,15 @@ impl Builder<'_> {
                 }
                 ThicknessMap::Planar(map)
             }
-            (None, None, None) => {
-                let channel = self.channel(&r.channel, &sub("channel"))?;
-                let srgb = Some(r.srgb.as_ref().is_some_and(|v| *v.get_ref()));
-                let texture = self.uv_image(&r.path, &r.embedded, srgb, t.span(), field)?;
-                if let Some(x) = texture
-                    .rgb
-                    .iter()
-                    .map(|p| p[channel as usize])
-                    .find(|x| out_of_range(*x))
-                {
-                    return self.err(
-                        t.span(),
-                        field,
-                        format!(
-                            "{}: thickness texture values must lie in [0, 1] (min at 0, max at 1), found {x}",
-                            texture.path.display()
-                        ),
-                    );
-                }
-                ThicknessMap::Uv { texture, channel }
-            }
+            (None, None, None) => ThicknessMap::Uv(self.uv_channel(
+                &r.path,
+                &r.embedded,
+                &r.channel,
+                &r.srgb,
+                t.span(),
+                field,
+                "thickness texture values (min at 0, max at 1)",
+            )?),
             _ => return self.err(
                 t.span(),
                 field,
@@ -392,10 +402,10 @@ mod tests {
         let body = format!("{THIN}\nthickness_texture = {{ path = \"t.png\", channel = \"g\", min = 0.5, max = 1.0 }}");
         let s = load(&body, &dir.join("s.toml")).unwrap_or_else(|e| panic!("{e}"));
         let (t, _) = texture_of(&s);
-        let ThicknessMap::Uv { texture, channel } = &t.map else {
+        let ThicknessMap::Uv(c) = &t.map else {
             panic!("{:?}", t.map)
         };
-        assert_eq!((*channel, texture.width, texture.height), (1, 2, 1));
+        assert_eq!((c.channel, c.texture.width, c.texture.height), (1, 2, 1));
         // Texel centres at u = 1/4 and 3/4: G = 0.2 and 0.8 as stored.
         assert!((t.scale_at(Vec3::ZERO, Vec2::new(0.25, 0.5)) - 0.6).abs() < 1e-6);
         assert!((t.scale_at(Vec3::ZERO, Vec2::new(0.75, 0.5)) - 0.9).abs() < 1e-6);

@@ -29,14 +29,29 @@ pub struct ThicknessNoise {
     pub octaves: u32,
 }
 
+/// One channel (0 = R, 1 = G, 2 = B) of an RGB image on the mesh's texture coordinates, read
+/// as data in [0, 1]: a film's thickness map (glTF's iridescence thickness texture reads G) or
+/// its coverage (the factor texture reads R).
+#[derive(Clone, Debug, PartialEq)]
+pub struct UvChannel {
+    pub texture: UvTexture,
+    pub channel: u32,
+}
+
+impl UvChannel {
+    /// The channel at uv (GLSL `uv_texture_rgb(..)[channel]`).
+    pub fn value(&self, uv: Vec2) -> f32 {
+        self.texture.value(uv)[self.channel as usize]
+    }
+}
+
 /// Where a film thickness map's values come from.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ThicknessMap {
     /// A grayscale image projected onto a plane in world space.
     Planar(PlanarTexture),
-    /// One channel (0 = R, 1 = G, 2 = B) of an image on the mesh's texture coordinates (glTF's
-    /// iridescence thickness texture reads G).
-    Uv { texture: UvTexture, channel: u32 },
+    /// One channel of an image on the mesh's texture coordinates.
+    Uv(UvChannel),
 }
 
 /// A film thickness map (§6.5 [A]): every layer thickness is scaled by
@@ -55,7 +70,7 @@ impl ThicknessTexture {
     pub fn scale_at(&self, p: Vec3, uv: Vec2) -> f32 {
         let v = match &self.map {
             ThicknessMap::Planar(t) => t.value(p),
-            ThicknessMap::Uv { texture, channel } => texture.value(uv)[*channel as usize],
+            ThicknessMap::Uv(c) => c.value(uv),
         };
         self.min + (self.max - self.min) * v
     }
@@ -67,19 +82,19 @@ impl ThicknessTexture {
 #[derive(Clone, Debug, PartialEq)]
 pub struct FilmCoverage {
     pub factor: f32,
-    pub texture: Option<(UvTexture, u32)>,
+    pub texture: Option<UvChannel>,
 }
 
 impl FilmCoverage {
     /// F at texture coordinates uv (GLSL `film_coverage`).
     pub fn at(&self, uv: Vec2) -> f32 {
-        let t = self.texture.as_ref().map_or(1.0, |(t, c)| t.value(uv)[*c as usize]);
+        let t = self.texture.as_ref().map_or(1.0, |c| c.value(uv));
         (self.factor * t).clamp(0.0, 1.0)
     }
     /// Its record (layout.rs MATERIAL_FILM_COVERAGE).
     fn record(&self) -> Vec<f32> {
-        let block = self.texture.as_ref().map_or(Vec::new(), |(t, _)| t.block());
-        let channel = self.texture.as_ref().map_or(0, |(_, c)| *c);
+        let block = self.texture.as_ref().map_or(Vec::new(), |c| c.texture.block());
+        let channel = self.texture.as_ref().map_or(0, |c| c.channel);
         let mut v = vec![self.factor, channel as f32, block.len() as f32];
         v.extend(block);
         v
@@ -134,9 +149,9 @@ pub(crate) fn pack_film(
         v.extend([t.min, t.max]);
         match &t.map {
             ThicknessMap::Planar(p) => v.extend(super::planar_texture_block(p)),
-            ThicknessMap::Uv { texture, channel } => {
-                v.push(*channel as f32);
-                v.extend(texture.block());
+            ThicknessMap::Uv(c) => {
+                v.push(c.channel as f32);
+                v.extend(c.texture.block());
             }
         }
     }

@@ -21,7 +21,7 @@ pub use birefringent::{Birefringent, BirefringentSlab, DeltaN, DeltaNTexture, Op
 pub use coated_rough::CoatedRough;
 pub use conductor::SmoothConductor;
 pub use dielectric::SmoothDielectric;
-pub use film::{FilmCoverage, FilmLayer, ThicknessMap, ThicknessNoise, ThicknessTexture};
+pub use film::{FilmCoverage, FilmLayer, ThicknessMap, ThicknessNoise, ThicknessTexture, UvChannel};
 pub use grating::{CrossedAxis, Grating, GratingDirection, GratingProfile, GratingSpec};
 pub use lambertian::Lambertian;
 pub use plastic::Plastic;

@@ -129,56 +129,56 @@ impl ParseMaterial for Polarizer {
     }
 }
 
-/// The sheet's Mueller matrix (row-major, f64) for light crossing it along `d` (unit) with its
-/// Stokes frame x̂ = `x` (unit, ⟂ d; ŷ = d × x̂) at a point of normal `n` where the projected
-/// axis is `axis` (unit, in the sheet): the host twin of glsl/bsdf/polarizer.glsl, for tests.
-pub fn mueller(p: &Polarizer, d: Vec3, x: Vec3, n: Vec3, axis: Vec3) -> [[f64; 4]; 4] {
-    let (d, x) = (d.as_dvec3(), x.as_dvec3());
-    let absorbing = n.as_dvec3().cross(axis.as_dvec3());
-    let a = (absorbing - absorbing.dot(d) * d).normalize_or_zero();
-    let t = d.cross(a);
-    let t = if t == glam::DVec3::ZERO { x } else { t };
-    // Angle ψ from x̂ to the element's axis, counter-clockwise about d.
-    let psi = t.dot(d.cross(x)).atan2(t.dot(x));
-    let (tp, tc, delta) = (
-        p.transmittance as f64,
-        p.cross_transmittance as f64,
-        p.retardance as f64,
-    );
-    let (a_, b_) = (0.5 * (tp + tc), 0.5 * (tp - tc));
-    let (c_, s_) = ((tp * tc).sqrt() * delta.cos(), -(tp * tc).sqrt() * delta.sin());
-    // In the element's frame: [[A, B, 0, 0], [B, A, 0, 0], [0, 0, C, S], [0, 0, −S, C]].
-    let e = [
-        [a_, b_, 0.0, 0.0],
-        [b_, a_, 0.0, 0.0],
-        [0.0, 0.0, c_, s_],
-        [0.0, 0.0, -s_, c_],
-    ];
-    let rot = |psi: f64| {
-        let (c, s) = ((2.0 * psi).cos(), (2.0 * psi).sin());
-        [
-            [1.0, 0.0, 0.0, 0.0],
-            [0.0, c, s, 0.0],
-            [0.0, -s, c, 0.0],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    };
-    let mul = |a: [[f64; 4]; 4], b: [[f64; 4]; 4]| {
-        let mut m = [[0.0; 4]; 4];
-        for (i, row) in m.iter_mut().enumerate() {
-            for (j, v) in row.iter_mut().enumerate() {
-                *v = (0..4).map(|k| a[i][k] * b[k][j]).sum();
-            }
-        }
-        m
-    };
-    // Into the element's frame (x̂ → axis: R(ψ)), through it, back (R(−ψ)).
-    mul(rot(-psi), mul(e, rot(psi)))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The sheet's Mueller matrix (row-major, f64) for light crossing it along `d` (unit) with its
+    /// Stokes frame x̂ = `x` (unit, ⟂ d; ŷ = d × x̂) at a point of normal `n` where the projected
+    /// axis is `axis` (unit, in the sheet): the host twin of glsl/bsdf/polarizer.glsl, for tests.
+    fn mueller(p: &Polarizer, d: Vec3, x: Vec3, n: Vec3, axis: Vec3) -> [[f64; 4]; 4] {
+        let (d, x) = (d.as_dvec3(), x.as_dvec3());
+        let absorbing = n.as_dvec3().cross(axis.as_dvec3());
+        let a = (absorbing - absorbing.dot(d) * d).normalize_or_zero();
+        let t = d.cross(a);
+        let t = if t == glam::DVec3::ZERO { x } else { t };
+        // Angle ψ from x̂ to the element's axis, counter-clockwise about d.
+        let psi = t.dot(d.cross(x)).atan2(t.dot(x));
+        let (tp, tc, delta) = (
+            p.transmittance as f64,
+            p.cross_transmittance as f64,
+            p.retardance as f64,
+        );
+        let (a_, b_) = (0.5 * (tp + tc), 0.5 * (tp - tc));
+        let (c_, s_) = ((tp * tc).sqrt() * delta.cos(), -(tp * tc).sqrt() * delta.sin());
+        // In the element's frame: [[A, B, 0, 0], [B, A, 0, 0], [0, 0, C, S], [0, 0, −S, C]].
+        let e = [
+            [a_, b_, 0.0, 0.0],
+            [b_, a_, 0.0, 0.0],
+            [0.0, 0.0, c_, s_],
+            [0.0, 0.0, -s_, c_],
+        ];
+        let rot = |psi: f64| {
+            let (c, s) = ((2.0 * psi).cos(), (2.0 * psi).sin());
+            [
+                [1.0, 0.0, 0.0, 0.0],
+                [0.0, c, s, 0.0],
+                [0.0, -s, c, 0.0],
+                [0.0, 0.0, 0.0, 1.0],
+            ]
+        };
+        let mul = |a: [[f64; 4]; 4], b: [[f64; 4]; 4]| {
+            let mut m = [[0.0; 4]; 4];
+            for (i, row) in m.iter_mut().enumerate() {
+                for (j, v) in row.iter_mut().enumerate() {
+                    *v = (0..4).map(|k| a[i][k] * b[k][j]).sum();
+                }
+            }
+            m
+        };
+        // Into the element's frame (x̂ → axis: R(ψ)), through it, back (R(−ψ)).
+        mul(rot(-psi), mul(e, rot(psi)))
+    }
     use crate::scene::{load_str, MaterialKind};
     use std::path::Path;
 
