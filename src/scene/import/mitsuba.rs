@@ -769,6 +769,20 @@ impl Ctx {
         self.spectrum_elem(&c, &field).map(Some)
     }
 
+    /// Reports that RGB at `e` becomes a spectrum by glint's uplift, not Mitsuba's.
+    fn note_uplift(&mut self, e: &Elem, field: &str, what: &str) {
+        self.note(
+            e,
+            ReportKind::Approximated,
+            field,
+            format!(
+                "{what} → spectra by glint's Smits 1999 uplift (Mitsuba: Jakob–Hanika 2019): the same colour, other spectra, \
+                 so renders can differ where light is coloured or passes several selective bounces (measured: 1–2 %, \
+                 up to 14 % through a plastic coat; docs/scene-format.md)"
+            ),
+        );
+    }
+
     fn spectrum_elem(&mut self, c: &Elem, field: &str) -> R<Spec> {
         match c.tag.as_str() {
             "float" | "integer" => {
@@ -803,6 +817,10 @@ impl Ctx {
                         }
                     }
                 };
+                // A grey is a flat spectrum in both renderers' uplifts.
+                if rgb[0] != rgb[1] || rgb[1] != rgb[2] {
+                    self.note_uplift(c, field, &format!("rgb {v}"));
+                }
                 Ok(Spec::Rgb(if c.tag == "srgb" { rgb.map(srgb_to_linear) } else { rgb }))
             }
             "blackbody" => {
@@ -982,6 +1000,7 @@ impl Ctx {
             &field,
             format!("bitmap {file} → albedo_texture on the mesh's uv (bilinear, repeating: filter_type, wrap_mode and to_uv are not read)"),
         );
+        self.note_uplift(&t, &field, &format!("the texels of {file}"));
         Ok((
             Spec::Const(1.0),
             Some(format!(
@@ -2485,6 +2504,7 @@ impl Ctx {
                     e.label(),
                     format!("→ [[light]] environment map {name}"),
                 );
+                self.note_uplift(e, &p.field("filename"), &format!("the texels of {name}"));
                 self.out.tables.push(("[[light]]".into(), body, o));
             }
             "point" | "spot" => {

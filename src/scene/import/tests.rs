@@ -860,3 +860,21 @@ fn sunsky_becomes_a_preetham_sky() {
         assert_err(&xml(&sky(&inner)), "t.xml:", what);
     }
 }
+
+/// A coloured rgb value, a bitmap and an envmap are reported as uplifted by Smits (Mitsuba:
+/// Jakob–Hanika); a grey rgb, a flat spectrum in both, is not.
+#[test]
+fn rgb_uplift_is_reported_where_the_colour_is_not_grey() {
+    let colour = ok("<shape type=\"rectangle\"><bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"0.8, 0.2, 0.1\"/></bsdf></shape>\
+                     <emitter type=\"constant\"><rgb name=\"radiance\" value=\"1\"/></emitter>");
+    assert!(has(&colour, ReportKind::Approximated, "reflectance", "Smits"));
+    assert!(!has(&colour, ReportKind::Approximated, "radiance", "Smits"));
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/mitsuba/matpreview/matpreview.xml");
+    let i = crate::scene::import::mitsuba::import(&dir, &[]).unwrap_or_else(|e| panic!("{e}"));
+    assert!(has(
+        &i,
+        ReportKind::Approximated,
+        "filename",
+        "envmap.exr → spectra by glint's Smits"
+    ));
+}
