@@ -16,7 +16,7 @@
 // The internal reflections are summed incoherently to all orders (§6.7 gives the first back
 // reflection, which leaves R + T = 0.9985 at normal incidence and 0.86 at 85° for n = 1.5; the
 // full sum is what a path tracer gives for two smooth dielectric interfaces, and it makes
-// R + T = 1 for the lossless slab, tests/it/birefringent.rs):
+// R + T = 1 for the lossless slab, tests/it/birefringent/mod.rs):
 //   Y = ret₁ M_R ret₂ M_R,   W = (I − Y)⁻¹ ret₁ M_T     (the entry-pass state, all orders)
 //   T = M_T W,               R = M_R + M_T ret₂ M_R W.
 // MATRIX LAYOUT: column-major (m[col][row]), see polar/fresnel.glsl.

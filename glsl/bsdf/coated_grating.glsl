@@ -12,7 +12,7 @@
 // Orders with 1 < |n_c ω′_o,xy| ≤ n_c propagate in the coat but are trapped by total internal
 // reflection at the top; they are dropped (their energy is lost), and so are the light reflected
 // back down at the exit and every further bounce inside the coat. The albedo is therefore
-// R_top + Σ_escaping T_in ê_m R_m T_out ≤ 1 (tests/it/grating.rs coated_*). The radiance factors n_c²
+// R_top + Σ_escaping T_in ê_m R_m T_out ≤ 1 (tests/it/grating/mod.rs coated_*). The radiance factors n_c²
 // of M_T in and 1/n_c² out cancel, and ω_i,xy ↦ ω_o,xy has unit Jacobian, so the deltas are
 // those of the uncoated grating (§6.6). n_c = 1 is exactly the uncoated grating.
 //

@@ -52,7 +52,7 @@
 // iterations of one shader invocation batch at 65535 in total, for all loops together
 // (LP_MAX_TGSI_LOOP_ITERATIONS); past it every loop exits after one pass. The per-order Miller
 // passes of the crossed renormaliser (orders² × Bessel length) ran past it at grazing incidence
-// and deep grooves, and the sampler then found "no order" (tests/it/grating.rs
+// and deep grooves, and the sampler then found "no order" (tests/it/grating/mod.rs
 // grazing_crossed_sampling).
 #define GRATING_CROSSED_MAX_ORDER 32
 #define GRATING_CROSSED_SLOTS 65

@@ -25,7 +25,7 @@ float grating_coat_index(GpuMaterial m, float lambda_nm) {
 }
 
 // The index the order code runs with: the coat's, or 1 for a bare grating. The coated grating
-// with n_c = 1 is exactly the uncoated one (tests/it/grating.rs
+// with n_c = 1 is exactly the uncoated one (tests/it/grating/mod.rs
 // coated_unit_index_is_the_uncoated_grating), so bare and coated gratings share one inlined copy
 // of the order loops in the stage kernels instead of two (their cold lavapipe compile).
 float grating_coat_or_air(GpuMaterial m, float lambda_nm) { return grating_coated(m) ? grating_coat_index(m, lambda_nm) : 1.0; }

@@ -36,7 +36,7 @@
 //   A sample below its hemisphere fails (that mass is lost; mf_pdf integrates to ≤ 1). Weight
 //   f₀₀ |cos θ_i| / pdf = G1(ω_i) for R and (η_o/η_i)² G1(ω_i) for T (real Fresnel).
 //   Slope accuracy (f32): |Δs| ≤ 2e-6 (unit-α slope) for u ∈ [0.01, 0.99], ≤ 3e-4 within 1e-4 of
-//   the ends, a few 1e-2 in the last 1e-4 (resolution of erf near ±1; tests/it/microfacet.rs).
+//   the ends, a few 1e-2 in the last 1e-4 (resolution of erf near ±1; tests/it/rough/microfacet.rs).
 //
 // Define MF_WHITE_FURNACE before including for white-furnace tests: the conductor's M_R becomes
 // the identity (depolarizing lobe with M₀₀ = scale); the dielectric keeps the Fresnel power split

@@ -31,7 +31,7 @@
 // Faces: the height profile h(u) is measured along +z (toward the exterior); seen from inside it is
 // −h, so the phase changes sign (only the sawtooth's blaze direction depends on it).
 // Zero depth: only m = 0 propagates with ê = 1, and the lobes, Fresnel factors and pmfs are the
-// smooth dielectric's (tests/it/transmission_grating.rs).
+// smooth dielectric's (tests/it/grating/transmission.rs).
 //
 // Backward sampling (sample stage, §4, §6.6 "Sampling in the sample stage") for a known ω_o:
 //   branch:  P(R) = W_R/(W_R + W_T), W_R = Σ_m b^R_m F(ω^R_i,m), W_T = Σ_m b^T_m (1 − F(ω^T_i,m))

@@ -4,7 +4,7 @@
 // coherent), their widened lobes under pc-sampling's bound (var > 0, transmission_grating_pc.glsl),
 // and for ray-optics (`classical`) the same interfaces without grooves: the smooth dielectric bare
 // (order bits (0, 0)), the coated flat interface under a coat (the grating at zero depth, where only
-// (0, 0) propagates with ê = 1: the smooth interface, tests/it/transmission_grating.rs).
+// (0, 0) propagates with ê = 1: the smooth interface, tests/it/grating/transmission.rs).
 // lobe_bits: the branch (SMOOTH_LOBE_*) | grating_lobe_bits(order), without LOBE_DELTA_BIT.
 #ifndef GLINT_BSDF_TRANSMISSION_GRATING_BSDF_GLSL
 #define GLINT_BSDF_TRANSMISSION_GRATING_BSDF_GLSL

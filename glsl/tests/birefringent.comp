@@ -1,5 +1,5 @@
 #version 460
-// Test kernel for glsl/bsdf/birefringent.glsl (tests/it/birefringent.rs). Case i reads
+// Test kernel for glsl/bsdf/birefringent.glsl (tests/it/birefringent/mod.rs). Case i reads
 // aux_input[4i .. 4i+3] = (in0, in1, in2, in3) and writes aux_output[16i .. 16i+15] (o[0..15]).
 // in0 = (op, λ nm, n, Δn), in1 = (d µm, lobe, 0, 0), in2.xyz = a direction, in3.xyz = the optic
 // axis (local, unit or 0); in2.w, in3.w unused. Matrices are written as their four GLSL columns

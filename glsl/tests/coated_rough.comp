@@ -1,6 +1,6 @@
 #version 460
 // Test kernel: the coated rough base (glsl/bsdf/coated_rough.glsl) and the thickness noise
-// (glsl/bsdf/thickness_noise.glsl), for tests/it/coated_rough.rs. One configuration per dispatch:
+// (glsl/bsdf/thickness_noise.glsl), for tests/it/coated_rough/mod.rs. One configuration per dispatch:
 //   aux_input[0] = (ω_o.xyz, λ nm)
 //   aux_input[1] = (material index, mode, seed (u32 bits), σ_iso (< 0: coherent))
 //   aux_input[2] = (n_a, n_b, thickness scale, form: 0 coherent/pc, 1 classical, 2 bare HS base,

@@ -1,6 +1,6 @@
 #version 460
 // Test kernel: the partially-coherent Harvey–Shack lobe and the pc-sampling mode
-// (bsdf/harvey_shack.glsl *_pc functions; tests/it/harvey_shack_pc.rs).
+// (bsdf/harvey_shack.glsl *_pc functions; tests/it/rough/harvey_shack_pc.rs).
 // aux_input[0] = (op, n_a, n_b, param) is a header; the rest depends on the op.
 //   op 0/1: case i reads aux_input[1 + 4i .. 4 + 4i]:
 //     c0 = (ω_o.xyz, λ nm) (op 0: (ζ.x, ζ.y, 0, 0)), c1 = (ω_i.xyz, material index),

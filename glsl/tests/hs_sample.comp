@@ -1,7 +1,7 @@
 #version 460
 // Variants: the furnace axis of src/layout.rs KERNEL_AXES.
 // Test kernel: sampling of the Harvey–Shack BSDF and of the Lambertian cosine sampler, for the
-// chi-square and white-furnace tests (tests/it/harvey_shack.rs). One configuration per dispatch:
+// chi-square and white-furnace tests (tests/it/rough/harvey_shack.rs). One configuration per dispatch:
 //   aux_input[0] = (ω_o.xyz, λ nm)          (ω_o = the known direction)
 //   aux_input[1] = (η.x, η.y, material index, mode)
 //   aux_input[2] = (n_a, n_b, seed, lobe)   (grid sizes, RNG seed, lobe of mode 1)

@@ -1,6 +1,6 @@
 #version 460
 // Variants: the furnace axis of src/layout.rs KERNEL_AXES.
-// Test kernel: the Beckmann microfacet BSDF (bsdf/microfacet.glsl), for tests/it/microfacet.rs.
+// Test kernel: the Beckmann microfacet BSDF (bsdf/microfacet.glsl), for tests/it/rough/microfacet.rs.
 //   aux_input[0] = (ω_o.xyz, α)                 (ω_o = the known direction; modes 0, 1)
 //   aux_input[1] = (η.x, η.y, material index, mode)
 //   aux_input[2] = (n_a, n_b, seed, n_s)        (grid of mode 1 with n_s × n_s sub-cells, RNG seed of mode 0)

@@ -1,5 +1,5 @@
 #version 460
-// Test kernel for glsl/bsdf/thin_film.glsl (tests/it/thin_film.rs). Case i reads
+// Test kernel for glsl/bsdf/thin_film.glsl (tests/it/thin_film/mod.rs). Case i reads
 // aux_input[4i .. 4i+3] = (in0, in1, in2, in3) and writes aux_output[12i .. 12i+11] (o[0..11]).
 // in0 = (op, stack offset (u32 bits), λ nm, cos_i), in1 = (η_ambient, from_substrate, μ₁, nord).
 // Matrices are written as their four GLSL columns (element (row r, col c) = o[k + c][r]).

@@ -210,7 +210,7 @@ mod tests {
 
     #[test]
     fn oracle_surfaces_alpha() {
-        // the 8 oracle surfaces of tests/it/harvey_shack.rs: finite, in range, and printed
+        // the 8 oracle surfaces of tests/it/rough/harvey_shack.rs: finite, in range, and printed
         for (name, psd) in [
             ("ABC T=0.05 C=3", abc(0.05, 3.0)),
             ("ABC T=1 C=2.2", abc(1.0, 2.2)),

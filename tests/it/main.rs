@@ -1,17 +1,15 @@
-//! The integration tests: one crate (one link of the library), one module per subject, the
+//! The integration tests: one crate (one link of the library), one module per subject (a
+//! material's tests in the module of its name, as src/scene/materials/), the
 //! shared GPU harness, chi-square driver and closed forms in `common`.
 mod adversarial;
 mod analytic;
 mod birefringent;
-mod birefringent_render;
 mod bvh_gpu;
 mod cli;
 mod coated_rough;
-mod coated_rough_render;
 mod coherence;
 mod common;
 mod converge;
-mod crossed_grating;
 mod denoise;
 mod disk_source;
 mod double_slit;
@@ -21,15 +19,10 @@ mod furnace;
 mod gltf;
 mod gpu_layer;
 mod grating;
-mod grating_pc;
-mod grating_render;
-mod harvey_shack;
-mod harvey_shack_pc;
 mod incidence_sweep;
 mod lambertian_prefix;
 mod malus;
 mod manifold_nee;
-mod microfacet;
 mod mitsuba_reference;
 mod mitsuba_xml;
 mod modes;
@@ -38,15 +31,11 @@ mod point_lights;
 mod polarimetry;
 mod polarizer;
 mod rgb_uplift;
+mod rough;
 mod russian_roulette;
 mod scenes;
 mod slurm;
 mod specialization;
 mod spectral_gpu;
 mod textures;
-mod thickness_texture_render;
 mod thin_film;
-mod thin_film_pc;
-mod thin_film_render;
-mod transmission_grating;
-mod transmission_grating_render;

@@ -41,6 +41,27 @@ pub fn sidak(significance: f64, tests: usize) -> f64 {
     1.0 - (1.0 - significance).powf(1.0 / tests as f64)
 }
 
+/// A family of chi-square tests at a family-wise significance of 1 % (Šidák): `p_value(i, c)` runs
+/// configuration `c` (the i-th) and returns its p-value; fails naming every rejected one.
+pub fn assert_family<C>(configs: &[C], name: impl Fn(&C) -> String, mut p_value: impl FnMut(usize, &C) -> f64) {
+    let alpha = sidak(0.01, configs.len());
+    eprintln!(
+        "{} chi-square tests, significance 0.01, Šidák-corrected per test: {alpha:.3e}",
+        configs.len()
+    );
+    let mut failures = Vec::new();
+    for (i, c) in configs.iter().enumerate() {
+        let p = p_value(i, c);
+        if p < alpha {
+            failures.push(format!("{} (p = {p:.2e})", name(c)));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "chi-square rejected at α = {alpha:.2e}: {failures:#?}"
+    );
+}
+
 #[derive(Clone, Debug)]
 pub struct ChiSquareResult {
     pub statistic: f64,

@@ -1,5 +1,5 @@
 //! Reference numbers from the oracles (tools/oracles/expected), shared by the CPU-reference
-//! and GPU tests of the Harvey–Shack BSDF (tests/it/harvey_shack.rs).
+//! and GPU tests of the Harvey–Shack BSDF (tests/it/rough/harvey_shack.rs).
 
 /// hs_normalisation.txt §6 "Point values of the recommended V4 (F = 1), known direction wi,
 /// floored xi": per surface (oracle order) and direction pair (θ_i, θ_o, φ_o) =

@@ -106,7 +106,7 @@ fn coated_grating_orders_at_the_air_angles_in_every_mode() {
     assert!(text.contains("coating_ior"), "{text}");
     // pc-sampling is left out: its orders are widened by the 2.56° bound (bsdf/grating_pc.glsl),
     // which spreads ~70 nm of spectrum over this 0.5° view, so the pixel is no longer the order's
-    // single 550 nm colour (tests/it/grating_pc.rs checks the widened lobes).
+    // single 550 nm colour (tests/it/grating/pc.rs checks the widened lobes).
     for mode in [RenderMode::SampleSolve, RenderMode::Coherent] {
         let xyz = mean_xyz(&run(&text, 512, mode));
         let sum = xyz[0] + xyz[1] + xyz[2];

@@ -11,6 +11,9 @@
 //!   ~20 layers in float32, and 2e-5 on the amplitudes r, t of the Airy recursion (§G). The
 //!   comparisons with the printed tables add their rounding (5e-7). The measured errors are
 //!   printed (run with --nocapture) and are far below these bounds.
+mod pc;
+mod render;
+mod thickness_texture;
 use crate::common;
 use glint::bsdf_tables::thin_film::{
     pack_stack, pc_cross, pc_film_orders, stack_rt_cos, FilmLayer, FilmStack, Pol, StackRt, C64, NO_SPECTRUM,
@@ -232,7 +235,7 @@ impl Stat {
 
 /// Rows (λ, θ, Rs, Rp, R_unp, Ts, Tp) of section `letter` of the oracle's output.
 fn oracle_table(letter: char) -> Vec<[f64; 7]> {
-    let text = include_str!("../data/thin_film_multilayer.txt");
+    let text = include_str!("../../data/thin_film_multilayer.txt");
     let mut rows = Vec::new();
     let mut inside = false;
     for line in text.lines() {

@@ -13,6 +13,7 @@
 //! * grazing incidence: finite, R → M_R, T → 0.
 //!
 //! Measured errors are printed (run with --nocapture).
+mod render;
 use crate::common;
 use glint::bsdf_tables::thin_film::C64;
 use glint::gpu::KernelSet;

@@ -8,6 +8,11 @@
 //! Also: chi-square of the backward order sampler against its pmf, the light-side white
 //! furnace (Σ propagating ê = 1), zero depth = base (only m = 0, ê₀ = 1), evanescent-only and
 //! grazing configurations (finite, energy-bounded).
+mod crossed;
+mod pc;
+mod render;
+mod transmission;
+mod transmission_render;
 use crate::common;
 use common::chi_square;
 use glint::gpu::KernelSet;

@@ -1,6 +1,6 @@
 //! The thin-film material end to end (docs/PHYSICS.md §6.5): a film plate in a uniform environment
 //! renders the colour of the oracle-checked f64 transfer matrix (src/bsdf_tables/thin_film.rs,
-//! checked against thin_film_multilayer.py in tests/it/thin_film.rs), and lossless free-standing
+//! checked against thin_film_multilayer.py in tests/it/thin_film/mod.rs), and lossless free-standing
 //! films (a soap bubble, a three-layer stack) pass the white furnace in every mode.
 use crate::common;
 use glint::bsdf_tables::thin_film::{stack_rt_cos, Pol, C64};

@@ -2,6 +2,7 @@
 //! chi-square tests of its samplers (coherent, pc-sampling, ray-optics) against their pdfs, the
 //! white-furnace bound (a lossless film over a nearly perfect conductor reflects at most 1 and
 //! close to its base), and the thickness noise of GLSL against its Rust reference.
+mod render;
 use crate::common;
 use crate::common::kernel::MaterialKernels;
 use common::chi_square::{self, SphereGrid};
@@ -250,15 +251,11 @@ fn chi_square_coated_rough_samplers() {
             form: Form::Classical,
         },
     ];
-    let alpha = chi_square::sidak(0.01, configs.len());
-    let mut fails = Vec::new();
-    for (k, c) in configs.iter().enumerate() {
-        let p = chi_square_one(&mut g, c, 0x1234 + k as u32);
-        if p < alpha {
-            fails.push(format!("{}: p = {p:.2e}", c.name));
-        }
-    }
-    assert!(fails.is_empty(), "rejected at α = {alpha:.2e}: {fails:?}");
+    chi_square::assert_family(
+        &configs,
+        |c| c.name.into(),
+        |k, c| chi_square_one(&mut g, c, 0x1234 + k as u32),
+    );
     common::assert_no_validation_errors();
 }
 

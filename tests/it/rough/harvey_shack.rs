@@ -654,19 +654,11 @@ fn chi_square_harvey_shack_and_lambertian_samplers() {
             ns,
         });
     }
-    let alpha = chi_square::sidak(0.01, configs.len());
-    eprintln!(
-        "{} chi-square tests, significance 0.01, Šidák-corrected per test: {alpha:.3e}",
-        configs.len()
+    chi_square::assert_family(
+        &configs,
+        |c| c.name.clone(),
+        |i, c| chi_square_one(&mut g, c, 0x9e37_79b9 ^ (i as u32).wrapping_mul(0x85eb_ca6b)),
     );
-    let mut failures = Vec::new();
-    for (i, c) in configs.iter().enumerate() {
-        let p = chi_square_one(&mut g, c, 0x9e37_79b9 ^ (i as u32).wrapping_mul(0x85eb_ca6b));
-        if p < alpha {
-            failures.push(format!("{} (p = {p:.2e})", c.name));
-        }
-    }
-    assert!(failures.is_empty(), "chi-square rejected: {failures:#?}");
     common::assert_no_validation_errors();
 }
 

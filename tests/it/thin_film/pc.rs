@@ -5,7 +5,7 @@
 //!   a₀ = r₀₁, a_m = t₀₁t₁₀r₁₂^m r₁₀^{m−1}e^{2imβ} (transmission t₀₁t₁₂e^{iβ}(r₁₂r₁₀e^{2iβ})^m) and the
 //!   double sum X_ab = Σ_{m,m′} a_m conj(a_m′) μ₁^{(m−m′)²}, with as many orders as it takes to
 //!   converge to 1e-13; the coherent limit is checked against the independent characteristic-matrix
-//!   product (`stack_rt_cos`, checked against the oracle in tests/it/thin_film.rs), and the
+//!   product (`stack_rt_cos`, checked against the oracle in tests/it/thin_film/mod.rs), and the
 //!   incoherent limit against the classical slab R₀₁ + T₀₁T₁₀R₁₂/(1 − R₁₀R₁₂).
 //! * Printed oracle values (shared/oracles/expected/thin_film_multilayer.txt §F) are copied below.
 //! * Tolerance: the oracle's float32 bound for single films, abs 1e-5 on every Mueller element.
