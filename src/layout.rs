@@ -361,6 +361,25 @@ pub const TRAIT_CROSSED: u32 = 1 << 8;
 /// A delta reflection about the shading normal (a mirror, a Harvey–Shack specular part, a
 /// plastic's coat) that manifold NEE reflects lamps in (glsl/lights/mirror_chain.glsl).
 pub const TRAIT_MIRROR_CASTER: u32 = 1 << 9;
+/// An interface between two media that tells its faces apart (the exterior is the front): the
+/// dielectrics, a transmissive grating, a film on a transparent substrate. Every other material
+/// is two-sided (docs/PHYSICS.md §6.8 [A]).
+pub const TRAIT_ONE_SIDED: u32 = 1 << 10;
+/// A thin sheet with the same medium on both sides: what crosses it keeps its wavelength in the
+/// medium (a free-standing film, a birefringent plate, a polarizing sheet).
+pub const TRAIT_THIN_SHEET: u32 = 1 << 11;
+/// Its non-delta lobe is a Lambertian depolarizer, which resets the bundle's coherence to an area
+/// source at the next receiver (docs/PHYSICS.md §5.5).
+pub const TRAIT_DEPOLARIZING: u32 = 1 << 12;
+/// The traits of a Lambertian, the one kind of the `lambertian` kernel variant.
+pub const LAMBERTIAN_TRAITS: u32 = TRAIT_DEPOLARIZING;
+/// Every trait bit.
+pub const TRAITS_ALL: u32 = (1 << 13) - 1;
+/// The traits the kernels are specialized on: the code only they reach (the coherence-dependent
+/// lobes and their D bookkeeping) folds away where no material has them. Every other trait is a
+/// test of a few instructions, always carried (its bit is set in the constant), so that scenes
+/// that differ only in those share their compiled kernels.
+pub const TRAITS_SPECIALIZED: u32 = TRAIT_COHERENCE_SENSITIVE | TRAIT_NEEDS_D;
 /// An unspecialized pipeline's features: the coherence bookkeeping, no crossed order loops
 /// (glsl/tests/grating.comp keeps them by defining GLINT_GRATING_CROSSED).
 pub const SPEC_DEFAULT_FEATURES: u32 = SPEC_FEATURE_COHERENCE;
@@ -1121,6 +1140,9 @@ pub fn glsl_header() -> String {
         ("TRAIT_MANIFOLD_CASTER", TRAIT_MANIFOLD_CASTER),
         ("TRAIT_CROSSED", TRAIT_CROSSED),
         ("TRAIT_MIRROR_CASTER", TRAIT_MIRROR_CASTER),
+        ("TRAIT_ONE_SIDED", TRAIT_ONE_SIDED),
+        ("TRAIT_THIN_SHEET", TRAIT_THIN_SHEET),
+        ("TRAIT_DEPOLARIZING", TRAIT_DEPOLARIZING),
         ("FILM_POLARIZER", FILM_POLARIZER),
         ("FILM_STOKES", FILM_STOKES),
         ("FILM_AOV", FILM_AOV),
@@ -1158,7 +1180,7 @@ pub fn glsl_header() -> String {
     // before it can drop the branches a specialization constant turns off.
     s.push_str(&format!(
         "#ifdef GLINT_LAMBERTIAN_ONLY\nconst uint SPEC_MATERIAL_KINDS = 1u << MATERIAL_LAMBERTIAN;\n\
-         const uint SPEC_TRAITS = 0u;\n#else\n\
+         const uint SPEC_TRAITS = {LAMBERTIAN_TRAITS}u;\n#else\n\
          layout(constant_id = {SPEC_ID_MATERIAL_KINDS}) const uint SPEC_MATERIAL_KINDS = {SPEC_ALL}u;\n\
          layout(constant_id = {SPEC_ID_TRAITS}) const uint SPEC_TRAITS = {SPEC_ALL}u;\n#endif\n\
          layout(constant_id = {SPEC_ID_FEATURES}) const uint SPEC_FEATURES = {SPEC_DEFAULT_FEATURES}u;\n"

@@ -112,12 +112,11 @@ PathModels path_models(uint slot, uint n, uint kind, vec3 wl, uint first) {
         GpuMaterial m = materials[mi];
         uint lobe = vertex_lobe(slot, v, n, kind, wl);
         if (material_has(m, TRAIT_COHERENCE_SENSITIVE) && !classical) lambda_lobe = true;
-        // A transmissive grating's m = 0 transmission refracts like the smooth dielectric.
-        if ((material_is(m, MATERIAL_SMOOTH_DIELECTRIC) || material_is(m, MATERIAL_THIN_FILM) ||
-             material_is(m, MATERIAL_GRATING)) &&
-            (m.flags & MATERIAL_DISPERSIVE) != 0u && (lobe & 255u) == LOBE_TRANSMISSION) pm.hero_only = true;
-        // Diffraction orders m ≠ 0 leave in a λ-dependent direction (§2.2), except in ray-optics.
-        if (material_is(m, MATERIAL_GRATING) && !classical && (lobe >> 16) != ((128u << 8) | 128u)) pm.hero_only = true;
+        // A dispersive refraction leaves in a λ-dependent direction (a transmissive grating's m = 0
+        // transmission refracts like the smooth dielectric).
+        if (material_has(m, TRAIT_DISPERSIVE) && (lobe & 255u) == LOBE_TRANSMISSION) pm.hero_only = true;
+        // Diffraction orders m ≠ 0 do too (§2.2), except in ray-optics.
+        if (material_has(m, TRAIT_DIFFRACTIVE) && !classical && (lobe >> 16) != ((128u << 8) | 128u)) pm.hero_only = true;
         bool sensitive = bsdf_coherence_sensitive(mi, lobe);
         // A single film needs D too (bsdf_needs_d) but is not "sensitive": last_sensitive, and
         // with it the analytic sun integration, stays off.

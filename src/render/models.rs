@@ -60,7 +60,8 @@ impl Models {
         }
         Specialization {
             material_kinds: self.material_kinds,
-            traits: self.material_traits,
+            traits: (self.material_traits & layout::TRAITS_SPECIALIZED)
+                | (layout::TRAITS_ALL & !layout::TRAITS_SPECIALIZED),
             features: crossed
                 | if self.coherence_solve {
                     SPEC_FEATURE_COHERENCE
@@ -346,10 +347,10 @@ pub fn describe(models: &Models) -> String {
         spec.features,
         if spec.traits == SPEC_ALL {
             "all".to_string()
-        } else if spec.traits == 0 {
+        } else if models.material_traits == 0 {
             "none".to_string()
         } else {
-            crate::scene::trait_names(spec.traits).join(", ")
+            crate::scene::trait_names(models.material_traits).join(", ")
         },
         spec.traits
     ));
@@ -362,6 +363,13 @@ pub fn describe(models: &Models) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_trait_has_a_name_and_a_bit_in_traits_all() {
+        let named = crate::scene::TRAIT_NAMES.iter().fold(0, |a, (b, _)| a | b);
+        assert_eq!(named, layout::TRAITS_ALL);
+        assert_eq!(crate::scene::TRAIT_NAMES.len() as u32, layout::TRAITS_ALL.count_ones());
+    }
 
     /// Manifold NEE is decided once, by the plan: off below a chain's depth and when switched
     /// off, on otherwise; `glint info` prints the stage exactly when the render's light tables

@@ -502,7 +502,7 @@ fn info_prints_the_models_and_why() {
         "kernels: stages_sample_bsdf, stages_manifold_nee, stages_solve",
         "specialization: material kinds lambertian, rough_conductor (constant 0x9)",
         "features coherence (constant 0x1)",
-        "traits polarizing, coherence-sensitive, mirror caster (constant 0x205)",
+        "traits polarizing, coherence-sensitive, mirror caster, depolarizing (constant 0x1ff7)",
         "hero-wavelength MIS",
         "why:",
     ] {

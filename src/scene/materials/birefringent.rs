@@ -113,7 +113,7 @@ impl MaterialModel for Birefringent {
         "birefringent slab"
     }
     fn traits(&self, _scene: &Scene) -> Traits {
-        Traits(TRAIT_POLARIZING | TRAIT_DELTA_ONLY | TRAIT_RETARDER)
+        Traits(TRAIT_POLARIZING | TRAIT_DELTA_ONLY | TRAIT_RETARDER | super::TRAIT_THIN_SHEET)
     }
 }
 

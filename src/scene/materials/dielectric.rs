@@ -39,7 +39,7 @@ impl MaterialModel for SmoothDielectric {
     }
     fn traits(&self, _scene: &Scene) -> Traits {
         let dispersive = if self.ior.dispersive { TRAIT_DISPERSIVE } else { 0 };
-        Traits(TRAIT_POLARIZING | TRAIT_DELTA_ONLY | TRAIT_MANIFOLD_CASTER | dispersive)
+        Traits(TRAIT_POLARIZING | TRAIT_DELTA_ONLY | TRAIT_MANIFOLD_CASTER | super::TRAIT_ONE_SIDED | dispersive)
     }
 }
 

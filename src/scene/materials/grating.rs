@@ -192,7 +192,13 @@ impl MaterialModel for Grating {
         } else {
             0
         };
-        Traits(TRAIT_POLARIZING | TRAIT_DELTA_ONLY | TRAIT_DIFFRACTIVE | crossed)
+        // A transmission grating is a dielectric interface, whose m = 0 order refracts.
+        let interface = match (self.grating.transmissive, self.ior.dispersive) {
+            (false, _) => 0,
+            (true, false) => super::TRAIT_ONE_SIDED,
+            (true, true) => super::TRAIT_ONE_SIDED | super::TRAIT_DISPERSIVE,
+        };
+        Traits(TRAIT_POLARIZING | TRAIT_DELTA_ONLY | TRAIT_DIFFRACTIVE | crossed | interface)
     }
 }
 

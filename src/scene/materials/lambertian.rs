@@ -47,7 +47,7 @@ impl MaterialModel for Lambertian {
         "lambertian"
     }
     fn traits(&self, _scene: &Scene) -> Traits {
-        Traits(0)
+        Traits(layout::LAMBERTIAN_TRAITS)
     }
 }
 

@@ -40,12 +40,13 @@ use crate::scene::{Ior, PlanarTexture, RenderMode, Scene};
 pub struct Traits(pub u32);
 
 pub use crate::layout::{
-    TRAIT_COHERENCE_SENSITIVE, TRAIT_CROSSED, TRAIT_DELTA_ONLY, TRAIT_DIFFRACTIVE, TRAIT_DISPERSIVE,
-    TRAIT_MANIFOLD_CASTER, TRAIT_MIRROR_CASTER, TRAIT_NEEDS_D, TRAIT_POLARIZING, TRAIT_RETARDER,
+    TRAIT_COHERENCE_SENSITIVE, TRAIT_CROSSED, TRAIT_DELTA_ONLY, TRAIT_DEPOLARIZING, TRAIT_DIFFRACTIVE,
+    TRAIT_DISPERSIVE, TRAIT_MANIFOLD_CASTER, TRAIT_MIRROR_CASTER, TRAIT_NEEDS_D, TRAIT_ONE_SIDED, TRAIT_POLARIZING,
+    TRAIT_RETARDER, TRAIT_THIN_SHEET,
 };
 
 /// Each trait's name (`glint info`).
-pub const TRAIT_NAMES: [(u32, &str); 10] = [
+pub const TRAIT_NAMES: [(u32, &str); 13] = [
     (TRAIT_POLARIZING, "polarizing"),
     (TRAIT_RETARDER, "retarder"),
     (TRAIT_COHERENCE_SENSITIVE, "coherence-sensitive"),
@@ -56,6 +57,9 @@ pub const TRAIT_NAMES: [(u32, &str); 10] = [
     (TRAIT_MANIFOLD_CASTER, "manifold caster"),
     (TRAIT_CROSSED, "crossed"),
     (TRAIT_MIRROR_CASTER, "mirror caster"),
+    (TRAIT_ONE_SIDED, "one-sided"),
+    (TRAIT_THIN_SHEET, "thin sheet"),
+    (TRAIT_DEPOLARIZING, "depolarizing"),
 ];
 
 /// The names of the traits in `bits`.

@@ -78,7 +78,7 @@ impl MaterialModel for Plastic {
         "plastic"
     }
     fn traits(&self, _scene: &Scene) -> Traits {
-        Traits(TRAIT_POLARIZING | TRAIT_MIRROR_CASTER)
+        Traits(TRAIT_POLARIZING | TRAIT_MIRROR_CASTER | super::TRAIT_DEPOLARIZING)
     }
 }
 

@@ -87,7 +87,7 @@ impl MaterialModel for Polarizer {
         } else {
             0
         };
-        Traits(TRAIT_POLARIZING | TRAIT_DELTA_ONLY | retarder)
+        Traits(TRAIT_POLARIZING | TRAIT_DELTA_ONLY | super::TRAIT_THIN_SHEET | retarder)
     }
 }
 

@@ -60,8 +60,12 @@ impl<const TRANSMITS: bool> MaterialModel for Rough<TRANSMITS> {
     fn traits(&self, _scene: &Scene) -> Traits {
         // The conductor's specular part is a mirror; the dielectric's would need its
         // transmission in the chain too.
-        let mirror = if TRANSMITS { 0 } else { TRAIT_MIRROR_CASTER };
-        Traits(TRAIT_POLARIZING | TRAIT_COHERENCE_SENSITIVE | mirror)
+        let side = if TRANSMITS {
+            super::TRAIT_ONE_SIDED
+        } else {
+            TRAIT_MIRROR_CASTER
+        };
+        Traits(TRAIT_POLARIZING | TRAIT_COHERENCE_SENSITIVE | side)
     }
 }
 

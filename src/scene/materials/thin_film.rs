@@ -111,6 +111,12 @@ impl MaterialModel for ThinFilm {
         if self.substrate.dispersive && !self.free_standing && !scene.absorbs(&self.substrate) {
             t |= TRAIT_DISPERSIVE;
         }
+        // Free-standing: air on both sides; on a substrate that transmits: an interface.
+        if self.free_standing {
+            t |= super::TRAIT_THIN_SHEET | super::TRAIT_ONE_SIDED;
+        } else if !scene.absorbs(&self.substrate) {
+            t |= super::TRAIT_ONE_SIDED;
+        }
         Traits(t)
     }
 }

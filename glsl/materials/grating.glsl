@@ -1,0 +1,135 @@
+// `grating` (src/scene/materials/grating.rs): reflective and transmissive diffraction gratings,
+// 1D or crossed, bare or under a coat: delta orders in sample-solve and coherent, widened into
+// lobes in pc-sampling, the smooth surface's mirror or refraction in ray-optics
+// (docs/PHYSICS.md §6.6; bsdf/grating_bsdf.glsl, bsdf/transmission_grating_bsdf.glsl).
+#ifndef GLINT_MATERIALS_GRATING_GLSL
+#define GLINT_MATERIALS_GRATING_GLSL
+#include "materials/material.glsl"
+#include "bsdf/grating_bsdf.glsl"
+#include "bsdf/transmission_grating_bsdf.glsl"
+
+// Whether the grating's orders are the widened lobes of bsdf/grating_pc.glsl (pc-sampling) rather
+// than deltas.
+bool grating_pc_widened(GpuMaterial m) {
+    // Reflective (bsdf/grating_pc.glsl) and transmissive (bsdf/transmission_grating_pc.glsl).
+    return material_is(m, MATERIAL_GRATING) && mode_pc_sampling();
+}
+
+// The widened grating orders' direction-cosine variance under the bound (bsdf/grating_pc.glsl).
+float grating_pc_bound_variance() { return grating_pc_variance(pc_bound_diffusivity()); }
+
+// The widened orders' f₀₀ (pc-sampling); 0 for delta orders.
+float grating_material_eval(GpuMaterial m, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
+    if (!grating_pc_widened(m)) return 0.0;
+    if (tgrating_transmissive(m)) {
+        uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+        if (!geometric_side_ok(ng, wo, wi, lobe)) return 0.0;
+        LocalFrame f = local_frame(ns);
+        vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
+        return tgrating_bsdf_mueller(grating_at(m, p, f.t, f.b), lambda, material_eta(m, lambda).x,
+                                     grating_coat_or_air(m, lambda), wo_l, wi_l, lobe, false,
+                                     interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)), grating_pc_bound_variance())[0][0];
+    }
+    if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION)) return 0.0;
+    LocalFrame f = local_frame(ns);
+    vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
+    return grating_pc_mueller(grating_at(m, p, f.t, f.b), lambda, grating_coat_or_air(m, lambda), material_eta(m, lambda),
+                              wo_l, wi_l, interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)),
+                              grating_pc_bound_variance())[0][0];
+}
+
+// The widened orders' mixture density (pc-sampling); 0 for delta orders.
+float grating_material_pdf(GpuMaterial m, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
+    if (!grating_pc_widened(m)) return 0.0;
+    if (tgrating_transmissive(m)) {
+        uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+        if (!geometric_side_ok(ng, wo, wi, lobe)) return 0.0;
+        LocalFrame f = local_frame(ns);
+        return tgrating_pc_pdf(grating_at(m, p, f.t, f.b), lambda, material_eta(m, lambda).x,
+                               grating_coat_or_air(m, lambda), to_local(f, wo), to_local(f, wi), grating_pc_bound_variance());
+    }
+    if (!geometric_side_ok(ng, wo, wi, LOBE_REFLECTION)) return 0.0;
+    LocalFrame f = local_frame(ns);
+    return grating_pc_pdf(grating_at(m, p, f.t, f.b), lambda, grating_coat_or_air(m, lambda), to_local(f, wo),
+                          to_local(f, wi), grating_pc_bound_variance());
+}
+
+bool grating_material_sample(GpuMaterial m, float lambda, vec3 p, LocalFrame f, vec3 wo_l, vec4 u, inout BsdfSample s,
+                             out vec3 wi_l) {
+    vec2 eta = material_eta(m, lambda);
+    Grating gr = grating_at(m, p, f.t, f.b);
+    if (tgrating_transmissive(m) && grating_pc_widened(m)) {
+        // pc-sampling: the drawn order's lobe (bsdf/transmission_grating_pc.glsl).
+        bool transmit;
+        vec3 wi_m;
+        ivec2 mn;
+        float pmf;
+        if (!tgrating_pc_sample(gr, lambda, eta.x, grating_coat_or_air(m, lambda), wo_l, u.xy, u.zw,
+                                grating_pc_bound_variance(), wi_l, transmit, wi_m, mn, pmf)) return false;
+        s.lobe = transmit ? LOBE_TRANSMISSION : LOBE_REFLECTION;
+        s.pdf = BSDF_PDF_BY_CALLER;  // the order mixture's density: bsdf_pdf
+        return true;
+    }
+    float pmf;
+    uint bits;
+    if (tgrating_transmissive(m)) {
+        // Delta orders in sample-solve and coherent; ray-optics: the smooth dielectric.
+        float nc = grating_coat_or_air(m, lambda);
+        if (!tgrating_bsdf_sample(gr, lambda, eta.x, nc, wo_l, u.xy, mode_ray_optics(), wi_l, pmf, bits)) return false;
+        s.lobe = bits | LOBE_DELTA_BIT;
+        s.pdf = pmf;
+        // M₀₀ does not depend on the frames' s axis.
+        s.weight = tgrating_bsdf_mueller(gr, lambda, eta.x, nc, wo_l, wi_l, bits, mode_ray_optics(),
+                                         interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)), 0.0)[0][0] /
+                   pmf;
+        return true;
+    }
+    if (!grating_bsdf_sample(m, gr, lambda, wo_l, u.x, mode_ray_optics(), wi_l, pmf, bits)) return false;
+    if (grating_pc_widened(m)) {
+        // pc-sampling: the order's lobe around ω_i,mn (bsdf/grating_pc.glsl).
+        float var = grating_pc_bound_variance();
+        vec3 wi_m = wi_l;
+        if (!grating_pc_perturb(wi_m, u.yz, var, wi_l)) return false;
+        s.lobe = LOBE_REFLECTION;
+        s.pdf = BSDF_PDF_BY_CALLER;  // the order mixture's density: bsdf_pdf
+    } else {
+        s.lobe = LOBE_REFLECTION | LOBE_DELTA_BIT | bits;
+        s.pdf = pmf;
+        // M₀₀ does not depend on the frames' s axis.
+        s.weight = grating_bsdf_mueller(m, gr, lambda, eta, wo_l, wi_l, bits,
+                                        interaction_s_axis(-wi_l, wo_l, vec3(1.0, 0.0, 0.0)), mode_ray_optics())[0][0] /
+                   pmf;
+    }
+    return true;
+}
+
+mat4 grating_material_mueller(GpuMaterial m, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi, uint lobe_bits,
+                              vec3 e1) {
+    if (!geometric_side_ok(ng, wo, wi, lobe_bits & 255u)) return mat4(0.0);
+    LocalFrame f = local_frame(ns);
+    if (tgrating_transmissive(m)) {
+        // A non-delta lobe is pc-sampling's widened orders (bsdf/transmission_grating_pc.glsl).
+        float var = (lobe_bits & LOBE_DELTA_BIT) == 0u ? grating_pc_bound_variance() : 0.0;
+        return tgrating_bsdf_mueller(grating_at(m, p, f.t, f.b), lambda, material_eta(m, lambda).x,
+                                     grating_coat_or_air(m, lambda), to_local(f, wo), to_local(f, wi),
+                                     lobe_bits & ~LOBE_DELTA_BIT, mode_ray_optics(), to_local(f, e1), var);
+    }
+    Grating gr = grating_at(m, p, f.t, f.b);
+    if ((lobe_bits & LOBE_DELTA_BIT) == 0u) {
+        // pc-sampling's widened orders (bsdf/grating_pc.glsl).
+        return grating_pc_mueller(gr, lambda, grating_coat_or_air(m, lambda), material_eta(m, lambda), to_local(f, wo),
+                                  to_local(f, wi), to_local(f, e1), grating_pc_bound_variance());
+    }
+    return grating_bsdf_mueller(m, gr, lambda, material_eta(m, lambda), to_local(f, wo), to_local(f, wi), lobe_bits,
+                                to_local(f, e1), mode_ray_optics());
+}
+
+float grating_material_delta_pmf(GpuMaterial m, float lambda, vec3 p, LocalFrame f, vec3 wo_l, uint lobe_bits) {
+    Grating gr = grating_at(m, p, f.t, f.b);
+    if (tgrating_transmissive(m)) {
+        return tgrating_bsdf_pmf(gr, lambda, material_eta(m, lambda).x, grating_coat_or_air(m, lambda), wo_l, lobe_bits,
+                                 mode_ray_optics());
+    }
+    return grating_bsdf_pmf(m, gr, lambda, wo_l, lobe_bits, mode_ray_optics());
+}
+#endif
