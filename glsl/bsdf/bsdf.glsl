@@ -115,17 +115,20 @@ bool bsdf_sample(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo,
     if (material_is(m, MATERIAL_LAMBERTIAN)) return lambertian_material_sample(ns, ng, u.xy, s);
     LocalFrame f = local_frame(ns);
     vec3 wo_l = to_local(f, wo);
+    // Evaluated once here rather than in each kind's branch: every copy is inlined into the
+    // general kernels, and lavapipe's compile time grows with them.
+    vec2 eta = material_eta(m, lambda);
     vec3 wi_l;
     bool ok = false;
-    if (material_is(m, MATERIAL_SMOOTH_DIELECTRIC)) ok = dielectric_material_sample(m, lambda, wo_l, u, s, wi_l);
-    else if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR)) ok = conductor_material_sample(m, lambda, wo_l, s, wi_l);
-    else if (material_is(m, MATERIAL_GRATING)) ok = grating_material_sample(m, lambda, p, f, wo_l, u, s, wi_l);
-    else if (material_is(m, MATERIAL_BIREFRINGENT)) ok = birefringent_material_sample(m, lambda, p, f, wo_l, u, s, wi_l);
+    if (material_is(m, MATERIAL_SMOOTH_DIELECTRIC)) ok = dielectric_material_sample(eta, wo_l, u, s, wi_l);
+    else if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR)) ok = conductor_material_sample(eta, wo_l, s, wi_l);
+    else if (material_is(m, MATERIAL_GRATING)) ok = grating_material_sample(m, lambda, eta, p, f, wo_l, u, s, wi_l);
+    else if (material_is(m, MATERIAL_BIREFRINGENT)) ok = birefringent_material_sample(m, lambda, eta, p, f, wo_l, u, s, wi_l);
     else if (material_is(m, MATERIAL_POLARIZER)) ok = polarizer_material_sample(m, wo_l, s, wi_l);
     else if (material_is(m, MATERIAL_THIN_FILM)) ok = thin_film_material_sample(m, lambda, p, wo_l, u, s, wi_l);
-    else if (material_is(m, MATERIAL_PLASTIC)) ok = plastic_material_sample(m, lambda, wo_l, u, s, wi_l);
-    else if (material_is(m, MATERIAL_COATED_ROUGH)) ok = coated_rough_material_sample(m, lambda, p, wo_l, u, s, wi_l);
-    else if (material_is_rough(m)) ok = rough_material_sample(m, lambda, wo_l, u, s, wi_l);
+    else if (material_is(m, MATERIAL_PLASTIC)) ok = plastic_material_sample(m, eta, wo_l, u, s, wi_l);
+    else if (material_is(m, MATERIAL_COATED_ROUGH)) ok = coated_rough_material_sample(m, lambda, eta, p, wo_l, u, s, wi_l);
+    else if (material_is_rough(m)) ok = rough_material_sample(m, lambda, eta, wo_l, u, s, wi_l);
     if (!ok) return false;
     s.wi = from_local(f, wi_l);
     if (!(s.pdf > 0.0 || s.pdf == BSDF_PDF_BY_CALLER) || !geometric_side_ok(ng, wo, s.wi, s.lobe & 255u)) return false;
@@ -147,10 +150,11 @@ FresnelLobe bsdf_lobe(GpuMaterial m, float lambda, vec3 ns, vec3 ng, vec3 wo, ve
     if (material_is(m, MATERIAL_LAMBERTIAN)) return lambertian_material_lobe(m, lambda, ns, ng, wo, wi);
     LocalFrame f = local_frame(ns);
     vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
-    if (material_is(m, MATERIAL_SMOOTH_DIELECTRIC)) return dielectric_material_lobe(m, lambda, wo_l, wi_l, lobe);
-    if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR)) return conductor_material_lobe(m, lambda, wo_l);
-    if (material_is(m, MATERIAL_PLASTIC)) return plastic_material_lobe(m, lambda, wo_l, wi_l, lobe, delta);
-    if (material_is_rough(m)) return rough_material_lobe(m, lambda, wi, f, wo_l, wi_l, lobe, delta, d_in, e1);
+    vec2 eta = material_eta(m, lambda);
+    if (material_is(m, MATERIAL_SMOOTH_DIELECTRIC)) return dielectric_material_lobe(eta, wo_l, wi_l, lobe);
+    if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR)) return conductor_material_lobe(eta, wo_l);
+    if (material_is(m, MATERIAL_PLASTIC)) return plastic_material_lobe(m, lambda, eta, wo_l, wi_l, lobe, delta);
+    if (material_is_rough(m)) return rough_material_lobe(m, lambda, eta, wi, f, wo_l, wi_l, lobe, delta, d_in, e1);
     return fresnel_lobe_zero();
 }
 
@@ -178,14 +182,15 @@ float bsdf_lobe_density(uint material, float lambda, vec3 p, vec3 ns, vec3 ng, v
     uint lobe = lobe_bits & 255u;
     LocalFrame f = local_frame(ns);
     vec3 wo_l = to_local(f, wo);
+    vec2 eta = material_eta(m, lambda);
     if (material_is(m, MATERIAL_COATED_ROUGH)) return coated_rough_material_delta_pmf(m, lambda, wo_l);
-    if (material_is(m, MATERIAL_SMOOTH_DIELECTRIC)) return dielectric_material_delta_pmf(m, lambda, wo_l, lobe);
+    if (material_is(m, MATERIAL_SMOOTH_DIELECTRIC)) return dielectric_material_delta_pmf(eta, wo_l, lobe);
     if (material_is(m, MATERIAL_SMOOTH_CONDUCTOR) || material_is(m, MATERIAL_POLARIZER)) return 1.0;
-    if (material_is(m, MATERIAL_PLASTIC)) return plastic_material_delta_pmf(m, lambda, wo_l);
-    if (material_is(m, MATERIAL_GRATING)) return grating_material_delta_pmf(m, lambda, p, f, wo_l, lobe_bits);
-    if (material_is(m, MATERIAL_BIREFRINGENT)) return birefringent_material_delta_pmf(m, lambda, wo_l, lobe);
+    if (material_is(m, MATERIAL_PLASTIC)) return plastic_material_delta_pmf(m, eta, wo_l);
+    if (material_is(m, MATERIAL_GRATING)) return grating_material_delta_pmf(m, lambda, eta, p, f, wo_l, lobe_bits);
+    if (material_is(m, MATERIAL_BIREFRINGENT)) return birefringent_material_delta_pmf(eta, wo_l, lobe);
     if (material_is(m, MATERIAL_THIN_FILM)) return thin_film_material_delta_pmf(m, lambda, wo_l, lobe);
-    if (material_is_rough(m)) return rough_material_delta_pmf(m, lambda, wo_l, lobe);
+    if (material_is_rough(m)) return rough_material_delta_pmf(m, lambda, eta, wo_l, lobe);
     return 0.0;
 }
 

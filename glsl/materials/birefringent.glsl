@@ -12,11 +12,12 @@ mat4 biref_mueller(GpuMaterial m, float lambda, vec3 p, LocalFrame f, vec3 wo_l,
                               biref_thickness_um(m), lambda, lobe);
 }
 
-bool birefringent_material_sample(GpuMaterial m, float lambda, vec3 p, LocalFrame f, vec3 wo_l, vec4 u,
+// eta: material_eta at λ (the dispatch evaluates it once for every kind).
+bool birefringent_material_sample(GpuMaterial m, float lambda, vec2 eta, vec3 p, LocalFrame f, vec3 wo_l, vec4 u,
                                   inout BsdfSample s, out vec3 wi_l) {
     uint lobe;
     float pmf;
-    if (!biref_sample(wo_l, material_eta(m, lambda).x, u.x, wi_l, pmf, lobe)) return false;
+    if (!biref_sample(wo_l, eta.x, u.x, wi_l, pmf, lobe)) return false;
     s.lobe = lobe | LOBE_DELTA_BIT;
     s.pdf = pmf;
     s.weight = biref_mueller(m, lambda, p, f, wo_l, wi_l, vec3(0.0), lobe)[0][0] / pmf;
@@ -30,8 +31,8 @@ mat4 birefringent_material_mueller(GpuMaterial m, float lambda, vec3 p, vec3 ns,
     return biref_mueller(m, lambda, p, f, to_local(f, wo), to_local(f, wi), to_local(f, e1), lobe_bits & 255u);
 }
 
-float birefringent_material_delta_pmf(GpuMaterial m, float lambda, vec3 wo_l, uint lobe) {
-    float pr = biref_reflection_pmf(abs(wo_l.z), material_eta(m, lambda).x);
+float birefringent_material_delta_pmf(vec2 eta, vec3 wo_l, uint lobe) {
+    float pr = biref_reflection_pmf(abs(wo_l.z), eta.x);
     return lobe == BIREF_LOBE_REFLECTION ? pr : 1.0 - pr;
 }
 #endif

@@ -39,9 +39,9 @@ float coated_rough_material_pdf(GpuMaterial m, float lambda, vec3 ns, vec3 wo, v
     return coated_scatter_pdf(c, lambda, eta, wo_l, wi_l, sig);
 }
 
-bool coated_rough_material_sample(GpuMaterial m, float lambda, vec3 p, vec3 wo_l, vec4 u, inout BsdfSample s,
+// eta: material_eta at λ (the dispatch evaluates it once for every kind).
+bool coated_rough_material_sample(GpuMaterial m, float lambda, vec2 eta, vec3 p, vec3 wo_l, vec4 u, inout BsdfSample s,
                                   out vec3 wi_l) {
-    vec2 eta = material_eta(m, lambda);
     Coated c = coated_at(m, lambda, coated_scale_at(m, p));
     bool spec;
     float pdf;

@@ -5,8 +5,8 @@
 #include "materials/material.glsl"
 #include "bsdf/smooth_dielectric.glsl"
 
-bool dielectric_material_sample(GpuMaterial m, float lambda, vec3 wo_l, vec4 u, inout BsdfSample s, out vec3 wi_l) {
-    vec2 eta = material_eta(m, lambda);
+// eta: material_eta at λ (the dispatch evaluates it once for every kind).
+bool dielectric_material_sample(vec2 eta, vec3 wo_l, vec4 u, inout BsdfSample s, out vec3 wi_l) {
     uint lobe;
     float pmf;
     if (!smooth_dielectric_sample(wo_l, eta.x, u.x, wi_l, pmf, lobe)) return false;
@@ -17,11 +17,9 @@ bool dielectric_material_sample(GpuMaterial m, float lambda, vec3 wo_l, vec4 u, 
     return true;
 }
 
-FresnelLobe dielectric_material_lobe(GpuMaterial m, float lambda, vec3 wo_l, vec3 wi_l, uint lobe) {
-    return smooth_dielectric_lobe(wo_l, wi_l, material_eta(m, lambda).x, lobe);
+FresnelLobe dielectric_material_lobe(vec2 eta, vec3 wo_l, vec3 wi_l, uint lobe) {
+    return smooth_dielectric_lobe(wo_l, wi_l, eta.x, lobe);
 }
 
-float dielectric_material_delta_pmf(GpuMaterial m, float lambda, vec3 wo_l, uint lobe) {
-    return smooth_dielectric_pmf(wo_l, material_eta(m, lambda).x, lobe);
-}
+float dielectric_material_delta_pmf(vec2 eta, vec3 wo_l, uint lobe) { return smooth_dielectric_pmf(wo_l, eta.x, lobe); }
 #endif

@@ -54,9 +54,9 @@ float grating_material_pdf(GpuMaterial m, float lambda, vec3 p, vec3 ns, vec3 ng
                           to_local(f, wi), grating_pc_bound_variance());
 }
 
-bool grating_material_sample(GpuMaterial m, float lambda, vec3 p, LocalFrame f, vec3 wo_l, vec4 u, inout BsdfSample s,
-                             out vec3 wi_l) {
-    vec2 eta = material_eta(m, lambda);
+// eta: material_eta at λ (the dispatch evaluates it once for every kind).
+bool grating_material_sample(GpuMaterial m, float lambda, vec2 eta, vec3 p, LocalFrame f, vec3 wo_l, vec4 u,
+                             inout BsdfSample s, out vec3 wi_l) {
     Grating gr = grating_at(m, p, f.t, f.b);
     if (tgrating_transmissive(m) && grating_pc_widened(m)) {
         // pc-sampling: the drawn order's lobe (bsdf/transmission_grating_pc.glsl).
@@ -124,10 +124,10 @@ mat4 grating_material_mueller(GpuMaterial m, float lambda, vec3 p, vec3 ns, vec3
                                 to_local(f, e1), mode_ray_optics());
 }
 
-float grating_material_delta_pmf(GpuMaterial m, float lambda, vec3 p, LocalFrame f, vec3 wo_l, uint lobe_bits) {
+float grating_material_delta_pmf(GpuMaterial m, float lambda, vec2 eta, vec3 p, LocalFrame f, vec3 wo_l, uint lobe_bits) {
     Grating gr = grating_at(m, p, f.t, f.b);
     if (tgrating_transmissive(m)) {
-        return tgrating_bsdf_pmf(gr, lambda, material_eta(m, lambda).x, grating_coat_or_air(m, lambda), wo_l, lobe_bits,
+        return tgrating_bsdf_pmf(gr, lambda, eta.x, grating_coat_or_air(m, lambda), wo_l, lobe_bits,
                                  mode_ray_optics());
     }
     return grating_bsdf_pmf(m, gr, lambda, wo_l, lobe_bits, mode_ray_optics());

@@ -20,23 +20,21 @@ float plastic_material_pdf(GpuMaterial m, float lambda, vec3 ns, vec3 ng, vec3 w
     return plastic_diffuse_pdf(to_local(f, wo), spectrum_eval(m.ior_n_spectrum, lambda), m.classical.z, to_local(f, wi));
 }
 
-bool plastic_material_sample(GpuMaterial m, float lambda, vec3 wo_l, vec4 u, inout BsdfSample s, out vec3 wi_l) {
-    float eta = material_eta(m, lambda).x;
+// eta: material_eta at λ (the dispatch evaluates it once for every kind).
+bool plastic_material_sample(GpuMaterial m, vec2 eta, vec3 wo_l, vec4 u, inout BsdfSample s, out vec3 wi_l) {
     bool spec;
     float pdf;
-    if (!plastic_sample(wo_l, eta, m.classical.z, u.xyz, wi_l, pdf, spec)) return false;
+    if (!plastic_sample(wo_l, eta.x, m.classical.z, u.xyz, wi_l, pdf, spec)) return false;
     s.pdf = pdf;
     s.lobe = LOBE_REFLECTION | (spec ? LOBE_DELTA_BIT : 0u);
-    if (spec) s.weight = plastic_fresnel(wo_l.z, eta) / pdf;
+    if (spec) s.weight = plastic_fresnel(wo_l.z, eta.x) / pdf;
     return true;
 }
 
-FresnelLobe plastic_material_lobe(GpuMaterial m, float lambda, vec3 wo_l, vec3 wi_l, uint lobe, bool delta) {
+FresnelLobe plastic_material_lobe(GpuMaterial m, float lambda, vec2 eta, vec3 wo_l, vec3 wi_l, uint lobe, bool delta) {
     if (lobe != LOBE_REFLECTION) return fresnel_lobe_zero();
-    return plastic_lobe(material_albedo(m, lambda), material_eta(m, lambda).x, m.classical.y, wo_l, wi_l, delta);
+    return plastic_lobe(material_albedo(m, lambda), eta.x, m.classical.y, wo_l, wi_l, delta);
 }
 
-float plastic_material_delta_pmf(GpuMaterial m, float lambda, vec3 wo_l) {
-    return plastic_specular_pmf(wo_l, material_eta(m, lambda).x, m.classical.z);
-}
+float plastic_material_delta_pmf(GpuMaterial m, vec2 eta, vec3 wo_l) { return plastic_specular_pmf(wo_l, eta.x, m.classical.z); }
 #endif

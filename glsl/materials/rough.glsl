@@ -48,8 +48,8 @@ float rough_material_pdf(GpuMaterial m, float lambda, vec3 ns, vec3 ng, vec3 wo,
 }
 
 // Ray-optics: the microfacet lobe; else the specular part (a delta) or the scatter lobe.
-bool rough_material_sample(GpuMaterial m, float lambda, vec3 wo_l, vec4 u, inout BsdfSample s, out vec3 wi_l) {
-    vec2 eta = material_eta(m, lambda);
+// eta: material_eta at λ (the dispatch evaluates it once for every kind).
+bool rough_material_sample(GpuMaterial m, float lambda, vec2 eta, vec3 wo_l, vec4 u, inout BsdfSample s, out vec3 wi_l) {
     uint lobe;
     float pdf;
     if (mode_ray_optics()) {
@@ -77,17 +77,16 @@ bool rough_material_sample(GpuMaterial m, float lambda, vec3 wo_l, vec4 u, inout
 }
 
 // d_in, e1: the incident bundle (bsdf_lobe); d_in = 0: the coherent lobe.
-FresnelLobe rough_material_lobe(GpuMaterial m, float lambda, vec3 wi, LocalFrame f, vec3 wo_l, vec3 wi_l, uint lobe,
-                                bool delta, vec3 d_in, vec3 e1) {
+FresnelLobe rough_material_lobe(GpuMaterial m, float lambda, vec2 eta, vec3 wi, LocalFrame f, vec3 wo_l, vec3 wi_l,
+                                uint lobe, bool delta, vec3 d_in, vec3 e1) {
     if (material_is(m, MATERIAL_ROUGH_CONDUCTOR) && lobe == LOBE_TRANSMISSION) return fresnel_lobe_zero();
-    vec2 eta = material_eta(m, lambda);
     if (mode_ray_optics()) return mf_lobe(m, m.classical.x, eta, wo_l, wi_l);
     if (delta) return hs_specular_lobe(m, lambda, eta, wo_l, wi_l, lobe);
     if (d_in == vec3(0.0)) return hs_scatter_lobe(m, lambda, eta, wo_l, wi_l);
     return hs_scatter_lobe_pc(m, lambda, eta, wo_l, wi_l, rough_surface_sigma(eta, lambda, wi, wi_l.z, d_in, e1, f));
 }
 
-float rough_material_delta_pmf(GpuMaterial m, float lambda, vec3 wo_l, uint lobe) {
-    return hs_specular_pmf(m, lambda, material_eta(m, lambda), wo_l, lobe);
+float rough_material_delta_pmf(GpuMaterial m, float lambda, vec2 eta, vec3 wo_l, uint lobe) {
+    return hs_specular_pmf(m, lambda, eta, wo_l, lobe);
 }
 #endif
