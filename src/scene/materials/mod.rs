@@ -1,6 +1,7 @@
 //! The material kinds: one module per kind owns its model, its GPU packing (record words and
-//! tables), its description for `glint info` and its traits. Its device side is the GLSL
-//! family `glsl/bsdf/<kind>*.glsl`. The kinds are registered once, in `material_kinds!` below
+//! tables), its description for `glint info` and its traits. Its device side is
+//! `glsl/materials/<kind>.glsl` (its entry points, named as this module) over its physics in
+//! `glsl/bsdf/`. The kinds are registered once, in `material_kinds!` below
 //! (docs/ARCHITECTURE.md "How to add a material").
 
 pub mod birefringent;
