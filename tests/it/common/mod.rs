@@ -8,25 +8,65 @@ pub mod kernel;
 pub mod oracle_values;
 
 use glint::gpu::{Context, DeviceSelector};
-use std::sync::OnceLock;
+use std::cell::OnceCell;
+use std::sync::{Mutex, OnceLock};
 
-/// The process's shared context, with the validation layer on (tests always validate): its
-/// pipelines are created once for all the tests, which on lavapipe saves seconds per kernel
-/// and test. The device is the automatic choice, or GLINT_TEST_DEVICE when set.
+/// The suite's shared contexts, with the validation layer on (tests always validate): one per
+/// test thread (up to [`MAX_CONTEXTS`]), each test on the one with the fewest running tests.
+/// A context's pipelines are created once for all the tests that use it, which on lavapipe
+/// saves seconds per kernel and test; separate devices give separate queues, so that lavapipe,
+/// which compiles a kernel's machine code on the queue's thread at its first dispatch, compiles
+/// and runs one test's kernels while another's compile (one shared queue kept one core idle
+/// for most of a cold run). The device is the automatic choice, or GLINT_TEST_DEVICE when set.
 pub fn context() -> &'static Context {
-    static SHARED: OnceLock<Context> = OnceLock::new();
-    SHARED.get_or_init(|| {
+    let i = ASSIGNED.with(|a| a.get_or_init(assign_context).0);
+    POOL[i].get_or_init(|| {
         let sel = std::env::var("GLINT_TEST_DEVICE")
             .map(|s| DeviceSelector::parse(&s))
             .unwrap_or_default();
         let ctx = Context::with_validation(&sel, true).expect("Vulkan context with validation");
-        // The suite's tests share this context's queue, so on a loaded 2-core machine one
-        // submission can wait behind another test's for minutes: a longer limit than a render's
-        // 300 s keeps a slow machine from failing every later test (a fresh CI run once saw a
-        // 100 000-ray traversal pass 300 s). The CLI tests exercise the watchdog itself.
+        // A context's tests share its queue, so on a loaded 2-core machine one submission can
+        // wait behind another test's for minutes: a longer limit than a render's 300 s keeps a
+        // slow machine from failing every later test (a fresh CI run once saw a 100 000-ray
+        // traversal pass 300 s). The CLI tests exercise the watchdog itself.
         ctx.set_watchdog(std::time::Duration::from_secs(TEST_WATCHDOG_S));
         ctx
     })
+}
+
+/// The most contexts the suite opens (its test threads beyond that share them).
+pub const MAX_CONTEXTS: usize = 4;
+
+static POOL: [OnceLock<Context>; MAX_CONTEXTS] = [const { OnceLock::new() }; MAX_CONTEXTS];
+static USERS: Mutex<[usize; MAX_CONTEXTS]> = Mutex::new([0; MAX_CONTEXTS]);
+
+/// The context a test thread uses, released when the thread (the test) ends.
+struct Assigned(usize);
+
+impl Drop for Assigned {
+    fn drop(&mut self) {
+        if let Ok(mut u) = USERS.lock() {
+            u[self.0] -= 1;
+        }
+    }
+}
+
+thread_local! {
+    static ASSIGNED: OnceCell<Assigned> = const { OnceCell::new() };
+}
+
+/// The context with the fewest running tests among the first `test threads` ones (libtest's
+/// RUST_TEST_THREADS, else the available parallelism).
+fn assign_context() -> Assigned {
+    let threads = std::env::var("RUST_TEST_THREADS")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let n = threads.clamp(1, MAX_CONTEXTS);
+    let mut u = USERS.lock().unwrap_or_else(|e| e.into_inner());
+    let i = (0..n).min_by_key(|&i| u[i]).unwrap_or(0);
+    u[i] += 1;
+    Assigned(i)
 }
 
 /// The shared test context's watchdog, seconds.
