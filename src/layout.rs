@@ -335,6 +335,12 @@ pub const SPEC_FEATURE_CROSSED_GRATING: u32 = 2;
 pub const SPEC_ID_TRAITS: u32 = 2;
 /// Every kind (every trait).
 pub const SPEC_ALL: u32 = u32::MAX;
+/// A test kernel's operation (glsl/tests: `test_operation`): with one set, the driver drops
+/// every other operation's code before it compiles the kernel, so a test compiles only what it
+/// runs; SPEC_OPERATION_ANY (the default) reads it from each case.
+pub const SPEC_ID_OPERATION: u32 = 3;
+/// Each case names its operation.
+pub const SPEC_OPERATION_ANY: u32 = u32::MAX;
 
 /// Material traits (`GpuMaterial::traits`, src/scene/materials): what the renderer needs to
 /// know of a material without naming its kind.
@@ -358,8 +364,8 @@ pub const TRAIT_DELTA_ONLY: u32 = 1 << 6;
 pub const TRAIT_MANIFOLD_CASTER: u32 = 1 << 7;
 /// Needs the crossed-grating 2D order loops (SPEC_FEATURE_CROSSED_GRATING).
 pub const TRAIT_CROSSED: u32 = 1 << 8;
-/// A delta reflection about the shading normal (a mirror, a Harvey–Shack specular part, a
-/// plastic's coat) that manifold NEE reflects lamps in (glsl/lights/mirror_chain.glsl).
+/// A delta reflection (a mirror, a Harvey–Shack specular part, a plastic's coat, a reflective
+/// grating's orders) that manifold NEE reflects lamps in (glsl/lights/mirror_chain.glsl).
 pub const TRAIT_MIRROR_CASTER: u32 = 1 << 9;
 /// An interface between two media that tells its faces apart (the exterior is the front): the
 /// dielectrics, a transmissive grating, a film on a transparent substrate. Every other material
@@ -1129,6 +1135,7 @@ pub fn glsl_header() -> String {
         ("COHERENCE_TRACK_ALL", COHERENCE_TRACK_ALL),
         ("SOLVE_WHOLE_PATH", SOLVE_WHOLE_PATH),
         ("SPEC_FEATURE_COHERENCE", SPEC_FEATURE_COHERENCE),
+        ("SPEC_OPERATION_ANY", SPEC_OPERATION_ANY),
         ("SPEC_FEATURE_CROSSED_GRATING", SPEC_FEATURE_CROSSED_GRATING),
         ("TRAIT_POLARIZING", TRAIT_POLARIZING),
         ("TRAIT_RETARDER", TRAIT_RETARDER),
@@ -1183,7 +1190,8 @@ pub fn glsl_header() -> String {
          const uint SPEC_TRAITS = {LAMBERTIAN_TRAITS}u;\n#else\n\
          layout(constant_id = {SPEC_ID_MATERIAL_KINDS}) const uint SPEC_MATERIAL_KINDS = {SPEC_ALL}u;\n\
          layout(constant_id = {SPEC_ID_TRAITS}) const uint SPEC_TRAITS = {SPEC_ALL}u;\n#endif\n\
-         layout(constant_id = {SPEC_ID_FEATURES}) const uint SPEC_FEATURES = {SPEC_DEFAULT_FEATURES}u;\n"
+         layout(constant_id = {SPEC_ID_FEATURES}) const uint SPEC_FEATURES = {SPEC_DEFAULT_FEATURES}u;\n\
+         layout(constant_id = {SPEC_ID_OPERATION}) const uint SPEC_OPERATION = {SPEC_OPERATION_ANY}u;\n"
     ));
     for (_, decl, _) in struct_decls() {
         if !decl.starts_with("struct StagePush") {

@@ -30,7 +30,7 @@ void main() {
     vec4 o[8];
     for (uint k = 0u; k < 8u; k++) o[k] = vec4(0.0);
 
-    int op = int(inp[0].x);
+    int op = test_operation(inp[0].x);
     float lam = inp[0].y, eta_i = inp[0].z, eta_t = inp[0].w;
     bool transmit = inp[1].x > 0.5;
     ivec2 mn = ivec2(int(round(inp[1].y)), int(round(inp[1].z)));

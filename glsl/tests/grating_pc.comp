@@ -18,7 +18,7 @@ void main() {
     vec4 o[4];
     for (uint k = 0u; k < 4u; k++) o[k] = vec4(0.0);
 
-    int op = int(inp[0].x);
+    int op = test_operation(inp[0].x);
     float lam = inp[0].y, nc = inp[0].z, var = inp[0].w;
     vec3 wo = inp[1].xyz;
     Grating gr;

@@ -36,7 +36,7 @@ void main() {
     vec4 o[8];
     for (uint k = 0u; k < 8u; k++) o[k] = vec4(0.0);
 
-    int op = int(inp[0].x);
+    int op = test_operation(inp[0].x);
     float lam = inp[0].y, n = inp[0].z;
     vec2 u = vec2(inp[0].w, inp[1].w);
     bool transmit = inp[1].x > 0.5;

@@ -3,7 +3,10 @@
 
 use super::buffer::Buffer;
 use super::context::{Context, Context_, GpuError};
-use crate::layout::{StagePush, BINDINGS, GRID_ROW, SPEC_ID_FEATURES, SPEC_ID_MATERIAL_KINDS, SPEC_ID_TRAITS};
+use crate::layout::{
+    StagePush, BINDINGS, GRID_ROW, SPEC_ALL, SPEC_DEFAULT_FEATURES, SPEC_ID_FEATURES, SPEC_ID_MATERIAL_KINDS,
+    SPEC_ID_OPERATION, SPEC_ID_TRAITS, SPEC_OPERATION_ANY,
+};
 use ash::vk;
 use std::collections::HashMap;
 use std::io::Cursor;
@@ -26,6 +29,28 @@ pub struct Specialization {
     pub features: u32,
     /// The union of the materials' `TRAIT_*` bits.
     pub traits: u32,
+    /// A test kernel's operation, or `SPEC_OPERATION_ANY`.
+    pub operation: u32,
+}
+
+impl Specialization {
+    /// A stage kernel's specialization to these kinds, features and traits.
+    pub fn stage(material_kinds: u32, features: u32, traits: u32) -> Self {
+        Specialization {
+            material_kinds,
+            features,
+            traits,
+            operation: SPEC_OPERATION_ANY,
+        }
+    }
+
+    /// A test kernel (glsl/tests) that runs only `operation`; every other constant as unspecialized.
+    pub fn operation(operation: u32) -> Self {
+        Specialization {
+            operation,
+            ..Self::stage(SPEC_ALL, SPEC_DEFAULT_FEATURES, SPEC_ALL)
+        }
+    }
 }
 
 /// A pipeline: a kernel's name and, if any, its specialization.
@@ -162,7 +187,7 @@ fn create_pipeline(
     let module = unsafe { device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }
         .ctx(&format!("create shader module {name}"))?;
     let entry = c"main";
-    let values = spec.map_or([0; 3], |s| [s.material_kinds, s.features, s.traits]);
+    let values = spec.map_or([0; 4], |s| [s.material_kinds, s.features, s.traits, s.operation]);
     let map = [
         vk::SpecializationMapEntry::default()
             .constant_id(SPEC_ID_MATERIAL_KINDS)
@@ -175,6 +200,10 @@ fn create_pipeline(
         vk::SpecializationMapEntry::default()
             .constant_id(SPEC_ID_TRAITS)
             .offset(8)
+            .size(4),
+        vk::SpecializationMapEntry::default()
+            .constant_id(SPEC_ID_OPERATION)
+            .offset(12)
             .size(4),
     ];
     let data: Vec<u8> = values.iter().flat_map(|v| v.to_ne_bytes()).collect();
@@ -191,6 +220,7 @@ fn create_pipeline(
     let result = unsafe { device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) };
     if std::env::var_os("GLINT_KERNEL_TIMES").is_some() {
         let label = match spec {
+            Some(s) if s.operation != SPEC_OPERATION_ANY => format!("{name}[operation={}]", s.operation),
             Some(s) => format!(
                 "{name}[kinds={:#x},features={:#x},traits={:#x}]",
                 s.material_kinds, s.features, s.traits

@@ -52,23 +52,18 @@ impl Models {
             0
         };
         if general {
-            return Specialization {
-                material_kinds: SPEC_ALL,
-                features: SPEC_FEATURE_COHERENCE | crossed,
-                traits: SPEC_ALL,
-            };
+            return Specialization::stage(SPEC_ALL, SPEC_FEATURE_COHERENCE | crossed, SPEC_ALL);
         }
-        Specialization {
-            material_kinds: self.material_kinds,
-            traits: (self.material_traits & layout::TRAITS_SPECIALIZED)
-                | (layout::TRAITS_ALL & !layout::TRAITS_SPECIALIZED),
-            features: crossed
-                | if self.coherence_solve {
-                    SPEC_FEATURE_COHERENCE
-                } else {
-                    0
-                },
-        }
+        let coherence = if self.coherence_solve {
+            SPEC_FEATURE_COHERENCE
+        } else {
+            0
+        };
+        Specialization::stage(
+            self.material_kinds,
+            crossed | coherence,
+            (self.material_traits & layout::TRAITS_SPECIALIZED) | (layout::TRAITS_ALL & !layout::TRAITS_SPECIALIZED),
+        )
     }
 }
 
@@ -281,11 +276,7 @@ pub fn plan(scene: &Scene, opts: &RenderOptions) -> Models {
         crossed_gratings,
         manifold_nee,
         material_traits: traits.iter().fold(0, |a, t| a | t.0),
-        specialization: Specialization {
-            material_kinds: 0,
-            features: 0,
-            traits: 0,
-        },
+        specialization: Specialization::stage(0, 0, 0),
         coherence_solve,
         polarization,
         bsdfs,

@@ -1,5 +1,5 @@
 //! Running one GLSL test kernel (glsl/tests/*.comp) on a buffer of inputs.
-use glint::gpu::{Buffer, Context, KernelSet};
+use glint::gpu::{Buffer, Context, KernelSet, Specialization};
 use glint::layout::{StagePush, B};
 
 /// Runs test kernel `name` on `threads` threads with `input` bound to `aux_input` and the
@@ -13,13 +13,39 @@ pub fn run_kernel<T: bytemuck::Pod>(
     threads: usize,
     outputs: usize,
 ) -> Vec<[f32; 4]> {
+    run_kernel_operation(ctx, ks, name, None, extra, input, threads, outputs)
+}
+
+/// The one operation all of `ops` name, if they agree: a test kernel specialized to it
+/// compiles only that operation's code (src/layout.rs SPEC_ID_OPERATION).
+pub fn common_operation(ops: impl IntoIterator<Item = u32>) -> Option<u32> {
+    let mut ops = ops.into_iter();
+    let first = ops.next()?;
+    ops.all(|o| o == first).then_some(first)
+}
+
+/// [`run_kernel`] with the kernel specialized to `operation` (every case must be of it).
+#[allow(clippy::too_many_arguments)]
+pub fn run_kernel_operation<T: bytemuck::Pod>(
+    ctx: &Context,
+    ks: &mut KernelSet,
+    name: &str,
+    operation: Option<u32>,
+    extra: &[(B, &Buffer)],
+    input: &[T],
+    threads: usize,
+    outputs: usize,
+) -> Vec<[f32; 4]> {
     let input = Buffer::with_data(ctx, "test input", bytemuck::cast_slice(input)).unwrap();
     let output = Buffer::storage(ctx, "test output", outputs.max(1) as u64 * 16).unwrap();
     let mut binds = extra.to_vec();
     binds.push((B::AuxInput, &input));
     binds.push((B::AuxOutput, &output));
     let set = ks.bind(&binds).unwrap();
-    let k = ks.get(name).unwrap();
+    let k = match operation {
+        Some(op) => ks.get_all(&[(name, Some(Specialization::operation(op)))]).unwrap()[0],
+        None => ks.get(name).unwrap(),
+    };
     let push = StagePush {
         wave_count: threads as u32,
         ..Default::default()

@@ -45,7 +45,8 @@ fn run(cases: &[In]) -> Vec<Out> {
     let mut ks = KernelSet::new(&ctx).unwrap();
     let packed: Vec<Case> = cases.iter().map(pack).collect();
     let n = packed.len();
-    let flat = common::kernel::run_kernel(&ctx, &mut ks, "tests_grating_pc", &[], &packed, n, n * 4);
+    let op = common::kernel::common_operation(cases.iter().map(|c| c.op));
+    let flat = common::kernel::run_kernel_operation(&ctx, &mut ks, "tests_grating_pc", op, &[], &packed, n, n * 4);
     drop(ks);
     common::assert_no_validation_errors();
     flat.chunks(4).map(|c| c.try_into().unwrap()).collect()
