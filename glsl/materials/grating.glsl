@@ -22,7 +22,7 @@ float grating_pc_bound_variance() { return grating_pc_variance(pc_bound_diffusiv
 float grating_material_eval(GpuMaterial m, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
     if (!grating_pc_widened(m)) return 0.0;
     if (tgrating_transmissive(m)) {
-        uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+        uint lobe = lobe_between(ng, wo, wi);
         if (!geometric_side_ok(ng, wo, wi, lobe)) return 0.0;
         LocalFrame f = local_frame(ns);
         vec3 wo_l = to_local(f, wo), wi_l = to_local(f, wi);
@@ -42,7 +42,7 @@ float grating_material_eval(GpuMaterial m, float lambda, vec3 p, vec3 ns, vec3 n
 float grating_material_pdf(GpuMaterial m, float lambda, vec3 p, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
     if (!grating_pc_widened(m)) return 0.0;
     if (tgrating_transmissive(m)) {
-        uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+        uint lobe = lobe_between(ng, wo, wi);
         if (!geometric_side_ok(ng, wo, wi, lobe)) return 0.0;
         LocalFrame f = local_frame(ns);
         return tgrating_pc_pdf(grating_at(m, p, f.t, f.b), lambda, material_eta(m, lambda).x,

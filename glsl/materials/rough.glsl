@@ -20,7 +20,7 @@ vec3 rough_surface_sigma(vec2 eta, float lambda, vec3 wi, float wi_z, vec3 d_in,
 
 // The scatter lobe's f₀₀ (pc-sampling: under the global coherence bound).
 float rough_material_eval(GpuMaterial m, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
-    uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+    uint lobe = lobe_between(ng, wo, wi);
     if (material_is(m, MATERIAL_ROUGH_CONDUCTOR) && lobe == LOBE_TRANSMISSION) return 0.0;
     if (!geometric_side_ok(ng, wo, wi, lobe)) return 0.0;
     LocalFrame f = local_frame(ns);
@@ -35,7 +35,7 @@ float rough_material_eval(GpuMaterial m, float lambda, vec3 ns, vec3 ng, vec3 wo
 }
 
 float rough_material_pdf(GpuMaterial m, float lambda, vec3 ns, vec3 ng, vec3 wo, vec3 wi) {
-    uint lobe = dot(ng, wo) * dot(ng, wi) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+    uint lobe = lobe_between(ng, wo, wi);
     if (material_is(m, MATERIAL_ROUGH_CONDUCTOR) && lobe == LOBE_TRANSMISSION) return 0.0;
     LocalFrame f = local_frame(ns);
     vec2 eta = material_eta(m, lambda);

@@ -56,7 +56,7 @@ uint vertex_lobe(uint slot, uint v, uint n, uint kind, vec3 wl) {
     if (v == connection_anchor(n, kind)) {
         vec3 ng = path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, v, slot)].xyz;
         vec3 wo = path_vertices[vertex_index(VERTEX_OUTGOING, v, slot)].xyz;
-        lobe = dot(ng, wo) * dot(ng, anchor_wi(slot, v, kind, wl)) > 0.0 ? LOBE_REFLECTION : LOBE_TRANSMISSION;
+        lobe = lobe_between(ng, wo, anchor_wi(slot, v, kind, wl));
     }
     return lobe;
 }
