@@ -53,10 +53,11 @@ void write_vertex(uint v, uint slot, Surface s, vec3 wo, vec3 wi, uint lobe) {
     path_vertices[vertex_index(VERTEX_INCIDENT, v, slot)] = vec4(wi, 0.0);
 }
 
-// The reflection chain from anchor x (geometric normal ng_x) at bounce b, with the path factor
-// `factor` (already divided by the technique's probability) and three uniform numbers.
-void reflection_chain(uint slot, uint b, vec3 x, vec3 ng_x, float factor, float u_light, vec2 u_point,
-                      float u_group) {
+// The reflection chain from anchor x (geometric normal ng_x) at bounce b and the path's λ₀,
+// with the path factor `factor` (already divided by the technique's probability) and four
+// uniform numbers.
+void reflection_chain(uint slot, uint b, vec3 x, vec3 ng_x, float lambda, float factor, float u_light,
+                      vec2 u_point, float u_group, float u_order) {
     // A lamp: the emissive triangles together, or one point light, uniformly.
     uint lamps = chain_lamp_count();
     if (lamps == 0u) return;
@@ -83,14 +84,36 @@ void reflection_chain(uint slot, uint b, vec3 x, vec3 ng_x, float factor, float 
         dot(m.centre - y, ng_y) <= -m.radius)
         return;
     uint tri = mirror_caster_search(g, m, u_tri);
+    // A lone flat caster reflects toward x only what comes from x's side of its plane.
+    if (m.count == 1u) {
+        uvec4 tv = triangle_vertices[tri];
+        vec3 p0 = vertex_positions[tv.x].xyz;
+        vec3 n = cross(vertex_positions[tv.y].xyz - p0, vertex_positions[tv.z].xyz - p0);
+        if (!(dot(x - p0, n) * dot(y - p0, n) > 0.0)) return;
+    }
+    // A grating's order, uniformly over every order that can propagate between two directions
+    // (§4.2): it must not depend on the unknown point. Groups hold one material
+    // (render::gpu_scene::mirror_groups).
+    int max_order = mirror_max_order(materials[triangle_vertices[tri].w], lambda);
+    int order = min(int(u_order * float(2 * max_order + 1)), 2 * max_order) - max_order;
+    p /= float(2 * max_order + 1);
     MirrorChain c;
     float det_j;
     bool found = false;
     for (uint k = m.count == 1u ? 1u : 0u; k < 2u && !found; ++k) {
         vec3 q = k == 0u ? sphere_reflection_point(x, y, m.centre, m.radius) : plane_reflection_point(tri, x, y);
+        // A grating's order leaves the mirror's direction: the seed solves the grating equation
+        // on the caster's plane.
+        if (k == 1u && max_order > 0) {
+            if (!grating_plane_seed(tri, x, y, lambda, order, q)) continue;
+            // A lone flat caster whose plane has its root outside it has no solution on it (the
+            // root is unique, grating_plane_seed): no trace.
+            vec2 bq = triangle_barycentric(tri, q);
+            if (m.count == 1u && (min(bq.x, bq.y) < -1e-3 || bq.x + bq.y > 1.001)) continue;
+        }
         vec3 w0 = q - x;
         if (!(dot(w0, w0) > 0.0)) continue;
-        found = solve_mirror_chain(x, ng_x, normalize(w0), int(g), y, c, det_j);
+        found = solve_mirror_chain(x, ng_x, normalize(w0), int(g), y, lambda, order, c, det_j);
     }
     if (!found) return;
 
@@ -110,7 +133,9 @@ void reflection_chain(uint slot, uint b, vec3 x, vec3 ng_x, float factor, float 
     if (trace_any(offset_origin(c.s.position, c.s.ng, c.d, eps), c.d, 0.0, dist * (1.0 - 1e-4))) return;
     float w = factor * cos_y / (det_j * p);
     if (!(w > 0.0) || isinf(w)) return;
-    write_vertex(b + 1u, slot, c.s, -c.w, c.d, LOBE_REFLECTION);
+    // A grating's vertex records its order (bsdf/grating_bsdf.glsl grating_lobe_bits).
+    uint lobe = mirror_diffracts(materials[c.s.material]) ? grating_lobe_bits(ivec2(order, 0)) : 0u;
+    write_vertex(b + 1u, slot, c.s, -c.w, c.d, LOBE_REFLECTION | lobe);
     solve_push(uvec4(slot, b + 2u, ref, CONNECT_MANIFOLD_REFLECTION), vec4(c.d, w), vec4(0.0, 0.0, 1.0, dist));
 }
 
@@ -140,7 +165,7 @@ void main() {
     if (reflection) {
         vec3 xr = path_vertices[vertex_index(VERTEX_POSITION, b, slot)].xyz;
         vec3 ng_r = path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, b, slot)].xyz;
-        reflection_chain(slot, b, xr, ng_r, factor, u_light, u_disc, u_caster);
+        reflection_chain(slot, b, xr, ng_r, lambda, factor, u_light, u_disc, u_caster, u_seed.x);
         return;
     }
     if (!refraction) return;

@@ -177,12 +177,49 @@ fn mirror_materials(scene: &Scene, mode: RenderMode) -> Vec<bool> {
         .collect()
 }
 
-/// Whether manifold NEE's reflection chains have work in `scene`: some mirror caster, and some
-/// emissive triangle or point light to reflect.
-pub fn reflection_applies(scene: &Scene, mode: RenderMode) -> bool {
+/// Whether triangle t is smoothly shaded (every vertex has a normal).
+fn smooth_triangle(scene: &Scene, t: u32) -> bool {
+    !scene.mesh.normals.is_empty()
+        && scene.mesh.indices[t as usize]
+            .iter()
+            .all(|&v| scene.mesh.normals[v as usize].length_squared() > 0.0)
+}
+
+/// Whether triangle t shades flat: no vertex normals, or each along its face normal.
+fn flat_shaded(scene: &Scene, t: u32) -> bool {
+    if !smooth_triangle(scene, t) {
+        return true;
+    }
+    let [a, b, c] = scene.mesh.indices[t as usize].map(|v| scene.mesh.positions[v as usize]);
+    let n = (b - a).cross(c - a).normalize_or_zero();
+    scene.mesh.indices[t as usize]
+        .iter()
+        .all(|&v| scene.mesh.normals[v as usize].normalize_or_zero().dot(n).abs() > 1.0 - 1e-6)
+}
+
+/// The triangles manifold NEE reflects lamps in, in `mode`: those of mirror materials, a
+/// grating's flat-shaded ones only (its order's chain has one solution on a flat linear piece,
+/// docs/PHYSICS.md §4.2; on a curved one the seed misses solutions, which the skip would lose).
+fn mirror_caster_triangles(scene: &Scene, mode: RenderMode) -> Vec<u32> {
     let mirrors = mirror_materials(scene, mode);
+    let diffractive: Vec<bool> = scene
+        .materials
+        .iter()
+        .map(|m| m.kind.model().traits(scene).has(crate::layout::TRAIT_DIFFRACTIVE))
+        .collect();
+    (0..scene.mesh.indices.len() as u32)
+        .filter(|&t| {
+            let m = scene.mesh.material[t as usize] as usize;
+            mirrors[m] && (!diffractive[m] || flat_shaded(scene, t))
+        })
+        .collect()
+}
+
+/// Whether manifold NEE's reflection chains have work in `scene`: some mirror caster triangle,
+/// and some emissive triangle or point light to reflect.
+pub fn reflection_applies(scene: &Scene, mode: RenderMode) -> bool {
     let lamps = !scene.point_lights.is_empty() || has_emissive_material(scene);
-    lamps && scene.mesh.material.iter().any(|&m| mirrors[m as usize])
+    lamps && !mirror_caster_triangles(scene, mode).is_empty()
 }
 
 /// Whether some triangle's material emits (a positive emission scale).
@@ -201,16 +238,8 @@ pub fn has_emissive_material(scene: &Scene) -> bool {
 /// continuous over the piece), and each flat-shaded triangle alone (a facet reflects a point
 /// into a point at most once). Ordered by first triangle.
 fn mirror_groups(scene: &Scene, mode: RenderMode) -> Vec<Vec<u32>> {
-    let mirrors = mirror_materials(scene, mode);
-    let tris: Vec<u32> = (0..scene.mesh.indices.len() as u32)
-        .filter(|&t| mirrors[scene.mesh.material[t as usize] as usize])
-        .collect();
-    let smooth = |t: u32| {
-        !scene.mesh.normals.is_empty()
-            && scene.mesh.indices[t as usize]
-                .iter()
-                .all(|&v| scene.mesh.normals[v as usize].length_squared() > 0.0)
-    };
+    let tris = mirror_caster_triangles(scene, mode);
+    let smooth = |t: u32| smooth_triangle(scene, t);
     // Union–find over the smooth triangles' vertex indices; a flat triangle keeps its own root.
     let mut parent: Vec<u32> = (0..scene.mesh.positions.len() as u32).collect();
     fn root(parent: &mut [u32], mut v: u32) -> u32 {
@@ -230,12 +259,14 @@ fn mirror_groups(scene: &Scene, mode: RenderMode) -> Vec<Vec<u32>> {
     }
     let mut groups: Vec<Vec<u32>> = Vec::new();
     let mut index = std::collections::HashMap::new();
+    // A group holds one material (a grating's order is drawn from its caster's period).
     for &t in &tris {
-        let key = if smooth(t) {
+        let piece = if smooth(t) {
             root(&mut parent, scene.mesh.indices[t as usize][0]) as u64
         } else {
             (1u64 << 32) | t as u64
         };
+        let key = (piece, scene.mesh.material[t as usize]);
         let g = *index.entry(key).or_insert_with(|| {
             groups.push(Vec::new());
             groups.len() - 1

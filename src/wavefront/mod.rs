@@ -106,7 +106,8 @@ pub const STAGES: [Stage; 7] = [
         label: "manifold_nee",
         kernel: "stages_manifold_nee",
         launch: Launch::Bounce(Queue::Fixed(layout::QUEUE_MANIFOLD)),
-        specialized: false,
+        // The grating chains' code folds away where the scene has no grating.
+        specialized: true,
         manifold_only: true,
     },
     Stage {

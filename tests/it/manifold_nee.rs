@@ -695,3 +695,78 @@ fn reflection_chains_agree_with_bsdf_sampling_on_a_gold_sphere() {
         assert!(worst < 3.5, "{mode:?}: a block differs by {worst:.2} standard errors");
     }
 }
+
+/// A wall beside an aluminium grating (1 µm period, sinusoidal, on the floor) under a small
+/// lamp: the grating's first order throws a rainbow band onto the wall, seen at 16 × 16.
+const GRATING_WALL: &str = r#"
+    [camera]
+    position = [-1.0, 1.0, 3.0]
+    look_at = [0.6, 0.6, 0.0]
+    fov = 45.0
+    resolution = [16, 16]
+    [[material]]
+    name = "white"
+    type = "lambertian"
+    albedo = 0.7
+    [[material]]
+    name = "lamp"
+    type = "lambertian"
+    albedo = 0.0
+    emission = { spectrum = "D65", scale = 20.0 }
+    [[material]]
+    name = "grating"
+    type = "grating"
+    ior = "al"
+    profile = "sinusoidal"
+    period = 1.0
+    height = 0.12
+    direction = [1.0, 0.0, 0.0]
+    [[shape]]
+    type = "quad"
+    size = [4.0, 4.0]
+    material = "white"
+    transform = { rotate = [-90, 0, 0] }
+    [[shape]]
+    type = "quad"
+    size = [4.0, 4.0]
+    material = "white"
+    transform = { rotate = [0, -90, 0], translate = [1.0, 1.0, 0.0] }
+    [[shape]]
+    type = "quad"
+    size = [0.5, 0.5]
+    material = "lamp"
+    transform = { rotate = [90, 0, 0], translate = [-0.5, 2.0, 0.0] }
+    [[shape]]
+    type = "quad"
+    size = [0.8, 0.8]
+    material = "grating"
+    transform = { rotate = [-90, 0, 0], translate = [0.0, 0.01, 0.0] }
+"#;
+
+/// Manifold NEE's grating-order chains (docs/PHYSICS.md §4.2) and BSDF sampling estimate the
+/// same image: each block of 4 × 4 agrees within 3.5 standard errors of the difference (Šidák
+/// over 16 blocks at a family-wise 1 %: 3.2), the errors from 8 independent passes of each. With
+/// the chains on, BSDF-sampled paths through an order to the lamp are skipped, so the band the
+/// two images share is the chains' alone.
+/// Slow statistical test: the BSDF-sampled side needs 8× the samples.
+#[test]
+fn grating_order_chains_agree_with_bsdf_sampling_slow() {
+    for mode in [RenderMode::SampleSolve, RenderMode::Coherent] {
+        let on = block_means(GRATING_WALL, mode, true, 4, 8);
+        let off = block_means(GRATING_WALL, mode, false, 32, 8);
+        let mut worst: f64 = 0.0;
+        for (i, (a, b)) in on.iter().zip(&off).enumerate() {
+            let se = (a.1 * a.1 + b.1 * b.1).sqrt();
+            let z = if se > 0.0 { (a.0 - b.0) / se } else { 0.0 };
+            eprintln!(
+                "{mode:?} block {i:2}: manifold {:.5} ± {:.5}  BSDF {:.5} ± {:.5}  z {z:+.2}",
+                a.0, a.1, b.0, b.1
+            );
+            if se == 0.0 {
+                assert_eq!(a.0, b.0, "{mode:?} block {i}: dark in one estimate only");
+            }
+            worst = worst.max(z.abs());
+        }
+        assert!(worst < 3.5, "{mode:?}: a block differs by {worst:.2} standard errors");
+    }
+}

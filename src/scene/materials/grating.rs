@@ -198,7 +198,13 @@ impl MaterialModel for Grating {
             (true, false) => super::TRAIT_ONE_SIDED,
             (true, true) => super::TRAIT_ONE_SIDED | super::TRAIT_DISPERSIVE,
         };
-        Traits(TRAIT_POLARIZING | TRAIT_DELTA_ONLY | TRAIT_DIFFRACTIVE | crossed | interface)
+        // A reflective 1D grating's orders are manifold NEE's reflection chains (docs/PHYSICS.md §4.2).
+        let caster = if self.grating.transmissive || self.grating.crossed.is_some() {
+            0
+        } else {
+            super::TRAIT_MIRROR_CASTER
+        };
+        Traits(TRAIT_POLARIZING | TRAIT_DELTA_ONLY | TRAIT_DIFFRACTIVE | crossed | interface | caster)
     }
 }
 

@@ -88,11 +88,17 @@ impl Traits {
     pub fn lambda_lobe(self, mode: RenderMode) -> bool {
         self.coherence_sensitive(mode)
     }
-    /// A delta reflection about the shading normal in `mode` that manifold NEE reflects lamps
-    /// in: a Harvey–Shack surface's specular part exists outside ray-optics only (ray-optics
-    /// replaces the lobe by classical microfacets).
+    /// A delta reflection in `mode` that manifold NEE reflects lamps in: a Harvey–Shack surface's
+    /// specular part exists outside ray-optics only (ray-optics replaces the lobe by classical
+    /// microfacets); a grating's delta orders in sample-solve and coherent only (pc-sampling widens
+    /// them into lobes that NEE reaches; ray-optics has no orders).
     pub fn mirror_caster(self, mode: RenderMode) -> bool {
-        self.has(TRAIT_MIRROR_CASTER) && !(mode == RenderMode::RayOptics && self.has(TRAIT_COHERENCE_SENSITIVE))
+        let delta_in_mode = if self.has(TRAIT_DIFFRACTIVE) {
+            matches!(mode, RenderMode::SampleSolve | RenderMode::Coherent)
+        } else {
+            !(mode == RenderMode::RayOptics && self.has(TRAIT_COHERENCE_SENSITIVE))
+        };
+        self.has(TRAIT_MIRROR_CASTER) && delta_in_mode
     }
     /// Dispersive deltas in `mode` (λ₀ only through them).
     pub fn dispersive(self, mode: RenderMode) -> bool {
