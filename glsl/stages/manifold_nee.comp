@@ -92,9 +92,9 @@ void reflection_chain(uint slot, uint b, vec3 x, vec3 ng_x, float lambda, float 
         if (!(dot(x - p0, n) * dot(y - p0, n) > 0.0)) return;
     }
     // A grating's order, uniformly over every order that can propagate between two directions
-    // (§4.2): it must not depend on the unknown point. Groups hold one material
-    // (render::gpu_scene::mirror_groups).
-    int max_order = mirror_max_order(materials[triangle_vertices[tri].w], lambda);
+    // at some wavelength (§4.2): it must not depend on the unknown point or on λ. Groups hold
+    // one material (render::gpu_scene::mirror_groups).
+    int max_order = mirror_max_order(materials[triangle_vertices[tri].w]);
     int order = min(int(u_order * float(2 * max_order + 1)), 2 * max_order) - max_order;
     p /= float(2 * max_order + 1);
     MirrorChain c;
