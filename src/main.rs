@@ -164,6 +164,10 @@ enum Command {
         /// Accept sample ranges with gaps between them (they are reported).
         #[arg(long)]
         allow_gaps: bool,
+        /// Denoise the merged image as `glint render --denoise` does (the parts must hold AOV
+        /// layers: rendered with --aov or --denoise).
+        #[arg(long, value_name = "METHOD", num_args = 0..=1, default_missing_value = "svgf", value_parser = ["svgf", "eaw"])]
+        denoise: Option<String>,
     },
     /// Numerical experiments that validate the theory (docs/PHYSICS.md §7).
     Experiment {
@@ -378,7 +382,13 @@ fn auto_resume(out: &Path, opts: &RenderOptions, w: u32, h: u32) -> Option<rende
 }
 
 /// `glint merge`: reads the parts, checks and merges them (render::merge), writes the result.
-fn merge(parts: &[PathBuf], out: &Path, allow_gaps: bool) -> Result<(), String> {
+fn merge(
+    parts: &[PathBuf],
+    out: &Path,
+    allow_gaps: bool,
+    denoise: Option<glint::denoise::Method>,
+    device: &Option<String>,
+) -> Result<(), String> {
     if !out.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
         return Err(format!("{}: the output must be an .exr path", out.display()));
     }
@@ -410,11 +420,29 @@ fn merge(parts: &[PathBuf], out: &Path, allow_gaps: bool) -> Result<(), String> 
     if !m.gaps.is_empty() {
         eprintln!("glint: warning: samples {} are missing (--allow-gaps)", list(&m.gaps));
     }
-    let extra = [
-        ("glint.sample_ranges".to_string(), list(&m.ranges)),
-        ("glint.samples_end".to_string(), m.end.to_string()),
-    ];
-    output::write_with(&m.result, out, Path::new(&m.scene), &extra, None)?;
+    let denoiser = denoise.map(glint::denoise::Settings::new);
+    let (denoised, mut extra) = match &denoiser {
+        Some(_) if m.result.aov_sum.is_none() => {
+            let lacking = if m.without_aovs.is_empty() {
+                parts
+            } else {
+                &m.without_aovs[..]
+            };
+            let names: Vec<String> = lacking.iter().map(|p| p.display().to_string()).collect();
+            return Err(format!(
+                "--denoise needs AOV layers, and {} has none: render it with --aov (or --denoise)",
+                names.join(", ")
+            ));
+        }
+        Some(d) => {
+            let ctx = Context::new(&selector(device)).map_err(|e| e.to_string())?;
+            denoise_for_output(&ctx, &m.result, Some(d))
+        }
+        None => (None, Vec::new()),
+    };
+    extra.push(("glint.sample_ranges".to_string(), list(&m.ranges)));
+    extra.push(("glint.samples_end".to_string(), m.end.to_string()));
+    output::write_with(&m.result, out, Path::new(&m.scene), &extra, denoised.as_deref())?;
     println!(
         "merged {} renders (samples {}): {} samples in all; wrote {} and {}",
         parts.len(),
@@ -692,44 +720,12 @@ fn run(cli: Cli) -> Result<(), String> {
             };
             let r = render::render(&ctx, &scene, &opts, hooks).map_err(|e| e.to_string())?;
             eprintln!();
-            // A failed denoise never costs the render: the raw image is written either way.
-            let denoised = match &denoiser {
-                Some(d) => {
-                    let t0 = std::time::Instant::now();
-                    match denoised_image(&ctx, &r, d) {
-                        Ok(image) => {
-                            eprintln!(
-                                "glint: denoised ({}, {} iterations) in {:.3} s",
-                                d.method.name(),
-                                d.iterations,
-                                t0.elapsed().as_secs_f64()
-                            );
-                            Some(image)
-                        }
-                        Err(e) => {
-                            eprintln!("glint: warning: denoising failed ({e}); writing the raw image only");
-                            None
-                        }
-                    }
-                }
-                None => None,
-            };
+            let (denoised, extra) = denoise_for_output(&ctx, &r, denoiser.as_ref());
             match &denoised {
                 Some(image) => send_frame(&mut display, image),
                 None if display.is_some() => send_frame(&mut display, &r.linear_srgb()),
                 None => {}
             }
-            let extra: Vec<(String, String)> = match (&denoiser, &denoised) {
-                (Some(d), Some(_)) => vec![(
-                    "glint.denoiser".to_string(),
-                    format!(
-                        "{} ({} iterations): layer denoised.R/G/B and the PNG preview",
-                        d.method.name(),
-                        d.iterations
-                    ),
-                )],
-                _ => Vec::new(),
-            };
             output::write_with(&r, &out, &args.scene, &extra, denoised.as_deref())?;
             println!("{}", summary(&r));
             println!("wrote {} and {}", out.display(), output::preview_path(&out).display());
@@ -768,7 +764,14 @@ fn run(cli: Cli) -> Result<(), String> {
             parts,
             output: out,
             allow_gaps,
-        } => merge(&parts, &out, allow_gaps),
+            denoise,
+        } => merge(
+            &parts,
+            &out,
+            allow_gaps,
+            denoise.as_deref().and_then(glint::denoise::Method::parse),
+            &cli.device,
+        ),
         Command::Experiment {
             which: Experiment::DoubleSlit { out },
         } => double_slit(&out),
@@ -791,6 +794,39 @@ fn run(cli: Cli) -> Result<(), String> {
                 println!("wrote {}", j.display());
             }
             Ok(())
+        }
+    }
+}
+
+/// The denoised image of `r` (when a denoiser is given) and the EXR metadata that names it. A
+/// failed denoise never costs the render: it warns, and the raw image is written alone.
+fn denoise_for_output(
+    ctx: &Context,
+    r: &RenderResult,
+    denoiser: Option<&glint::denoise::Settings>,
+) -> (Option<Vec<[f32; 3]>>, Vec<(String, String)>) {
+    let Some(d) = denoiser else {
+        return (None, Vec::new());
+    };
+    let t0 = std::time::Instant::now();
+    match denoised_image(ctx, r, d) {
+        Ok(image) => {
+            eprintln!(
+                "glint: denoised ({}, {} iterations) in {:.3} s",
+                d.method.name(),
+                d.iterations,
+                t0.elapsed().as_secs_f64()
+            );
+            let name = format!(
+                "{} ({} iterations): layer denoised.R/G/B and the PNG preview",
+                d.method.name(),
+                d.iterations
+            );
+            (Some(image), vec![("glint.denoiser".to_string(), name)])
+        }
+        Err(e) => {
+            eprintln!("glint: warning: denoising failed ({e}); writing the raw image only");
+            (None, Vec::new())
         }
     }
 }

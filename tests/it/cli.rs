@@ -1282,4 +1282,37 @@ fn denoise_writes_its_layer_and_previews_it() {
     let png = std::fs::read(dir.join("live.png")).unwrap();
     let plain_png = std::fs::read(dir.join("plain.png")).unwrap();
     assert_ne!(png, plain_png, "the preview is not the raw image's");
+    // `glint merge --denoise` denoises the merged sums: of one part, the render's own layer.
+    let merged = dir.join("merged.exr");
+    let r = glint()
+        .args(["merge", "--denoise", "-o"])
+        .arg(&merged)
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", output_text(&r));
+    let (_, _, channels) = glint::film::read_exr_channels(&merged).unwrap();
+    let merged_denoised: Vec<[f32; 3]> = {
+        let get = |c: &str| &channels.iter().find(|(n, _)| n == &format!("denoised.{c}")).unwrap().1;
+        let (r, g, b) = (get("R"), get("G"), get("B"));
+        (0..r.len()).map(|i| [r[i], g[i], b[i]]).collect()
+    };
+    assert!(
+        same_bits(&merged_denoised, &denoised),
+        "merge --denoise: the render's denoised layer"
+    );
+    // Parts without AOVs cannot be denoised: an error naming the part, and no output.
+    let refused = dir.join("refused.exr");
+    let r = glint()
+        .args(["merge", "--denoise", "-o"])
+        .arg(&refused)
+        .arg(&plain)
+        .output()
+        .unwrap();
+    let text = output_text(&r);
+    assert!(
+        !r.status.success() && text.contains("--aov") && text.contains("plain.exr"),
+        "{text}"
+    );
+    assert!(!refused.exists(), "nothing is written");
 }

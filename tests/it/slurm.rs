@@ -2,7 +2,8 @@
 //! slurmd with a generated one-node slurm.conf): tools/slurm/submit.sh splits a render over a
 //! 4-task job array and a dependent merge job; one task is requeued in mid-render (Slurm sends
 //! it SIGTERM, glint writes its film, the task runs again and continues it); the merged image
-//! equals a single-process render of the same sample range. The daemons are shut down and the
+//! equals a single-process render of the same sample range, and the merge job denoises it
+//! (`-- --denoise`: the tasks render AOVs). The daemons are shut down and the
 //! folder removed however the test ends. Needs the Debian packages slurm-wlm and munge
 //! (tools/ensure-deps.sh).
 use std::path::{Path, PathBuf};
@@ -102,7 +103,7 @@ fn job_array_with_a_requeued_task_merges_into_the_single_render() {
         .arg(&out)
         .args(["--tasks", "4", "--samples", "0..256", "--"])
         .args(args)
-        .args(["--checkpoint-every", "0.2"])
+        .args(["--checkpoint-every", "0.2", "--denoise"])
         .env("GLINT", glint)
         .env("GLINT_VALIDATION", "1")
         .env("SLURM_CONF", &cluster.conf)
@@ -146,6 +147,18 @@ fn job_array_with_a_requeued_task_merges_into_the_single_render() {
         merge_log.contains("merged 4 renders (samples 0..64,64..128,128..192,192..256)"),
         "{merge_log}"
     );
+    // --denoise: the tasks render the AOVs and the merge job denoises the merged image.
+    assert!(
+        merge_log.contains("denoised (svgf"),
+        "the merge job denoises:\n{merge_log}"
+    );
+    let merged_channels = glint::film::read_exr_channels(&out).unwrap().2;
+    for name in ["denoised.R", "albedo.R", "aov_sum.XX"] {
+        assert!(
+            merged_channels.iter().any(|(n, _)| n == name),
+            "{name} in the merged EXR"
+        );
+    }
     for i in 0..4 {
         let log = read(&parts.join(format!("task-{i}.log")));
         assert!(log.contains("on device llvmpipe"), "no GPU given: lavapipe\n{log}");

@@ -7,6 +7,8 @@
 #       [--gpus-per-task G] [--cpus-per-task C] [--partition P] [--time T]
 #       [--sbatch "EXTRA SBATCH ARGS"] [-- GLINT RENDER ARGS...]
 #
+# A --denoise [svgf|eaw] among the render arguments denoises the merged image (the tasks render
+# with --aov instead).
 # The parts go to OUT.parts/ (part-A-B.exr and task-I.log, one per task; merge.log). Running the
 # same command again after a failure resubmits: finished parts are rendered again (identically),
 # interrupted ones are continued. More samples later: submit another range (--samples 64..128)
@@ -81,6 +83,20 @@ for f in "$parts"/part-*.exr; do
     exit 2
   fi
 done
+# --denoise among the render arguments denoises the merged image, not each part: the tasks
+# render the AOVs it needs (--aov), and the merge job runs `glint merge --denoise`.
+task_args=() merge_args=()
+for ((i = 0; i < ${#render_args[@]}; i++)); do
+  a=${render_args[$i]}
+  case $a in
+    --denoise=*) task_args+=(--aov); merge_args=(--denoise "${a#--denoise=}") ;;
+    --denoise)
+      task_args+=(--aov); merge_args=(--denoise svgf)
+      next=${render_args[$((i + 1))]:-}
+      if [ "$next" = svgf ] || [ "$next" = eaw ]; then merge_args=(--denoise "$next"); i=$((i + 1)); fi ;;
+    *) task_args+=("$a") ;;
+  esac
+done
 common=(--parsable)
 [ -z "$partition" ] || common+=(--partition "$partition")
 [ -z "$time" ] || common+=(--time "$time")
@@ -88,10 +104,10 @@ read -r -a extra_args <<<"$extra"
 array=("${common[@]}" "${extra_args[@]}" --job-name glint-render --array "0-$((tasks - 1))" --output "$parts/task-%a.log")
 [ -z "$gpus" ] || array+=(--gres "gpu:$gpus")
 [ -z "$cpus" ] || array+=(--cpus-per-task "$cpus")
-array_id=$(sbatch "${array[@]}" "$here/render-task.sh" "$glint" "$scene" "$parts" "$first" "$end" "$tasks" "${render_args[@]}")
+array_id=$(sbatch "${array[@]}" "$here/render-task.sh" "$glint" "$scene" "$parts" "$first" "$end" "$tasks" "${task_args[@]}")
 array_id=${array_id%%;*}
 merge_id=$(sbatch "${common[@]}" "${extra_args[@]}" --job-name glint-merge --dependency "afterok:$array_id" \
-  --kill-on-invalid-dep=yes --output "$parts/merge.log" "$here/merge-task.sh" "$glint" "$parts" "$out")
+  --kill-on-invalid-dep=yes --output "$parts/merge.log" "$here/merge-task.sh" "$glint" "$parts" "$out" "${merge_args[@]}")
 merge_id=${merge_id%%;*}
 echo "$array_id $merge_id"
 echo "submit.sh: array job $array_id ($tasks tasks, samples $first..$end) and merge job $merge_id -> $out" >&2
