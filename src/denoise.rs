@@ -12,6 +12,9 @@
 //! - [`Method::Eaw`]: a fixed colour width, halved per iteration (Dammertz et al. 2010); the
 //!   width is a multiple of the image's mean demodulated luminance.
 //!
+//! Before the iterations, a firefly pass scales down lone pixels that one sample dominates
+//! (glsl/post/firefly.comp).
+//!
 //! Only linear sRGB is filtered. The raw image, XYZ and Stokes layers are never changed.
 
 use crate::film::aov::Aovs;
@@ -52,12 +55,25 @@ pub struct Settings {
     pub sigma_normal: f32,
     pub sigma_depth: f32,
     pub albedo_floor: f32,
+    /// The firefly pass before the iterations (glsl/post/firefly.comp); None: off.
+    pub firefly: Option<Firefly>,
+}
+
+/// The firefly pass: a pixel whose mean one sample dominates (variance of the mean ≥
+/// `dominance` × mean²) and whose demodulated luminance exceeds `ratio` × its brightest
+/// neighbour's is scaled down to that bound.
+#[derive(Clone, Copy, Debug)]
+pub struct Firefly {
+    pub ratio: f32,
+    pub dominance: f32,
 }
 
 impl Settings {
     /// The published defaults: SVGF σ_l = 4, σ_n = 128, σ_z = 1; EAW's colour width 3 × the
     /// mean luminance (the best of 0.5–16 on the Cornell box at 4 spp, docs/denoising.md) with
-    /// the same normal and depth rules.
+    /// the same normal and depth rules; before either, the firefly pass at twice the brightest
+    /// neighbour and a dominance of ½ (on cd.toml at 4 spp, ratios 1–4 and dominances ¼–½ give
+    /// SVGF relMSEs within 3 % of each other, docs/denoising.md "Fireflies").
     pub fn new(method: Method) -> Settings {
         Settings {
             method,
@@ -69,6 +85,10 @@ impl Settings {
             sigma_normal: 128.0,
             sigma_depth: 1.0,
             albedo_floor: 0.02,
+            firefly: Some(Firefly {
+                ratio: 2.0,
+                dominance: 0.5,
+            }),
         }
     }
 }
@@ -185,23 +205,39 @@ pub fn denoise(
         },
         sigma_normal: settings.sigma_normal,
         sigma_depth: settings.sigma_depth,
+        firefly_ratio: settings.firefly.map_or(f32::INFINITY, |f| f.ratio),
+        firefly_dominance: settings.firefly.map_or(f32::INFINITY, |f| f.dominance),
     };
     let params_buf = Buffer::with_data(ctx, "denoise params", bytes(std::slice::from_ref(&params)))?;
     let features_buf = Buffer::with_data(ctx, "denoise guides", bytemuck::cast_slice(&features))?;
     let colour_buf = Buffer::with_data(ctx, "denoise colour", bytemuck::cast_slice(&colour))?;
     let mut ks = KernelSet::new(ctx)?;
     let kernel = ks.get("post_denoise")?;
+    let firefly = match settings.firefly {
+        Some(_) => Some(ks.get("post_firefly")?),
+        None => None,
+    };
+    // The firefly pass writes half 1, so the iterations start from it.
+    let first = firefly.is_some() as u32;
     let set = ks.bind(&[
         (B::DenoiseParams, &params_buf),
         (B::AuxInput, &features_buf),
         (B::AuxOutput, &colour_buf),
     ])?;
     let result = ctx.run(|cb| {
+        if let Some(k) = firefly {
+            let push = StagePush {
+                wave_count: n as u32,
+                ..Default::default()
+            };
+            ks.cmd_dispatch(cb, k, set, &push, n as u32);
+            ctx.barrier(cb);
+        }
         for i in 0..settings.iterations {
             let push = StagePush {
                 wave_count: n as u32,
                 bounce: i,
-                parity: i & 1,
+                parity: (i + first) & 1,
                 ..Default::default()
             };
             ks.cmd_dispatch(cb, kernel, set, &push, n as u32);
@@ -210,7 +246,7 @@ pub fn denoise(
     });
     ks.unbind(set);
     result?;
-    let half = (settings.iterations & 1) as usize;
+    let half = ((settings.iterations + first) & 1) as usize;
     let all: Vec<[f32; 4]> = colour_buf.read_as(ctx, 2 * n)?;
     let out = &all[half * n..(half + 1) * n];
     Ok(out

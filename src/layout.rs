@@ -912,6 +912,12 @@ gpu_struct! {
         sigma_normal: f32,
         /// Depth edge-stopping width, in units of the depth's local change per pixel step.
         sigma_depth: f32,
+        /// Firefly pass (glsl/post/firefly.comp): a pixel brighter than this × its brightest
+        /// neighbour is a firefly candidate.
+        firefly_ratio: f32,
+        /// Firefly pass: a candidate is scaled down when the variance of its mean is at least
+        /// this × its squared mean (one sample dominates it).
+        firefly_dominance: f32,
     }
 }
 

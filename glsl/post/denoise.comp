@@ -8,10 +8,7 @@
 //     pixel's estimate (Schied et al. 2017, eq. 3–5), the variance filtered with the squared weights.
 //   DENOISE_EAW: a fixed colour width halved at each iteration (Dammertz et al. 2010).
 #include "common/kernel.glsl"
-
-#define P denoise_params[0]
-
-float luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
+#include "post/denoise.glsl"
 
 const float B3[3] = float[](0.375, 0.25, 0.0625);
 

@@ -1,9 +1,9 @@
 //! Feature AOVs and the denoiser (docs/denoising.md): the AOVs change no pixel, their variance
 //! is the samples' variance, their guides are a plane's albedo, normal and distance; the
 //! à-trous filter keeps edges of its guides and removes noise, on synthetic images and on a
-//! Cornell box against a long render.
+//! Cornell box against a long render; the firefly pass scales down only lone, one-sample spikes.
 use crate::common;
-use glint::denoise::{denoise, Method, Settings};
+use glint::denoise::{denoise, Firefly, Method, Settings};
 use glint::film::aov::Aovs;
 use glint::render::{render, Hooks};
 
@@ -238,6 +238,75 @@ fn denoiser_removes_noise_and_keeps_the_edges_of_its_guides() {
     common::assert_no_validation_errors();
 }
 
+/// The firefly pass alone (no iterations): a lone pixel that one sample dominates is scaled down
+/// to `ratio` × its brightest neighbour; the same pixel with a small variance (a real highlight),
+/// two adjacent spikes (a feature, not a lone sample) and every other pixel are left as they are.
+#[test]
+fn firefly_pass_scales_down_only_lone_spikes() {
+    let ctx = common::context();
+    let (w, h) = (32usize, 32usize);
+    let mut aovs = Aovs::default();
+    let mut image = Vec::new();
+    for i in 0..w * h {
+        let t = 0.4 * (1.0 + 0.2 * noise(i));
+        image.push([t, 0.8 * t, 0.6 * t]);
+        aovs.albedo.push([0.5; 3]);
+        aovs.normal.push([0.0, 0.0, 1.0]);
+        aovs.depth.push(2.0);
+        aovs.variance.push([0.0, 0.01 * t * t, 0.0]);
+    }
+    let lum = |c: [f32; 3]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+    let spike = |image: &mut Vec<[f32; 3]>, aovs: &mut Aovs, p: usize, gain: f32, dominated: bool| {
+        image[p] = image[p].map(|v| v * gain);
+        let y = lum(image[p]);
+        // A lone spike among n samples: the variance of the mean is the mean squared.
+        aovs.variance[p][1] = if dominated { y * y } else { 0.01 * y * y };
+    };
+    let (lone, highlight, pair) = (5 * w + 5, 20 * w + 20, (10 * w + 20, 10 * w + 21));
+    spike(&mut image, &mut aovs, lone, 50.0, true);
+    spike(&mut image, &mut aovs, highlight, 50.0, false);
+    spike(&mut image, &mut aovs, pair.0, 50.0, true);
+    spike(&mut image, &mut aovs, pair.1, 40.0, true);
+    let firefly = Firefly {
+        ratio: 2.0,
+        dominance: 0.5,
+    };
+    let settings = Settings {
+        iterations: 0,
+        firefly: Some(firefly),
+        ..Settings::new(Method::Svgf)
+    };
+    let out = denoise(ctx, w as u32, h as u32, &image, &aovs, &settings).unwrap();
+    let (x, y) = (lone % w, lone / w);
+    let brightest = (y - 1..=y + 1)
+        .flat_map(|qy| (x - 1..=x + 1).map(move |qx| qy * w + qx))
+        .filter(|&q| q != lone)
+        .map(|q| lum(image[q]))
+        .fold(0.0f32, f32::max);
+    let scale = firefly.ratio * brightest / lum(image[lone]);
+    println!(
+        "the lone spike scaled by {scale:.4} to {} × its brightest neighbour",
+        firefly.ratio
+    );
+    for p in 0..w * h {
+        let expected = if p == lone {
+            image[p].map(|v| v * scale)
+        } else {
+            image[p]
+        };
+        for c in 0..3 {
+            assert!(
+                (out[p][c] - expected[c]).abs() <= 1e-5 * expected[c].abs(),
+                "pixel ({}, {}): {:?}, expected {expected:?}",
+                p % w,
+                p / w,
+                out[p]
+            );
+        }
+    }
+    common::assert_no_validation_errors();
+}
+
 /// The Cornell box at 96 × 96, 4 spp: denoised, its relative MSE against a 512-spp render is a
 /// fraction of the raw image's (an actual render's noise, fireflies and all): SVGF's a quarter at
 /// most, the fixed-width EAW's a half.
@@ -271,7 +340,7 @@ fn denoised_cornell_box_is_closer_to_a_long_render() {
         let xyz: Vec<[f32; 3]> = rgb.iter().map(|&p| glint::spectral::linear_srgb_to_xyz(p)).collect();
         let den = rel(&xyz);
         println!("cornell 96², 4 spp: relMSE raw {raw:.4}, {method:?} {den:.4} (against 512 spp)");
-        // Measured: SVGF 0.018, EAW 0.046 against 0.127 raw (docs/denoising.md).
+        // Measured: SVGF 0.016, EAW 0.034 against 0.127 raw (docs/denoising.md).
         let gain = if method == Method::Svgf { 4.0 } else { 2.0 };
         assert!(den < raw / gain, "{method:?}: {den} against {raw}");
     }
