@@ -1248,12 +1248,12 @@ fn denoise_writes_its_layer_and_previews_it() {
     let dir = temp_dir("tev-denoise");
     let (out, image) = render_to_tev(&dir, &["--denoise"]);
     let (_, _, channels) = glint::film::read_exr_channels(&out).unwrap();
-    let layer = |prefix: &str| -> Vec<[f32; 3]> {
+    let layer = |channels: &[(String, Vec<f32>)], prefix: &str| -> Vec<[f32; 3]> {
         let get = |c: &str| &channels.iter().find(|(n, _)| n == &format!("{prefix}{c}")).unwrap().1;
         let (r, g, b) = (get("R"), get("G"), get("B"));
         (0..r.len()).map(|i| [r[i], g[i], b[i]]).collect()
     };
-    let (raw, denoised) = (layer(""), layer("denoised."));
+    let (raw, denoised) = (layer(&channels, ""), layer(&channels, "denoised."));
     assert!(same_bits(&image, &denoised), "the last frame is the denoised layer");
     assert!(
         !same_bits(&raw, &denoised),
@@ -1291,12 +1291,7 @@ fn denoise_writes_its_layer_and_previews_it() {
         .output()
         .unwrap();
     assert!(r.status.success(), "{}", output_text(&r));
-    let (_, _, channels) = glint::film::read_exr_channels(&merged).unwrap();
-    let merged_denoised: Vec<[f32; 3]> = {
-        let get = |c: &str| &channels.iter().find(|(n, _)| n == &format!("denoised.{c}")).unwrap().1;
-        let (r, g, b) = (get("R"), get("G"), get("B"));
-        (0..r.len()).map(|i| [r[i], g[i], b[i]]).collect()
-    };
+    let merged_denoised = layer(&glint::film::read_exr_channels(&merged).unwrap().2, "denoised.");
     assert!(
         same_bits(&merged_denoised, &denoised),
         "merge --denoise: the render's denoised layer"

@@ -669,6 +669,29 @@ fn block_means(text: &str, mode: RenderMode, manifold: bool, spp: u32, passes: u
         .collect()
 }
 
+/// Manifold NEE on (`spp_on` per pass) and off (`spp_off`) estimate the same image of `text`:
+/// every block of 4 × 4 agrees within 3.5 standard errors of the difference (Šidák over 16
+/// blocks at a family-wise 1 %: 3.2), the errors from 8 independent passes of each; a block with
+/// no spread in either (dark) must read the same in both.
+fn assert_chains_agree_with_bsdf_sampling(text: &str, mode: RenderMode, spp_on: u32, spp_off: u32) {
+    let on = block_means(text, mode, true, spp_on, 8);
+    let off = block_means(text, mode, false, spp_off, 8);
+    let mut worst: f64 = 0.0;
+    for (i, (a, b)) in on.iter().zip(&off).enumerate() {
+        let se = (a.1 * a.1 + b.1 * b.1).sqrt();
+        let z = if se > 0.0 { (a.0 - b.0) / se } else { 0.0 };
+        eprintln!(
+            "{mode:?} block {i:2}: manifold {:.5} ± {:.5}  BSDF {:.5} ± {:.5}  z {z:+.2}",
+            a.0, a.1, b.0, b.1
+        );
+        if se == 0.0 {
+            assert_eq!(a.0, b.0, "{mode:?} block {i}: dark in one estimate only");
+        }
+        worst = worst.max(z.abs());
+    }
+    assert!(worst < 3.5, "{mode:?}: a block differs by {worst:.2} standard errors");
+}
+
 /// Manifold NEE's reflection chains and BSDF sampling estimate the same image: each lit block of
 /// 4 × 4 agrees within 3.5 standard errors of the difference (Šidák over 16 blocks at a
 /// family-wise 1 %: 3.2), the errors from 8 independent passes of each.
@@ -676,24 +699,7 @@ fn block_means(text: &str, mode: RenderMode, manifold: bool, spp: u32, passes: u
 #[test]
 fn reflection_chains_agree_with_bsdf_sampling_on_a_gold_sphere() {
     // Sample-solve; the closed-form mirror test above covers the other modes.
-    for mode in [RenderMode::SampleSolve] {
-        let on = block_means(GOLD_CORNER, mode, true, 8, 8);
-        let off = block_means(GOLD_CORNER, mode, false, 64, 8);
-        let mut worst: f64 = 0.0;
-        for (i, (a, b)) in on.iter().zip(&off).enumerate() {
-            let se = (a.1 * a.1 + b.1 * b.1).sqrt();
-            let z = if se > 0.0 { (a.0 - b.0) / se } else { 0.0 };
-            eprintln!(
-                "{mode:?} block {i:2}: manifold {:.5} ± {:.5}  BSDF {:.5} ± {:.5}  z {z:+.2}",
-                a.0, a.1, b.0, b.1
-            );
-            if se == 0.0 {
-                assert_eq!(a.0, b.0, "{mode:?} block {i}: dark in one estimate only");
-            }
-            worst = worst.max(z.abs());
-        }
-        assert!(worst < 3.5, "{mode:?}: a block differs by {worst:.2} standard errors");
-    }
+    assert_chains_agree_with_bsdf_sampling(GOLD_CORNER, RenderMode::SampleSolve, 8, 64);
 }
 
 /// A wall beside an aluminium grating (1 µm period, sinusoidal, on the floor) under a small
@@ -752,21 +758,6 @@ const GRATING_WALL: &str = r#"
 #[test]
 fn grating_order_chains_agree_with_bsdf_sampling_slow() {
     for mode in [RenderMode::SampleSolve, RenderMode::Coherent] {
-        let on = block_means(GRATING_WALL, mode, true, 4, 8);
-        let off = block_means(GRATING_WALL, mode, false, 32, 8);
-        let mut worst: f64 = 0.0;
-        for (i, (a, b)) in on.iter().zip(&off).enumerate() {
-            let se = (a.1 * a.1 + b.1 * b.1).sqrt();
-            let z = if se > 0.0 { (a.0 - b.0) / se } else { 0.0 };
-            eprintln!(
-                "{mode:?} block {i:2}: manifold {:.5} ± {:.5}  BSDF {:.5} ± {:.5}  z {z:+.2}",
-                a.0, a.1, b.0, b.1
-            );
-            if se == 0.0 {
-                assert_eq!(a.0, b.0, "{mode:?} block {i}: dark in one estimate only");
-            }
-            worst = worst.max(z.abs());
-        }
-        assert!(worst < 3.5, "{mode:?}: a block differs by {worst:.2} standard errors");
+        assert_chains_agree_with_bsdf_sampling(GRATING_WALL, mode, 4, 32);
     }
 }
