@@ -434,10 +434,14 @@ fn merge(
                 names.join(", ")
             ));
         }
-        Some(d) => {
-            let ctx = Context::new(&selector(device)).map_err(|e| e.to_string())?;
-            denoise_for_output(&ctx, &m.result, Some(d))
-        }
+        // As in a render, a failed denoise (here also: no device) never costs the merge.
+        Some(d) => match Context::new(&selector(device)) {
+            Ok(ctx) => denoise_for_output(&ctx, &m.result, Some(d)),
+            Err(e) => {
+                eprintln!("glint: warning: denoising failed ({e}); writing the raw image only");
+                (None, Vec::new())
+            }
+        },
         None => (None, Vec::new()),
     };
     extra.push(("glint.sample_ranges".to_string(), list(&m.ranges)));

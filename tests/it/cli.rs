@@ -1296,6 +1296,21 @@ fn denoise_writes_its_layer_and_previews_it() {
         same_bits(&merged_denoised, &denoised),
         "merge --denoise: the render's denoised layer"
     );
+    // A device that cannot be had costs the denoised layer, not the merge.
+    let undenoised = dir.join("undenoised.exr");
+    let r = glint()
+        .args(["--device", "no-such-device", "merge", "--denoise", "-o"])
+        .arg(&undenoised)
+        .arg(&out)
+        .output()
+        .unwrap();
+    let text = output_text(&r);
+    assert!(r.status.success() && text.contains("denoising failed"), "{text}");
+    let channels = glint::film::read_exr_channels(&undenoised).unwrap().2;
+    assert!(
+        !channels.iter().any(|(n, _)| n.starts_with("denoised.")),
+        "no denoised layer"
+    );
     // Parts without AOVs cannot be denoised: an error naming the part, and no output.
     let refused = dir.join("refused.exr");
     let r = glint()
