@@ -69,16 +69,21 @@ fn caster_materials(scene: &Scene) -> Vec<bool> {
 }
 
 /// Whether triangle `t` is flat: its shading normal is its face normal everywhere (no vertex
-/// normals, zero ones — surface_at then uses the face normal — or all three along the face).
-fn flat_triangle(scene: &Scene, t: usize) -> bool {
+/// normals, zero ones — surface_at then uses the face normal — or all three along the face;
+/// `either_side`: along the face or all against it, which surface_at turns toward the face, as a
+/// two-sided mirror caster needs).
+fn flat_triangle(scene: &Scene, t: usize, either_side: bool) -> bool {
     if scene.mesh.normals.is_empty() {
         return true;
     }
     let face = triangle_cross(scene, t).normalize_or_zero();
-    scene.mesh.indices[t].iter().all(|&v| {
-        let n = scene.mesh.normals[v as usize].as_dvec3();
-        n.length_squared() <= 1e-16 || n.normalize().dot(face) >= 1.0 - 1e-6
-    })
+    let along = |sign: f64| {
+        scene.mesh.indices[t].iter().all(|&v| {
+            let n = scene.mesh.normals[v as usize].as_dvec3();
+            n.length_squared() <= 1e-16 || sign * n.normalize().dot(face) >= 1.0 - 1e-6
+        })
+    };
+    along(1.0) || (either_side && along(-1.0))
 }
 
 /// The caster triangles of `scene`: the flat triangles of manifold NEE's caster materials, in
@@ -89,7 +94,7 @@ fn flat_triangle(scene: &Scene, t: usize) -> bool {
 fn caster_triangles(scene: &Scene) -> impl Iterator<Item = u32> + '_ {
     let casters = caster_materials(scene);
     (0..scene.mesh.indices.len() as u32)
-        .filter(move |&t| casters[scene.mesh.material[t as usize] as usize] && flat_triangle(scene, t as usize))
+        .filter(move |&t| casters[scene.mesh.material[t as usize] as usize] && flat_triangle(scene, t as usize, false))
 }
 
 /// Whether some shape is of a caster material (a smooth dielectric), flat or not.
@@ -185,18 +190,6 @@ fn smooth_triangle(scene: &Scene, t: u32) -> bool {
             .all(|&v| scene.mesh.normals[v as usize].length_squared() > 0.0)
 }
 
-/// Whether triangle t shades flat: no vertex normals, or each along its face normal.
-fn flat_shaded(scene: &Scene, t: u32) -> bool {
-    if !smooth_triangle(scene, t) {
-        return true;
-    }
-    let [a, b, c] = scene.mesh.indices[t as usize].map(|v| scene.mesh.positions[v as usize]);
-    let n = (b - a).cross(c - a).normalize_or_zero();
-    scene.mesh.indices[t as usize]
-        .iter()
-        .all(|&v| scene.mesh.normals[v as usize].normalize_or_zero().dot(n).abs() > 1.0 - 1e-6)
-}
-
 /// The triangles manifold NEE reflects lamps in, in `mode`: those of mirror materials, a
 /// grating's flat-shaded ones only (its order's chain has one solution on a flat linear piece,
 /// docs/PHYSICS.md §4.2; on a curved one the seed misses solutions, which the skip would lose).
@@ -210,7 +203,7 @@ fn mirror_caster_triangles(scene: &Scene, mode: RenderMode) -> Vec<u32> {
     (0..scene.mesh.indices.len() as u32)
         .filter(|&t| {
             let m = scene.mesh.material[t as usize] as usize;
-            mirrors[m] && (!diffractive[m] || flat_shaded(scene, t))
+            mirrors[m] && (!diffractive[m] || flat_triangle(scene, t as usize, true))
         })
         .collect()
 }
