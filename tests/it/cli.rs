@@ -1282,14 +1282,19 @@ fn denoise_writes_its_layer_and_previews_it() {
     let png = std::fs::read(dir.join("live.png")).unwrap();
     let plain_png = std::fs::read(dir.join("plain.png")).unwrap();
     assert_ne!(png, plain_png, "the preview is not the raw image's");
+    // `glint [GLOBAL] merge --denoise -o OUT PART`.
+    let merge_denoise = |global: &[&str], output: &Path, part: &Path| {
+        glint()
+            .args(global)
+            .args(["merge", "--denoise", "-o"])
+            .arg(output)
+            .arg(part)
+            .output()
+            .unwrap()
+    };
     // `glint merge --denoise` denoises the merged sums: of one part, the render's own layer.
     let merged = dir.join("merged.exr");
-    let r = glint()
-        .args(["merge", "--denoise", "-o"])
-        .arg(&merged)
-        .arg(&out)
-        .output()
-        .unwrap();
+    let r = merge_denoise(&[], &merged, &out);
     assert!(r.status.success(), "{}", output_text(&r));
     let merged_denoised = layer(&glint::film::read_exr_channels(&merged).unwrap().2, "denoised.");
     assert!(
@@ -1298,12 +1303,7 @@ fn denoise_writes_its_layer_and_previews_it() {
     );
     // A device that cannot be had costs the denoised layer, not the merge.
     let undenoised = dir.join("undenoised.exr");
-    let r = glint()
-        .args(["--device", "no-such-device", "merge", "--denoise", "-o"])
-        .arg(&undenoised)
-        .arg(&out)
-        .output()
-        .unwrap();
+    let r = merge_denoise(&["--device", "no-such-device"], &undenoised, &out);
     let text = output_text(&r);
     assert!(r.status.success() && text.contains("denoising failed"), "{text}");
     let channels = glint::film::read_exr_channels(&undenoised).unwrap().2;
@@ -1313,12 +1313,7 @@ fn denoise_writes_its_layer_and_previews_it() {
     );
     // Parts without AOVs cannot be denoised: an error naming the part, and no output.
     let refused = dir.join("refused.exr");
-    let r = glint()
-        .args(["merge", "--denoise", "-o"])
-        .arg(&refused)
-        .arg(&plain)
-        .output()
-        .unwrap();
+    let r = merge_denoise(&[], &refused, &plain);
     let text = output_text(&r);
     assert!(
         !r.status.success() && text.contains("--aov") && text.contains("plain.exr"),
