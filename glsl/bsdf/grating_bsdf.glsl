@@ -51,6 +51,14 @@ Grating grating_at(GpuMaterial m, vec3 p, vec3 t, vec3 b) {
     return gr;
 }
 
+// The largest |m| a 1D order can have between two air directions at any wavelength:
+// |t(ω_o) + t(ω_i)| ≤ 2, so |m| λ/Λ ≤ 2 (§4.2), at the shortest λ (manifold NEE's order ranges:
+// the same at every λ).
+int grating_max_order(GpuMaterial m) {
+    float period_um = spectra[m.table_offset + GRATING_PERIOD];
+    return int(min(floor(2e3 * period_um / LAMBDA_MIN), 127.0));
+}
+
 // Order (m, n) in the lobe bits 16..23 and 24..31 (offset 128).
 uint grating_lobe_bits(ivec2 mn) { return (uint(mn.x + 128) << 16) | (uint(mn.y + 128) << 24); }
 ivec2 grating_lobe_order(uint lobe_bits) {

@@ -98,16 +98,11 @@ struct MirrorChain {
 // gratings render::gpu_scene makes casters).
 bool mirror_diffracts(GpuMaterial m) { return material_is(m, MATERIAL_GRATING); }
 
-// The largest |m| a grating's order can have between any two directions at any wavelength:
-// |t(ω_o) + t(ω_i)| ≤ 2, so |m| λ/Λ ≤ 2 (§4.2), at the shortest λ. The same at every λ, so the
-// chain's density does not depend on the path's wavelength (an order-0 chain keeps four, and
-// the solve's hero-wavelength MIS takes a manifold connection's density as λ-independent).
-// 0 for a mirror.
-int mirror_max_order(GpuMaterial m) {
-    if (!mirror_diffracts(m)) return 0;
-    float period_um = spectra[m.table_offset + GRATING_PERIOD];
-    return int(min(floor(2e3 * period_um / LAMBDA_MIN), 127.0));
-}
+// The order range of a mirror caster: a grating's (grating_max_order; the same at every λ, so
+// the chain's density does not depend on the path's wavelength: an order-0 chain keeps four, and
+// the solve's hero-wavelength MIS takes a manifold connection's density as λ-independent); 0 for
+// a mirror.
+int mirror_max_order(GpuMaterial m) { return mirror_diffracts(m) ? grating_max_order(m) : 0; }
 
 // The turn at surface point c.s of the ray along c.w: normals turned toward the ray (mirror
 // casters are two-sided), then the reflection about the shading normal (order 0 of a mirror),

@@ -16,12 +16,20 @@
 // (radiance L, area element dA_y) the flux through dA₁ is L |n_y·ω| |n_g₁·ω| dA_y dA₁ / r₁²
 // (ω = (y − p₁)/r₁, J taken with y fixed), so E = L |n_y·ω| / r₁² per unit lamp area; a point
 // light's intensity I gives E = I / r₁².
+//
+// A transmission grating interface (docs/manifold-nee.md "Transmission gratings") turns the
+// light into one order m instead of refracting it (materials/grating.glsl
+// grating_chain_transmit), drawn per grating interface before the chain is solved; the same
+// weight holds with the order's power share in the solve's Mueller matrix (an order's radiance
+// factor (η_x/η_i)² is refraction's: its direction-cosine map has refraction's Jacobian), over
+// the order's probability.
 #ifndef GLINT_SPECULAR_CHAIN_GLSL
 #define GLINT_SPECULAR_CHAIN_GLSL
 #include "common/math.glsl"
 #include "scene/surface.glsl"
 #include "spectral/spectrum.glsl"
 #include "lights/lights.glsl"
+#include "materials/grating.glsl"
 
 // Newton iterations before giving up, and the miss distance (relative to |x − p₂|) that counts
 // as a solution: 1e-5 rad, far below any disc's size.
@@ -35,6 +43,8 @@ struct ChainPoint {
     vec3 d1;   // propagation direction inside the body
     Surface s2;  // exit surface
     vec3 d2;   // propagation direction after the exit
+    ivec2 order;  // the orders at the entry and exit (0 at a smooth dielectric)
+    float p_order;  // their probability (1 without a grating)
 };
 
 // A caster triangle's plane: origin (vertex 0), orthonormal in-plane axes, front normal.
@@ -62,14 +72,54 @@ float dielectric_index(uint material, float lambda) {
     return max(spectrum_eval(materials[material].ior_n_spectrum, lambda), 1e-4);
 }
 
+// A grating interface's order, |m| ≤ max_order, drawn from u with P(m) ∝ 1/(1 + |m|)²: independent
+// of λ and of the point (so an order-0 chain's density is the same at every wavelength), low
+// orders, which carry most of a grating's power, most often; p receives P(m). With max_order 0,
+// order 0 with P = 1. A BSDF-sampled path through an order outside the range stays BSDF
+// sampling's (sample_bsdf.comp), so any range is exact.
+int chain_order(int max_order, float u, out float p) {
+    p = 1.0;
+    if (max_order <= 0) return 0;
+    float z = 1.0;
+    for (int k = 1; k <= max_order; ++k) z += 2.0 / float((1 + k) * (1 + k));
+    float t = u * z;
+    p = 1.0 / z;
+    if (t < 1.0) return 0;
+    // |m| = k holds 2 w(k), w(k) = 1/(1 + k)²: +k, then −k.
+    float c = 1.0;
+    for (int k = 1; k <= max_order; ++k) {
+        float w = 1.0 / float((1 + k) * (1 + k));
+        if (t < c + 2.0 * w || k == max_order) {
+            p = w / z;
+            return t < c + w ? k : -k;
+        }
+        c += 2.0 * w;
+    }
+    return 0;
+}
+
+// The chain's turn at a transmission grating interface s for light along d: its order drawn
+// from u into c.order[i] (c.p_order multiplied by its probability).
+bool chain_grating_turn(inout ChainPoint c, Surface s, vec3 d, float lambda, float u, int i, out vec3 d_out) {
+    GpuMaterial m = materials[s.material];
+    float p;
+    int order = chain_order(grating_chain_max_order(m), u, p);
+    c.order[i] = order;
+    c.p_order *= p;
+    return grating_chain_transmit(m, lambda, s.position, s.ns, d, order, d_out);
+}
+
 // The chain from plane coordinates u on caster `tri` at λ for `light`: a direction toward a
 // distant light (w = 0) or a lamp point (w = 1). Refraction in (air → body), the closest hit
-// inside, refraction out (body → air). Fails unless the light meets the caster's front, the
-// exit is a refraction caster (a flat smooth-dielectric triangle) hit from inside and does not
-// reflect totally.
-ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec4 light, float lambda) {
+// inside, refraction out (body → air); at a transmission grating its order, drawn from u_order
+// (.x entry, .y exit). Fails unless the light meets the caster's front, the exit is a
+// refraction caster (a flat smooth-dielectric or transmission-grating triangle) hit from inside
+// and does not reflect totally.
+ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec4 light, float lambda, vec2 u_order) {
     ChainPoint c;
     c.ok = false;
+    c.order = ivec2(0);
+    c.p_order = 1.0;
     vec3 p1 = cp.o + u.x * cp.e1 + u.y * cp.e2;
     vec3 to_light = light.xyz;
     if (light.w != 0.0) {
@@ -82,7 +132,11 @@ ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec4 light, float lambd
     c.s1 = surface_at(tri, triangle_barycentric(tri, p1));
     c.s1.position = p1;
     if (dot(cp.ng, to_light) <= 0.0 || dot(c.s1.ns, to_light) <= 0.0) return c;
-    c.d1 = refract(-to_light, c.s1.ns, 1.0 / dielectric_index(c.s1.material, lambda));
+    if (material_is(materials[c.s1.material], MATERIAL_GRATING)) {
+        if (!chain_grating_turn(c, c.s1, -to_light, lambda, u_order.x, 0, c.d1)) return c;
+    } else {
+        c.d1 = refract(-to_light, c.s1.ns, 1.0 / dielectric_index(c.s1.material, lambda));
+    }
     if (dot(c.d1, cp.ng) >= 0.0) return c;
     float t;
     uint tri2;
@@ -92,7 +146,11 @@ ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec4 light, float lambd
     c.s2 = surface_at(tri2, bary2);
     if (!is_refraction_caster(tri2)) return c;
     if (dot(c.d1, c.s2.ng) <= 0.0 || dot(c.d1, c.s2.ns) <= 0.0) return c;
-    c.d2 = refract(c.d1, -c.s2.ns, dielectric_index(c.s2.material, lambda));
+    if (material_is(materials[c.s2.material], MATERIAL_GRATING)) {
+        if (!chain_grating_turn(c, c.s2, c.d1, lambda, u_order.y, 1, c.d2)) return c;
+    } else {
+        c.d2 = refract(c.d1, -c.s2.ns, dielectric_index(c.s2.material, lambda));
+    }
     if (dot(c.d2, c.d2) == 0.0 || dot(c.d2, c.s2.ng) <= 0.0) return c;
     c.d2 = normalize(c.d2);
     c.ok = true;
@@ -106,20 +164,20 @@ bool chain_miss(ChainPoint c, vec3 x, vec3 d_ref, vec3 a1, vec3 a2, out vec2 mis
 
 // Solves the chain to anchor x from the seed u (coordinates on plane cp of caster `tri`). On
 // success returns the chain at the solution (p₁ inside the triangle) and |det J| (m² per m²).
-bool solve_chain(uint tri, CasterPlane cp, vec2 u, vec3 x, vec4 light, float lambda, out ChainPoint c,
+bool solve_chain(uint tri, CasterPlane cp, vec2 u, vec3 x, vec4 light, float lambda, vec2 u_order, out ChainPoint c,
                  out float det_j) {
     float h = 1e-3 * cp.scale;
     det_j = 0.0;
     for (int it = 0; it <= CHAIN_MAX_ITERATIONS; ++it) {
-        c = trace_chain(tri, cp, u, light, lambda);
+        c = trace_chain(tri, cp, u, light, lambda, u_order);
         if (!c.ok) return false;
         vec3 a1, a2;
         make_frame(c.d2, a1, a2);
         vec2 m0, mx, my;
         if (!chain_miss(c, x, c.d2, a1, a2, m0)) return false;
         // Forward differences along the plane axes, in the same miss plane.
-        ChainPoint cx = trace_chain(tri, cp, u + vec2(h, 0.0), light, lambda);
-        ChainPoint cy = trace_chain(tri, cp, u + vec2(0.0, h), light, lambda);
+        ChainPoint cx = trace_chain(tri, cp, u + vec2(h, 0.0), light, lambda, u_order);
+        ChainPoint cy = trace_chain(tri, cp, u + vec2(0.0, h), light, lambda, u_order);
         if (!cx.ok || !cy.ok) return false;
         if (!chain_miss(cx, x, c.d2, a1, a2, mx) || !chain_miss(cy, x, c.d2, a1, a2, my)) return false;
         mat2 J = mat2((mx - m0) / h, (my - m0) / h);

@@ -124,6 +124,38 @@ mat4 grating_material_mueller(GpuMaterial m, float lambda, vec3 p, vec3 ns, vec3
                                 to_local(f, e1), mode_ray_optics());
 }
 
+// Manifold NEE's refraction chain (lights/specular_chain.glsl) through a transmission grating:
+// the orders it draws, |m| ≤ this (grating_max_order; in ray-optics the grating is its smooth
+// interface, order 0 only), and the direction d_out of order `order` for light travelling along d
+// at surface point p with front shading normal ns (the sample stage's frame: the grating equation
+// η_x ω_o,xy = −η_i ω_i,xy + m (λ/Λ) ĝ, §6.6); false if the order is evanescent or the m = 0
+// refraction reflects totally (no transmitted orders, transmission_grating.glsl [A]).
+int grating_chain_max_order(GpuMaterial m) {
+    return material_is(m, MATERIAL_GRATING) && tgrating_transmissive(m) && !mode_ray_optics() ? grating_max_order(m) : 0;
+}
+
+bool grating_chain_transmit(GpuMaterial m, float lambda, vec3 p, vec3 ns, vec3 d, int order, out vec3 d_out) {
+    d_out = vec3(0.0);
+    LocalFrame f = local_frame(ns);
+    float n = material_eta(m, lambda).x;
+    vec3 wi = to_local(f, -d);
+    if (tgrating_tir(wi, n)) return false;
+    vec3 wo;
+    if (!grating_order_direction(grating_at(m, p, f.t, f.b), lambda, smooth_dielectric_side_index(wi, n),
+                                 smooth_dielectric_other_index(wi, n), true, wi, ivec2(order, 0), wo))
+        return false;
+    d_out = from_local(f, wo);
+    return true;
+}
+
+// Whether a BSDF-sampled delta transmission through caster material m (lobe bits) is a path the
+// refraction chain generates: a smooth dielectric's always, a grating's in an order it draws.
+bool refraction_chain_order_ok(GpuMaterial m, uint lobe) {
+    if (!material_is(m, MATERIAL_GRATING)) return true;
+    ivec2 mn = grating_lobe_order(lobe);
+    return mn.y == 0 && abs(mn.x) <= grating_chain_max_order(m);
+}
+
 float grating_material_delta_pmf(GpuMaterial m, float lambda, vec2 eta, vec3 p, LocalFrame f, vec3 wo_l, uint lobe_bits) {
     Grating gr = grating_at(m, p, f.t, f.b);
     if (tgrating_transmissive(m)) {

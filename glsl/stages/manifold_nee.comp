@@ -3,7 +3,8 @@
 // Stage 4b, manifold NEE (docs/manifold-nee.md): for each anchor the sample stage queued (a
 // non-delta vertex), one of two specular chains, each chosen with probability ½ where both
 // apply:
-// - Refraction: connect a light through a smooth dielectric body: pick a light (a distant
+// - Refraction: connect a light through a smooth dielectric body (or a transmission grating
+//   interface of one, in a drawn order): pick a light (a distant
 //   light and a direction in its disc, or a point y on an emissive triangle, or a point light),
 //   a caster triangle by its area projected toward the light, a seed point on it, solve the
 //   chain (lights/specular_chain.glsl), test both free segments, record the chain's two
@@ -51,6 +52,11 @@ void write_vertex(uint v, uint slot, Surface s, vec3 wo, vec3 wi, uint lobe) {
     path_vertices[vertex_index(VERTEX_GEOMETRIC_NORMAL, v, slot)].xyz = s.ng;
     path_vertices[vertex_index(VERTEX_OUTGOING, v, slot)] = vec4(wo, uintBitsToFloat(uv_pack(s.uv)));
     path_vertices[vertex_index(VERTEX_INCIDENT, v, slot)] = vec4(wi, 0.0);
+}
+
+// A refraction chain vertex's order bits: a grating's order, none at a smooth dielectric.
+uint chain_lobe_bits(Surface s, int order) {
+    return material_is(materials[s.material], MATERIAL_GRATING) ? grating_lobe_bits(ivec2(order, 0)) : 0u;
 }
 
 // The reflection chain from anchor x (geometric normal ng_x) at bounce b and the path's λ₀,
@@ -154,6 +160,7 @@ void main() {
     float u_caster = rng_next(rng);
     vec2 u_seed = rng_next2(rng);
     float u_technique = rng_next(rng);
+    vec2 u_order = rng_next2(rng);
 
     // The techniques that fit this anchor's depth (sample_bsdf.comp queued it for either).
     bool refraction = GLOBALS.caster_count > 0u && refraction_light_count() > 0u && b + 1u + MANIFOLD_CHAIN <= GLOBALS.max_depth;
@@ -224,7 +231,7 @@ void main() {
                : (k == 1u ? triangle_point(tri, u_seed, ng_seed)
                : (k == 2u ? mid_point : 0.5 * (mid_point + (k == 3u ? v0 : (k == 4u ? v1 : v2)))));
         vec2 u = vec2(dot(q - cp.o, cp.e1), dot(q - cp.o, cp.e2));
-        found = solve_chain(tri, cp, u, x, light, lambda, c, det_j);
+        found = solve_chain(tri, cp, u, x, light, lambda, u_order, c, det_j);
     }
     if (!found) return;
     vec3 to_light = c.to_light;
@@ -253,12 +260,12 @@ void main() {
     float t_light = light.w != 0.0 ? dist_light * (1.0 - 1e-4) : 1e30;
     if (trace_any(offset_origin(c.s1.position, cp.ng, to_light, eps), to_light, 0.0, t_light)) return;
 
-    float w = factor * abs(dot(cp.ng, to_light)) * g_light / (det_j * p_light * p_caster);
+    float w = factor * abs(dot(cp.ng, to_light)) * g_light / (det_j * p_light * p_caster * c.p_order);
     if (!(w > 0.0) || isinf(w)) return;
     // The chain's vertices after the anchor: p₂ (light leaving the body toward x), p₁ (light
-    // entering from the light).
-    write_vertex(b + 1u, slot, c.s2, -wi_x, -c.d1, LOBE_TRANSMISSION);
-    write_vertex(b + 2u, slot, c.s1, c.d1, to_light, LOBE_TRANSMISSION);
+    // entering from the light); a grating's records its order (bsdf/grating_bsdf.glsl).
+    write_vertex(b + 1u, slot, c.s2, -wi_x, -c.d1, LOBE_TRANSMISSION | chain_lobe_bits(c.s2, c.order.y));
+    write_vertex(b + 2u, slot, c.s1, c.d1, to_light, LOBE_TRANSMISSION | chain_lobe_bits(c.s1, c.order.x));
     solve_push(uvec4(slot, b + 1u + MANIFOLD_CHAIN, ref, CONNECT_MANIFOLD), vec4(to_light, w),
                vec4(0.0, p_light, 1.0, dist_light));
 }

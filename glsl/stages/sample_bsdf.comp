@@ -107,9 +107,10 @@ void main() {
     if (refraction && ok && !delta) {
         chain = PATH_CHAIN_ANCHOR;
     } else if (ok && delta && refraction_state != PATH_CHAIN_NONE && (bs.lobe & 255u) == LOBE_TRANSMISSION &&
-               material_is(materials[s.material], MATERIAL_SMOOTH_DIELECTRIC) && is_refraction_caster(tri)) {
-        // The solver's chain seen backward, through caster triangles only: first the light
-        // leaving the body (ω_o outside), then entering it (ω_o inside).
+               is_refraction_caster(tri) && refraction_chain_order_ok(materials[s.material], bs.lobe)) {
+        // The solver's chain seen backward, through caster triangles only (at a transmission
+        // grating, in an order the chain draws): first the light leaving the body (ω_o outside),
+        // then entering it (ω_o inside).
         bool outside = dot(s.ng, wo) > 0.0;
         if ((refraction_state == PATH_CHAIN_ANCHOR && outside) || (refraction_state == PATH_CHAIN_ANCHOR + 1u && !outside))
             chain = refraction_state + 1u;

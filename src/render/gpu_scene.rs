@@ -58,13 +58,14 @@ fn cumulative_cdf(w: &[f64]) -> Vec<f32> {
     cdf
 }
 
-/// Per material, whether it is a manifold NEE caster (TRAIT_MANIFOLD_CASTER: a smooth
-/// dielectric, the chain solver's refraction, glsl/lights/specular_chain.glsl).
-fn caster_materials(scene: &Scene) -> Vec<bool> {
+/// Per material, whether it is a refraction caster of manifold NEE in `mode`
+/// (`Traits::refraction_caster`: a smooth dielectric or a transmission grating, the chain
+/// solver's interfaces, glsl/lights/specular_chain.glsl).
+fn caster_materials(scene: &Scene, mode: RenderMode) -> Vec<bool> {
     scene
         .materials
         .iter()
-        .map(|m| m.kind.model().traits(scene).has(crate::scene::TRAIT_MANIFOLD_CASTER))
+        .map(|m| m.kind.model().traits(scene).refraction_caster(mode))
         .collect()
 }
 
@@ -91,15 +92,15 @@ fn flat_triangle(scene: &Scene, t: usize, either_side: bool) -> bool {
 /// pieces are left to BSDF sampling: near a caustic's focus the chain's weight 1/|det J| has
 /// unbounded variance, and BSDF sampling, which the chain's paths skip, is the technique that
 /// finds a focus (docs/manifold-nee.md "Flat pieces only").
-fn caster_triangles(scene: &Scene) -> impl Iterator<Item = u32> + '_ {
-    let casters = caster_materials(scene);
+fn caster_triangles(scene: &Scene, mode: RenderMode) -> impl Iterator<Item = u32> + '_ {
+    let casters = caster_materials(scene, mode);
     (0..scene.mesh.indices.len() as u32)
         .filter(move |&t| casters[scene.mesh.material[t as usize] as usize] && flat_triangle(scene, t as usize, false))
 }
 
-/// Whether some shape is of a caster material (a smooth dielectric), flat or not.
-pub fn has_caster_material(scene: &Scene) -> bool {
-    let casters = caster_materials(scene);
+/// Whether some shape is of a caster material in `mode`, flat or not.
+pub fn has_caster_material(scene: &Scene, mode: RenderMode) -> bool {
+    let casters = caster_materials(scene, mode);
     scene.mesh.material.iter().any(|&m| casters[m as usize])
 }
 
@@ -110,9 +111,9 @@ pub fn has_refraction_light(scene: &Scene) -> bool {
 }
 
 /// Whether manifold NEE's refraction chains have work in `scene`: some caster and some light
-/// to chain.
-pub fn manifold_applies(scene: &Scene) -> bool {
-    has_refraction_light(scene) && caster_triangles(scene).next().is_some()
+/// to chain, in `mode`.
+pub fn manifold_applies(scene: &Scene, mode: RenderMode) -> bool {
+    has_refraction_light(scene) && caster_triangles(scene, mode).next().is_some()
 }
 
 /// A sphere around `points`: the centre of their bounding box and the largest distance to it.
@@ -340,8 +341,8 @@ pub fn light_tables(scene: &Scene, manifold: bool, mode: RenderMode) -> LightTab
         + scene.environment.is_some() as usize;
     let p = if categories > 0 { 1.0 / categories as f32 } else { 0.0 };
     let emitter_count = emitter_triangles.len();
-    let casters: Vec<u32> = if manifold && manifold_applies(scene) {
-        caster_triangles(scene).collect()
+    let casters: Vec<u32> = if manifold && manifold_applies(scene, mode) {
+        caster_triangles(scene, mode).collect()
     } else {
         Vec::new()
     };
@@ -966,7 +967,7 @@ mod caster_tests {
             irradiance = 1.0
             "#,
         );
-        assert!(manifold_applies(&s));
+        assert!(manifold_applies(&s, RenderMode::SampleSolve));
         let t = light_tables(&s, true, RenderMode::SampleSolve);
         assert_eq!((t.emitter_count, t.caster_count), (2, 12));
         let casters = &t.emitter_triangles[2..14];
@@ -1000,6 +1001,6 @@ mod caster_tests {
             radiance = 1.0
             "#,
         );
-        assert!(!manifold_applies(&sky));
+        assert!(!manifold_applies(&sky, RenderMode::SampleSolve));
     }
 }

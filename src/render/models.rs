@@ -144,7 +144,8 @@ pub fn plan(scene: &Scene, opts: &RenderOptions) -> Models {
         ),
         RenderMode::RayOptics => reasons.push("coherence solve off: ray-optics uses classical BSDFs".into()),
     }
-    let manifold_applies = crate::render::gpu_scene::manifold_applies(scene);
+    let manifold_applies = crate::render::gpu_scene::manifold_applies(scene, mode);
+    let refractors = named(&|t| t.refraction_caster(mode)).join(", ");
     let deep_enough = opts.max_depth.clamp(1, 64) > layout::MANIFOLD_CHAIN;
     let reflection_applies = crate::render::gpu_scene::reflection_applies(scene, mode);
     // A reflection chain is one vertex: it fits from depth 2.
@@ -186,14 +187,12 @@ pub fn plan(scene: &Scene, opts: &RenderOptions) -> Models {
     if manifold_applies {
         reasons.push(if manifold_nee {
             format!(
-                "manifold NEE on: {} reach non-delta surfaces through the smooth dielectrics \
+                "manifold NEE on: {} reach non-delta surfaces through {refractors} \
                  (the manifold_nee stage runs; docs/manifold-nee.md)",
                 chain_light_names(true)
             )
         } else if !opts.manifold_nee {
-            "manifold NEE off (manifold_nee = false): light through the smooth dielectrics is left to BSDF \
-             sampling"
-                .into()
+            format!("manifold NEE off (manifold_nee = false): light through {refractors} is left to BSDF sampling")
         } else {
             format!(
                 "manifold NEE off: max depth {} leaves no room for a chain through {} dielectric vertices",
@@ -204,13 +203,12 @@ pub fn plan(scene: &Scene, opts: &RenderOptions) -> Models {
     }
     if !manifold_applies
         && crate::render::gpu_scene::has_refraction_light(scene)
-        && crate::render::gpu_scene::has_caster_material(scene)
+        && crate::render::gpu_scene::has_caster_material(scene, mode)
     {
-        reasons.push(
-            "manifold NEE refraction off: the smooth dielectrics are curved (smoothly shaded); light through \
-             them is left to BSDF sampling (docs/manifold-nee.md \"Flat pieces only\")"
-                .into(),
-        );
+        reasons.push(format!(
+            "manifold NEE refraction off: {refractors} are curved (smoothly shaded); light through them is left \
+             to BSDF sampling (docs/manifold-nee.md \"Flat pieces only\")"
+        ));
     }
     let dispersive = named(&|t| t.dispersive(mode));
     let lambda_lobes = named(&|t| t.lambda_lobe(mode));

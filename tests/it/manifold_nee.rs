@@ -9,6 +9,9 @@
 //!   agree (the escape rule counts each path once).
 //! - Through a dispersive prism the caustic is red at its near edge, white in the middle and
 //!   blue at its far edge, where the closed-form edge rays put those wavelengths.
+//! - Through a plate with a transmission grating underneath, a delta sun's orders together put
+//!   the plain plate's (1 − R₀)² on the floor, and the order chains agree with BSDF sampling
+//!   under a wide sun.
 use crate::common;
 use common::fresnel_sp;
 use glint::render::RenderResult;
@@ -170,6 +173,100 @@ fn manifold_nee_agrees_with_bsdf_sampling_under_a_wide_sun() {
         "manifold NEE should be the low-variance estimator"
     );
     common::assert_no_validation_errors();
+}
+
+/// A 2 cm glass plate (n = 1.5) hung with its underside at y = 0.5: a plain top face and, under
+/// it, a sinusoidal transmission grating (Λ = 0.8 µm, `height` µm deep, grooves along z), of
+/// `size` (x × z, m), over the floor (albedo 0.5, 30 m square).
+fn grating_plate(size: [f64; 2], height: f64) -> String {
+    format!(
+        r#"
+        [[material]]
+        name = "hologram"
+        type = "grating"
+        ior = 1.5
+        transmissive = true
+        profile = "sinusoidal"
+        period = 0.8
+        height = {height}
+        direction = [1.0, 0.0, 0.0]
+        [[shape]]
+        type = "quad"
+        size = [{:?}, {:?}]
+        material = "glass"
+        transform = {{ rotate = [-90, 0, 0], translate = [0.0, 0.52, 0.0] }}
+        [[shape]]
+        type = "quad"
+        size = [{:?}, {:?}]
+        material = "hologram"
+        transform = {{ rotate = [90, 0, 0], translate = [0.0, 0.5, 0.0] }}
+        "#,
+        size[0], size[1], size[0], size[1]
+    )
+}
+
+/// Manifold NEE through a transmission grating's orders (docs/manifold-nee.md "Transmission
+/// gratings"): a delta sun at normal incidence through `grating_plate` (20 m along the grating
+/// vector, 0.25 µm deep), the floor under it seen from the low camera of `slab_scene`. Every
+/// transmitted order leaves the underside as a collimated beam over the plate's footprint shifted
+/// by 0.5 m · tan θ_m, and between parallel planes a beam keeps its irradiance per unit area, so
+/// the floor (inside every footprint that carries power: |tan θ_m| < 20 except within 0.5 nm of
+/// the m = ±2 cutoff at 400 nm) gets E (1 − R₀)(1 − F(0)) Σ_m ê_m = (1 − R₀)² of the open sun,
+/// the plain plate's (ê renormalised over the propagating orders, docs/PHYSICS.md §6.6). Order 0
+/// alone would give (1 − R₀)² ê₀(λ), about a third of it (ê₀ = J₀²/(J₀² + 2J₁²) = 0.34 at
+/// 550 nm, phase amplitude 1.43), and without manifold
+/// NEE the floor is dark.
+#[test]
+fn transmission_grating_orders_carry_the_sun_through_a_plate() {
+    let camera = r#"
+        [camera]
+        position = [0.0, 0.25, 3.0]
+        look_at = [0.0, 0.0, 0.3]
+        fov = 2.0
+        resolution = [8, 8]
+        "#;
+    let light = sun([0.0, -1.0, 0.0], 0.0);
+    let bare = mean_y(&render_opts(&floor_scene_sized(camera, "1.5", "", &light, 30.0), 4, 1, true, RenderMode::SampleSolve));
+    let text = floor_scene_sized(camera, "1.5", &grating_plate([20.0, 2.0], 0.25), &light, 30.0);
+    let (off, _) = mean_y(&render_opts(&text, 16, 2, false, RenderMode::SampleSolve));
+    println!("grating plate without manifold NEE: floor Y {off:.6} ({:.4} of the bare floor)", off / bare.0);
+    assert!(off < 0.02 * bare.0);
+    let r0 = ((N_GLASS - 1.0) / (N_GLASS + 1.0)).powi(2);
+    let expected = (1.0 - r0).powi(2);
+    for mode in [RenderMode::SampleSolve, RenderMode::Coherent, RenderMode::RayOptics] {
+        let (m, sem) = mean_y(&render_opts(&text, 256, 2, true, mode));
+        let ratio = (m - off) / bare.0;
+        println!(
+            "grating plate, {mode:?}: floor Y {m:.5} ± {sem:.5} vs bare {:.5}: ratio {ratio:.4} ± {:.4}, closed form {expected:.4}",
+            bare.0,
+            sem / bare.0
+        );
+        assert!((ratio - expected).abs() < 0.005 + 4.0 * sem / bare.0, "{mode:?}: {ratio} vs {expected}");
+    }
+    common::assert_no_validation_errors();
+}
+
+/// A 0.6 m `grating_plate` (0.25 µm deep) under a 20° sun travelling along (0.3, −1, 0), the
+/// floor under and beside it seen from below the plate, looking down (no horizon, no plate in
+/// view) at 16 × 16: order 0's footprint and the first orders' rainbows on either side.
+fn grating_plate_wide_sun() -> String {
+    let camera = r#"
+        [camera]
+        position = [0.0, 0.4, 1.2]
+        look_at = [0.15, 0.0, 0.0]
+        fov = 25.0
+        resolution = [16, 16]
+        "#;
+    floor_scene_sized(camera, "1.5", &grating_plate([0.6, 0.6], 0.25), &sun([0.3, -1.0, 0.0], 20.0), 30.0)
+}
+
+/// The transmission grating's order chains and BSDF sampling estimate the same image under a
+/// sun wide enough for BSDF sampling to find through the orders: each block of 4 × 4 agrees
+/// within 3.5 standard errors of the difference (`assert_chains_agree_with_bsdf_sampling`).
+/// Slow statistical test: the BSDF-sampled side needs 8× the samples.
+#[test]
+fn transmission_grating_chains_agree_with_bsdf_sampling_slow() {
+    assert_chains_agree_with_bsdf_sampling(&grating_plate_wide_sun(), RenderMode::SampleSolve, 8, 64);
 }
 
 /// The 60° prism of scenes/meshes/prism.obj (apex up, axis z), base at y = `h`, and the

@@ -198,11 +198,13 @@ impl MaterialModel for Grating {
             (true, false) => super::TRAIT_ONE_SIDED,
             (true, true) => super::TRAIT_ONE_SIDED | super::TRAIT_DISPERSIVE,
         };
-        // A reflective 1D grating's orders are manifold NEE's reflection chains (docs/PHYSICS.md §4.2).
-        let caster = if self.grating.transmissive || self.grating.crossed.is_some() {
-            0
-        } else {
-            super::TRAIT_MIRROR_CASTER
+        // A 1D grating's orders are manifold NEE's chains (docs/manifold-nee.md): a reflective
+        // one's in reflection chains (docs/PHYSICS.md §4.2), a transmissive one's in refraction
+        // chains.
+        let caster = match (self.grating.crossed.is_some(), self.grating.transmissive) {
+            (true, _) => 0,
+            (false, false) => super::TRAIT_MIRROR_CASTER,
+            (false, true) => super::TRAIT_MANIFOLD_CASTER,
         };
         Traits(TRAIT_POLARIZING | TRAIT_DELTA_ONLY | TRAIT_DIFFRACTIVE | crossed | interface | caster)
     }

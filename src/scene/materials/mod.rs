@@ -100,6 +100,12 @@ impl Traits {
         };
         self.has(TRAIT_MIRROR_CASTER) && delta_in_mode
     }
+    /// An interface that manifold NEE's refraction chains pass in `mode`: a smooth dielectric in
+    /// every mode, a transmission grating's delta orders except in pc-sampling (which widens them
+    /// into lobes; ray-optics: its smooth interface).
+    pub fn refraction_caster(self, mode: RenderMode) -> bool {
+        self.has(TRAIT_MANIFOLD_CASTER) && !(self.has(TRAIT_DIFFRACTIVE) && mode == RenderMode::PcSampling)
+    }
     /// Dispersive deltas in `mode` (λ₀ only through them).
     pub fn dispersive(self, mode: RenderMode) -> bool {
         self.has(TRAIT_DISPERSIVE) || (mode != RenderMode::RayOptics && self.has(TRAIT_DIFFRACTIVE))
