@@ -19,7 +19,7 @@
 //
 // A transmission grating interface (docs/manifold-nee.md "Transmission gratings") turns the
 // light into one order m instead of refracting it (materials/grating.glsl
-// grating_chain_transmit), drawn per grating interface before the chain is solved; the same
+// grating_chain_transmit), drawn per grating interface by its power (ChainOrders); the same
 // weight holds with the order's power share in the solve's Mueller matrix (an order's radiance
 // factor (η_x/η_i)² is refraction's: its direction-cosine map has refraction's Jacobian), over
 // the order's probability.
@@ -72,50 +72,54 @@ float dielectric_index(uint material, float lambda) {
     return max(spectrum_eval(materials[material].ior_n_spectrum, lambda), 1e-4);
 }
 
-// A grating interface's order, |m| ≤ max_order, drawn from u with P(m) ∝ 1/(1 + |m|)²: independent
-// of λ and of the point (so an order-0 chain's density is the same at every wavelength), low
-// orders, which carry most of a grating's power, most often; p receives P(m). With max_order 0,
-// order 0 with P = 1. A BSDF-sampled path through an order outside the range stays BSDF
-// sampling's (sample_bsdf.comp), so any range is exact.
-int chain_order(int max_order, float u, out float p) {
-    p = 1.0;
-    if (max_order <= 0) return 0;
-    float z = 1.0;
-    for (int k = 1; k <= max_order; ++k) z += 2.0 / float((1 + k) * (1 + k));
-    float t = u * z;
-    p = 1.0 / z;
-    if (t < 1.0) return 0;
-    // |m| = k holds 2 w(k), w(k) = 1/(1 + k)²: +k, then −k.
-    float c = 1.0;
-    for (int k = 1; k <= max_order; ++k) {
-        float w = 1.0 / float((1 + k) * (1 + k));
-        if (t < c + 2.0 * w || k == max_order) {
-            p = w / z;
-            return t < c + w ? k : -k;
-        }
-        c += 2.0 * w;
-    }
-    return 0;
-}
+// The orders of a chain's grating interfaces (materials/grating.glsl grating_chain_order): the
+// entry's, drawn before the chain is solved from the chain's reference at the caster's centroid
+// (the light's direction there, and d1_ref, the light's direction inside after that order), and
+// the exit's, drawn from u_exit at the exit triangle each trace meets (its centroid, d1_ref),
+// kept while the traces meet the same triangle.
+struct ChainOrders {
+    int entry;
+    float p_entry;
+    vec3 d1_ref;
+    float u_exit;
+    uint exit_tri;
+    int exit;
+    float p_exit;
+};
 
-// The chain's turn at a transmission grating interface s for light along d: its order drawn
-// from u into c.order[i] (c.p_order multiplied by its probability).
-bool chain_grating_turn(inout ChainPoint c, Surface s, vec3 d, float lambda, float u, int i, out vec3 d_out) {
+ChainOrders chain_orders(uint tri, vec4 light, float lambda, vec2 u_order) {
+    ChainOrders o;
+    o.entry = 0;
+    o.p_entry = 1.0;
+    o.u_exit = u_order.y;
+    o.exit_tri = 0xffffffffu;
+    o.exit = 0;
+    o.p_exit = 1.0;
+    o.d1_ref = vec3(0.0);
+    if (!scene_has_kind(MATERIAL_GRATING)) return o;
+    Surface s = surface_at(tri, vec2(1.0 / 3.0));
+    vec3 to_light = light.w != 0.0 ? normalize(light.xyz - s.position) : light.xyz;
     GpuMaterial m = materials[s.material];
-    float p;
-    int order = chain_order(grating_chain_max_order(m), u, p);
-    c.order[i] = order;
-    c.p_order *= p;
-    return grating_chain_transmit(m, lambda, s.position, s.ns, d, order, d_out);
+    o.d1_ref = -s.ns;
+    if (material_is(m, MATERIAL_GRATING)) {
+        o.entry = grating_chain_order(m, lambda, s.position, s.ns, -to_light, u_order.x, o.p_entry);
+        vec3 d;
+        if (grating_chain_transmit(m, lambda, s.position, s.ns, -to_light, o.entry, d) ||
+            grating_chain_transmit(m, lambda, s.position, s.ns, -to_light, 0, d))
+            o.d1_ref = d;
+    } else {
+        vec3 d = refract(-to_light, s.ns, 1.0 / dielectric_index(s.material, lambda));
+        if (dot(d, d) > 0.0) o.d1_ref = d;
+    }
+    return o;
 }
 
 // The chain from plane coordinates u on caster `tri` at λ for `light`: a direction toward a
 // distant light (w = 0) or a lamp point (w = 1). Refraction in (air → body), the closest hit
-// inside, refraction out (body → air); at a transmission grating its order, drawn from u_order
-// (.x entry, .y exit). Fails unless the light meets the caster's front, the exit is a
+// inside, refraction out (body → air); at a transmission grating the order of `orders`. Fails unless the light meets the caster's front, the exit is a
 // refraction caster (a flat smooth-dielectric or transmission-grating triangle) hit from inside
 // and does not reflect totally.
-ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec4 light, float lambda, vec2 u_order) {
+ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec4 light, float lambda, inout ChainOrders orders) {
     ChainPoint c;
     c.ok = false;
     c.order = ivec2(0);
@@ -132,8 +136,11 @@ ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec4 light, float lambd
     c.s1 = surface_at(tri, triangle_barycentric(tri, p1));
     c.s1.position = p1;
     if (dot(cp.ng, to_light) <= 0.0 || dot(c.s1.ns, to_light) <= 0.0) return c;
-    if (material_is(materials[c.s1.material], MATERIAL_GRATING)) {
-        if (!chain_grating_turn(c, c.s1, -to_light, lambda, u_order.x, 0, c.d1)) return c;
+    GpuMaterial m1 = materials[c.s1.material];
+    c.order.x = orders.entry;
+    c.p_order = orders.p_entry;
+    if (material_is(m1, MATERIAL_GRATING)) {
+        if (!grating_chain_transmit(m1, lambda, p1, c.s1.ns, -to_light, orders.entry, c.d1)) return c;
     } else {
         c.d1 = refract(-to_light, c.s1.ns, 1.0 / dielectric_index(c.s1.material, lambda));
     }
@@ -146,8 +153,16 @@ ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec4 light, float lambd
     c.s2 = surface_at(tri2, bary2);
     if (!is_refraction_caster(tri2)) return c;
     if (dot(c.d1, c.s2.ng) <= 0.0 || dot(c.d1, c.s2.ns) <= 0.0) return c;
-    if (material_is(materials[c.s2.material], MATERIAL_GRATING)) {
-        if (!chain_grating_turn(c, c.s2, c.d1, lambda, u_order.y, 1, c.d2)) return c;
+    GpuMaterial m2 = materials[c.s2.material];
+    if (material_is(m2, MATERIAL_GRATING)) {
+        if (orders.exit_tri != tri2) {
+            Surface r = surface_at(tri2, vec2(1.0 / 3.0));
+            orders.exit = grating_chain_order(m2, lambda, r.position, r.ns, orders.d1_ref, orders.u_exit, orders.p_exit);
+            orders.exit_tri = tri2;
+        }
+        c.order.y = orders.exit;
+        c.p_order *= orders.p_exit;
+        if (!grating_chain_transmit(m2, lambda, c.s2.position, c.s2.ns, c.d1, orders.exit, c.d2)) return c;
     } else {
         c.d2 = refract(c.d1, -c.s2.ns, dielectric_index(c.s2.material, lambda));
     }
@@ -164,20 +179,20 @@ bool chain_miss(ChainPoint c, vec3 x, vec3 d_ref, vec3 a1, vec3 a2, out vec2 mis
 
 // Solves the chain to anchor x from the seed u (coordinates on plane cp of caster `tri`). On
 // success returns the chain at the solution (p₁ inside the triangle) and |det J| (m² per m²).
-bool solve_chain(uint tri, CasterPlane cp, vec2 u, vec3 x, vec4 light, float lambda, vec2 u_order, out ChainPoint c,
-                 out float det_j) {
+bool solve_chain(uint tri, CasterPlane cp, vec2 u, vec3 x, vec4 light, float lambda, inout ChainOrders orders,
+                 out ChainPoint c, out float det_j) {
     float h = 1e-3 * cp.scale;
     det_j = 0.0;
     for (int it = 0; it <= CHAIN_MAX_ITERATIONS; ++it) {
-        c = trace_chain(tri, cp, u, light, lambda, u_order);
+        c = trace_chain(tri, cp, u, light, lambda, orders);
         if (!c.ok) return false;
         vec3 a1, a2;
         make_frame(c.d2, a1, a2);
         vec2 m0, mx, my;
         if (!chain_miss(c, x, c.d2, a1, a2, m0)) return false;
         // Forward differences along the plane axes, in the same miss plane.
-        ChainPoint cx = trace_chain(tri, cp, u + vec2(h, 0.0), light, lambda, u_order);
-        ChainPoint cy = trace_chain(tri, cp, u + vec2(0.0, h), light, lambda, u_order);
+        ChainPoint cx = trace_chain(tri, cp, u + vec2(h, 0.0), light, lambda, orders);
+        ChainPoint cy = trace_chain(tri, cp, u + vec2(0.0, h), light, lambda, orders);
         if (!cx.ok || !cy.ok) return false;
         if (!chain_miss(cx, x, c.d2, a1, a2, mx) || !chain_miss(cy, x, c.d2, a1, a2, my)) return false;
         mat2 J = mat2((mx - m0) / h, (my - m0) / h);

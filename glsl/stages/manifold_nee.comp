@@ -226,12 +226,14 @@ void main() {
     vec3 line = light.w != 0.0 ? light.xyz - x : light.xyz;
     float den = dot(line, cp.ng), t_line = dot(cp.o - x, cp.ng) / den;
     bool line_seed = abs(den) > 1e-12 && t_line > 0.0 && (light.w == 0.0 || t_line < 1.0);
+    // The grating interfaces' orders (one draw for every seed).
+    ChainOrders orders = chain_orders(tri, light, lambda, u_order);
     for (uint k = line_seed ? 0u : 1u; k < 6u && !found; ++k) {
         vec3 q = k == 0u ? x + t_line * line
                : (k == 1u ? triangle_point(tri, u_seed, ng_seed)
                : (k == 2u ? mid_point : 0.5 * (mid_point + (k == 3u ? v0 : (k == 4u ? v1 : v2)))));
         vec2 u = vec2(dot(q - cp.o, cp.e1), dot(q - cp.o, cp.e2));
-        found = solve_chain(tri, cp, u, x, light, lambda, u_order, c, det_j);
+        found = solve_chain(tri, cp, u, x, light, lambda, orders, c, det_j);
     }
     if (!found) return;
     vec3 to_light = c.to_light;
