@@ -954,7 +954,7 @@ bindings! {
     TriangleVertices = "triangle_vertices" : "uvec4", 16, "vertex indices (xyz), material (w)";
     TriangleLightPdf = "triangle_light_pdf" : "float", 4, "emitter selection pmf / area; −(1 + group) for a manifold NEE mirror caster; 0 otherwise";
     EmitterTriangles = "emitter_triangles" : "uint", 4, "triangle id of each emitter, then of each manifold NEE refraction caster, then of each mirror caster (by group)";
-    EmitterCdf = "emitter_cdf" : "float", 4, "CDF over emitters by power (emitter_count + 1 entries), then per distant light a CDF over casters (caster_count + 1 each), then the mirror groups (MIRROR_GROUP_FLOATS each) and each group's CDF over its casters (count + 1 each)";
+    EmitterCdf = "emitter_cdf" : "float", 4, "CDF over emitters by power (emitter_count + 1 entries), then per refraction-chain light a CDF over casters (caster_count + 1 each) and the casters' plane-group probabilities (caster_count each), then each caster's plane group (caster_count, u32 bits), then the mirror groups (MIRROR_GROUP_FLOATS each) and each group's CDF over its casters (count + 1 each)";
     Materials = "materials" : "GpuMaterial", core::mem::size_of::<GpuMaterial>(), "materials";
     Lights = "lights" : "GpuLight", core::mem::size_of::<GpuLight>(), "distant lights, then point and spot lights";
     Spectra = "spectra" : "float", 4, "spectra (SPECTRUM_SAMPLES each), then per-material tables";

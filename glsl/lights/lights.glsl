@@ -60,18 +60,20 @@ vec3 triangle_point(uint tri, vec2 u, out vec3 ng) {
     return (1.0 - su) * p0 + (u.y * su) * p1 + ((1.0 - u.y) * su) * p2;
 }
 
-// Whether `tri` is a refraction caster of manifold NEE (a flat smooth-dielectric triangle): the
-// casters follow the emitters in emitter_triangles, in increasing order.
-bool is_refraction_caster(uint tri) {
+// The index k of `tri` among the refraction casters of manifold NEE (flat smooth-dielectric and
+// transmission-grating triangles), or −1: the casters follow the emitters in emitter_triangles,
+// in increasing order.
+int refraction_caster_index(uint tri) {
     uint lo = GLOBALS.emitter_count, hi = GLOBALS.emitter_count + GLOBALS.caster_count;
     while (lo < hi) {
         uint mid = (lo + hi) >> 1u;
         uint t = emitter_triangles[mid];
-        if (t == tri) return true;
+        if (t == tri) return int(mid - GLOBALS.emitter_count);
         if (t < tri) lo = mid + 1u; else hi = mid;
     }
-    return false;
+    return -1;
 }
+bool is_refraction_caster(uint tri) { return refraction_caster_index(tri) >= 0; }
 
 // The lamps that manifold NEE's chains end on besides distant lights: the emissive triangles
 // together (one lamp), then each point or spot light.
@@ -79,6 +81,17 @@ uint chain_lamp_count() { return (GLOBALS.emitter_count > 0u ? 1u : 0u) + GLOBAL
 
 // The lights of the refraction chain (distant lights, then the lamps); each has a caster CDF.
 uint refraction_light_count() { return GLOBALS.distant_count + chain_lamp_count(); }
+
+// The refraction casters' tables in emitter_cdf (render::gpu_scene::caster_cdfs): after the
+// emitters' CDF, per light the casters' CDF (caster_count + 1) and their plane-group
+// probabilities (caster_count), then each caster's plane group; refraction_tables_end() is where
+// the mirror tables start.
+uint refraction_light_table(uint light) { return GLOBALS.emitter_count + 1u + light * (2u * GLOBALS.caster_count + 1u); }
+uint refraction_tables_end() {
+    return GLOBALS.caster_count > 0u ? refraction_light_table(refraction_light_count()) + GLOBALS.caster_count
+                                     : GLOBALS.emitter_count + 1u;
+}
+uint refraction_caster_group(uint k) { return floatBitsToUint(emitter_cdf[refraction_light_table(refraction_light_count()) + k]); }
 
 // Lamp `lamp` of chain_lamp_count()'s list as a chain endpoint: a point y on the emissive
 // triangles (one by power from u_tri, then uniform from u_point; its front normal ng_y) or the

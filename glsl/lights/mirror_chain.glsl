@@ -45,12 +45,9 @@ struct MirrorGroup {
     float radius;
 };
 
-// Where the mirror tables start in emitter_cdf: after the emitters' CDF and, when there are
-// refraction casters, one caster CDF per light of the refraction chain.
-uint mirror_table_base() {
-    uint refraction = GLOBALS.caster_count > 0u ? refraction_light_count() * (GLOBALS.caster_count + 1u) : 0u;
-    return GLOBALS.emitter_count + 1u + refraction;
-}
+// Where the mirror tables start in emitter_cdf: after the emitters' CDF and the refraction
+// casters' tables (lights.glsl refraction_tables_end).
+uint mirror_table_base() { return refraction_tables_end(); }
 uint mirror_first() { return GLOBALS.emitter_count + GLOBALS.caster_count; }
 
 MirrorGroup mirror_group(uint g) {

@@ -172,6 +172,24 @@ ChainPoint trace_chain(uint tri, CasterPlane cp, vec2 u, vec4 light, float lambd
     return c;
 }
 
+// Under a distant light a chain from caster `tri` may enter anywhere on its plane group
+// (render::gpu_scene::caster_plane_groups; the map is affine there, so every triangle of the
+// group reaches the same solution): whether the solution's entry p₁, outside `tri`, lies on
+// another triangle of the group, found by a short ray onto the plane from the light's side;
+// c.s1 then becomes that triangle's surface.
+bool chain_on_plane_group(uint tri, CasterPlane cp, inout ChainPoint c) {
+    float t, h = 1e-3 * cp.scale;
+    uint hit;
+    vec2 bary;
+    if (!trace_closest(c.s1.position + h * c.to_light, -c.to_light, 0.0, 2.0 * h, t, hit, bary)) return false;
+    int k = refraction_caster_index(hit), k0 = refraction_caster_index(tri);
+    if (k < 0 || k0 < 0 || refraction_caster_group(uint(k)) != refraction_caster_group(uint(k0))) return false;
+    vec3 p1 = c.s1.position;
+    c.s1 = surface_at(hit, triangle_barycentric(hit, p1));
+    c.s1.position = p1;
+    return true;
+}
+
 // Miss distance of the chain's exit ray at x (common/math.glsl ray_miss).
 bool chain_miss(ChainPoint c, vec3 x, vec3 d_ref, vec3 a1, vec3 a2, out vec2 miss) {
     return ray_miss(c.s2.position, c.d2, x, d_ref, a1, a2, miss);
@@ -200,7 +218,9 @@ bool solve_chain(uint tri, CasterPlane cp, vec2 u, vec3 x, vec4 light, float lam
         float dist = distance(x, c.s2.position);
         if (length(m0) <= CHAIN_TOLERANCE * dist) {
             vec2 b = triangle_barycentric(tri, c.s1.position);
-            return b.x >= 0.0 && b.y >= 0.0 && b.x + b.y <= 1.0 && det_j > 0.0;
+            if (!(det_j > 0.0)) return false;
+            if (b.x >= 0.0 && b.y >= 0.0 && b.x + b.y <= 1.0) return true;
+            return light.w == 0.0 && chain_on_plane_group(tri, cp, c);
         }
         if (it == CHAIN_MAX_ITERATIONS || !(det_j > 1e-12)) return false;
         vec2 du = -(inverse(J) * m0);

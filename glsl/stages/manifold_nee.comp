@@ -33,15 +33,17 @@
 #include "scene/texture.glsl"
 #include "bsdf/lobe.glsl"
 
-// Index k of the caster whose CDF interval (light `light`) contains u.
+// Index k of the caster whose CDF interval (light `light`) contains u, and the probability of
+// a chain through its plane group (render::gpu_scene::caster_cdfs: a distant light's chain
+// may end anywhere on the group, a lamp's on the triangle only).
 uint caster_search(uint light, float u, out float pmf) {
-    uint base = GLOBALS.emitter_count + 1u + light * (GLOBALS.caster_count + 1u);
+    uint base = refraction_light_table(light);
     uint lo = 0u, hi = GLOBALS.caster_count;
     while (lo + 1u < hi) {
         uint mid = (lo + hi) >> 1u;
         if (emitter_cdf[base + mid] <= u) lo = mid; else hi = mid;
     }
-    pmf = emitter_cdf[base + lo + 1u] - emitter_cdf[base + lo];
+    pmf = emitter_cdf[base + lo + 1u] > emitter_cdf[base + lo] ? emitter_cdf[base + GLOBALS.caster_count + 1u + lo] : 0.0;
     return lo;
 }
 

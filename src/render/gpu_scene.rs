@@ -6,6 +6,7 @@ use crate::layout::{self, Globals, GpuLight, GpuMaterial, B};
 use crate::scene::bvh::{self, BvhLayout, GpuBvh};
 use crate::scene::environment_map::EnvMapSampler;
 use crate::scene::{Projection, RenderMode, Scene};
+use std::collections::HashMap;
 use std::time::Duration;
 
 /// Light-selection probabilities of NEE: each non-empty category (the emissive triangles
@@ -17,7 +18,8 @@ pub struct LightTables {
     /// The emitters' triangles, then the manifold NEE casters'.
     pub emitter_triangles: Vec<u32>,
     /// The emitters' CDF (emitter_count + 1 entries), then per light of the refraction chain
-    /// the casters' CDF (caster_count + 1 entries each; `caster_cdfs`), then the mirror tables.
+    /// the casters' CDF (caster_count + 1 entries each) and plane-group probabilities
+    /// (caster_count), then each caster's plane group (`caster_cdfs`), then the mirror tables.
     pub emitter_cdf: Vec<f32>,
     pub emitter_count: usize,
     /// Smooth-dielectric triangles that manifold NEE refracts a light through (0: off).
@@ -135,7 +137,21 @@ fn bounding_sphere(points: impl Iterator<Item = glam::Vec3> + Clone) -> (glam::V
 /// and p̄ the centroid — positive exactly when some lamp point lies in front of the caster's
 /// plane (the chain's entry needs n_g·ω > 0), and about the projected area for a small lamp.
 /// A light that lights no caster gets an all-zero CDF (manifold NEE then finds nothing for it).
+/// Each light's CDF (caster_count + 1 floats) is followed by its *plane-group* probabilities
+/// (caster_count floats): under a distant light a chain solved from one caster may end anywhere
+/// on the caster's coplanar group (`caster_plane_groups`; the chain map is affine there, so the
+/// solution is reached from every triangle of the group), so a path through the group has the
+/// group's probability, the sum over its triangles; from a lamp the triangle's own. After every
+/// light, each caster's group (u32 bits).
 fn caster_cdfs(scene: &Scene, casters: &[u32], emitters: &[u32]) -> Vec<f32> {
+    let groups = caster_plane_groups(scene, casters);
+    let group_pmfs = |cdf: &[f32]| -> Vec<f32> {
+        let mut sum = vec![0.0f64; casters.len()];
+        for k in 0..casters.len() {
+            sum[groups[k] as usize] += (cdf[k + 1] - cdf[k]) as f64;
+        }
+        (0..casters.len()).map(|k| sum[groups[k] as usize] as f32).collect()
+    };
     let mut out = Vec::new();
     for l in &scene.distant_lights {
         let to_light = -l.direction.normalize();
@@ -147,7 +163,10 @@ fn caster_cdfs(scene: &Scene, casters: &[u32], emitters: &[u32]) -> Vec<f32> {
                 0.5 * cr.length() * (cr.normalize_or_zero().dot(to_light.as_dvec3()) + sin_h as f64).max(0.0)
             })
             .collect();
-        out.extend(cumulative_cdf(&w));
+        let cdf = cumulative_cdf(&w);
+        let pmfs = group_pmfs(&cdf);
+        out.extend(cdf);
+        out.extend(pmfs);
     }
     let mut lamps = Vec::new();
     if !emitters.is_empty() {
@@ -169,9 +188,56 @@ fn caster_cdfs(scene: &Scene, casters: &[u32], emitters: &[u32]) -> Vec<f32> {
                 0.5 * cr.length() * front.max(0.0) / (c.distance((a + b + d) / 3.0) + r).max(1e-30)
             })
             .collect();
-        out.extend(cumulative_cdf(&w));
+        let cdf = cumulative_cdf(&w);
+        let pmfs: Vec<f32> = cdf.windows(2).map(|p| p[1] - p[0]).collect();
+        out.extend(cdf);
+        out.extend(pmfs);
     }
+    out.extend(groups.iter().map(|&g| f32::from_bits(g)));
     out
+}
+
+/// Each caster's plane group (an index into `casters` of the group's first member): casters of
+/// one material that share an edge (its two end points) and lie in one plane (a quad's two
+/// triangles, a box's or a prism's face).
+fn caster_plane_groups(scene: &Scene, casters: &[u32]) -> Vec<u32> {
+    let mut parent: Vec<usize> = (0..casters.len()).collect();
+    fn root(parent: &mut [usize], mut k: usize) -> usize {
+        while parent[k] != k {
+            parent[k] = parent[parent[k]];
+            k = parent[k];
+        }
+        k
+    }
+    let plane = |t: u32| {
+        let n = triangle_cross(scene, t as usize).normalize_or_zero();
+        let p = scene.mesh.positions[scene.mesh.indices[t as usize][0] as usize].as_dvec3();
+        (n, n.dot(p))
+    };
+    // Edges by their end points' positions (meshes may repeat a vertex per face).
+    let key = |v: u32| scene.mesh.positions[v as usize].to_array().map(f32::to_bits);
+    let mut by_edge: HashMap<([u32; 3], [u32; 3]), usize> = HashMap::new();
+    for (k, &t) in casters.iter().enumerate() {
+        let [a, b, c] = scene.mesh.indices[t as usize];
+        for (u, v) in [(a, b), (b, c), (c, a)] {
+            let (u, v) = (key(u), key(v));
+            let edge = (u.min(v), u.max(v));
+            if let Some(&j) = by_edge.get(&edge) {
+                let (tj, (nk, dk), (nj, dj)) = (casters[j], plane(t), plane(casters[j]));
+                let size = triangle_area(scene, t as usize).sqrt() as f64;
+                if scene.mesh.material[t as usize] == scene.mesh.material[tj as usize]
+                    && nk.dot(nj) >= 1.0 - 1e-9
+                    && (dk - dj).abs() <= 1e-6 * size.max(1e-9)
+                {
+                    let (rk, rj) = (root(&mut parent, k), root(&mut parent, j));
+                    parent[rk.max(rj)] = rk.min(rj);
+                }
+            } else {
+                by_edge.insert(edge, k);
+            }
+        }
+    }
+    (0..casters.len()).map(|k| root(&mut parent, k) as u32).collect()
 }
 
 /// Per material, whether manifold NEE reflects lamps in it in `mode` (Traits::mirror_caster).
@@ -971,7 +1037,7 @@ mod caster_tests {
         let t = light_tables(&s, true, RenderMode::SampleSolve);
         assert_eq!((t.emitter_count, t.caster_count), (2, 12));
         let casters = &t.emitter_triangles[2..14];
-        let cdfs: Vec<&[f32]> = t.emitter_cdf[3..3 + 3 * 13].chunks(13).collect();
+        let cdfs: Vec<&[f32]> = t.emitter_cdf[3..3 + 3 * 25].chunks(25).map(|c| &c[..13]).collect();
         let top = |k: usize| triangle_cross(&s, casters[k] as usize).normalize().y > 0.99;
         for (light, cdf) in cdfs.iter().enumerate() {
             assert_eq!(cdf[12], 1.0, "light {light}");
@@ -991,6 +1057,20 @@ mod caster_tests {
                         assert!((p - 0.5).abs() < 1e-6, "lamp {light}, caster {k}: {p}");
                     }
                 }
+            }
+        }
+        // The plane groups: each face's two triangles; under the distant light a face's
+        // probability is the sum of its two triangles', from a lamp each triangle's own.
+        let groups: Vec<u32> = t.emitter_cdf[3 + 3 * 25..3 + 3 * 25 + 12].iter().map(|g| g.to_bits()).collect();
+        for k in 0..12 {
+            let mates: Vec<usize> = (0..12).filter(|&j| groups[j] == groups[k]).collect();
+            assert_eq!(mates.len(), 2, "caster {k}: group {mates:?}");
+            let n = |j: usize| triangle_cross(&s, casters[j] as usize).normalize();
+            assert!(n(mates[0]).dot(n(mates[1])) > 0.999);
+            for (light, block) in t.emitter_cdf[3..3 + 3 * 25].chunks(25).enumerate() {
+                let p = |j: usize| block[j + 1] - block[j];
+                let expected = if light == 0 { p(mates[0]) + p(mates[1]) } else { p(k) };
+                assert!((block[13 + k] - expected).abs() < 1e-6, "light {light}, caster {k}");
             }
         }
         // An environment is no chain endpoint: glass under the sky alone is not chained.
