@@ -237,7 +237,29 @@ fn caster_plane_groups(scene: &Scene, casters: &[u32]) -> Vec<u32> {
             }
         }
     }
-    (0..casters.len()).map(|k| root(&mut parent, k) as u32).collect()
+    let mut groups: Vec<u32> = (0..casters.len()).map(|k| root(&mut parent, k) as u32).collect();
+    // A group whose extent exceeds GROUP_REACH of its smallest triangle's √area is split into its
+    // triangles: the chain's Newton steps are damped to 4 √area of the chosen triangle
+    // (glsl/lights/specular_chain.glsl solve_chain), 8 of them, so every member must reach every
+    // point of its group within that.
+    const GROUP_REACH: f64 = 16.0;
+    let mut extent: HashMap<u32, (glam::DVec3, glam::DVec3, f64)> = HashMap::new();
+    for (k, &t) in casters.iter().enumerate() {
+        let e = extent.entry(groups[k]).or_insert((glam::DVec3::MAX, glam::DVec3::MIN, f64::MAX));
+        for v in scene.mesh.indices[t as usize] {
+            let p = scene.mesh.positions[v as usize].as_dvec3();
+            e.0 = e.0.min(p);
+            e.1 = e.1.max(p);
+        }
+        e.2 = e.2.min((triangle_area(scene, t as usize) as f64).sqrt());
+    }
+    for (k, g) in groups.iter_mut().enumerate() {
+        let (lo, hi, scale) = extent[g];
+        if lo.distance(hi) > GROUP_REACH * scale {
+            *g = k as u32;
+        }
+    }
+    groups
 }
 
 /// Per material, whether manifold NEE reflects lamps in it in `mode` (Traits::mirror_caster).
@@ -997,6 +1019,53 @@ mod caster_tests {
             "#
         );
         crate::scene::load_str(&text, std::path::Path::new("casters.toml")).unwrap()
+    }
+
+    /// A long thin glass bar: its end faces' two triangles form a plane group each, its long
+    /// faces (50 × their triangles' √area) are split into their triangles, which a chain's
+    /// damped Newton steps from the far end could not cross.
+    #[test]
+    fn plane_groups_pair_coplanar_triangles_within_reach() {
+        let sun = r#"
+            [[light]]
+            type = "distant"
+            direction = [0.0, -1.0, 0.0]
+            irradiance = 1.0
+            "#;
+        let s = glass_box(sun);
+        let casters: Vec<u32> = caster_triangles(&s, RenderMode::SampleSolve).collect();
+        let groups = caster_plane_groups(&s, &casters);
+        assert_eq!(groups.iter().collect::<std::collections::HashSet<_>>().len(), 6);
+        let bar = crate::scene::load_str(
+            r#"
+            [camera]
+            position = [0, 1, 3]
+            look_at = [0, 0, 0]
+            fov = 40
+            resolution = [8, 8]
+            [[material]]
+            name = "glass"
+            type = "dielectric"
+            ior = 1.5
+            [[shape]]
+            type = "box"
+            size = [10.0, 0.01, 0.01]
+            material = "glass"
+            [[light]]
+            type = "distant"
+            direction = [0.0, -1.0, 0.0]
+            irradiance = 1.0
+            "#,
+            std::path::Path::new("bar.toml"),
+        )
+        .unwrap();
+        let casters: Vec<u32> = caster_triangles(&bar, RenderMode::SampleSolve).collect();
+        let groups = caster_plane_groups(&bar, &casters);
+        for (k, &t) in casters.iter().enumerate() {
+            let end = triangle_cross(&bar, t as usize).normalize().x.abs() > 0.99;
+            let mates = groups.iter().filter(|&&g| g == groups[k]).count();
+            assert_eq!(mates, if end { 2 } else { 1 }, "caster {k} (end face: {end})");
+        }
     }
 
     /// A glass box under a lamp quad and a point light, with a distant light, and a smooth glass
