@@ -148,47 +148,29 @@ bool grating_chain_transmit(GpuMaterial m, float lambda, vec3 p, vec3 ns, vec3 d
     return true;
 }
 
-// The order of a chain's transmission-grating interface [A], |m| ≤ grating_chain_max_order,
-// drawn from u by the grating's power for light incident along d_ref at p_ref (front shading
-// normal ns_ref): the chain's reference at the interface triangle's centroid, a function of the
-// path (its triangles, light point and λ₀) but not of the unknown point, so that P(m) is the
-// path's probability of its order. P(0) = clamp(e₀/Σ e, 0.05, 0.95) at 550 nm (the same at every
-// λ: an order-0 chain through a non-dispersive body keeps four wavelengths and hero MIS takes
-// its density as the same at each); the orders m ≠ 0 share the rest, 80 % by e_m(λ₀)/Σ_{k≠0} e_k
-// over those propagating at the reference and 20 % uniformly over all 2M (every order of the
-// range keeps a probability, so that every path the chain skips is one it can generate); e the
-// raw efficiencies of grating.glsl, Σ over the propagating orders. pmf receives P(m).
-float grating_chain_efficiency(Grating gr, float lambda, float n, vec3 wi, int m) {
-    float ei = smooth_dielectric_side_index(wi, n), et = smooth_dielectric_other_index(wi, n);
-    return grating_efficiency_raw(gr, lambda, ei, et, true, vec3(wi.xy, abs(wi.z)), ivec2(m, 0));
+// The orders of manifold NEE's chains through a grating are drawn by the grating's power
+// [A], |m| ≤ M = grating_max_order, with a probability that is a function of the path (not of
+// Newton's iterate): P(0) = clamp(e₀/Σe, 0.05, 0.95) at 550 nm, the same at every λ (an order-0
+// chain through non-dispersive media keeps four wavelengths and hero MIS takes its density as
+// the same at each); the orders m ≠ 0 share the rest, 80 % by e_m(λ₀)/Σ_{k≠0} e_k and 20 %
+// uniformly over all 2M (every order of the range keeps a probability, so that every path the
+// chain skips is one it can generate). e: the raw efficiencies of grating.glsl of branch
+// `transmit` for wi (local, pointing away) between the indices eta (.x its side, .y the other),
+// eta0 at 550 nm; Σ over the orders r (r0 at 550 nm). pmf receives P(m).
+float grating_draw_efficiency(Grating gr, float lambda, vec2 eta, bool transmit, vec3 wi, int m) {
+    return grating_efficiency_raw(gr, lambda, eta.x, eta.y, transmit, vec3(wi.xy, abs(wi.z)), ivec2(m, 0));
 }
 
-// The propagating orders at λ for wi, within ±max_order (empty under TIR).
-ivec2 grating_chain_range(Grating gr, float lambda, float n, vec3 wi, int max_order) {
-    if (tgrating_tir(wi, n)) return ivec2(1, 0);
-    ivec2 r = grating_m_range(gr, lambda, smooth_dielectric_side_index(wi, n), smooth_dielectric_other_index(wi, n), wi);
-    return ivec2(max(r.x, -max_order), min(r.y, max_order));
-}
-
-int grating_chain_order(GpuMaterial m, float lambda, vec3 p_ref, vec3 ns_ref, vec3 d_ref, float u, out float pmf) {
-    pmf = 1.0;
-    int max_order = grating_chain_max_order(m);
-    if (max_order == 0) return 0;
-    LocalFrame f = local_frame(ns_ref);
-    Grating gr = tgrating_side(grating_at(m, p_ref, f.t, f.b), to_local(f, -d_ref));
-    vec3 wi = to_local(f, -d_ref);
-    // P(0) from the power at 550 nm.
-    float n0 = material_eta(m, 550.0).x;
-    ivec2 r0 = grating_chain_range(gr, 550.0, n0, wi, max_order);
+int grating_draw_order(Grating gr, bool transmit, vec3 wi, vec2 eta0, ivec2 r0, float lambda, vec2 eta, ivec2 r,
+                       int max_order, float u, out float pmf) {
     float s0 = 0.0;
-    for (int k = r0.x; k <= r0.y; ++k) s0 += grating_chain_efficiency(gr, 550.0, n0, wi, k);
-    float p0 = s0 > 0.0 && r0.x <= 0 && r0.y >= 0 ? clamp(grating_chain_efficiency(gr, 550.0, n0, wi, 0) / s0, 0.05, 0.95) : 0.5;
-    // The orders m ≠ 0 by their power at λ₀.
-    float n = material_eta(m, lambda).x;
-    ivec2 r = grating_chain_range(gr, lambda, n, wi, max_order);
+    for (int k = r0.x; k <= r0.y; ++k) s0 += grating_draw_efficiency(gr, 550.0, eta0, transmit, wi, k);
+    float p0 = s0 > 0.0 && r0.x <= 0 && r0.y >= 0
+                   ? clamp(grating_draw_efficiency(gr, 550.0, eta0, transmit, wi, 0) / s0, 0.05, 0.95)
+                   : 0.5;
     float s = 0.0;
     for (int k = r.x; k <= r.y; ++k)
-        if (k != 0) s += grating_chain_efficiency(gr, lambda, n, wi, k);
+        if (k != 0) s += grating_draw_efficiency(gr, lambda, eta, transmit, wi, k);
     float by_power = s > 0.0 ? 0.8 : 0.0;
     float uniform_share = (1.0 - by_power) / float(2 * max_order);
     if (u < p0) {
@@ -198,11 +180,11 @@ int grating_chain_order(GpuMaterial m, float lambda, vec3 p_ref, vec3 ns_ref, ve
     float v = (u - p0) / (1.0 - p0);
     int order = 0;
     if (v < by_power) {
-        // Walk the CDF of e_m / s over the propagating m ≠ 0.
+        // Walk the CDF of e_m / s over the m ≠ 0 of r.
         float t = v / by_power * s, c = 0.0;
         for (int k = r.x; k <= r.y; ++k) {
             if (k == 0) continue;
-            c += grating_chain_efficiency(gr, lambda, n, wi, k);
+            c += grating_draw_efficiency(gr, lambda, eta, transmit, wi, k);
             order = k;
             if (t < c) break;
         }
@@ -210,9 +192,50 @@ int grating_chain_order(GpuMaterial m, float lambda, vec3 p_ref, vec3 ns_ref, ve
         int j = min(int((v - by_power) / (1.0 - by_power) * float(2 * max_order)), 2 * max_order - 1);
         order = j < max_order ? j - max_order : j - max_order + 1;
     }
-    float e = order >= r.x && order <= r.y && s > 0.0 ? grating_chain_efficiency(gr, lambda, n, wi, order) / s : 0.0;
+    float e = order >= r.x && order <= r.y && s > 0.0 ? grating_draw_efficiency(gr, lambda, eta, transmit, wi, order) / s : 0.0;
     pmf = (1.0 - p0) * (by_power * e + uniform_share);
     return order;
+}
+
+// The propagating transmitted orders at λ for wi, within ±max_order (empty under TIR).
+ivec2 grating_chain_range(Grating gr, float lambda, float n, vec3 wi, int max_order) {
+    if (tgrating_tir(wi, n)) return ivec2(1, 0);
+    ivec2 r = grating_m_range(gr, lambda, smooth_dielectric_side_index(wi, n), smooth_dielectric_other_index(wi, n), wi);
+    return ivec2(max(r.x, -max_order), min(r.y, max_order));
+}
+
+// A refraction chain's transmission-grating interface (lights/specular_chain.glsl): its order
+// for light incident along d_ref at p_ref (front shading normal ns_ref), the chain's reference at
+// the interface triangle's centroid (a function of the path's triangles, light point and λ₀), Σ
+// over the orders propagating there.
+int grating_chain_order(GpuMaterial m, float lambda, vec3 p_ref, vec3 ns_ref, vec3 d_ref, float u, out float pmf) {
+    pmf = 1.0;
+    int max_order = grating_chain_max_order(m);
+    if (max_order == 0) return 0;
+    LocalFrame f = local_frame(ns_ref);
+    vec3 wi = to_local(f, -d_ref);
+    Grating gr = tgrating_side(grating_at(m, p_ref, f.t, f.b), wi);
+    float n0 = material_eta(m, 550.0).x, n = material_eta(m, lambda).x;
+    vec2 eta0 = vec2(smooth_dielectric_side_index(wi, n0), smooth_dielectric_other_index(wi, n0));
+    vec2 eta = vec2(smooth_dielectric_side_index(wi, n), smooth_dielectric_other_index(wi, n));
+    return grating_draw_order(gr, true, wi, eta0, grating_chain_range(gr, 550.0, n0, wi, max_order), lambda, eta,
+                              grating_chain_range(gr, lambda, n, wi, max_order), max_order, u, pmf);
+}
+
+// A reflection chain's grating (lights/mirror_chain.glsl): its order, by the power at normal
+// incidence in its coat (or air), Σ over the orders that leave into the air there: a function
+// of the material and λ₀ alone (the chain's point, its caster in the group and the incidence are
+// unknown when it is drawn).
+int grating_mirror_order(GpuMaterial m, float lambda, float u, out float pmf) {
+    pmf = 1.0;
+    int max_order = grating_max_order(m);
+    if (max_order == 0) return 0;
+    Grating gr = grating_at(m, vec3(0.0), vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0));
+    vec3 wi = vec3(0.0, 0.0, 1.0);
+    float nc0 = grating_coat_or_air(m, 550.0), nc = grating_coat_or_air(m, lambda);
+    ivec2 r0 = grating_m_range(gr, 550.0, 1.0, 1.0, wi), r = grating_m_range(gr, lambda, 1.0, 1.0, wi);
+    return grating_draw_order(gr, false, wi, vec2(nc0), ivec2(max(r0.x, -max_order), min(r0.y, max_order)), lambda,
+                              vec2(nc), ivec2(max(r.x, -max_order), min(r.y, max_order)), max_order, u, pmf);
 }
 
 // Whether a BSDF-sampled delta transmission through caster material m (lobe bits) is a path the

@@ -99,12 +99,15 @@ void reflection_chain(uint slot, uint b, vec3 x, vec3 ng_x, float lambda, float 
         vec3 n = cross(vertex_positions[tv.y].xyz - p0, vertex_positions[tv.z].xyz - p0);
         if (!(dot(x - p0, n) * dot(y - p0, n) > 0.0)) return;
     }
-    // A grating's order, uniformly over every order that can propagate between two directions
-    // at some wavelength (§4.2): it must not depend on the unknown point or on λ. Groups hold
-    // one material (render::gpu_scene::mirror_groups).
-    int max_order = mirror_max_order(materials[triangle_vertices[tri].w]);
-    int order = min(int(u_order * float(2 * max_order + 1)), 2 * max_order) - max_order;
-    p /= float(2 * max_order + 1);
+    // A grating's order by its power (materials/grating.glsl grating_mirror_order), over every
+    // order that can propagate between two directions at some wavelength (§4.2): its probability
+    // depends neither on the unknown point nor, for order 0, on λ. Groups hold one material
+    // (render::gpu_scene::mirror_groups).
+    GpuMaterial caster = materials[triangle_vertices[tri].w];
+    int max_order = mirror_max_order(caster);
+    float p_order = 1.0;
+    int order = max_order > 0 ? grating_mirror_order(caster, lambda, u_order, p_order) : 0;
+    p *= p_order;
     MirrorChain c;
     float det_j;
     bool found = false;
