@@ -245,7 +245,9 @@ fn caster_plane_groups(scene: &Scene, casters: &[u32]) -> Vec<u32> {
     const GROUP_REACH: f64 = 16.0;
     let mut extent: HashMap<u32, (glam::DVec3, glam::DVec3, f64)> = HashMap::new();
     for (k, &t) in casters.iter().enumerate() {
-        let e = extent.entry(groups[k]).or_insert((glam::DVec3::MAX, glam::DVec3::MIN, f64::MAX));
+        let e = extent
+            .entry(groups[k])
+            .or_insert((glam::DVec3::MAX, glam::DVec3::MIN, f64::MAX));
         for v in scene.mesh.indices[t as usize] {
             let p = scene.mesh.positions[v as usize].as_dvec3();
             e.0 = e.0.min(p);
@@ -1130,7 +1132,10 @@ mod caster_tests {
         }
         // The plane groups: each face's two triangles; under the distant light a face's
         // probability is the sum of its two triangles', from a lamp each triangle's own.
-        let groups: Vec<u32> = t.emitter_cdf[3 + 3 * 25..3 + 3 * 25 + 12].iter().map(|g| g.to_bits()).collect();
+        let groups: Vec<u32> = t.emitter_cdf[3 + 3 * 25..3 + 3 * 25 + 12]
+            .iter()
+            .map(|g| g.to_bits())
+            .collect();
         for k in 0..12 {
             let mates: Vec<usize> = (0..12).filter(|&j| groups[j] == groups[k]).collect();
             assert_eq!(mates.len(), 2, "caster {k}: group {mates:?}");

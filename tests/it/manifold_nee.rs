@@ -226,10 +226,19 @@ fn transmission_grating_orders_carry_the_sun_through_a_plate() {
         resolution = [8, 8]
         "#;
     let light = sun([0.0, -1.0, 0.0], 0.0);
-    let bare = mean_y(&render_opts(&floor_scene_sized(camera, "1.5", "", &light, 30.0), 4, 1, true, RenderMode::SampleSolve));
+    let bare = mean_y(&render_opts(
+        &floor_scene_sized(camera, "1.5", "", &light, 30.0),
+        4,
+        1,
+        true,
+        RenderMode::SampleSolve,
+    ));
     let text = floor_scene_sized(camera, "1.5", &grating_plate([20.0, 2.0], 0.25), &light, 30.0);
     let (off, _) = mean_y(&render_opts(&text, 16, 2, false, RenderMode::SampleSolve));
-    println!("grating plate without manifold NEE: floor Y {off:.6} ({:.4} of the bare floor)", off / bare.0);
+    println!(
+        "grating plate without manifold NEE: floor Y {off:.6} ({:.4} of the bare floor)",
+        off / bare.0
+    );
     assert!(off < 0.02 * bare.0);
     let r0 = ((N_GLASS - 1.0) / (N_GLASS + 1.0)).powi(2);
     let expected = (1.0 - r0).powi(2);
@@ -241,7 +250,10 @@ fn transmission_grating_orders_carry_the_sun_through_a_plate() {
             bare.0,
             sem / bare.0
         );
-        assert!((ratio - expected).abs() < 0.005 + 4.0 * sem / bare.0, "{mode:?}: {ratio} vs {expected}");
+        assert!(
+            (ratio - expected).abs() < 0.005 + 4.0 * sem / bare.0,
+            "{mode:?}: {ratio} vs {expected}"
+        );
     }
     common::assert_no_validation_errors();
 }
@@ -257,7 +269,13 @@ fn grating_plate_wide_sun() -> String {
         fov = 25.0
         resolution = [16, 16]
         "#;
-    floor_scene_sized(camera, "1.5", &grating_plate([0.6, 0.6], 0.25), &sun([0.3, -1.0, 0.0], 20.0), 30.0)
+    floor_scene_sized(
+        camera,
+        "1.5",
+        &grating_plate([0.6, 0.6], 0.25),
+        &sun([0.3, -1.0, 0.0], 20.0),
+        30.0,
+    )
 }
 
 /// The transmission grating's order chains and BSDF sampling estimate the same image under a
