@@ -179,20 +179,23 @@ int grating_draw_order(Grating gr, bool transmit, vec3 wi, vec2 eta0, ivec2 r0, 
     }
     float v = (u - p0) / (1.0 - p0);
     int order = 0;
+    float e_order = 0.0;  // e of the drawn order, 0 outside r
     if (v < by_power) {
         // Walk the CDF of e_m / s over the m ≠ 0 of r.
         float t = v / by_power * s, c = 0.0;
         for (int k = r.x; k <= r.y; ++k) {
             if (k == 0) continue;
-            c += grating_draw_efficiency(gr, lambda, eta, transmit, wi, k);
+            e_order = grating_draw_efficiency(gr, lambda, eta, transmit, wi, k);
+            c += e_order;
             order = k;
             if (t < c) break;
         }
     } else {
         int j = min(int((v - by_power) / (1.0 - by_power) * float(2 * max_order)), 2 * max_order - 1);
         order = j < max_order ? j - max_order : j - max_order + 1;
+        if (order >= r.x && order <= r.y) e_order = grating_draw_efficiency(gr, lambda, eta, transmit, wi, order);
     }
-    float e = order >= r.x && order <= r.y && s > 0.0 ? grating_draw_efficiency(gr, lambda, eta, transmit, wi, order) / s : 0.0;
+    float e = s > 0.0 ? e_order / s : 0.0;
     pmf = (1.0 - p0) * (by_power * e + uniform_share);
     return order;
 }

@@ -1002,6 +1002,12 @@ mod caster_tests {
 
     /// A glass box 2 × 0.2 × 2 m at the origin, seen from above, with `extra` shapes and lights.
     fn glass_box(extra: &str) -> Scene {
+        glass_box_sized([2.0, 0.2, 2.0], extra)
+    }
+
+    /// `glass_box` of `size` (m).
+    fn glass_box_sized(size: [f64; 3], extra: &str) -> Scene {
+        let [sx, sy, sz] = size;
         let text = format!(
             r#"
             [camera]
@@ -1015,7 +1021,7 @@ mod caster_tests {
             ior = 1.5
             [[shape]]
             type = "box"
-            size = [2.0, 0.2, 2.0]
+            size = [{sx:?}, {sy:?}, {sz:?}]
             material = "glass"
             {extra}
             "#
@@ -1038,29 +1044,7 @@ mod caster_tests {
         let casters: Vec<u32> = caster_triangles(&s, RenderMode::SampleSolve).collect();
         let groups = caster_plane_groups(&s, &casters);
         assert_eq!(groups.iter().collect::<std::collections::HashSet<_>>().len(), 6);
-        let bar = crate::scene::load_str(
-            r#"
-            [camera]
-            position = [0, 1, 3]
-            look_at = [0, 0, 0]
-            fov = 40
-            resolution = [8, 8]
-            [[material]]
-            name = "glass"
-            type = "dielectric"
-            ior = 1.5
-            [[shape]]
-            type = "box"
-            size = [10.0, 0.01, 0.01]
-            material = "glass"
-            [[light]]
-            type = "distant"
-            direction = [0.0, -1.0, 0.0]
-            irradiance = 1.0
-            "#,
-            std::path::Path::new("bar.toml"),
-        )
-        .unwrap();
+        let bar = glass_box_sized([10.0, 0.01, 0.01], sun);
         let casters: Vec<u32> = caster_triangles(&bar, RenderMode::SampleSolve).collect();
         let groups = caster_plane_groups(&bar, &casters);
         for (k, &t) in casters.iter().enumerate() {

@@ -92,6 +92,15 @@ fn sun(d: [f64; 3], diameter: f64) -> String {
     )
 }
 
+/// A low camera at z = 3 looking at the floor under a body hung at y ≈ 0.5 (8 × 8 pixels).
+const LOW_CAMERA: &str = r#"
+    [camera]
+    position = [0.0, 0.25, 3.0]
+    look_at = [0.0, 0.0, 0.3]
+    fov = 2.0
+    resolution = [8, 8]
+    "#;
+
 /// A floor (albedo 0.5) seen from a low camera at z = 3 that passes under a 2 cm glass slab
 /// hung at y = 0.5 (`slab`), lit by a sun travelling along (0.5, −1, 0) of disc `diameter`°.
 fn slab_scene(slab: bool, diameter: f64) -> String {
@@ -106,13 +115,7 @@ fn slab_scene(slab: bool, diameter: f64) -> String {
     } else {
         ""
     };
-    let camera = r#"
-        [camera]
-        position = [0.0, 0.25, 3.0]
-        look_at = [0.0, 0.0, 0.3]
-        fov = 2.0
-        resolution = [8, 8]
-        "#;
+    let camera = LOW_CAMERA;
     floor_scene(camera, &N_GLASS.to_string(), slab, &sun([0.5, -1.0, 0.0], diameter))
 }
 
@@ -218,13 +221,7 @@ fn grating_plate(size: [f64; 2], height: f64) -> String {
 /// NEE the floor is dark.
 #[test]
 fn transmission_grating_orders_carry_the_sun_through_a_plate() {
-    let camera = r#"
-        [camera]
-        position = [0.0, 0.25, 3.0]
-        look_at = [0.0, 0.0, 0.3]
-        fov = 2.0
-        resolution = [8, 8]
-        "#;
+    let camera = LOW_CAMERA;
     let light = sun([0.0, -1.0, 0.0], 0.0);
     let bare = mean_y(&render_opts(
         &floor_scene_sized(camera, "1.5", "", &light, 30.0),
